@@ -1,0 +1,92 @@
+cmake_minimum_required(VERSION 3.20)
+project(veggie_world C)
+
+# Options: zero surprises, everything named.
+option(VW_WERROR "Treat warnings as errors (CI)" OFF)
+option(VW_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(VW_TSAN "Build with ThreadSanitizer" OFF)
+set(VW_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real datasets for the second test tier")
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_C_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g")
+
+add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter -Wvla -Wno-format-truncation -march=x86-64-v2)
+add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
+if(VW_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(VW_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(VW_TSAN)
+  add_compile_options(-fsanitize=thread -g)
+  add_link_options(-fsanitize=thread)
+endif()
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
+find_package(embree 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The core library: every stage of the pipeline. The CLI, tests and benchmarks link it.
+file(GLOB_RECURSE VW_CORE_SOURCES CONFIGURE_DEPENDS
+  src/core/*.c src/data/*.c src/train/*.c src/veggie/*.c src/world/*.c src/render/*.c src/export/*.c)
+add_library(vwcore STATIC ${VW_CORE_SOURCES})
+target_include_directories(vwcore PUBLIC src)
+target_link_libraries(vwcore PUBLIC PkgConfig::CJSON PkgConfig::STB PkgConfig::ASSIMP embree Threads::Threads m)
+
+file(GLOB VW_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.c)
+add_executable(veggie ${VW_CLI_SOURCES})
+target_link_libraries(veggie PRIVATE vwcore)
+
+# Tests: one executable per module, tests/test_<module>.c, registered by one helper with a timeout.
+# tests/data/test_<name>.c is the second tier: it reads ../shared/data and is only registered when
+# that folder exists.
+enable_testing()
+function(vw_add_test source timeout labels)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source} tests/vw_test.c)
+  target_include_directories(${name} PRIVATE tests)
+  target_link_libraries(${name} PRIVATE vwcore)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} LABELS "${labels}"
+    ENVIRONMENT "VW_DATA=${VW_SHARED_DATA};VW_VEGGIE=$<TARGET_FILE:veggie>;VW_SOURCE=${CMAKE_SOURCE_DIR}"
+    WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+endfunction()
+
+file(GLOB VW_TESTS CONFIGURE_DEPENDS tests/test_*.c)
+foreach(t ${VW_TESTS})
+  get_filename_component(name ${t} NAME_WE)
+  set(timeout 300)
+  set(labels "unit")
+  # Tests whose name ends in _slow train or render for real: longer timeout, skipped under ASan.
+  if(name MATCHES "_slow$")
+    set(timeout 900)
+    set(labels "slow")
+  endif()
+  vw_add_test(${t} ${timeout} "${labels}")
+endforeach()
+
+if(EXISTS "${VW_SHARED_DATA}")
+  file(GLOB VW_DATA_TESTS CONFIGURE_DEPENDS tests/data/test_*.c)
+  foreach(t ${VW_DATA_TESTS})
+    vw_add_test(${t} 900 "data")
+  endforeach()
+endif()
+
+file(GLOB VW_BENCHES CONFIGURE_DEPENDS bench/bench_*.c)
+foreach(b ${VW_BENCHES})
+  get_filename_component(name ${b} NAME_WE)
+  add_executable(${name} ${b})
+  target_link_libraries(${name} PRIVATE vwcore)
+endforeach()

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs the Debian packages Veggie World needs, only those missing.
+# As root it runs apt-get itself; otherwise it prints the one line to run.
+# Usage: scripts/install-deps.sh [build|test|bench]
+set -euo pipefail
+need=(build-essential cmake ninja-build pkg-config libstb-dev libcjson-dev libembree-dev libassimp-dev)
+case "${1:-build}" in
+  test) need+=(clang libclang-rt-14-dev valgrind) ;;
+  bench) need+=(clang libclang-rt-14-dev valgrind time ffmpeg) ;;
+esac
+missing=()
+for p in "${need[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+if [ "$(id -u)" -eq 0 ]; then
+  echo "installing: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+else
+  echo "missing Debian packages; run:" >&2
+  echo "  sudo apt-get install -y ${missing[*]}" >&2
+  exit 1
+fi

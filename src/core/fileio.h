@@ -1,0 +1,44 @@
+/* fileio.h: whole-file reads, atomic writes and path helpers.
+ *
+ * Every writer in the program goes through vw_atomic_*: data goes to "<path>.tmp.<pid>", is
+ * flushed and fsync'd, then renamed over <path>, so a crash or an error never leaves half a file.
+ */
+#ifndef VW_FILEIO_H
+#define VW_FILEIO_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "core/status.h"
+
+/* Reads a whole file into a NUL-terminated buffer (caller frees). *size excludes the NUL.
+ * Refuses directories and files over max_bytes (0: no limit). */
+vw_status vw_read_file(char **data, size_t *size, const char *path, size_t max_bytes, vw_error *err);
+
+/* An atomic writer: open, write through ->fp, then commit (rename into place) or abort (remove). */
+typedef struct vw_atomic_file {
+    FILE *fp;
+    char path[4096];
+    char tmp_path[4200];
+} vw_atomic_file;
+
+vw_status vw_atomic_open(vw_atomic_file *f, const char *path, vw_error *err);
+/* Flushes, fsyncs, closes and renames. On failure the temporary is removed and path untouched. */
+vw_status vw_atomic_commit(vw_atomic_file *f, vw_error *err);
+void vw_atomic_abort(vw_atomic_file *f);
+
+/* Writes a buffer to path atomically. */
+vw_status vw_write_file(const char *path, const void *data, size_t size, vw_error *err);
+
+/* Path helpers. out has room for out_size bytes; returns 0 on success, -1 if it would not fit. */
+int vw_path_join(char *out, size_t out_size, const char *dir, const char *name);
+/* The folder part of path ("." when there is none). */
+void vw_path_dirname(char *out, size_t out_size, const char *path);
+int vw_path_is_file(const char *path);
+int vw_path_is_dir(const char *path);
+/* Creates a folder and its parents; succeeds when it already exists. */
+vw_status vw_mkdir_p(const char *path, vw_error *err);
+/* Case-insensitive test of a file name's extension, ext without the dot ("png"). */
+int vw_path_has_ext(const char *path, const char *ext);
+
+#endif

@@ -1,0 +1,78 @@
+#include "core/gaussians.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+const int vw_group_width[VW_G_COUNT] = {3, 3, 4, 1, 3, 3 * VW_SH_REST_COEFFS};
+const char *const vw_group_name[VW_G_COUNT] = {"means", "log_scales", "quats", "opacity", "sh_dc", "sh_rest"};
+
+int vw_gaussians_stride(void) {
+    int s = 0;
+    for (int k = 0; k < VW_G_COUNT; k++) s += vw_group_width[k];
+    return s;
+}
+
+static void point_groups(vw_gaussians *g) {
+    float *p = g->block;
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        g->group[k] = p;
+        p += (size_t)g->capacity * (size_t)vw_group_width[k];
+    }
+}
+
+vw_status vw_gaussians_init(vw_gaussians *g, int n, int capacity, vw_error *err) {
+    memset(g, 0, sizeof *g);
+    if (n < 0) return vw_error_set(err, VW_ERR_ARG, NULL, "negative Gaussian count %d", n);
+    if (capacity < n) capacity = n;
+    if (capacity < 1) capacity = 1;
+    g->block = calloc((size_t)capacity * (size_t)vw_gaussians_stride(), sizeof(float));
+    if (!g->block) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate %d Gaussians", capacity);
+    g->n = n;
+    g->capacity = capacity;
+    point_groups(g);
+    return VW_OK;
+}
+
+void vw_gaussians_free(vw_gaussians *g) {
+    free(g->block);
+    memset(g, 0, sizeof *g);
+}
+
+vw_status vw_gaussians_reserve(vw_gaussians *g, int capacity, vw_error *err) {
+    if (capacity <= g->capacity) return VW_OK;
+    vw_gaussians bigger;
+    vw_status s = vw_gaussians_init(&bigger, g->n, capacity, err);
+    if (s != VW_OK) return s;
+    for (int k = 0; k < VW_G_COUNT; k++)
+        memcpy(bigger.group[k], g->group[k], (size_t)g->n * (size_t)vw_group_width[k] * sizeof(float));
+    vw_gaussians_free(g);
+    *g = bigger;
+    return VW_OK;
+}
+
+void vw_gaussians_zero(vw_gaussians *g) {
+    for (int k = 0; k < VW_G_COUNT; k++) memset(g->group[k], 0, (size_t)g->n * (size_t)vw_group_width[k] * sizeof(float));
+}
+
+vw_status vw_gaussians_copy(vw_gaussians *dst, const vw_gaussians *src, vw_error *err) {
+    vw_status s = vw_gaussians_reserve(dst, src->n, err);
+    if (s != VW_OK) return s;
+    dst->n = src->n;
+    for (int k = 0; k < VW_G_COUNT; k++)
+        memcpy(dst->group[k], src->group[k], (size_t)src->n * (size_t)vw_group_width[k] * sizeof(float));
+    return VW_OK;
+}
+
+vw_status vw_gaussians_remap(vw_gaussians *g, const int *src_index, int n_new, vw_error *err) {
+    vw_gaussians out;
+    int cap = n_new > g->capacity ? n_new + n_new / 4 : g->capacity;
+    vw_status s = vw_gaussians_init(&out, n_new, cap, err);
+    if (s != VW_OK) return s;
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        size_t w = (size_t)vw_group_width[k];
+        for (int i = 0; i < n_new; i++) memcpy(out.group[k] + (size_t)i * w, g->group[k] + (size_t)src_index[i] * w, w * sizeof(float));
+    }
+    vw_gaussians_free(g);
+    *g = out;
+    return VW_OK;
+}

@@ -1,0 +1,93 @@
+/* scene.h: a posed photo collection in one internal camera model, whatever the input format.
+ *
+ * Readers: transforms.json in its three dialects (transforms_json.c) and COLMAP sparse models,
+ * binary and text (colmap.c). vw_scene_load() finds which one a path holds.
+ *
+ * The camera model: pinhole fx, fy, cx, cy in pixels of the full-size image, and a world-to-camera
+ * pose in OpenCV axes (x right, y down, z forward): x_cam = R * x_world + t. transforms.json's
+ * camera-to-world OpenGL poses are converted once, at load. Lens distortion (OpenCV k1 k2 p1 p2 k3,
+ * which also covers COLMAP's SIMPLE_RADIAL and RADIAL) is kept in `dist` until the images are
+ * loaded: image.c undistorts each photo onto the same pinhole and then clears `dist`.
+ * The scene owns every string and array in it.
+ */
+#ifndef VW_SCENE_H
+#define VW_SCENE_H
+
+#include <stdint.h>
+
+#include "core/status.h"
+
+typedef enum vw_split { VW_SPLIT_TRAIN, VW_SPLIT_VAL, VW_SPLIT_TEST, VW_SPLIT_COUNT } vw_split;
+
+typedef struct vw_distortion {
+    int active; /* 0: a plain pinhole */
+    double k1, k2, k3, p1, p2;
+} vw_distortion;
+
+typedef struct vw_camera {
+    int width, height;        /* pixels */
+    double fx, fy, cx, cy;    /* pixels */
+    double R[9];              /* world-to-camera rotation, row-major, OpenCV axes */
+    double t[3];              /* world-to-camera translation */
+    vw_distortion dist;
+} vw_camera;
+
+typedef struct vw_view {
+    vw_camera cam;
+    char *name;       /* the file name as listed (for messages and outputs) */
+    char *image_path; /* resolved path to the photo */
+    char *mask_path;  /* resolved mask path, or NULL */
+    vw_split split;
+} vw_view;
+
+typedef enum vw_scene_format {
+    VW_SCENE_NERFSTUDIO,
+    VW_SCENE_INSTANT_NGP,
+    VW_SCENE_NERF_SYNTHETIC,
+    VW_SCENE_COLMAP_BINARY,
+    VW_SCENE_COLMAP_TEXT,
+    VW_SCENE_FORMAT_COUNT
+} vw_scene_format;
+
+extern const char *const vw_scene_format_name[VW_SCENE_FORMAT_COUNT];
+
+typedef struct vw_scene {
+    char *path;           /* what was loaded */
+    vw_scene_format format;
+    vw_view *views;       /* [n_views], only frames whose image exists */
+    int n_views;
+    int n_listed;         /* frames the file listed, found or not */
+    int n_missing;        /* listed frames whose image file is missing (skipped) */
+    int has_explicit_split; /* 1 when the input named its splits (transforms_*.json) */
+    float *points;        /* [n_points][3] initial points, or NULL */
+    uint8_t *point_rgb;   /* [n_points][3], or NULL */
+    int n_points;
+} vw_scene;
+
+typedef struct vw_scene_options {
+    /* Every 8th image (the 0th, 8th, ...) is held out as the test split when the input names no
+     * splits; 0 means the default of 8, negative means hold out none. */
+    int holdout_every;
+} vw_scene_options;
+
+/* Loads a dataset: a folder with transforms.json or transforms_{train,val,test}.json, a .json file,
+ * a COLMAP workspace (sparse/0, sparse, or a folder with cameras.bin/.txt), with images beside.
+ * opt may be NULL for defaults. On failure the scene is left empty and err names file and problem. */
+vw_status vw_scene_load(vw_scene *scene, const char *path, const vw_scene_options *opt, vw_error *err);
+void vw_scene_free(vw_scene *scene);
+
+/* The readers behind vw_scene_load (also used directly by tests). */
+vw_status vw_transforms_load(vw_scene *scene, const char *path, const vw_scene_options *opt, vw_error *err);
+vw_status vw_colmap_load(vw_scene *scene, const char *path, const vw_scene_options *opt, vw_error *err);
+
+/* Scales a camera's intrinsics and size for an image downscaled by `factor` (>= 1). */
+void vw_camera_downscale(vw_camera *cam, int factor);
+
+/* Camera centre in world coordinates: -R^T t. */
+void vw_camera_center(double c[3], const vw_camera *cam);
+
+/* The scene's extent as 3DGS defines it: 1.1 times the largest distance of a camera centre from
+ * the mean of the centres (used to scale the means' learning rate). */
+double vw_scene_extent(const vw_scene *scene);
+
+#endif

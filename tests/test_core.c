@@ -1,0 +1,120 @@
+/* Tests of src/core: status messages, atomic files, paths, the thread pool, the Gaussian block. */
+#include <stdlib.h>
+
+#include "core/fileio.h"
+#include "core/gaussians.h"
+#include "core/pool.h"
+#include "vw_test.h"
+
+static void test_error_message_names_file(void) {
+    vw_error err;
+    vw_status s = vw_error_set(&err, VW_ERR_FORMAT, "a/b.json", "frame %d: bad", 3);
+    VW_CHECK_INT(s, VW_ERR_FORMAT);
+    VW_CHECK_STR(err.msg, "a/b.json: frame 3: bad");
+    vw_error_prefix(&err, "outer");
+    VW_CHECK_STR(err.msg, "outer: a/b.json: frame 3: bad");
+}
+
+static void test_atomic_write_and_read(void) {
+    const char *dir = vw_test_tmpdir("test_core/atomic");
+    VW_REQUIRE(dir);
+    char path[4096];
+    vw_path_join(path, sizeof path, dir, "x.txt");
+    vw_error err;
+    VW_REQUIRE_OK(vw_write_file(path, "hello", 5, &err), &err);
+    char *data;
+    size_t n;
+    VW_REQUIRE_OK(vw_read_file(&data, &n, path, 0, &err), &err);
+    VW_CHECK_INT(n, 5);
+    VW_CHECK_STR(data, "hello");
+    free(data);
+    /* An aborted write leaves the old file and no temporary. */
+    vw_atomic_file f;
+    VW_REQUIRE_OK(vw_atomic_open(&f, path, &err), &err);
+    fputs("half", f.fp);
+    vw_atomic_abort(&f);
+    VW_REQUIRE_OK(vw_read_file(&data, &n, path, 0, &err), &err);
+    VW_CHECK_STR(data, "hello");
+    free(data);
+    VW_CHECK(!vw_path_is_file(f.tmp_path));
+    /* A directory is not a file. */
+    VW_CHECK_FAILS(vw_read_file(&data, &n, dir, 0, &err), &err, VW_ERR_IO, "is a directory");
+    VW_CHECK_FAILS(vw_write_file(dir, "x", 1, &err), &err, VW_ERR_IO, "is a directory");
+}
+
+static void test_paths(void) {
+    char out[64];
+    vw_path_join(out, sizeof out, "a", "b.png");
+    VW_CHECK_STR(out, "a/b.png");
+    vw_path_join(out, sizeof out, "a/", "b.png");
+    VW_CHECK_STR(out, "a/b.png");
+    vw_path_join(out, sizeof out, "a", "/abs");
+    VW_CHECK_STR(out, "/abs");
+    vw_path_dirname(out, sizeof out, "x/y/z.json");
+    VW_CHECK_STR(out, "x/y");
+    vw_path_dirname(out, sizeof out, "z.json");
+    VW_CHECK_STR(out, ".");
+    VW_CHECK(vw_path_has_ext("a/b.PNG", "png"));
+    VW_CHECK(!vw_path_has_ext("a.d/b", "d/b"));
+    VW_CHECK_INT(vw_path_join(out, 4, "abc", "def"), -1);
+}
+
+typedef struct sum_ctx {
+    long partial[64];
+} sum_ctx;
+
+static void sum_task(void *p, int task, int thread) {
+    sum_ctx *c = p;
+    long s = 0;
+    for (int i = task * 1000; i < (task + 1) * 1000; i++) s += i;
+    c->partial[task] = s;
+}
+
+static void test_pool_runs_every_task_once(void) {
+    for (int threads = 1; threads <= 4; threads++) {
+        vw_pool *pool = vw_pool_new(threads);
+        VW_REQUIRE(pool);
+        VW_CHECK_INT(vw_pool_threads(pool), threads);
+        for (int rep = 0; rep < 50; rep++) {
+            sum_ctx c = {{0}};
+            vw_pool_run(pool, 64, sum_task, &c);
+            long total = 0;
+            for (int t = 0; t < 64; t++) total += c.partial[t];
+            if (total != 64000L * 63999L / 2) VW_CHECK_INT(total, 64000L * 63999L / 2);
+        }
+        vw_pool_free(pool);
+    }
+    vw_pool_run(NULL, 3, sum_task, &(sum_ctx){{0}}); /* NULL pool: serial */
+    VW_CHECK(vw_cpu_count() >= 1);
+}
+
+static void test_gaussians_remap(void) {
+    vw_error err;
+    vw_gaussians g;
+    VW_REQUIRE_OK(vw_gaussians_init(&g, 4, 4, &err), &err);
+    VW_CHECK_INT(vw_gaussians_stride(), 59);
+    for (int i = 0; i < 4; i++) {
+        vw_means(&g)[3 * i] = (float)i;
+        vw_sh_rest(&g)[45 * i + 44] = 10.0f + (float)i;
+    }
+    int idx[6] = {3, 0, 0, 2, 1, 1};
+    VW_REQUIRE_OK(vw_gaussians_remap(&g, idx, 6, &err), &err);
+    VW_CHECK_INT(g.n, 6);
+    VW_CHECK(g.capacity >= 6);
+    for (int i = 0; i < 6; i++) {
+        VW_CHECK_NEAR(vw_means(&g)[3 * i], idx[i], 0);
+        VW_CHECK_NEAR(vw_sh_rest(&g)[45 * i + 44], 10 + idx[i], 0);
+    }
+    VW_REQUIRE_OK(vw_gaussians_reserve(&g, 100, &err), &err);
+    VW_CHECK_NEAR(vw_sh_rest(&g)[45 * 5 + 44], 11, 0);
+    vw_gaussians_free(&g);
+}
+
+int main(void) {
+    VW_RUN(test_error_message_names_file);
+    VW_RUN(test_atomic_write_and_read);
+    VW_RUN(test_paths);
+    VW_RUN(test_pool_runs_every_task_once);
+    VW_RUN(test_gaussians_remap);
+    return vw_test_finish();
+}

@@ -1,0 +1,50 @@
+#include "vw_test.h"
+
+#include <stdarg.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+
+#include "core/fileio.h"
+
+int vw_test_failed_checks;
+int vw_test_passed_checks;
+const char *vw_test_current = "";
+
+void vw_test_fail(const char *file, int line, const char *fmt, ...) {
+    vw_test_failed_checks++;
+    fprintf(stdout, "  %s:%d: in %s: ", file, line, vw_test_current);
+    va_list ap;
+    va_start(ap, fmt);
+    vfprintf(stdout, fmt, ap);
+    va_end(ap);
+    fputc('\n', stdout);
+    fflush(stdout);
+}
+
+int vw_test_finish(void) {
+    printf("%d checks passed, %d failed\n", vw_test_passed_checks, vw_test_failed_checks);
+    return vw_test_failed_checks ? 1 : 0;
+}
+
+const char *vw_test_tmpdir(const char *name) {
+    static char path[4096];
+    snprintf(path, sizeof path, "tmp/%s", name);
+    char cmd[4200];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", path);
+    if (system(cmd) != 0) return NULL;
+    vw_error err;
+    if (vw_mkdir_p(path, &err) != VW_OK) {
+        fprintf(stdout, "cannot create %s: %s\n", path, err.msg);
+        return NULL;
+    }
+    return path;
+}
+
+const char *vw_test_data(const char *relative) {
+    static char path[4096];
+    const char *root = getenv("VW_DATA");
+    if (!root || !*root) return NULL;
+    snprintf(path, sizeof path, "%s/%s", root, relative);
+    struct stat st;
+    return stat(path, &st) == 0 ? path : NULL;
+}
