@@ -5,6 +5,7 @@ project(veggie_world C)
 option(VW_WERROR "Treat warnings as errors (CI)" OFF)
 option(VW_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(VW_TSAN "Build with ThreadSanitizer" OFF)
+option(VW_FUZZ "Build the libFuzzer targets (needs clang: CC=clang)" OFF)
 set(VW_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real datasets for the second test tier")
 
 set(CMAKE_C_STANDARD 11)
@@ -31,6 +32,11 @@ if(VW_TSAN)
   add_link_options(-fsanitize=thread)
 endif()
 
+if(VW_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
@@ -39,8 +45,9 @@ find_package(embree 3 REQUIRED)
 find_package(Threads REQUIRED)
 
 # The core library: every stage of the pipeline. The CLI, tests and benchmarks link it.
-file(GLOB_RECURSE VW_CORE_SOURCES CONFIGURE_DEPENDS
-  src/core/*.c src/data/*.c src/train/*.c src/veggie/*.c src/world/*.c src/render/*.c src/export/*.c)
+# Every src/<stage>/*.c but the CLI's.
+file(GLOB_RECURSE VW_CORE_SOURCES CONFIGURE_DEPENDS src/*.c)
+list(FILTER VW_CORE_SOURCES EXCLUDE REGEX "/src/cli/")
 add_library(vwcore STATIC ${VW_CORE_SOURCES})
 target_include_directories(vwcore PUBLIC src)
 target_link_libraries(vwcore PUBLIC PkgConfig::CJSON PkgConfig::STB PkgConfig::ASSIMP embree Threads::Threads m)
@@ -89,4 +96,24 @@ foreach(b ${VW_BENCHES})
   get_filename_component(name ${b} NAME_WE)
   add_executable(${name} ${b})
   target_link_libraries(${name} PRIVATE vwcore)
+endforeach()
+
+# Fuzzing: fuzz/fuzz_<reader>.c are libFuzzer targets (built with -DVW_FUZZ=ON, see tools/fuzz.sh).
+# In every build each target is also linked with fuzz/replay_main.c and replays the inputs kept in
+# fuzz/regressions/<reader>/ as a test, so whatever a fuzzer once found stays fixed.
+file(GLOB VW_FUZZERS CONFIGURE_DEPENDS fuzz/fuzz_*.c)
+foreach(f ${VW_FUZZERS})
+  get_filename_component(name ${f} NAME_WE)
+  string(REPLACE "fuzz_" "" reader ${name})
+  add_executable(replay_${reader} ${f} fuzz/replay_main.c)
+  target_include_directories(replay_${reader} PRIVATE fuzz)
+  target_link_libraries(replay_${reader} PRIVATE vwcore)
+  add_test(NAME replay_${reader} COMMAND replay_${reader} ${CMAKE_SOURCE_DIR}/fuzz/regressions/${reader})
+  set_tests_properties(replay_${reader} PROPERTIES TIMEOUT 120 LABELS "unit")
+  if(VW_FUZZ)
+    add_executable(${name} ${f})
+    target_include_directories(${name} PRIVATE fuzz)
+    target_link_libraries(${name} PRIVATE vwcore)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endif()
 endforeach()
