@@ -1,0 +1,68 @@
+#include "train/adam.h"
+
+#include <math.h>
+
+#define GAUSSIANS_PER_TASK 4096 /* enough work per task to hide the pool's wake-up */
+
+vw_status vw_adam_init(vw_adam *a, int n, int capacity, float beta1, float beta2, float eps, vw_error *err) {
+    a->t = 0;
+    a->beta1 = beta1 > 0 ? beta1 : VW_ADAM_BETA1;
+    a->beta2 = beta2 > 0 ? beta2 : VW_ADAM_BETA2;
+    a->eps = eps > 0 ? eps : VW_ADAM_EPS;
+    vw_status s = vw_gaussians_init(&a->m, n, capacity, err);
+    if (s != VW_OK) return s;
+    s = vw_gaussians_init(&a->v, n, capacity, err);
+    if (s != VW_OK) vw_gaussians_free(&a->m);
+    return s;
+}
+
+void vw_adam_free(vw_adam *a) {
+    vw_gaussians_free(&a->m);
+    vw_gaussians_free(&a->v);
+}
+
+typedef struct step_ctx {
+    vw_gaussians *p;
+    vw_adam *a;
+    const vw_gaussians *g;
+    float step_size[VW_G_COUNT]; /* lr / (1 - b1^t) */
+    float inv_sqrt_bc2;          /* 1 / sqrt(1 - b2^t) */
+} step_ctx;
+
+static void step_task(void *p, int task, int thread) {
+    const step_ctx *c = p;
+    int i0 = task * GAUSSIANS_PER_TASK;
+    int i1 = i0 + GAUSSIANS_PER_TASK < c->p->n ? i0 + GAUSSIANS_PER_TASK : c->p->n;
+    float b1 = c->a->beta1, b2 = c->a->beta2, eps = c->a->eps;
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        if (c->step_size[k] == 0) continue;
+        size_t w = (size_t)vw_group_width[k], j0 = (size_t)i0 * w, j1 = (size_t)i1 * w;
+        float *x = c->p->group[k], *m = c->a->m.group[k], *v = c->a->v.group[k];
+        const float *g = c->g->group[k];
+        float ss = c->step_size[k], ib = c->inv_sqrt_bc2;
+        for (size_t j = j0; j < j1; j++) {
+            float gj = g[j];
+            m[j] = b1 * m[j] + (1 - b1) * gj;
+            v[j] = b2 * v[j] + (1 - b2) * gj * gj;
+            x[j] -= ss * m[j] / (sqrtf(v[j]) * ib + eps);
+        }
+    }
+}
+
+void vw_adam_step(vw_gaussians *params, vw_adam *a, const vw_gaussians *grad, const float lr[VW_G_COUNT],
+                  vw_pool *pool) {
+    a->t++;
+    step_ctx c = {.p = params, .a = a, .g = grad};
+    double bc1 = 1.0 - pow((double)a->beta1, (double)a->t), bc2 = 1.0 - pow((double)a->beta2, (double)a->t);
+    for (int k = 0; k < VW_G_COUNT; k++) c.step_size[k] = (float)(lr[k] / bc1);
+    c.inv_sqrt_bc2 = (float)(1.0 / sqrt(bc2));
+    int tasks = (params->n + GAUSSIANS_PER_TASK - 1) / GAUSSIANS_PER_TASK;
+    vw_pool_run(pool, tasks, step_task, &c);
+}
+
+float vw_means_lr(float init, float final, float extent, long step, long max_steps) {
+    double f = max_steps > 0 ? (double)step / (double)max_steps : 1.0;
+    if (f < 0) f = 0;
+    if (f > 1) f = 1;
+    return (float)((double)extent * exp(log((double)init) * (1 - f) + log((double)final) * f));
+}

@@ -1,0 +1,49 @@
+/* adam.h: Adam (Kingma and Ba 2015) over the Gaussian block, one learning rate per group.
+ *
+ * Parameters, gradients and both moments are vw_gaussians in the same layout, so densification
+ * remaps all four with one index list (densify.c). The step count t is shared by all groups.
+ * Update, as PyTorch's Adam (what 3DGS and splatfacto run):
+ *   m = b1 m + (1 - b1) g;  v = b2 v + (1 - b2) g^2
+ *   p -= lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)
+ * The means' rate decays exponentially over the run and is scaled by the scene extent
+ * (vw_means_lr); the defaults are splatfacto's at the time of the paper (SPEC.md).
+ */
+#ifndef VW_ADAM_H
+#define VW_ADAM_H
+
+#include "core/gaussians.h"
+#include "core/pool.h"
+#include "core/status.h"
+
+#define VW_ADAM_BETA1 0.9f
+#define VW_ADAM_BETA2 0.999f
+#define VW_ADAM_EPS 1e-15f /* 3DGS / splatfacto: eps=1e-15 */
+
+#define VW_LR_MEANS_INIT 1.6e-4f  /* times the scene extent */
+#define VW_LR_MEANS_FINAL 1.6e-6f /* times the scene extent, reached at the last step */
+#define VW_LR_SH_DC 2.5e-3f
+#define VW_LR_SH_REST (VW_LR_SH_DC / 20.0f) /* 1.25e-4 */
+#define VW_LR_OPACITY 0.05f
+#define VW_LR_LOG_SCALES 0.005f
+#define VW_LR_QUATS 0.001f
+
+typedef struct vw_adam {
+    vw_gaussians m, v; /* first and second moments, same n as the parameters */
+    long t;            /* steps taken */
+    float beta1, beta2, eps;
+} vw_adam;
+
+/* Zero moments for n Gaussians (room for capacity). beta1 = beta2 = eps = 0 there means default. */
+vw_status vw_adam_init(vw_adam *a, int n, int capacity, float beta1, float beta2, float eps, vw_error *err);
+void vw_adam_free(vw_adam *a);
+
+/* One step on every group: params -= update(grad). lr[k] is group k's rate (0 freezes it).
+ * params, grad and a's moments must have the same n. */
+void vw_adam_step(vw_gaussians *params, vw_adam *a, const vw_gaussians *grad, const float lr[VW_G_COUNT],
+                  vw_pool *pool);
+
+/* The means' rate at `step` of `max_steps`: extent * init * (final / init)^(step / max_steps),
+ * clamped to final after the last step (log-linear interpolation, as splatfacto's scheduler). */
+float vw_means_lr(float init, float final, float extent, long step, long max_steps);
+
+#endif

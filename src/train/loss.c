@@ -1,0 +1,273 @@
+/* loss.c: 0.8 * L1 + 0.2 * (1 - SSIM) with a separable 11x11 Gaussian window, forward and backward.
+ *
+ * Per channel and pixel p, with mu_x = G*x, mu_y = G*y, e_xx = G*x^2, e_yy = G*y^2, e_xy = G*(xy):
+ *   s_xx = e_xx - mu_x^2, s_yy = e_yy - mu_y^2, s_xy = e_xy - mu_x mu_y
+ *   A1 = 2 mu_x mu_y + C1, A2 = 2 s_xy + C2, B1 = mu_x^2 + mu_y^2 + C1, B2 = s_xx + s_yy + C2
+ *   S = A1 A2 / (B1 B2)
+ * Taking S as a function of (mu_x, e_xx, e_xy) with y fixed:
+ *   dS/de_xy = 2 A1 / (B1 B2)
+ *   dS/de_xx = -S / B2
+ *   dS/dmu_x = 2 mu_y (A2 - A1) / (B1 B2) - 2 mu_x S / B1 + 2 mu_x S / B2
+ * and dSSIM/dx_q = G*(dS/dmu_x)_q + 2 x_q G*(dS/de_xx)_q + y_q G*(dS/de_xy)_q, all divided by N.
+ */
+#include "train/loss.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define ROWS_PER_TASK 8 /* rows of one pool task: small enough to balance two threads at 64 px */
+#define HALF (VW_SSIM_WINDOW / 2)
+#define N_STATS 15 /* 5 statistics x 3 channels */
+#define N_DMAP 9   /* 3 derivative maps x 3 channels */
+#define PSNR_EXACT 99.0f
+
+void vw_ssim_window(float w[VW_SSIM_WINDOW]) {
+    double g[VW_SSIM_WINDOW], sum = 0;
+    for (int i = 0; i < VW_SSIM_WINDOW; i++) {
+        double d = i - HALF;
+        g[i] = exp(-d * d / (2.0 * (double)VW_SSIM_SIGMA * (double)VW_SSIM_SIGMA));
+        sum += g[i];
+    }
+    for (int i = 0; i < VW_SSIM_WINDOW; i++) w[i] = (float)(g[i] / sum);
+}
+
+void vw_loss_tape_init(vw_loss_tape *tape) { memset(tape, 0, sizeof *tape); }
+
+void vw_loss_tape_free(vw_loss_tape *tape) {
+    free(tape->stats);
+    free(tape->dmap);
+    free(tape->dmap_h);
+    free(tape->partial);
+    memset(tape, 0, sizeof *tape);
+}
+
+static int n_row_tasks(int height) { return (height + ROWS_PER_TASK - 1) / ROWS_PER_TASK; }
+
+static vw_status tape_reserve(vw_loss_tape *tape, int width, int height, vw_error *err) {
+    size_t px = (size_t)width * (size_t)height;
+    int tasks = n_row_tasks(height);
+    if (px > tape->capacity_px) {
+        free(tape->stats);
+        free(tape->dmap);
+        free(tape->dmap_h);
+        tape->stats = malloc(px * N_STATS * sizeof(float));
+        tape->dmap = malloc(px * N_DMAP * sizeof(float));
+        tape->dmap_h = malloc(px * N_DMAP * sizeof(float));
+        tape->capacity_px = px;
+        if (!tape->stats || !tape->dmap || !tape->dmap_h) {
+            tape->capacity_px = 0;
+            return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the loss buffers for %dx%d", width, height);
+        }
+    }
+    if (tasks > tape->capacity_tasks) {
+        free(tape->partial);
+        tape->partial = malloc((size_t)tasks * 4 * sizeof(double));
+        tape->capacity_tasks = tasks;
+        if (!tape->partial) {
+            tape->capacity_tasks = 0;
+            return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the loss buffers");
+        }
+    }
+    return VW_OK;
+}
+
+typedef struct pass_ctx {
+    const vw_loss_tape *tape;
+    float g[VW_SSIM_WINDOW];
+    float *d_x; /* backward output */
+    double *partial;
+    float *dmap;
+} pass_ctx;
+
+static void row_range(int *r0, int *r1, int task, int height) {
+    *r0 = task * ROWS_PER_TASK;
+    *r1 = *r0 + ROWS_PER_TASK < height ? *r0 + ROWS_PER_TASK : height;
+}
+
+/* stats[r][c] = sum_k g[k] * (x, y, x^2, y^2, xy)(r, c + k) per channel. */
+static void stats_h_task(void *p, int task, int thread) {
+    const pass_ctx *ctx = p;
+    const vw_loss_tape *t = ctx->tape;
+    int w = t->width, r0, r1;
+    row_range(&r0, &r1, task, t->height);
+    for (int r = r0; r < r1; r++) {
+        const float *xr = t->x + (size_t)r * w * 3, *yr = t->y + (size_t)r * w * 3;
+        for (int c = 0; c < w; c++) {
+            float acc[N_STATS] = {0};
+            int k0 = c - HALF < 0 ? HALF - c : 0, k1 = c + HALF >= w ? HALF + (w - 1 - c) : 2 * HALF;
+            for (int k = k0; k <= k1; k++) {
+                const float *xp = xr + (size_t)(c + k - HALF) * 3, *yp = yr + (size_t)(c + k - HALF) * 3;
+                float gk = ctx->g[k];
+                for (int ch = 0; ch < 3; ch++) {
+                    float a = xp[ch], b = yp[ch];
+                    acc[ch * 5 + 0] += gk * a;
+                    acc[ch * 5 + 1] += gk * b;
+                    acc[ch * 5 + 2] += gk * a * a;
+                    acc[ch * 5 + 3] += gk * b * b;
+                    acc[ch * 5 + 4] += gk * a * b;
+                }
+            }
+            memcpy(t->stats + ((size_t)r * w + c) * N_STATS, acc, sizeof acc);
+        }
+    }
+}
+
+/* Vertical pass of the statistics, then the SSIM map, its derivatives and the L1/MSE sums. */
+static void ssim_v_task(void *p, int task, int thread) {
+    const pass_ctx *ctx = p;
+    const vw_loss_tape *t = ctx->tape;
+    int w = t->width, h = t->height, r0, r1;
+    row_range(&r0, &r1, task, h);
+    double inv_n = 1.0 / ((double)w * h * 3);
+    double s_sum = 0, l1_sum = 0, se_sum = 0;
+    for (int r = r0; r < r1; r++) {
+        int k0 = r - HALF < 0 ? HALF - r : 0, k1 = r + HALF >= h ? HALF + (h - 1 - r) : 2 * HALF;
+        for (int c = 0; c < w; c++) {
+            float acc[N_STATS] = {0};
+            for (int k = k0; k <= k1; k++) {
+                const float *sp = t->stats + ((size_t)(r + k - HALF) * w + c) * N_STATS;
+                float gk = ctx->g[k];
+                for (int q = 0; q < N_STATS; q++) acc[q] += gk * sp[q];
+            }
+            float *dm = ctx->dmap + ((size_t)r * w + c) * N_DMAP;
+            const float *xp = t->x + ((size_t)r * w + c) * 3, *yp = t->y + ((size_t)r * w + c) * 3;
+            for (int ch = 0; ch < 3; ch++) {
+                float mx = acc[ch * 5 + 0], my = acc[ch * 5 + 1];
+                float sxx = acc[ch * 5 + 2] - mx * mx, syy = acc[ch * 5 + 3] - my * my;
+                float sxy = acc[ch * 5 + 4] - mx * my;
+                float a1 = 2 * mx * my + VW_SSIM_C1, a2 = 2 * sxy + VW_SSIM_C2;
+                float b1 = mx * mx + my * my + VW_SSIM_C1, b2 = sxx + syy + VW_SSIM_C2;
+                float inv_b = 1.0f / (b1 * b2);
+                float s = a1 * a2 * inv_b;
+                s_sum += s;
+                dm[ch * 3 + 0] = (float)(inv_n * (2 * my * (a2 - a1) * inv_b - 2 * mx * s / b1 + 2 * mx * s / b2));
+                dm[ch * 3 + 1] = (float)(inv_n * (-s / b2));
+                dm[ch * 3 + 2] = (float)(inv_n * (2 * a1 * inv_b));
+                float d = xp[ch] - yp[ch];
+                l1_sum += fabsf(d);
+                se_sum += (double)d * d;
+            }
+        }
+    }
+    double *out = ctx->partial + (size_t)task * 4;
+    out[0] = s_sum;
+    out[1] = l1_sum;
+    out[2] = se_sum;
+    out[3] = 0;
+}
+
+vw_status vw_loss_forward(vw_loss_value *out, vw_loss_tape *tape, const float *x, const float *y, int width,
+                          int height, float lambda, vw_pool *pool, vw_error *err) {
+    vw_status s = tape_reserve(tape, width, height, err);
+    if (s != VW_OK) return s;
+    tape->width = width;
+    tape->height = height;
+    tape->lambda = lambda;
+    tape->x = x;
+    tape->y = y;
+    pass_ctx ctx = {.tape = tape, .partial = tape->partial, .dmap = tape->dmap};
+    vw_ssim_window(ctx.g);
+    int tasks = n_row_tasks(height);
+    vw_pool_run(pool, tasks, stats_h_task, &ctx);
+    vw_pool_run(pool, tasks, ssim_v_task, &ctx);
+    double s_sum = 0, l1_sum = 0, se_sum = 0;
+    for (int i = 0; i < tasks; i++) {
+        s_sum += tape->partial[i * 4 + 0];
+        l1_sum += tape->partial[i * 4 + 1];
+        se_sum += tape->partial[i * 4 + 2];
+    }
+    double n = (double)width * height * 3;
+    out->ssim = (float)(s_sum / n);
+    out->l1 = (float)(l1_sum / n);
+    out->mse = (float)(se_sum / n);
+    out->loss = (1 - lambda) * out->l1 + lambda * (1 - out->ssim);
+    return VW_OK;
+}
+
+/* dmap_h[r][c] = sum_k g[k] dmap[r][c + k]. */
+static void dmap_h_task(void *p, int task, int thread) {
+    const pass_ctx *ctx = p;
+    const vw_loss_tape *t = ctx->tape;
+    int w = t->width, r0, r1;
+    row_range(&r0, &r1, task, t->height);
+    for (int r = r0; r < r1; r++) {
+        const float *row = t->dmap + (size_t)r * w * N_DMAP;
+        for (int c = 0; c < w; c++) {
+            float acc[N_DMAP] = {0};
+            int k0 = c - HALF < 0 ? HALF - c : 0, k1 = c + HALF >= w ? HALF + (w - 1 - c) : 2 * HALF;
+            for (int k = k0; k <= k1; k++) {
+                const float *dp = row + (size_t)(c + k - HALF) * N_DMAP;
+                for (int q = 0; q < N_DMAP; q++) acc[q] += ctx->g[k] * dp[q];
+            }
+            memcpy(t->dmap_h + ((size_t)r * w + c) * N_DMAP, acc, sizeof acc);
+        }
+    }
+}
+
+/* Vertical pass of the derivative maps, combined with x, y and the L1 term into d_x. */
+static void grad_v_task(void *p, int task, int thread) {
+    const pass_ctx *ctx = p;
+    const vw_loss_tape *t = ctx->tape;
+    int w = t->width, h = t->height, r0, r1;
+    row_range(&r0, &r1, task, h);
+    float l1_scale = (float)((1 - t->lambda) / ((double)w * h * 3));
+    float lam = t->lambda;
+    for (int r = r0; r < r1; r++) {
+        int k0 = r - HALF < 0 ? HALF - r : 0, k1 = r + HALF >= h ? HALF + (h - 1 - r) : 2 * HALF;
+        for (int c = 0; c < w; c++) {
+            float acc[N_DMAP] = {0};
+            for (int k = k0; k <= k1; k++) {
+                const float *dp = t->dmap_h + ((size_t)(r + k - HALF) * w + c) * N_DMAP;
+                for (int q = 0; q < N_DMAP; q++) acc[q] += ctx->g[k] * dp[q];
+            }
+            size_t i = ((size_t)r * w + c) * 3;
+            for (int ch = 0; ch < 3; ch++) {
+                float xv = t->x[i + ch], yv = t->y[i + ch], d = xv - yv;
+                float sign = d > 0 ? 1.0f : (d < 0 ? -1.0f : 0.0f);
+                float d_ssim = acc[ch * 3 + 0] + 2 * xv * acc[ch * 3 + 1] + yv * acc[ch * 3 + 2];
+                ctx->d_x[i + ch] = l1_scale * sign - lam * d_ssim;
+            }
+        }
+    }
+}
+
+void vw_loss_backward(float *d_x, const vw_loss_tape *tape, vw_pool *pool) {
+    pass_ctx ctx = {.tape = tape, .d_x = d_x};
+    vw_ssim_window(ctx.g);
+    int tasks = n_row_tasks(tape->height);
+    vw_pool_run(pool, tasks, dmap_h_task, &ctx);
+    vw_pool_run(pool, tasks, grad_v_task, &ctx);
+}
+
+double vw_ssim_reference(const float *x, const float *y, int width, int height) {
+    float g1[VW_SSIM_WINDOW];
+    vw_ssim_window(g1);
+    double sum = 0;
+    for (int r = 0; r < height; r++)
+        for (int c = 0; c < width; c++)
+            for (int ch = 0; ch < 3; ch++) {
+                double mx = 0, my = 0, exx = 0, eyy = 0, exy = 0;
+                for (int i = -HALF; i <= HALF; i++)
+                    for (int j = -HALF; j <= HALF; j++) {
+                        int rr = r + i, cc = c + j;
+                        if (rr < 0 || rr >= height || cc < 0 || cc >= width) continue; /* zero padding */
+                        double gw = (double)g1[i + HALF] * g1[j + HALF];
+                        double a = x[((size_t)rr * width + cc) * 3 + ch], b = y[((size_t)rr * width + cc) * 3 + ch];
+                        mx += gw * a;
+                        my += gw * b;
+                        exx += gw * a * a;
+                        eyy += gw * b * b;
+                        exy += gw * a * b;
+                    }
+                double sxx = exx - mx * mx, syy = eyy - my * my, sxy = exy - mx * my;
+                double c1 = VW_SSIM_C1, c2 = VW_SSIM_C2;
+                sum += (2 * mx * my + c1) * (2 * sxy + c2) / ((mx * mx + my * my + c1) * (sxx + syy + c2));
+            }
+    return sum / ((double)width * height * 3);
+}
+
+float vw_psnr(float mse) {
+    if (!(mse > 0)) return PSNR_EXACT;
+    return (float)(-10.0 * log10((double)mse));
+}
