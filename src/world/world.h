@@ -1,0 +1,140 @@
+/* world.h: from Gaussians to vegetable instances (SPEC.md "From Gaussian to vegetable").
+ *
+ * Owner: render-export. Three steps, one file each:
+ *   select.c     which Gaussians become vegetables: opacity threshold, axis-aligned and oriented
+ *                crop boxes, size limits, automatic subject isolation, an optional target count
+ *                that keeps the most important Gaussians (never "every n-th");
+ *   build.c      each kept Gaussian -> one instance of its vegetable v = veggie[i] with the matched
+ *                axis permutation perm[i] (veggie/axis_perm.h): placed at the mean, vegetable axis
+ *                p_j onto the Gaussian's axis j, one axis flipped for odd permutations so the
+ *                rotation is proper, sized to k standard deviations (uniform or per axis);
+ *   scale_auto.c the default k, chosen by matching the vegetables' coverage to the splat's alpha.
+ *
+ * An instance maps a vegetable's canonical (local) frame to the world:
+ *   x_world = pos + rot * (scale .* x_local)      rot row-major, det +1.
+ */
+#ifndef VW_WORLD_H
+#define VW_WORLD_H
+
+#include <stdint.h>
+
+#include "core/gaussians.h"
+#include "core/status.h"
+#include "data/scene.h"
+#include "veggie/catalog.h"
+
+typedef enum vw_scale_mode {
+    VW_SCALE_UNIFORM, /* one factor for all three axes: the vegetable keeps its shape (default) */
+    VW_SCALE_AXIS,    /* one factor per axis: the vegetable's box fits the Gaussian exactly */
+    VW_SCALE_MODE_COUNT
+} vw_scale_mode;
+
+extern const char *const vw_scale_mode_name[VW_SCALE_MODE_COUNT];
+
+/* The default hull scale: a vegetable's half-extent along each axis is k standard deviations.
+ * 1.7 was chosen by measurement (scale_auto.c, vw_k_area_match): it makes a vegetable's mean
+ * projected area equal to the alpha mass 2*pi*s_a*s_b of an opaque Gaussian, averaged over the
+ * built-in catalog and random view directions (README "veggie render" gives the figures). */
+#define VW_K_DEFAULT 1.7f
+
+typedef struct vw_instance {
+    float pos[3];   /* world position of the vegetable's box centre (the Gaussian's mean) */
+    float rot[9];   /* row-major proper rotation: column c is local axis c in the world */
+    float scale[3]; /* factor per local axis */
+    int32_t veggie; /* catalog index */
+    uint8_t rgb[3]; /* the Gaussian's own (degree 0) colour, sRGB; the exports carry it */
+    uint8_t perm;   /* the permutation it was placed with */
+} vw_instance;
+
+typedef struct vw_world {
+    int n;
+    vw_instance *inst;          /* [n] */
+    const vw_catalog *catalog;  /* not owned: must outlive the world */
+    float lo[3], hi[3];         /* bounds of the instances' world boxes (empty world: lo > hi) */
+    double mean_distortion;     /* mean over instances of max(scale)/min(scale) - 1 that per-axis
+                                   scaling applies (0 for uniform), or that uniform scaling leaves
+                                   between the Gaussian's and the vegetable's box (see build.c) */
+} vw_world;
+
+typedef struct vw_build_options {
+    float k;                /* half-extent in standard deviations; 0: VW_K_DEFAULT */
+    vw_scale_mode scale;
+} vw_build_options;
+
+/* Builds one instance per index in keep [n_keep] (indices into g). veggie [g->n] (catalog index;
+ * negative: no vegetable, skipped) and perm [g->n] (0..5; NULL: identity). keep may be NULL for
+ * all Gaussians. Fails on a vegetable index outside the catalog or a permutation > 5, naming the
+ * Gaussian. Non-finite means or scales are skipped (counted in *n_skipped when not NULL). */
+vw_status vw_world_build(vw_world *w, int *n_skipped, const vw_gaussians *g, const int16_t *veggie,
+                         const uint8_t *perm, const int *keep, int n_keep, const vw_catalog *c,
+                         const vw_build_options *o, vw_error *err);
+void vw_world_free(vw_world *w);
+
+/* The instance transform of one Gaussian (the core of vw_world_build, exposed for tests):
+ * quat wxyz (any norm), sigma = standard deviations, extents = the vegetable's box size, perm 0..5. */
+void vw_instance_place(float rot[9], float scale[3], double *distortion, const float quat[4], const float sigma[3],
+                       const float extents[3], int perm, float k, vw_scale_mode mode);
+
+/* Recomputes w->lo, w->hi from the instances and the catalog's mesh bounds. */
+void vw_world_update_bounds(vw_world *w);
+
+/* --- selection (select.c) --- */
+
+typedef struct vw_select_options {
+    float opacity_min;       /* keep sigmoid(opacity logit) >= this; 0: keep all */
+    int has_crop;            /* axis-aligned crop box on the means */
+    float crop_lo[3], crop_hi[3];
+    int has_obox;            /* oriented crop box: centre, rotation (row-major, columns = box axes),
+                                half sizes */
+    float obox_center[3], obox_rot[9], obox_half[3];
+    float size_min, size_max; /* limits on the largest standard deviation; 0: none */
+    int max_instances;        /* > 0: keep the most important this many (opacity * volume^(2/3)) */
+    int isolate;              /* automatic subject isolation (needs cams for the region step) */
+    float isolate_radius;     /* > 0: radius around the cameras' focus; 0: chosen automatically */
+    float outlier_std;        /* statistical outlier removal threshold in standard deviations of
+                                 the mean neighbour distance; 0: VW_OUTLIER_STD_DEFAULT */
+} vw_select_options;
+
+/* Statistical outlier removal (PCL's SOR filter): a point is a floater when its mean distance to
+ * its VW_OUTLIER_NEIGHBOURS nearest neighbours exceeds the mean of that over all points by more
+ * than this many standard deviations. 2 is PCL's usual setting. */
+#define VW_OUTLIER_STD_DEFAULT 2.0f
+#define VW_OUTLIER_NEIGHBOURS 8
+
+typedef struct vw_select_stats {
+    int n_in;
+    int n_no_veggie;   /* veggie < 0 */
+    int n_opacity;     /* removed by the opacity threshold */
+    int n_crop;        /* removed by a crop box */
+    int n_size;        /* removed by size limits */
+    int n_region;      /* removed as outside the cameras' region (isolation) */
+    int n_outlier;     /* removed as floaters (isolation) */
+    int n_budget;      /* removed by max_instances */
+    int n_kept;
+    float focus[3];    /* isolation: the point nearest the cameras' optical axes */
+    float radius;      /* isolation: the region's radius */
+} vw_select_stats;
+
+/* Fills keep [g->n] (caller-allocated) with the kept indices in increasing order, *n_keep their
+ * count. veggie may be NULL (then no vegetable filter). cams [n_cams] may be NULL / 0. stats may be
+ * NULL. Fails only on bad options (an inverted crop box, a negative size) or memory. */
+vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gaussians *g, const int16_t *veggie,
+                    const vw_camera *cams, int n_cams, const vw_select_options *o, vw_error *err);
+
+/* Least-squares point nearest all the cameras' optical axes (returns -1 when they are all
+ * parallel or n_cams < 2, else 0). */
+int vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams);
+
+/* Importance used by max_instances: opacity * (sx*sy*sz)^(2/3). */
+float vw_gaussian_importance(const vw_gaussians *g, int i);
+
+/* --- automatic k (scale_auto.c) --- */
+
+/* The k at which the vegetable's mean projected silhouette area over n_dirs random directions
+ * (seeded) equals the alpha mass 2*pi*s_a*s_b of an opaque Gaussian with standard deviations sigma
+ * seen from the same directions, with the vegetable placed as vw_instance_place does. Silhouettes are
+ * rasterised on a grid of `grid` x `grid` cells. */
+float vw_k_area_match(const vw_mesh *mesh, const float extents[3], const float sigma[3], int perm, vw_scale_mode mode,
+                      int n_dirs, int grid, unsigned seed);
+
+#endif
