@@ -1,0 +1,219 @@
+#include "train/densify.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/math3.h"
+
+void vw_densify_options_resolve(vw_densify_options *o) {
+    if (o->refine_every == 0) o->refine_every = VW_DENSIFY_REFINE_EVERY;
+    if (o->start_step == 0) o->start_step = VW_DENSIFY_START;
+    if (o->stop_step == 0) o->stop_step = VW_DENSIFY_STOP;
+    if (o->grad_threshold == 0) o->grad_threshold = VW_DENSIFY_GRAD_THRESHOLD;
+    if (o->size_threshold == 0) o->size_threshold = VW_DENSIFY_SIZE_THRESHOLD;
+    if (o->n_split == 0) o->n_split = VW_DENSIFY_N_SPLIT;
+    if (o->split_scale_div == 0) o->split_scale_div = VW_DENSIFY_SPLIT_SCALE_DIV;
+    if (o->prune_opacity == 0) o->prune_opacity = VW_DENSIFY_PRUNE_OPACITY;
+    if (o->reset_every == 0) o->reset_every = VW_DENSIFY_RESET_EVERY;
+    if (o->reset_opacity == 0) o->reset_opacity = VW_DENSIFY_RESET_OPACITY;
+    if (o->prune_world_scale == 0) o->prune_world_scale = VW_DENSIFY_PRUNE_WORLD_SCALE;
+    if (o->prune_screen_size == 0) o->prune_screen_size = VW_DENSIFY_PRUNE_SCREEN;
+    if (o->stop_screen_size_at == 0) o->stop_screen_size_at = VW_DENSIFY_STOP_SCREEN;
+    if (o->max_gaussians == 0) o->max_gaussians = VW_DENSIFY_MAX_GAUSSIANS;
+}
+
+void vw_densify_state_free(vw_densify_state *st) {
+    free(st->grad_sum);
+    free(st->vis_count);
+    free(st->max_screen);
+    memset(st, 0, sizeof *st);
+}
+
+vw_status vw_densify_state_reset(vw_densify_state *st, int n, vw_error *err) {
+    if (n > st->capacity) {
+        int cap = n + n / 4 + 16;
+        float *g = realloc(st->grad_sum, (size_t)cap * sizeof *g);
+        if (g) st->grad_sum = g;
+        int *v = realloc(st->vis_count, (size_t)cap * sizeof *v);
+        if (v) st->vis_count = v;
+        float *m = realloc(st->max_screen, (size_t)cap * sizeof *m);
+        if (m) st->max_screen = m;
+        if (!g || !v || !m) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate densification state for %d", n);
+        st->capacity = cap;
+    }
+    st->n = n;
+    memset(st->grad_sum, 0, (size_t)n * sizeof *st->grad_sum);
+    memset(st->vis_count, 0, (size_t)n * sizeof *st->vis_count);
+    memset(st->max_screen, 0, (size_t)n * sizeof *st->max_screen);
+    return VW_OK;
+}
+
+vw_status vw_densify_state_init(vw_densify_state *st, int n, vw_error *err) {
+    memset(st, 0, sizeof *st);
+    return vw_densify_state_reset(st, n, err);
+}
+
+void vw_densify_accumulate(vw_densify_state *st, const float *d_mean2d, const int *radii, int width, int height) {
+    float sx = 0.5f * (float)width, sy = 0.5f * (float)height;
+    float inv_size = 1.0f / (float)(width > height ? width : height);
+    for (int i = 0; i < st->n; i++) {
+        if (radii[i] <= 0) continue;
+        float gx = d_mean2d[2 * i] * sx, gy = d_mean2d[2 * i + 1] * sy;
+        st->grad_sum[i] += sqrtf(gx * gx + gy * gy);
+        st->vis_count[i]++;
+        float r = (float)radii[i] * inv_size;
+        if (r > st->max_screen[i]) st->max_screen[i] = r;
+    }
+}
+
+static float max_log_scale(const vw_gaussians *g, int i) {
+    const float *s = vw_log_scales(g) + 3 * (size_t)i;
+    float m = s[0] > s[1] ? s[0] : s[1];
+    return m > s[2] ? m : s[2];
+}
+
+typedef struct candidate {
+    float grad;
+    int index;
+} candidate;
+
+/* Largest gradient first; ties by index, so the order is total and the run reproducible. */
+static int by_grad_desc(const void *a, const void *b) {
+    const candidate *x = a, *y = b;
+    if (x->grad != y->grad) return x->grad > y->grad ? -1 : 1;
+    return x->index - y->index;
+}
+
+enum { KEEP = 0, PRUNE = 1, CLONE = 2, SPLIT = 3 };
+
+/* Decides prune / clone / split for every Gaussian. */
+static vw_status classify(unsigned char *what, vw_densify_report *rep, const vw_gaussians *p,
+                          const vw_densify_state *st, const vw_densify_options *o, long step, float extent) {
+    int n = p->n, n_keep = 0, n_cand = 0;
+    int size_rules = o->reset_every > 0 && step > o->reset_every;
+    float log_world_max = o->prune_world_scale > 0 ? logf(o->prune_world_scale * extent) : INFINITY;
+    float log_split = logf(o->size_threshold * extent);
+    candidate *cand = malloc((size_t)(n > 0 ? n : 1) * sizeof *cand);
+    if (!cand) return VW_ERR_NOMEM;
+    for (int i = 0; i < n; i++) {
+        float opacity = vw_sigmoidf(vw_opacity(p)[i]);
+        int prune = o->prune_opacity > 0 && opacity < o->prune_opacity;
+        if (size_rules) {
+            prune |= max_log_scale(p, i) > log_world_max;
+            prune |= o->prune_screen_size > 0 && step < o->stop_screen_size_at && st->max_screen[i] > o->prune_screen_size;
+        }
+        what[i] = prune ? PRUNE : KEEP;
+        if (prune) continue;
+        n_keep++;
+        float avg = st->vis_count[i] > 0 ? st->grad_sum[i] / (float)st->vis_count[i] : 0.0f;
+        if (avg > o->grad_threshold) cand[n_cand++] = (candidate){avg, i};
+    }
+    qsort(cand, (size_t)n_cand, sizeof *cand, by_grad_desc);
+    long budget = (long)o->max_gaussians - n_keep;
+    for (int c = 0; c < n_cand; c++) {
+        int i = cand[c].index, split = max_log_scale(p, i) > log_split;
+        int cost = split ? o->n_split - 1 : 1;
+        if (cost > budget) {
+            rep->n_capped++;
+            continue;
+        }
+        budget -= cost;
+        what[i] = split ? SPLIT : CLONE;
+        if (split) rep->n_split++;
+        else rep->n_cloned++;
+    }
+    rep->n_pruned = n - n_keep;
+    free(cand);
+    return VW_OK;
+}
+
+/* One index list: kept originals (clone sources included) in order, then the clones, then
+ * n_split samples of every split source. Returns the new count; *n_base = kept originals. */
+static int build_index(int *index, int *n_base, const unsigned char *what, int n, int n_split) {
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (what[i] == KEEP || what[i] == CLONE) index[k++] = i;
+    *n_base = k;
+    for (int i = 0; i < n; i++)
+        if (what[i] == CLONE) index[k++] = i;
+    for (int i = 0; i < n; i++)
+        if (what[i] == SPLIT)
+            for (int s = 0; s < n_split; s++) index[k++] = i;
+    return k;
+}
+
+static void zero_rows(vw_gaussians *g, int from, int to) {
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        size_t w = (size_t)vw_group_width[k];
+        memset(g->group[k] + (size_t)from * w, 0, (size_t)(to - from) * w * sizeof(float));
+    }
+}
+
+/* Moves each split sample to a point drawn from its source Gaussian and shrinks it. */
+static void place_split_samples(vw_gaussians *p, int from, int to, float scale_div, vw_rng *rng) {
+    float log_div = logf(scale_div);
+    for (int i = from; i < to; i++) {
+        float *mu = vw_means(p) + 3 * (size_t)i, *ls = vw_log_scales(p) + 3 * (size_t)i, R[9], z[3], d[3];
+        vw_quat_to_mat3(R, vw_quats(p) + 4 * (size_t)i);
+        for (int a = 0; a < 3; a++) z[a] = vw_rng_normal(rng) * expf(ls[a]);
+        vw_mat3_mul_vec(d, R, z);
+        for (int a = 0; a < 3; a++) {
+            mu[a] += d[a];
+            ls[a] -= log_div;
+        }
+    }
+}
+
+static vw_status refine(vw_densify_report *rep, vw_gaussians *params, vw_adam *adam, vw_densify_state *st,
+                        const vw_densify_options *o, long step, float extent, vw_rng *rng, vw_error *err) {
+    int n = params->n;
+    unsigned char *what = malloc((size_t)(n > 0 ? n : 1));
+    int *index = malloc(((size_t)n * (size_t)(o->n_split > 2 ? o->n_split : 2) + 1) * sizeof *index);
+    vw_status s = VW_OK;
+    if (!what || !index || classify(what, rep, params, st, o, step, extent) != VW_OK) {
+        s = vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate densification lists for %d Gaussians", n);
+        goto done;
+    }
+    int n_base, n_new = build_index(index, &n_base, what, n, o->n_split);
+    if ((s = vw_gaussians_remap(params, index, n_new, err)) != VW_OK) goto done;
+    if ((s = vw_gaussians_remap(&adam->m, index, n_new, err)) != VW_OK) goto done;
+    if ((s = vw_gaussians_remap(&adam->v, index, n_new, err)) != VW_OK) goto done;
+    zero_rows(&adam->m, n_base, n_new);
+    zero_rows(&adam->v, n_base, n_new);
+    place_split_samples(params, n_base + rep->n_cloned, n_new, o->split_scale_div, rng);
+    rep->n_after = n_new;
+done:
+    free(what);
+    free(index);
+    return s;
+}
+
+static void reset_opacity(vw_gaussians *params, vw_adam *adam, float value) {
+    float cap = vw_logitf(value);
+    float *op = vw_opacity(params);
+    for (int i = 0; i < params->n; i++)
+        if (op[i] > cap) op[i] = cap;
+    memset(vw_opacity(&adam->m), 0, (size_t)params->n * sizeof(float));
+    memset(vw_opacity(&adam->v), 0, (size_t)params->n * sizeof(float));
+}
+
+vw_status vw_densify_step(vw_densify_report *rep, vw_gaussians *params, vw_adam *adam, vw_densify_state *st,
+                          const vw_densify_options *o, long step, float extent, vw_rng *rng, vw_error *err) {
+    memset(rep, 0, sizeof *rep);
+    rep->n_before = rep->n_after = params->n;
+    int in_range = o->stop_step > 0 && step > o->start_step && step <= o->stop_step;
+    int do_refine = in_range && step % o->refine_every == 0;
+    int do_reset = o->reset_every > 0 && o->stop_step > 0 && step <= o->stop_step && step % o->reset_every == 0;
+    if (do_refine) {
+        vw_status s = refine(rep, params, adam, st, o, step, extent, rng, err);
+        if (s != VW_OK) return s;
+        rep->refined = 1;
+    }
+    if (do_reset) {
+        reset_opacity(params, adam, o->reset_opacity);
+        rep->reset = 1;
+    }
+    if (do_refine || do_reset) return vw_densify_state_reset(st, params->n, err);
+    return VW_OK;
+}
