@@ -3,9 +3,12 @@
  * Forward (raster_forward.c): project each Gaussian (EWA Jacobian, +0.3 px low-pass on the 2D
  * covariance), cull outside the frustum and before the near plane, evaluate SH colour (degree
  * 0..sh_degree) from the camera centre, bin into 16x16 tiles, sort each tile's list by depth, and
- * composite front to back: alpha_i = min(0.99, opacity * exp(-power)), skipped when < 1/255,
- * stop once T < 1e-4, then C = sum T_i alpha_i c_i + T_final * background.
- * Outputs colour, alpha (1 - T_final) and depth (sum T_i alpha_i z_i).
+ * composite front to back: alpha_i = min(0.99, opacity * exp(power)) with power =
+ * -0.5 (a dx^2 + c dy^2) - b dx dy <= 0, skipped when < 1/255, stop before T would fall under
+ * 1e-4 (that Gaussian is left out, as in 3DGS), then C = sum T_i alpha_i c_i + T_final * background.
+ * Outputs colour, alpha (1 - T_final) and depth (sum T_i alpha_i z_i, z the camera depth of the mean).
+ * Pixel (px, py) is sampled at (px + 0.5, py + 0.5) in the coordinates of cx, cy; a mean projects to
+ * (fx x/z + cx, fy y/z + cy) (gsplat's convention). Details: raster_internal.h.
  *
  * Backward (raster_backward.c): from dL/dcolour (and optionally dL/dalpha) back through the
  * compositing, the 2D conic, the projection to means, log-scales, quaternions, opacity logits and
@@ -33,6 +36,7 @@
 typedef struct vw_raster_settings {
     int sh_degree;       /* active SH degree, 0..3 */
     float background[3]; /* composited behind the splat */
+    int no_backward;     /* 1: render only; the forward skips sizing the backward's work buffer */
 } vw_raster_settings;
 
 /* What the forward produces and what the backward reads: the outputs, per-Gaussian projections,

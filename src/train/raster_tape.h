@@ -1,0 +1,104 @@
+/* raster_tape.h: what vw_raster_forward leaves for vw_raster_backward (and the tests).
+ *
+ * The forward fills every field; the backward reads the tape through a const pointer and writes
+ * only into `work`, a buffer the forward already sized (so the backward never allocates and
+ * cannot fail). Buffers grow when a forward needs more and are kept between calls.
+ *
+ * Intersections: each visible Gaussian g covers the tiles of its rect; its k-th tile (rect in row
+ * order) is intersection gauss_isect[isect_start[g] + k], a position in tile_ids. Each tile's
+ * range [tile_start[t], tile_start[t+1]) of tile_ids lists its Gaussians front to back (a stable
+ * depth sort, so ties keep index order, the same order as the reference). */
+#ifndef VW_RASTER_TAPE_H
+#define VW_RASTER_TAPE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "train/raster.h"
+#include "train/raster_internal.h"
+
+/* Per intersection the backward's compositing writes these partial gradients (one slot per tile
+ * and Gaussian, so no two tasks ever write the same float); a per-Gaussian pass then sums a
+ * Gaussian's slots in tile order. The result does not depend on threads or scheduling. */
+enum {
+    VW__P_MEAN2D_X,
+    VW__P_MEAN2D_Y,
+    VW__P_CONIC_A,
+    VW__P_CONIC_B,
+    VW__P_CONIC_C,
+    VW__P_OPACITY, /* dL/d(opacity after the sigmoid) */
+    VW__P_COLOR_R,
+    VW__P_COLOR_G,
+    VW__P_COLOR_B,
+    VW__P_COUNT
+};
+
+typedef struct vw__raster_work {
+    float *partial; /* [n_isect][VW__P_COUNT] */
+    size_t cap_partial;
+} vw__raster_work;
+
+/* The depth-sort chunks of the binning: each chunk counts and fills its own per-tile cursors. */
+#define VW__BIN_CHUNKS 16
+
+struct vw_raster_tape {
+    /* what the last forward was given */
+    int n; /* Gaussians */
+    vw__cam cam;
+    vw_raster_settings settings;
+    int width, height, tiles_x, tiles_y, n_tiles;
+
+    /* per Gaussian [n] (meaningful where radii > 0) */
+    float *mean2d;    /* [n][2] pixels */
+    float *conic;     /* [n][3] */
+    float *ext;       /* [n][2] half-extents of the alpha >= 1/255 box, see vw__alpha_extent */
+    float *depth;     /* [n] camera z */
+    float *opacity;   /* [n] sigmoid of the logit */
+    float *color;     /* [n][3] SH colour after the clamp at 0 */
+    uint8_t *clamped; /* [n] bit k: channel k was clamped */
+    int *radii;       /* [n] pixels, 0 when culled (off screen, behind the near plane) */
+    int *rect;        /* [n][4] tile rect x0 y0 x1 y1 (exclusive) */
+    int *isect_start; /* [n + 1] prefix sums of the tile counts */
+    size_t cap_n;
+
+    /* visible Gaussians front to back */
+    int n_visible;
+    int *order;         /* [n_visible] */
+    int *order_tmp;     /* [n] radix sort work */
+    uint32_t *keys;     /* [n] */
+    uint32_t *keys_tmp; /* [n] */
+
+    /* tiles */
+    int n_isect;
+    int *tile_start;  /* [n_tiles + 1] */
+    int *chunk_count; /* [VW__BIN_CHUNKS][n_tiles]: counts, then cursors */
+    size_t cap_tiles;
+    int *tile_ids;    /* [n_isect] Gaussian index */
+    int *gauss_isect; /* [n_isect] */
+    size_t cap_isect;
+
+    /* per pixel [height][width] */
+    float *rgb;       /* [h][w][3] */
+    float *alpha;     /* 1 - final_T */
+    float *out_depth; /* sum of T_i alpha_i z_i */
+    float *final_T;   /* transmittance after the last contributor */
+    int *n_contrib;   /* 1 + tile-list index of the last contributing Gaussian, 0 for none */
+    size_t cap_px;
+
+    vw__raster_work *work; /* the backward's scratch, sized by the forward */
+};
+
+/* Shared by forward and backward: the pixel columns [*a, *b) (or rows) of the tile range
+ * [lo, hi) whose centres p + 0.5 lie in [m - e, m + e]. Empty when e < 0. */
+static inline void vw__pixel_span(int *a, int *b, float m, float e, int lo, int hi) {
+    float fa = ceilf(m - e - 0.5f), fb = floorf(m + e - 0.5f) + 1.0f;
+    fa = fminf(fmaxf(fa, (float)lo), (float)hi);
+    fb = fminf(fmaxf(fb, (float)lo), (float)hi);
+    *a = (int)fa;
+    *b = e < 0.0f ? *a : (int)fb;
+}
+
+/* The splat's alpha, VW_ALPHA_MAX at most; one definition for forward and backward. */
+static inline float vw__splat_alpha(float opacity, float power) { return fminf(VW_ALPHA_MAX, opacity * expf(power)); }
+
+#endif

@@ -1,0 +1,182 @@
+/* Tests of the forward rasterizer: the tiled path against the double-precision reference on random
+ * small scenes (Gaussians behind the camera, at the near plane, off screen, huge and tiny; SH
+ * degrees 0..3; image sizes that are not multiples of the tile), culling, and thread invariance. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/pool.h"
+#include "raster_scenes.h"
+#include "train/raster.h"
+#include "vw_test.h"
+
+#define MATCH_TOL 1e-5
+
+typedef struct diff3 {
+    double rgb, alpha, depth;
+} diff3;
+
+static diff3 compare_to_reference(const vw_raster_out *out, const vw_gaussians *g, const vw_camera *cam,
+                                  const vw_raster_settings *s) {
+    size_t px = (size_t)cam->width * cam->height;
+    float *rgb = malloc(3 * px * sizeof(float)), *alpha = malloc(px * sizeof(float)), *depth = malloc(px * sizeof(float));
+    diff3 d = {1e30, 1e30, 1e30};
+    if (!rgb || !alpha || !depth) goto done;
+    vw_raster_reference(rgb, alpha, depth, g, cam, s);
+    d.rgb = d.alpha = d.depth = 0;
+    for (size_t i = 0; i < px; i++) {
+        for (int c = 0; c < 3; c++) d.rgb = fmax(d.rgb, fabs((double)rgb[3 * i + c] - out->rgb[3 * i + c]));
+        d.alpha = fmax(d.alpha, fabs((double)alpha[i] - out->alpha[i]));
+        d.depth = fmax(d.depth, fabs((double)depth[i] - out->depth[i]));
+        if (!(rgb[3 * i] == rgb[3 * i])) d.rgb = 1e30; /* NaN: the reference could not allocate */
+    }
+done:
+    free(rgb), free(alpha), free(depth);
+    return d;
+}
+
+static void check_scene(int seed, int n, int width, int height, int degree, scene_kind kind, vw_pool *pool) {
+    scene_rng r = {(uint64_t)seed * 7919u + 17u};
+    vw_camera cam;
+    scene_camera(&cam, &r, width, height);
+    vw_gaussians g;
+    vw_error err;
+    VW_REQUIRE_OK(vw_gaussians_init(&g, n, n, &err), &err);
+    scene_fill(&g, &r, &cam, kind, 4.0);
+    vw_raster_settings s = {degree, {0.2f, 0.5f, 0.9f}, 0};
+    vw_raster_tape *tape = vw_raster_tape_new();
+    VW_REQUIRE(tape);
+    vw_raster_out out;
+    VW_CHECK_OK(vw_raster_forward(&out, tape, &g, &cam, &s, pool, &err), &err);
+    diff3 d = compare_to_reference(&out, &g, &cam, &s);
+    printf("  seed %d n %d %dx%d deg %d kind %d: visible %d, max |diff| rgb %.2g alpha %.2g depth %.2g\n", seed, n,
+           width, height, degree, (int)kind, out.n_visible, d.rgb, d.alpha, d.depth);
+    VW_CHECK(d.rgb <= MATCH_TOL);
+    VW_CHECK(d.alpha <= MATCH_TOL);
+    VW_CHECK(d.depth <= MATCH_TOL);
+    /* The scene is not trivial: something is drawn, something is culled. */
+    double sum_alpha = 0;
+    for (int i = 0; i < width * height; i++) sum_alpha += out.alpha[i];
+    VW_CHECK(sum_alpha > 0.05 * width * height);
+    VW_CHECK(out.n_visible > 0 && out.n_visible <= n);
+    vw_raster_tape_free(tape);
+    vw_gaussians_free(&g);
+}
+
+static void test_tiled_matches_reference(void) {
+    vw_pool *pool = vw_pool_new(2);
+    VW_REQUIRE(pool);
+    int seed = 1;
+    for (int degree = 0; degree <= 3; degree++) {
+        check_scene(seed++, 40, 64, 48, degree, SCENE_PLAIN, pool);
+        check_scene(seed++, 120, 77, 53, degree, SCENE_MIXED, pool);
+    }
+    check_scene(seed++, 400, 96, 80, 3, SCENE_MIXED, pool); /* dense: many pixels reach T < 1e-4 */
+    check_scene(seed++, 60, 16, 16, 2, SCENE_MIXED, NULL);  /* one tile, serial */
+    check_scene(seed++, 60, 5, 37, 1, SCENE_MIXED, pool);   /* thinner than a tile */
+    vw_pool_free(pool);
+}
+
+/* Culling: behind the camera, before the near plane, beyond the guard band, off the image. */
+static void test_culling(void) {
+    vw_camera cam;
+    scene_rng r = {5};
+    scene_camera(&cam, &r, 64, 64);
+    cam.cx = 32, cam.cy = 32;
+    vw_gaussians g;
+    vw_error err;
+    VW_REQUIRE_OK(vw_gaussians_init(&g, 6, 6, &err), &err);
+    const double p[6][3] = {
+        {0, 0, 3},                     /* in view */
+        {0, 0, -3},                    /* behind */
+        {0, 0, 0.5 * VW_NEAR_PLANE},   /* before the near plane */
+        {3.0 * 32 / cam.fx * 3, 0, 3}, /* beyond twice the frustum */
+        {1.7 * 32 / cam.fx * 3, 0, 3}, /* off the image by more than its radius, inside the band */
+        {0, 1.05 * 32 / cam.fy * 3, 3},/* just off the image, its radius reaches in */
+    };
+    for (int i = 0; i < 6; i++) {
+        scene_cam_to_world(vw_means(&g) + 3 * i, &cam, p[i]);
+        for (int k = 0; k < 3; k++) vw_log_scales(&g)[3 * i + k] = logf(0.05f);
+        vw_quats(&g)[4 * i] = 1;
+        vw_opacity(&g)[i] = 2;
+    }
+    vw_raster_settings s = {0, {0, 0, 0}, 0};
+    vw_raster_tape *tape = vw_raster_tape_new();
+    vw_raster_out out;
+    VW_REQUIRE_OK(vw_raster_forward(&out, tape, &g, &cam, &s, NULL, &err), &err);
+    VW_CHECK(out.radii[0] > 0);
+    VW_CHECK_INT(out.radii[1], 0);
+    VW_CHECK_INT(out.radii[2], 0);
+    VW_CHECK_INT(out.radii[3], 0);
+    VW_CHECK_INT(out.radii[4], 0);
+    VW_CHECK(out.radii[5] > 0);
+    VW_CHECK_INT(out.n_visible, 2);
+    /* The centre pixel sees Gaussian 0 over the black background. */
+    VW_CHECK(out.alpha[32 * 64 + 32] > 0.5f);
+    vw_raster_tape_free(tape);
+    vw_gaussians_free(&g);
+}
+
+/* 1 and 2 threads, and a reused tape, give bit-identical images. */
+static void test_threads_bitwise(void) {
+    scene_rng r = {99};
+    vw_camera cam;
+    scene_camera(&cam, &r, 120, 90);
+    vw_gaussians g;
+    vw_error err;
+    VW_REQUIRE_OK(vw_gaussians_init(&g, 3000, 3000, &err), &err);
+    scene_fill(&g, &r, &cam, SCENE_MIXED, 3.0);
+    vw_raster_settings s = {3, {1, 1, 1}, 0};
+    vw_pool *pool = vw_pool_new(2);
+    vw_raster_tape *t1 = vw_raster_tape_new(), *t2 = vw_raster_tape_new();
+    VW_REQUIRE(pool && t1 && t2);
+    vw_raster_out o1, o2;
+    VW_REQUIRE_OK(vw_raster_forward(&o1, t1, &g, &cam, &s, NULL, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(&o2, t2, &g, &cam, &s, pool, &err), &err);
+    size_t px = (size_t)cam.width * cam.height;
+    VW_CHECK(memcmp(o1.rgb, o2.rgb, 3 * px * sizeof(float)) == 0);
+    VW_CHECK(memcmp(o1.alpha, o2.alpha, px * sizeof(float)) == 0);
+    VW_CHECK(memcmp(o1.depth, o2.depth, px * sizeof(float)) == 0);
+    VW_CHECK(memcmp(o1.radii, o2.radii, (size_t)g.n * sizeof(int)) == 0);
+    /* Reuse a tape with fewer Gaussians, a different size, then the first again. */
+    vw_gaussians small = g;
+    small.n = 100;
+    vw_camera cam2 = cam;
+    cam2.width = 33, cam2.height = 20;
+    VW_REQUIRE_OK(vw_raster_forward(&o2, t2, &small, &cam2, &s, pool, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(&o2, t2, &g, &cam, &s, pool, &err), &err);
+    VW_CHECK(memcmp(o1.rgb, o2.rgb, 3 * px * sizeof(float)) == 0);
+    vw_raster_tape_free(t1);
+    vw_raster_tape_free(t2);
+    vw_pool_free(pool);
+    vw_gaussians_free(&g);
+}
+
+static void test_empty_and_bad_input(void) {
+    vw_camera cam;
+    scene_rng r = {3};
+    scene_camera(&cam, &r, 20, 10);
+    vw_gaussians g;
+    vw_error err;
+    VW_REQUIRE_OK(vw_gaussians_init(&g, 0, 4, &err), &err);
+    vw_raster_settings s = {0, {0.25f, 0.5f, 0.75f}, 0};
+    vw_raster_tape *tape = vw_raster_tape_new();
+    vw_raster_out out;
+    VW_REQUIRE_OK(vw_raster_forward(&out, tape, &g, &cam, &s, NULL, &err), &err);
+    VW_CHECK_INT(out.n_visible, 0);
+    VW_CHECK(out.rgb[0] == 0.25f && out.rgb[3 * 199 + 2] == 0.75f && out.alpha[57] == 0.0f);
+    s.sh_degree = 4;
+    VW_CHECK_FAILS(vw_raster_forward(&out, tape, &g, &cam, &s, NULL, &err), &err, VW_ERR_ARG, "SH degree 4");
+    s.sh_degree = 0;
+    cam.width = 0;
+    VW_CHECK_FAILS(vw_raster_forward(&out, tape, &g, &cam, &s, NULL, &err), &err, VW_ERR_VALUE, "image size");
+    vw_raster_tape_free(tape);
+    vw_gaussians_free(&g);
+}
+
+int main(void) {
+    VW_RUN(test_tiled_matches_reference);
+    VW_RUN(test_culling);
+    VW_RUN(test_threads_bitwise);
+    VW_RUN(test_empty_and_bad_input);
+    return vw_test_finish();
+}
