@@ -1,10 +1,36 @@
 /* regularizer.h: the veggie regularizer and veggie dropout (paper 3.1.1-3.1.3; SPEC.md).
  *
  * For a Gaussian with s = exp(log_scale): R_g = (sx/sy, sx/sz, sy/sz). For vegetable v and each of
- * the 6 axis permutations p, R_{v,p} is the same ratio vector of the permuted extents.
+ * the 6 axis permutations p, R_{v,p} is the same ratio vector of the permuted extents
+ * S_p = (S[perm[p][0]], S[perm[p][1]], S[perm[p][2]]).
  * D(g,v) = min_p |R_g - R_{v,p}|, v*(g) = argmin over the vegetables not dropped.
- * Loss = lambda * |(D(g, v*(g)))_g|_2 / sqrt(N)  (normalised so lambda does not depend on N).
- * v* and p* are fixed within a step; the gradient flows to the log-scales through the ratios.
+ * Loss = lambda * |(D(g, v*(g)))_g|_2 / sqrt(N) = lambda * sqrt(mean_g D^2): normalised so that
+ * lambda does not depend on the Gaussian count N.
+ * v* and p* are fixed within a step; the gradient flows to the log-scales through the ratios:
+ *   dL/dD_g = lambda D_g / (sqrt(N) |D|_2), dR_xy/dlog_sx = R_xy, dR_xy/dlog_sy = -R_xy, etc.
+ *
+ * Colour-aware assignment (color_weight w > 0): v* = argmin_v D(g,v) + w |c_g - m_v|_2, where
+ * c_g = clamp(0.5 + C0 * sh_dc) is the Gaussian's base colour and m_v the vegetable's mean colour
+ * (both sRGB in [0, 1]). Only the shape term D enters the loss and the statistics.
+ *
+ * Dropout (share of vegetable v = Gaussians assigned to v / N):
+ *   NONE:     no dropout.
+ *   SINGLE:   one round, as the paper wrote it: every vegetable whose share exceeds rho in the
+ *             first assignment is dropped (D = infinity for every Gaussian) and its Gaussians
+ *             reassigned once; a vegetable that then exceeds rho stays.
+ *   REPEATED: the default, and ours: rounds of "the most used vegetable over the cap keeps its
+ *             floor(rho N) best-fitting Gaussians and is dropped (D = infinity) for every other
+ *             Gaussian, which fall to their next choice among the vegetables not yet full", until
+ *             none exceeds rho. It guarantees the cap whenever n_veggies * rho >= 1 (else the last
+ *             open vegetable takes the rest; stats.max_share shows it). Dropping whole vegetables
+ *             repeatedly, the literal reading, cascades: measured on a thin-biased synthetic set
+ *             (tests/test_regularizer.c) it ended with one vegetable at 91 % and entropy 0.13,
+ *             worse than no dropout (0.65), so the drop is per Gaussian beyond the cap.
+ *             stats.dropped marks the full (closed) vegetables.
+ *
+ * Threads: work is split in fixed chunks of Gaussians (VW_VEGGIE_CHUNK), per-chunk sums reduced in
+ * chunk order, so results do not depend on the thread count.
+ * Owned by the veggie stage (regularizer.c); called by the trainer each step and by `veggify`.
  */
 #ifndef VW_REGULARIZER_H
 #define VW_REGULARIZER_H
@@ -15,16 +41,34 @@
 #include "core/pool.h"
 #include "veggie/catalog.h"
 
+#define VW_VEGGIE_CHUNK 4096
+#define VW_VEGGIE_N_PERMS 6
+
+/* vw_veggie_perms[p][j]: the vegetable axis placed along the Gaussian's axis j under permutation p.
+ * Permutations 1, 2 and 5 are odd (a placement must flip one axis to stay a proper rotation). */
+extern const uint8_t vw_veggie_perms[VW_VEGGIE_N_PERMS][3];
+/* 1 for the odd permutations, 0 for the even ones. */
+extern const uint8_t vw_veggie_perm_odd[VW_VEGGIE_N_PERMS];
+
 typedef enum vw_dropout {
-    VW_DROPOUT_REPEATED, /* drop the most used vegetable until none exceeds rho (default) */
+    VW_DROPOUT_REPEATED, /* cap every vegetable at rho, overflow to next choices (default) */
     VW_DROPOUT_SINGLE,   /* the paper's: drop once per step */
     VW_DROPOUT_NONE,
     VW_DROPOUT_COUNT
 } vw_dropout;
 
+/* "repeated", "single", "none" (the CLI's choice names, in enum order). */
+extern const char *const vw_dropout_name[VW_DROPOUT_COUNT];
+
+/* Defaults, and where they come from. */
+#define VW_VEGGIE_DEFAULT_LAMBDA 0.1f   /* PROVISIONAL: to be chosen by measurement with the trainer */
+#define VW_VEGGIE_DEFAULT_START 100     /* paper 3.1.1 */
+#define VW_VEGGIE_DEFAULT_RHO (1.0f / 6.0f) /* paper 3.1.3 */
+#define VW_VEGGIE_DEFAULT_TOLERANCE 0.1f /* "fits": ratios within 0.1 (about 10 %) of the vegetable's */
+
 typedef struct vw_veggie_options {
     float lambda;        /* loss weight */
-    int start_step;      /* first step with the loss on (paper: 100) */
+    int start_step;      /* first step with the loss on (paper: 100); applied by the caller */
     float rho;           /* dropout cap on any vegetable's share (paper: 1/6) */
     vw_dropout dropout;
     float color_weight;  /* > 0: add colour distance to D for assignment (colour-aware option) */
@@ -36,16 +80,27 @@ void vw_veggie_options_default(vw_veggie_options *o);
 
 typedef struct vw_veggie_stats {
     int n_veggies;
-    int counts[256];     /* per vegetable */
+    int counts[VW_CATALOG_MAX];   /* per vegetable */
     float max_share;     /* share of the most used vegetable */
     float mean_d, median_d;
     float frac_fit;      /* share with D <= tolerance */
     float entropy_norm;  /* entropy of the distribution / log(n_veggies) */
+    float loss;          /* the value vw_veggie_step returned */
+    int n_rounds;        /* assignment rounds (1 + dropout rounds) */
+    int n_dropped;       /* vegetables dropped this step */
+    uint8_t dropped[VW_CATALOG_MAX]; /* 1 where dropped */
 } vw_veggie_stats;
+
+/* The ratio vector (sx/sy, sx/sz, sy/sz) of three positive sizes. */
+void vw_veggie_ratios(float r[3], const float s[3]);
+/* min over the 6 permutations p of |r - R(S_p)|, and that p in *perm (may be NULL). */
+float vw_veggie_distance(int *perm, const float r[3], const float extents[3]);
 
 /* Assigns every Gaussian its vegetable and permutation (with dropout), returns the loss, and
  * accumulates its gradient into d_log_scales [n][3] when not NULL. veggie [n], perm [n] outputs.
- * stats may be NULL. */
+ * stats may be NULL. c->n in [1, VW_CATALOG_MAX]. Allocates its work buffers per call (about
+ * 13 bytes per Gaussian, 4 more with stats for the median); returns NAN, outputs unspecified,
+ * if they cannot be allocated. */
 float vw_veggie_step(float *d_log_scales, int16_t *veggie, uint8_t *perm, vw_veggie_stats *stats,
                      const vw_gaussians *g, const vw_catalog *c, const vw_veggie_options *o, vw_pool *pool);
 
