@@ -43,6 +43,7 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 find_package(embree 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(GIF REQUIRED)
 
 # The core library: every stage of the pipeline. The CLI, tests and benchmarks link it.
 # Every src/<stage>/*.c but the CLI's.
@@ -50,7 +51,7 @@ file(GLOB_RECURSE VW_CORE_SOURCES CONFIGURE_DEPENDS src/*.c)
 list(FILTER VW_CORE_SOURCES EXCLUDE REGEX "/src/cli/")
 add_library(vwcore STATIC ${VW_CORE_SOURCES})
 target_include_directories(vwcore PUBLIC src)
-target_link_libraries(vwcore PUBLIC PkgConfig::CJSON PkgConfig::STB PkgConfig::ASSIMP embree Threads::Threads m)
+target_link_libraries(vwcore PUBLIC PkgConfig::CJSON PkgConfig::STB PkgConfig::ASSIMP embree GIF::GIF Threads::Threads m)
 
 file(GLOB VW_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.c)
 add_executable(veggie ${VW_CLI_SOURCES})

@@ -1,0 +1,329 @@
+/* embree_scene.c: every Embree call of the program (rt.h). */
+#include <assert.h>
+#include <embree3/rtcore.h>
+#include <math.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "render/rt.h"
+
+typedef struct proto {
+    RTCScene scene[2];   /* full, low (low == full when the vegetable has no low mesh) */
+    const vw_mesh *mesh[2];
+    float lo[3], hi[3];  /* local box of both meshes */
+    float radius;        /* half the box diagonal: the size used for the level of detail */
+} proto;
+
+struct vw_rt {
+    RTCDevice device;
+    RTCScene top;
+    const vw_world *w;
+    proto *protos;       /* [catalog n] */
+    float *inv;          /* [n][12] world -> local: 3x3 row-major, then translation */
+    float eye[3], focal_px, lod_pixels;
+    atomic_llong embree_bytes;
+    size_t own_bytes;
+};
+
+/* Our context: Embree's first, so the callbacks can find the tracer from the one they are given. */
+typedef struct rt_context {
+    struct RTCIntersectContext ctx;
+    const vw_rt *rt;
+} rt_context;
+
+static bool memory_monitor(void *user, ssize_t bytes, bool post) {
+    (void)post;
+    atomic_fetch_add((atomic_llong *)user, (long long)bytes);
+    return true;
+}
+
+static RTCScene mesh_scene(RTCDevice dev, const vw_mesh *m) {
+    RTCScene s = rtcNewScene(dev);
+    RTCGeometry geo = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+    /* Embree reads vertices as 16-byte loads: the last vertex needs 4 bytes of padding after it,
+     * which a shared buffer of our own (positions are packed xyz) cannot promise; copy instead. */
+    float *v = rtcSetNewGeometryBuffer(geo, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                       (size_t)m->n_vertices);
+    unsigned *t = rtcSetNewGeometryBuffer(geo, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+                                          (size_t)m->n_triangles);
+    if (!v || !t) {
+        rtcReleaseGeometry(geo);
+        rtcReleaseScene(s);
+        return NULL;
+    }
+    memcpy(v, m->positions, (size_t)m->n_vertices * 3 * sizeof(float));
+    memcpy(t, m->indices, (size_t)m->n_triangles * 3 * sizeof(unsigned));
+    rtcSetGeometryBuildQuality(geo, RTC_BUILD_QUALITY_HIGH); /* tiny meshes traced millions of times */
+    rtcCommitGeometry(geo);
+    rtcAttachGeometry(s, geo);
+    rtcReleaseGeometry(geo);
+    rtcSetSceneBuildQuality(s, RTC_BUILD_QUALITY_HIGH);
+    rtcCommitScene(s);
+    return s;
+}
+
+static int use_low(const vw_rt *rt, const vw_instance *in, const proto *p) {
+    if (rt->lod_pixels <= 0 || p->scene[1] == p->scene[0]) return 0;
+    float dx = in->pos[0] - rt->eye[0], dy = in->pos[1] - rt->eye[1], dz = in->pos[2] - rt->eye[2];
+    float s = fmaxf(in->scale[0], fmaxf(in->scale[1], in->scale[2])) * p->radius;
+    float size = 2 * s * rt->focal_px;
+    return size * size < rt->lod_pixels * rt->lod_pixels * (dx * dx + dy * dy + dz * dz);
+}
+
+static void to_local(float o[3], float d[3], const float *inv, const float org[3], const float dir[3]) {
+    for (int r = 0; r < 3; r++) {
+        o[r] = inv[3 * r] * org[0] + inv[3 * r + 1] * org[1] + inv[3 * r + 2] * org[2] + inv[9 + r];
+        d[r] = inv[3 * r] * dir[0] + inv[3 * r + 1] * dir[1] + inv[3 * r + 2] * dir[2];
+    }
+}
+
+static void inst_bounds(const struct RTCBoundsFunctionArguments *args) {
+    const vw_rt *rt = args->geometryUserPtr;
+    const vw_instance *in = &rt->w->inst[args->primID];
+    const proto *p = &rt->protos[in->veggie];
+    float lo[3], hi[3];
+    for (int r = 0; r < 3; r++) {
+        float cen = in->pos[r], half = 0;
+        for (int c = 0; c < 3; c++) {
+            float m = in->rot[3 * r + c] * in->scale[c];
+            cen += m * 0.5f * (p->lo[c] + p->hi[c]);
+            half += fabsf(m) * 0.5f * (p->hi[c] - p->lo[c]);
+        }
+        lo[r] = cen - half, hi[r] = cen + half;
+    }
+    struct RTCBounds *b = args->bounds_o;
+    b->lower_x = lo[0], b->lower_y = lo[1], b->lower_z = lo[2];
+    b->upper_x = hi[0], b->upper_y = hi[1], b->upper_z = hi[2];
+}
+
+static void inst_intersect(const struct RTCIntersectFunctionNArguments *args) {
+    assert(args->N == 1); /* we only trace single rays */
+    if (!args->valid[0]) return;
+    const vw_rt *rt = ((const rt_context *)args->context)->rt;
+    struct RTCRayHit *rh = (struct RTCRayHit *)args->rayhit;
+    const vw_instance *in = &rt->w->inst[args->primID];
+    const proto *p = &rt->protos[in->veggie];
+    int low = use_low(rt, in, p);
+    struct RTCRayHit loc;
+    float o[3], d[3], org[3] = {rh->ray.org_x, rh->ray.org_y, rh->ray.org_z}, dir[3] = {rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z};
+    /* An affine map keeps the ray parameter: t in the instance frame is t in the world. */
+    to_local(o, d, rt->inv + 12 * (size_t)args->primID, org, dir);
+    loc.ray.org_x = o[0], loc.ray.org_y = o[1], loc.ray.org_z = o[2];
+    loc.ray.dir_x = d[0], loc.ray.dir_y = d[1], loc.ray.dir_z = d[2];
+    loc.ray.tnear = rh->ray.tnear, loc.ray.tfar = rh->ray.tfar;
+    loc.ray.mask = 0xFFFFFFFFu, loc.ray.flags = 0, loc.ray.time = 0, loc.ray.id = 0;
+    loc.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    loc.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rt_context inner;
+    rtcInitIntersectContext(&inner.ctx);
+    inner.rt = rt;
+    rtcIntersect1(p->scene[low], &inner.ctx, &loc);
+    if (loc.hit.geomID == RTC_INVALID_GEOMETRY_ID || !(loc.ray.tfar < rh->ray.tfar)) return;
+    rh->ray.tfar = loc.ray.tfar;
+    rh->hit.u = loc.hit.u, rh->hit.v = loc.hit.v;
+    rh->hit.Ng_x = loc.hit.Ng_x, rh->hit.Ng_y = loc.hit.Ng_y, rh->hit.Ng_z = loc.hit.Ng_z;
+    rh->hit.primID = loc.hit.primID;
+    rh->hit.geomID = args->geomID;
+    rh->hit.instID[0] = args->primID;   /* the instance */
+    rh->ray.id = (unsigned)low;         /* which mesh was traced, for shading */
+}
+
+static void inst_occluded(const struct RTCOccludedFunctionNArguments *args) {
+    assert(args->N == 1);
+    if (!args->valid[0]) return;
+    const vw_rt *rt = ((const rt_context *)args->context)->rt;
+    struct RTCRay *ray = (struct RTCRay *)args->ray;
+    const vw_instance *in = &rt->w->inst[args->primID];
+    const proto *p = &rt->protos[in->veggie];
+    int low = use_low(rt, in, p);
+    struct RTCRay loc;
+    float o[3], d[3], org[3] = {ray->org_x, ray->org_y, ray->org_z}, dir[3] = {ray->dir_x, ray->dir_y, ray->dir_z};
+    to_local(o, d, rt->inv + 12 * (size_t)args->primID, org, dir);
+    loc.org_x = o[0], loc.org_y = o[1], loc.org_z = o[2];
+    loc.dir_x = d[0], loc.dir_y = d[1], loc.dir_z = d[2];
+    loc.tnear = ray->tnear, loc.tfar = ray->tfar;
+    loc.mask = 0xFFFFFFFFu, loc.flags = 0, loc.time = 0, loc.id = 0;
+    rt_context inner;
+    rtcInitIntersectContext(&inner.ctx);
+    inner.rt = rt;
+    rtcOccluded1(p->scene[low], &inner.ctx, &loc);
+    if (loc.tfar < 0) ray->tfar = -INFINITY; /* Embree's "occluded" mark */
+}
+
+static void local_box(float lo[3], float hi[3], const vw_mesh *m) {
+    for (int v = 0; v < m->n_vertices; v++)
+        for (int a = 0; a < 3; a++) {
+            lo[a] = fminf(lo[a], m->positions[3 * v + a]);
+            hi[a] = fmaxf(hi[a], m->positions[3 * v + a]);
+        }
+}
+
+static int invert_instance(float inv[12], const vw_instance *in) {
+    /* M = rot * diag(scale): M^-1 = diag(1/scale) rot^T; translation -M^-1 pos. */
+    for (int c = 0; c < 3; c++)
+        if (!(in->scale[c] > 0) || !isfinite(in->scale[c])) return -1;
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) inv[3 * r + c] = in->rot[3 * c + r] / in->scale[r];
+    for (int r = 0; r < 3; r++) inv[9 + r] = -(inv[3 * r] * in->pos[0] + inv[3 * r + 1] * in->pos[1] + inv[3 * r + 2] * in->pos[2]);
+    return 0;
+}
+
+vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
+    *out = NULL;
+    vw_rt *rt = calloc(1, sizeof *rt);
+    if (!rt) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the ray tracer");
+    rt->w = w;
+    atomic_init(&rt->embree_bytes, 0);
+    rt->device = rtcNewDevice("verbose=0");
+    if (!rt->device) {
+        free(rt);
+        return vw_error_set(err, VW_ERR_UNSUPPORTED, NULL, "Embree: cannot create a device (error %d)",
+                            (int)rtcGetDeviceError(NULL));
+    }
+    rtcSetDeviceMemoryMonitorFunction(rt->device, memory_monitor, &rt->embree_bytes);
+    int nv = w->catalog->n;
+    rt->protos = calloc((size_t)(nv > 0 ? nv : 1), sizeof *rt->protos);
+    rt->inv = malloc((size_t)(w->n > 0 ? w->n : 1) * 12 * sizeof *rt->inv);
+    if (!rt->protos || !rt->inv) {
+        vw_rt_free(rt);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d instances", w->n);
+    }
+    rt->own_bytes = (size_t)nv * sizeof *rt->protos + (size_t)w->n * 12 * sizeof(float);
+    /* Only the vegetables some instance uses get a prototype. */
+    char *used = calloc((size_t)(nv > 0 ? nv : 1), 1);
+    if (!used) {
+        vw_rt_free(rt);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory");
+    }
+    for (int i = 0; i < w->n; i++) used[w->inst[i].veggie] = 1;
+    for (int v = 0; v < nv; v++) {
+        const vw_vegetable *veg = &w->catalog->items[v];
+        proto *p = &rt->protos[v];
+        if (!used[v]) continue;
+        if (veg->mesh.n_triangles <= 0) {
+            free(used);
+            vw_rt_free(rt);
+            return vw_error_set(err, VW_ERR_VALUE, veg->name, "vegetable %d has an empty mesh", v);
+        }
+        for (int a = 0; a < 3; a++) p->lo[a] = INFINITY, p->hi[a] = -INFINITY;
+        p->mesh[0] = &veg->mesh;
+        p->scene[0] = mesh_scene(rt->device, &veg->mesh);
+        local_box(p->lo, p->hi, &veg->mesh);
+        if (veg->mesh_low.n_triangles > 0) {
+            p->mesh[1] = &veg->mesh_low;
+            p->scene[1] = mesh_scene(rt->device, &veg->mesh_low);
+            local_box(p->lo, p->hi, &veg->mesh_low);
+        } else {
+            p->mesh[1] = p->mesh[0];
+            p->scene[1] = p->scene[0];
+        }
+        float dx = p->hi[0] - p->lo[0], dy = p->hi[1] - p->lo[1], dz = p->hi[2] - p->lo[2];
+        p->radius = 0.5f * sqrtf(dx * dx + dy * dy + dz * dz);
+        if (!p->scene[0] || !p->scene[1]) {
+            free(used);
+            vw_rt_free(rt);
+            return vw_error_set(err, VW_ERR_NOMEM, veg->name, "Embree: cannot build the prototype (error %d)",
+                                (int)rtcGetDeviceError(rt->device));
+        }
+    }
+    free(used);
+    for (int i = 0; i < w->n; i++)
+        if (invert_instance(rt->inv + 12 * (size_t)i, &w->inst[i]) != 0) {
+            vw_rt_free(rt);
+            return vw_error_set(err, VW_ERR_VALUE, NULL, "instance %d: scale %g %g %g is not positive and finite", i,
+                                w->inst[i].scale[0], w->inst[i].scale[1], w->inst[i].scale[2]);
+        }
+    rt->top = rtcNewScene(rt->device);
+    /* FACTS.md: a compact top-level scene saves 10-20 B an instance at no cost. */
+    rtcSetSceneFlags(rt->top, RTC_SCENE_FLAG_COMPACT);
+    rtcSetSceneBuildQuality(rt->top, RTC_BUILD_QUALITY_MEDIUM);
+    if (w->n > 0) {
+        RTCGeometry geo = rtcNewGeometry(rt->device, RTC_GEOMETRY_TYPE_USER);
+        rtcSetGeometryUserPrimitiveCount(geo, (unsigned)w->n);
+        rtcSetGeometryUserData(geo, rt);
+        rtcSetGeometryBoundsFunction(geo, inst_bounds, rt);
+        rtcSetGeometryIntersectFunction(geo, inst_intersect);
+        rtcSetGeometryOccludedFunction(geo, inst_occluded);
+        rtcCommitGeometry(geo);
+        rtcAttachGeometry(rt->top, geo);
+        rtcReleaseGeometry(geo);
+    }
+    rtcCommitScene(rt->top);
+    enum RTCError e = rtcGetDeviceError(rt->device);
+    if (e != RTC_ERROR_NONE) {
+        vw_rt_free(rt);
+        return vw_error_set(err, e == RTC_ERROR_OUT_OF_MEMORY ? VW_ERR_NOMEM : VW_ERR_UNSUPPORTED, NULL,
+                            "Embree: building the instance scene failed (error %d)", (int)e);
+    }
+    *out = rt;
+    return VW_OK;
+}
+
+void vw_rt_free(vw_rt *rt) {
+    if (!rt) return;
+    if (rt->top) rtcReleaseScene(rt->top);
+    if (rt->protos)
+        for (int v = 0; v < rt->w->catalog->n; v++) {
+            proto *p = &rt->protos[v];
+            if (p->scene[1] && p->scene[1] != p->scene[0]) rtcReleaseScene(p->scene[1]);
+            if (p->scene[0]) rtcReleaseScene(p->scene[0]);
+        }
+    free(rt->protos);
+    free(rt->inv);
+    if (rt->device) rtcReleaseDevice(rt->device);
+    free(rt);
+}
+
+void vw_rt_set_view(vw_rt *rt, const float eye[3], float focal_px, float lod_pixels) {
+    memcpy(rt->eye, eye, sizeof rt->eye);
+    rt->focal_px = focal_px;
+    rt->lod_pixels = lod_pixels;
+}
+
+int vw_rt_intersect(const vw_rt *rt, vw_rt_hit *hit, const float org[3], const float dir[3], float tnear, float tfar) {
+    struct RTCRayHit rh;
+    rh.ray.org_x = org[0], rh.ray.org_y = org[1], rh.ray.org_z = org[2];
+    rh.ray.dir_x = dir[0], rh.ray.dir_y = dir[1], rh.ray.dir_z = dir[2];
+    rh.ray.tnear = tnear, rh.ray.tfar = tfar;
+    rh.ray.mask = 0xFFFFFFFFu, rh.ray.flags = 0, rh.ray.time = 0, rh.ray.id = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rt_context c;
+    rtcInitIntersectContext(&c.ctx);
+    c.rt = rt;
+    rtcIntersect1(rt->top, &c.ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+        hit->inst = -1;
+        return 0;
+    }
+    hit->t = rh.ray.tfar;
+    hit->inst = (int)rh.hit.instID[0];
+    hit->prim = (int)rh.hit.primID;
+    hit->low = (int)rh.ray.id;
+    hit->u = rh.hit.u, hit->v = rh.hit.v;
+    hit->ng[0] = rh.hit.Ng_x, hit->ng[1] = rh.hit.Ng_y, hit->ng[2] = rh.hit.Ng_z;
+    return 1;
+}
+
+int vw_rt_occluded(const vw_rt *rt, const float org[3], const float dir[3], float tnear, float tfar) {
+    struct RTCRay r;
+    r.org_x = org[0], r.org_y = org[1], r.org_z = org[2];
+    r.dir_x = dir[0], r.dir_y = dir[1], r.dir_z = dir[2];
+    r.tnear = tnear, r.tfar = tfar;
+    r.mask = 0xFFFFFFFFu, r.flags = 0, r.time = 0, r.id = 0;
+    rt_context c;
+    rtcInitIntersectContext(&c.ctx);
+    c.rt = rt;
+    rtcOccluded1(rt->top, &c.ctx, &r);
+    return r.tfar < 0;
+}
+
+size_t vw_rt_bytes(const vw_rt *rt) {
+    long long e = atomic_load(&((vw_rt *)rt)->embree_bytes);
+    return rt->own_bytes + (size_t)(e > 0 ? e : 0);
+}
+
+const vw_mesh *vw_rt_hit_mesh(const vw_rt *rt, const vw_rt_hit *hit) {
+    return rt->protos[rt->w->inst[hit->inst].veggie].mesh[hit->low ? 1 : 0];
+}

@@ -1,0 +1,384 @@
+/* render.c: the shading integrator (render.h). */
+#include <math.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+#include <xmmintrin.h>
+
+#include "render/render.h"
+#include "render/rt.h"
+
+/* Lighting defaults: a warm sun at 50 degrees and a blue-white sky, balanced by eye so that a
+ * mid-grey lit face reads about 0.75 in sRGB and shadows keep detail. */
+#define VW_SUN_INTENSITY_DEFAULT 2.2f
+#define VW_SKY_INTENSITY_DEFAULT 0.9f
+#define VW_SUN_ELEVATION_DEFAULT 50.0f
+#define VW_SUN_AZIMUTH_DEFAULT 35.0f
+#define VW_SUN_RADIUS_DEG 2.0f       /* the sun's angular radius: soft shadow edges */
+#define VW_LOD_PIXELS_DEFAULT 6.0f
+#define VW_AO_RADIUS_SIZES 4.0f      /* AO rays reach this many median instance sizes */
+#define VW_SPP_DEFAULT 16
+#define VW_SIZE_SAMPLE 10000         /* instances sampled for the median size */
+
+static const float sun_color[3] = {1.0f, 0.95f, 0.85f};
+static const float sky_zenith[3] = {0.45f, 0.62f, 0.90f};
+static const float sky_horizon[3] = {0.85f, 0.90f, 0.96f};
+static const float ground_color[3] = {0.35f, 0.32f, 0.28f};
+
+struct vw_renderer {
+    vw_rt *rt;
+    const vw_world *w;
+    float lin[256];       /* sRGB byte -> linear */
+    float median_size;    /* median instance radius, world units */
+    float *veg_radius;    /* [catalog n] half the largest extent */
+    double build_s;
+};
+
+static float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f); }
+static float linear_to_srgb(float c) {
+    c = c < 0 ? 0 : c > 1 ? 1 : c;
+    return c <= 0.0031308f ? 12.92f * c : 1.055f * powf(c, 1.0f / 2.4f) - 0.055f;
+}
+
+static int cmp_float(const void *a, const void *b) {
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
+vw_status vw_renderer_new(vw_renderer **out, const vw_world *w, vw_error *err) {
+    *out = NULL;
+    vw_renderer *r = calloc(1, sizeof *r);
+    int nv = w->catalog->n;
+    if (r) r->veg_radius = calloc((size_t)(nv > 0 ? nv : 1), sizeof *r->veg_radius);
+    if (!r || !r->veg_radius) {
+        free(r);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the renderer");
+    }
+    r->w = w;
+    for (int i = 0; i < 256; i++) r->lin[i] = srgb_to_linear(i / 255.0f);
+    for (int v = 0; v < nv; v++) {
+        const float *e = w->catalog->items[v].extents;
+        r->veg_radius[v] = 0.5f * fmaxf(e[0], fmaxf(e[1], e[2]));
+    }
+    int ns = w->n < VW_SIZE_SAMPLE ? w->n : VW_SIZE_SAMPLE;
+    if (ns > 0) {
+        float *s = malloc((size_t)ns * sizeof *s);
+        if (!s) {
+            vw_renderer_free(r);
+            return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory");
+        }
+        for (int k = 0; k < ns; k++) {
+            const vw_instance *in = &w->inst[(size_t)k * w->n / ns];
+            s[k] = fmaxf(in->scale[0], fmaxf(in->scale[1], in->scale[2])) * r->veg_radius[in->veggie];
+        }
+        qsort(s, (size_t)ns, sizeof *s, cmp_float);
+        r->median_size = s[ns / 2];
+        free(s);
+    }
+    double t0 = vw_time_now();
+    vw_status st = vw_rt_new(&r->rt, w, err);
+    r->build_s = vw_time_now() - t0;
+    if (st != VW_OK) {
+        vw_renderer_free(r);
+        return st;
+    }
+    *out = r;
+    return VW_OK;
+}
+
+void vw_renderer_free(vw_renderer *r) {
+    if (!r) return;
+    vw_rt_free(r->rt);
+    free(r->veg_radius);
+    free(r);
+}
+
+size_t vw_renderer_bytes(const vw_renderer *r) { return vw_rt_bytes(r->rt); }
+double vw_renderer_build_seconds(const vw_renderer *r) { return r->build_s; }
+
+/* --- per-sample random numbers: a hash of (seed, pixel, sample, dimension) --- */
+
+static uint32_t hash32(uint32_t x) {
+    x ^= x >> 16, x *= 0x7feb352du, x ^= x >> 15, x *= 0x846ca68bu, x ^= x >> 16;
+    return x;
+}
+
+typedef struct rng {
+    uint32_t s;
+} rng;
+
+static float rng_next(rng *g) {
+    g->s = hash32(g->s + 0x9e3779b9u);
+    return (g->s >> 8) * (1.0f / 16777216.0f);
+}
+
+/* --- the resolved settings --- */
+
+typedef struct settings {
+    int spp, first, cells_side, ao_n, shadows;
+    float ao_radius, sun_int, sky_int, lod;
+    float up[3], sun[3], sun_u[3], sun_v[3], sun_cos;
+    unsigned seed;
+    int order[256]; /* stratum of each sample */
+} settings;
+
+static void normalize3(float v[3]) {
+    float n = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (n > 0) v[0] /= n, v[1] /= n, v[2] /= n;
+}
+
+static void cross3(float o[3], const float a[3], const float b[3]) {
+    float x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2], z = a[0] * b[1] - a[1] * b[0];
+    o[0] = x, o[1] = y, o[2] = z;
+}
+
+static float dot3(const float a[3], const float b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+static void basis(float u[3], float v[3], const float n[3]) {
+    float a[3] = {fabsf(n[0]) < 0.9f ? 1.0f : 0.0f, fabsf(n[0]) < 0.9f ? 0.0f : 1.0f, 0};
+    cross3(u, n, a);
+    normalize3(u);
+    cross3(v, n, u);
+}
+
+static vw_status resolve(settings *s, const vw_renderer *r, const vw_render_options *o, vw_error *err) {
+    static const vw_render_options none;
+    if (!o) o = &none;
+    memset(s, 0, sizeof *s);
+    s->spp = o->spp > 0 ? o->spp : VW_SPP_DEFAULT;
+    if (s->spp > 256) return vw_error_set(err, VW_ERR_ARG, NULL, "samples per pixel %d > 256", s->spp);
+    s->first = o->adaptive < 0 || s->spp <= VW_ADAPTIVE_FIRST ? s->spp : VW_ADAPTIVE_FIRST;
+    int m = 1;
+    while (m * m < s->spp) m++;
+    s->cells_side = m;
+    /* Cells ordered by the parity of (x, y) first: the first four are one per quadrant. */
+    int k = 0;
+    for (int cls = 0; cls < 4; cls++)
+        for (int y = 0; y < m; y++)
+            for (int x = 0; x < m; x++)
+                if ((x & 1) + 2 * (y & 1) == cls && k < 256) s->order[k++] = y * m + x;
+    s->ao_n = o->ao_samples < 0 ? 0 : o->ao_samples > 0 ? o->ao_samples : 1;
+    s->ao_radius = o->ao_radius > 0 ? o->ao_radius : VW_AO_RADIUS_SIZES * r->median_size;
+    s->shadows = !o->no_shadows;
+    s->sun_int = o->sun_intensity > 0 ? o->sun_intensity : VW_SUN_INTENSITY_DEFAULT;
+    s->sky_int = o->sky_intensity > 0 ? o->sky_intensity : VW_SKY_INTENSITY_DEFAULT;
+    s->lod = o->lod_pixels < 0 ? 0 : o->lod_pixels > 0 ? o->lod_pixels : VW_LOD_PIXELS_DEFAULT;
+    s->seed = o->seed;
+    memcpy(s->up, o->up, sizeof s->up);
+    if (dot3(s->up, s->up) == 0) s->up[2] = 1;
+    normalize3(s->up);
+    float az = o->sun_azimuth_deg, el = o->sun_elevation_deg;
+    if (az == 0 && el == 0) az = VW_SUN_AZIMUTH_DEFAULT, el = VW_SUN_ELEVATION_DEFAULT;
+    /* Azimuth measured in the plane perpendicular to up, from the world x axis (or y when up is x). */
+    float e1[3], e2[3], ref[3] = {1, 0, 0};
+    if (fabsf(s->up[0]) > 0.9f) ref[0] = 0, ref[1] = 1;
+    float d = dot3(ref, s->up);
+    for (int a = 0; a < 3; a++) e1[a] = ref[a] - d * s->up[a];
+    normalize3(e1);
+    cross3(e2, s->up, e1);
+    float ca = cosf(az * (float)M_PI / 180), sa = sinf(az * (float)M_PI / 180);
+    float ce = cosf(el * (float)M_PI / 180), se = sinf(el * (float)M_PI / 180);
+    for (int a = 0; a < 3; a++) s->sun[a] = ce * (ca * e1[a] + sa * e2[a]) + se * s->up[a];
+    normalize3(s->sun);
+    basis(s->sun_u, s->sun_v, s->sun);
+    s->sun_cos = cosf(VW_SUN_RADIUS_DEG * (float)M_PI / 180);
+    return VW_OK;
+}
+
+static void sky(float out[3], const settings *s, const float d[3]) {
+    float h = dot3(d, s->up);
+    if (h >= 0) {
+        float t = sqrtf(h);
+        for (int a = 0; a < 3; a++) out[a] = sky_horizon[a] + t * (sky_zenith[a] - sky_horizon[a]);
+    } else {
+        float t = fminf(1.0f, -4 * h);
+        for (int a = 0; a < 3; a++) out[a] = sky_horizon[a] + t * (ground_color[a] - sky_horizon[a]);
+    }
+}
+
+typedef struct counts {
+    long long primary, shadow, ao, refined;
+} counts;
+
+/* The radiance along one camera ray. Returns the instance hit (-1: sky). */
+static int trace(float out[3], const vw_renderer *r, const settings *s, const float org[3], const float dir[3], rng *g,
+                 counts *c) {
+    vw_rt_hit h;
+    c->primary++;
+    if (!vw_rt_intersect(r->rt, &h, org, dir, 0.0f, INFINITY)) {
+        sky(out, s, dir);
+        return -1;
+    }
+    const vw_instance *in = &r->w->inst[h.inst];
+    const vw_mesh *m = vw_rt_hit_mesh(r->rt, &h);
+    const uint32_t *tri = m->indices + 3 * (size_t)h.prim;
+    float b0 = 1 - h.u - h.v, b[3] = {b0, h.u, h.v}, nl[3] = {0, 0, 0}, alb[3] = {0, 0, 0};
+    for (int k = 0; k < 3; k++) {
+        const float *n = m->normals + 3 * (size_t)tri[k];
+        const uint8_t *col = m->colors + 3 * (size_t)tri[k];
+        for (int a = 0; a < 3; a++) nl[a] += b[k] * n[a], alb[a] += b[k] * r->lin[col[a]];
+    }
+    /* Normals go to the world by the inverse transpose of rot * diag(scale): rot * diag(1/scale). */
+    float n[3], ng[3];
+    for (int a = 0; a < 3; a++) {
+        n[a] = ng[a] = 0;
+        for (int cc = 0; cc < 3; cc++) {
+            n[a] += in->rot[3 * a + cc] * nl[cc] / in->scale[cc];
+            ng[a] += in->rot[3 * a + cc] * h.ng[cc] / in->scale[cc];
+        }
+    }
+    normalize3(n);
+    normalize3(ng);
+    if (dot3(ng, dir) > 0)
+        for (int a = 0; a < 3; a++) ng[a] = -ng[a];
+    if (dot3(n, ng) < 0)
+        for (int a = 0; a < 3; a++) n[a] = ng[a];
+    float size = fmaxf(in->scale[0], fmaxf(in->scale[1], in->scale[2])) * r->veg_radius[in->veggie];
+    float eps = 1e-3f * size + 1e-6f * h.t;
+    float p[3];
+    for (int a = 0; a < 3; a++) p[a] = org[a] + h.t * dir[a] + eps * ng[a];
+    /* Sun: a direction in the sun's disc, so shadow edges soften over the samples. */
+    float light[3] = {0, 0, 0};
+    float ndl = 0;
+    {
+        float z = 1 - rng_next(g) * (1 - s->sun_cos), ph = 2 * (float)M_PI * rng_next(g), rr = sqrtf(fmaxf(0, 1 - z * z));
+        float L[3];
+        for (int a = 0; a < 3; a++) L[a] = z * s->sun[a] + rr * (cosf(ph) * s->sun_u[a] + sinf(ph) * s->sun_v[a]);
+        ndl = dot3(n, L);
+        if (ndl > 0 && dot3(ng, L) > 0) {
+            int lit = 1;
+            if (s->shadows) {
+                c->shadow++;
+                lit = !vw_rt_occluded(r->rt, p, L, 0.0f, INFINITY);
+            }
+            if (lit)
+                for (int a = 0; a < 3; a++) light[a] += s->sun_int * ndl * sun_color[a];
+        }
+    }
+    /* Sky: the hemisphere's colour around n, dimmed by ambient occlusion. */
+    float vis = 1;
+    if (s->ao_n > 0) {
+        float u[3], v[3];
+        basis(u, v, n);
+        int open = 0;
+        for (int k = 0; k < s->ao_n; k++) {
+            float r1 = rng_next(g), r2 = rng_next(g), rr = sqrtf(r1), ph = 2 * (float)M_PI * r2, z = sqrtf(fmaxf(0, 1 - r1));
+            float d[3];
+            for (int a = 0; a < 3; a++) d[a] = rr * cosf(ph) * u[a] + rr * sinf(ph) * v[a] + z * n[a];
+            c->ao++;
+            open += dot3(d, ng) <= 0 ? 0 : !vw_rt_occluded(r->rt, p, d, 0.0f, s->ao_radius);
+        }
+        vis = (float)open / s->ao_n;
+    }
+    float up_t = 0.5f + 0.5f * dot3(n, s->up);
+    for (int a = 0; a < 3; a++) {
+        float skyc = ground_color[a] + up_t * (sky_zenith[a] - ground_color[a]);
+        light[a] += s->sky_int * vis * skyc;
+        out[a] = alb[a] * light[a];
+    }
+    return h.inst;
+}
+
+typedef struct job {
+    const vw_renderer *r;
+    const settings *s;
+    const vw_camera *cam;
+    uint8_t *rgb;
+    float *coverage;
+    int tiles_x, n_tiles;
+    counts *per_tile;
+    atomic_int done;
+    vw_progress *progress;
+    long progress_base;
+    float eye[3], Rt[9]; /* camera centre, camera-to-world rotation (row-major) */
+} job;
+
+static float lum(const float c[3]) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }
+
+static void render_pixel(job *j, int x, int y, counts *c) {
+    const settings *s = j->s;
+    const vw_camera *cam = j->cam;
+    float acc[3] = {0, 0, 0}, lo = INFINITY, hi = -INFINITY;
+    int n = 0, hits = 0, first_inst = -2, same = 1;
+    for (int pass = 0; pass < 2; pass++) {
+        int from = pass == 0 ? 0 : s->first, to = pass == 0 ? s->first : s->spp;
+        for (int k = from; k < to; k++) {
+            rng g = {hash32(hash32(s->seed ^ 0x51ed27u) ^ hash32((uint32_t)(y * cam->width + x)) ^ (uint32_t)k * 0x632be5abu)};
+            int cell = s->order[k], m = s->cells_side;
+            float sx = x + ((cell % m) + rng_next(&g)) / m, sy = y + ((cell / m) + rng_next(&g)) / m;
+            float dc[3] = {(float)((sx - cam->cx) / cam->fx), (float)((sy - cam->cy) / cam->fy), 1}, d[3], col[3];
+            for (int a = 0; a < 3; a++) d[a] = j->Rt[3 * a] * dc[0] + j->Rt[3 * a + 1] * dc[1] + j->Rt[3 * a + 2] * dc[2];
+            normalize3(d);
+            int inst = trace(col, j->r, s, j->eye, d, &g, c);
+            if (first_inst == -2) first_inst = inst;
+            same &= inst == first_inst;
+            hits += inst >= 0;
+            float l = lum(col);
+            lo = fminf(lo, l), hi = fmaxf(hi, l);
+            for (int a = 0; a < 3; a++) acc[a] += col[a];
+            n++;
+        }
+        if (pass == 0 && (s->first == s->spp || (same && hi - lo <= VW_ADAPTIVE_CONTRAST))) break;
+        if (pass == 0) c->refined++;
+    }
+    uint8_t *o = j->rgb + 3 * ((size_t)y * cam->width + x);
+    for (int a = 0; a < 3; a++) o[a] = (uint8_t)lrintf(255.0f * linear_to_srgb(acc[a] / n));
+    if (j->coverage) j->coverage[(size_t)y * cam->width + x] = (float)hits / n;
+}
+
+static void render_tile(void *ctx, int task, int thread) {
+    job *j = ctx;
+    /* FACTS.md: denormals slow Embree's traversal; set FTZ and DAZ in every render thread. */
+    _mm_setcsr(_mm_getcsr() | 0x8040);
+    int tx = task % j->tiles_x, ty = task / j->tiles_x;
+    int x0 = tx * VW_RENDER_TILE, y0 = ty * VW_RENDER_TILE;
+    int x1 = x0 + VW_RENDER_TILE < j->cam->width ? x0 + VW_RENDER_TILE : j->cam->width;
+    int y1 = y0 + VW_RENDER_TILE < j->cam->height ? y0 + VW_RENDER_TILE : j->cam->height;
+    counts c = {0, 0, 0, 0};
+    for (int y = y0; y < y1; y++)
+        for (int x = x0; x < x1; x++) render_pixel(j, x, y, &c);
+    j->per_tile[task] = c;
+    int d = atomic_fetch_add(&j->done, 1) + 1;
+    if (thread == 0 && j->progress) vw_progress_update(j->progress, j->progress_base + d, NULL);
+}
+
+vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, vw_renderer *r,
+                         const vw_camera *cam, const vw_render_options *o, vw_pool *pool, vw_progress *progress,
+                         vw_error *err) {
+    if (cam->width <= 0 || cam->height <= 0 || !(cam->fx > 0) || !(cam->fy > 0))
+        return vw_error_set(err, VW_ERR_ARG, NULL, "camera: bad size %dx%d or focal %g %g", cam->width, cam->height,
+                            cam->fx, cam->fy);
+    settings s;
+    vw_status st = resolve(&s, r, o, err);
+    if (st != VW_OK) return st;
+    double t0 = vw_time_now();
+    job j;
+    memset(&j, 0, sizeof j);
+    j.r = r, j.s = &s, j.cam = cam, j.rgb = rgb, j.coverage = coverage;
+    j.tiles_x = (cam->width + VW_RENDER_TILE - 1) / VW_RENDER_TILE;
+    j.n_tiles = j.tiles_x * ((cam->height + VW_RENDER_TILE - 1) / VW_RENDER_TILE);
+    j.per_tile = calloc((size_t)j.n_tiles, sizeof *j.per_tile);
+    if (!j.per_tile) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory");
+    atomic_init(&j.done, 0);
+    j.progress = progress;
+    j.progress_base = progress ? progress->done : 0;
+    for (int a = 0; a < 3; a++) {
+        j.eye[a] = (float)-(cam->R[a] * cam->t[0] + cam->R[3 + a] * cam->t[1] + cam->R[6 + a] * cam->t[2]);
+        for (int b = 0; b < 3; b++) j.Rt[3 * a + b] = (float)cam->R[3 * b + a];
+    }
+    vw_rt_set_view(r->rt, j.eye, (float)fmax(cam->fx, cam->fy), s.lod);
+    vw_pool_run(pool, j.n_tiles, render_tile, &j);
+    if (progress) vw_progress_update(progress, j.progress_base + j.n_tiles, NULL);
+    if (stats) {
+        memset(stats, 0, sizeof *stats);
+        for (int t = 0; t < j.n_tiles; t++) {
+            stats->rays_primary += j.per_tile[t].primary;
+            stats->rays_shadow += j.per_tile[t].shadow;
+            stats->rays_ao += j.per_tile[t].ao;
+            stats->pixels_refined += j.per_tile[t].refined;
+        }
+        stats->seconds = vw_time_now() - t0;
+    }
+    free(j.per_tile);
+    return VW_OK;
+}

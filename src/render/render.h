@@ -1,0 +1,119 @@
+/* render.h: the Veggie World ray tracer (SPEC.md "Rendering the Veggie World").
+ *
+ * Owner: render-export. A vw_renderer holds the traced world (rt.h: Embree prototypes and the
+ * instance scene); vw_render_view shades one camera's image: per-vertex colours interpolated,
+ * a sun with shadow rays, a sky with ambient occlusion, several stratified samples per pixel.
+ *
+ * "Fewer, smarter rays" (FACTS.md: the ray count, not the instance count, sets the time):
+ * with `adaptive` on (the default), a pixel first takes 4 of its samples, one in each quadrant
+ * (VW_ADAPTIVE_FIRST); when they all see the sky, or all hit the same instance and agree in
+ * brightness within VW_ADAPTIVE_CONTRAST, the pixel is done; otherwise it takes all spp samples.
+ * Far instances are traced with their low-detail mesh (lod_pixels). Colours: meshes store sRGB,
+ * shading is linear, the output is sRGB 8-bit.
+ *
+ * Threads: tiles of VW_RENDER_TILE pixels over vw_pool, flush-to-zero and denormals-are-zero set
+ * in each task (FACTS.md). A pixel's samples depend only on (seed, pixel), so the image does not
+ * depend on the thread count or timing.
+ */
+#ifndef VW_RENDER_H
+#define VW_RENDER_H
+
+#include <stdint.h>
+
+#include "core/pool.h"
+#include "core/progress.h"
+#include "core/status.h"
+#include "data/scene.h"
+#include "world/world.h"
+
+#define VW_RENDER_TILE 16
+#define VW_ADAPTIVE_FIRST 4
+#define VW_ADAPTIVE_CONTRAST 0.04f /* linear luminance spread under which a pixel is "flat" */
+
+typedef struct vw_render_options {
+    int spp;                 /* samples per pixel; 0: 16 */
+    int adaptive;            /* -1: off; 0 or 1: on (the default) */
+    int ao_samples;          /* ambient-occlusion rays per sample; 0: 1; -1: no AO */
+    float ao_radius;         /* AO ray length; 0: 4x the median instance size */
+    int no_shadows;          /* 1: the sun casts no shadows */
+    float up[3];             /* world up; zero: +z */
+    float sun_azimuth_deg;   /* around up, from the world x axis; default 35 (when both sun angles 0) */
+    float sun_elevation_deg; /* default 50 */
+    float sun_intensity;     /* 0: 2.2 */
+    float sky_intensity;     /* 0: 0.9 */
+    float lod_pixels;        /* low detail below this screen size; 0: 6; < 0: always full */
+    unsigned seed;           /* sample pattern seed */
+} vw_render_options;
+
+typedef struct vw_render_stats {
+    long long rays_primary, rays_shadow, rays_ao;
+    long long pixels_refined;  /* pixels that took all samples */
+    double seconds;
+} vw_render_stats;
+
+typedef struct vw_renderer vw_renderer;
+
+/* Builds the tracer over w (w and its catalog must outlive the renderer). */
+vw_status vw_renderer_new(vw_renderer **out, const vw_world *w, vw_error *err);
+void vw_renderer_free(vw_renderer *r);
+/* Bytes the tracer holds (Embree and our tables), and seconds its build took. */
+size_t vw_renderer_bytes(const vw_renderer *r);
+double vw_renderer_build_seconds(const vw_renderer *r);
+
+/* Renders cam's view into rgb [cam->height][cam->width][3] (sRGB) and, when not NULL, coverage
+ * [height][width] (share of a pixel's samples that hit a vegetable). progress may be NULL.
+ * stats may be NULL. */
+vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, vw_renderer *r,
+                         const vw_camera *cam, const vw_render_options *o, vw_pool *pool, vw_progress *progress,
+                         vw_error *err);
+
+/* --- camera paths (orbit.c) --- */
+
+typedef struct vw_orbit_options {
+    int frames;            /* 0: 60 */
+    float radius;          /* 0: frame the bounds' sphere */
+    float elevation_deg;   /* above the horizontal plane; default 20 (when 0, use VW_ORBIT_FLAT for 0) */
+    int flat;              /* 1: elevation exactly 0 */
+    float fov_deg;         /* vertical field of view; 0: 40 */
+    int width, height;     /* 0: 512 x 512 */
+    int has_center;
+    float center[3];       /* default: centre of the bounds */
+    float up[3];           /* zero: +z */
+    float start_azimuth_deg;
+} vw_orbit_options;
+
+/* Fills cams [frames] with a turntable around the world box (lo, hi). Fails on an empty box with no
+ * centre and radius given, or a bad size. */
+vw_status vw_orbit_cameras(vw_camera *cams, const vw_orbit_options *o, const float lo[3], const float hi[3],
+                           vw_error *err);
+int vw_orbit_frames(const vw_orbit_options *o);
+
+/* A pinhole camera at eye looking at target (OpenCV axes: x right, y down), vertical fov in degrees. */
+void vw_camera_look_at(vw_camera *cam, const float eye[3], const float target[3], const float up[3], float fov_deg,
+                       int width, int height);
+
+/* World up as the cameras see it: the mean of their "up" (-y) axes, normalised. Returns -1 for none. */
+int vw_cameras_up(float up[3], const vw_camera *cams, int n_cams);
+
+/* --- frame output (frames_out.c) --- */
+
+/* Writes 8-bit RGB as PNG, atomically. */
+vw_status vw_render_write_png(const char *path, const uint8_t *rgb, int width, int height, vw_error *err);
+
+/* An animated GIF written frame by frame (giflib; each frame median-cut to 256 colours),
+ * atomically: the file appears at close. */
+typedef struct vw_gif_writer vw_gif_writer;
+vw_status vw_gif_open(vw_gif_writer **out, const char *path, int width, int height, float fps, vw_error *err);
+vw_status vw_gif_add(vw_gif_writer *g, const uint8_t *rgb, vw_error *err);
+vw_status vw_gif_close(vw_gif_writer *g, vw_error *err); /* frees g */
+void vw_gif_abort(vw_gif_writer *g);                     /* frees g, writes nothing */
+
+/* An H.264 MP4 through an ffmpeg process (frames piped as raw RGB), atomically. */
+int vw_ffmpeg_available(void);
+typedef struct vw_mp4_writer vw_mp4_writer;
+vw_status vw_mp4_open(vw_mp4_writer **out, const char *path, int width, int height, float fps, vw_error *err);
+vw_status vw_mp4_add(vw_mp4_writer *m, const uint8_t *rgb, vw_error *err);
+vw_status vw_mp4_close(vw_mp4_writer *m, vw_error *err);
+void vw_mp4_abort(vw_mp4_writer *m);
+
+#endif
