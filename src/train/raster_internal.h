@@ -142,6 +142,10 @@ typedef struct vw__splats_d {
     const int *rect;       /* [n][4] */
 } vw__splats_d;
 
+/* vw_raster_reference with double outputs; 0 when out of memory. */
+int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_gaussians *g, const vw_camera *cam,
+                           const vw_raster_settings *s);
+
 void vw__composite_pixel_d(double rgb[3], double *alpha, double *depth, const vw__splats_d *s, const int *ids,
                            int n_ids, int px, int py, const float background[3]);
 

@@ -130,8 +130,8 @@ static int cmp_depth(const void *a, const void *b) {
     return (x->id > y->id) - (x->id < y->id);
 }
 
-void vw_raster_reference(float *rgb, float *alpha, float *depth, const vw_gaussians *g, const vw_camera *cam,
-                         const vw_raster_settings *set) {
+int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_gaussians *g, const vw_camera *cam,
+                           const vw_raster_settings *set) {
     int n = g->n;
     int tiles_x = (cam->width + VW_TILE_SIZE - 1) / VW_TILE_SIZE, tiles_y = (cam->height + VW_TILE_SIZE - 1) / VW_TILE_SIZE;
     size_t nn = n > 0 ? (size_t)n : 1;
@@ -139,11 +139,8 @@ void vw_raster_reference(float *rgb, float *alpha, float *depth, const vw_gaussi
     int *rect = malloc(nn * 4 * sizeof(int)), *ids = malloc(nn * sizeof(int));
     depth_id *order = malloc(nn * sizeof *order);
     if (!buf || !rect || !ids || !order) {
-        /* The oracle of the tests: no way to report, so say it loudly in the output. */
-        size_t px = (size_t)cam->width * cam->height;
-        for (size_t i = 0; i < px; i++) rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = alpha[i] = depth[i] = NAN;
         free(buf), free(rect), free(ids), free(order);
-        return;
+        return 0;
     }
     vw__splats_d s = {buf, buf + 2 * nn, buf + 5 * nn, buf + 6 * nn, buf + 9 * nn, rect};
     double c[3];
@@ -178,10 +175,23 @@ void vw_raster_reference(float *rgb, float *alpha, float *depth, const vw_gaussi
     for (int py = 0; py < cam->height; py++)
         for (int px = 0; px < cam->width; px++) {
             size_t o = (size_t)py * cam->width + px;
-            double c3[3], a, d;
-            vw__composite_pixel_d(c3, &a, &d, &s, ids, n_vis, px, py, set->background);
-            for (int ch = 0; ch < 3; ch++) rgb[3 * o + ch] = (float)c3[ch];
-            alpha[o] = (float)a, depth[o] = (float)d;
+            vw__composite_pixel_d(rgb + 3 * o, alpha + o, depth + o, &s, ids, n_vis, px, py, set->background);
         }
     free(buf), free(rect), free(ids), free(order);
+    return 1;
+}
+
+void vw_raster_reference(float *rgb, float *alpha, float *depth, const vw_gaussians *g, const vw_camera *cam,
+                         const vw_raster_settings *set) {
+    size_t px = (size_t)cam->width * cam->height;
+    double *d = malloc(5 * px * sizeof(double) + 1);
+    if (!d || !vw__raster_reference_d(d, d + 3 * px, d + 4 * px, g, cam, set)) {
+        /* The oracle of the tests has no way to report: say it loudly in the output. */
+        for (size_t i = 0; i < px; i++) rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = alpha[i] = depth[i] = NAN;
+        free(d);
+        return;
+    }
+    for (size_t i = 0; i < 3 * px; i++) rgb[i] = (float)d[i];
+    for (size_t i = 0; i < px; i++) alpha[i] = (float)d[3 * px + i], depth[i] = (float)d[4 * px + i];
+    free(d);
 }

@@ -88,6 +88,12 @@ struct vw_raster_tape {
     vw__raster_work *work; /* the backward's scratch, sized by the forward */
 };
 
+/* The compositing backward alone (for its finite-difference test): d2d [n][VW__P_COUNT] gets each
+ * Gaussian's dL/d(mean2d, conic, opacity after the sigmoid, colour after the clamp); zero where
+ * culled. */
+void vw__raster_backward_2d(float *d2d, const float *d_rgb, const float *d_alpha, const vw_raster_tape *tape,
+                            vw_pool *pool);
+
 /* Shared by forward and backward: the pixel columns [*a, *b) (or rows) of the tile range
  * [lo, hi) whose centres p + 0.5 lie in [m - e, m + e]. Empty when e < 0. */
 static inline void vw__pixel_span(int *a, int *b, float m, float e, int lo, int hi) {
