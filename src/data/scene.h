@@ -8,6 +8,8 @@
  * camera-to-world OpenGL poses are converted once, at load. Lens distortion (OpenCV k1 k2 p1 p2 k3,
  * which also covers COLMAP's SIMPLE_RADIAL and RADIAL) is kept in `dist` until the images are
  * loaded: image.c undistorts each photo onto the same pinhole and then clears `dist`.
+ * Image coordinates: pixel (i, j) covers [i, i+1) x [j, j+1), so its centre is (i + 0.5, j + 0.5)
+ * (COLMAP's, nerfstudio's and 3DGS's convention); downscaling by f then divides fx, fy, cx, cy by f.
  * The scene owns every string and array in it.
  */
 #ifndef VW_SCENE_H
@@ -23,6 +25,11 @@ typedef struct vw_distortion {
     int active; /* 0: a plain pinhole */
     double k1, k2, k3, p1, p2;
 } vw_distortion;
+
+/* The OpenCV model applied to normalised coordinates (x, y) = (X/Z, Y/Z):
+ * r2 = x^2 + y^2, radial = 1 + k1 r2 + k2 r2^2 + k3 r2^3,
+ * xd = x radial + 2 p1 x y + p2 (r2 + 2 x^2), yd = y radial + p1 (r2 + 2 y^2) + 2 p2 x y. */
+void vw_distortion_apply(double *xd, double *yd, const vw_distortion *d, double x, double y);
 
 typedef struct vw_camera {
     int width, height;        /* pixels */
@@ -87,7 +94,18 @@ void vw_camera_downscale(vw_camera *cam, int factor);
 void vw_camera_center(double c[3], const vw_camera *cam);
 
 /* The scene's extent as 3DGS defines it: 1.1 times the largest distance of a camera centre from
- * the mean of the centres (used to scale the means' learning rate). */
+ * the mean of the centres (used to scale the means' learning rate). Like 3DGS it uses the training
+ * views (all views when there are none); 0 for an empty scene. */
 double vw_scene_extent(const vw_scene *scene);
+
+/* Sets every view's split for a scene whose input named none: views in name order, every
+ * opt->holdout_every-th (the 0th, 8th, ... by default) goes to VW_SPLIT_TEST, the rest to TRAIN.
+ * Readers call it; it does nothing when scene->has_explicit_split. */
+void vw_scene_apply_holdout(vw_scene *scene, const vw_scene_options *opt);
+
+/* Views of one split. */
+int vw_scene_count_split(const vw_scene *scene, vw_split split);
+
+extern const char *const vw_split_name[VW_SPLIT_COUNT];
 
 #endif
