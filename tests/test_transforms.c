@@ -404,6 +404,36 @@ static void test_dispatch(void) {
     VW_CHECK_FAILS(vw_scene_load(&sc, p, NULL, &err), &err, VW_ERR_IO, "no such file or folder");
 }
 
+/* A COLMAP workspace (text model in sparse/0, photos in images/) goes to vw_colmap_load; so does
+ * the model folder itself and a file of the model. */
+static void test_dispatch_colmap(void) {
+    const char *dir = fresh_dir("test_transforms/colmap");
+    VW_REQUIRE(dir);
+    mkdir_in(dir, "sparse/0");
+    mkdir_in(dir, "images");
+    fx_write_png(dir, "images/a.png", 16, 12, 3, 0);
+    fx_write_png(dir, "images/b.png", 16, 12, 3, 1);
+    fx_write_text(dir, "sparse/0/cameras.txt", "# cameras\n1 PINHOLE 16 12 20 21 8 6\n");
+    fx_write_text(dir, "sparse/0/images.txt",
+                  "# images\n1 1 0 0 0 0 0 4 1 a.png\n\n2 1 0 0 0 1 0 4 1 b.png\n\n");
+    fx_write_text(dir, "sparse/0/points3D.txt", "# points\n1 0.5 0.25 0 255 0 0 0.1 1 0\n");
+    char p[4096];
+    const char *paths[3] = {dir, "sparse/0", "sparse/0/cameras.txt"};
+    for (int k = 0; k < 3; k++) {
+        if (k) vw_path_join(p, sizeof p, dir, paths[k]);
+        else snprintf(p, sizeof p, "%s", dir);
+        vw_scene sc;
+        vw_error err;
+        vw_log_set(NULL, NULL);
+        VW_REQUIRE_OK(vw_scene_load(&sc, p, NULL, &err), &err);
+        VW_CHECK_INT(sc.format, VW_SCENE_COLMAP_TEXT);
+        VW_CHECK_INT(sc.n_views, 2);
+        VW_CHECK_INT(sc.n_points, 1);
+        VW_CHECK_NEAR(sc.views[0].cam.fy, 21, 0);
+        vw_scene_free(&sc);
+    }
+}
+
 int main(void) {
     VW_RUN(test_nerf_synthetic_splits);
     VW_RUN(test_angle_uses_real_width);
@@ -415,5 +445,6 @@ int main(void) {
     VW_RUN(test_extent_and_downscale);
     VW_RUN(test_distortion_model);
     VW_RUN(test_dispatch);
+    VW_RUN(test_dispatch_colmap);
     return vw_test_finish();
 }
