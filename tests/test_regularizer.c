@@ -99,11 +99,11 @@ static void test_vegetable_shaped_gaussian_fits_exactly(void) {
     const float *S = CAT.items[carrot].extents;
     for (int p = 0; p < VW_VEGGIE_N_PERMS; p++) {
         float s[3], r[3];
-        for (int j = 0; j < 3; j++) s[j] = 0.01f * S[vw_veggie_perms[p][j]];
+        for (int j = 0; j < 3; j++) s[j] = 0.01f * S[vw_axis_perm[p][j]];
         vw_veggie_ratios(r, s);
         int got;
         VW_CHECK_NEAR(vw_veggie_distance(&got, r, S), 0.0, 1e-5);
-        float sp[3] = {S[vw_veggie_perms[got][0]], S[vw_veggie_perms[got][1]], S[vw_veggie_perms[got][2]]};
+        float sp[3] = {S[vw_axis_perm[got][0]], S[vw_axis_perm[got][1]], S[vw_axis_perm[got][2]]};
         for (int j = 0; j < 3; j++) VW_CHECK_NEAR(sp[j] * 0.01f, s[j], 1e-6);
     }
 }
@@ -113,7 +113,7 @@ static double loss_frozen(const double *ls, int n, const int16_t *veg, const uin
     double sum2 = 0;
     for (int i = 0; i < n; i++) {
         const float *S = CAT.items[veg[i]].extents;
-        const uint8_t *P = vw_veggie_perms[perm[i]];
+        const unsigned char *P = vw_axis_perm[perm[i]];
         double a = S[P[0]], b = S[P[1]], c = S[P[2]];
         double d0 = exp(ls[3 * i] - ls[3 * i + 1]) - a / b, d1 = exp(ls[3 * i] - ls[3 * i + 2]) - a / c;
         double d2 = exp(ls[3 * i + 1] - ls[3 * i + 2]) - b / c;

@@ -6,9 +6,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-const uint8_t vw_veggie_perms[VW_VEGGIE_N_PERMS][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
-                                                       {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-const uint8_t vw_veggie_perm_odd[VW_VEGGIE_N_PERMS] = {0, 1, 1, 0, 0, 1};
 const char *const vw_dropout_name[VW_DROPOUT_COUNT] = {"repeated", "single", "none"};
 
 void vw_veggie_options_default(vw_veggie_options *o) {
@@ -28,7 +25,7 @@ void vw_veggie_ratios(float r[3], const float s[3]) {
 
 static void perm_ratios(float out[VW_VEGGIE_N_PERMS][3], const float extents[3]) {
     for (int p = 0; p < VW_VEGGIE_N_PERMS; p++) {
-        float sp[3] = {extents[vw_veggie_perms[p][0]], extents[vw_veggie_perms[p][1]], extents[vw_veggie_perms[p][2]]};
+        float sp[3] = {extents[vw_axis_perm[p][0]], extents[vw_axis_perm[p][1]], extents[vw_axis_perm[p][2]]};
         vw_veggie_ratios(out[p], sp);
     }
 }

@@ -2,7 +2,7 @@
  *
  * For a Gaussian with s = exp(log_scale): R_g = (sx/sy, sx/sz, sy/sz). For vegetable v and each of
  * the 6 axis permutations p, R_{v,p} is the same ratio vector of the permuted extents
- * S_p = (S[perm[p][0]], S[perm[p][1]], S[perm[p][2]]).
+ * S_p = (S[P[0]], S[P[1]], S[P[2]]), P = vw_axis_perm[p] (axis_perm.h).
  * D(g,v) = min_p |R_g - R_{v,p}|, v*(g) = argmin over the vegetables not dropped.
  * Loss = lambda * |(D(g, v*(g)))_g|_2 / sqrt(N) = lambda * sqrt(mean_g D^2): normalised so that
  * lambda does not depend on the Gaussian count N.
@@ -39,16 +39,13 @@
 
 #include "core/gaussians.h"
 #include "core/pool.h"
+#include "veggie/axis_perm.h"
 #include "veggie/catalog.h"
 
 #define VW_VEGGIE_CHUNK 4096
-#define VW_VEGGIE_N_PERMS 6
-
-/* vw_veggie_perms[p][j]: the vegetable axis placed along the Gaussian's axis j under permutation p.
- * Permutations 1, 2 and 5 are odd (a placement must flip one axis to stay a proper rotation). */
-extern const uint8_t vw_veggie_perms[VW_VEGGIE_N_PERMS][3];
-/* 1 for the odd permutations, 0 for the even ones. */
-extern const uint8_t vw_veggie_perm_odd[VW_VEGGIE_N_PERMS];
+/* The permutations are those of axis_perm.h (vw_axis_perm[p][j]: the vegetable axis placed along the
+ * Gaussian's axis j), so veggie_perm means one thing to the regularizer and the world builder. */
+#define VW_VEGGIE_N_PERMS VW_AXIS_PERM_COUNT
 
 typedef enum vw_dropout {
     VW_DROPOUT_REPEATED, /* cap every vegetable at rho, overflow to next choices (default) */
