@@ -115,7 +115,7 @@ static float rng_next(rng *g) {
 /* --- the resolved settings --- */
 
 typedef struct settings {
-    int spp, first, cells_side, ao_n, shadows;
+    int spp, first, cells_side, ao_n, shadows, transparent;
     float ao_radius, sun_int, sky_int, lod;
     float up[3], sun[3], sun_u[3], sun_v[3], sun_cos;
     unsigned seed;
@@ -160,6 +160,7 @@ static vw_status resolve(settings *s, const vw_renderer *r, const vw_render_opti
     s->ao_n = o->ao_samples < 0 ? 0 : o->ao_samples > 0 ? o->ao_samples : 1;
     s->ao_radius = o->ao_radius > 0 ? o->ao_radius : VW_AO_RADIUS_SIZES * r->median_size;
     s->shadows = !o->no_shadows;
+    s->transparent = o->transparent;
     s->sun_int = o->sun_intensity > 0 ? o->sun_intensity : VW_SUN_INTENSITY_DEFAULT;
     s->sky_int = o->sky_intensity > 0 ? o->sky_intensity : VW_SKY_INTENSITY_DEFAULT;
     s->lod = o->lod_pixels < 0 ? 0 : o->lod_pixels > 0 ? o->lod_pixels : VW_LOD_PIXELS_DEFAULT;
@@ -206,7 +207,10 @@ static int trace(float out[3], const vw_renderer *r, const settings *s, const fl
     vw_rt_hit h;
     c->primary++;
     if (!vw_rt_intersect(r->rt, &h, org, dir, 0.0f, INFINITY)) {
-        sky(out, s, dir);
+        if (s->transparent)
+            out[0] = out[1] = out[2] = 0;
+        else
+            sky(out, s, dir);
         return -1;
     }
     const vw_instance *in = &r->w->inst[h.inst];

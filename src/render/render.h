@@ -43,6 +43,8 @@ typedef struct vw_render_options {
     float sky_intensity;     /* 0: 0.9 */
     float lod_pixels;        /* low detail below this screen size; 0: 6; < 0: always full */
     unsigned seed;           /* sample pattern seed */
+    int transparent;         /* 1: rays that miss add black instead of the sky, so a pixel is its
+                                coverage times its vegetables' colour (RGBA output, the demo) */
 } vw_render_options;
 
 typedef struct vw_render_stats {

@@ -1,0 +1,180 @@
+#include "demo/dataset.h"
+
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/fileio.h"
+#include "core/progress.h"
+#include "data/image.h"
+#include "demo/sheep.h"
+#include "render/render.h"
+#include "veggie/catalog.h"
+#include "world/world.h"
+
+enum { DEFAULT_TRAIN = 48, DEFAULT_TEST = 8, DEFAULT_SIZE = 160, DEFAULT_SPP = 16, DEFAULT_DETAIL = 16 };
+static const float DEFAULT_FOV_DEG = 40.0f;
+static const float CAMERA_DISTANCE = 3.4f;  /* from the sheep's centre; it is ~1.7 long */
+static const float LOWEST_ELEVATION = -0.15f; /* sin of the lowest camera elevation: a little below */
+static const float TEST_ELEVATION_DEG = 25.0f;
+
+static void resolve(vw_demo_dataset_options *o, const vw_demo_dataset_options *in) {
+    memset(o, 0, sizeof *o);
+    if (in) *o = *in;
+    if (o->n_train <= 0) o->n_train = DEFAULT_TRAIN;
+    if (o->n_test <= 0) o->n_test = DEFAULT_TEST;
+    if (o->size <= 0) o->size = DEFAULT_SIZE;
+    if (o->spp <= 0) o->spp = DEFAULT_SPP;
+    if (o->detail <= 0) o->detail = DEFAULT_DETAIL;
+    if (o->fov_deg <= 0) o->fov_deg = DEFAULT_FOV_DEG;
+}
+
+/* A one-item catalog holding the sheep and a world with one instance of it at the origin. */
+static vw_status make_world(vw_catalog *c, vw_world *w, int detail, vw_error *err) {
+    memset(c, 0, sizeof *c);
+    memset(w, 0, sizeof *w);
+    c->items = calloc(1, sizeof *c->items);
+    w->inst = calloc(1, sizeof *w->inst);
+    if (!c->items || !w->inst) return vw_error_set(err, VW_ERR_NOMEM, "demo", "cannot allocate the sheep");
+    c->n = 1;
+    vw_vegetable *v = &c->items[0];
+    snprintf(v->name, sizeof v->name, "sheep");
+    vw_status s = vw_demo_sheep_mesh(&v->mesh, detail, err);
+    if (s == VW_OK) s = vw_demo_sheep_mesh(&v->mesh_low, detail / 2, err);
+    if (s == VW_OK) s = vw_vegetable_finish(v, 1, err);
+    if (s != VW_OK) return s;
+    w->n = 1;
+    w->catalog = c;
+    vw_instance *in = &w->inst[0];
+    in->rot[0] = in->rot[4] = in->rot[8] = 1.0f;
+    in->scale[0] = in->scale[1] = in->scale[2] = 1.0f;
+    vw_world_update_bounds(w);
+    return VW_OK;
+}
+
+/* Camera i of n on a Fibonacci spiral over the band of heights [LOWEST_ELEVATION, 1). */
+static void spiral_eye(float eye[3], int i, int n) {
+    const float golden = (float)M_PI * (3.0f - sqrtf(5.0f));
+    float h = LOWEST_ELEVATION + (0.95f - LOWEST_ELEVATION) * ((float)i + 0.5f) / (float)n;
+    float r = sqrtf(1.0f - h * h), a = golden * (float)i;
+    eye[0] = CAMERA_DISTANCE * r * cosf(a);
+    eye[1] = CAMERA_DISTANCE * h;
+    eye[2] = CAMERA_DISTANCE * r * sinf(a);
+}
+
+static void ring_eye(float eye[3], int i, int n) {
+    float e = TEST_ELEVATION_DEG * (float)M_PI / 180.0f, a = 2.0f * (float)M_PI * ((float)i + 0.25f) / (float)n;
+    eye[0] = CAMERA_DISTANCE * cosf(e) * cosf(a);
+    eye[1] = CAMERA_DISTANCE * sinf(e);
+    eye[2] = CAMERA_DISTANCE * cosf(e) * sinf(a);
+}
+
+/* transforms.json's camera-to-world in OpenGL axes from our world-to-camera in OpenCV axes:
+ * c2w = [R^T | -R^T t], then the camera's y and z axes negated. */
+static cJSON *c2w_json(const vw_camera *cam) {
+    double m[16] = {0};
+    for (int r = 0; r < 3; r++) {
+        double centre = 0;
+        for (int k = 0; k < 3; k++) centre -= cam->R[3 * k + r] * cam->t[k];
+        m[4 * r + 0] = cam->R[0 + r];
+        m[4 * r + 1] = -cam->R[3 + r];
+        m[4 * r + 2] = -cam->R[6 + r];
+        m[4 * r + 3] = centre;
+    }
+    m[15] = 1;
+    cJSON *rows = cJSON_CreateArray();
+    for (int r = 0; r < 4; r++) cJSON_AddItemToArray(rows, cJSON_CreateDoubleArray(m + 4 * r, 4));
+    return rows;
+}
+
+static float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f); }
+static float linear_to_srgb(float c) { return c <= 0.0031308f ? 12.92f * c : 1.055f * powf(c, 1.0f / 2.4f) - 0.055f; }
+
+/* The tracer with `transparent` gives sRGB(coverage * linear colour); the PNG wants the colour
+ * itself with coverage as alpha. */
+static void unpremultiply(uint8_t *rgba, const uint8_t *rgb, const float *cov, int px) {
+    for (int p = 0; p < px; p++) {
+        float a = cov[p];
+        for (int k = 0; k < 3; k++) {
+            float lin = a > 0 ? srgb_to_linear((float)rgb[3 * p + k] / 255.0f) / a : 0;
+            float v = 255.0f * linear_to_srgb(lin > 1 ? 1 : lin);
+            rgba[4 * p + k] = (uint8_t)(v + 0.5f);
+        }
+        rgba[4 * p + 3] = (uint8_t)(a * 255.0f + 0.5f);
+    }
+}
+
+typedef struct split_spec {
+    const char *name; /* "train" or "test" */
+    int n;
+    void (*eye)(float eye[3], int i, int n);
+} split_spec;
+
+static vw_status render_split(const char *dir, const split_spec *sp, const vw_demo_dataset_options *o, vw_renderer *r,
+                              vw_pool *pool, vw_progress *prog, long *done, vw_error *err) {
+    char sub[4096], json_path[4096];
+    snprintf(sub, sizeof sub, "%s/%s", dir, sp->name);
+    vw_status s = vw_mkdir_p(sub, err);
+    if (s != VW_OK) return s;
+    int px = o->size * o->size;
+    uint8_t *rgb = malloc((size_t)px * 3), *rgba = malloc((size_t)px * 4);
+    float *cov = malloc((size_t)px * sizeof(float));
+    cJSON *root = cJSON_CreateObject(), *frames = cJSON_AddArrayToObject(root, "frames");
+    if (!rgb || !rgba || !cov || !root) s = vw_error_set(err, VW_ERR_NOMEM, dir, "cannot allocate frames");
+    double fov = o->fov_deg * M_PI / 180.0;
+    cJSON_AddNumberToObject(root, "camera_angle_x", fov);
+    const float target[3] = {0, 0, 0}, up[3] = {0, 1, 0};
+    vw_render_options ro = {.spp = o->spp, .up = {0, 1, 0}, .seed = 7, .transparent = 1};
+    for (int i = 0; s == VW_OK && i < sp->n; i++) {
+        float eye[3];
+        sp->eye(eye, i, sp->n);
+        vw_camera cam;
+        vw_camera_look_at(&cam, eye, target, up, o->fov_deg, o->size, o->size);
+        s = vw_render_view(rgb, cov, NULL, r, &cam, &ro, pool, NULL, err);
+        if (s != VW_OK) break;
+        unpremultiply(rgba, rgb, cov, px);
+        char name[64], path[4200];
+        snprintf(name, sizeof name, "./%s/r_%d", sp->name, i);
+        snprintf(path, sizeof path, "%s/r_%d.png", sub, i);
+        s = vw_png_write_u8(path, rgba, o->size, o->size, 4, err);
+        cJSON *f = cJSON_CreateObject();
+        cJSON_AddStringToObject(f, "file_path", name);
+        cJSON_AddItemToObject(f, "transform_matrix", c2w_json(&cam));
+        cJSON_AddItemToArray(frames, f);
+        vw_progress_update(prog, ++*done, sp->name);
+    }
+    if (s == VW_OK) {
+        char *text = cJSON_Print(root);
+        snprintf(json_path, sizeof json_path, "%s/transforms_%s.json", dir, sp->name);
+        s = text ? vw_write_file(json_path, text, strlen(text), err) : vw_error_set(err, VW_ERR_NOMEM, dir, "json");
+        free(text);
+    }
+    cJSON_Delete(root);
+    free(rgb);
+    free(rgba);
+    free(cov);
+    return s;
+}
+
+vw_status vw_demo_make_dataset(const char *dir, const vw_demo_dataset_options *opt, vw_pool *pool, vw_error *err) {
+    vw_demo_dataset_options o;
+    resolve(&o, opt);
+    vw_status s = vw_mkdir_p(dir, err);
+    if (s != VW_OK) return s;
+    vw_catalog c;
+    vw_world w;
+    vw_renderer *r = NULL;
+    s = make_world(&c, &w, o.detail, err);
+    if (s == VW_OK) s = vw_renderer_new(&r, &w, err);
+    vw_progress prog;
+    vw_progress_begin(&prog, o.progress, "scene", o.n_train + o.n_test, "views");
+    long done = 0;
+    const split_spec splits[2] = {{"train", o.n_train, spiral_eye}, {"test", o.n_test, ring_eye}};
+    for (int k = 0; s == VW_OK && k < 2; k++) s = render_split(dir, &splits[k], &o, r, pool, &prog, &done, err);
+    if (s == VW_OK) vw_progress_end(&prog, NULL);
+    vw_renderer_free(r);
+    vw_world_free(&w);
+    vw_catalog_free(&c);
+    return s;
+}
