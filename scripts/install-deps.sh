@@ -6,7 +6,7 @@ set -euo pipefail
 need=(build-essential cmake ninja-build pkg-config libstb-dev libcjson-dev libembree-dev libassimp-dev libgif-dev)
 case "${1:-build}" in
   test) need+=(clang libclang-rt-14-dev valgrind) ;;
-  bench) need+=(clang libclang-rt-14-dev valgrind time ffmpeg) ;;
+  bench) need+=(clang libclang-rt-14-dev valgrind time ffmpeg blender python3-numpy) ;;
 esac
 missing=()
 for p in "${need[@]}"; do
