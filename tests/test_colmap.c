@@ -193,19 +193,6 @@ static const char *write_workspace(const t_model *m, const char *name, int binar
     return model_dir;
 }
 
-static void free_scene(vw_scene *s) {
-    for (int i = 0; i < s->n_views; i++) {
-        free(s->views[i].name);
-        free(s->views[i].image_path);
-        free(s->views[i].mask_path);
-    }
-    free(s->views);
-    free(s->path);
-    free(s->points);
-    free(s->point_rgb);
-    memset(s, 0, sizeof *s);
-}
-
 /* One camera per supported model (ids 10..14, listed out of order), one image per camera, plus
  * three images sharing camera 11; names out of order so the sort shows. */
 static void make_model(t_model *m) {
@@ -330,7 +317,7 @@ static void test_every_camera_model(void) {
         VW_CHECK_STR(s.views[0].name, "img_a.png");
         VW_CHECK_INT(s.views[0].split, VW_SPLIT_TEST);
         for (int i = 1; i < s.n_views; i++) VW_CHECK_INT(s.views[i].split, VW_SPLIT_TRAIN);
-        free_scene(&s);
+        vw_scene_free(&s);
     }
 }
 
@@ -361,15 +348,15 @@ static void test_shared_camera_and_split(void) {
     }
     VW_CHECK_INT(n_test, 3);
     VW_CHECK_STR(s.views[8].name, "s08.jpg");
-    free_scene(&s);
+    vw_scene_free(&s);
     vw_scene_options opt = {.holdout_every = 3};
     VW_REQUIRE_OK(vw_colmap_load(&s, dir, &opt, &err), &err);
     for (int i = 0; i < s.n_views; i++) VW_CHECK_INT(s.views[i].split, i % 3 == 0 ? VW_SPLIT_TEST : VW_SPLIT_TRAIN);
-    free_scene(&s);
+    vw_scene_free(&s);
     opt.holdout_every = -1;
     VW_REQUIRE_OK(vw_colmap_load(&s, dir, &opt, &err), &err);
     for (int i = 0; i < s.n_views; i++) VW_CHECK_INT(s.views[i].split, VW_SPLIT_TRAIN);
-    free_scene(&s);
+    vw_scene_free(&s);
 }
 
 static int warnings;
@@ -399,7 +386,7 @@ static void test_missing_images(void) {
         VW_CHECK(find_view(&s, "img_e.png") == NULL);
         VW_CHECK_INT(warnings, 1);
         VW_CHECK(strstr(last_warning, "2 of 8 images are missing") != NULL);
-        free_scene(&s);
+        vw_scene_free(&s);
     }
 }
 
@@ -422,11 +409,11 @@ static void test_layouts(void) {
     vw_scene s;
     VW_REQUIRE_OK(vw_colmap_load(&s, sparse, NULL, &err), &err);
     check_scene(&s, &m, 0);
-    free_scene(&s);
+    vw_scene_free(&s);
     VW_REQUIRE_OK(vw_colmap_load(&s, root, NULL, &err), &err);
     check_scene(&s, &m, 0);
     VW_CHECK_STR(s.path, root);
-    free_scene(&s);
+    vw_scene_free(&s);
     /* No points3D: a scene without points, and a warning. */
     char pts[4096];
     join(pts, sparse, "points3D.bin");
@@ -435,7 +422,7 @@ static void test_layouts(void) {
     VW_REQUIRE_OK(vw_colmap_load(&s, sparse, NULL, &err), &err);
     VW_CHECK_INT(s.n_points, 0);
     VW_CHECK(s.points == NULL);
-    free_scene(&s);
+    vw_scene_free(&s);
     /* No model at all. */
     VW_CHECK_FAILS(vw_colmap_load(&s, images, NULL, &err), &err, VW_ERR_IO, "no COLMAP model");
     VW_CHECK_INT(s.n_views, 0);
@@ -455,7 +442,7 @@ static void expect_failure(const char *dir, const char *file, const void *data, 
     } else {
         vw_test_fail(__FILE__, line, "%s (%zu bytes): expected %s with \"%s\", got %s: \"%s\"", file, n,
                      vw_status_string(code), needle, vw_status_string(st), err.msg);
-        if (st == VW_OK) free_scene(&s);
+        if (st == VW_OK) vw_scene_free(&s);
     }
 }
 
@@ -495,7 +482,7 @@ static void test_truncated_binary(void) {
     vw_scene s;
     vw_error err;
     VW_REQUIRE_OK(vw_colmap_load(&s, dir, NULL, &err), &err);
-    free_scene(&s);
+    vw_scene_free(&s);
 }
 
 static void test_huge_counts(void) {
@@ -550,7 +537,7 @@ static void expect_load_fails(const char *dir, vw_status code, const char *file,
     } else {
         vw_test_fail(__FILE__, line, "expected %s with \"%s\" and \"%s\", got %s: \"%s\"", vw_status_string(code), file,
                      needle, vw_status_string(st), err.msg);
-        if (st == VW_OK) free_scene(&s);
+        if (st == VW_OK) vw_scene_free(&s);
     }
 }
 
@@ -674,7 +661,7 @@ static void test_bad_text(void) {
         else
             vw_test_fail(__FILE__, __LINE__, "case %zu: expected %s with \"%s\", got %s: \"%s\"", i,
                          vw_status_string(cases[i].code), cases[i].needle, vw_status_string(st), err.msg);
-        if (st == VW_OK) free_scene(&s);
+        if (st == VW_OK) vw_scene_free(&s);
     }
     /* A binary file under a .txt name. */
     write_text(&m, dir);
@@ -694,7 +681,7 @@ static void test_bad_text(void) {
     VW_CHECK_INT(s.n_views, 0);
     VW_CHECK_INT(s.n_listed, 0);
     VW_CHECK_INT(s.n_points, 0);
-    free_scene(&s);
+    vw_scene_free(&s);
 }
 
 int main(void) {

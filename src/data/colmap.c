@@ -15,7 +15,6 @@
 #include "data/colmap_model.h"
 #include "data/scene.h"
 
-#define COLMAP_DEFAULT_HOLDOUT 8 /* 3DGS / Mip-NeRF 360 evaluation protocol: every 8th image */
 #define PATH_MAX_LEN 4096
 
 /* COLMAP's camera models (src/colmap/sensor/models.h), ids as written in cameras.bin. */
@@ -165,19 +164,6 @@ static char *dup_string(const char *s) {
     return d;
 }
 
-static void scene_clear(vw_scene *s) {
-    for (int i = 0; i < s->n_views; i++) {
-        free(s->views[i].name);
-        free(s->views[i].image_path);
-        free(s->views[i].mask_path);
-    }
-    free(s->views);
-    free(s->path);
-    free(s->points);
-    free(s->point_rgb);
-    memset(s, 0, sizeof *s);
-}
-
 /* The workspace's images/ folder: beside sparse/ (model in sparse/0 or in sparse), or beside the
  * model itself (dense/0 keeps images/ and sparse/ side by side). Empty when none exists. */
 static void find_images_dir(char *out, size_t size, const char *model_dir) {
@@ -221,11 +207,10 @@ static vw_status build_views(vw_scene *s, const vw__colmap_model *m, const char 
     return VW_OK;
 }
 
+/* Views in name order (stable whatever COLMAP's order), then the shared holdout rule. */
 static void assign_split(vw_scene *s, const vw_scene_options *opt) {
     qsort(s->views, (size_t)s->n_views, sizeof *s->views, cmp_view_name);
-    int every = (opt && opt->holdout_every) ? opt->holdout_every : COLMAP_DEFAULT_HOLDOUT;
-    for (int i = 0; i < s->n_views; i++)
-        s->views[i].split = (every > 0 && i % every == 0) ? VW_SPLIT_TEST : VW_SPLIT_TRAIN;
+    vw_scene_apply_holdout(s, opt);
 }
 
 /* Which files hold the model: "<dir>/cameras.bin" etc., binary preferred. Returns 0 if neither. */
@@ -301,6 +286,6 @@ static vw_status load(vw_scene *s, const char *path, const vw_scene_options *opt
 vw_status vw_colmap_load(vw_scene *scene, const char *path, const vw_scene_options *opt, vw_error *err) {
     memset(scene, 0, sizeof *scene);
     vw_status s = load(scene, path, opt, err);
-    if (s != VW_OK) scene_clear(scene);
+    if (s != VW_OK) vw_scene_free(scene);
     return s;
 }

@@ -342,7 +342,13 @@ static vw_status read_binary(const vw__ply_file *f, const vw__ply_element *e, co
     for (uint64_t i = 0; i < e->count; i++)
         for (int k = 0; k < e->n_props; k++) {
             vw__ply_type t = e->props[k].type;
-            if (sinks[k].kind != VW__PLY_SINK_SKIP) {
+            if (!swap && t == VW__PLY_FLOAT32 && sinks[k].kind == VW__PLY_SINK_F32) {
+                /* The common case (a 3DGS file on a little-endian host): a float to a float. */
+                float v;
+                memcpy(&v, p, 4);
+                if (!isfinite(v)) return store(f, e, k, i, v, &sinks[k], err); /* names it */
+                ((float *)sinks[k].base)[i * sinks[k].stride] = v;
+            } else if (sinks[k].kind != VW__PLY_SINK_SKIP) {
                 vw_status s = store(f, e, k, i, decode(p, t, swap), &sinks[k], err);
                 if (s != VW_OK) return s;
             }

@@ -6,19 +6,6 @@
 #include "data/scene.h"
 #include "vw_test.h"
 
-static void free_scene(vw_scene *s) {
-    for (int i = 0; i < s->n_views; i++) {
-        free(s->views[i].name);
-        free(s->views[i].image_path);
-        free(s->views[i].mask_path);
-    }
-    free(s->views);
-    free(s->path);
-    free(s->points);
-    free(s->point_rgb);
-    memset(s, 0, sizeof *s);
-}
-
 /* Fraction of the points in front of the camera and of those projecting inside the image: a wrong
  * pose convention (camera-to-world, or transposed R) puts most points behind or outside. */
 static void visible_fractions(double *in_front, double *inside, const vw_scene *s, const vw_camera *c) {
@@ -85,7 +72,7 @@ static void test_undistorted_model(void) {
     VW_CHECK(worst_front > 0.9);
     VW_CHECK(worst_inside > 0.5);
     VW_CHECK_INT(n_test, 3); /* 0th, 8th, 16th of 23 */
-    free_scene(&s);
+    vw_scene_free(&s);
 }
 
 static void test_distorted_model(void) {
@@ -111,7 +98,7 @@ static void test_distorted_model(void) {
         VW_CHECK(c->fx == c->fy);
         if (i == 0) printf("SIMPLE_RADIAL: f %.2f, c (%.2f, %.2f), k %.5f\n", c->fx, c->cx, c->cy, c->dist.k1);
     }
-    free_scene(&s);
+    vw_scene_free(&s);
 }
 
 int main(void) {
