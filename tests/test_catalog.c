@@ -5,6 +5,7 @@
 
 #include "core/fileio.h"
 #include "veggie/catalog.h"
+#include "veggie/contact_sheet.h"
 #include "veggie/regularizer.h"
 #include "vw_test.h"
 
@@ -205,6 +206,36 @@ static void test_assets_bad_input_names_file(void) {
     VW_CHECK_FAILS(vw_catalog_load_assets(&c, dir, &err), &err, VW_ERR_FORMAT, "broken.glb");
 }
 
+static void test_contact_sheet_shows_each_vegetable(void) {
+    vw_catalog c;
+    vw_error err;
+    VW_REQUIRE_OK(vw_catalog_builtin(&c, &err), &err);
+    const vw_contact_options o = {48, 2, {0, 0, 0}, 1};
+    uint8_t *rgb;
+    int w, h;
+    VW_REQUIRE_OK(vw_contact_sheet_render(&rgb, &w, &h, &c, &o, NULL, &err), &err);
+    VW_CHECK_INT(w, 4 * 48);
+    VW_CHECK(h > 4 * 48);
+    int row_h = h / 4;
+    /* Each cell's centre differs from its corner (the sky): a vegetable is in every cell. */
+    for (int i = 0; i < c.n; i++) {
+        int x0 = (i % 4) * 48, y0 = (i / 4) * row_h, differ = 0;
+        const uint8_t *corner = rgb + 3 * ((size_t)(y0 + 1) * w + x0 + 1);
+        for (int y = y0 + 16; y < y0 + 32; y++)
+            for (int x = x0 + 16; x < x0 + 32; x++) {
+                const uint8_t *p = rgb + 3 * ((size_t)y * w + x);
+                differ += abs(p[0] - corner[0]) + abs(p[1] - corner[1]) + abs(p[2] - corner[2]) > 60;
+            }
+        if (differ < 10) vw_test_fail(__FILE__, __LINE__, "%s: only %d pixels differ from the sky", c.items[i].name, differ);
+        else vw_test_passed_checks++;
+    }
+    /* The apple's cell centre is red. */
+    const uint8_t *p = rgb + 3 * ((size_t)(24) * w + 24);
+    VW_CHECK(p[0] > 2 * p[1] && p[0] > 2 * p[2]);
+    free(rgb);
+    vw_catalog_free(&c);
+}
+
 int main(void) {
     VW_RUN(test_builtin_sixteen_closed);
     VW_RUN(test_builtin_colours_read_as_vegetables);
@@ -212,5 +243,6 @@ int main(void) {
     VW_RUN(test_closed_check_catches_holes_and_flips);
     VW_RUN(test_assets_obj_with_material);
     VW_RUN(test_assets_bad_input_names_file);
+    VW_RUN(test_contact_sheet_shows_each_vegetable);
     return vw_test_finish();
 }

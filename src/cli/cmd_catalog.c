@@ -1,9 +1,12 @@
 /* cmd_catalog.c: `veggie catalog [--assets DIR] [-o contact.png]`: the vegetable table. */
 #include <stdio.h>
+#include <string.h>
 
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "core/pool.h"
 #include "veggie/catalog.h"
+#include "veggie/contact_sheet.h"
 
 static void print_table(const vw_catalog *c, FILE *fp) {
     fprintf(fp, "%-22s %22s %22s %14s %14s\n", "vegetable", "extents x y z", "ratios (sorted)", "triangles",
@@ -38,9 +41,17 @@ static int print_near_pairs(const vw_catalog *c, FILE *fp) {
 
 int vw_cmd_catalog(int argc, char **argv) {
     const char *assets = NULL, *out = NULL;
+    vw_contact_options co;
+    memset(&co, 0, sizeof co);
+    int threads = 0;
     const vw_opt opts[] = {
         {"assets", 0, VW_OPT_STRING, &assets, "DIR", "load every OBJ/glTF/GLB/PLY/FBX/STL in DIR instead of the built-in set", 0, 0, NULL},
-        {"output", 'o', VW_OPT_STRING, &out, "PNG", "contact sheet image (needs the renderer)", 0, 0, NULL},
+        {"output", 'o', VW_OPT_STRING, &out, "PNG", "also render a contact sheet of every vegetable to this PNG", 0, 0, NULL},
+        {"cell", 0, VW_OPT_INT, &co.cell, "PX", "contact sheet: pixels per vegetable (default 256)", 32, 2048, NULL},
+        {"spp", 0, VW_OPT_INT, &co.spp, "N", "contact sheet: samples per pixel (default the renderer's)", 1, 1024, NULL},
+        {"up", 0, VW_OPT_FLOAT3, co.up, "X,Y,Z", "contact sheet: the vegetables' up axis (default 0,0,1 built-in, 0,1,0 assets)", 0, 0, NULL},
+        {"low", 0, VW_OPT_FLAG, &co.low_detail, NULL, "contact sheet: show the low-detail meshes", 0, 0, NULL},
+        {"threads", 0, VW_OPT_INT, &threads, "N", "threads (default: all CPUs)", 0, 1024, NULL},
     };
     const vw_cmd_spec spec = {"catalog", "[--assets DIR] [-o contact.png]",
                               "List the vegetables: extents, ratios, triangle counts (full/low), near pairs.", opts,
@@ -56,7 +67,15 @@ int vw_cmd_catalog(int argc, char **argv) {
     print_table(&c, stdout);
     int n_near = print_near_pairs(&c, stdout);
     printf("%d near pair%s (ratio distance < %.2f)\n", n_near, n_near == 1 ? "" : "s", (double)VW_CATALOG_NEAR_DISTANCE);
+    rc = 0;
+    if (out) {
+        if (assets && co.up[0] == 0 && co.up[1] == 0 && co.up[2] == 0) co.up[1] = 1; /* glTF / OBJ: y up */
+        vw_pool *pool = vw_pool_new(threads);
+        if (!pool) rc = vw_cli_fail("catalog", "cannot start the worker threads");
+        else if ((s = vw_contact_sheet_write(out, &c, &co, pool, &err)) != VW_OK) rc = vw_cli_fail("catalog", err.msg);
+        else printf("wrote %s\n", out);
+        vw_pool_free(pool);
+    }
     vw_catalog_free(&c);
-    if (out) return vw_cli_not_yet("catalog", "the contact sheet (-o) needs the renderer, which");
-    return 0;
+    return rc;
 }

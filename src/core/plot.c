@@ -257,3 +257,11 @@ vw_status vw_plot_write_png(const char *path, const vw_plot_series *s, int n_ser
     free(rgb);
     return st;
 }
+
+void vw_plot_draw_text(uint8_t *rgb, int width, int height, int x, int y, const char *text, const uint8_t col[3]) {
+    canvas c = {rgb, width, height};
+    draw_text(&c, x, y, text, col, 0);
+}
+
+int vw_plot_text_width(const char *text) { return text_width(text); }
+int vw_plot_text_height(void) { return text_height(); }

@@ -38,4 +38,10 @@ vw_status vw_plot_render(uint8_t *rgb, const vw_plot_series *s, int n_series, co
 vw_status vw_plot_write_png(const char *path, const vw_plot_series *s, int n_series, const vw_plot_options *o,
                             vw_error *err);
 
+/* Text in the plots' font (stb_easy_font at twice its size) into any RGB image, clipped; top-left
+ * corner at (x, y). For labels on other figures (the catalog's contact sheet). */
+void vw_plot_draw_text(uint8_t *rgb, int width, int height, int x, int y, const char *text, const uint8_t col[3]);
+int vw_plot_text_width(const char *text);
+int vw_plot_text_height(void);
+
 #endif

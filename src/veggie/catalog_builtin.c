@@ -64,14 +64,18 @@ static void bell_pepper_fn(float pos[3], float rgb[3], float u, float v, const v
     float d[3];
     vw_veg_sphere_dir(d, u, v);
     float phi = 2 * VW_PI * v;
-    float lobe = 1.0f + 0.1f * cosf(4 * phi) * (0.6f + 0.4f * -d[2]);
+    float groove = powf(1.0f - fabsf(sinf(2 * phi + 0.785f)), 5.0f); /* four creases between the lobes */
+    float lobe = (1.0f + 0.06f * cosf(4 * phi) * (0.6f + 0.4f * -d[2])) * (1.0f - 0.1f * groove);
     float box = 1.0f + 0.12f * (1.0f - d[2] * d[2]); /* straighter sides */
     pos[0] = 0.45f * d[0] * lobe * box;
     pos[1] = 0.45f * d[1] * lobe * box;
     pos[2] = 0.6f * d[2] - 0.12f * gauss(1.0f - u, 0.2f) + 0.06f * cosf(4 * phi) * vw_veg_smoothstep(-0.5f, -1.0f, d[2]);
     const float red[3] = {0.82f, 0.05f, 0.03f}, hi[3] = {1.0f, 0.4f, 0.35f};
     float gloss = vw_veg_smoothstep(0.75f, 1.0f, 0.5f * d[0] + 0.3f * d[1] + 0.8f * d[2]);
-    vw_veg_mix(rgb, red, hi, 0.6f * gloss + 0.1f * (1 - lobe));
+    const float dark[3] = {0.5f, 0.02f, 0.02f};
+    float tmp[3];
+    vw_veg_mix(tmp, red, dark, 0.6f * groove);
+    vw_veg_mix(rgb, tmp, hi, 0.6f * gloss);
 }
 
 static vw_status build_bell_pepper(vw_mesh *m, const detail *dt, vw_error *err) {
@@ -182,13 +186,13 @@ static void garlic_fn(float pos[3], float rgb[3], float u, float v, const void *
     float phi = 2 * VW_PI * v;
     float groove = powf(1.0f - fabsf(sinf(4.5f * phi)), 6.0f); /* 1 in the groove between cloves */
     float upper = vw_veg_smoothstep(-0.2f, 1.0f, d[2]);
-    float r = 0.5f * (1.0f - 0.08f * groove) * (1.0f - 0.55f * upper * upper);
+    float r = 0.5f * (1.0f - 0.13f * groove) * (1.0f - 0.55f * upper * upper);
     pos[0] = r * d[0];
     pos[1] = r * d[1];
     pos[2] = 0.42f * d[2] + 0.22f * powf(fmaxf(d[2], 0.0f), 5.0f) + 0.05f * gauss(u, 0.15f);
     const float white[3] = {0.94f, 0.91f, 0.84f}, purple[3] = {0.72f, 0.52f, 0.64f}, root[3] = {0.68f, 0.58f, 0.42f};
     float tmp[3];
-    vw_veg_mix(tmp, white, purple, 0.7f * groove * (0.5f + 0.5f * vw_veg_noise3(6 * d[0], 6 * d[1], 6 * d[2], 6)));
+    vw_veg_mix(tmp, white, purple, 0.9f * groove * (0.6f + 0.4f * vw_veg_noise3(6 * d[0], 6 * d[1], 6 * d[2], 6)));
     vw_veg_mix(rgb, tmp, root, gauss(u, 0.12f));
 }
 
