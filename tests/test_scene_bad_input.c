@@ -142,6 +142,13 @@ static void test_directories_and_missing_files(void) {
                 VW_ERR_IO, "mask ");
     EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"mask_path\": \"m/none.png\", \"transform_matrix\": " IDENT "}]}",
                 VW_ERR_IO, "mask_path m/none.png: no such file");
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"ply_file_path\": \"pc.ply\", \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
+                VW_ERR_IO, "ply_file_path pc.ply: no such file");
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"ply_file_path\": \"adir\", \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
+                VW_ERR_IO, "ply_file_path adir is a directory");
+    fx_write_text(g_dir, "bad.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n");
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"ply_file_path\": \"bad.ply\", \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
+                VW_ERR_FORMAT, "bad.ply");
     /* transforms.json itself a folder */
     const char *d2 = vw_test_tmpdir("test_scene_bad_input_dir");
     VW_REQUIRE(d2);

@@ -198,6 +198,11 @@ static void test_nerfstudio_per_frame(void) {
     mkdir_in(dir, "masks");
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "camera_model", "OPENCV");
+    cJSON_AddStringToObject(root, "ply_file_path", "sparse_pc.ply");
+    fx_write_text(dir, "sparse_pc.ply",
+                  "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                  "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n"
+                  "0.5 -1 2 255 0 10\n1 2 3 0 128 0\n-4 0.25 0 1 2 3\n");
     cJSON *frames = cJSON_AddArrayToObject(root, "frames");
     for (int k = 0; k < 4; k++) {
         char img[64], mask[64];
@@ -238,6 +243,12 @@ static void test_nerfstudio_per_frame(void) {
         VW_CHECK_INT(v->mask_path != NULL, k < 3);
     }
     VW_CHECK(strstr(sc.views[0].mask_path, "masks/f0.png") != NULL);
+    VW_REQUIRE(sc.n_points == 3 && sc.points && sc.point_rgb);
+    VW_CHECK_NEAR(sc.points[0], 0.5, 0);
+    VW_CHECK_NEAR(sc.points[8], 0, 0);
+    VW_CHECK_NEAR(sc.points[6], -4, 0);
+    VW_CHECK_INT(sc.point_rgb[4], 128);
+    VW_CHECK_INT(sc.point_rgb[8], 3);
     VW_CHECK_INT(sc.views[0].split, VW_SPLIT_TRAIN);
     VW_CHECK_INT(sc.views[1].split, VW_SPLIT_TEST);
     VW_CHECK_INT(sc.views[2].split, VW_SPLIT_TRAIN);

@@ -1,7 +1,8 @@
 /* transforms_json.c: transforms.json in its three dialects, into the scene's camera model.
  *
  *   nerfstudio      "camera_model", fl_x fl_y cx cy w h (global or per frame), k1 k2 (k3) p1 p2,
- *                   mask_path, ply_file_path, train/val/test_filenames
+ *                   mask_path, ply_file_path (initial points, read with vw_points_read),
+ *                   train/val/test_filenames
  *   instant-ngp     fl_x ... or camera_angle_x/y, k1 k2 p1 p2, aabb_scale (ignored: we keep the world)
  *   NeRF-synthetic  camera_angle_x only, file_path without extension, transforms_{train,val,test}.json
  *
@@ -20,6 +21,7 @@
 #include "core/progress.h"
 #include "data/image.h"
 #include "data/scene.h"
+#include "data/splat_ply.h"
 
 enum { VW_PATH_MAX = 4096 };
 /* A transforms.json over 256 MB is not one: refuse before parsing. */
@@ -485,6 +487,26 @@ static vw_status read_frame(tj_state *st, const tj_file *f, const cJSON *fr, int
     return VW_OK;
 }
 
+/* nerfstudio's "ply_file_path": the initial point cloud, relative to the json's folder. */
+static vw_status read_points(vw_scene *sc, const tj_file *f, vw_error *err) {
+    const char *rel;
+    vw_status s = get_string(&rel, f->root, "ply_file_path", 0, f, -1, err);
+    if (s != VW_OK || !rel || sc->points) return s; /* the first split file that names one wins */
+    char path[VW_PATH_MAX];
+    if (vw_path_join(path, sizeof path, f->dir, rel) != 0) return vw_error_set(err, VW_ERR_ARG, f->path, "ply_file_path too long");
+    if (vw_path_is_dir(path)) return vw_error_set(err, VW_ERR_IO, f->path, "ply_file_path %s is a directory, expected a PLY file", rel);
+    if (!vw_path_is_file(path)) return vw_error_set(err, VW_ERR_IO, f->path, "ply_file_path %s: no such file", rel);
+    vw_points pts;
+    if ((s = vw_points_read(&pts, path, err)) != VW_OK) {
+        vw_error_prefix(err, f->path);
+        return s;
+    }
+    sc->points = pts.xyz;
+    sc->point_rgb = pts.rgb;
+    sc->n_points = pts.n;
+    return VW_OK;
+}
+
 static vw_status read_frames(tj_state *st, const tj_file *f, vw_split file_split, vw_error *err) {
     vw_status s = check_camera_model(f, err);
     if (s != VW_OK) return s;
@@ -493,6 +515,7 @@ static vw_status read_frames(tj_state *st, const tj_file *f, vw_split file_split
     if ((s = read_intrinsics(global, f->root, f, -1, NULL, err)) != VW_OK) return s;
     split_lists sl;
     if ((s = read_split_lists(&sl, f, err)) != VW_OK) return s;
+    if ((s = read_points(st->scene, f, err)) != VW_OK) return s;
     if (sl.any) st->scene->has_explicit_split = 1;
     const cJSON *frames = cJSON_GetObjectItemCaseSensitive(f->root, "frames");
     if (!frames) return vw_error_set(err, VW_ERR_FORMAT, f->path, "no \"frames\" array");
