@@ -309,6 +309,18 @@ static void test_undistort_recovers_pattern(void) {
     printf("  undistort: %d pixels checked, worst error %.5f (distorted photo: %.3f), max lens shift %.2f px\n",
            checked, worst, worst_raw, max_shift);
     (void)outside;
+    /* Undistort-and-downscale in one pass equals the two steps, bit for bit. */
+    for (int f = 2; f <= 3; f++) {
+        vw_image two, fused;
+        VW_REQUIRE_OK(vw_image_downscale(&two, &und, f, &err), &err);
+        VW_REQUIRE_OK(vw_image_undistort_downscale(&fused, &dimg, &cam, f, &err), &err);
+        VW_REQUIRE(fused.width == two.width && fused.height == two.height && fused.alpha);
+        size_t n = (size_t)two.width * two.height;
+        VW_CHECK(memcmp(fused.rgb, two.rgb, n * 3 * sizeof(float)) == 0);
+        VW_CHECK(memcmp(fused.alpha, two.alpha, n * sizeof(float)) == 0);
+        vw_image_free(&two);
+        vw_image_free(&fused);
+    }
     /* Without distortion it is a copy. */
     vw_image copy;
     cam.dist.active = 0;

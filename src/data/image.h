@@ -39,6 +39,10 @@ vw_status vw_image_downscale(vw_image *out, const vw_image *in, int factor, vw_e
 
 /* Undistorts img (taken through cam with cam->dist active) onto the same pinhole, bilinear. */
 vw_status vw_image_undistort(vw_image *out, const vw_image *in, const vw_camera *cam, vw_error *err);
+/* Both at once, the same result as vw_image_undistort then vw_image_downscale, without the
+ * full-size intermediate. A plain downscale when cam->dist is not active. */
+vw_status vw_image_undistort_downscale(vw_image *out, const vw_image *in, const vw_camera *cam, int factor,
+                                       vw_error *err);
 
 typedef struct vw_image_load_options {
     int downscale;        /* 1 (default when 0), 2, 4, ... */

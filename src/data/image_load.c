@@ -93,16 +93,9 @@ static vw_status load_one(vw_image *img, const vw_view *v, const vw_image_load_o
         return s;
     }
     vw_image next;
-    if (cam->dist.active) {
-        s = replace(img, vw_image_undistort(&next, img, cam, err), &next);
-        if (s != VW_OK) {
-            vw_error_prefix(err, v->image_path);
-            return s;
-        }
-    }
     int f = resolve_downscale(opt);
-    if (f > 1) {
-        s = replace(img, vw_image_downscale(&next, img, f, err), &next);
+    if (cam->dist.active || f > 1) {
+        s = replace(img, vw_image_undistort_downscale(&next, img, cam, f, err), &next);
         if (s != VW_OK) vw_error_prefix(err, v->image_path);
     }
     return s;

@@ -67,27 +67,62 @@ static void sample_bilinear(float rgb[3], float *alpha, const vw_image *in, doub
 /* For each output pixel of the ideal pinhole: its ray in normalised coordinates, pushed through the
  * lens model forward, lands where the distorted photo saw it; sample there. Output pixels whose
  * source falls outside the photo take the nearest edge colour, and alpha 0 when the photo has an
- * alpha (a photo without alpha gets none: the outside band is a few pixels for real lenses). */
-vw_status vw_image_undistort(vw_image *out, const vw_image *in, const vw_camera *cam, vw_error *err) {
+ * alpha (a photo without alpha gets none: the outside band is a few pixels for real lenses).
+ * With factor > 1 each output pixel averages the factor x factor full-size samples it covers, in
+ * the order vw_image_downscale sums them: the same result as undistorting, then downscaling,
+ * without the full-size intermediate (a 1080x1920 float photo is 25 MB). */
+static void undistort_area(vw_image *out, const vw_image *in, const vw_camera *cam, int factor) {
+    int w = in->width, h = in->height;
+    const float inv = 1.0f / (float)(factor * factor);
+    for (int oy = 0; oy < out->height; oy++) {
+        for (int ox = 0; ox < out->width; ox++) {
+            float acc[4] = {0, 0, 0, 0};
+            for (int dy = 0; dy < factor; dy++) {
+                int j = oy * factor + dy;
+                double y = (j + 0.5 - cam->cy) / cam->fy;
+                for (int dx = 0; dx < factor; dx++) {
+                    int i = ox * factor + dx;
+                    double x = (i + 0.5 - cam->cx) / cam->fx, xd, yd;
+                    vw_distortion_apply(&xd, &yd, &cam->dist, x, y);
+                    double u = cam->fx * xd + cam->cx, v = cam->fy * yd + cam->cy; /* continuous image coordinates */
+                    float rgb[3], a = 1.0f;
+                    sample_bilinear(rgb, in->alpha ? &a : NULL, in, u - 0.5, v - 0.5);
+                    acc[0] += rgb[0];
+                    acc[1] += rgb[1];
+                    acc[2] += rgb[2];
+                    if (in->alpha) acc[3] += (u >= 0 && u <= w && v >= 0 && v <= h) ? a : 0.0f;
+                }
+            }
+            size_t o = (size_t)oy * (size_t)out->width + (size_t)ox;
+            if (factor == 1) { /* no averaging: exactly the sample */
+                for (int c = 0; c < 3; c++) out->rgb[o * 3 + c] = acc[c];
+                if (out->alpha) out->alpha[o] = acc[3];
+            } else {
+                for (int c = 0; c < 3; c++) out->rgb[o * 3 + c] = acc[c] * inv;
+                if (out->alpha) out->alpha[o] = acc[3] * inv;
+            }
+        }
+    }
+}
+
+vw_status vw_image_undistort_downscale(vw_image *out, const vw_image *in, const vw_camera *cam, int factor,
+                                       vw_error *err) {
     memset(out, 0, sizeof *out);
     if (in->width != cam->width || in->height != cam->height)
         return vw_error_set(err, VW_ERR_VALUE, NULL, "image is %dx%d but its camera is %dx%d", in->width, in->height,
                             cam->width, cam->height);
-    if (!cam->dist.active) return copy_image(out, in, err);
-    vw_status s = vw_image_alloc(out, in->width, in->height, in->alpha != NULL, err);
+    if (!cam->dist.active) return vw_image_downscale(out, in, factor, err);
+    if (factor < 1) return vw_error_set(err, VW_ERR_ARG, NULL, "downscale factor %d, expected 1 or more", factor);
+    int ow = in->width / factor, oh = in->height / factor;
+    if (ow < 1 || oh < 1)
+        return vw_error_set(err, VW_ERR_VALUE, NULL, "a %dx%d image is smaller than the downscale factor %d",
+                            in->width, in->height, factor);
+    vw_status s = vw_image_alloc(out, ow, oh, in->alpha != NULL, err);
     if (s != VW_OK) return s;
-    int w = in->width, h = in->height;
-    for (int j = 0; j < h; j++) {
-        double y = (j + 0.5 - cam->cy) / cam->fy;
-        for (int i = 0; i < w; i++) {
-            double x = (i + 0.5 - cam->cx) / cam->fx, xd, yd;
-            vw_distortion_apply(&xd, &yd, &cam->dist, x, y);
-            double u = cam->fx * xd + cam->cx, v = cam->fy * yd + cam->cy; /* continuous image coordinates */
-            size_t o = (size_t)j * (size_t)w + (size_t)i;
-            float a = 1.0f;
-            sample_bilinear(out->rgb + o * 3, out->alpha ? &a : NULL, in, u - 0.5, v - 0.5);
-            if (out->alpha) out->alpha[o] = (u >= 0 && u <= w && v >= 0 && v <= h) ? a : 0.0f;
-        }
-    }
+    undistort_area(out, in, cam, factor);
     return VW_OK;
+}
+
+vw_status vw_image_undistort(vw_image *out, const vw_image *in, const vw_camera *cam, vw_error *err) {
+    return vw_image_undistort_downscale(out, in, cam, 1, err);
 }
