@@ -1,5 +1,7 @@
 /* cmd_info.c: `veggie info PATH`: what a dataset holds (views found / listed / missing, splits,
- * resolutions, intrinsics, distortion, points, extent, image sizes checked against the cameras). */
+ * resolutions, intrinsics, distortion, points, extent, image sizes checked against the cameras),
+ * what a splat or point-cloud .ply holds (count, SH degree, extra properties, vegetable counts,
+ * bounds), and what a run folder (config.json + splat.ply) holds. */
 #include <float.h>
 #include <math.h>
 #include <stddef.h>
@@ -12,6 +14,10 @@
 #include "core/fileio.h"
 #include "data/image.h"
 #include "data/scene.h"
+#include "data/splat_ply.h"
+#include "veggie/catalog.h"
+
+#include <cJSON.h>
 
 /* Distinct image sizes listed before "and N more". */
 enum { INFO_MAX_SIZES = 4 };
@@ -92,6 +98,14 @@ static void print_intrinsics(const vw_scene *sc) {
 static void print_points(const vw_scene *sc) {
     if (sc->n_points <= 0 || !sc->points) {
         printf("points:      none in the dataset (training starts from random points unless given some)\n");
+        /* A cloud lying beside the dataset that it does not reference (the fox's points3D.ply). */
+        static const char *const beside[] = {"points3D.ply", "sparse_pc.ply"};
+        char dir[4096], p[4200];
+        if (vw_path_is_dir(sc->path)) snprintf(dir, sizeof dir, "%s", sc->path);
+        else vw_path_dirname(dir, sizeof dir, sc->path);
+        for (size_t i = 0; i < sizeof beside / sizeof beside[0]; i++)
+            if (vw_path_join(p, sizeof p, dir, beside[i]) == 0 && vw_path_is_file(p))
+                printf("             %s lies beside it, unreferenced: pass it to training explicitly\n", p);
         return;
     }
     float lo[3] = {FLT_MAX, FLT_MAX, FLT_MAX}, hi[3] = {-FLT_MAX, -FLT_MAX, -FLT_MAX};
@@ -136,11 +150,171 @@ static int info_dataset(const char *path, const info_opts *o) {
     vw_status s = check_images(&sc, &err);
     if (s == VW_OK) {
         vw_image_load_options lo = {.downscale = o->downscale};
-        printf("memory:      %.1f MB for the images as float at downscale %d\n", (double)vw_images_bytes(&sc, &lo) / 1e6,
-               o->downscale);
+        double bytes = (double)vw_images_bytes(&sc, &lo);
+        printf("memory:      %.1f %s for the images as float at downscale %d\n", bytes >= 1e6 ? bytes / 1e6 : bytes / 1e3,
+               bytes >= 1e6 ? "MB" : "kB", o->downscale);
     }
     vw_scene_free(&sc);
     return s == VW_OK ? 0 : vw_cli_fail("info", err.msg);
+}
+
+/* ---- .ply files ---- */
+
+static int cmp_float(const void *a, const void *b) {
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
+/* Bounds of n points [n][3]: the full box, and the 1st..99th percentile box (outliers are common). */
+static void print_bounds(const char *label, const float *xyz, int n) {
+    if (n <= 0) return;
+    float *axis = malloc((size_t)n * sizeof *axis);
+    if (!axis) return;
+    float lo[3], hi[3], p1[3], p99[3];
+    for (int k = 0; k < 3; k++) {
+        for (int i = 0; i < n; i++) axis[i] = xyz[(size_t)i * 3 + k];
+        qsort(axis, (size_t)n, sizeof *axis, cmp_float);
+        lo[k] = axis[0], hi[k] = axis[n - 1];
+        p1[k] = axis[(size_t)((n - 1) * 0.01)], p99[k] = axis[(size_t)((n - 1) * 0.99)];
+    }
+    free(axis);
+    printf("%-12s (%.3f %.3f %.3f) .. (%.3f %.3f %.3f); 1st..99th percentile (%.3f %.3f %.3f) .. (%.3f %.3f %.3f)\n",
+           label, (double)lo[0], (double)lo[1], (double)lo[2], (double)hi[0], (double)hi[1], (double)hi[2],
+           (double)p1[0], (double)p1[1], (double)p1[2], (double)p99[0], (double)p99[1], (double)p99[2]);
+}
+
+static void print_veggies(const vw_splat *sp) {
+    if (!sp->veggie) {
+        printf("vegetables:  none assigned (no 'veggie' property)\n");
+        return;
+    }
+    int counts[VW_CATALOG_MAX] = {0}, none = 0, top = -1, bad = 0;
+    for (int i = 0; i < sp->g.n; i++) {
+        int v = sp->veggie[i];
+        if (v < 0) none++;
+        else if (v >= VW_CATALOG_MAX) bad++;
+        else counts[v]++, top = v > top ? v : top;
+    }
+    vw_catalog cat;
+    vw_error err;
+    int have_names = vw_catalog_builtin(&cat, &err) == VW_OK;
+    int named = have_names && top < cat.n;
+    printf("vegetables:  %d assigned, %d none%s%s\n", sp->g.n - none - bad, none,
+           named ? " (names from the built-in catalog)" : " (indices into the catalog used)", bad ? ", some out of range" : "");
+    for (int v = 0; v <= top; v++)
+        if (counts[v])
+            printf("  %3d %-16s %9d  %5.1f %%\n", v, named ? cat.items[v].name : "", counts[v], 100.0 * counts[v] / sp->g.n);
+    if (have_names) vw_catalog_free(&cat);
+}
+
+static void print_splat(const vw_splat *sp) {
+    const vw_gaussians *g = &sp->g;
+    printf("gaussians:   %d\n", g->n);
+    printf("sh degree:   %d\n", sp->sh_degree);
+    if (sp->n_extra) {
+        printf("extra props: %d (", sp->n_extra);
+        for (int k = 0; k < sp->n_extra; k++) printf("%s%s", k ? " " : "", sp->extra_names[k]);
+        printf(")\n");
+    }
+    print_bounds("bounds:", vw_means(g), g->n);
+    if (g->n > 0) {
+        double mean_op = 0;
+        int opaque = 0;
+        const float *op = vw_opacity(g);
+        for (int i = 0; i < g->n; i++) {
+            double o = 1.0 / (1.0 + exp(-(double)op[i]));
+            mean_op += o / g->n;
+            opaque += o >= 0.1; /* 3DGS's pruning threshold */
+        }
+        float *sc = malloc((size_t)g->n * sizeof *sc);
+        if (sc) {
+            const float *ls = vw_log_scales(g);
+            for (int i = 0; i < g->n; i++) {
+                float m = ls[(size_t)i * 3];
+                for (int k = 1; k < 3; k++) m = ls[(size_t)i * 3 + k] > m ? ls[(size_t)i * 3 + k] : m;
+                sc[i] = m;
+            }
+            qsort(sc, (size_t)g->n, sizeof *sc, cmp_float);
+            printf("scales:      largest standard deviation per Gaussian: median %.4g, 99th percentile %.4g\n",
+                   exp((double)sc[g->n / 2]), exp((double)sc[(size_t)((g->n - 1) * 0.99)]));
+            free(sc);
+        }
+        printf("opacity:     mean %.3f, %d (%.1f %%) at 0.1 or more\n", mean_op, opaque, 100.0 * opaque / g->n);
+    }
+    print_veggies(sp);
+}
+
+static int info_ply(const char *path) {
+    vw_splat sp;
+    vw_error err, err_points;
+    if (vw_splat_read(&sp, path, &err) == VW_OK) {
+        printf("splat:       %s\n", path);
+        print_splat(&sp);
+        vw_splat_free(&sp);
+        return 0;
+    }
+    /* Not a splat: perhaps a point cloud (points3D.ply, sparse_pc.ply). */
+    vw_points pts;
+    if (vw_points_read(&pts, path, &err_points) != VW_OK) return vw_cli_fail("info", err.msg);
+    printf("points:      %s\n", path);
+    printf("count:       %d%s (a point cloud, not a splat: %s)\n", pts.n, pts.rgb ? " with colours" : "",
+           strchr(err.msg, ':') ? strchr(err.msg, ':') + 2 : err.msg);
+    print_bounds("bounds:", pts.xyz, pts.n);
+    vw_points_free(&pts);
+    return 0;
+}
+
+/* ---- run folders ---- */
+
+static void print_scalar(const char *prefix, const cJSON *it) {
+    if (cJSON_IsString(it)) printf("  %s%s: %s\n", prefix, it->string, it->valuestring);
+    else if (cJSON_IsNumber(it)) printf("  %s%s: %g\n", prefix, it->string, it->valuedouble);
+    else if (cJSON_IsBool(it)) printf("  %s%s: %s\n", prefix, it->string, cJSON_IsTrue(it) ? "true" : "false");
+}
+
+/* config.json's settings: the top level's and one level down (e.g. "resolved"). */
+static int print_config(const char *path) {
+    char *text;
+    size_t n;
+    vw_error err;
+    if (vw_read_file(&text, &n, path, 64 << 20, &err) != VW_OK) return vw_cli_fail("info", err.msg);
+    cJSON *root = cJSON_ParseWithLength(text, n);
+    free(text);
+    if (!cJSON_IsObject(root)) {
+        cJSON_Delete(root);
+        char msg[4200];
+        snprintf(msg, sizeof msg, "%s: not a JSON object", path);
+        return vw_cli_fail("info", msg);
+    }
+    printf("config:      %s\n", path);
+    const cJSON *it;
+    cJSON_ArrayForEach(it, root) print_scalar("", it);
+    cJSON_ArrayForEach(it, root) {
+        if (!cJSON_IsObject(it)) continue;
+        char prefix[128];
+        snprintf(prefix, sizeof prefix, "%s.", it->string);
+        const cJSON *sub;
+        cJSON_ArrayForEach(sub, it) print_scalar(prefix, sub);
+    }
+    cJSON_Delete(root);
+    return 0;
+}
+
+static int info_run(const char *dir) {
+    char cfg[4096], splat[4096];
+    vw_path_join(cfg, sizeof cfg, dir, "config.json");
+    vw_path_join(splat, sizeof splat, dir, "splat.ply");
+    printf("run:         %s\n", dir);
+    if (vw_path_is_file(cfg)) {
+        int rc = print_config(cfg);
+        if (rc) return rc;
+    }
+    return info_ply(splat);
+}
+
+static int is_run(const char *dir) {
+    char p[4096];
+    return vw_path_join(p, sizeof p, dir, "splat.ply") == 0 && vw_path_is_file(p);
 }
 
 int vw_cmd_info(int argc, char **argv) {
@@ -152,11 +326,19 @@ int vw_cmd_info(int argc, char **argv) {
          NULL},
     };
     const vw_cmd_spec spec = {"info", "PATH [options]",
-                              "Summarise a dataset (transforms.json in its three dialects, or a COLMAP model): views found, "
-                              "listed and missing, splits, resolutions, intrinsics, distortion, points, scene extent.",
+                              "Summarise PATH: a dataset (transforms.json in its three dialects, or a COLMAP model: views "
+                              "found, listed and missing, splits, resolutions, intrinsics, distortion, points, scene "
+                              "extent), a splat or point-cloud .ply (count, SH degree, extra properties, vegetable counts, "
+                              "bounds), or a run folder (config.json + splat.ply).",
                               opts, (int)(sizeof opts / sizeof opts[0]), 1, 1};
     vw_args args;
     int rc = vw_args_parse(&args, &spec, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
-    return info_dataset(args.positional[0], &o);
+    const char *path = args.positional[0];
+    if (vw_path_has_ext(path, "ply")) {
+        if (vw_path_is_dir(path)) return vw_cli_fail("info", "a .ply path is a directory, expected a PLY file");
+        return info_ply(path);
+    }
+    if (vw_path_is_dir(path) && is_run(path)) return info_run(path);
+    return info_dataset(path, &o);
 }
