@@ -91,7 +91,7 @@ static void test_lego_info(void) {
     VW_CHECK(strstr(text, "NeRF-synthetic") != NULL);
     VW_CHECK(strstr(text, "400 found") != NULL);
     VW_CHECK(strstr(text, "400x400") != NULL);
-    VW_CHECK(strstr(text, "555.6") != NULL);
+    VW_CHECK(strstr(text, "fx 555.5555 fy 555.5555 cx 200.0000 cy 200.0000") != NULL);
     free(text);
 }
 
