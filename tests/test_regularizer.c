@@ -291,11 +291,14 @@ static void test_colour_aware_moves_red_to_red_vegetable(void) {
     vw_veggie_options o;
     vw_veggie_options_default(&o);
     o.dropout = VW_DROPOUT_NONE;
-    vw_veggie_step(NULL, veg, perm, NULL, &g, &CAT, &o, NULL);
+    vw_veggie_stats st0, st1;
+    vw_veggie_step(NULL, veg, perm, &st0, &g, &CAT, &o, NULL);
     const char *shape_red = CAT.items[veg[0]].name;
     VW_CHECK(CAT.items[veg[0]].mean_color[1] > 0.3f); /* by shape: not a red vegetable */
     o.color_weight = 1.0f;
-    vw_veggie_step(NULL, veg, perm, NULL, &g, &CAT, &o, NULL);
+    vw_veggie_step(NULL, veg, perm, &st1, &g, &CAT, &o, NULL);
+    VW_CHECK(st1.mean_color_d < 0.5f * st0.mean_color_d);
+    VW_CHECK(st1.mean_d >= st0.mean_d); /* colour costs shape fit */
     const float *m0 = CAT.items[veg[0]].mean_color, *m1 = CAT.items[veg[1]].mean_color;
     printf("  shape only: %s; colour-aware: red -> %s, green -> %s\n", shape_red, CAT.items[veg[0]].name,
            CAT.items[veg[1]].name);

@@ -16,9 +16,10 @@
 #define BAR_WIDTH 30
 
 static void print_stats_line(const char *label, const vw_veggie_stats *st, float tol) {
-    printf("%-10s max share %.3f  mean D %.4f  median D %.4f  fit (D <= %.2f) %.3f  entropy %.3f  dropped %d\n", label,
-           (double)st->max_share, (double)st->mean_d, (double)st->median_d, (double)tol, (double)st->frac_fit,
-           (double)st->entropy_norm, st->n_dropped);
+    printf("%-10s max share %.3f  mean D %.4f  median D %.4f  fit (D <= %.2f) %.3f  entropy %.3f  colour error %.3f"
+           "  capped/dropped %d\n",
+           label, (double)st->max_share, (double)st->mean_d, (double)st->median_d, (double)tol, (double)st->frac_fit,
+           (double)st->entropy_norm, (double)st->mean_color_d, st->n_dropped);
 }
 
 static void print_distribution(const vw_catalog *c, const vw_veggie_stats *st, int n) {

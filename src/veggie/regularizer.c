@@ -70,6 +70,7 @@ typedef struct step_ctx {
     int *counts;      /* [n_chunks][n_veggies] */
     double *sum_d2;   /* [n_chunks] */
     double *sum_d;    /* [n_chunks] */
+    double *sum_col;  /* [n_chunks] */
     int *n_fit;       /* [n_chunks] */
     phase ph;
     float grad_scale; /* lambda / (sqrt(N) |D|) */
@@ -139,7 +140,7 @@ static void step_task(void *ctx, int task, int thread) {
         return;
     }
     const float *ls = vw_log_scales(x->g);
-    double s2 = 0, s1 = 0;
+    double s2 = 0, s1 = 0, sc = 0;
     int fit = 0;
     for (int i = lo; i < hi; i++) {
         float r[3];
@@ -152,6 +153,9 @@ static void step_task(void *ctx, int task, int thread) {
             s1 += d;
             fit += d <= x->o->tolerance;
             if (x->d_out) x->d_out[i] = d;
+            float col[3];
+            base_color(col, vw_sh_dc(x->g) + 3 * (size_t)i);
+            sc += sqrtf(dist2(col, x->c->items[x->veggie[i]].mean_color));
         } else {
             /* dL/d(diff) = grad_scale * diff; diff_k = R_k - T_k, dR_k/dlog as in the header. */
             float c = x->grad_scale, g0 = c * d0 * r[0], g1 = c * d1 * r[1], g2 = c * d2 * r[2];
@@ -164,6 +168,7 @@ static void step_task(void *ctx, int task, int thread) {
     if (x->ph == PHASE_MEASURE) {
         x->sum_d2[task] = s2;
         x->sum_d[task] = s1;
+        x->sum_col[task] = sc;
         x->n_fit[task] = fit;
     }
 }
@@ -274,7 +279,7 @@ float vw_veggie_step(float *d_log_scales, int16_t *veggie, uint8_t *perm, vw_veg
     int n_chunks = (n + VW_VEGGIE_CHUNK - 1) / VW_VEGGIE_CHUNK;
     float(*table)[VW_VEGGIE_N_PERMS][3] = malloc((size_t)V * sizeof *table);
     int *chunk_counts = malloc((size_t)n_chunks * V * sizeof *chunk_counts);
-    double *sums = malloc((size_t)n_chunks * 2 * sizeof *sums);
+    double *sums = malloc((size_t)n_chunks * 3 * sizeof *sums);
     int *n_fit = malloc((size_t)n_chunks * sizeof *n_fit);
     float *d = stats ? malloc((size_t)n * sizeof *d) : NULL;
     float *score = malloc((size_t)n * sizeof *score);
@@ -288,17 +293,18 @@ float vw_veggie_step(float *d_log_scales, int16_t *veggie, uint8_t *perm, vw_veg
     uint8_t dropped[VW_CATALOG_MAX] = {0};
     int counts[VW_CATALOG_MAX];
     step_ctx x = {g, c, o, (const float(*)[VW_VEGGIE_N_PERMS][3])table, dropped, veggie, perm, d_log_scales, d,
-                  score, pending, chunk_counts, sums, sums + n_chunks, n_fit, PHASE_ASSIGN, 0.0f};
+                  score, pending, chunk_counts, sums, sums + n_chunks, sums + 2 * (size_t)n_chunks, n_fit, PHASE_ASSIGN, 0.0f};
     run_phase(&x, PHASE_ASSIGN, n_chunks, pool, counts);
     int rounds = 0;
     if (o->dropout == VW_DROPOUT_SINGLE) rounds = dropout_single(&x, dropped, counts, n_chunks, pool);
     else if (o->dropout == VW_DROPOUT_REPEATED) rounds = dropout_repeated(&x, dropped, counts, n_chunks, pool, buf);
     run_phase(&x, PHASE_MEASURE, n_chunks, pool, NULL);
-    double s2 = 0, s1 = 0;
+    double s2 = 0, s1 = 0, sc = 0;
     int fit = 0;
     for (int t = 0; t < n_chunks; t++) {
         s2 += sums[t];
         s1 += sums[n_chunks + t];
+        sc += sums[2 * (size_t)n_chunks + t];
         fit += n_fit[t];
     }
     double norm = sqrt(s2);
@@ -310,6 +316,7 @@ float vw_veggie_step(float *d_log_scales, int16_t *veggie, uint8_t *perm, vw_veg
     if (stats) {
         fill_stats(stats, counts, dropped, d, n, V, s1, fit);
         stats->n_rounds = 1 + rounds;
+        stats->mean_color_d = (float)(sc / n);
         stats->loss = loss;
     }
 done:

@@ -82,6 +82,7 @@ typedef struct vw_veggie_stats {
     float mean_d, median_d;
     float frac_fit;      /* share with D <= tolerance */
     float entropy_norm;  /* entropy of the distribution / log(n_veggies) */
+    float mean_color_d;  /* mean |base colour - the vegetable's mean colour| (sRGB, 0..sqrt 3) */
     float loss;          /* the value vw_veggie_step returned */
     int n_rounds;        /* assignment rounds (1 + dropout rounds) */
     int n_dropped;       /* vegetables dropped this step */
