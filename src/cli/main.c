@@ -38,7 +38,6 @@ int main(int argc, char **argv) {
     }
     for (int i = 0; i < N_COMMANDS; i++)
         if (strcmp(argv[1], commands[i].name) == 0) return commands[i].run(argc - 1, argv + 1);
-    fprintf(stderr, "veggie: unknown command '%s'\n", argv[1]);
-    usage(stderr);
+    fprintf(stderr, "veggie: unknown command '%s' (veggie --help lists the commands)\n", argv[1]);
     return 2;
 }
