@@ -1,0 +1,26 @@
+/* csv.h: numeric CSV tables as the program writes them (metrics.csv): a header row of column
+ * names, then rows of numbers, comma-separated. Read whole, with one message naming the file and
+ * line for anything malformed. */
+#ifndef VW_CSV_H
+#define VW_CSV_H
+
+#include "core/status.h"
+
+#define VW_CSV_MAX_BYTES (256u << 20)
+#define VW_CSV_MAX_COLUMNS 1024
+
+typedef struct vw_csv {
+    int n_cols, n_rows;
+    char **names;  /* [n_cols], pointers into text */
+    float *values; /* [n_rows][n_cols] */
+    char *text;    /* the file, owned */
+} vw_csv;
+
+vw_status vw_csv_read(vw_csv *t, const char *path, vw_error *err);
+void vw_csv_free(vw_csv *t);
+/* Index of the column called name, or -1. */
+int vw_csv_column(const vw_csv *t, const char *name);
+/* Copies column k into out [n_rows]. */
+void vw_csv_get_column(float *out, const vw_csv *t, int k);
+
+#endif
