@@ -1,0 +1,170 @@
+/* cli_world.c: INPUT -> world for `veggie render` and `veggie export` (cli_world.h). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/cli_world.h"
+#include "cli/commands.h"
+#include "core/fileio.h"
+#include "core/math3.h"
+#include "render/render.h"
+#include "veggie/regularizer.h"
+
+void vw_cli_world_options_init(vw_cli_world_options *o) {
+    memset(o, 0, sizeof *o);
+    o->opacity_min = VW_CLI_OPACITY_MIN_DEFAULT;
+}
+
+int vw_cli_parse_floats(float *out, int n, const char *text) {
+    const char *p = text;
+    for (int i = 0; i < n; i++) {
+        char *end;
+        out[i] = strtof(p, &end);
+        if (end == p || !isfinite(out[i])) return -1;
+        p = end;
+        if (i < n - 1) {
+            if (*p != ',') return -1;
+            p++;
+        }
+    }
+    return *p ? -1 : 0;
+}
+
+/* Rotation (row-major) of XYZ Euler angles in degrees: R = Rz Ry Rx. */
+static void euler_xyz(float R[9], const float deg[3]) {
+    float a = deg[0] * (float)M_PI / 180, b = deg[1] * (float)M_PI / 180, c = deg[2] * (float)M_PI / 180;
+    float ca = cosf(a), sa = sinf(a), cb = cosf(b), sb = sinf(b), cc = cosf(c), sc = sinf(c);
+    R[0] = cc * cb, R[1] = cc * sb * sa - sc * ca, R[2] = cc * sb * ca + sc * sa;
+    R[3] = sc * cb, R[4] = sc * sb * sa + cc * ca, R[5] = sc * sb * ca - cc * sa;
+    R[6] = -sb, R[7] = cb * sa, R[8] = cb * ca;
+}
+
+static int fail(const char *cmd, vw_error *err, const char *where) {
+    if (where) vw_error_prefix(err, where);
+    return vw_cli_fail(cmd, err->msg);
+}
+
+static int resolve_input(char *out, size_t size, const char *input) {
+    if (vw_path_is_dir(input)) {
+        static const char *const names[] = {"splat.ply", "veggie.ply"};
+        for (int i = 0; i < 2; i++)
+            if (vw_path_join(out, size, input, names[i]) == 0 && vw_path_is_file(out)) return 0;
+        return -1;
+    }
+    snprintf(out, size, "%s", input);
+    return vw_path_is_file(out) ? 0 : -1;
+}
+
+int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, const vw_cli_world_options *o,
+                      vw_pool *pool, FILE *log) {
+    memset(cw, 0, sizeof *cw);
+    cw->up[2] = 1;
+    vw_error err;
+    char msg[VW_ERROR_MSG_SIZE + 64];
+    vw_select_options so;
+    memset(&so, 0, sizeof so);
+    so.opacity_min = o->opacity_min;
+    so.size_min = o->size_min, so.size_max = o->size_max;
+    so.max_instances = o->max_instances;
+    so.isolate = o->isolate, so.isolate_radius = o->isolate_radius;
+    if (o->crop) {
+        float b[6];
+        if (vw_cli_parse_floats(b, 6, o->crop) != 0) {
+            snprintf(msg, sizeof msg, "--crop wants six numbers x0,y0,z0,x1,y1,z1, got \"%s\"", o->crop);
+            return vw_cli_fail(cmd, msg);
+        }
+        so.has_crop = 1;
+        memcpy(so.crop_lo, b, 3 * sizeof *b), memcpy(so.crop_hi, b + 3, 3 * sizeof *b);
+    }
+    if (o->obox) {
+        float b[9];
+        if (vw_cli_parse_floats(b, 9, o->obox) != 0 || !(b[6] > 0 && b[7] > 0 && b[8] > 0)) {
+            snprintf(msg, sizeof msg, "--obox wants nine numbers cx,cy,cz,rx,ry,rz,hx,hy,hz (half sizes > 0), got \"%s\"",
+                     o->obox);
+            return vw_cli_fail(cmd, msg);
+        }
+        so.has_obox = 1;
+        memcpy(so.obox_center, b, 3 * sizeof *b);
+        euler_xyz(so.obox_rot, b + 3);
+        memcpy(so.obox_half, b + 6, 3 * sizeof *b);
+    }
+    if (resolve_input(cw->input, sizeof cw->input, input) != 0) {
+        snprintf(msg, sizeof msg, "%s: no such file (expected a veggie splat .ply, or a run folder with splat.ply)", input);
+        return vw_cli_fail(cmd, msg);
+    }
+    if (vw_splat_read(&cw->splat, cw->input, &err) != VW_OK) return fail(cmd, &err, NULL);
+    vw_status s = o->assets ? vw_catalog_load_assets(&cw->catalog, o->assets, &err) : vw_catalog_builtin(&cw->catalog, &err);
+    if (s != VW_OK) return fail(cmd, &err, NULL);
+    if (o->data) {
+        if (vw_scene_load(&cw->scene, o->data, NULL, &err) != VW_OK) return fail(cmd, &err, NULL);
+        cw->has_scene = 1;
+        vw_camera *cams = malloc((size_t)(cw->scene.n_views > 0 ? cw->scene.n_views : 1) * sizeof *cams);
+        if (!cams) return vw_cli_fail(cmd, "no memory");
+        for (int i = 0; i < cw->scene.n_views; i++) cams[i] = cw->scene.views[i].cam;
+        vw_cameras_up(cw->up, cams, cw->scene.n_views);
+        free(cams);
+    } else if (o->isolate && log) {
+        fprintf(log, "note: --isolate without --data: no cameras, so only floaters are removed\n");
+    }
+    vw_gaussians *g = &cw->splat.g;
+    if (!cw->splat.veggie) {
+        /* A plain 3DGS splat: assign vegetables by shape now, as `veggie veggify` would. */
+        if (log) fprintf(log, "note: %s has no veggie field: assigning vegetables by shape (veggie veggify does the same)\n", cw->input);
+        cw->splat.veggie = malloc((size_t)(g->n > 0 ? g->n : 1) * sizeof *cw->splat.veggie);
+        cw->splat.veggie_perm = malloc((size_t)(g->n > 0 ? g->n : 1));
+        if (!cw->splat.veggie || !cw->splat.veggie_perm) return vw_cli_fail(cmd, "no memory");
+        vw_veggie_options vo;
+        vw_veggie_options_default(&vo);
+        if (isnan(vw_veggie_step(NULL, cw->splat.veggie, cw->splat.veggie_perm, NULL, g, &cw->catalog, &vo, pool)))
+            return vw_cli_fail(cmd, "no memory to assign vegetables");
+    }
+    const vw_camera *cams = NULL;
+    vw_camera *cam_buf = NULL;
+    if (cw->has_scene && cw->scene.n_views > 0) {
+        cam_buf = malloc((size_t)cw->scene.n_views * sizeof *cam_buf);
+        if (!cam_buf) return vw_cli_fail(cmd, "no memory");
+        for (int i = 0; i < cw->scene.n_views; i++) cam_buf[i] = cw->scene.views[i].cam;
+        cams = cam_buf;
+    }
+    int *keep = malloc((size_t)(g->n > 0 ? g->n : 1) * sizeof *keep), n_keep = 0;
+    if (!keep) {
+        free(cam_buf);
+        return vw_cli_fail(cmd, "no memory");
+    }
+    s = vw_select(keep, &n_keep, &cw->sel, g, cw->splat.veggie, cams, cams ? cw->scene.n_views : 0, &so, &err);
+    free(cam_buf);
+    if (s != VW_OK) {
+        free(keep);
+        return fail(cmd, &err, NULL);
+    }
+    vw_build_options bo = {o->k, (vw_scale_mode)o->scale_mode};
+    int skipped = 0;
+    s = vw_world_build(&cw->world, &skipped, g, cw->splat.veggie, cw->splat.veggie_perm, keep, n_keep, &cw->catalog, &bo, &err);
+    free(keep);
+    if (s != VW_OK) return fail(cmd, &err, cw->input);
+    if (log) {
+        const vw_select_stats *t = &cw->sel;
+        fprintf(log, "%s: %d Gaussians -> %d instances of %d vegetables (k %.2f, %s scale, mean distortion %.2f)\n",
+                cw->input, t->n_in, cw->world.n, cw->catalog.n, (double)(o->k > 0 ? o->k : VW_K_DEFAULT),
+                vw_scale_mode_name[o->scale_mode], cw->world.mean_distortion);
+        fprintf(log, "  dropped: %d no vegetable, %d opacity < %.3g, %d crop, %d size, %d outside region, %d floaters, "
+                     "%d over budget, %d non-finite\n",
+                t->n_no_veggie, t->n_opacity, (double)o->opacity_min, t->n_crop, t->n_size, t->n_region, t->n_outlier,
+                t->n_budget, skipped);
+        if (o->isolate && t->radius > 0)
+            fprintf(log, "  isolation: focus (%.3f, %.3f, %.3f), radius %.3f\n", (double)t->focus[0], (double)t->focus[1],
+                    (double)t->focus[2], (double)t->radius);
+    }
+    if (cw->world.n == 0) {
+        snprintf(msg, sizeof msg, "%s: no Gaussian is left after selection (see the counts above)", cw->input);
+        return vw_cli_fail(cmd, msg);
+    }
+    return 0;
+}
+
+void vw_cli_world_free(vw_cli_world *cw) {
+    vw_world_free(&cw->world);
+    vw_splat_free(&cw->splat);
+    vw_catalog_free(&cw->catalog);
+    if (cw->has_scene) vw_scene_free(&cw->scene);
+}

@@ -1,0 +1,177 @@
+/* test_cli_render.c: `veggie render` and `veggie export` end to end on a small veggie splat and a
+ * two-view dataset made here: outputs exist and read back, bad input gives exit 1 with a message
+ * naming the file and no output. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "core/fileio.h"
+#include "data/splat_ply.h"
+#include "render/render.h"
+#include "vw_test.h"
+
+unsigned char *stbi_load(const char *filename, int *x, int *y, int *comp, int req_comp);
+void stbi_image_free(void *p);
+
+/* A ring of 200 Gaussians (radius 1 around the origin, z up), with vegetables and permutations. */
+static int write_splat(const char *path, int with_veggie) {
+    vw_splat s;
+    memset(&s, 0, sizeof s);
+    vw_error err;
+    int n = 200;
+    if (vw_gaussians_init(&s.g, n, n, &err) != VW_OK) return -1;
+    if (with_veggie) {
+        s.veggie = malloc(n * sizeof *s.veggie);
+        s.veggie_perm = malloc(n);
+    }
+    for (int i = 0; i < n; i++) {
+        float a = 6.2831853f * i / n;
+        vw_means(&s.g)[3 * i] = cosf(a), vw_means(&s.g)[3 * i + 1] = sinf(a), vw_means(&s.g)[3 * i + 2] = 0.1f * (i % 5);
+        vw_quats(&s.g)[4 * i] = 1, vw_quats(&s.g)[4 * i + 3] = 0.3f * (i % 7);
+        vw_log_scales(&s.g)[3 * i] = logf(0.03f), vw_log_scales(&s.g)[3 * i + 1] = logf(0.02f), vw_log_scales(&s.g)[3 * i + 2] = logf(0.015f);
+        vw_opacity(&s.g)[i] = i % 10 == 0 ? -5.0f : 3.0f; /* every 10th nearly transparent: dropped */
+        for (int c = 0; c < 3; c++) vw_sh_dc(&s.g)[3 * i + c] = 0.5f;
+        if (with_veggie) s.veggie[i] = (int16_t)(i % 16), s.veggie_perm[i] = (uint8_t)(i % 6);
+    }
+    vw_status st = vw_splat_write(path, &s, &err);
+    vw_splat_free(&s);
+    return st == VW_OK ? 0 : -1;
+}
+
+/* A NeRF-synthetic dataset of two 64x48 views looking at the origin (OpenGL camera-to-world). */
+static int write_dataset(const char *dir) {
+    char path[1024];
+    vw_error err;
+    snprintf(path, sizeof path, "%s/train", dir);
+    if (vw_mkdir_p(path, &err) != VW_OK) return -1;
+    snprintf(path, sizeof path, "%s/transforms_train.json", dir);
+    FILE *f = fopen(path, "w");
+    if (!f) return -1;
+    fprintf(f, "{\"camera_angle_x\": 0.8, \"frames\": [\n");
+    for (int k = 0; k < 2; k++) {
+        float a = k * 1.2f, ex = 4 * cosf(a), ey = 4 * sinf(a), ez = 2;
+        float cam[3], back[3] = {ex, ey, ez}, n = sqrtf(ex * ex + ey * ey + ez * ez);
+        for (int i = 0; i < 3; i++) back[i] /= n; /* camera +z (OpenGL looks down -z) */
+        float right[3] = {-back[1], back[0], 0}, rn = sqrtf(right[0] * right[0] + right[1] * right[1]);
+        right[0] /= rn, right[1] /= rn;
+        float up[3] = {back[1] * right[2] - back[2] * right[1], back[2] * right[0] - back[0] * right[2],
+                       back[0] * right[1] - back[1] * right[0]};
+        cam[0] = ex, cam[1] = ey, cam[2] = ez;
+        fprintf(f, "%s{\"file_path\": \"./train/r_%d\", \"transform_matrix\": [[%g,%g,%g,%g],[%g,%g,%g,%g],[%g,%g,%g,%g],[0,0,0,1]]}\n",
+                k ? "," : "", k, right[0], up[0], back[0], cam[0], right[1], up[1], back[1], cam[1], right[2], up[2],
+                back[2], cam[2]);
+    }
+    fprintf(f, "]}\n");
+    fclose(f);
+    uint8_t px[64 * 48 * 3];
+    for (int i = 0; i < 64 * 48 * 3; i++) px[i] = (uint8_t)(i % 251);
+    for (int k = 0; k < 2; k++) {
+        snprintf(path, sizeof path, "%s/train/r_%d.png", dir, k);
+        if (vw_render_write_png(path, px, 64, 48, &err) != VW_OK) return -1;
+    }
+    return 0;
+}
+
+static int run(const char *args, const char *log) {
+    const char *veggie = getenv("VW_VEGGIE");
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd, "'%s' %s >'%s' 2>&1", veggie, args, log);
+    int rc = system(cmd);
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+static int file_has(const char *path, const char *needle) {
+    char *d;
+    size_t n;
+    vw_error err;
+    if (vw_read_file(&d, &n, path, 0, &err) != VW_OK) return 0;
+    int found = strstr(d, needle) != NULL;
+    free(d);
+    return found;
+}
+
+static int png_size(const char *path, int *w, int *h) {
+    int c;
+    unsigned char *p = stbi_load(path, w, h, &c, 3);
+    if (!p) return -1;
+    stbi_image_free(p);
+    return 0;
+}
+
+static void test_render_and_export_cli(void) {
+    if (!getenv("VW_VEGGIE")) {
+        printf("skip: VW_VEGGIE not set\n");
+        return;
+    }
+    const char *dir = vw_test_tmpdir("test_cli_render/run");
+    char splat[512], plain[512], data[512], out[512], log[512], args[3000], p[1024];
+    snprintf(splat, sizeof splat, "%s/splat.ply", dir);
+    snprintf(plain, sizeof plain, "%s/plain.ply", dir);
+    snprintf(data, sizeof data, "%s/data", dir);
+    snprintf(log, sizeof log, "%s/log.txt", dir);
+    VW_REQUIRE(write_splat(splat, 1) == 0);
+    VW_REQUIRE(write_splat(plain, 0) == 0);
+    VW_REQUIRE(write_dataset(data) == 0);
+    /* A turntable of 3 frames with a GIF, from the run folder. */
+    snprintf(out, sizeof out, "%s/orbit", dir);
+    snprintf(args, sizeof args, "render '%s' -o '%s' --frames 3 --width 40 --height 30 --spp 4 --gif --threads 2", dir, out);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "-> 180 instances")); /* 20 of 200 below the opacity threshold */
+    int w, h;
+    snprintf(p, sizeof p, "%s/frame_0002.png", out);
+    VW_CHECK(png_size(p, &w, &h) == 0 && w == 40 && h == 30);
+    snprintf(p, sizeof p, "%s/turntable.gif", out);
+    VW_CHECK(vw_path_is_file(p));
+    /* The dataset's views, with photo | splat | veggie beside each other; crop to half the ring. */
+    snprintf(out, sizeof out, "%s/views", dir);
+    snprintf(args, sizeof args, "render '%s' --views dataset --data '%s' -o '%s' --spp 2 --crop 0,-2,-1,2,2,1", splat, data, out);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "-> 90 instances"));
+    snprintf(p, sizeof p, "%s/views/r_1.png", out);
+    VW_CHECK(png_size(p, &w, &h) == 0 && w == 64 && h == 48);
+    snprintf(p, sizeof p, "%s/compare/r_0.png", out);
+    VW_CHECK(png_size(p, &w, &h) == 0 && w == 3 * 64 && h == 48);
+    /* A plain 3DGS splat gets vegetables assigned on the fly. */
+    snprintf(out, sizeof out, "%s/plain_out", dir);
+    snprintf(args, sizeof args, "export '%s' -o '%s'", plain, out);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "assigning vegetables"));
+    const char *names[] = {"world.glb", "instances.ply", "build_scene.py", "prototypes/00_apple.ply"};
+    for (int i = 0; i < 4; i++) {
+        snprintf(p, sizeof p, "%s/%s", out, names[i]);
+        VW_CHECK(vw_path_is_file(p));
+    }
+    /* Bad input: a missing file, a bad crop box, a truncated PLY, dataset views without data. */
+    snprintf(out, sizeof out, "%s/bad", dir);
+    snprintf(args, sizeof args, "render '%s/nope.ply' -o '%s'", dir, out);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "nope.ply"));
+    snprintf(args, sizeof args, "export '%s' -o '%s' --crop 1,2,3", splat, out);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "--crop"));
+    char trunc[512];
+    snprintf(trunc, sizeof trunc, "%s/trunc.ply", dir);
+    {
+        char *d;
+        size_t n;
+        vw_error err;
+        VW_REQUIRE_OK(vw_read_file(&d, &n, splat, 0, &err), &err);
+        VW_REQUIRE_OK(vw_write_file(trunc, d, n / 2, &err), &err);
+        free(d);
+    }
+    snprintf(args, sizeof args, "export '%s' -o '%s'", trunc, out);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "trunc.ply"));
+    snprintf(args, sizeof args, "render '%s' --views dataset -o '%s'", splat, out);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "--data"));
+    snprintf(p, sizeof p, "%s/world.glb", out);
+    VW_CHECK(!vw_path_is_file(p));
+}
+
+int main(void) {
+    VW_RUN(test_render_and_export_cli);
+    return vw_test_finish();
+}
