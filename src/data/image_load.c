@@ -166,6 +166,7 @@ vw_status vw_images_load(vw_image *images, vw_scene *scene, const vw_image_load_
             vw_camera_downscale(cam, f);
         }
     } else {
+        if (c.progress.out && c.progress.is_tty) fputc('\n', c.progress.out); /* end the bar's line */
         for (int i = 0; i < n; i++) vw_image_free(&images[i]);
     }
     free(c.status);
