@@ -5,6 +5,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "core/fileio.h"
 #include "core/progress.h"
@@ -167,11 +168,27 @@ static void write_text(const t_model *m, const char *dir) {
     fclose(f);
 }
 
+/* Bulk rewrites (a thousand small files) go to RAM when /dev/shm is there: rewriting a file in
+ * place on this machine's ext4 took 2-4 ms, which made the every-byte loops take many seconds. */
+static const char *scratch_dir(const char *name) {
+    static char path[256];
+    snprintf(path, sizeof path, "/dev/shm/vw_%s_%ld", name, (long)getpid());
+    vw_error err;
+    if (vw_path_is_dir("/dev/shm") && vw_mkdir_p(path, &err) == VW_OK) return path;
+    return vw_test_tmpdir(name);
+}
+
+static void scratch_remove(const char *path) {
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", path);
+    if (strncmp(path, "/dev/shm/vw_", 12) == 0 && system(cmd) != 0) printf("cannot remove %s\n", path);
+}
+
 /* A workspace: <root>/sparse/0 holds the model, <root>/images the photos except those whose index
  * is in `missing` (a -1 terminated list). Returns the model folder. */
 static const char *write_workspace(const t_model *m, const char *name, int binary, const int *missing) {
     static char model_dir[4096];
-    const char *root = vw_test_tmpdir(name);
+    const char *root = name[0] == '/' ? name : vw_test_tmpdir(name);
     if (!root) return NULL;
     char images[4096];
     vw_error err;
@@ -433,7 +450,12 @@ static void test_layouts(void) {
 /* Loads a model whose `file` has been replaced by data; expects failure with code and needle. */
 static void expect_failure(const char *dir, const char *file, const void *data, size_t n, vw_status code,
                            const char *needle, int line) {
-    save(dir, file, data, n);
+    char path[4096];
+    join(path, dir, file);
+    FILE *fp = fopen(path, "wb"); /* no fsync: the loops below write a thousand of these */
+    VW_REQUIRE(fp);
+    if (n) fwrite(data, 1, n, fp);
+    fclose(fp);
     vw_scene s;
     vw_error err;
     vw_status st = vw_colmap_load(&s, dir, NULL, &err);
@@ -457,7 +479,9 @@ static void *slurp(const char *dir, const char *file, size_t *n) {
 static void test_truncated_binary(void) {
     t_model m;
     make_model(&m);
-    const char *dir = write_workspace(&m, "test_colmap/truncated", 1, NULL);
+    char scratch[256];
+    snprintf(scratch, sizeof scratch, "%s", scratch_dir("test_colmap_truncated"));
+    const char *dir = write_workspace(&m, scratch, 1, NULL);
     VW_REQUIRE(dir);
     static const char *const files[] = {"cameras.bin", "images.bin", "points3D.bin"};
     for (int f = 0; f < 3; f++) {
@@ -483,12 +507,15 @@ static void test_truncated_binary(void) {
     vw_error err;
     VW_REQUIRE_OK(vw_colmap_load(&s, dir, NULL, &err), &err);
     vw_scene_free(&s);
+    scratch_remove(scratch);
 }
 
 static void test_huge_counts(void) {
     t_model m;
     make_model(&m);
-    const char *dir = write_workspace(&m, "test_colmap/huge", 1, NULL);
+    char scratch[256];
+    snprintf(scratch, sizeof scratch, "%s", scratch_dir("test_colmap_huge"));
+    const char *dir = write_workspace(&m, scratch, 1, NULL);
     VW_REQUIRE(dir);
     size_t n;
     /* Leading counts of 2^60 and 2^31. */
@@ -525,6 +552,7 @@ static void test_huge_counts(void) {
     memcpy(pt + 8 + 8 + 24 + 3 + 8, &big, 8);
     expect_failure(dir, "points3D.bin", pt, n, VW_ERR_FORMAT, "track elements", __LINE__);
     free(pt);
+    scratch_remove(scratch);
 }
 
 /* Loads dir and expects failure with code and a message containing needle and file. */
@@ -673,6 +701,10 @@ static void test_bad_text(void) {
     vw_scene s;
     vw_error err;
     VW_CHECK_FAILS(vw_colmap_load(&s, dir, NULL, &err), &err, VW_ERR_FORMAT, "NUL bytes");
+    /* No cameras at all: the first image's camera is unknown (found by the mutation test). */
+    write_text(&m, dir);
+    save(dir, "cameras.txt", "", 0);
+    VW_CHECK_FAILS(vw_colmap_load(&s, dir, NULL, &err), &err, VW_ERR_FORMAT, "refers to camera 10");
     /* Empty files are an empty model, not an error: zero images, zero points. */
     write_text(&m, dir);
     save(dir, "images.txt", "", 0);
@@ -684,6 +716,66 @@ static void test_bad_text(void) {
     vw_scene_free(&s);
 }
 
+
+/* Random byte changes and cuts of each file, binary and text: never a crash (ASan watches), and
+ * every refusal names the file. */
+static uint32_t fuzz_state = 2463534242u;
+static uint32_t fuzz_next(void) {
+    fuzz_state ^= fuzz_state << 13;
+    fuzz_state ^= fuzz_state >> 17;
+    fuzz_state ^= fuzz_state << 5;
+    return fuzz_state;
+}
+
+static void test_mutations(void) {
+    t_model m;
+    make_model(&m);
+    char scratch[256];
+    snprintf(scratch, sizeof scratch, "%s", scratch_dir("test_colmap_mutations"));
+    static const char *const files[2][3] = {{"cameras.txt", "images.txt", "points3D.txt"},
+                                            {"cameras.bin", "images.bin", "points3D.bin"}};
+    for (int binary = 0; binary < 2; binary++) {
+        const char *dir = write_workspace(&m, scratch, binary, NULL);
+        VW_REQUIRE(dir);
+        for (int f = 0; f < 3; f++) {
+            size_t n;
+            char *orig = slurp(dir, files[binary][f], &n), *copy = malloc(n);
+            VW_REQUIRE(orig && copy);
+            int loaded = 0, refused = 0, unnamed = 0;
+            for (int r = 0; r < 400; r++) {
+                memcpy(copy, orig, n);
+                for (int e = 1 + (int)(fuzz_next() % 3); e > 0; e--) {
+                    static const char picks[] = {0, '\n', ' ', '#', '9', '-', (char)0xff, (char)0x7f};
+                    copy[fuzz_next() % n] = fuzz_next() % 2 ? (char)fuzz_next() : picks[fuzz_next() % sizeof picks];
+                }
+                size_t len = fuzz_next() % 4 == 0 ? fuzz_next() % n : n;
+                char path[4096];
+                join(path, dir, files[binary][f]);
+                FILE *fp = fopen(path, "wb");
+                VW_REQUIRE(fp);
+                fwrite(copy, 1, len, fp);
+                fclose(fp);
+                vw_scene s;
+                vw_error err;
+                if (vw_colmap_load(&s, dir, NULL, &err) == VW_OK) {
+                    loaded++;
+                    vw_scene_free(&s);
+                } else {
+                    refused++;
+                    unnamed += strstr(err.msg, "sparse/0") == NULL;
+                }
+            }
+            printf("  %s: %d mutants loaded, %d refused\n", files[binary][f], loaded, refused);
+            VW_CHECK_INT(unnamed, 0);
+            VW_CHECK(refused > 0);
+            save(dir, files[binary][f], orig, n);
+            free(orig);
+            free(copy);
+        }
+    }
+    scratch_remove(scratch);
+}
+
 int main(void) {
     VW_RUN(test_every_camera_model);
     VW_RUN(test_shared_camera_and_split);
@@ -693,5 +785,6 @@ int main(void) {
     VW_RUN(test_huge_counts);
     VW_RUN(test_bad_values_binary);
     VW_RUN(test_bad_text);
+    VW_RUN(test_mutations);
     return vw_test_finish();
 }

@@ -6,6 +6,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "core/fileio.h"
 #include "data/splat_ply.h"
@@ -290,6 +291,22 @@ static void test_ascii_and_big_endian(void) {
 
 /* ---- bad input ---- */
 
+/* Bulk rewrites (a thousand small files) go to RAM when /dev/shm is there: rewriting a file in
+ * place on this machine's ext4 took 2-4 ms, which made the every-byte loops take many seconds. */
+static const char *scratch_dir(const char *name) {
+    static char path[256];
+    snprintf(path, sizeof path, "/dev/shm/vw_%s_%ld", name, (long)getpid());
+    vw_error err;
+    if (vw_path_is_dir("/dev/shm") && vw_mkdir_p(path, &err) == VW_OK) return path;
+    return vw_test_tmpdir(name);
+}
+
+static void scratch_remove(const char *path) {
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", path);
+    if (strncmp(path, "/dev/shm/vw_", 12) == 0 && system(cmd) != 0) printf("cannot remove %s\n", path);
+}
+
 static void write_text(const char *path, const char *text) {
     vw_error err;
     VW_CHECK_OK(vw_write_file(path, text, strlen(text), &err), &err);
@@ -364,9 +381,18 @@ static void test_bad_headers(void) {
     expect_splat_fails(tmp_path(dir, "absent.ply"), VW_ERR_IO, "cannot open", __LINE__);
 }
 
+static void write_raw(const char *path, const void *data, size_t n) {
+    FILE *fp = fopen(path, "wb"); /* no fsync: thousands of files */
+    VW_REQUIRE(fp);
+    fwrite(data, 1, n, fp);
+    fclose(fp);
+}
+
 static void test_bad_binary(void) {
-    const char *dir = vw_test_tmpdir("test_splat_ply/bad_binary");
-    VW_REQUIRE(dir);
+    char dir[256];
+    const char *scratch = scratch_dir("test_splat_ply_bad_binary");
+    VW_REQUIRE(scratch);
+    snprintf(dir, sizeof dir, "%s", scratch);
     vw_splat s;
     vw_error err;
     make_splat(&s, 3, 2, 1, 1);
@@ -379,7 +405,7 @@ static void test_bad_binary(void) {
     /* Every cut fails: in the header (no end_header) or in the body (truncated). */
     int before = vw_test_failed_checks;
     for (size_t cut = 0; cut < size && vw_test_failed_checks == before; cut++) {
-        VW_REQUIRE_OK(vw_write_file(bad, data, cut, &err), &err);
+        write_raw(bad, data, cut);
         expect_splat_fails(bad, VW_ERR_FORMAT, cut == 0 ? "empty" : cut < body ? "" : "truncated", __LINE__);
     }
     /* One byte more: the counts do not add up. */
@@ -406,6 +432,7 @@ static void test_bad_binary(void) {
     free(nan_file);
     free(data);
     vw_splat_free(&s);
+    scratch_remove(dir);
 }
 
 static void test_writer_refuses(void) {
@@ -492,6 +519,71 @@ static void test_points(void) {
     VW_CHECK_FAILS(vw_points_read(&p, dir, &err), &err, VW_ERR_IO, "is a directory");
 }
 
+
+/* ---- mutations: random byte changes and cuts never crash (ASan watches) and always either load
+ * or fail with a message naming the file ---- */
+
+static void mutate_and_read(const char *good, const char *bad, int rounds, int points) {
+    char *data;
+    size_t size;
+    vw_error err;
+    VW_REQUIRE_OK(vw_read_file(&data, &size, good, 0, &err), &err);
+    char *copy = malloc(size);
+    int loaded = 0, refused = 0, unnamed = 0;
+    for (int r = 0; r < rounds; r++) {
+        memcpy(copy, data, size);
+        size_t n = size;
+        int edits = 1 + (int)(next_u32() % 4);
+        for (int e = 0; e < edits; e++) {
+            size_t at = next_u32() % size;
+            static const char picks[] = {0, '\n', ' ', '9', '-', 'e', '.', (char)0xff, (char)0x7f, 'n'};
+            copy[at] = next_u32() % 2 ? (char)next_u32() : picks[next_u32() % sizeof picks];
+        }
+        if (next_u32() % 4 == 0) n = next_u32() % size;
+        write_raw(bad, copy, n);
+        vw_status st;
+        if (points) {
+            vw_points p;
+            st = vw_points_read(&p, bad, &err);
+            if (st == VW_OK) vw_points_free(&p);
+        } else {
+            vw_splat s;
+            st = vw_splat_read(&s, bad, &err);
+            if (st == VW_OK) vw_splat_free(&s);
+        }
+        if (st == VW_OK) loaded++;
+        else refused++, unnamed += strstr(err.msg, bad) == NULL;
+    }
+    printf("  %s: %d mutants loaded, %d refused\n", good, loaded, refused);
+    VW_CHECK_INT(unnamed, 0);
+    VW_CHECK(refused > 0);
+    free(copy);
+    free(data);
+}
+
+static void test_mutations(void) {
+    char dir[256];
+    const char *scratch = scratch_dir("test_splat_ply_mutations");
+    VW_REQUIRE(scratch);
+    snprintf(dir, sizeof dir, "%s", scratch);
+    vw_splat s;
+    vw_error err;
+    make_splat(&s, 4, 1, 2, 1);
+    const char *bin = tmp_path(dir, "good.ply"), *ascii = tmp_path(dir, "good_ascii.ply");
+    const char *bad = tmp_path(dir, "bad.ply");
+    VW_REQUIRE_OK(vw_splat_write(bin, &s, &err), &err);
+    mutate_and_read(bin, bad, 1500, 0);
+    t_prop props[80];
+    double values[80 * 4];
+    int n_props = splat_table(props, values, &s);
+    write_generic(ascii, 0, props, n_props, values, 4, 1);
+    mutate_and_read(ascii, bad, 1500, 0);
+    write_generic(ascii, 2, props, n_props, values, 4, 1);
+    mutate_and_read(ascii, bad, 1000, 1);
+    vw_splat_free(&s);
+    scratch_remove(dir);
+}
+
 int main(void) {
     VW_RUN(test_round_trip_every_degree);
     VW_RUN(test_ascii_and_big_endian);
@@ -499,5 +591,6 @@ int main(void) {
     VW_RUN(test_bad_binary);
     VW_RUN(test_writer_refuses);
     VW_RUN(test_points);
+    VW_RUN(test_mutations);
     return vw_test_finish();
 }

@@ -144,6 +144,7 @@ static int cmp_view_name(const void *a, const void *b) {
 
 /* Sorts cameras by id and refuses duplicates, so images can find theirs by binary search. */
 static vw_status index_cameras(vw__colmap_model *m, const char *file, vw_error *err) {
+    if (m->n_cameras == 0) return VW_OK; /* qsort and bsearch want a non-NULL array */
     qsort(m->cameras, (size_t)m->n_cameras, sizeof *m->cameras, cmp_camera_id);
     for (int i = 1; i < m->n_cameras; i++)
         if (m->cameras[i].id == m->cameras[i - 1].id)
@@ -153,6 +154,7 @@ static vw_status index_cameras(vw__colmap_model *m, const char *file, vw_error *
 
 static const vw__colmap_camera *find_camera(const vw__colmap_model *m, long long id) {
     vw__colmap_camera key;
+    if (m->n_cameras == 0) return NULL;
     key.id = id;
     return bsearch(&key, m->cameras, (size_t)m->n_cameras, sizeof *m->cameras, cmp_camera_id);
 }
