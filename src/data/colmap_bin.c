@@ -68,7 +68,7 @@ static vw_status get_f64(cursor *c, double *v, int n, vw_error *err) {
     const uint8_t *b = NULL;
     vw_status s = take(c, &b, (size_t)n * 8, err);
     for (int i = 0; s == VW_OK && i < n; i++) {
-        uint64_t bits = le_u64(b + 8 * i);
+        uint64_t bits = le_u64(b + 8 * (size_t)i);
         memcpy(&v[i], &bits, 8);
     }
     return s;

@@ -229,7 +229,8 @@ static vw_status binary_element_end(const vw__ply_file *f, const vw__ply_element
                     return vw_error_set(err, VW_ERR_FORMAT, f->path, "element '%s' record %llu: negative list length %g",
                                         e->name, (unsigned long long)r, n);
                 size_t item = (size_t)vw__ply_type_size[p->type];
-                if ((double)((f->size - pos) / item) < n) goto truncated;
+                size_t items_left = (f->size - pos) / item;
+                if (n > (double)items_left) goto truncated;
                 pos += (size_t)n * item;
             } else {
                 pos += need;

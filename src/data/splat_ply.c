@@ -151,7 +151,7 @@ static void make_sinks(vw__ply_sink *sinks, vw_splat *s, const vw__ply_element *
                                  (size_t)vw_group_width[nf->group], 0, 0};
         } else if (r >= 0) {
             int c = r / K, coeff = r % K;
-            *sk = (vw__ply_sink){VW__PLY_SINK_F32, s->g.group[VW_G_SH_REST] + coeff * 3 + c,
+            *sk = (vw__ply_sink){VW__PLY_SINK_F32, s->g.group[VW_G_SH_REST] + (size_t)coeff * 3 + (size_t)c,
                                  (size_t)vw_group_width[VW_G_SH_REST], 0, 0};
         } else if (strcmp(name, "veggie") == 0) {
             *sk = (vw__ply_sink){VW__PLY_SINK_I16, s->veggie, 1, -1, VEGGIE_MAX};
