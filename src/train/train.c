@@ -1,0 +1,298 @@
+/* train.c: the training loop (see train.h). */
+#include "train/train.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/fileio.h"
+#include "core/progress.h"
+#include "train/eval.h"
+
+#define RNG_STREAM 0x76656767ULL /* "vegg": the trainer's PCG32 stream */
+
+void vw_train_options_resolve(vw_train_options *o) {
+    static const float lr_default[VW_G_COUNT] = {VW_LR_MEANS_INIT, VW_LR_LOG_SCALES, VW_LR_QUATS,
+                                                 VW_LR_OPACITY,    VW_LR_SH_DC,      VW_LR_SH_REST};
+    if (o->iterations == 0) o->iterations = VW_TRAIN_ITERATIONS;
+    if (o->sh_degree == 0) o->sh_degree = VW_TRAIN_SH_DEGREE;
+    if (o->sh_degree < 0) o->sh_degree = 0;
+    if (o->sh_degree > VW_SH_MAX_DEGREE) o->sh_degree = VW_SH_MAX_DEGREE;
+    if (o->sh_degree_every == 0) o->sh_degree_every = VW_TRAIN_SH_EVERY;
+    if (o->ssim_lambda == 0) o->ssim_lambda = VW_LOSS_SSIM_LAMBDA;
+    if (o->ssim_lambda < 0) o->ssim_lambda = 0;
+    for (int k = 0; k < VW_G_COUNT; k++)
+        if (o->lr[k] == 0) o->lr[k] = lr_default[k];
+    if (o->lr_means_final == 0) o->lr_means_final = VW_LR_MEANS_FINAL;
+    vw_densify_options_resolve(&o->densify);
+    static const vw_veggie_options zero_veggie;
+    if (memcmp(&o->veggie, &zero_veggie, sizeof zero_veggie) == 0) vw_veggie_options_default(&o->veggie);
+    if (o->checkpoint_every == 0) o->checkpoint_every = VW_TRAIN_CHECKPOINT_EVERY;
+    if (o->metrics_every <= 0) o->metrics_every = VW_TRAIN_METRICS_EVERY;
+}
+
+int vw_trainer_sh_degree(const vw_trainer *t) {
+    long d = t->step / t->opt.sh_degree_every;
+    return d < t->opt.sh_degree ? (int)d : t->opt.sh_degree;
+}
+
+/* Work buffers for the current Gaussian count. */
+static vw_status grow_work(vw_trainer *t, vw_error *err) {
+    int n = t->params.n;
+    if (n > t->work_capacity) {
+        int cap = n + n / 4 + 64;
+        vw_status s = vw_gaussians_reserve(&t->grads, cap, err);
+        if (s != VW_OK) return s;
+        float *d = realloc(t->d_mean2d, (size_t)cap * 2 * sizeof *d);
+        if (d) t->d_mean2d = d;
+        int16_t *v = realloc(t->veggie, (size_t)cap * sizeof *v);
+        if (v) t->veggie = v;
+        uint8_t *p = realloc(t->veggie_perm, (size_t)cap);
+        if (p) t->veggie_perm = p;
+        if (!d || !v || !p) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate work for %d Gaussians", cap);
+        t->work_capacity = cap;
+    }
+    t->grads.n = n;
+    return VW_OK;
+}
+
+static vw_status pick_views(vw_trainer *t, vw_error *err) {
+    const vw_train_data *d = &t->data;
+    t->train_views = malloc((size_t)(d->n_views > 0 ? d->n_views : 1) * sizeof(int));
+    t->eval_views = malloc((size_t)(d->n_views > 0 ? d->n_views : 1) * sizeof(int));
+    if (!t->train_views || !t->eval_views) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate view lists");
+    int n_test = 0;
+    for (int i = 0; i < d->n_views; i++) n_test += d->split[i] == VW_SPLIT_TEST;
+    vw_split held_out = n_test > 0 ? VW_SPLIT_TEST : VW_SPLIT_VAL;
+    for (int i = 0; i < d->n_views; i++) {
+        if (d->split[i] == VW_SPLIT_TRAIN) t->train_views[t->n_train++] = i;
+        else if (d->split[i] == held_out) t->eval_views[t->n_eval++] = i;
+    }
+    if (t->n_train == 0) return vw_error_set(err, VW_ERR_VALUE, NULL, "no training views (all %d are held out)", d->n_views);
+    size_t max_px = 0;
+    for (int i = 0; i < d->n_views; i++) {
+        const vw_camera *c = &d->cams[i];
+        const vw_image *im = &d->images[i];
+        if (c->width != im->width || c->height != im->height)
+            return vw_error_set(err, VW_ERR_VALUE, d->names ? d->names[i] : NULL,
+                                "view %d: image is %dx%d but its camera is %dx%d", i, im->width, im->height, c->width,
+                                c->height);
+        size_t px = (size_t)c->width * (size_t)c->height;
+        if (px > max_px) max_px = px;
+    }
+    t->d_rgb = malloc(max_px * 3 * sizeof(float) + 1);
+    if (!t->d_rgb) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the image gradient");
+    return VW_OK;
+}
+
+vw_status vw_trainer_init(vw_trainer *t, const vw_train_options *o, const vw_train_data *data,
+                          const vw_gaussians *init, vw_pool *pool, vw_error *err) {
+    memset(t, 0, sizeof *t);
+    t->opt = *o;
+    vw_train_options_resolve(&t->opt);
+    t->data = *data;
+    t->pool = pool;
+    vw_loss_tape_init(&t->loss_tape);
+    vw_rng_seed(&t->rng, t->opt.seed, RNG_STREAM);
+    vw_status s;
+    if (t->opt.use_veggie && (!t->opt.catalog || t->opt.catalog->n < 1)) {
+        s = vw_error_set(err, VW_ERR_ARG, NULL, "the veggie regularizer needs a catalog of vegetables");
+        goto fail;
+    }
+    if ((s = pick_views(t, err)) != VW_OK) goto fail;
+    int cap = init->n + init->n / 2 + 16;
+    if ((s = vw_gaussians_init(&t->params, 0, cap, err)) != VW_OK) goto fail;
+    if ((s = vw_gaussians_copy(&t->params, init, err)) != VW_OK) goto fail;
+    if ((s = vw_adam_init(&t->adam, init->n, cap, 0, 0, 0, err)) != VW_OK) goto fail;
+    if ((s = vw_densify_state_init(&t->dens, init->n, err)) != VW_OK) goto fail;
+    if ((s = vw_gaussians_init(&t->grads, 0, cap, err)) != VW_OK) goto fail;
+    if ((s = grow_work(t, err)) != VW_OK) goto fail;
+    t->tape = vw_raster_tape_new();
+    if (!t->tape) {
+        s = vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the rasterizer's tape");
+        goto fail;
+    }
+    return VW_OK;
+fail:
+    vw_trainer_free(t);
+    return s;
+}
+
+void vw_trainer_free(vw_trainer *t) {
+    vw_gaussians_free(&t->params);
+    vw_gaussians_free(&t->grads);
+    vw_adam_free(&t->adam);
+    vw_densify_state_free(&t->dens);
+    vw_loss_tape_free(&t->loss_tape);
+    if (t->tape) vw_raster_tape_free(t->tape);
+    free(t->train_views);
+    free(t->eval_views);
+    free(t->metrics);
+    free(t->evals);
+    free(t->d_mean2d);
+    free(t->d_rgb);
+    free(t->veggie);
+    free(t->veggie_perm);
+    memset(t, 0, sizeof *t);
+}
+
+static float veggie_term(vw_trainer *t, vw_metrics_row *row) {
+    if (!t->opt.use_veggie || t->step < t->opt.veggie.start_step || t->params.n == 0) return 0;
+    vw_veggie_stats stats;
+    float loss = vw_veggie_step(vw_log_scales(&t->grads), t->veggie, t->veggie_perm, &stats, &t->params,
+                                t->opt.catalog, &t->opt.veggie, t->pool);
+    int nv = t->opt.catalog->n < VW_TRAIN_METRICS_MAX_VEGGIES ? t->opt.catalog->n : VW_TRAIN_METRICS_MAX_VEGGIES;
+    row->n_veggies = nv;
+    for (int i = 0; i < nv; i++) row->veggie_counts[i] = stats.counts[i];
+    return loss;
+}
+
+vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
+    double t0 = vw_time_now();
+    int v = t->train_views[vw_rng_below(&t->rng, t->n_train)];
+    const vw_camera *cam = &t->data.cams[v];
+    const vw_image *img = &t->data.images[v];
+    vw_raster_settings rs = {.sh_degree = vw_trainer_sh_degree(t)};
+    memcpy(rs.background, t->opt.background, sizeof rs.background);
+    vw_raster_out out;
+    vw_status s = vw_raster_forward(&out, t->tape, &t->params, cam, &rs, t->pool, err);
+    if (s != VW_OK) return s;
+    vw_loss_value lv;
+    s = vw_loss_forward(&lv, &t->loss_tape, out.rgb, img->rgb, cam->width, cam->height, t->opt.ssim_lambda, t->pool, err);
+    if (s != VW_OK) return s;
+    vw_loss_backward(t->d_rgb, &t->loss_tape, t->pool);
+    if ((s = grow_work(t, err)) != VW_OK) return s;
+    vw_gaussians_zero(&t->grads);
+    memset(t->d_mean2d, 0, (size_t)t->params.n * 2 * sizeof(float));
+    vw_raster_backward(&t->grads, t->d_mean2d, t->d_rgb, NULL, t->tape, &t->params, t->pool);
+
+    vw_metrics_row row = {0};
+    row.veggie_loss = veggie_term(t, &row);
+    if (t->step < t->opt.densify.stop_step) vw_densify_accumulate(&t->dens, t->d_mean2d, out.radii, cam->width, cam->height);
+
+    float lr[VW_G_COUNT];
+    memcpy(lr, t->opt.lr, sizeof lr);
+    lr[VW_G_MEANS] = vw_means_lr(t->opt.lr[VW_G_MEANS], t->opt.lr_means_final, t->data.extent, t->step, t->opt.iterations);
+    vw_adam_step(&t->params, &t->adam, &t->grads, lr, t->pool);
+    t->step++;
+
+    vw_densify_report rep;
+    s = vw_densify_step(&rep, &t->params, &t->adam, &t->dens, &t->opt.densify, t->step, t->data.extent, &t->rng, err);
+    if (s != VW_OK) return s;
+    if ((s = grow_work(t, err)) != VW_OK) return s;
+
+    t->seconds += vw_time_now() - t0;
+    row.step = t->step;
+    row.loss = lv.loss + row.veggie_loss;
+    row.l1 = lv.l1;
+    row.ssim = lv.ssim;
+    row.psnr = vw_psnr(lv.mse);
+    row.n_gaussians = t->params.n;
+    row.sh_degree = rs.sh_degree;
+    row.lr_means = lr[VW_G_MEANS];
+    row.seconds = t->seconds;
+    t->last = row;
+    return VW_OK;
+}
+
+static int grow_array(void **a, int *cap, int need, size_t size) {
+    if (need <= *cap) return 0;
+    int c = *cap ? *cap * 2 : 256;
+    while (c < need) c *= 2;
+    void *p = realloc(*a, (size_t)c * size);
+    if (!p) return -1;
+    *a = p;
+    *cap = c;
+    return 0;
+}
+
+static vw_status add_metrics_row(vw_trainer *t, vw_error *err) {
+    if (grow_array((void **)&t->metrics, &t->cap_metrics, t->n_metrics + 1, sizeof *t->metrics))
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot grow the metrics");
+    t->metrics[t->n_metrics++] = t->last;
+    return VW_OK;
+}
+
+static vw_status add_eval_point(vw_trainer *t, vw_error *err) {
+    vw_eval_result r;
+    vw_status s = vw_trainer_eval(&r, t, NULL, err);
+    if (s != VW_OK) return s;
+    if (grow_array((void **)&t->evals, &t->cap_evals, t->n_evals + 1, sizeof *t->evals)) {
+        vw_eval_result_free(&r);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot grow the evaluation history");
+    }
+    vw_eval_point p;
+    memset(&p, 0, sizeof p);
+    p.step = t->step;
+    p.seconds = t->seconds;
+    p.n_gaussians = t->params.n;
+    p.psnr = r.mean_psnr;
+    p.ssim = r.mean_ssim;
+    t->evals[t->n_evals++] = p;
+    vw_eval_result_free(&r);
+    return VW_OK;
+}
+
+static vw_status save(const vw_trainer *t, vw_error *err) {
+    if (!t->opt.run_dir) return VW_OK;
+    char path[4096];
+    if (vw_path_join(path, sizeof path, t->opt.run_dir, "checkpoint.bin"))
+        return vw_error_set(err, VW_ERR_ARG, t->opt.run_dir, "path too long");
+    vw_status s = vw_checkpoint_write(path, t, err);
+    if (s != VW_OK) return s;
+    vw_path_join(path, sizeof path, t->opt.run_dir, "metrics.csv");
+    return vw_metrics_write_csv(path, t, err);
+}
+
+vw_status vw_trainer_run(vw_trainer *t, vw_error *err) {
+    vw_progress p;
+    char extra[160];
+    vw_progress_begin(&p, t->opt.progress, "train", t->opt.iterations, "it");
+    long first = t->step;
+    vw_status s = VW_OK;
+    while (t->step < t->opt.iterations) {
+        if (t->opt.interrupt && *t->opt.interrupt) {
+            if ((s = save(t, err)) != VW_OK) return s;
+            vw_progress_end(&p, "interrupted");
+            return vw_error_set(err, VW_ERR_INTERRUPTED, NULL, "interrupted at step %ld; checkpoint saved", t->step);
+        }
+        if ((s = vw_trainer_step(t, err)) != VW_OK) return s;
+        if (t->step % t->opt.metrics_every == 0 || t->step == t->opt.iterations || t->step == first + 1)
+            if ((s = add_metrics_row(t, err)) != VW_OK) return s;
+        if (t->opt.eval_every > 0 && t->step % t->opt.eval_every == 0 && t->step < t->opt.iterations && t->n_eval > 0)
+            if ((s = add_eval_point(t, err)) != VW_OK) return s;
+        if (t->opt.checkpoint_every > 0 && t->step % t->opt.checkpoint_every == 0 && t->step < t->opt.iterations)
+            if ((s = save(t, err)) != VW_OK) return s;
+        snprintf(extra, sizeof extra, "loss %.4f psnr %.2f dB %d gaussians", t->last.loss, t->last.psnr,
+                 t->last.n_gaussians);
+        vw_progress_update(&p, t->step, extra);
+        if (t->opt.stop_after > 0 && t->step >= t->opt.stop_after) break;
+    }
+    if ((s = save(t, err)) != VW_OK) return s;
+    vw_progress_end(&p, extra);
+    return VW_OK;
+}
+
+vw_status vw_metrics_write_csv(const char *path, const vw_trainer *t, vw_error *err) {
+    vw_atomic_file f;
+    vw_status s = vw_atomic_open(&f, path, err);
+    if (s != VW_OK) return s;
+    int nv = 0;
+    fprintf(f.fp, "step,seconds,loss,l1,ssim,psnr,veggie_loss,gaussians,sh_degree,lr_means");
+    if (t->opt.use_veggie && t->opt.catalog) {
+        nv = t->opt.catalog->n < VW_TRAIN_METRICS_MAX_VEGGIES ? t->opt.catalog->n : VW_TRAIN_METRICS_MAX_VEGGIES;
+        for (int i = 0; i < nv; i++) fprintf(f.fp, ",count_%s", t->opt.catalog->items[i].name);
+    }
+    fputc('\n', f.fp);
+    for (int r = 0; r < t->n_metrics; r++) {
+        const vw_metrics_row *m = &t->metrics[r];
+        fprintf(f.fp, "%ld,%.3f,%.6g,%.6g,%.6g,%.4f,%.6g,%d,%d,%.6g", m->step, m->seconds, m->loss, m->l1, m->ssim,
+                m->psnr, m->veggie_loss, m->n_gaussians, m->sh_degree, m->lr_means);
+        for (int i = 0; i < nv; i++) fprintf(f.fp, ",%d", i < m->n_veggies ? m->veggie_counts[i] : 0);
+        fputc('\n', f.fp);
+    }
+    if (ferror(f.fp)) {
+        vw_atomic_abort(&f);
+        return vw_error_set(err, VW_ERR_IO, path, "write failed");
+    }
+    return vw_atomic_commit(&f, err);
+}

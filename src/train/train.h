@@ -1,0 +1,152 @@
+/* train.h: the training loop of 3D Gaussian splatting with the veggie regularizer.
+ *
+ * One step: pick a training view at random (our own seeded PCG32), render it (raster.h), loss
+ * 0.8 L1 + 0.2 (1 - SSIM) against the photo (loss.h), backward through the loss and the
+ * rasterizer, add the veggie regularizer's gradient from its start step on (regularizer.h),
+ * accumulate the screen-space gradients (densify.h), Adam with per-group rates (adam.h), then
+ * densify / prune / reset on their schedule. The active SH degree rises by one every
+ * sh_degree_every steps up to sh_degree.
+ *
+ * The whole state a run needs to go on (parameters, both moments, the step, the RNG, the
+ * densification accumulators, the metrics and evaluation history) is in vw_trainer and is what a
+ * checkpoint saves (checkpoint.c), so a resumed run computes exactly what the uninterrupted run
+ * would have. Nothing here prints: progress goes to opt.progress (NULL: silent).
+ *
+ * The caller owns the data (cameras and images, see vw_train_data) and the pool.
+ */
+#ifndef VW_TRAIN_H
+#define VW_TRAIN_H
+
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "core/gaussians.h"
+#include "core/pool.h"
+#include "core/status.h"
+#include "data/image.h"
+#include "data/scene.h"
+#include "train/adam.h"
+#include "train/densify.h"
+#include "train/loss.h"
+#include "train/raster.h"
+#include "train/rng.h"
+#include "veggie/catalog.h"
+#include "veggie/regularizer.h"
+
+#define VW_TRAIN_ITERATIONS 30000   /* splatfacto / 3DGS */
+#define VW_TRAIN_SH_DEGREE 3        /* splatfacto / 3DGS */
+#define VW_TRAIN_SH_EVERY 1000      /* splatfacto / 3DGS: one SH degree more every 1000 steps */
+#define VW_TRAIN_CHECKPOINT_EVERY 2000
+#define VW_TRAIN_METRICS_EVERY 10
+#define VW_TRAIN_RANDOM_POINTS 100000 /* 3DGS's random init for NeRF-synthetic scenes */
+#define VW_TRAIN_METRICS_MAX_VEGGIES 64
+
+/* Zero means default everywhere (see the defines above and in adam.h, densify.h). */
+typedef struct vw_train_options {
+    int iterations;
+    uint64_t seed;
+    float background[3];
+    int sh_degree;       /* the largest; negative: 0 */
+    int sh_degree_every;
+    float ssim_lambda;   /* weight of (1 - SSIM); negative: 0 (L1 only) */
+    float lr[VW_G_COUNT]; /* per group; lr[VW_G_MEANS] is the initial means' rate before the extent */
+    float lr_means_final;
+    vw_densify_options densify;
+    int use_veggie;      /* 1: add the veggie regularizer (needs catalog) */
+    vw_veggie_options veggie;
+    const vw_catalog *catalog;
+    int checkpoint_every; /* steps between checkpoints when run_dir is set; negative: only at the end */
+    int metrics_every;    /* steps between metrics rows */
+    int eval_every;       /* steps between evaluations on the held-out views; 0: only at the end */
+    int stop_after;       /* > 0: stop (checkpointing) once this many steps are done, as if interrupted */
+    const char *run_dir;  /* checkpoint.bin and metrics.csv go here; NULL: nowhere */
+    FILE *progress;       /* NULL: silent */
+    const volatile sig_atomic_t *interrupt; /* set by a signal handler: checkpoint and stop */
+} vw_train_options;
+
+/* Fills the zeros of o with the defaults. */
+void vw_train_options_resolve(vw_train_options *o);
+
+/* The views a run learns from and is evaluated on. Image i matches camera i (same size). */
+typedef struct vw_train_data {
+    int n_views;
+    const vw_camera *cams;
+    const vw_image *images;
+    const vw_split *split;    /* [n_views]: TRAIN views train; TEST (else VAL) views evaluate */
+    const char *const *names; /* [n_views] for eval.json and the PNGs; may be NULL */
+    float extent;             /* vw_scene_extent */
+} vw_train_data;
+
+typedef struct vw_metrics_row {
+    long step;
+    float loss, l1, ssim, psnr; /* of the step's training view */
+    float veggie_loss;
+    int n_gaussians, sh_degree;
+    float lr_means;
+    double seconds; /* wall time since the run began (resumes continue the clock) */
+    int n_veggies;  /* 0 when the regularizer is off */
+    int veggie_counts[VW_TRAIN_METRICS_MAX_VEGGIES];
+} vw_metrics_row;
+
+typedef struct vw_eval_point {
+    long step;
+    double seconds;
+    int n_gaussians;
+    float psnr, ssim; /* means over the held-out views */
+} vw_eval_point;
+
+typedef struct vw_trainer {
+    vw_train_options opt; /* resolved */
+    vw_train_data data;
+    int *train_views, n_train;
+    int *eval_views, n_eval;
+    vw_pool *pool;
+    /* state saved by checkpoints */
+    long step;
+    vw_rng rng;
+    vw_gaussians params;
+    vw_adam adam;
+    vw_densify_state dens;
+    vw_metrics_row *metrics;
+    int n_metrics, cap_metrics;
+    vw_eval_point *evals;
+    int n_evals, cap_evals;
+    double seconds; /* training wall time so far */
+    /* work */
+    vw_gaussians grads;
+    float *d_mean2d; /* [capacity][2] */
+    float *d_rgb;    /* [h][w][3] of the largest view */
+    int16_t *veggie;
+    uint8_t *veggie_perm;
+    int work_capacity;
+    vw_raster_tape *tape;
+    vw_loss_tape loss_tape;
+    vw_metrics_row last; /* the latest step's figures */
+} vw_trainer;
+
+/* Sets up a run from initial Gaussians (copied). o is resolved into t->opt. data must outlive t. */
+vw_status vw_trainer_init(vw_trainer *t, const vw_train_options *o, const vw_train_data *data,
+                          const vw_gaussians *init, vw_pool *pool, vw_error *err);
+void vw_trainer_free(vw_trainer *t);
+
+/* One training step (t->step advances by one). */
+vw_status vw_trainer_step(vw_trainer *t, vw_error *err);
+
+/* Steps until opt.iterations (or stop_after, or an interrupt: then VW_ERR_INTERRUPTED after a
+ * checkpoint), with progress, metrics rows, evaluations every eval_every steps and checkpoints in
+ * run_dir every checkpoint_every steps and at the end. */
+vw_status vw_trainer_run(vw_trainer *t, vw_error *err);
+
+/* The active SH degree at the current step. */
+int vw_trainer_sh_degree(const vw_trainer *t);
+
+/* Checkpoints (checkpoint.c): the saved state above, in one binary file written atomically, with a
+ * checksum. Reading replaces t's state; the Gaussian count may differ from t's. */
+vw_status vw_checkpoint_write(const char *path, const vw_trainer *t, vw_error *err);
+vw_status vw_checkpoint_read(vw_trainer *t, const char *path, vw_error *err);
+
+/* metrics.csv of the rows so far, atomically. */
+vw_status vw_metrics_write_csv(const char *path, const vw_trainer *t, vw_error *err);
+
+#endif
