@@ -202,17 +202,7 @@ vw_status vw_checkpoint_read(vw_trainer *t, const char *path, vw_error *err) {
     t->n_metrics = h.n_metrics;
     t->n_evals = h.n_evals;
     if (t->n_metrics > 0) t->last = t->metrics[t->n_metrics - 1];
-    t->grads.n = h.n;
-    if (h.n > t->work_capacity) {
-        int cap = h.n + 64;
-        float *d = realloc(t->d_mean2d, (size_t)cap * 2 * sizeof *d);
-        if (d) t->d_mean2d = d;
-        int16_t *v = realloc(t->veggie, (size_t)cap * sizeof *v);
-        if (v) t->veggie = v;
-        uint8_t *p = realloc(t->veggie_perm, (size_t)cap);
-        if (p) t->veggie_perm = p;
-        if (!d || !v || !p) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate work for %d Gaussians", cap);
-        t->work_capacity = cap;
-    }
+    t->grads.n = 0;
+    t->work_capacity = 0; /* the next step sizes the work buffers (train.c grow_work) */
     return VW_OK;
 }

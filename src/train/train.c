@@ -38,7 +38,7 @@ int vw_trainer_sh_degree(const vw_trainer *t) {
 /* Work buffers for the current Gaussian count. */
 static vw_status grow_work(vw_trainer *t, vw_error *err) {
     int n = t->params.n;
-    if (n > t->work_capacity) {
+    if (n > t->work_capacity || n > t->grads.capacity) {
         int cap = n + n / 4 + 64;
         vw_status s = vw_gaussians_reserve(&t->grads, cap, err);
         if (s != VW_OK) return s;
@@ -247,7 +247,6 @@ vw_status vw_trainer_run(vw_trainer *t, vw_error *err) {
     vw_progress p;
     char extra[160];
     vw_progress_begin(&p, t->opt.progress, "train", t->opt.iterations, "it");
-    long first = t->step;
     vw_status s = VW_OK;
     while (t->step < t->opt.iterations) {
         if (t->opt.interrupt && *t->opt.interrupt) {
@@ -256,7 +255,7 @@ vw_status vw_trainer_run(vw_trainer *t, vw_error *err) {
             return vw_error_set(err, VW_ERR_INTERRUPTED, NULL, "interrupted at step %ld; checkpoint saved", t->step);
         }
         if ((s = vw_trainer_step(t, err)) != VW_OK) return s;
-        if (t->step % t->opt.metrics_every == 0 || t->step == t->opt.iterations || t->step == first + 1)
+        if (t->step % t->opt.metrics_every == 0 || t->step == t->opt.iterations || t->step == 1)
             if ((s = add_metrics_row(t, err)) != VW_OK) return s;
         if (t->opt.eval_every > 0 && t->step % t->opt.eval_every == 0 && t->step < t->opt.iterations && t->n_eval > 0)
             if ((s = add_eval_point(t, err)) != VW_OK) return s;
