@@ -31,7 +31,7 @@ void vw_densify_state_free(vw_densify_state *st) {
 }
 
 vw_status vw_densify_state_reset(vw_densify_state *st, int n, vw_error *err) {
-    if (n > st->capacity) {
+    if (n > st->capacity || !st->grad_sum) { /* never NULL, even for n = 0 */
         int cap = n + n / 4 + 16;
         float *g = realloc(st->grad_sum, (size_t)cap * sizeof *g);
         if (g) st->grad_sum = g;
