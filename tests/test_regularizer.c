@@ -50,6 +50,11 @@ static double naive_d(int *best_p, const float *ls, const float S[3]) {
     return best;
 }
 
+static int cmp_f(const void *a, const void *b) {
+    float x = *(const float *)a, y = *(const float *)b;
+    return x < y ? -1 : x > y;
+}
+
 static void test_distance_and_loss_match_naive(void) {
     vw_gaussians g;
     VW_REQUIRE(make_gaussians(&g, 300, 0.3f, 1));
@@ -62,6 +67,7 @@ static void test_distance_and_loss_match_naive(void) {
     vw_veggie_stats st;
     float loss = vw_veggie_step(NULL, veg, perm, &st, &g, &CAT, &o, NULL);
     double sum2 = 0, sum = 0;
+    float all_d[300];
     for (int i = 0; i < g.n; i++) {
         const float *ls = vw_log_scales(&g) + 3 * i;
         double best = INFINITY;
@@ -79,7 +85,27 @@ static void test_distance_and_loss_match_naive(void) {
         VW_CHECK_INT(perm[i], bp);
         sum2 += best * best;
         sum += best;
+        all_d[i] = (float)best;
     }
+    qsort(all_d, 300, sizeof all_d[0], cmp_f);
+    VW_CHECK_NEAR(st.median_d, 0.5 * (all_d[149] + all_d[150]), 1e-5);
+    g.n = 299; /* odd count */
+    vw_veggie_stats st_odd;
+    vw_veggie_step(NULL, veg, perm, &st_odd, &g, &CAT, &o, NULL);
+    float odd[299];
+    for (int i = 0; i < 299; i++) {
+        int p;
+        double best = INFINITY;
+        for (int v = 0; v < CAT.n; v++) {
+            double d = naive_d(&p, vw_log_scales(&g) + 3 * i, CAT.items[v].extents);
+            if (d < best) best = d;
+        }
+        odd[i] = (float)best;
+    }
+    qsort(odd, 299, sizeof odd[0], cmp_f);
+    VW_CHECK_NEAR(st_odd.median_d, odd[149], 1e-5);
+    g.n = 300;
+    vw_veggie_step(NULL, veg, perm, NULL, &g, &CAT, &o, NULL); /* veg, perm of all 300 again */
     VW_CHECK_NEAR(loss, 0.7 * sqrt(sum2 / g.n), 1e-5 * loss + 1e-7);
     VW_CHECK_NEAR(st.loss, loss, 0);
     VW_CHECK_NEAR(st.mean_d, sum / g.n, 1e-5);

@@ -240,9 +240,38 @@ static int dropout_repeated(step_ctx *x, uint8_t *closed, int *counts, int n_chu
     return rounds;
 }
 
-static int cmp_float(const void *a, const void *b) {
-    float x = *(const float *)a, y = *(const float *)b;
-    return x < y ? -1 : x > y;
+/* Hoare-style quickselect: after it, d[k] is the k-th smallest and d[0..k) <= d[k] <= d(k..n).
+ * O(n) on average (the median every logging step need not sort the whole array). */
+static void select_kth(float *d, int n, int k) {
+    int lo = 0, hi = n - 1;
+    while (lo < hi) {
+        float pivot = d[lo + (hi - lo) / 2];
+        int i = lo, j = hi;
+        while (i <= j) {
+            while (d[i] < pivot) i++;
+            while (d[j] > pivot) j--;
+            if (i <= j) {
+                float t = d[i];
+                d[i] = d[j];
+                d[j] = t;
+                i++;
+                j--;
+            }
+        }
+        if (k <= j) hi = j;
+        else if (k >= i) lo = i;
+        else return;
+    }
+}
+
+static float median(float *d, int n) {
+    select_kth(d, n, n / 2);
+    float hi = d[n / 2];
+    if (n % 2) return hi;
+    float lo = d[0];
+    for (int i = 1; i < n / 2; i++)
+        if (d[i] > lo) lo = d[i];
+    return 0.5f * (lo + hi);
 }
 
 static void fill_stats(vw_veggie_stats *st, const int *counts, const uint8_t *dropped, float *d, int n, int V,
@@ -265,8 +294,7 @@ static void fill_stats(vw_veggie_stats *st, const int *counts, const uint8_t *dr
     st->entropy_norm = V > 1 ? (float)(h / log((double)V)) : 0.0f;
     st->mean_d = (float)(sum_d / n);
     st->frac_fit = (float)n_fit / n;
-    qsort(d, (size_t)n, sizeof *d, cmp_float);
-    st->median_d = (n % 2) ? d[n / 2] : 0.5f * (d[n / 2 - 1] + d[n / 2]);
+    st->median_d = median(d, n);
 }
 
 float vw_veggie_step(float *d_log_scales, int16_t *veggie, uint8_t *perm, vw_veggie_stats *stats,
