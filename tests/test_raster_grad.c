@@ -279,9 +279,11 @@ static void test_compositing_backward(void) {
     VW_REQUIRE(c.mean2d && c.ids && c.param_g && c.param_k && d2d && a);
     c.conic = c.mean2d + 2 * n, c.opacity = c.conic + 3 * n, c.color = c.opacity + n, c.depth = c.color + 3 * n;
     for (int i = 0; i < n; i++) {
-        for (int k = 0; k < 2; k++) c.mean2d[2 * i + k] = t->mean2d[2 * i + k];
-        for (int k = 0; k < 3; k++) c.conic[3 * i + k] = t->conic[3 * i + k], c.color[3 * i + k] = t->color[3 * i + k];
-        c.opacity[i] = t->opacity[i], c.depth[i] = t->depth[i];
+        const vw__splat *sp = t->splat + i;
+        c.mean2d[2 * i] = sp->mx, c.mean2d[2 * i + 1] = sp->my;
+        c.conic[3 * i] = sp->ca, c.conic[3 * i + 1] = sp->cb, c.conic[3 * i + 2] = sp->cc;
+        c.color[3 * i] = sp->r, c.color[3 * i + 1] = sp->g, c.color[3 * i + 2] = sp->b;
+        c.opacity[i] = sp->opacity, c.depth[i] = sp->depth;
     }
     c.n_ids = t->n_visible;
     memcpy(c.ids, t->order, (size_t)t->n_visible * sizeof(int));

@@ -15,6 +15,7 @@
 #include <assert.h>
 #include <string.h>
 
+#include "train/raster_simd.h"
 #include "train/raster_tape.h"
 
 #define TILE_PX (VW_TILE_SIZE * VW_TILE_SIZE)
@@ -31,6 +32,11 @@ typedef struct bwd_ctx {
     float *d2d; /* [n][VW__P_COUNT] for vw__raster_backward_2d, else NULL */
 } bwd_ctx;
 
+enum { ACC_MX, ACC_MY, ACC_A, ACC_B, ACC_C, ACC_OP, ACC_R, ACC_G, ACC_B_, ACC_COUNT };
+
+/* The forward's walk in reverse, 4 pixels a vector with the same kernels (raster_simd.h); each
+ * Gaussian's gradients are summed in 4-lane accumulators over its rows, then across the lanes, in a
+ * fixed order. */
 static void composite_backward_task(void *p, int tile, int thread) {
     const bwd_ctx *ctx = p;
     const vw_raster_tape *t = ctx->t;
@@ -39,71 +45,77 @@ static void composite_backward_task(void *p, int tile, int thread) {
     int x1 = x0 + VW_TILE_SIZE < t->width ? x0 + VW_TILE_SIZE : t->width;
     int y1 = y0 + VW_TILE_SIZE < t->height ? y0 + VW_TILE_SIZE : t->height;
     int start = t->tile_start[tile], end = t->tile_start[tile + 1];
-    float T[TILE_PX], S[TILE_PX], Q[TILE_PX], G[TILE_PX][3];
-    int last[TILE_PX];
-    int jmax = 0;
+    enum { NV = TILE_PX / VW__V4 };
+    vw__v4f T[NV], S[NV], Q[NV], G0[NV], G1[NV], G2[NV], pxc[VW__ROW_VECS];
+    vw__v4i last[NV];
+    for (int v = 0; v < VW__ROW_VECS; v++)
+        for (int l = 0; l < VW__V4; l++) pxc[v][l] = (float)(x0 + VW__V4 * v + l) + 0.5f;
+    for (int i = 0; i < NV; i++) {
+        T[i] = vw__v4f_set1(1.0f);
+        S[i] = Q[i] = G0[i] = G1[i] = G2[i] = vw__v4f_set1(0.0f);
+        last[i] = vw__v4i_set1(0);
+    }
+    int jmax = 0, row_last[VW_TILE_SIZE] = {0}; /* the largest n_contrib of each row */
     const float *bg = t->settings.background;
     for (int y = y0; y < y1; y++)
         for (int x = x0; x < x1; x++) {
-            int q = (y - y0) * VW_TILE_SIZE + (x - x0);
+            int q = (y - y0) * VW_TILE_SIZE + (x - x0), i = q / VW__V4, l = q % VW__V4;
             size_t o = (size_t)y * t->width + x;
             float Tf = t->final_T[o];
             const float *g = ctx->d_rgb + 3 * o;
-            G[q][0] = g[0], G[q][1] = g[1], G[q][2] = g[2];
-            T[q] = Tf;
-            S[q] = 0.0f;
-            Q[q] = Tf * (bg[0] * g[0] + bg[1] * g[1] + bg[2] * g[2]) - (ctx->d_alpha ? Tf * ctx->d_alpha[o] : 0.0f);
-            last[q] = t->n_contrib[o];
-            if (last[q] > jmax) jmax = last[q];
+            G0[i][l] = g[0], G1[i][l] = g[1], G2[i][l] = g[2];
+            T[i][l] = Tf;
+            Q[i][l] = Tf * (bg[0] * g[0] + bg[1] * g[1] + bg[2] * g[2]) - (ctx->d_alpha ? Tf * ctx->d_alpha[o] : 0.0f);
+            last[i][l] = t->n_contrib[o];
+            if (t->n_contrib[o] > row_last[y - y0]) row_last[y - y0] = t->n_contrib[o];
+            if (t->n_contrib[o] > jmax) jmax = t->n_contrib[o];
         }
     if (start + jmax < end)
         memset(partial + (size_t)(start + jmax) * VW__P_COUNT, 0,
                (size_t)(end - start - jmax) * VW__P_COUNT * sizeof(float));
+    const vw__v4f zero = vw__v4f_set1(0.0f);
     for (int j = jmax - 1; j >= 0; j--) {
-        int gi = t->tile_ids[start + j];
-        float mx = t->mean2d[2 * gi], my = t->mean2d[2 * gi + 1];
-        const float *con = t->conic + 3 * gi;
-        float op = t->opacity[gi];
-        const float *col = t->color + 3 * gi;
-        float d_mx = 0, d_my = 0, d_a = 0, d_b = 0, d_c = 0, d_op = 0, d_col[3] = {0, 0, 0};
+        if (j >= VW__PREFETCH_AHEAD) __builtin_prefetch(t->splat + t->tile_ids[start + j - VW__PREFETCH_AHEAD]);
+        const vw__splat sp = t->splat[t->tile_ids[start + j]];
+        vw__v4f acc[ACC_COUNT];
+        for (int a = 0; a < ACC_COUNT; a++) acc[a] = zero;
         int ax, bx, ay, by;
-        vw__pixel_span(&ax, &bx, mx, t->ext[2 * gi], x0, x1);
-        vw__pixel_span(&ay, &by, my, t->ext[2 * gi + 1], y0, y1);
+        vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
+        vw__pixel_span(&ax, &bx, sp.mx, sp.ext_x, x0, x1);
+        int v0 = (ax - x0) / VW__V4, v1 = (bx - x0 + VW__V4 - 1) / VW__V4;
+        vw__v4i jv = vw__v4i_set1(j);
         for (int y = ay; y < by; y++) {
-            float dy = my - ((float)y + 0.5f);
-            for (int x = ax; x < bx; x++) {
-                int q = (y - y0) * VW_TILE_SIZE + (x - x0);
-                if (j >= last[q]) continue;
-                float dx = mx - ((float)x + 0.5f);
-                float power = vw__splat_power(con, dx, dy);
-                if (power > 0.0f) continue;
-                float alpha = vw__splat_alpha(op, power);
-                if (alpha < VW_ALPHA_MIN) continue;
-                float vis = expf(power);
-                float one_minus = 1.0f - alpha;
-                float Ti = T[q] / one_minus;
-                float cg = col[0] * G[q][0] + col[1] * G[q][1] + col[2] * G[q][2];
-                float d_alpha = Ti * cg - (S[q] + Q[q]) / one_minus;
-                S[q] += Ti * alpha * cg;
-                T[q] = Ti;
-                float w = alpha * Ti;
-                d_col[0] += w * G[q][0], d_col[1] += w * G[q][1], d_col[2] += w * G[q][2];
-                if (op * vis < VW_ALPHA_MAX) {
-                    d_op += vis * d_alpha;
-                    float d_power = d_alpha * alpha;
-                    d_mx -= d_power * (con[0] * dx + con[1] * dy);
-                    d_my -= d_power * (con[2] * dy + con[1] * dx);
-                    d_a -= 0.5f * d_power * dx * dx;
-                    d_b -= d_power * dx * dy;
-                    d_c -= 0.5f * d_power * dy * dy;
-                }
+            if (j >= row_last[y - y0]) continue; /* no pixel of the row reaches this far back */
+            float dy = sp.my - ((float)y + 0.5f);
+            for (int v = v0; v < v1; v++) {
+                int i = (y - y0) * VW__ROW_VECS + v;
+                vw__v4_splat s = vw__v4_eval(sp.mx, dy, sp.ca, sp.cb, sp.cc, sp.opacity, pxc[v]);
+                vw__v4i valid = (jv < last[i]) & vw__v4_passes(&s);
+                vw__v4f one_minus = 1.0f - s.alpha;
+                vw__v4f Ti = T[i] / one_minus;
+                vw__v4f cgk = sp.r * G0[i] + sp.g * G1[i] + sp.b * G2[i];
+                vw__v4f d_alpha = Ti * cgk - (S[i] + Q[i]) / one_minus;
+                vw__v4f w = vw__v4f_select(valid, s.alpha * Ti, zero);
+                S[i] += w * cgk; /* w = 0 leaves S as it was */
+                T[i] = vw__v4f_select(valid, Ti, T[i]);
+                acc[ACC_R] += w * G0[i], acc[ACC_G] += w * G1[i], acc[ACC_B_] += w * G2[i];
+                vw__v4i unclamped = valid & (s.raw < VW_ALPHA_MAX);
+                vw__v4f d_power = vw__v4f_select(unclamped, d_alpha * s.alpha, zero);
+                acc[ACC_OP] += vw__v4f_select(unclamped, s.vis * d_alpha, zero);
+                acc[ACC_MX] -= d_power * (sp.ca * s.dx + sp.cb * dy);
+                acc[ACC_MY] -= d_power * (sp.cc * dy + sp.cb * s.dx);
+                acc[ACC_A] -= 0.5f * d_power * s.dx * s.dx;
+                acc[ACC_B] -= d_power * s.dx * dy;
+                acc[ACC_C] -= 0.5f * d_power * dy * dy;
             }
         }
         float *slot = partial + (size_t)(start + j) * VW__P_COUNT;
-        slot[VW__P_MEAN2D_X] = d_mx, slot[VW__P_MEAN2D_Y] = d_my;
-        slot[VW__P_CONIC_A] = d_a, slot[VW__P_CONIC_B] = d_b, slot[VW__P_CONIC_C] = d_c;
-        slot[VW__P_OPACITY] = d_op;
-        slot[VW__P_COLOR_R] = d_col[0], slot[VW__P_COLOR_G] = d_col[1], slot[VW__P_COLOR_B] = d_col[2];
+        slot[VW__P_MEAN2D_X] = vw__v4f_hsum(acc[ACC_MX]), slot[VW__P_MEAN2D_Y] = vw__v4f_hsum(acc[ACC_MY]);
+        slot[VW__P_CONIC_A] = vw__v4f_hsum(acc[ACC_A]), slot[VW__P_CONIC_B] = vw__v4f_hsum(acc[ACC_B]);
+        slot[VW__P_CONIC_C] = vw__v4f_hsum(acc[ACC_C]);
+        slot[VW__P_OPACITY] = vw__v4f_hsum(acc[ACC_OP]);
+        slot[VW__P_COLOR_R] = vw__v4f_hsum(acc[ACC_R]), slot[VW__P_COLOR_G] = vw__v4f_hsum(acc[ACC_G]);
+        slot[VW__P_COLOR_B] = vw__v4f_hsum(acc[ACC_B_]);
     }
 }
 
@@ -135,7 +147,7 @@ static void gaussian_backward_task(void *p, int task, int thread) {
             ctx->d_mean2d[2 * i] += r[VW__P_MEAN2D_X];
             ctx->d_mean2d[2 * i + 1] += r[VW__P_MEAN2D_Y];
         }
-        float o = t->opacity[i];
+        float o = t->splat[i].opacity;
         vw_opacity(d)[i] += r[VW__P_OPACITY] * o * (1.0f - o);
         const float *m = vw_means(g) + 3 * i;
         float *d_m = vw_means(d) + 3 * i;

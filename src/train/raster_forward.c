@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "core/math3.h"
+#include "train/raster_simd.h"
 #include "train/raster_tape.h"
 
 #define PROJECT_CHUNK 2048 /* Gaussians per projection task */
@@ -30,8 +31,7 @@ vw_raster_tape *vw_raster_tape_new(void) {
 
 void vw_raster_tape_free(vw_raster_tape *t) {
     if (!t) return;
-    free(t->mean2d), free(t->conic), free(t->ext), free(t->depth), free(t->opacity), free(t->color);
-    free(t->clamped), free(t->radii), free(t->rect), free(t->isect_start);
+    free(t->splat), free(t->clamped), free(t->radii), free(t->rect), free(t->isect_start);
     free(t->order), free(t->order_tmp), free(t->keys), free(t->keys_tmp);
     free(t->tile_start), free(t->chunk_count), free(t->tile_ids), free(t->gauss_isect);
     free(t->rgb), free(t->alpha), free(t->out_depth), free(t->final_T), free(t->n_contrib);
@@ -53,8 +53,7 @@ static int grow(void **p, size_t count, size_t size) {
 static vw_status reserve_gaussians(vw_raster_tape *t, size_t n, vw_error *err) {
     if (n + 1 <= t->cap_n) return VW_OK;
     size_t c = n + n / 4 + 16;
-    if (!(GROW(t->mean2d, 2 * c) && GROW(t->conic, 3 * c) && GROW(t->ext, 2 * c) && GROW(t->depth, c) &&
-          GROW(t->opacity, c) && GROW(t->color, 3 * c) && GROW(t->clamped, c) && GROW(t->radii, c) &&
+    if (!(GROW(t->splat, c) && GROW(t->clamped, c) && GROW(t->radii, c) &&
           GROW(t->rect, 4 * c) && GROW(t->isect_start, c + 1) && GROW(t->order, c) && GROW(t->order_tmp, c) &&
           GROW(t->keys, c) && GROW(t->keys_tmp, c))) {
         t->cap_n = 0;
@@ -133,16 +132,18 @@ static void project_task(void *p, int task, int thread) {
             continue;
         }
         t->radii[i] = pr.radius;
-        t->mean2d[2 * i] = pr.mean2d[0], t->mean2d[2 * i + 1] = pr.mean2d[1];
-        memcpy(t->conic + 3 * i, pr.conic, sizeof pr.conic);
-        t->depth[i] = pr.depth;
-        float o = vw_sigmoidf(op[i]);
-        t->opacity[i] = o;
-        vw__alpha_extent(t->ext + 2 * i, pr.cov2d, o);
+        vw__splat *sp = t->splat + i;
+        sp->mx = pr.mean2d[0], sp->my = pr.mean2d[1];
+        sp->ca = pr.conic[0], sp->cb = pr.conic[1], sp->cc = pr.conic[2];
+        sp->depth = pr.depth;
+        sp->opacity = vw_sigmoidf(op[i]);
+        float ext[2];
+        vw__alpha_extent(ext, pr.cov2d, sp->opacity);
+        sp->ext_x = ext[0], sp->ext_y = ext[1];
         const float *m = means + 3 * i;
-        float dir[3] = {m[0] - t->cam.center[0], m[1] - t->cam.center[1], m[2] - t->cam.center[2]};
-        vw__sh_color(t->color + 3 * i, t->clamped + i, t->settings.sh_degree, dir, dc + 3 * i,
-                     rest + 3 * VW_SH_REST_COEFFS * (size_t)i);
+        float dir[3] = {m[0] - t->cam.center[0], m[1] - t->cam.center[1], m[2] - t->cam.center[2]}, rgb[3];
+        vw__sh_color(rgb, t->clamped + i, t->settings.sh_degree, dir, dc + 3 * i, rest + 3 * VW_SH_REST_COEFFS * (size_t)i);
+        sp->r = rgb[0], sp->g = rgb[1], sp->b = rgb[2];
     }
 }
 
@@ -160,7 +161,7 @@ static void sort_by_depth(vw_raster_tape *t) {
     int *ids = t->order, *ids_tmp = t->order_tmp;
     uint32_t *k = t->keys, *k_tmp = t->keys_tmp;
     if (n == 0) return;
-    for (int i = 0; i < n; i++) k[i] = float_key(t->depth[ids[i]]);
+    for (int i = 0; i < n; i++) k[i] = float_key(t->splat[ids[i]].depth);
     for (int shift = 0; shift < 32; shift += 8) {
         int count[257] = {0};
         for (int i = 0; i < n; i++) count[((k[i] >> shift) & 255u) + 1]++;
@@ -227,62 +228,78 @@ static void bin_cursors(vw_raster_tape *t) {
 
 #define TILE_PX (VW_TILE_SIZE * VW_TILE_SIZE)
 
+/* Walks the tile's list front to back, each Gaussian over the 4-pixel vectors (raster_simd.h)
+ * that touch its alpha box (pixels outside the box fail the alpha rule anyway, so this only saves
+ * work), with masks instead of branches inside a vector; rows whose pixels all stopped are
+ * skipped. Pixels outside the image start dead. */
 static void composite_task(void *p, int tile, int thread) {
     vw_raster_tape *t = p;
     int x0 = (tile % t->tiles_x) * VW_TILE_SIZE, y0 = (tile / t->tiles_x) * VW_TILE_SIZE;
     int x1 = x0 + VW_TILE_SIZE < t->width ? x0 + VW_TILE_SIZE : t->width;
     int y1 = y0 + VW_TILE_SIZE < t->height ? y0 + VW_TILE_SIZE : t->height;
-    float T[TILE_PX], acc[TILE_PX][3], dep[TILE_PX];
-    int last[TILE_PX];
-    unsigned char done[TILE_PX];
-    for (int i = 0; i < TILE_PX; i++) {
-        T[i] = 1.0f, acc[i][0] = acc[i][1] = acc[i][2] = 0.0f, dep[i] = 0.0f, last[i] = 0, done[i] = 0;
+    enum { NV = TILE_PX / VW__V4 };
+    vw__v4f T[NV], cr[NV], cg[NV], cb[NV], dep[NV], pxc[VW__ROW_VECS];
+    vw__v4i last[NV], alive[NV];
+    for (int v = 0; v < VW__ROW_VECS; v++)
+        for (int l = 0; l < VW__V4; l++) pxc[v][l] = (float)(x0 + VW__V4 * v + l) + 0.5f;
+    for (int i = 0; i < NV; i++) {
+        T[i] = vw__v4f_set1(1.0f);
+        cr[i] = cg[i] = cb[i] = dep[i] = vw__v4f_set1(0.0f);
+        last[i] = vw__v4i_set1(0);
+        for (int l = 0; l < VW__V4; l++) {
+            int q = VW__V4 * i + l, x = x0 + q % VW_TILE_SIZE, y = y0 + q / VW_TILE_SIZE;
+            alive[i][l] = x < x1 && y < y1 ? -1 : 0;
+        }
     }
     int active = (x1 - x0) * (y1 - y0);
+    int row_alive[VW_TILE_SIZE]; /* live pixels per row: dead rows are skipped */
+    for (int r = 0; r < VW_TILE_SIZE; r++) row_alive[r] = y0 + r < y1 ? x1 - x0 : 0;
     int start = t->tile_start[tile], end = t->tile_start[tile + 1];
     for (int j = start; j < end && active > 0; j++) {
-        int g = t->tile_ids[j];
-        float mx = t->mean2d[2 * g], my = t->mean2d[2 * g + 1];
-        const float *con = t->conic + 3 * g;
-        float op = t->opacity[g], z = t->depth[g];
-        const float *col = t->color + 3 * g;
+        if (j + VW__PREFETCH_AHEAD < end) __builtin_prefetch(t->splat + t->tile_ids[j + VW__PREFETCH_AHEAD]);
+        const vw__splat sp = t->splat[t->tile_ids[j]];
         int ax, bx, ay, by;
-        vw__pixel_span(&ax, &bx, mx, t->ext[2 * g], x0, x1);
-        vw__pixel_span(&ay, &by, my, t->ext[2 * g + 1], y0, y1);
+        vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
+        vw__pixel_span(&ax, &bx, sp.mx, sp.ext_x, x0, x1);
+        int v0 = (ax - x0) / VW__V4, v1 = (bx - x0 + VW__V4 - 1) / VW__V4; /* vectors touching the box */
+        vw__v4i idx = vw__v4i_set1(j - start + 1);
         for (int y = ay; y < by; y++) {
-            float dy = my - ((float)y + 0.5f);
-            for (int x = ax; x < bx; x++) {
-                int q = (y - y0) * VW_TILE_SIZE + (x - x0);
-                if (done[q]) continue;
-                float dx = mx - ((float)x + 0.5f);
-                float power = vw__splat_power(con, dx, dy);
-                if (power > 0.0f) continue;
-                float alpha = vw__splat_alpha(op, power);
-                if (alpha < VW_ALPHA_MIN) continue;
-                float next_T = T[q] * (1.0f - alpha);
-                if (next_T < VW_T_MIN) {
-                    done[q] = 1;
-                    active--;
-                    continue;
-                }
-                float w = alpha * T[q];
-                acc[q][0] += w * col[0], acc[q][1] += w * col[1], acc[q][2] += w * col[2];
-                dep[q] += w * z;
-                T[q] = next_T;
-                last[q] = j - start + 1;
+            int r = y - y0;
+            if (!row_alive[r]) continue;
+            float dy = sp.my - ((float)y + 0.5f);
+            vw__v4i stopped = vw__v4i_set1(0);
+            for (int v = v0; v < v1; v++) {
+                int i = r * VW__ROW_VECS + v;
+                vw__v4_splat s = vw__v4_eval(sp.mx, dy, sp.ca, sp.cb, sp.cc, sp.opacity, pxc[v]);
+                vw__v4f next_T = T[i] * (1.0f - s.alpha);
+                vw__v4i valid = alive[i] & vw__v4_passes(&s);
+                vw__v4i stop = valid & (next_T < VW_T_MIN);
+                vw__v4i take = valid & ~stop;
+                vw__v4f w = vw__v4f_select(take, s.alpha * T[i], vw__v4f_set1(0.0f));
+                cr[i] += w * sp.r, cg[i] += w * sp.g, cb[i] += w * sp.b, dep[i] += w * sp.depth;
+                T[i] = vw__v4f_select(take, next_T, T[i]);
+                last[i] = vw__v4i_select(take, idx, last[i]);
+                alive[i] &= ~stop;
+                stopped += stop; /* -1 per stopped lane */
             }
+            int n_stopped = vw__v4i_hsum(stopped);
+            row_alive[r] += n_stopped;
+            active += n_stopped;
         }
     }
     const float *bg = t->settings.background;
     for (int y = y0; y < y1; y++)
         for (int x = x0; x < x1; x++) {
-            int q = (y - y0) * VW_TILE_SIZE + (x - x0);
+            int q = (y - y0) * VW_TILE_SIZE + (x - x0), i = q / VW__V4, l = q % VW__V4;
             size_t o = (size_t)y * t->width + x;
-            for (int ch = 0; ch < 3; ch++) t->rgb[3 * o + ch] = acc[q][ch] + T[q] * bg[ch];
-            t->alpha[o] = 1.0f - T[q];
-            t->out_depth[o] = dep[q];
-            t->final_T[o] = T[q];
-            t->n_contrib[o] = last[q];
+            float Tq = T[i][l];
+            t->rgb[3 * o] = cr[i][l] + Tq * bg[0];
+            t->rgb[3 * o + 1] = cg[i][l] + Tq * bg[1];
+            t->rgb[3 * o + 2] = cb[i][l] + Tq * bg[2];
+            t->alpha[o] = 1.0f - Tq;
+            t->out_depth[o] = dep[i][l];
+            t->final_T[o] = Tq;
+            t->n_contrib[o] = last[i][l];
         }
 }
 

@@ -100,12 +100,6 @@ static inline int vw__tile_rect(int rect[4], float mx, float my, int radius, int
     return w > 0 && h > 0 ? w * h : 0;
 }
 
-/* The splat's power at offset (dx, dy) = mean2d - pixel centre. Forward and backward call this one
- * function so that both make the same skip decisions bit for bit. */
-static inline float vw__splat_power(const float conic[3], float dx, float dy) {
-    return -0.5f * (conic[0] * dx * dx + conic[2] * dy * dy) - conic[1] * dx * dy;
-}
-
 /* Half-extents in pixels of the region where opacity * exp(power) >= VW_ALPHA_MIN (the ellipse
  * q(d) <= 2 ln(255 opacity) has x half-extent sqrt(k cov_a)), plus one pixel of margin. Pixels
  * outside are skipped by the alpha rule anyway, so walking only this box changes no result.

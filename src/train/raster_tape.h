@@ -38,6 +38,21 @@ typedef struct vw__raster_work {
     size_t cap_partial;
 } vw__raster_work;
 
+/* A projected Gaussian, what compositing reads: one record (48 bytes) so that a tile's walk
+ * through its list touches one cache line per Gaussian. */
+typedef struct vw__splat {
+    float mx, my;       /* mean2d, pixels */
+    float ca, cb, cc;   /* conic */
+    float opacity;      /* sigmoid of the logit */
+    float r, g, b;      /* SH colour after the clamp at 0 */
+    float depth;        /* camera z */
+    float ext_x, ext_y; /* half-extents of the alpha >= 1/255 box, see vw__alpha_extent */
+} vw__splat;
+
+/* The compositing walks prefetch the splat record this many list entries ahead: the records are
+ * read in depth order, scattered over memory, and the load was the single hottest instruction. */
+#define VW__PREFETCH_AHEAD 8
+
 /* The depth-sort chunks of the binning: each chunk counts and fills its own per-tile cursors. */
 #define VW__BIN_CHUNKS 16
 
@@ -49,12 +64,7 @@ struct vw_raster_tape {
     int width, height, tiles_x, tiles_y, n_tiles;
 
     /* per Gaussian [n] (meaningful where radii > 0) */
-    float *mean2d;    /* [n][2] pixels */
-    float *conic;     /* [n][3] */
-    float *ext;       /* [n][2] half-extents of the alpha >= 1/255 box, see vw__alpha_extent */
-    float *depth;     /* [n] camera z */
-    float *opacity;   /* [n] sigmoid of the logit */
-    float *color;     /* [n][3] SH colour after the clamp at 0 */
+    vw__splat *splat; /* [n] */
     uint8_t *clamped; /* [n] bit k: channel k was clamped */
     int *radii;       /* [n] pixels, 0 when culled (off screen, behind the near plane) */
     int *rect;        /* [n][4] tile rect x0 y0 x1 y1 (exclusive) */
@@ -94,17 +104,17 @@ struct vw_raster_tape {
 void vw__raster_backward_2d(float *d2d, const float *d_rgb, const float *d_alpha, const vw_raster_tape *tape,
                             vw_pool *pool);
 
+/* min(max(x, lo), hi) without libm's NaN-aware calls. */
+static inline float vw__clampf(float x, float lo, float hi) { return x < lo ? lo : x > hi ? hi : x; }
+
 /* Shared by forward and backward: the pixel columns [*a, *b) (or rows) of the tile range
  * [lo, hi) whose centres p + 0.5 lie in [m - e, m + e]. Empty when e < 0. */
 static inline void vw__pixel_span(int *a, int *b, float m, float e, int lo, int hi) {
     float fa = ceilf(m - e - 0.5f), fb = floorf(m + e - 0.5f) + 1.0f;
-    fa = fminf(fmaxf(fa, (float)lo), (float)hi);
-    fb = fminf(fmaxf(fb, (float)lo), (float)hi);
+    fa = vw__clampf(fa, (float)lo, (float)hi);
+    fb = vw__clampf(fb, (float)lo, (float)hi);
     *a = (int)fa;
     *b = e < 0.0f ? *a : (int)fb;
 }
-
-/* The splat's alpha, VW_ALPHA_MAX at most; one definition for forward and backward. */
-static inline float vw__splat_alpha(float opacity, float power) { return fminf(VW_ALPHA_MAX, opacity * expf(power)); }
 
 #endif

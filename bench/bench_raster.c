@@ -1,0 +1,158 @@
+/* bench_raster.c: milliseconds per iteration of the rasterizer, forward and backward apart, at
+ * fixed Gaussian counts and square resolutions, on 1 and 2 threads (and their ratio).
+ *
+ * Scene: N Gaussians uniform in a cube of side 2 seen from 4 units (all in view), world standard
+ * deviations log-uniform in [0.004, 0.02] (a few pixels across at 400 px), opacities sigmoid of
+ * U(-2, 2), SH degree 3 with random coefficients. The loss gradient fed to the backward is random.
+ * Each figure is the median of several timed iterations after one warm-up.
+ *   bench_raster            the full table: N = 100k, 300k, 1M x 200, 400, 800 px, plus the two
+ *                           OpenSplat fox settings (134x239 with 25k, 269x479 with 28k)
+ *   bench_raster --quick    a small version (N = 10k, 30k x 100, 200 px) */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "core/gaussians.h"
+#include "core/math3.h"
+#include "core/pool.h"
+#include "train/raster.h"
+
+static uint64_t rng_state = 12345;
+static double uniform(void) {
+    rng_state = rng_state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double)(rng_state >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static double now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static void make_scene(vw_gaussians *g) {
+    for (int i = 0; i < g->n; i++) {
+        for (int k = 0; k < 3; k++) vw_means(g)[3 * i + k] = (float)(2 * uniform() - 1);
+        for (int k = 0; k < 3; k++) vw_log_scales(g)[3 * i + k] = (float)(log(0.004) + uniform() * log(5.0));
+        float *q = vw_quats(g) + 4 * i;
+        for (int k = 0; k < 4; k++) q[k] = (float)(2 * uniform() - 1);
+        q[0] += 1.0f;
+        vw_opacity(g)[i] = (float)(4 * uniform() - 2);
+        for (int k = 0; k < 3; k++) vw_sh_dc(g)[3 * i + k] = (float)(2 * uniform() - 1);
+        for (int k = 0; k < 3 * VW_SH_REST_COEFFS; k++)
+            vw_sh_rest(g)[(size_t)3 * VW_SH_REST_COEFFS * i + k] = (float)(0.2 * (2 * uniform() - 1));
+    }
+}
+
+static void make_camera(vw_camera *cam, int width, int height) {
+    memset(cam, 0, sizeof *cam);
+    cam->width = width, cam->height = height;
+    /* the cube (half-diagonal 1.73 at distance 4) fills the shorter side */
+    cam->fx = cam->fy = 0.5 * (width < height ? width : height) / tan(0.45);
+    cam->cx = 0.5 * width, cam->cy = 0.5 * height;
+    cam->R[0] = cam->R[4] = cam->R[8] = 1;
+    cam->t[2] = 4;
+}
+
+typedef struct timing {
+    double fwd, bwd;
+    int visible;
+    long long isect;
+} timing;
+
+static int run_case(timing *out, vw_gaussians *g, vw_gaussians *d, int width, int height, int threads, int iters) {
+    vw_camera cam;
+    make_camera(&cam, width, height);
+    vw_pool *pool = vw_pool_new(threads);
+    vw_raster_tape *tape = vw_raster_tape_new();
+    size_t px = (size_t)width * height;
+    float *d_rgb = malloc(3 * px * sizeof(float)), *d_mean2d = malloc((size_t)g->n * 2 * sizeof(float));
+    double *tf = malloc((size_t)iters * sizeof(double)), *tb = malloc((size_t)iters * sizeof(double));
+    if (!pool || !tape || !d_rgb || !d_mean2d || !tf || !tb) {
+        fprintf(stderr, "bench_raster: out of memory\n");
+        return 0;
+    }
+    for (size_t i = 0; i < 3 * px; i++) d_rgb[i] = (float)(uniform() - 0.5) * 1e-3f;
+    vw_raster_settings s = {3, {0, 0, 0}, 0};
+    vw_raster_out o;
+    vw_error err;
+    int ok = 1;
+    for (int it = -1; it < iters && ok; it++) {
+        double t0 = now_ms();
+        if (vw_raster_forward(&o, tape, g, &cam, &s, pool, &err) != VW_OK) {
+            fprintf(stderr, "bench_raster: %s\n", err.msg);
+            ok = 0;
+            break;
+        }
+        double t1 = now_ms();
+        vw_gaussians_zero(d);
+        memset(d_mean2d, 0, (size_t)g->n * 2 * sizeof(float));
+        double t2 = now_ms();
+        vw_raster_backward(d, d_mean2d, d_rgb, NULL, tape, g, pool);
+        double t3 = now_ms();
+        if (it >= 0) tf[it] = t1 - t0, tb[it] = t3 - t2;
+    }
+    if (ok) {
+        qsort(tf, (size_t)iters, sizeof(double), cmp_double);
+        qsort(tb, (size_t)iters, sizeof(double), cmp_double);
+        out->fwd = tf[iters / 2], out->bwd = tb[iters / 2];
+        out->visible = o.n_visible;
+    }
+    free(d_rgb), free(d_mean2d), free(tf), free(tb);
+    vw_raster_tape_free(tape);
+    vw_pool_free(pool);
+    return ok;
+}
+
+static int bench(int n, int width, int height) {
+    vw_gaussians g, d;
+    vw_error err;
+    if (vw_gaussians_init(&g, n, n, &err) != VW_OK || vw_gaussians_init(&d, n, n, &err) != VW_OK) {
+        fprintf(stderr, "bench_raster: %s\n", err.msg);
+        return 0;
+    }
+    make_scene(&g);
+    /* enough iterations for a median, fewer for the big cases */
+    double work = (double)n * 1e-6 + (double)width * height * 1e-6;
+    int iters = work > 1.0 ? 3 : work > 0.3 ? 5 : 9;
+    timing t1, t2;
+    int ok = run_case(&t1, &g, &d, width, height, 1, iters) && run_case(&t2, &g, &d, width, height, 2, iters);
+    if (ok)
+        printf("| %8d | %4dx%-4d | %7.1f | %7.1f | %7.1f | %7.1f | %7.1f | %4.2fx | %4.2fx |\n", n, width, height,
+               t1.fwd, t1.bwd, t2.fwd, t2.bwd, t2.fwd + t2.bwd, t1.fwd / t2.fwd, t1.bwd / t2.bwd);
+    fflush(stdout);
+    vw_gaussians_free(&g);
+    vw_gaussians_free(&d);
+    return ok;
+}
+
+int main(int argc, char **argv) {
+    int quick = argc > 1 && strcmp(argv[1], "--quick") == 0;
+    if (argc > 1 && !quick) {
+        fprintf(stderr, "usage: bench_raster [--quick]\n");
+        return 2;
+    }
+    printf("Rasterizer ms per iteration (median), SH degree 3, %d online CPUs\n\n", vw_cpu_count());
+    printf("| Gaussians | image | fwd 1T | bwd 1T | fwd 2T | bwd 2T | total 2T | fwd 1T/2T | bwd 1T/2T |\n");
+    printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    const int quick_n[] = {10000, 30000}, quick_r[] = {100, 200};
+    const int full_n[] = {100000, 300000, 1000000}, full_r[] = {200, 400, 800};
+    int nn = quick ? 2 : 3, nr = quick ? 2 : 3;
+    for (int i = 0; i < nn; i++)
+        for (int j = 0; j < nr; j++) {
+            int n = quick ? quick_n[i] : full_n[i], r = quick ? quick_r[j] : full_r[j];
+            if (!bench(n, r, r)) return 1;
+        }
+    if (!quick) {
+        /* OpenSplat's fox settings (FACTS.md): portrait 134x239 with ~25k, 269x479 with ~28k Gaussians */
+        if (!bench(25000, 134, 239) || !bench(28000, 269, 479)) return 1;
+    }
+    return 0;
+}
