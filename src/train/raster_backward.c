@@ -91,10 +91,10 @@ static void composite_backward_task(void *p, int tile, int thread) {
                 int i = (y - y0) * VW__ROW_VECS + v;
                 vw__v4_splat s = vw__v4_eval(sp.mx, dy, sp.ca, sp.cb, sp.cc, sp.opacity, pxc[v]);
                 vw__v4i valid = (jv < last[i]) & vw__v4_passes(&s);
-                vw__v4f one_minus = 1.0f - s.alpha;
-                vw__v4f Ti = T[i] / one_minus;
+                vw__v4f inv_one_minus = 1.0f / (1.0f - s.alpha); /* alpha <= 0.99 */
+                vw__v4f Ti = T[i] * inv_one_minus;
                 vw__v4f cgk = sp.r * G0[i] + sp.g * G1[i] + sp.b * G2[i];
-                vw__v4f d_alpha = Ti * cgk - (S[i] + Q[i]) / one_minus;
+                vw__v4f d_alpha = Ti * cgk - (S[i] + Q[i]) * inv_one_minus;
                 vw__v4f w = vw__v4f_select(valid, s.alpha * Ti, zero);
                 S[i] += w * cgk; /* w = 0 leaves S as it was */
                 T[i] = vw__v4f_select(valid, Ti, T[i]);
