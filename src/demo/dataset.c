@@ -9,6 +9,7 @@
 #include "core/progress.h"
 #include "data/image.h"
 #include "demo/sheep.h"
+#include "render/composite.h"
 #include "render/render.h"
 #include "veggie/catalog.h"
 #include "world/world.h"
@@ -88,23 +89,6 @@ static cJSON *c2w_json(const vw_camera *cam) {
     return rows;
 }
 
-static float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f); }
-static float linear_to_srgb(float c) { return c <= 0.0031308f ? 12.92f * c : 1.055f * powf(c, 1.0f / 2.4f) - 0.055f; }
-
-/* The tracer with `transparent` gives sRGB(coverage * linear colour); the PNG wants the colour
- * itself with coverage as alpha. */
-static void unpremultiply(uint8_t *rgba, const uint8_t *rgb, const float *cov, int px) {
-    for (int p = 0; p < px; p++) {
-        float a = cov[p];
-        for (int k = 0; k < 3; k++) {
-            float lin = a > 0 ? srgb_to_linear((float)rgb[3 * p + k] / 255.0f) / a : 0;
-            float v = 255.0f * linear_to_srgb(lin > 1 ? 1 : lin);
-            rgba[4 * p + k] = (uint8_t)(v + 0.5f);
-        }
-        rgba[4 * p + 3] = (uint8_t)(a * 255.0f + 0.5f);
-    }
-}
-
 typedef struct split_spec {
     const char *name; /* "train" or "test" */
     int n;
@@ -133,7 +117,7 @@ static vw_status render_split(const char *dir, const split_spec *sp, const vw_de
         vw_camera_look_at(&cam, eye, target, up, o->fov_deg, o->size, o->size);
         s = vw_render_view(rgb, cov, NULL, r, &cam, &ro, pool, NULL, err);
         if (s != VW_OK) break;
-        unpremultiply(rgba, rgb, cov, px);
+        vw_render_to_rgba(rgba, rgb, cov, px);
         char name[64], path[4200];
         snprintf(name, sizeof name, "./%s/r_%d", sp->name, i);
         snprintf(path, sizeof path, "%s/r_%d.png", sub, i);

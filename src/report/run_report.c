@@ -328,7 +328,7 @@ static void section_summary(report_ctx *c, const cJSON *config) {
 
 static void section_render(report_ctx *c) {
     vw_html_heading(&c->html, 2, "The dataset's views: photo | splat | Veggie World");
-    images_from(c, "render/views", MAX_VIEWS_SHOWN, "photo | splat | Veggie World");
+    images_from(c, "render/compare", MAX_VIEWS_SHOWN, "photo | splat | Veggie World");
     char gif[4096];
     run_path(gif, sizeof gif, c, "render/turntable.gif");
     vw_html_heading(&c->html, 2, "Turntable");

@@ -7,7 +7,7 @@
  *   eval.json           the splat's PSNR/SSIM per held-out view; its history joins psnr.png
  *   veggie_eval.json    the Veggie World against the photos (silhouette IoU, SSIM, PSNR)
  *   splat.ply           the final distribution table and figures/d_hist.png (histogram of D)
- *   render/views/NAME.png  photo | splat | Veggie World, three across
+ *   render/compare/NAME.png photo | splat | Veggie World, three across
  *   render/turntable.gif
  *   eval/NAME.png          photo | render | error of the held-out views
  *   timings.json        seconds per stage

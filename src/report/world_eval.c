@@ -1,0 +1,167 @@
+#include "report/world_eval.h"
+
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/fileio.h"
+#include "core/progress.h"
+#include "render/composite.h"
+#include "train/loss.h"
+#include "train/raster.h"
+
+typedef struct work {
+    uint8_t *rgb, *panel;
+    float *cov, *world;
+    vw_raster_tape *tape;
+    vw_loss_tape loss;
+} work;
+
+static vw_status work_init(work *w, int px, vw_error *err) {
+    memset(w, 0, sizeof *w);
+    vw_loss_tape_init(&w->loss);
+    w->rgb = malloc((size_t)px * 3);
+    w->panel = malloc((size_t)px * 9);
+    w->cov = malloc((size_t)px * sizeof(float));
+    w->world = malloc((size_t)px * 3 * sizeof(float));
+    w->tape = vw_raster_tape_new();
+    if (!w->rgb || !w->panel || !w->cov || !w->world || !w->tape)
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the evaluation buffers");
+    return VW_OK;
+}
+
+static void work_free(work *w) {
+    free(w->rgb);
+    free(w->panel);
+    free(w->cov);
+    free(w->world);
+    if (w->tape) vw_raster_tape_free(w->tape);
+    vw_loss_tape_free(&w->loss);
+}
+
+static float iou(const float *a, const float *b, int px, float *mean_a, float *mean_b) {
+    long inter = 0, uni = 0;
+    double sa = 0, sb = 0;
+    for (int p = 0; p < px; p++) {
+        int ia = a[p] > VW_SILHOUETTE_ALPHA, ib = b[p] > VW_SILHOUETTE_ALPHA;
+        inter += ia && ib;
+        uni += ia || ib;
+        sa += a[p];
+        sb += b[p];
+    }
+    *mean_a = (float)(sa / px);
+    *mean_b = (float)(sb / px);
+    return uni ? (float)inter / (float)uni : 1.0f;
+}
+
+static uint8_t to8(float v) { return (uint8_t)lrintf(255.0f * fminf(1.0f, fmaxf(0.0f, v))); }
+
+static vw_status write_panel(const vw_world_eval_input *in, int i, const float *splat_rgb, work *w, vw_error *err) {
+    const vw_camera *c = &in->cams[i];
+    int W = c->width, H = c->height;
+    const float *panels[3] = {in->photos[i].rgb, splat_rgb, w->world};
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++)
+            for (int k = 0; k < 3; k++)
+                for (int ch = 0; ch < 3; ch++)
+                    w->panel[3 * ((size_t)y * 3 * W + (size_t)k * W + x) + ch] = to8(panels[k][3 * ((size_t)y * W + x) + ch]);
+    char name[512], path[4700];
+    snprintf(name, sizeof name, "%s.png", in->names && in->names[i] ? in->names[i] : "view");
+    for (char *p = name; *p; p++)
+        if (*p == '/') *p = '_';
+    vw_path_join(path, sizeof path, in->png_dir, name);
+    return vw_png_write_u8(path, w->panel, 3 * W, H, 3, err);
+}
+
+static vw_status eval_view(vw_world_eval_view *v, const vw_world_eval_input *in, int i, work *w, vw_pool *pool,
+                           vw_error *err) {
+    const vw_camera *c = &in->cams[i];
+    int px = c->width * c->height;
+    vw_render_options ro = in->render;
+    ro.transparent = 1;
+    vw_status s = vw_render_view(w->rgb, w->cov, NULL, in->renderer, c, &ro, pool, NULL, err);
+    if (s != VW_OK) return s;
+    vw_render_over(w->world, w->rgb, w->cov, px, in->background);
+    vw_raster_settings rs = {.sh_degree = in->sh_degree, .no_backward = 1};
+    memcpy(rs.background, in->background, sizeof rs.background);
+    vw_raster_out so;
+    s = vw_raster_forward(&so, w->tape, in->splat, c, &rs, pool, err);
+    if (s != VW_OK) return s;
+    v->iou = iou(w->cov, so.alpha, px, &v->coverage, &v->splat_alpha);
+    vw_loss_value lv;
+    s = vw_loss_forward(&lv, &w->loss, w->world, in->photos[i].rgb, c->width, c->height, VW_LOSS_SSIM_LAMBDA, pool, err);
+    if (s != VW_OK) return s;
+    v->ssim = lv.ssim;
+    v->psnr = vw_psnr(lv.mse);
+    return in->png_dir ? write_panel(in, i, so.rgb, w, err) : VW_OK;
+}
+
+vw_status vw_world_eval_views(vw_world_eval *out, const vw_world_eval_input *in, vw_pool *pool, vw_error *err) {
+    memset(out, 0, sizeof *out);
+    int max_px = 1;
+    for (int i = 0; i < in->n; i++) {
+        if (in->photos[i].width != in->cams[i].width || in->photos[i].height != in->cams[i].height)
+            return vw_error_set(err, VW_ERR_VALUE, in->names ? in->names[i] : NULL, "photo is %dx%d, camera %dx%d",
+                                in->photos[i].width, in->photos[i].height, in->cams[i].width, in->cams[i].height);
+        int px = in->cams[i].width * in->cams[i].height;
+        max_px = px > max_px ? px : max_px;
+    }
+    if (in->png_dir) {
+        vw_status s = vw_mkdir_p(in->png_dir, err);
+        if (s != VW_OK) return s;
+    }
+    out->views = calloc((size_t)(in->n ? in->n : 1), sizeof *out->views);
+    work w;
+    vw_status s = work_init(&w, max_px, err);
+    if (!out->views && s == VW_OK) s = vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the results");
+    double t0 = vw_time_now(), sum[3] = {0, 0, 0};
+    for (int i = 0; s == VW_OK && i < in->n; i++) {
+        s = eval_view(&out->views[i], in, i, &w, pool, err);
+        sum[0] += out->views[i].iou;
+        sum[1] += out->views[i].ssim;
+        sum[2] += out->views[i].psnr;
+    }
+    work_free(&w);
+    if (s != VW_OK) {
+        vw_world_eval_free(out);
+        return s;
+    }
+    out->n = in->n;
+    if (in->n) {
+        out->mean_iou = (float)(sum[0] / in->n);
+        out->mean_ssim = (float)(sum[1] / in->n);
+        out->mean_psnr = (float)(sum[2] / in->n);
+    }
+    out->seconds = vw_time_now() - t0;
+    return VW_OK;
+}
+
+void vw_world_eval_free(vw_world_eval *e) {
+    free(e->views);
+    memset(e, 0, sizeof *e);
+}
+
+vw_status vw_world_eval_write_json(const char *path, const vw_world_eval *e, const char *const *names, vw_error *err) {
+    cJSON *root = cJSON_CreateObject(), *views = cJSON_CreateArray();
+    cJSON_AddNumberToObject(root, "mean_iou", e->mean_iou);
+    cJSON_AddNumberToObject(root, "mean_ssim", e->mean_ssim);
+    cJSON_AddNumberToObject(root, "mean_psnr", e->mean_psnr);
+    cJSON_AddNumberToObject(root, "seconds", e->seconds);
+    for (int i = 0; i < e->n; i++) {
+        cJSON *v = cJSON_CreateObject();
+        cJSON_AddStringToObject(v, "name", names && names[i] ? names[i] : "");
+        cJSON_AddNumberToObject(v, "iou", e->views[i].iou);
+        cJSON_AddNumberToObject(v, "ssim", e->views[i].ssim);
+        cJSON_AddNumberToObject(v, "psnr", e->views[i].psnr);
+        cJSON_AddNumberToObject(v, "coverage", e->views[i].coverage);
+        cJSON_AddNumberToObject(v, "splat_alpha", e->views[i].splat_alpha);
+        cJSON_AddItemToArray(views, v);
+    }
+    cJSON_AddItemToObject(root, "views", views);
+    char *text = cJSON_Print(root);
+    cJSON_Delete(root);
+    vw_status s = text ? vw_write_file(path, text, strlen(text), err) : vw_error_set(err, VW_ERR_NOMEM, path, "json");
+    free(text);
+    return s;
+}

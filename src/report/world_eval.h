@@ -1,0 +1,54 @@
+/* world_eval.h: the Veggie World against the photos and the splat on held-out views.
+ *
+ * Per view: the world is ray traced with `transparent` on (render.h), so its coverage is its
+ * alpha; the splat is rasterised (raster.h) for its alpha. The silhouette IoU compares the two
+ * alphas thresholded at VW_SILHOUETTE_ALPHA; SSIM and PSNR compare the world, composited over the
+ * photos' background, with the photo (SSIM as the trainer's loss computes it: 11x11 Gaussian
+ * window). Optionally writes photo | splat | Veggie World PNGs.
+ */
+#ifndef VW_WORLD_EVAL_H
+#define VW_WORLD_EVAL_H
+
+#include "core/gaussians.h"
+#include "core/pool.h"
+#include "core/status.h"
+#include "data/image.h"
+#include "render/render.h"
+
+#define VW_SILHOUETTE_ALPHA 0.5f /* a pixel belongs to a silhouette when its alpha is above one half */
+
+typedef struct vw_world_eval_view {
+    float iou;        /* silhouette IoU, world against splat */
+    float ssim, psnr; /* world over the background against the photo */
+    float coverage;   /* mean alpha of the world */
+    float splat_alpha;/* mean alpha of the splat */
+} vw_world_eval_view;
+
+typedef struct vw_world_eval {
+    int n;
+    vw_world_eval_view *views;
+    float mean_iou, mean_ssim, mean_psnr;
+    double seconds;
+} vw_world_eval;
+
+typedef struct vw_world_eval_input {
+    vw_renderer *renderer;      /* the Veggie World */
+    const vw_gaussians *splat;
+    int sh_degree;
+    const vw_camera *cams;      /* [n] pinhole (undistorted), at the photos' size */
+    const vw_image *photos;     /* [n] composited over background */
+    const char *const *names;   /* [n] view names, for the PNGs; may be NULL */
+    int n;
+    float background[3];
+    vw_render_options render;   /* transparent is forced on */
+    const char *png_dir;        /* NULL: no images */
+} vw_world_eval_input;
+
+vw_status vw_world_eval_views(vw_world_eval *out, const vw_world_eval_input *in, vw_pool *pool, vw_error *err);
+void vw_world_eval_free(vw_world_eval *e);
+
+/* veggie_eval.json: {"mean_iou", "mean_ssim", "mean_psnr", "seconds", "views": [{"name", "iou", "ssim",
+ * "psnr", "coverage", "splat_alpha"}]}, atomically. */
+vw_status vw_world_eval_write_json(const char *path, const vw_world_eval *e, const char *const *names, vw_error *err);
+
+#endif
