@@ -204,6 +204,14 @@ static void test_assets_bad_input_names_file(void) {
     VW_CHECK_FAILS(vw_catalog_load_assets(&c, missing, &err), &err, VW_ERR_IO, "nope");
     write_text(dir, "broken.glb", "glTF this is not a real binary glTF file at all");
     VW_CHECK_FAILS(vw_catalog_load_assets(&c, dir, &err), &err, VW_ERR_FORMAT, "broken.glb");
+    /* A material naming a texture that is not there: the error names the texture and the asset. */
+    const char *dir2 = vw_test_tmpdir("test_catalog/missing_texture");
+    VW_REQUIRE(dir2);
+    write_text(dir2, "tex.obj", "mtllib tex.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                                "f 1/1 3/3 2/2\nf 1/1 2/2 4/3\nf 1/1 4/3 3/3\nf 2/2 3/3 4/1\n");
+    write_text(dir2, "tex.mtl", "newmtl m\nKd 1 1 1\nmap_Kd palette_missing.png\n");
+    VW_CHECK_FAILS(vw_catalog_load_assets(&c, dir2, &err), &err, VW_ERR_IO, "palette_missing.png");
+    VW_CHECK(strstr(err.msg, "tex.obj") != NULL);
 }
 
 static void test_contact_sheet_shows_each_vegetable(void) {

@@ -115,7 +115,7 @@ static vw_status build_broccoli(vw_mesh *m, const detail *dt, vw_error *err) {
         vw_veg_mat_mul(R, Rz, Ry);
         float col[3];
         for (int k = 0; k < 3; k++) col[k] = floret[k] * (0.85f + 0.05f * (float)(i % 4));
-        if (!s) s = vw_veg_add_ellipsoid(m, dt->part_rings + 2, dt->part_segs + 4, radii, R, c, col, 0.12f, err);
+        if (!s) s = vw_veg_add_ellipsoid(m, dt->part_rings + dt->part_rings / 4, dt->part_segs + dt->part_segs / 4, radii, R, c, col, 0.12f, err);
     }
     return s;
 }
