@@ -117,6 +117,13 @@ static vw_status parse_property(header_parser *h, char **w, int n, vw_error *err
     const char *name = w[n - 1];
     if (strlen(name) >= VW_PLY_NAME_MAX) return header_error(h, VW_ERR_FORMAT, "property name too long", name, err);
     if (e->n_props == VW__PLY_MAX_PROPERTIES) return header_error(h, VW_ERR_UNSUPPORTED, "too many properties", NULL, err);
+    if (e->n_props == e->cap_props) {
+        int cap = e->cap_props ? 2 * e->cap_props : 16;
+        vw__ply_property *grown = realloc(e->props, (size_t)cap * sizeof *grown);
+        if (!grown) return vw_error_set(err, VW_ERR_NOMEM, f->path, "out of memory");
+        e->props = grown;
+        e->cap_props = cap;
+    }
     vw__ply_property *p = &e->props[e->n_props];
     p->type = parse_type(w[n - 2]);
     p->count_type = is_list ? parse_type(w[2]) : VW__PLY_NONE;
@@ -289,6 +296,7 @@ vw_status vw__ply_open(vw__ply_file *f, const char *path, vw_error *err) {
 }
 
 void vw__ply_close(vw__ply_file *f) {
+    for (int i = 0; i < f->n_elements; i++) free(f->elements[i].props);
     free(f->data);
     free(f->elements);
     memset(f, 0, sizeof *f);

@@ -48,8 +48,8 @@ typedef struct vw__ply_property {
 typedef struct vw__ply_element {
     char name[VW_PLY_NAME_MAX];
     uint64_t count;
-    vw__ply_property props[VW__PLY_MAX_PROPERTIES];
-    int n_props;
+    vw__ply_property *props; /* [n_props] */
+    int n_props, cap_props;
     size_t offset; /* binary: where its data starts in the file */
     int has_lists;
 } vw__ply_element;
