@@ -195,18 +195,42 @@ static void test_determinism_and_adaptive(void) {
     VW_REQUIRE(pool != NULL);
     VW_REQUIRE_OK(vw_render_view(b, NULL, NULL, r, &cam, &o, pool, NULL, &err), &err);
     VW_CHECK(memcmp(a, b, sz) == 0);
-    /* Adaptive sampling against every pixel taking all 16 samples: close, with fewer rays. */
-    o.adaptive = -1;
+    /* Adaptive sampling and decoupled shading against every sample of every pixel with its own
+     * shadow and AO rays: close, with fewer rays. */
+    o.adaptive = -1, o.shadow_rays = -1, o.ao_rays = -1;
     VW_REQUIRE_OK(vw_render_view(full, NULL, &sf, r, &cam, &o, pool, NULL, &err), &err);
-    double diff = 0;
-    for (size_t i = 0; i < sz; i++) diff += abs((int)a[i] - (int)full[i]);
-    diff /= sz;
+    double diff = 0, bias = 0, noise = 0;
+    for (size_t i = 0; i < sz; i++) diff += abs((int)a[i] - (int)full[i]), bias += (int)a[i] - (int)full[i];
+    diff /= sz, bias /= sz;
+    /* The noise floor: the full render against itself with another seed. */
+    uint8_t *full2 = malloc(sz);
+    o.seed = 99;
+    VW_REQUIRE_OK(vw_render_view(full2, NULL, NULL, r, &cam, &o, pool, NULL, &err), &err);
+    o.seed = 0;
+    for (size_t i = 0; i < sz; i++) noise += abs((int)full2[i] - (int)full[i]);
+    noise /= sz;
+    free(full2);
     long long ra = sa.rays_primary + sa.rays_shadow + sa.rays_ao, rf = sf.rays_primary + sf.rays_shadow + sf.rays_ao;
-    printf("adaptive: %lld rays vs %lld (%.2fx fewer), mean |diff| %.2f of 255, %lld pixels refined of %d\n", ra, rf,
-           (double)rf / ra, diff, sa.pixels_refined, 96 * 80);
+    printf("adaptive + decoupled: %lld rays vs %lld (%.2fx fewer), mean |diff| %.2f of 255 (noise floor %.2f), "
+           "bias %.2f, %lld pixels refined of %d\n",
+           ra, rf, (double)rf / ra, diff, noise, bias, sa.pixels_refined, 96 * 80);
     VW_CHECK_INT(sf.rays_primary, 96 * 80 * 16);
-    VW_CHECK(ra < rf * 3 / 4); /* a sparse scene, mostly edges: dense ones gain more (bench) */
-    VW_CHECK(diff < 3.0);
+    VW_CHECK(ra < rf / 2);
+    VW_CHECK(diff < 1.5 * noise + 0.5);
+    VW_CHECK(fabs(bias) < 1.0);
+    /* Decoupled shading alone (all 16 primaries everywhere). */
+    o.adaptive = -1, o.shadow_rays = 0, o.ao_rays = 0;
+    VW_REQUIRE_OK(vw_render_view(b, NULL, &sa, r, &cam, &o, pool, NULL, &err), &err);
+    double diff_d = 0, bias_d = 0;
+    for (size_t i = 0; i < sz; i++) diff_d += abs((int)b[i] - (int)full[i]), bias_d += (int)b[i] - (int)full[i];
+    diff_d /= sz, bias_d /= sz;
+    printf("decoupled shading: %lld secondary rays vs %lld, mean |diff| %.2f, bias %.2f\n", sa.rays_shadow + sa.rays_ao,
+           sf.rays_shadow + sf.rays_ao, diff_d, bias_d);
+    VW_CHECK_INT(sa.rays_primary, sf.rays_primary);
+    VW_CHECK(sa.rays_shadow + sa.rays_ao < (sf.rays_shadow + sf.rays_ao) * 3 / 4);
+    VW_CHECK(diff_d < 1.5 * noise + 0.5);
+    VW_CHECK(fabs(bias_d) < 1.0);
+    o.shadow_rays = o.ao_rays = 0;
     /* Another seed changes the noise, not the picture. */
     o.adaptive = 0, o.seed = 99;
     VW_REQUIRE_OK(vw_render_view(b, NULL, NULL, r, &cam, &o, pool, NULL, &err), &err);

@@ -26,7 +26,7 @@ typedef struct vw_cli_world_options {
 #define VW_CLI_WORLD_OPTS(o)                                                                                            \
     {"data", 0, VW_OPT_STRING, &(o).data, "DATA", "dataset (cameras for --views dataset, --isolate and the up axis)", 0, 0, NULL}, \
     {"assets", 0, VW_OPT_STRING, &(o).assets, "DIR", "vegetable assets (OBJ/glTF/PLY/FBX) instead of the built-in set", 0, 0, NULL}, \
-    {"k", 0, VW_OPT_FLOAT, &(o).k, "K", "half-extent in standard deviations (default 1.7, by area matching)", 0.01, 100, NULL}, \
+    {"k", 0, VW_OPT_FLOAT, &(o).k, "K", "half-extent in standard deviations (default 1.5, by area matching)", 0.01, 100, NULL}, \
     {"scale", 0, VW_OPT_CHOICE, &(o).scale_mode, "MODE", "uniform (vegetable undistorted) or axis (fits the Gaussian)", 0, 0, "uniform|axis"}, \
     {"opacity-min", 0, VW_OPT_FLOAT, &(o).opacity_min, "A", "keep Gaussians with opacity >= A (default 0.1)", 0, 1, NULL}, \
     {"crop", 0, VW_OPT_STRING, &(o).crop, "x0,y0,z0,x1,y1,z1", "keep means inside this axis-aligned box", 0, 0, NULL}, \

@@ -18,7 +18,7 @@
 typedef struct render_cli {
     vw_cli_world_options wo;
     const char *out;
-    int views, frames, width, height, spp, no_adaptive, ao, no_shadows, gif, mp4, downscale, no_compare;
+    int views, frames, width, height, spp, no_adaptive, ao, no_shadows, gif, mp4, downscale, no_compare, shadow_rays, ao_rays;
     float radius, elevation, fov, fps, lod, up[3];
 } render_cli;
 
@@ -195,7 +195,8 @@ static int run(render_cli *o, const char *input) {
         }
     }
     vw_render_options ro = {.spp = o->spp, .adaptive = o->no_adaptive ? -1 : 1, .ao_samples = o->ao,
-                            .no_shadows = o->no_shadows, .lod_pixels = o->lod};
+                            .no_shadows = o->no_shadows, .lod_pixels = o->lod, .shadow_rays = o->shadow_rays,
+                            .ao_rays = o->ao_rays};
     memcpy(ro.up, up, sizeof up);
     vw_progress prog;
     vw_progress_begin(&prog, stderr, "render", tiles, "tiles");
@@ -302,7 +303,9 @@ int vw_cmd_render(int argc, char **argv) {
         {"no-compare", 0, VW_OPT_FLAG, &o.no_compare, NULL, "dataset views: skip the photo | splat | veggie images", 0, 0, NULL},
         {"spp", 0, VW_OPT_INT, &o.spp, "N", "samples per pixel (default 16)", 1, 256, NULL},
         {"no-adaptive", 0, VW_OPT_FLAG, &o.no_adaptive, NULL, "every pixel takes all samples (default: 4 first, all at edges)", 0, 0, NULL},
-        {"ao", 0, VW_OPT_INT, &o.ao, "N", "ambient-occlusion rays per sample (default 1; -1: none)", -1, 64, NULL},
+        {"ao", 0, VW_OPT_INT, &o.ao, "N", "ambient-occlusion rays per shaded sample (default 1; -1: none)", -1, 64, NULL},
+        {"shadow-rays", 0, VW_OPT_INT, &o.shadow_rays, "N", "samples a pixel that cast their own shadow ray (default 8; -1: all)", -1, 256, NULL},
+        {"ao-rays", 0, VW_OPT_INT, &o.ao_rays, "N", "samples a pixel that cast their own AO rays (default 4; -1: all)", -1, 256, NULL},
         {"no-shadows", 0, VW_OPT_FLAG, &o.no_shadows, NULL, "no sun shadows", 0, 0, NULL},
         {"lod-pixels", 0, VW_OPT_FLOAT, &o.lod, "PX", "low-detail meshes below this size on screen (default 6; -1: never)", -1, 1e6, NULL},
         {"up", 0, VW_OPT_FLOAT3, o.up, "x,y,z", "world up (default: from the dataset's cameras, else +z)", 0, 0, NULL},

@@ -115,11 +115,11 @@ static float rng_next(rng *g) {
 /* --- the resolved settings --- */
 
 typedef struct settings {
-    int spp, first, cells_side, ao_n, shadows, transparent;
+    int spp, first, cells_side, ao_n, shadows, transparent, shadow_budget, ao_budget;
     float ao_radius, sun_int, sky_int, lod;
     float up[3], sun[3], sun_u[3], sun_v[3], sun_cos;
     unsigned seed;
-    int order[256]; /* stratum of each sample */
+    int order[VW_SPP_MAX]; /* stratum of each sample */
 } settings;
 
 static void normalize3(float v[3]) {
@@ -146,20 +146,29 @@ static vw_status resolve(settings *s, const vw_renderer *r, const vw_render_opti
     if (!o) o = &none;
     memset(s, 0, sizeof *s);
     s->spp = o->spp > 0 ? o->spp : VW_SPP_DEFAULT;
-    if (s->spp > 256) return vw_error_set(err, VW_ERR_ARG, NULL, "samples per pixel %d > 256", s->spp);
+    if (s->spp > VW_SPP_MAX) return vw_error_set(err, VW_ERR_ARG, NULL, "samples per pixel %d > %d", s->spp, VW_SPP_MAX);
     s->first = o->adaptive < 0 || s->spp <= VW_ADAPTIVE_FIRST ? s->spp : VW_ADAPTIVE_FIRST;
     int m = 1;
     while (m * m < s->spp) m++;
     s->cells_side = m;
-    /* Cells ordered by the parity of (x, y) first: the first four are one per quadrant. */
+    /* The order of the strata. For 4 x 4: four "rook" patterns (one cell per row and column, one
+     * per quadrant, centred on the pixel), so the adaptive first 4 and the first 8 that cast their
+     * own shadows are unbiased and spread. Otherwise by the parity of (x, y), one per quadrant first. */
+    static const int rook4[16][2] = {{1, 0}, {3, 1}, {0, 2}, {2, 3}, {2, 0}, {0, 1}, {3, 2}, {1, 3},
+                                     {0, 0}, {2, 1}, {1, 2}, {3, 3}, {3, 0}, {1, 1}, {2, 2}, {0, 3}};
     int k = 0;
-    for (int cls = 0; cls < 4; cls++)
-        for (int y = 0; y < m; y++)
-            for (int x = 0; x < m; x++)
-                if ((x & 1) + 2 * (y & 1) == cls && k < 256) s->order[k++] = y * m + x;
+    if (m == 4)
+        for (; k < 16; k++) s->order[k] = rook4[k][1] * 4 + rook4[k][0];
+    else
+        for (int cls = 0; cls < 4; cls++)
+            for (int y = 0; y < m; y++)
+                for (int x = 0; x < m; x++)
+                    if ((x & 1) + 2 * (y & 1) == cls && k < VW_SPP_MAX) s->order[k++] = y * m + x;
     s->ao_n = o->ao_samples < 0 ? 0 : o->ao_samples > 0 ? o->ao_samples : 1;
     s->ao_radius = o->ao_radius > 0 ? o->ao_radius : VW_AO_RADIUS_SIZES * r->median_size;
     s->shadows = !o->no_shadows;
+    s->shadow_budget = o->shadow_rays < 0 ? s->spp : o->shadow_rays > 0 ? o->shadow_rays : VW_SHADOW_RAYS_DEFAULT;
+    s->ao_budget = o->ao_rays < 0 ? s->spp : o->ao_rays > 0 ? o->ao_rays : VW_AO_RAYS_DEFAULT;
     s->transparent = o->transparent;
     s->sun_int = o->sun_intensity > 0 ? o->sun_intensity : VW_SUN_INTENSITY_DEFAULT;
     s->sky_int = o->sky_intensity > 0 ? o->sky_intensity : VW_SKY_INTENSITY_DEFAULT;
@@ -201,29 +210,45 @@ typedef struct counts {
     long long primary, shadow, ao, refined;
 } counts;
 
-/* The radiance along one camera ray. Returns the instance hit (-1: sky). */
-static int trace(float out[3], const vw_renderer *r, const settings *s, const float org[3], const float dir[3], rng *g,
-                 counts *c) {
+/* One sample: its primary hit, and the light it gets. */
+typedef struct sample {
+    int inst;                     /* -1: sky */
+    float sx, sy;                 /* position in the pixel's stratum grid, for "nearest" */
+    float p[3], n[3], ng[3], alb[3];
+    float col[3];                 /* the radiance, once shaded (the sky for a miss) */
+    float ndl;                    /* n . sun direction (the disc's centre) */
+    float vis_sun, vis_ao;        /* visibilities, own or borrowed */
+    int own_sun, own_ao;          /* 1: from this sample's own rays */
+    rng g;
+} sample;
+
+/* Traces the primary ray of a sample; fills the hit's point, normals and albedo. */
+static void primary(sample *sm, const vw_renderer *r, const settings *s, const float org[3], const float dir[3],
+                    counts *c) {
     vw_rt_hit h;
     c->primary++;
+    sm->own_sun = sm->own_ao = 0;
     if (!vw_rt_intersect(r->rt, &h, org, dir, 0.0f, INFINITY)) {
+        sm->inst = -1;
         if (s->transparent)
-            out[0] = out[1] = out[2] = 0;
+            sm->col[0] = sm->col[1] = sm->col[2] = 0;
         else
-            sky(out, s, dir);
-        return -1;
+            sky(sm->col, s, dir);
+        return;
     }
+    sm->inst = h.inst;
     const vw_instance *in = &r->w->inst[h.inst];
     const vw_mesh *m = vw_rt_hit_mesh(r->rt, &h);
     const uint32_t *tri = m->indices + 3 * (size_t)h.prim;
-    float b0 = 1 - h.u - h.v, b[3] = {b0, h.u, h.v}, nl[3] = {0, 0, 0}, alb[3] = {0, 0, 0};
+    float b0 = 1 - h.u - h.v, b[3] = {b0, h.u, h.v}, nl[3] = {0, 0, 0};
+    for (int a = 0; a < 3; a++) sm->alb[a] = 0;
     for (int k = 0; k < 3; k++) {
         const float *n = m->normals + 3 * (size_t)tri[k];
         const uint8_t *col = m->colors + 3 * (size_t)tri[k];
-        for (int a = 0; a < 3; a++) nl[a] += b[k] * n[a], alb[a] += b[k] * r->lin[col[a]];
+        for (int a = 0; a < 3; a++) nl[a] += b[k] * n[a], sm->alb[a] += b[k] * r->lin[col[a]];
     }
     /* Normals go to the world by the inverse transpose of rot * diag(scale): rot * diag(1/scale). */
-    float n[3], ng[3];
+    float *n = sm->n, *ng = sm->ng;
     for (int a = 0; a < 3; a++) {
         n[a] = ng[a] = 0;
         for (int cc = 0; cc < 3; cc++) {
@@ -239,48 +264,83 @@ static int trace(float out[3], const vw_renderer *r, const settings *s, const fl
         for (int a = 0; a < 3; a++) n[a] = ng[a];
     float size = fmaxf(in->scale[0], fmaxf(in->scale[1], in->scale[2])) * r->veg_radius[in->veggie];
     float eps = 1e-3f * size + 1e-6f * h.t;
-    float p[3];
-    for (int a = 0; a < 3; a++) p[a] = org[a] + h.t * dir[a] + eps * ng[a];
-    /* Sun: a direction in the sun's disc, so shadow edges soften over the samples. */
-    float light[3] = {0, 0, 0};
-    float ndl = 0;
-    {
-        float z = 1 - rng_next(g) * (1 - s->sun_cos), ph = 2 * (float)M_PI * rng_next(g), rr = sqrtf(fmaxf(0, 1 - z * z));
-        float L[3];
-        for (int a = 0; a < 3; a++) L[a] = z * s->sun[a] + rr * (cosf(ph) * s->sun_u[a] + sinf(ph) * s->sun_v[a]);
-        ndl = dot3(n, L);
-        if (ndl > 0 && dot3(ng, L) > 0) {
-            int lit = 1;
-            if (s->shadows) {
-                c->shadow++;
-                lit = !vw_rt_occluded(r->rt, p, L, 0.0f, INFINITY);
-            }
-            if (lit)
-                for (int a = 0; a < 3; a++) light[a] += s->sun_int * ndl * sun_color[a];
-        }
+    for (int a = 0; a < 3; a++) sm->p[a] = org[a] + h.t * dir[a] + eps * ng[a];
+    sm->ndl = dot3(n, s->sun);
+}
+
+/* The sample's own shadow ray, towards a point of the sun's disc (soft edges over the samples). */
+static void sun_ray(sample *sm, const vw_renderer *r, const settings *s, counts *c) {
+    sm->own_sun = 1;
+    float z = 1 - rng_next(&sm->g) * (1 - s->sun_cos), ph = 2 * (float)M_PI * rng_next(&sm->g);
+    float rr = sqrtf(fmaxf(0, 1 - z * z)), L[3];
+    for (int a = 0; a < 3; a++) L[a] = z * s->sun[a] + rr * (cosf(ph) * s->sun_u[a] + sinf(ph) * s->sun_v[a]);
+    if (!(dot3(sm->n, L) > 0 && dot3(sm->ng, L) > 0)) {
+        /* Facing away: unlit, but no visibility was measured, so it lends none. */
+        sm->vis_sun = 0;
+        sm->own_sun = 0;
+        return;
     }
-    /* Sky: the hemisphere's colour around n, dimmed by ambient occlusion. */
-    float vis = 1;
-    if (s->ao_n > 0) {
-        float u[3], v[3];
-        basis(u, v, n);
-        int open = 0;
-        for (int k = 0; k < s->ao_n; k++) {
-            float r1 = rng_next(g), r2 = rng_next(g), rr = sqrtf(r1), ph = 2 * (float)M_PI * r2, z = sqrtf(fmaxf(0, 1 - r1));
-            float d[3];
-            for (int a = 0; a < 3; a++) d[a] = rr * cosf(ph) * u[a] + rr * sinf(ph) * v[a] + z * n[a];
-            c->ao++;
-            open += dot3(d, ng) <= 0 ? 0 : !vw_rt_occluded(r->rt, p, d, 0.0f, s->ao_radius);
-        }
-        vis = (float)open / s->ao_n;
+    if (!s->shadows) {
+        sm->vis_sun = 1;
+        return;
     }
-    float up_t = 0.5f + 0.5f * dot3(n, s->up);
+    c->shadow++;
+    sm->vis_sun = vw_rt_occluded(r->rt, sm->p, L, 0.0f, INFINITY) ? 0.0f : 1.0f;
+}
+
+/* The sample's own ambient-occlusion rays (cosine-weighted, VW_AO_RADIUS_SIZES long). */
+static void ao_rays(sample *sm, const vw_renderer *r, const settings *s, counts *c) {
+    sm->own_ao = 1;
+    sm->vis_ao = 1;
+    if (s->ao_n <= 0) return;
+    float u[3], v[3];
+    basis(u, v, sm->n);
+    int open = 0;
+    for (int k = 0; k < s->ao_n; k++) {
+        float r1 = rng_next(&sm->g), r2 = rng_next(&sm->g), rr = sqrtf(r1), ph = 2 * (float)M_PI * r2, z = sqrtf(fmaxf(0, 1 - r1));
+        float d[3];
+        for (int a = 0; a < 3; a++) d[a] = rr * cosf(ph) * u[a] + rr * sinf(ph) * v[a] + z * sm->n[a];
+        if (dot3(d, sm->ng) <= 0) continue;
+        c->ao++;
+        open += !vw_rt_occluded(r->rt, sm->p, d, 0.0f, s->ao_radius);
+    }
+    sm->vis_ao = (float)open / s->ao_n;
+}
+
+static void finish(sample *sm, const settings *s) {
+    if (sm->inst < 0) return;
+    float up_t = 0.5f + 0.5f * dot3(sm->n, s->up), sun = s->sun_int * fmaxf(0, sm->ndl) * sm->vis_sun;
     for (int a = 0; a < 3; a++) {
         float skyc = ground_color[a] + up_t * (sky_zenith[a] - ground_color[a]);
-        light[a] += s->sky_int * vis * skyc;
-        out[a] = alb[a] * light[a];
+        sm->col[a] = sm->alb[a] * (sun * sun_color[a] + s->sky_int * sm->vis_ao * skyc);
     }
-    return h.inst;
+}
+
+/* The nearest sample in [0, n) with its own rays of that kind on the same instance, or -1. */
+static int donor(const sample *sm, int n, const sample *to, int want_sun) {
+    int best = -1;
+    float bd = INFINITY;
+    for (int k = 0; k < n; k++) {
+        if (sm[k].inst != to->inst || !(want_sun ? sm[k].own_sun : sm[k].own_ao)) continue;
+        float dx = sm[k].sx - to->sx, dy = sm[k].sy - to->sy, d = dx * dx + dy * dy;
+        if (d < bd) bd = d, best = k;
+    }
+    return best;
+}
+
+/* Secondary rays for samples [from, to): own rays within the pixel's budgets, else borrowed from
+ * the nearest sample on the same instance that has its own (decoupled shading). */
+static void light_samples(sample *sm, int from, int to, const vw_renderer *r, const settings *s, counts *c) {
+    for (int k = from; k < to; k++) {
+        sample *x = &sm[k];
+        if (x->inst < 0) continue;
+        int d;
+        if (k < s->shadow_budget || (d = donor(sm, to, x, 1)) < 0) sun_ray(x, r, s, c);
+        else x->vis_sun = sm[d].vis_sun;
+        if (k < s->ao_budget || (d = donor(sm, to, x, 0)) < 0) ao_rays(x, r, s, c);
+        else x->vis_ao = sm[d].vis_ao;
+        finish(x, s);
+    }
 }
 
 typedef struct job {
@@ -302,32 +362,43 @@ static float lum(const float c[3]) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.
 static void render_pixel(job *j, int x, int y, counts *c) {
     const settings *s = j->s;
     const vw_camera *cam = j->cam;
-    float acc[3] = {0, 0, 0}, lo = INFINITY, hi = -INFINITY;
-    int n = 0, hits = 0, first_inst = -2, same = 1;
+    sample sm[VW_SPP_MAX];
+    int m = s->cells_side, taken = s->first;
     for (int pass = 0; pass < 2; pass++) {
         int from = pass == 0 ? 0 : s->first, to = pass == 0 ? s->first : s->spp;
         for (int k = from; k < to; k++) {
-            rng g = {hash32(hash32(s->seed ^ 0x51ed27u) ^ hash32((uint32_t)(y * cam->width + x)) ^ (uint32_t)k * 0x632be5abu)};
-            int cell = s->order[k], m = s->cells_side;
-            float sx = x + ((cell % m) + rng_next(&g)) / m, sy = y + ((cell / m) + rng_next(&g)) / m;
-            float dc[3] = {(float)((sx - cam->cx) / cam->fx), (float)((sy - cam->cy) / cam->fy), 1}, d[3], col[3];
+            sample *q = &sm[k];
+            q->g.s = hash32(hash32(s->seed ^ 0x51ed27u) ^ hash32((uint32_t)(y * cam->width + x)) ^ (uint32_t)k * 0x632be5abu);
+            int cell = s->order[k];
+            q->sx = ((cell % m) + rng_next(&q->g)) / m, q->sy = ((cell / m) + rng_next(&q->g)) / m;
+            float dc[3] = {(float)((x + q->sx - cam->cx) / cam->fx), (float)((y + q->sy - cam->cy) / cam->fy), 1}, d[3];
             for (int a = 0; a < 3; a++) d[a] = j->Rt[3 * a] * dc[0] + j->Rt[3 * a + 1] * dc[1] + j->Rt[3 * a + 2] * dc[2];
             normalize3(d);
-            int inst = trace(col, j->r, s, j->eye, d, &g, c);
-            if (first_inst == -2) first_inst = inst;
-            same &= inst == first_inst;
-            hits += inst >= 0;
-            float l = lum(col);
-            lo = fminf(lo, l), hi = fmaxf(hi, l);
-            for (int a = 0; a < 3; a++) acc[a] += col[a];
-            n++;
+            primary(q, j->r, s, j->eye, d, c);
         }
-        if (pass == 0 && (s->first == s->spp || (same && hi - lo <= VW_ADAPTIVE_CONTRAST))) break;
-        if (pass == 0) c->refined++;
+        light_samples(sm, from, to, j->r, s, c);
+        taken = to;
+        if (pass == 1 || s->first == s->spp) break;
+        /* Flat: every first sample on the sky, or all on one instance, close in brightness. */
+        int same = 1;
+        float lo = INFINITY, hi = -INFINITY;
+        for (int k = 0; k < s->first; k++) {
+            same &= sm[k].inst == sm[0].inst;
+            float l = lum(sm[k].col);
+            lo = fminf(lo, l), hi = fmaxf(hi, l);
+        }
+        if (same && hi - lo <= VW_ADAPTIVE_CONTRAST) break;
+        c->refined++;
+    }
+    float acc[3] = {0, 0, 0};
+    int hits = 0;
+    for (int k = 0; k < taken; k++) {
+        hits += sm[k].inst >= 0;
+        for (int a = 0; a < 3; a++) acc[a] += sm[k].col[a];
     }
     uint8_t *o = j->rgb + 3 * ((size_t)y * cam->width + x);
-    for (int a = 0; a < 3; a++) o[a] = (uint8_t)lrintf(255.0f * linear_to_srgb(acc[a] / n));
-    if (j->coverage) j->coverage[(size_t)y * cam->width + x] = (float)hits / n;
+    for (int a = 0; a < 3; a++) o[a] = (uint8_t)lrintf(255.0f * linear_to_srgb(acc[a] / taken));
+    if (j->coverage) j->coverage[(size_t)y * cam->width + x] = (float)hits / taken;
 }
 
 static void render_tile(void *ctx, int task, int thread) {

@@ -8,6 +8,7 @@
  * with `adaptive` on (the default), a pixel first takes 4 of its samples, one in each quadrant
  * (VW_ADAPTIVE_FIRST); when they all see the sky, or all hit the same instance and agree in
  * brightness within VW_ADAPTIVE_CONTRAST, the pixel is done; otherwise it takes all spp samples.
+ * Shading is decoupled from sampling (VW_SHADOW_RAYS_DEFAULT, VW_AO_RAYS_DEFAULT below).
  * Far instances are traced with their low-detail mesh (lod_pixels). Colours: meshes store sRGB,
  * shading is linear, the output is sRGB 8-bit.
  *
@@ -29,13 +30,22 @@
 #define VW_RENDER_TILE 16
 #define VW_ADAPTIVE_FIRST 4
 #define VW_ADAPTIVE_CONTRAST 0.04f /* linear luminance spread under which a pixel is "flat" */
+#define VW_SPP_MAX 256
+/* Decoupled shading: in a pixel, only the first this many samples (in stratified order) cast their
+ * own shadow / AO rays; the others take the visibility of the nearest sample on the same instance
+ * that has its own (a sample whose instance has none casts its own). Visibility varies slowly
+ * across one vegetable, so 16 samples need not trace 16 shadows. */
+#define VW_SHADOW_RAYS_DEFAULT 8
+#define VW_AO_RAYS_DEFAULT 4
 
 typedef struct vw_render_options {
-    int spp;                 /* samples per pixel; 0: 16 */
+    int spp;                 /* samples per pixel; 0: 16; at most VW_SPP_MAX */
     int adaptive;            /* -1: off; 0 or 1: on (the default) */
     int ao_samples;          /* ambient-occlusion rays per sample; 0: 1; -1: no AO */
     float ao_radius;         /* AO ray length; 0: 4x the median instance size */
     int no_shadows;          /* 1: the sun casts no shadows */
+    int shadow_rays;         /* samples per pixel with their own shadow ray; 0: 8; -1: every sample */
+    int ao_rays;             /* samples per pixel with their own AO rays; 0: 4; -1: every sample */
     float up[3];             /* world up; zero: +z */
     float sun_azimuth_deg;   /* around up, from the world x axis; default 35 (when both sun angles 0) */
     float sun_elevation_deg; /* default 50 */

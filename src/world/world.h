@@ -32,10 +32,11 @@ typedef enum vw_scale_mode {
 extern const char *const vw_scale_mode_name[VW_SCALE_MODE_COUNT];
 
 /* The default hull scale: a vegetable's half-extent along each axis is k standard deviations.
- * 1.7 was chosen by measurement (scale_auto.c, vw_k_area_match): it makes a vegetable's mean
- * projected area equal to the alpha mass 2*pi*s_a*s_b of an opaque Gaussian, averaged over the
- * built-in catalog and random view directions (README "veggie render" gives the figures). */
-#define VW_K_DEFAULT 1.7f
+ * 1.5 by measurement (bench/bench_scale_k.c): the k at which a vegetable's mean silhouette area
+ * (256 random directions) equals the alpha mass 2*pi*s_a*s_b of an opaque Gaussian of its own
+ * shape is 1.39 (peach) to 1.81 (carrot) over the built-in sixteen, mean 1.51, median 1.46
+ * (a sphere: sqrt 2). */
+#define VW_K_DEFAULT 1.5f
 
 typedef struct vw_instance {
     float pos[3];   /* world position of the vegetable's box centre (the Gaussian's mean) */
