@@ -10,6 +10,8 @@
 
 #define RNG_STREAM 0x76656767ULL /* "vegg": the trainer's PCG32 stream */
 
+const char *const vw_train_phase_name[VW_PHASE_COUNT] = {"forward", "loss", "backward", "veggie", "adam", "densify"};
+
 void vw_train_options_resolve(vw_train_options *o) {
     static const float lr_default[VW_G_COUNT] = {VW_LR_MEANS_INIT, VW_LR_LOG_SCALES, VW_LR_QUATS,
                                                  VW_LR_OPACITY,    VW_LR_SH_DC,      VW_LR_SH_REST};
@@ -147,7 +149,14 @@ static float veggie_term(vw_trainer *t, vw_metrics_row *row) {
 }
 
 vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
-    double t0 = vw_time_now();
+    double t0 = vw_time_now(), tp = t0;
+    double *ph = t->phase_seconds;
+#define PHASE_END(k)                                                                                               \
+    do {                                                                                                           \
+        double now_ = vw_time_now();                                                                               \
+        ph[k] += now_ - tp;                                                                                        \
+        tp = now_;                                                                                                 \
+    } while (0)
     int v = t->train_views[vw_rng_below(&t->rng, t->n_train)];
     const vw_camera *cam = &t->data.cams[v];
     const vw_image *img = &t->data.images[v];
@@ -156,29 +165,40 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     vw_raster_out out;
     vw_status s = vw_raster_forward(&out, t->tape, &t->params, cam, &rs, t->pool, err);
     if (s != VW_OK) return s;
+    PHASE_END(VW_PHASE_FORWARD);
     vw_loss_value lv;
     s = vw_loss_forward(&lv, &t->loss_tape, out.rgb, img->rgb, cam->width, cam->height, t->opt.ssim_lambda, t->pool, err);
     if (s != VW_OK) return s;
     vw_loss_backward(t->d_rgb, &t->loss_tape, t->pool);
+    PHASE_END(VW_PHASE_LOSS);
     if ((s = grow_work(t, err)) != VW_OK) return s;
     vw_gaussians_zero(&t->grads);
     memset(t->d_mean2d, 0, (size_t)t->params.n * 2 * sizeof(float));
     vw_raster_backward(&t->grads, t->d_mean2d, t->d_rgb, NULL, t->tape, &t->params, t->pool);
+    PHASE_END(VW_PHASE_BACKWARD);
 
-    vw_metrics_row row = {0};
+    vw_metrics_row row;
+    memset(&row, 0, sizeof row);
     row.veggie_loss = veggie_term(t, &row);
+    PHASE_END(VW_PHASE_VEGGIE);
     if (t->step < t->opt.densify.stop_step) vw_densify_accumulate(&t->dens, t->d_mean2d, out.radii, cam->width, cam->height);
 
     float lr[VW_G_COUNT];
     memcpy(lr, t->opt.lr, sizeof lr);
     lr[VW_G_MEANS] = vw_means_lr(t->opt.lr[VW_G_MEANS], t->opt.lr_means_final, t->data.extent, t->step, t->opt.iterations);
+    double ta = vw_time_now();
+    ph[VW_PHASE_DENSIFY] += ta - tp;
+    tp = ta;
     vw_adam_step(&t->params, &t->adam, &t->grads, lr, t->pool);
+    PHASE_END(VW_PHASE_ADAM);
     t->step++;
 
     vw_densify_report rep;
     s = vw_densify_step(&rep, &t->params, &t->adam, &t->dens, &t->opt.densify, t->step, t->data.extent, &t->rng, err);
     if (s != VW_OK) return s;
     if ((s = grow_work(t, err)) != VW_OK) return s;
+    PHASE_END(VW_PHASE_DENSIFY);
+#undef PHASE_END
 
     t->seconds += vw_time_now() - t0;
     row.step = t->step;

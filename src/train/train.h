@@ -96,6 +96,19 @@ typedef struct vw_eval_point {
     float psnr, ssim; /* means over the held-out views */
 } vw_eval_point;
 
+/* Where a step's time goes (wall seconds summed over the steps of this process, not saved). */
+typedef enum vw_train_phase {
+    VW_PHASE_FORWARD,  /* rasterizer forward */
+    VW_PHASE_LOSS,     /* loss forward and backward */
+    VW_PHASE_BACKWARD, /* rasterizer backward */
+    VW_PHASE_VEGGIE,   /* regularizer */
+    VW_PHASE_ADAM,     /* optimizer */
+    VW_PHASE_DENSIFY,  /* accumulation and refinement */
+    VW_PHASE_COUNT
+} vw_train_phase;
+
+extern const char *const vw_train_phase_name[VW_PHASE_COUNT];
+
 typedef struct vw_trainer {
     vw_train_options opt; /* resolved */
     vw_train_data data;
@@ -123,6 +136,7 @@ typedef struct vw_trainer {
     vw_raster_tape *tape;
     vw_loss_tape loss_tape;
     vw_metrics_row last; /* the latest step's figures */
+    double phase_seconds[VW_PHASE_COUNT];
 } vw_trainer;
 
 /* Sets up a run from initial Gaussians (copied). o is resolved into t->opt. data must outlive t. */
