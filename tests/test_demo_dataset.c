@@ -1,4 +1,5 @@
 /* Tests of src/demo: the sheep and its dataset read back through the ordinary scene loader. */
+#include <math.h>
 #include <stdlib.h>
 
 #include "data/image.h"
@@ -36,6 +37,14 @@ static void test_dataset_loads_as_nerf_synthetic(void) {
     int n_test = 0;
     for (int i = 0; i < scene.n_views; i++) n_test += scene.views[i].split == VW_SPLIT_TEST;
     VW_CHECK_INT(n_test, 2);
+    /* the surface points come with it, on the sheep (within its box around the origin) */
+    VW_CHECK_INT(scene.n_points, 8000);
+    int inside = 0;
+    for (int i = 0; i < scene.n_points; i++)
+        inside += fabsf(scene.points[3 * i]) < 0.7f && fabsf(scene.points[3 * i + 1]) < 0.8f &&
+                  fabsf(scene.points[3 * i + 2]) < 1.05f;
+    VW_CHECK_INT(inside, scene.n_points);
+    VW_CHECK(scene.point_rgb != NULL);
     /* every camera looks at the sheep: the origin projects near the image centre, in front */
     for (int i = 0; i < scene.n_views; i++) {
         const vw_camera *c = &scene.views[i].cam;

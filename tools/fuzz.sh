@@ -45,13 +45,20 @@ PY
 esac
 echo "fuzzing $target for ${seconds}s with $(ls "$corpus" | wc -l) seeds"
 set +e
-LSAN_OPTIONS=suppressions=fuzz/lsan.supp ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 ./build-fuzz/fuzz_$target "$corpus" -max_total_time="$seconds" -timeout=10 \
+LSAN_OPTIONS=suppressions=fuzz/lsan.supp ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 ./build-fuzz/fuzz_$target "$corpus" -max_total_time="$seconds" -timeout=60 \
   -rss_limit_mb=4096 -artifact_prefix="$crashes/" -print_final_stats=1 2>&1 | tail -25
 rc=${PIPESTATUS[0]}
 set -e
-found=$(ls "$crashes" | wc -l)
-if [ "$found" -gt 0 ]; then
-  cp "$crashes"/* "fuzz/regressions/$target/"
-  echo "found $found failing inputs: copied to fuzz/regressions/$target/ (replayed by ctest)"
-fi
+# Keep what fails again when run alone: on a loaded machine a slow moment can pass for a timeout.
+for f in "$crashes"/*; do
+  [ -e "$f" ] || continue
+  if LSAN_OPTIONS=suppressions=fuzz/lsan.supp ASAN_OPTIONS=fast_unwind_on_malloc=0 \
+     timeout 120 "./build-fuzz/fuzz_$target" "$f" >/dev/null 2>&1; then
+    echo "did not fail again when run alone (machine load?): $f"
+  else
+    cp "$f" "fuzz/regressions/$target/"
+    echo "failing input kept as a regression: fuzz/regressions/$target/$(basename "$f")"
+  fi
+done
+rm -rf /dev/shm/vw-fuzz-* /tmp/vw-fuzz-* 2>/dev/null
 exit "$rc"

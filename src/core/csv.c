@@ -42,6 +42,7 @@ static char *next_line(char **cursor) {
     return s;
 }
 
+/* Fills t from text; on failure the caller frees t (the message may point into text). */
 static vw_status csv_parse(vw_csv *t, char *text, const char *path, vw_error *err) {
     char *cur = text, *line = next_line(&cur);
     if (!line || !*line) return vw_error_set(err, VW_ERR_FORMAT, path, "empty file, expected a header row");
@@ -57,14 +58,12 @@ static vw_status csv_parse(vw_csv *t, char *text, const char *path, vw_error *er
         if (!*line) continue;
         int n = split(fields, VW_CSV_MAX_COLUMNS, line);
         if (n != nc) {
-            vw_csv_free(t);
             return vw_error_set(err, VW_ERR_FORMAT, path, "line %d: %d fields, the header has %d", row, n, nc);
         }
         if (t->n_rows == cap) {
             cap = cap ? 2 * cap : 256;
             float *grown = realloc(t->values, (size_t)cap * nc * sizeof *grown);
             if (!grown) {
-                vw_csv_free(t);
                 return vw_error_set(err, VW_ERR_NOMEM, path, "%d rows", cap);
             }
             t->values = grown;
@@ -73,7 +72,6 @@ static vw_status csv_parse(vw_csv *t, char *text, const char *path, vw_error *er
             char *end;
             double v = strtod(fields[k], &end);
             if (end == fields[k]) {
-                vw_csv_free(t);
                 return vw_error_set(err, VW_ERR_FORMAT, path, "line %d, column %s: \"%s\" is not a number", row,
                                     t->names ? t->names[k] : "?", fields[k]);
             }

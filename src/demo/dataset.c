@@ -15,6 +15,7 @@
 #include "world/world.h"
 
 enum { DEFAULT_TRAIN = 48, DEFAULT_TEST = 8, DEFAULT_SIZE = 160, DEFAULT_SPP = 16, DEFAULT_DETAIL = 16 };
+enum { DEFAULT_POINTS = 8000 };
 static const float DEFAULT_FOV_DEG = 40.0f;
 static const float CAMERA_DISTANCE = 3.4f;  /* from the sheep's centre; it is ~1.7 long */
 static const float LOWEST_ELEVATION = -0.15f; /* sin of the lowest camera elevation: a little below */
@@ -29,6 +30,7 @@ static void resolve(vw_demo_dataset_options *o, const vw_demo_dataset_options *i
     if (o->spp <= 0) o->spp = DEFAULT_SPP;
     if (o->detail <= 0) o->detail = DEFAULT_DETAIL;
     if (o->fov_deg <= 0) o->fov_deg = DEFAULT_FOV_DEG;
+    if (o->n_points == 0) o->n_points = DEFAULT_POINTS;
 }
 
 /* A one-item catalog holding the sheep and a world with one instance of it at the origin. */
@@ -89,6 +91,55 @@ static cJSON *c2w_json(const vw_camera *cam) {
     return rows;
 }
 
+/* The "structure from motion" points a real capture would come with: n points spread over the
+ * sheep's surface by area, with the colour under each, so training starts on the subject. */
+static vw_status write_points(const char *dir, const vw_mesh *m, int n, vw_error *err) {
+    char path[4096];
+    snprintf(path, sizeof path, "%s/points3D.ply", dir);
+    double total = vw_mesh_area(m);
+    vw_atomic_file f;
+    vw_status s = vw_atomic_open(&f, path, err);
+    if (s != VW_OK) return s;
+    fprintf(f.fp, "ply\nformat binary_little_endian 1.0\ncomment the demo sheep's surface (Veggie World)\n"
+                  "element vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+                  "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n", n);
+    uint32_t state = 12345u;
+    double acc = 0, next = 0;
+    int written = 0;
+    for (int t = 0; t < m->n_triangles && written < n; t++) {
+        const uint32_t *ix = m->indices + 3 * t;
+        const float *a = m->positions + 3 * ix[0], *b = m->positions + 3 * ix[1], *c = m->positions + 3 * ix[2];
+        float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        float cx = e1[1] * e2[2] - e1[2] * e2[1], cy = e1[2] * e2[0] - e1[0] * e2[2], cz = e1[0] * e2[1] - e1[1] * e2[0];
+        acc += 0.5 * sqrt((double)cx * cx + (double)cy * cy + (double)cz * cz) / total * n;
+        for (; next < acc && written < n; next += 1.0, written++) {
+            /* a uniform point in the triangle from two hashed numbers */
+            state = state * 1664525u + 1013904223u;
+            float u = (float)(state >> 8) / 16777216.0f;
+            state = state * 1664525u + 1013904223u;
+            float v = (float)(state >> 8) / 16777216.0f;
+            if (u + v > 1) u = 1 - u, v = 1 - v;
+            float w = 1 - u - v, rec[3];
+            unsigned char rgb[3];
+            for (int k = 0; k < 3; k++) {
+                rec[k] = w * a[k] + u * b[k] + v * c[k];
+                rgb[k] = (unsigned char)(w * m->colors[3 * ix[0] + k] + u * m->colors[3 * ix[1] + k] +
+                                         v * m->colors[3 * ix[2] + k] + 0.5f);
+            }
+            fwrite(rec, sizeof rec, 1, f.fp);
+            fwrite(rgb, sizeof rgb, 1, f.fp);
+        }
+    }
+    if (written < n) { /* rounding left a few: repeat the first vertex (keeps the header's count true) */
+        float rec[3] = {m->positions[0], m->positions[1], m->positions[2]};
+        for (; written < n; written++) {
+            fwrite(rec, sizeof rec, 1, f.fp);
+            fwrite(m->colors, 3, 1, f.fp);
+        }
+    }
+    return vw_atomic_commit(&f, err);
+}
+
 typedef struct split_spec {
     const char *name; /* "train" or "test" */
     int n;
@@ -108,6 +159,7 @@ static vw_status render_split(const char *dir, const split_spec *sp, const vw_de
     if (!rgb || !rgba || !cov || !root) s = vw_error_set(err, VW_ERR_NOMEM, dir, "cannot allocate frames");
     double fov = o->fov_deg * M_PI / 180.0;
     cJSON_AddNumberToObject(root, "camera_angle_x", fov);
+    if (o->n_points > 0) cJSON_AddStringToObject(root, "ply_file_path", "points3D.ply");
     const float target[3] = {0, 0, 0}, up[3] = {0, 1, 0};
     vw_render_options ro = {.spp = o->spp, .up = {0, 1, 0}, .seed = 7, .transparent = 1};
     for (int i = 0; s == VW_OK && i < sp->n; i++) {
@@ -155,6 +207,7 @@ vw_status vw_demo_make_dataset(const char *dir, const vw_demo_dataset_options *o
     vw_progress_begin(&prog, o.progress, "scene", o.n_train + o.n_test, "views");
     long done = 0;
     const split_spec splits[2] = {{"train", o.n_train, spiral_eye}, {"test", o.n_test, ring_eye}};
+    if (s == VW_OK && o.n_points > 0) s = write_points(dir, &c.items[0].mesh, o.n_points, err);
     for (int k = 0; s == VW_OK && k < 2; k++) s = render_split(dir, &splits[k], &o, r, pool, &prog, &done, err);
     if (s == VW_OK) vw_progress_end(&prog, NULL);
     vw_renderer_free(r);

@@ -3,7 +3,8 @@
  * The sheep (sheep.h) is rendered by our own ray tracer (render/render.h) from cameras spread on
  * a hemisphere around it, into RGBA PNGs with a transparent background (alpha = the share of a
  * pixel's samples that hit the sheep) and transforms_train.json / transforms_test.json in the
- * NeRF-synthetic layout (camera_angle_x, camera-to-world in OpenGL axes). So the demo's input is
+ * NeRF-synthetic layout (camera_angle_x, camera-to-world in OpenGL axes), with points on the
+ * surface in points3D.ply as a capture's SfM points would be. So the demo's input is
  * also test data and an example of the input format.
  */
 #ifndef VW_DEMO_DATASET_H
@@ -21,6 +22,8 @@ typedef struct vw_demo_dataset_options {
     int spp;         /* ray-tracer samples per pixel; 0: 16 */
     int detail;      /* sheep mesh rings per part; 0: 16 */
     float fov_deg;   /* 0: 40 */
+    int n_points;    /* points on the surface written as points3D.ply (ply_file_path); 0: 8000,
+                        negative: none (training then starts from random points) */
     FILE *progress;  /* NULL: silent */
 } vw_demo_dataset_options;
 
