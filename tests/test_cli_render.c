@@ -133,6 +133,13 @@ static void test_render_and_export_cli(void) {
     VW_CHECK(png_size(p, &w, &h) == 0 && w == 64 && h == 48);
     snprintf(p, sizeof p, "%s/compare/r_0.png", out);
     VW_CHECK(png_size(p, &w, &h) == 0 && w == 3 * 64 && h == 48);
+    /* The automatic k, on the dataset's views. */
+    snprintf(args, sizeof args, "export '%s' --data '%s' --auto-k -o '%s/autok'", splat, data, dir);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "automatic k: "));
+    snprintf(args, sizeof args, "export '%s' --auto-k -o '%s/autok'", splat, dir);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "--auto-k needs --data"));
     /* A plain 3DGS splat gets vegetables assigned on the fly. */
     snprintf(out, sizeof out, "%s/plain_out", dir);
     snprintf(args, sizeof args, "export '%s' -o '%s'", plain, out);

@@ -365,6 +365,40 @@ static void test_writers(void) {
     free(rgb);
 }
 
+static void test_auto_k(void) {
+    /* Opaque isotropic Gaussians, each a ball: the disc that best matches (least |coverage - alpha|)
+     * a Gaussian's alpha 0.99 exp(-r^2 / 2 s^2) ends where alpha = 1/2: r = 1.169 s. */
+    vw_catalog c;
+    VW_REQUIRE(tm_catalog(&c) == 0);
+    int n = 12;
+    vw_gaussians g;
+    vw_error err;
+    VW_REQUIRE_OK(vw_gaussians_init(&g, n, n, &err), &err);
+    int16_t veg[12];
+    for (int i = 0; i < n; i++) {
+        float a = 6.2831853f * i / n;
+        vw_means(&g)[3 * i] = cosf(a), vw_means(&g)[3 * i + 1] = sinf(a), vw_means(&g)[3 * i + 2] = 0;
+        for (int k = 0; k < 3; k++) vw_log_scales(&g)[3 * i + k] = logf(0.08f);
+        vw_quats(&g)[4 * i] = 1;
+        vw_opacity(&g)[i] = 8.0f;
+        veg[i] = 1;
+    }
+    vw_camera cams[3];
+    for (int v = 0; v < 3; v++) {
+        float eye[3] = {0.5f * v, -0.3f, 4.0f - 0.5f * v}, target[3] = {0, 0, 0};
+        vw_camera_look_at(&cams[v], eye, target, up_y, 45, 160, 120);
+    }
+    float k;
+    double mis;
+    VW_REQUIRE_OK(vw_auto_k(&k, &mis, &g, veg, NULL, NULL, 0, &c, VW_SCALE_UNIFORM, cams, 3, 160, 0.5f, 3.0f, NULL, &err), &err);
+    printf("automatic k %.3f (expected about 1.17), mean |coverage - alpha| %.4f\n", k, mis);
+    VW_CHECK(k > 1.05f && k < 1.35f);
+    VW_CHECK_FAILS(vw_auto_k(&k, NULL, &g, veg, NULL, NULL, 0, &c, VW_SCALE_UNIFORM, cams, 0, 0, 0.5f, 3, NULL, &err), &err,
+                   VW_ERR_ARG, "cameras");
+    vw_gaussians_free(&g);
+    tm_catalog_free(&c);
+}
+
 static void test_contact_sheet(void) {
     vw_catalog c;
     VW_REQUIRE(tm_catalog(&c) == 0);
@@ -403,5 +437,6 @@ int main(void) {
     VW_RUN(test_orbit);
     VW_RUN(test_writers);
     VW_RUN(test_contact_sheet);
+    VW_RUN(test_auto_k);
     return vw_test_finish();
 }

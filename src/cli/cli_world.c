@@ -30,6 +30,11 @@ int vw_cli_parse_floats(float *out, int n, const char *text) {
     return *p ? -1 : 0;
 }
 
+/* The range the automatic k searches: from well inside one standard deviation to well past the
+ * 3-sigma a splat rasterizer draws. */
+#define VW_AUTO_K_LO 0.5f
+#define VW_AUTO_K_HI 3.5f
+
 /* Rotation (row-major) of XYZ Euler angles in degrees: R = Rz Ry Rx. */
 static void euler_xyz(float R[9], const float deg[3]) {
     float a = deg[0] * (float)M_PI / 180, b = deg[1] * (float)M_PI / 180, c = deg[2] * (float)M_PI / 180;
@@ -137,7 +142,29 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
         free(keep);
         return fail(cmd, &err, NULL);
     }
-    vw_build_options bo = {o->k, (vw_scale_mode)o->scale_mode};
+    cw->k = o->k > 0 ? o->k : VW_K_DEFAULT;
+    if (o->auto_k) {
+        if (!cw->has_scene || cw->scene.n_views == 0) {
+            free(keep);
+            return vw_cli_fail(cmd, "--auto-k needs --data DATA (it compares with the splat's alpha on the dataset's views)");
+        }
+        vw_camera *vc = malloc((size_t)cw->scene.n_views * sizeof *vc);
+        if (!vc) {
+            free(keep);
+            return vw_cli_fail(cmd, "no memory");
+        }
+        for (int i = 0; i < cw->scene.n_views; i++) vc[i] = cw->scene.views[i].cam;
+        double mis = 0;
+        s = vw_auto_k(&cw->k, &mis, g, cw->splat.veggie, cw->splat.veggie_perm, keep, n_keep, &cw->catalog,
+                      (vw_scale_mode)o->scale_mode, vc, cw->scene.n_views, 0, VW_AUTO_K_LO, VW_AUTO_K_HI, pool, &err);
+        free(vc);
+        if (s != VW_OK) {
+            free(keep);
+            return fail(cmd, &err, NULL);
+        }
+        if (log) fprintf(log, "automatic k: %.3f (mean |coverage - alpha| %.4f on the dataset's views)\n", (double)cw->k, mis);
+    }
+    vw_build_options bo = {cw->k, (vw_scale_mode)o->scale_mode};
     int skipped = 0;
     s = vw_world_build(&cw->world, &skipped, g, cw->splat.veggie, cw->splat.veggie_perm, keep, n_keep, &cw->catalog, &bo, &err);
     free(keep);
@@ -145,7 +172,7 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
     if (log) {
         const vw_select_stats *t = &cw->sel;
         fprintf(log, "%s: %d Gaussians -> %d instances of %d vegetables (k %.2f, %s scale, mean distortion %.2f)\n",
-                cw->input, t->n_in, cw->world.n, cw->catalog.n, (double)(o->k > 0 ? o->k : VW_K_DEFAULT),
+                cw->input, t->n_in, cw->world.n, cw->catalog.n, (double)cw->k,
                 vw_scale_mode_name[o->scale_mode], cw->world.mean_distortion);
         fprintf(log, "  dropped: %d no vegetable, %d opacity < %.3g, %d crop, %d size, %d outside region, %d floaters, "
                      "%d over budget, %d non-finite\n",

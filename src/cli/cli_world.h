@@ -19,7 +19,7 @@
 typedef struct vw_cli_world_options {
     const char *assets, *data, *crop, *obox;
     float k, opacity_min, size_min, size_max, isolate_radius;
-    int scale_mode, max_instances, isolate, threads;
+    int scale_mode, max_instances, isolate, threads, auto_k;
 } vw_cli_world_options;
 
 /* The option rows both commands take (append to a command's table). */
@@ -27,6 +27,7 @@ typedef struct vw_cli_world_options {
     {"data", 0, VW_OPT_STRING, &(o).data, "DATA", "dataset (cameras for --views dataset, --isolate and the up axis)", 0, 0, NULL}, \
     {"assets", 0, VW_OPT_STRING, &(o).assets, "DIR", "vegetable assets (OBJ/glTF/PLY/FBX) instead of the built-in set", 0, 0, NULL}, \
     {"k", 0, VW_OPT_FLOAT, &(o).k, "K", "half-extent in standard deviations (default 1.5, by area matching)", 0.01, 100, NULL}, \
+    {"auto-k", 0, VW_OPT_FLAG, &(o).auto_k, NULL, "choose k so the vegetables' coverage matches the splat's alpha (needs --data)", 0, 0, NULL}, \
     {"scale", 0, VW_OPT_CHOICE, &(o).scale_mode, "MODE", "uniform (vegetable undistorted) or axis (fits the Gaussian)", 0, 0, "uniform|axis"}, \
     {"opacity-min", 0, VW_OPT_FLOAT, &(o).opacity_min, "A", "keep Gaussians with opacity >= A (default 0.1)", 0, 1, NULL}, \
     {"crop", 0, VW_OPT_STRING, &(o).crop, "x0,y0,z0,x1,y1,z1", "keep means inside this axis-aligned box", 0, 0, NULL}, \
@@ -46,6 +47,7 @@ typedef struct vw_cli_world {
     vw_world world;
     vw_select_stats sel;
     float up[3];     /* from the dataset's cameras, else +z */
+    float k;         /* the hull scale used */
     char input[4096];
 } vw_cli_world;
 

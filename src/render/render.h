@@ -79,6 +79,18 @@ vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, 
                          const vw_camera *cam, const vw_render_options *o, vw_pool *pool, vw_progress *progress,
                          vw_error *err);
 
+/* --- automatic hull scale (auto_k.c) --- */
+
+/* The k in [k_lo, k_hi] whose Veggie World coverage best matches the splat's alpha: up to 4 of the
+ * cameras (spread over them, downscaled to at most max_px on the long side; 0: 128), the splat's
+ * alpha from the rasterizer (train/raster.h) over the kept Gaussians, the world's coverage from
+ * the tracer (4 samples, no lighting), mean |coverage - alpha| minimised by golden-section search
+ * (12 world builds). keep [n_keep] as for vw_world_build (NULL: all). mismatch_best may be NULL. */
+vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g, const int16_t *veggie,
+                    const uint8_t *perm, const int *keep, int n_keep, const vw_catalog *c, vw_scale_mode mode,
+                    const vw_camera *cams, int n_cams, int max_px, float k_lo, float k_hi, vw_pool *pool,
+                    vw_error *err);
+
 /* --- camera paths (orbit.c) --- */
 
 typedef struct vw_orbit_options {

@@ -1,0 +1,117 @@
+/* auto_k.c: the hull scale k whose Veggie World silhouette best matches the splat's alpha on the
+ * dataset's views (render.h, vw_auto_k). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "render/render.h"
+#include "train/raster.h"
+
+#define AUTO_K_VIEWS 4     /* views compared, spread over the dataset */
+#define AUTO_K_STEPS 10    /* golden-section steps: the bracket shrinks to 0.618^10 = 0.8% */
+#define AUTO_K_SPP 4
+
+typedef struct auto_ctx {
+    const vw_gaussians *g;
+    const int16_t *veggie;
+    const uint8_t *perm;
+    const int *keep;
+    int n_keep;
+    const vw_catalog *c;
+    vw_scale_mode mode;
+    const vw_camera *cams;
+    int n_cams;
+    float *alpha;      /* the splat's alpha, views back to back */
+    float *coverage;   /* one view */
+    uint8_t *rgb;
+    vw_pool *pool;
+} auto_ctx;
+
+/* Mean |coverage - alpha| over the views at hull scale k; negative on failure. */
+static double mismatch(auto_ctx *x, float k, vw_error *err) {
+    vw_world w;
+    vw_build_options bo = {k, x->mode};
+    if (vw_world_build(&w, NULL, x->g, x->veggie, x->perm, x->keep, x->n_keep, x->c, &bo, err) != VW_OK) return -1;
+    vw_renderer *r;
+    if (vw_renderer_new(&r, &w, err) != VW_OK) {
+        vw_world_free(&w);
+        return -1;
+    }
+    vw_render_options ro = {.spp = AUTO_K_SPP, .adaptive = -1, .ao_samples = -1, .no_shadows = 1, .transparent = 1};
+    double sum = 0;
+    long n = 0;
+    size_t off = 0;
+    for (int v = 0; v < x->n_cams; v++) {
+        const vw_camera *cam = &x->cams[v];
+        if (vw_render_view(x->rgb, x->coverage, NULL, r, cam, &ro, x->pool, NULL, err) != VW_OK) {
+            sum = -1;
+            break;
+        }
+        size_t px = (size_t)cam->width * cam->height;
+        for (size_t i = 0; i < px; i++) sum += fabs(x->coverage[i] - x->alpha[off + i]);
+        off += px, n += (long)px;
+    }
+    vw_renderer_free(r);
+    vw_world_free(&w);
+    return sum < 0 ? -1 : sum / (n > 0 ? n : 1);
+}
+
+vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g, const int16_t *veggie,
+                    const uint8_t *perm, const int *keep, int n_keep, const vw_catalog *c, vw_scale_mode mode,
+                    const vw_camera *cams, int n_cams, int max_px, float k_lo, float k_hi, vw_pool *pool,
+                    vw_error *err) {
+    if (n_cams <= 0) return vw_error_set(err, VW_ERR_ARG, NULL, "automatic k needs cameras (a dataset)");
+    if (!(k_lo > 0 && k_hi > k_lo)) return vw_error_set(err, VW_ERR_ARG, NULL, "automatic k: bad range [%g, %g]", k_lo, k_hi);
+    int nv = n_cams < AUTO_K_VIEWS ? n_cams : AUTO_K_VIEWS;
+    vw_camera views[AUTO_K_VIEWS];
+    size_t total = 0, most = 0;
+    for (int v = 0; v < nv; v++) {
+        views[v] = cams[(size_t)v * n_cams / nv];
+        views[v].dist.active = 0;
+        int f = 1;
+        while ((views[v].width > views[v].height ? views[v].width : views[v].height) / f > (max_px > 0 ? max_px : 128)) f++;
+        if (f > 1) vw_camera_downscale(&views[v], f);
+        size_t px = (size_t)views[v].width * views[v].height;
+        total += px;
+        most = px > most ? px : most;
+    }
+    /* The splat's alpha from the Gaussians that are kept. */
+    vw_gaussians sub;
+    memset(&sub, 0, sizeof sub);
+    vw_status s = vw_gaussians_copy(&sub, g, err);
+    if (s == VW_OK && keep) s = vw_gaussians_remap(&sub, keep, n_keep, err);
+    auto_ctx x = {g, veggie, perm, keep, n_keep, c, mode, views, nv, malloc(total * sizeof(float)),
+                  malloc(most * sizeof(float)), malloc(most * 3), pool};
+    vw_raster_tape *tape = vw_raster_tape_new();
+    if (s == VW_OK && (!x.alpha || !x.coverage || !x.rgb || !tape))
+        s = vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for automatic k");
+    size_t off = 0;
+    for (int v = 0; v < nv && s == VW_OK; v++) {
+        vw_raster_out ro;
+        vw_raster_settings rs = {.sh_degree = 0, .background = {0, 0, 0}, .no_backward = 1};
+        s = vw_raster_forward(&ro, tape, &sub, &views[v], &rs, pool, err);
+        if (s == VW_OK) memcpy(x.alpha + off, ro.alpha, (size_t)views[v].width * views[v].height * sizeof(float));
+        off += (size_t)views[v].width * views[v].height;
+    }
+    /* Golden-section search: coverage grows with k, so the mismatch has one valley. */
+    const double phi = 0.6180339887498949;
+    double a = k_lo, b = k_hi, c1 = b - phi * (b - a), c2 = a + phi * (b - a), f1 = 0, f2 = 0;
+    if (s == VW_OK && ((f1 = mismatch(&x, (float)c1, err)) < 0 || (f2 = mismatch(&x, (float)c2, err)) < 0)) s = err->code;
+    for (int it = 0; it < AUTO_K_STEPS && s == VW_OK; it++) {
+        if (f1 <= f2) {
+            b = c2, c2 = c1, f2 = f1, c1 = b - phi * (b - a);
+            if ((f1 = mismatch(&x, (float)c1, err)) < 0) s = err->code;
+        } else {
+            a = c1, c1 = c2, f1 = f2, c2 = a + phi * (b - a);
+            if ((f2 = mismatch(&x, (float)c2, err)) < 0) s = err->code;
+        }
+    }
+    if (s == VW_OK) {
+        *k_best = (float)(f1 <= f2 ? c1 : c2);
+        if (mismatch_best) *mismatch_best = f1 <= f2 ? f1 : f2;
+    }
+    vw_raster_tape_free(tape);
+    free(x.alpha), free(x.coverage), free(x.rgb);
+    vw_gaussians_free(&sub);
+    return s;
+}
