@@ -13,16 +13,16 @@ echo "our tracer (and the export of the same worlds into $work):"
 (cd "$work" && "$build/bench_render" --sizes "$sizes" --export "$work")
 echo
 echo "Blender $(blender --version 2>/dev/null | head -1 | awk '{print $2}'), Cycles CPU, 512x512, 16 samples:"
-echo "| instances | build s | render s | total wall s | peak MB |"
-echo "|---:|---:|---:|---:|---:|"
+echo "| instances | build s | render s | total wall s | total CPU s | peak MB |"
+echo "|---:|---:|---:|---:|---:|---:|"
 for n in ${sizes//,/ }; do
   log="$work/$n/blender.log"
-  /usr/bin/time -f "%e %M" -o "$work/$n/time.txt" \
+  /usr/bin/time -f "%e %M %U %S" -o "$work/$n/time.txt" \
     blender -b --factory-startup --python "$work/$n/build_scene.py" -- --out "$work/$n/blender.png" >"$log" 2>&1 || {
-      echo "| $n | failed: see $log | | | |"; continue; }
+      echo "| $n | failed: see $log | | | | |"; continue; }
   build_s=$(sed -n 's/^veggie: built .* in \([0-9.]*\) s$/\1/p' "$log")
   render_s=$(sed -n 's/^veggie: rendered .* in \([0-9.]*\) s$/\1/p' "$log")
-  read -r wall kb <"$work/$n/time.txt"
-  echo "| $n | $build_s | $render_s | $wall | $((kb / 1024)) |"
+  read -r wall kb user sys <"$work/$n/time.txt"
+  echo "| $n | $build_s | $render_s | $wall | $(awk "BEGIN{print $user + $sys}") | $((kb / 1024)) |"
 done
 echo "renders: $work/*/blender.png beside bench_render_N.png"
