@@ -35,6 +35,7 @@ void vw_ssim_window(float w[VW_SSIM_WINDOW]) {
 void vw_loss_tape_init(vw_loss_tape *tape) { memset(tape, 0, sizeof *tape); }
 
 void vw_loss_tape_free(vw_loss_tape *tape) {
+    free(tape->scratch);
     free(tape->stats);
     free(tape->dmap);
     free(tape->dmap_h);
@@ -44,19 +45,26 @@ void vw_loss_tape_free(vw_loss_tape *tape) {
 
 static int n_row_tasks(int height) { return (height + ROWS_PER_TASK - 1) / ROWS_PER_TASK; }
 
+/* Floats of one task's scratch: N_STATS padded rows and N_STATS row accumulators. */
+static size_t scratch_floats(int width) { return (size_t)N_STATS * ((size_t)width + 2 * HALF) + (size_t)N_STATS * width; }
+
 static vw_status tape_reserve(vw_loss_tape *tape, int width, int height, vw_error *err) {
     size_t px = (size_t)width * (size_t)height;
     int tasks = n_row_tasks(height);
-    if (px > tape->capacity_px) {
+    size_t scratch = (size_t)tasks * scratch_floats(width);
+    if (px > tape->capacity_px || scratch > tape->capacity_scratch) {
         free(tape->stats);
         free(tape->dmap);
         free(tape->dmap_h);
+        free(tape->scratch);
         tape->stats = malloc(px * N_STATS * sizeof(float));
         tape->dmap = malloc(px * N_DMAP * sizeof(float));
         tape->dmap_h = malloc(px * N_DMAP * sizeof(float));
+        tape->scratch = malloc(scratch * sizeof(float));
         tape->capacity_px = px;
-        if (!tape->stats || !tape->dmap || !tape->dmap_h) {
-            tape->capacity_px = 0;
+        tape->capacity_scratch = scratch;
+        if (!tape->stats || !tape->dmap || !tape->dmap_h || !tape->scratch) {
+            tape->capacity_px = tape->capacity_scratch = 0;
             return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the loss buffers for %dx%d", width, height);
         }
     }
@@ -76,8 +84,6 @@ typedef struct pass_ctx {
     const vw_loss_tape *tape;
     float g[VW_SSIM_WINDOW];
     float *d_x; /* backward output */
-    double *partial;
-    float *dmap;
 } pass_ctx;
 
 static void row_range(int *r0, int *r1, int task, int height) {
@@ -85,31 +91,53 @@ static void row_range(int *r0, int *r1, int task, int height) {
     *r1 = *r0 + ROWS_PER_TASK < height ? *r0 + ROWS_PER_TASK : height;
 }
 
-/* stats[r][c] = sum_k g[k] * (x, y, x^2, y^2, xy)(r, c + k) per channel. */
+/* out[c] = sum_k g[k] src[c + k] over a row padded with HALF zeros on each side. */
+static void blur_row_h(float *restrict out, const float *restrict padded, const float *g, int w) {
+    for (int c = 0; c < w; c++) out[c] = 0;
+    for (int k = 0; k < VW_SSIM_WINDOW; k++) {
+        float gk = g[k];
+        const float *src = padded + k;
+        for (int c = 0; c < w; c++) out[c] += gk * src[c];
+    }
+}
+
+/* out[c] = sum_k g[k] plane[r + k - HALF][c], rows outside the image being zero. */
+static void blur_row_v(float *restrict out, const float *restrict plane, const float *g, int r, int w, int h) {
+    int k0 = r - HALF < 0 ? HALF - r : 0, k1 = r + HALF >= h ? HALF + (h - 1 - r) : 2 * HALF;
+    for (int c = 0; c < w; c++) out[c] = 0;
+    for (int k = k0; k <= k1; k++) {
+        float gk = g[k];
+        const float *src = plane + (size_t)(r + k - HALF) * w;
+        for (int c = 0; c < w; c++) out[c] += gk * src[c];
+    }
+}
+
+static float *task_scratch(const vw_loss_tape *t, int task) { return t->scratch + (size_t)task * scratch_floats(t->width); }
+
+/* Horizontal pass of x, y, x^2, y^2, xy per channel into the planes stats[ch * 5 + q]. */
 static void stats_h_task(void *p, int task, int thread) {
     const pass_ctx *ctx = p;
     const vw_loss_tape *t = ctx->tape;
-    int w = t->width, r0, r1;
-    row_range(&r0, &r1, task, t->height);
+    int w = t->width, h = t->height, pw = w + 2 * HALF, r0, r1;
+    row_range(&r0, &r1, task, h);
+    float *pad = task_scratch(t, task);
+    for (int q = 0; q < N_STATS; q++)
+        for (int k = 0; k < HALF; k++) pad[(size_t)q * pw + k] = pad[(size_t)q * pw + HALF + w + k] = 0;
     for (int r = r0; r < r1; r++) {
         const float *xr = t->x + (size_t)r * w * 3, *yr = t->y + (size_t)r * w * 3;
-        for (int c = 0; c < w; c++) {
-            float acc[N_STATS] = {0};
-            int k0 = c - HALF < 0 ? HALF - c : 0, k1 = c + HALF >= w ? HALF + (w - 1 - c) : 2 * HALF;
-            for (int k = k0; k <= k1; k++) {
-                const float *xp = xr + (size_t)(c + k - HALF) * 3, *yp = yr + (size_t)(c + k - HALF) * 3;
-                float gk = ctx->g[k];
-                for (int ch = 0; ch < 3; ch++) {
-                    float a = xp[ch], b = yp[ch];
-                    acc[ch * 5 + 0] += gk * a;
-                    acc[ch * 5 + 1] += gk * b;
-                    acc[ch * 5 + 2] += gk * a * a;
-                    acc[ch * 5 + 3] += gk * b * b;
-                    acc[ch * 5 + 4] += gk * a * b;
-                }
+        for (int ch = 0; ch < 3; ch++) {
+            float *px = pad + (size_t)(ch * 5) * pw + HALF;
+            for (int c = 0; c < w; c++) {
+                float a = xr[3 * c + ch], b = yr[3 * c + ch];
+                px[c] = a;
+                px[pw + c] = b;
+                px[2 * pw + c] = a * a;
+                px[3 * pw + c] = b * b;
+                px[4 * pw + c] = a * b;
             }
-            memcpy(t->stats + ((size_t)r * w + c) * N_STATS, acc, sizeof acc);
         }
+        for (int q = 0; q < N_STATS; q++)
+            blur_row_h(t->stats + (size_t)q * w * h + (size_t)r * w, pad + (size_t)q * pw, ctx->g, w);
     }
 }
 
@@ -118,39 +146,42 @@ static void ssim_v_task(void *p, int task, int thread) {
     const pass_ctx *ctx = p;
     const vw_loss_tape *t = ctx->tape;
     int w = t->width, h = t->height, r0, r1;
+    size_t plane = (size_t)w * h;
     row_range(&r0, &r1, task, h);
-    double inv_n = 1.0 / ((double)w * h * 3);
+    float *acc = task_scratch(t, task) + (size_t)N_STATS * (w + 2 * HALF);
+    float inv_n = (float)(1.0 / ((double)w * h * 3));
     double s_sum = 0, l1_sum = 0, se_sum = 0;
     for (int r = r0; r < r1; r++) {
-        int k0 = r - HALF < 0 ? HALF - r : 0, k1 = r + HALF >= h ? HALF + (h - 1 - r) : 2 * HALF;
-        for (int c = 0; c < w; c++) {
-            float acc[N_STATS] = {0};
-            for (int k = k0; k <= k1; k++) {
-                const float *sp = t->stats + ((size_t)(r + k - HALF) * w + c) * N_STATS;
-                float gk = ctx->g[k];
-                for (int q = 0; q < N_STATS; q++) acc[q] += gk * sp[q];
-            }
-            float *dm = ctx->dmap + ((size_t)r * w + c) * N_DMAP;
-            const float *xp = t->x + ((size_t)r * w + c) * 3, *yp = t->y + ((size_t)r * w + c) * 3;
-            for (int ch = 0; ch < 3; ch++) {
-                float mx = acc[ch * 5 + 0], my = acc[ch * 5 + 1];
-                float sxx = acc[ch * 5 + 2] - mx * mx, syy = acc[ch * 5 + 3] - my * my;
-                float sxy = acc[ch * 5 + 4] - mx * my;
+        for (int q = 0; q < N_STATS; q++) blur_row_v(acc + (size_t)q * w, t->stats + q * plane, ctx->g, r, w, h);
+        for (int ch = 0; ch < 3; ch++) {
+            const float *mxr = acc + (size_t)(ch * 5) * w, *myr = mxr + w, *exx = myr + w, *eyy = exx + w, *exy = eyy + w;
+            float *dmu = t->dmap + (size_t)(ch * 3) * plane + (size_t)r * w, *dxx = dmu + plane, *dxy = dxx + plane;
+            float row_s = 0;
+            for (int c = 0; c < w; c++) {
+                float mx = mxr[c], my = myr[c];
+                float sxx = exx[c] - mx * mx, syy = eyy[c] - my * my, sxy = exy[c] - mx * my;
                 float a1 = 2 * mx * my + VW_SSIM_C1, a2 = 2 * sxy + VW_SSIM_C2;
                 float b1 = mx * mx + my * my + VW_SSIM_C1, b2 = sxx + syy + VW_SSIM_C2;
-                float inv_b = 1.0f / (b1 * b2);
-                float s = a1 * a2 * inv_b;
-                s_sum += s;
-                dm[ch * 3 + 0] = (float)(inv_n * (2 * my * (a2 - a1) * inv_b - 2 * mx * s / b1 + 2 * mx * s / b2));
-                dm[ch * 3 + 1] = (float)(inv_n * (-s / b2));
-                dm[ch * 3 + 2] = (float)(inv_n * (2 * a1 * inv_b));
-                float d = xp[ch] - yp[ch];
-                l1_sum += fabsf(d);
-                se_sum += (double)d * d;
+                float inv_b1 = 1.0f / b1, inv_b2 = 1.0f / b2;
+                float s = a1 * a2 * inv_b1 * inv_b2;
+                row_s += s;
+                dmu[c] = inv_n * (2 * my * (a2 - a1) * inv_b1 * inv_b2 - 2 * mx * s * inv_b1 + 2 * mx * s * inv_b2);
+                dxx[c] = inv_n * (-s * inv_b2);
+                dxy[c] = inv_n * (2 * a1 * inv_b1 * inv_b2);
             }
+            s_sum += row_s;
         }
+        const float *xr = t->x + (size_t)r * w * 3, *yr = t->y + (size_t)r * w * 3;
+        float row_l1 = 0, row_se = 0;
+        for (int i = 0; i < 3 * w; i++) {
+            float d = xr[i] - yr[i];
+            row_l1 += fabsf(d);
+            row_se += d * d;
+        }
+        l1_sum += row_l1;
+        se_sum += row_se;
     }
-    double *out = ctx->partial + (size_t)task * 4;
+    double *out = t->partial + (size_t)task * 4;
     out[0] = s_sum;
     out[1] = l1_sum;
     out[2] = se_sum;
@@ -166,7 +197,7 @@ vw_status vw_loss_forward(vw_loss_value *out, vw_loss_tape *tape, const float *x
     tape->lambda = lambda;
     tape->x = x;
     tape->y = y;
-    pass_ctx ctx = {.tape = tape, .partial = tape->partial, .dmap = tape->dmap};
+    pass_ctx ctx = {.tape = tape};
     vw_ssim_window(ctx.g);
     int tasks = n_row_tasks(height);
     vw_pool_run(pool, tasks, stats_h_task, &ctx);
@@ -185,48 +216,43 @@ vw_status vw_loss_forward(vw_loss_value *out, vw_loss_tape *tape, const float *x
     return VW_OK;
 }
 
-/* dmap_h[r][c] = sum_k g[k] dmap[r][c + k]. */
+/* Horizontal pass of the nine derivative planes. */
 static void dmap_h_task(void *p, int task, int thread) {
     const pass_ctx *ctx = p;
     const vw_loss_tape *t = ctx->tape;
-    int w = t->width, r0, r1;
-    row_range(&r0, &r1, task, t->height);
-    for (int r = r0; r < r1; r++) {
-        const float *row = t->dmap + (size_t)r * w * N_DMAP;
-        for (int c = 0; c < w; c++) {
-            float acc[N_DMAP] = {0};
-            int k0 = c - HALF < 0 ? HALF - c : 0, k1 = c + HALF >= w ? HALF + (w - 1 - c) : 2 * HALF;
-            for (int k = k0; k <= k1; k++) {
-                const float *dp = row + (size_t)(c + k - HALF) * N_DMAP;
-                for (int q = 0; q < N_DMAP; q++) acc[q] += ctx->g[k] * dp[q];
-            }
-            memcpy(t->dmap_h + ((size_t)r * w + c) * N_DMAP, acc, sizeof acc);
+    int w = t->width, h = t->height, r0, r1;
+    size_t plane = (size_t)w * h;
+    row_range(&r0, &r1, task, h);
+    float *pad = task_scratch(t, task);
+    for (int k = 0; k < HALF; k++) pad[k] = pad[HALF + w + k] = 0;
+    for (int r = r0; r < r1; r++)
+        for (int q = 0; q < N_DMAP; q++) {
+            memcpy(pad + HALF, t->dmap + q * plane + (size_t)r * w, (size_t)w * sizeof(float));
+            blur_row_h(t->dmap_h + q * plane + (size_t)r * w, pad, ctx->g, w);
         }
-    }
 }
 
-/* Vertical pass of the derivative maps, combined with x, y and the L1 term into d_x. */
+/* Vertical pass of the derivative planes, combined with x, y and the L1 term into d_x. */
 static void grad_v_task(void *p, int task, int thread) {
     const pass_ctx *ctx = p;
     const vw_loss_tape *t = ctx->tape;
     int w = t->width, h = t->height, r0, r1;
+    size_t plane = (size_t)w * h;
     row_range(&r0, &r1, task, h);
+    float *acc = task_scratch(t, task) + (size_t)N_STATS * (w + 2 * HALF);
     float l1_scale = (float)((1 - t->lambda) / ((double)w * h * 3));
     float lam = t->lambda;
     for (int r = r0; r < r1; r++) {
-        int k0 = r - HALF < 0 ? HALF - r : 0, k1 = r + HALF >= h ? HALF + (h - 1 - r) : 2 * HALF;
-        for (int c = 0; c < w; c++) {
-            float acc[N_DMAP] = {0};
-            for (int k = k0; k <= k1; k++) {
-                const float *dp = t->dmap_h + ((size_t)(r + k - HALF) * w + c) * N_DMAP;
-                for (int q = 0; q < N_DMAP; q++) acc[q] += ctx->g[k] * dp[q];
-            }
-            size_t i = ((size_t)r * w + c) * 3;
-            for (int ch = 0; ch < 3; ch++) {
-                float xv = t->x[i + ch], yv = t->y[i + ch], d = xv - yv;
+        for (int q = 0; q < N_DMAP; q++) blur_row_v(acc + (size_t)q * w, t->dmap_h + q * plane, ctx->g, r, w, h);
+        const float *xr = t->x + (size_t)r * w * 3, *yr = t->y + (size_t)r * w * 3;
+        float *dr = ctx->d_x + (size_t)r * w * 3;
+        for (int ch = 0; ch < 3; ch++) {
+            const float *bmu = acc + (size_t)(ch * 3) * w, *bxx = bmu + w, *bxy = bxx + w;
+            for (int c = 0; c < w; c++) {
+                float xv = xr[3 * c + ch], yv = yr[3 * c + ch], d = xv - yv;
                 float sign = d > 0 ? 1.0f : (d < 0 ? -1.0f : 0.0f);
-                float d_ssim = acc[ch * 3 + 0] + 2 * xv * acc[ch * 3 + 1] + yv * acc[ch * 3 + 2];
-                ctx->d_x[i + ch] = l1_scale * sign - lam * d_ssim;
+                float d_ssim = bmu[c] + 2 * xv * bxx[c] + yv * bxy[c];
+                dr[3 * c + ch] = l1_scale * sign - lam * d_ssim;
             }
         }
     }

@@ -8,7 +8,8 @@
  * borders, as 3DGS's ssim() does with conv2d(padding=5).
  *
  * Fast path (vw_loss_forward / vw_loss_backward): the window is separable, so every blur is a
- * horizontal then a vertical 11-tap pass; each pass is threaded over blocks of rows with vw_pool.
+ * horizontal then a vertical 11-tap pass over planar rows (one plane per statistic and channel, so
+ * the inner loops run along a row and vectorise); each pass is threaded over blocks of rows.
  * The forward keeps, per pixel and channel, dS/dmu_x, dS/dE[x^2] and dS/dE[xy] in the tape; the
  * backward blurs those three maps once more (the window is symmetric, so the adjoint of the blur
  * is the same blur) and combines them with x and y. Per-task partial sums are added in task order,
@@ -44,11 +45,12 @@ typedef struct vw_loss_tape {
     int width, height;
     float lambda;
     const float *x, *y; /* the inputs of the last forward (not owned) */
-    float *stats;       /* [h][w][15] horizontal pass of x, y, x^2, y^2, xy per channel */
-    float *dmap;        /* [h][w][9] dS/dmu_x, dS/dE[x^2], dS/dE[xy] per channel, / N */
-    float *dmap_h;      /* [h][w][9] horizontal pass of dmap */
+    float *stats;       /* [15][h][w] horizontal pass of x, y, x^2, y^2, xy, plane ch * 5 + q */
+    float *dmap;        /* [9][h][w] dS/dmu_x, dS/dE[x^2], dS/dE[xy], plane ch * 3 + q, / N */
+    float *dmap_h;      /* [9][h][w] horizontal pass of dmap */
+    float *scratch;     /* per task: 15 zero-padded rows and 15 row accumulators */
     double *partial;    /* [n_tasks][4] per-task sums of ssim, l1, squared error */
-    size_t capacity_px;
+    size_t capacity_px, capacity_scratch;
     int capacity_tasks;
 } vw_loss_tape;
 
