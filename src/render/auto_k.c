@@ -78,7 +78,8 @@ vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g,
     /* The splat's alpha from the Gaussians that are kept. */
     vw_gaussians sub;
     memset(&sub, 0, sizeof sub);
-    vw_status s = vw_gaussians_copy(&sub, g, err);
+    vw_status s = vw_gaussians_init(&sub, g->n, g->n > 0 ? g->n : 1, err);
+    if (s == VW_OK) s = vw_gaussians_copy(&sub, g, err);
     if (s == VW_OK && keep) s = vw_gaussians_remap(&sub, keep, n_keep, err);
     auto_ctx x = {g, veggie, perm, keep, n_keep, c, mode, views, nv, malloc(total * sizeof(float)),
                   malloc(most * sizeof(float)), malloc(most * 3), pool};
