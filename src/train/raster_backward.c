@@ -136,6 +136,10 @@ static void gaussian_backward_task(void *p, int task, int thread) {
     vw_gaussians *d = ctx->d_g;
     int i0 = task * GAUSS_CHUNK, i1 = i0 + GAUSS_CHUNK < t->n ? i0 + GAUSS_CHUNK : t->n;
     for (int i = i0; i < i1; i++) {
+        /* The slots of a Gaussian lie scattered over the tiles' ranges: fetch a few Gaussians ahead. */
+        if (i + VW__PREFETCH_AHEAD < t->n)
+            for (int e = t->isect_start[i + VW__PREFETCH_AHEAD]; e < t->isect_start[i + VW__PREFETCH_AHEAD + 1]; e++)
+                __builtin_prefetch(t->work->partial + (size_t)t->gauss_isect[e] * VW__P_COUNT);
         if (t->radii[i] == 0) continue;
         float r[VW__P_COUNT];
         reduce_one(r, t, i);
