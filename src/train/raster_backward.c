@@ -44,7 +44,7 @@ static void composite_backward_task(void *p, int tile, int thread) {
     int x0 = (tile % t->tiles_x) * VW_TILE_SIZE, y0 = (tile / t->tiles_x) * VW_TILE_SIZE;
     int x1 = x0 + VW_TILE_SIZE < t->width ? x0 + VW_TILE_SIZE : t->width;
     int y1 = y0 + VW_TILE_SIZE < t->height ? y0 + VW_TILE_SIZE : t->height;
-    int start = t->tile_start[tile], end = t->tile_start[tile + 1];
+    int start = t->tile_start[tile];
     enum { NV = TILE_PX / VW__V4 };
     vw__v4f T[NV], S[NV], Q[NV], G0[NV], G1[NV], G2[NV], pxc[VW__ROW_VECS];
     vw__v4i last[NV];
@@ -70,9 +70,6 @@ static void composite_backward_task(void *p, int tile, int thread) {
             if (t->n_contrib[o] > row_last[y - y0]) row_last[y - y0] = t->n_contrib[o];
             if (t->n_contrib[o] > jmax) jmax = t->n_contrib[o];
         }
-    if (start + jmax < end)
-        memset(partial + (size_t)(start + jmax) * VW__P_COUNT, 0,
-               (size_t)(end - start - jmax) * VW__P_COUNT * sizeof(float));
     const vw__v4f zero = vw__v4f_set1(0.0f);
     for (int j = jmax - 1; j >= 0; j--) {
         if (j >= VW__PREFETCH_AHEAD) __builtin_prefetch(t->splat + t->tile_ids[start + j - VW__PREFETCH_AHEAD]);
@@ -119,14 +116,22 @@ static void composite_backward_task(void *p, int tile, int thread) {
     }
 }
 
-/* Sums Gaussian i's slots, in the order of its tiles. */
-static void reduce_one(float out[VW__P_COUNT], const vw_raster_tape *t, int i) {
+/* Sums Gaussian i's slots, in the order of its tiles (the rect in row order), skipping those past
+ * their tile's last contributor (never written). Returns 0 when none counts. */
+static int reduce_one(float out[VW__P_COUNT], const vw_raster_tape *t, int i) {
     for (int k = 0; k < VW__P_COUNT; k++) out[k] = 0.0f;
     const float *partial = t->work->partial;
-    for (int e = t->isect_start[i]; e < t->isect_start[i + 1]; e++) {
-        const float *slot = partial + (size_t)t->gauss_isect[e] * VW__P_COUNT;
-        for (int k = 0; k < VW__P_COUNT; k++) out[k] += slot[k];
-    }
+    const int *r = t->rect + 4 * i;
+    int e = t->isect_start[i], any = 0;
+    for (int ty = r[1]; ty < r[3]; ty++)
+        for (int tx = r[0]; tx < r[2]; tx++, e++) {
+            int tile = ty * t->tiles_x + tx, pos = t->gauss_isect[e];
+            if (pos - t->tile_start[tile] >= t->tile_last[tile]) continue;
+            const float *slot = partial + (size_t)pos * VW__P_COUNT;
+            for (int k = 0; k < VW__P_COUNT; k++) out[k] += slot[k];
+            any = 1;
+        }
+    return any;
 }
 
 static void gaussian_backward_task(void *p, int task, int thread) {
@@ -142,7 +147,7 @@ static void gaussian_backward_task(void *p, int task, int thread) {
                 __builtin_prefetch(t->work->partial + (size_t)t->gauss_isect[e] * VW__P_COUNT);
         if (t->radii[i] == 0) continue;
         float r[VW__P_COUNT];
-        reduce_one(r, t, i);
+        if (!reduce_one(r, t, i)) continue; /* hidden behind others everywhere: no gradient */
         if (ctx->d2d) {
             memcpy(ctx->d2d + (size_t)i * VW__P_COUNT, r, sizeof r);
             continue;

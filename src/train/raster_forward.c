@@ -33,7 +33,7 @@ void vw_raster_tape_free(vw_raster_tape *t) {
     if (!t) return;
     free(t->splat), free(t->clamped), free(t->radii), free(t->rect), free(t->isect_start);
     free(t->order), free(t->order_tmp), free(t->keys), free(t->keys_tmp);
-    free(t->tile_start), free(t->chunk_count), free(t->tile_ids), free(t->gauss_isect);
+    free(t->tile_start), free(t->tile_last), free(t->chunk_count), free(t->tile_ids), free(t->gauss_isect);
     free(t->rgb), free(t->alpha), free(t->out_depth), free(t->final_T), free(t->n_contrib);
     if (t->work) free(t->work->partial);
     free(t->work);
@@ -73,7 +73,8 @@ static vw_status reserve_pixels(vw_raster_tape *t, size_t px, size_t tiles, vw_e
         t->cap_px = px;
     }
     if (tiles + 1 > t->cap_tiles) {
-        if (!(GROW(t->tile_start, tiles + 1) && GROW(t->chunk_count, VW__BIN_CHUNKS * tiles))) {
+        if (!(GROW(t->tile_start, tiles + 1) && GROW(t->tile_last, tiles + 1) &&
+              GROW(t->chunk_count, VW__BIN_CHUNKS * tiles))) {
             t->cap_tiles = 0;
             return vw_error_set(err, VW_ERR_NOMEM, NULL, "rasterizer: cannot allocate %zu tiles", tiles);
         }
@@ -288,9 +289,11 @@ static void composite_task(void *p, int tile, int thread) {
         }
     }
     const float *bg = t->settings.background;
+    int tile_last = 0;
     for (int y = y0; y < y1; y++)
         for (int x = x0; x < x1; x++) {
             int q = (y - y0) * VW_TILE_SIZE + (x - x0), i = q / VW__V4, l = q % VW__V4;
+            if (last[i][l] > tile_last) tile_last = last[i][l];
             size_t o = (size_t)y * t->width + x;
             float Tq = T[i][l];
             t->rgb[3 * o] = cr[i][l] + Tq * bg[0];
@@ -301,6 +304,7 @@ static void composite_task(void *p, int tile, int thread) {
             t->final_T[o] = Tq;
             t->n_contrib[o] = last[i][l];
         }
+    t->tile_last[tile] = tile_last;
 }
 
 /* ---- the whole forward ---- */

@@ -19,7 +19,8 @@
 
 /* Per intersection the backward's compositing writes these partial gradients (one slot per tile
  * and Gaussian, so no two tasks ever write the same float); a per-Gaussian pass then sums a
- * Gaussian's slots in tile order. The result does not depend on threads or scheduling. */
+ * Gaussian's slots in tile order. The result does not depend on threads or scheduling. Slots at
+ * list index >= tile_last of their tile are neither written nor read. */
 enum {
     VW__P_MEAN2D_X,
     VW__P_MEAN2D_Y,
@@ -81,6 +82,7 @@ struct vw_raster_tape {
     /* tiles */
     int n_isect;
     int *tile_start;  /* [n_tiles + 1] */
+    int *tile_last;   /* [n_tiles] the largest n_contrib in the tile: later list entries never count */
     int *chunk_count; /* [VW__BIN_CHUNKS][n_tiles]: counts, then cursors */
     size_t cap_tiles;
     int *tile_ids;    /* [n_isect] Gaussian index */
