@@ -133,13 +133,53 @@ static int bench(int n, int width, int height) {
     return ok;
 }
 
+/* The tiled forward against its plain twin, the double-precision reference (every pixel against
+ * every Gaussian), one thread, the same scene. */
+static int bench_reference(int n, int size) {
+    vw_gaussians g;
+    vw_error err;
+    if (vw_gaussians_init(&g, n, n, &err) != VW_OK) return 0;
+    make_scene(&g);
+    vw_camera cam;
+    make_camera(&cam, size, size);
+    size_t px = (size_t)size * size;
+    float *rgb = malloc(3 * px * sizeof(float)), *alpha = malloc(px * sizeof(float)), *depth = malloc(px * sizeof(float));
+    vw_raster_tape *tape = vw_raster_tape_new();
+    if (!rgb || !alpha || !depth || !tape) return 0;
+    vw_raster_settings s = {3, {0, 0, 0}, 0};
+    vw_raster_out o;
+    double best_tiled = 1e30, best_ref = 1e30;
+    for (int it = 0; it < 3; it++) {
+        double t0 = now_ms();
+        if (vw_raster_forward(&o, tape, &g, &cam, &s, NULL, &err) != VW_OK) return 0;
+        double t1 = now_ms();
+        vw_raster_reference(rgb, alpha, depth, &g, &cam, &s);
+        double t2 = now_ms();
+        if (t1 - t0 < best_tiled) best_tiled = t1 - t0;
+        if (t2 - t1 < best_ref) best_ref = t2 - t1;
+    }
+    printf("\nPlain twin, %d Gaussians at %dx%d, 1 thread (best of 3): tiled forward %.2f ms, double reference "
+           "%.1f ms: %.0fx\n", n, size, size, best_tiled, best_ref, best_ref / best_tiled);
+    free(rgb), free(alpha), free(depth);
+    vw_raster_tape_free(tape);
+    vw_gaussians_free(&g);
+    return 1;
+}
+
 int main(int argc, char **argv) {
     int quick = argc > 1 && strcmp(argv[1], "--quick") == 0;
     if (argc > 1 && !quick) {
         fprintf(stderr, "usage: bench_raster [--quick]\n");
         return 2;
     }
-    printf("Rasterizer ms per iteration (median), SH degree 3, %d online CPUs\n\n", vw_cpu_count());
+    double load[3] = {0, 0, 0};
+    FILE *f = fopen("/proc/loadavg", "r");
+    if (f) {
+        if (fscanf(f, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3) load[0] = load[1] = load[2] = 0;
+        fclose(f);
+    }
+    printf("Rasterizer ms per iteration (median), SH degree 3, %d online CPUs, load average %.1f at start\n\n",
+           vw_cpu_count(), load[0]);
     printf("| Gaussians | image | fwd 1T | bwd 1T | fwd 2T | bwd 2T | total 2T | fwd 1T/2T | bwd 1T/2T |\n");
     printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     const int quick_n[] = {10000, 30000}, quick_r[] = {100, 200};
@@ -150,7 +190,10 @@ int main(int argc, char **argv) {
             int n = quick ? quick_n[i] : full_n[i], r = quick ? quick_r[j] : full_r[j];
             if (!bench(n, r, r)) return 1;
         }
+    if (!bench_reference(quick ? 500 : 2000, quick ? 64 : 128)) return 1;
     if (!quick) {
+        printf("\n| Gaussians | image | fwd 1T | bwd 1T | fwd 2T | bwd 2T | total 2T | fwd 1T/2T | bwd 1T/2T |\n");
+        printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
         /* OpenSplat's fox settings (FACTS.md): portrait 134x239 with ~25k, 269x479 with ~28k Gaussians */
         if (!bench(25000, 134, 239) || !bench(28000, 269, 479)) return 1;
     }

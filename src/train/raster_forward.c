@@ -16,7 +16,8 @@
 #include "train/raster_simd.h"
 #include "train/raster_tape.h"
 
-#define PROJECT_CHUNK 2048 /* Gaussians per projection task */
+#define PROJECT_CHUNK 2048   /* Gaussians per projection task */
+#define BIN_PREFETCH_AHEAD 16 /* binning reads each Gaussian's rect this many entries ahead */
 
 vw_raster_tape *vw_raster_tape_new(void) {
     vw_raster_tape *t = calloc(1, sizeof *t);
@@ -195,6 +196,11 @@ static void bin_task(void *p, int chunk, int thread) {
     if (!ctx->fill) memset(cur, 0, (size_t)t->n_tiles * sizeof *cur);
     for (int i = a; i < b; i++) {
         int g = t->order[i];
+        if (i + BIN_PREFETCH_AHEAD < b) { /* depth order is random order in memory */
+            int h = t->order[i + BIN_PREFETCH_AHEAD];
+            __builtin_prefetch(t->rect + 4 * h);
+            __builtin_prefetch(t->isect_start + h);
+        }
         const int *r = t->rect + 4 * g;
         int *gi = t->gauss_isect + t->isect_start[g];
         for (int y = r[1]; y < r[3]; y++)
