@@ -4,7 +4,9 @@
  * Scene: N Gaussians uniform in a cube of side 2 seen from 4 units (all in view), world standard
  * deviations log-uniform in [0.004, 0.02] (a few pixels across at 400 px), opacities sigmoid of
  * U(-2, 2), SH degree 3 with random coefficients. The loss gradient fed to the backward is random.
- * Each figure is the median of several timed iterations after one warm-up.
+ * Each figure is the median of several timed iterations after one warm-up: wall ms of the forward
+ * and of the backward, and the CPU ms (all threads) of both together, the fairer figure on a
+ * shared machine; 1T / 2T columns compare wall times.
  *   bench_raster            the full table: N = 100k, 300k, 1M x 200, 400, 800 px, plus the two
  *                           OpenSplat fox settings (134x239 with 25k, 269x479 with 28k)
  *   bench_raster --quick    a small version (N = 10k, 30k x 100, 200 px) */
@@ -29,6 +31,12 @@ static double uniform(void) {
 static double now_ms(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+static double cpu_ms(void) { /* this process, all threads */
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
@@ -62,7 +70,8 @@ static void make_camera(vw_camera *cam, int width, int height) {
 }
 
 typedef struct timing {
-    double fwd, bwd;
+    double fwd, bwd; /* wall ms, medians */
+    double cpu;      /* CPU ms of forward + backward, all threads, median */
     int visible;
     long long isect;
 } timing;
@@ -75,7 +84,8 @@ static int run_case(timing *out, vw_gaussians *g, vw_gaussians *d, int width, in
     size_t px = (size_t)width * height;
     float *d_rgb = malloc(3 * px * sizeof(float)), *d_mean2d = malloc((size_t)g->n * 2 * sizeof(float));
     double *tf = malloc((size_t)iters * sizeof(double)), *tb = malloc((size_t)iters * sizeof(double));
-    if (!pool || !tape || !d_rgb || !d_mean2d || !tf || !tb) {
+    double *tc = malloc((size_t)iters * sizeof(double));
+    if (!pool || !tape || !d_rgb || !d_mean2d || !tf || !tb || !tc) {
         fprintf(stderr, "bench_raster: out of memory\n");
         return 0;
     }
@@ -85,27 +95,28 @@ static int run_case(timing *out, vw_gaussians *g, vw_gaussians *d, int width, in
     vw_error err;
     int ok = 1;
     for (int it = -1; it < iters && ok; it++) {
-        double t0 = now_ms();
+        double c0 = cpu_ms(), t0 = now_ms();
         if (vw_raster_forward(&o, tape, g, &cam, &s, pool, &err) != VW_OK) {
             fprintf(stderr, "bench_raster: %s\n", err.msg);
             ok = 0;
             break;
         }
-        double t1 = now_ms();
+        double t1 = now_ms(), c1 = cpu_ms();
         vw_gaussians_zero(d);
         memset(d_mean2d, 0, (size_t)g->n * 2 * sizeof(float));
-        double t2 = now_ms();
+        double c2 = cpu_ms(), t2 = now_ms();
         vw_raster_backward(d, d_mean2d, d_rgb, NULL, tape, g, pool);
-        double t3 = now_ms();
-        if (it >= 0) tf[it] = t1 - t0, tb[it] = t3 - t2;
+        double t3 = now_ms(), c3 = cpu_ms();
+        if (it >= 0) tf[it] = t1 - t0, tb[it] = t3 - t2, tc[it] = (c1 - c0) + (c3 - c2);
     }
     if (ok) {
         qsort(tf, (size_t)iters, sizeof(double), cmp_double);
         qsort(tb, (size_t)iters, sizeof(double), cmp_double);
-        out->fwd = tf[iters / 2], out->bwd = tb[iters / 2];
+        qsort(tc, (size_t)iters, sizeof(double), cmp_double);
+        out->fwd = tf[iters / 2], out->bwd = tb[iters / 2], out->cpu = tc[iters / 2];
         out->visible = o.n_visible;
     }
-    free(d_rgb), free(d_mean2d), free(tf), free(tb);
+    free(d_rgb), free(d_mean2d), free(tf), free(tb), free(tc);
     vw_raster_tape_free(tape);
     vw_pool_free(pool);
     return ok;
@@ -125,8 +136,9 @@ static int bench(int n, int width, int height) {
     timing t1, t2;
     int ok = run_case(&t1, &g, &d, width, height, 1, iters) && run_case(&t2, &g, &d, width, height, 2, iters);
     if (ok)
-        printf("| %8d | %4dx%-4d | %7.1f | %7.1f | %7.1f | %7.1f | %7.1f | %4.2fx | %4.2fx |\n", n, width, height,
-               t1.fwd, t1.bwd, t2.fwd, t2.bwd, t2.fwd + t2.bwd, t1.fwd / t2.fwd, t1.bwd / t2.bwd);
+        printf("| %8d | %4dx%-4d | %7.1f | %7.1f | %7.1f | %7.1f | %7.1f | %7.1f | %7.1f | %4.2fx | %4.2fx |\n", n,
+               width, height, t1.fwd, t1.bwd, t1.cpu, t2.fwd, t2.bwd, t2.fwd + t2.bwd, t2.cpu, t1.fwd / t2.fwd,
+               t1.bwd / t2.bwd);
     fflush(stdout);
     vw_gaussians_free(&g);
     vw_gaussians_free(&d);
@@ -180,8 +192,8 @@ int main(int argc, char **argv) {
     }
     printf("Rasterizer ms per iteration (median), SH degree 3, %d online CPUs, load average %.1f at start\n\n",
            vw_cpu_count(), load[0]);
-    printf("| Gaussians | image | fwd 1T | bwd 1T | fwd 2T | bwd 2T | total 2T | fwd 1T/2T | bwd 1T/2T |\n");
-    printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    printf("| Gaussians | image | fwd 1T | bwd 1T | CPU 1T | fwd 2T | bwd 2T | total 2T | CPU 2T | fwd 1T/2T | bwd 1T/2T |\n");
+    printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     const int quick_n[] = {10000, 30000}, quick_r[] = {100, 200};
     const int full_n[] = {100000, 300000, 1000000}, full_r[] = {200, 400, 800};
     int nn = quick ? 2 : 3, nr = quick ? 2 : 3;
@@ -192,8 +204,8 @@ int main(int argc, char **argv) {
         }
     if (!bench_reference(quick ? 500 : 2000, quick ? 64 : 128)) return 1;
     if (!quick) {
-        printf("\n| Gaussians | image | fwd 1T | bwd 1T | fwd 2T | bwd 2T | total 2T | fwd 1T/2T | bwd 1T/2T |\n");
-        printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+        printf("\n| Gaussians | image | fwd 1T | bwd 1T | CPU 1T | fwd 2T | bwd 2T | total 2T | CPU 2T | fwd 1T/2T | bwd 1T/2T |\n");
+        printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
         /* OpenSplat's fox settings (FACTS.md): portrait 134x239 with ~25k, 269x479 with ~28k Gaussians */
         if (!bench(25000, 134, 239) || !bench(28000, 269, 479)) return 1;
     }
