@@ -13,6 +13,12 @@
  * factor times the distance that holds half the remaining Gaussians, and never more than the
  * median camera distance (whatever is level with or behind the cameras is background). */
 #define VW_ISOLATE_HALF_MASS_FACTOR 2.0f
+/* ...and what the cameras look at: a Gaussian stays when it projects, in front of the camera, into
+ * the central VW_ISOLATE_CENTRAL of the frame (that share of the width and of the height) in at
+ * least VW_ISOLATE_VOTE of the views. Photographers centre their subject; the background drifts
+ * out of the centre as the camera moves around it. */
+#define VW_ISOLATE_CENTRAL 0.5f
+#define VW_ISOLATE_VOTE 0.5f
 
 float vw_gaussian_importance(const vw_gaussians *g, int i) {
     const float *ls = vw_log_scales(g) + 3 * i;
@@ -299,8 +305,24 @@ static vw_status isolate(int *keep, int *n, vw_select_stats *st, const float *mu
             for (int a = 0; a < 3; a++) e2 += (mu[3 * keep[t] + a] - focus[a]) * (mu[3 * keep[t] + a] - focus[a]);
             if (e2 <= r * r) keep[w++] = keep[t];
         }
-        st->n_region += m - w;
-        m = w;
+        /* The central vote. */
+        int w2 = 0, need = (int)ceilf(VW_ISOLATE_VOTE * n_cams);
+        for (int t = 0; t < w; t++) {
+            const float *p = mu + 3 * keep[t];
+            int votes = 0;
+            for (int i = 0; i < n_cams && votes < need; i++) {
+                const vw_camera *c = &cams[i];
+                double q[3];
+                for (int a = 0; a < 3; a++) q[a] = c->R[3 * a] * p[0] + c->R[3 * a + 1] * p[1] + c->R[3 * a + 2] * p[2] + c->t[a];
+                if (!(q[2] > 0)) continue;
+                double u = c->fx * q[0] / q[2] + c->cx, v = c->fy * q[1] / q[2] + c->cy;
+                votes += fabs(u - 0.5 * c->width) <= 0.5 * VW_ISOLATE_CENTRAL * c->width &&
+                         fabs(v - 0.5 * c->height) <= 0.5 * VW_ISOLATE_CENTRAL * c->height;
+            }
+            if (votes >= need) keep[w2++] = keep[t];
+        }
+        st->n_region += m - w2;
+        m = w2;
         memcpy(st->focus, focus, sizeof focus);
         st->radius = r;
     }

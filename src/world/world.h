@@ -90,7 +90,8 @@ typedef struct vw_select_options {
     float obox_center[3], obox_rot[9], obox_half[3];
     float size_min, size_max; /* limits on the largest standard deviation; 0: none */
     int max_instances;        /* > 0: keep the most important this many (opacity * volume^(2/3)) */
-    int isolate;              /* automatic subject isolation (needs cams for the region step) */
+    int isolate;              /* automatic subject isolation: with cams, a sphere around their focus
+                                 and the central-frame vote (select.c); then floaters removed */
     float isolate_radius;     /* > 0: radius around the cameras' focus; 0: chosen automatically */
     float outlier_std;        /* statistical outlier removal threshold in standard deviations of
                                  the mean neighbour distance; 0: VW_OUTLIER_STD_DEFAULT */
