@@ -9,6 +9,10 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
+#include <errno.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include "cli/args.h"
 #include "cli/commands.h"
@@ -19,6 +23,7 @@
 #include "data/splat_ply.h"
 #include "train/eval.h"
 #include "train/init.h"
+#include "train/memory.h"
 #include "train/train.h"
 #include "veggie/catalog.h"
 #include "veggie/regularizer.h"
@@ -32,7 +37,7 @@ static void on_signal(int sig) {
 }
 
 typedef struct train_cli {
-    const char *output, *init_points, *resume, *assets;
+    const char *output, *init_points, *resume, *assets, *max_memory;
     int iterations, downscale, threads, seed, init_random, holdout_every;
     float background[3];
     int sh_degree, sh_degree_every;
@@ -42,7 +47,7 @@ typedef struct train_cli {
     float densify_grad, densify_size, split_scale_div, prune_opacity, reset_opacity, prune_world, prune_screen;
     int no_veggie, veggie_start, veggie_dropout;
     float veggie_weight, veggie_rho, veggie_color_weight, veggie_tolerance;
-    int checkpoint_every, eval_every, metrics_every, stop_after, no_eval_images;
+    int checkpoint_every, eval_every, metrics_every, stop_after, no_eval_images, inject_nan_at;
 } train_cli;
 
 static void cli_defaults(train_cli *c) {
@@ -103,6 +108,7 @@ static int build_table(vw_opt *t, train_cli *c) {
         OPT("init-points", 0, VW_OPT_STRING, init_points, "PLY", "start from this point cloud instead of the dataset's", 0, 0),
         OPT("init-random", 0, VW_OPT_INT, init_random, "N", "random points when there is no point cloud (default 100000)", 1, 1e8),
         OPT("max-gaussians", 0, VW_OPT_INT, max_gaussians, "N", "hard cap on the Gaussian count", 1, 2e8),
+        OPT("max-memory", 0, VW_OPT_STRING, max_memory, "SIZE", "memory limit (2G, 512M): caps the Gaussian count, refuses images that do not fit", 0, 0),
         OPT("sh-degree", 0, VW_OPT_INT, sh_degree, "D", "largest SH degree (0..3)", 0, 3),
         OPT("sh-degree-every", 0, VW_OPT_INT, sh_degree_every, "N", "raise the SH degree every N steps", 1, 1e8),
         OPT("ssim-lambda", 0, VW_OPT_FLOAT, ssim_lambda, "W", "weight of 1-SSIM in the loss (0.2)", 0, 1),
@@ -139,6 +145,7 @@ static int build_table(vw_opt *t, train_cli *c) {
         OPT("metrics-every", 0, VW_OPT_INT, metrics_every, "N", "a metrics.csv row every N steps (10)", 1, 1e8),
         OPT("stop-after", 0, VW_OPT_INT, stop_after, "N", "stop with a checkpoint after N steps (resume later)", 0, 1e8),
         OPT("no-eval-images", 0, VW_OPT_FLAG, no_eval_images, NULL, "skip the RUN/eval/*.png side-by-sides", 0, 0),
+        OPT("inject-nan-at", 0, VW_OPT_INT, inject_nan_at, "STEP", "testing aid: poison step STEP's gradient with a NaN (the step is skipped)", 0, 1e8),
     };
     int n = (int)(sizeof opts / sizeof opts[0]);
     memcpy(t, opts, sizeof opts);
@@ -270,6 +277,7 @@ static void to_options(vw_train_options *o, const train_cli *c) {
     o->metrics_every = c->metrics_every;
     o->eval_every = c->eval_every;
     o->stop_after = c->stop_after;
+    o->inject_nan_at = c->inject_nan_at;
 }
 
 static const char *find_resume(int argc, char **argv) {
@@ -314,6 +322,108 @@ static vw_status initial_gaussians(vw_gaussians *g, const train_cli *c, const vw
     vw_rng rng;
     vw_rng_seed(&rng, (uint64_t)c->seed, 0x696e6974ULL /* "init" */);
     return vw_init_random(g, c->init_random, lo, hi, c->init_random, &rng, err);
+}
+
+/* A run killed (SIGKILL, power loss) while writing leaves "<file>.tmp.<pid>" (core/fileio.h) beside
+ * the intact previous file. On resume, remove those of processes that no longer exist. */
+static void remove_stale_temporaries(const char *run) {
+    DIR *d = opendir(run);
+    if (!d) return;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        const char *tmp = strstr(e->d_name, ".tmp.");
+        if (!tmp) continue;
+        char *end;
+        long pid = strtol(tmp + 5, &end, 10);
+        if (*end || pid <= 0 || pid == (long)getpid() || kill((pid_t)pid, 0) == 0 || errno != ESRCH) continue;
+        char path[4096];
+        if (vw_path_join(path, sizeof path, run, e->d_name) == 0 && unlink(path) == 0)
+            fprintf(stderr, "veggie train: removed %s, left by an interrupted write\n", path);
+    }
+    closedir(d);
+}
+
+/* Pixels of every view and of the largest, after downscale f (as the image loader sizes them). */
+static void count_pixels(double *n_px, double *max_px, const vw_scene *scene, int f) {
+    *n_px = *max_px = 0;
+    for (int i = 0; i < scene->n_views; i++) {
+        double px = (double)(scene->views[i].cam.width / f) * (double)(scene->views[i].cam.height / f);
+        *n_px += px;
+        if (px > *max_px) *max_px = px;
+    }
+}
+
+/* --max-memory before loading: the images (float RGB, alpha not counted) and the per-pixel work
+ * must fit, else one message naming what they need and the downscale that would fit. */
+static vw_status check_images_fit(const vw_scene *scene, int f, double limit, vw_error *err) {
+    double n_px, max_px;
+    count_pixels(&n_px, &max_px, scene, f);
+    vw_train_memory m;
+    vw_train_memory_estimate(&m, n_px, 0, max_px, 0);
+    if (m.total <= limit) return VW_OK;
+    char need[32], have[32];
+    vw_format_bytes(need, sizeof need, m.total);
+    vw_format_bytes(have, sizeof have, limit);
+    int g = f;
+    for (int k = 0; k < 8 && m.total > limit; k++) {
+        g *= 2;
+        count_pixels(&n_px, &max_px, scene, g);
+        vw_train_memory_estimate(&m, n_px, 0, max_px, 0);
+    }
+    if (m.total <= limit)
+        return vw_error_set(err, VW_ERR_NOMEM, NULL,
+                            "%d images need %s before any Gaussian, over --max-memory %s; try --downscale %d",
+                            scene->n_views, need, have, g);
+    return vw_error_set(err, VW_ERR_NOMEM, NULL, "%d images need %s before any Gaussian, over --max-memory %s",
+                        scene->n_views, need, have);
+}
+
+/* Prints the estimate for n0 Gaussians and for the cap n_max. */
+static void print_estimate(const vw_image *images, int n_views, int n0, int n_max) {
+    double n_px = 0, max_px = 0;
+    int alpha = 0;
+    for (int i = 0; i < n_views; i++) {
+        double px = (double)images[i].width * images[i].height;
+        n_px += px;
+        if (px > max_px) max_px = px;
+        alpha |= images[i].alpha != NULL;
+    }
+    vw_train_memory a, b;
+    vw_train_memory_estimate(&a, n_px, alpha, max_px, n0);
+    vw_train_memory_estimate(&b, n_px, alpha, max_px, n_max);
+    char s_img[32], s_px[32], s_a[32], s_b[32];
+    vw_format_bytes(s_img, sizeof s_img, a.images);
+    vw_format_bytes(s_px, sizeof s_px, a.pixels + a.base);
+    vw_format_bytes(s_a, sizeof s_a, a.total);
+    vw_format_bytes(s_b, sizeof s_b, b.total);
+    fprintf(stderr,
+            "veggie train: peak memory estimate %s with %d Gaussians, %s at the cap of %d (images %s, %.0f bytes a "
+            "Gaussian, work and program %s)\n",
+            s_a, n0, s_b, n_max, s_img, a.per_gaussian, s_px);
+}
+
+/* The measured peak (resident) against the estimate for the largest count the run reached. */
+static void print_peak(const vw_trainer *t) {
+    struct rusage ru;
+    if (getrusage(RUSAGE_SELF, &ru) != 0) return;
+    int n_max = t->params.n;
+    for (int i = 0; i < t->n_metrics; i++)
+        if (t->metrics[i].n_gaussians > n_max) n_max = t->metrics[i].n_gaussians;
+    double n_px = 0, max_px = 0;
+    int alpha = 0;
+    for (int i = 0; i < t->data.n_views; i++) {
+        double px = (double)t->data.images[i].width * t->data.images[i].height;
+        n_px += px;
+        if (px > max_px) max_px = px;
+        alpha |= t->data.images[i].alpha != NULL;
+    }
+    vw_train_memory m;
+    vw_train_memory_estimate(&m, n_px, alpha, max_px, n_max);
+    char s_rss[32], s_est[32];
+    vw_format_bytes(s_rss, sizeof s_rss, (double)ru.ru_maxrss * 1024.0);
+    vw_format_bytes(s_est, sizeof s_est, m.total);
+    fprintf(stderr, "veggie train: peak resident memory %s; estimate %s for the most Gaussians reached (%d): ratio %.2f\n",
+            s_rss, s_est, n_max, (double)ru.ru_maxrss * 1024.0 / m.total);
 }
 
 static vw_status write_config(const char *run, const vw_opt *table, int n_opts, const char *data,
@@ -415,6 +525,12 @@ int vw_cmd_train(int argc, char **argv) {
         return 2;
     }
     const char *data_path = args.positional[0];
+    double mem_limit = 0;
+    if (c->max_memory && vw_parse_size(&mem_limit, c->max_memory)) {
+        cJSON_Delete(saved);
+        fprintf(stderr, "veggie train: --max-memory %s: not a size (e.g. 2G, 512M, 100000000)\n", c->max_memory);
+        return 2;
+    }
 
     vw_error err;
     vw_scene scene;
@@ -443,6 +559,7 @@ int vw_cmd_train(int argc, char **argv) {
         vw_error_set(&err, VW_ERR_VALUE, data_path, "no images found (%d listed, all missing)", scene.n_listed);
         goto fail;
     }
+    if (mem_limit > 0 && check_images_fit(&scene, c->downscale, mem_limit, &err) != VW_OK) goto fail;
     vw_image_load_options lo = {.downscale = c->downscale, .progress = stderr};
     memcpy(lo.background, c->background, sizeof lo.background);
     images = calloc((size_t)scene.n_views, sizeof *images);
@@ -477,14 +594,42 @@ int vw_cmd_train(int argc, char **argv) {
     o.run_dir = c->output;
     o.progress = stderr;
     o.interrupt = &g_interrupt;
+    if (mem_limit > 0) {
+        double n_px, max_px;
+        int alpha = 0;
+        count_pixels(&n_px, &max_px, &scene, 1); /* the cameras are downscaled by now */
+        for (int i = 0; i < scene.n_views; i++) alpha |= images[i].alpha != NULL;
+        long cap = vw_train_memory_max_gaussians(mem_limit, n_px, alpha, max_px);
+        int n0 = resume ? 0 : init.n;
+        if (cap < n0 || cap < 1) {
+            vw_train_memory m;
+            vw_train_memory_estimate(&m, n_px, alpha, max_px, n0);
+            char need[32];
+            vw_format_bytes(need, sizeof need, m.total);
+            vw_error_set(&err, VW_ERR_NOMEM, NULL, "%d initial Gaussians and the images need %s, over --max-memory %s",
+                         n0, need, c->max_memory);
+            goto fail;
+        }
+        if (cap < c->max_gaussians) {
+            o.densify.max_gaussians = (int)cap;
+            fprintf(stderr, "veggie train: --max-memory %s caps the Gaussian count at %ld\n", c->max_memory, cap);
+        }
+    }
     if (vw_mkdir_p(c->output, &err) != VW_OK) goto fail;
     if (vw_trainer_init(&t, &o, &data, &init, pool, &err) != VW_OK) goto fail;
     if (resume) {
         char path[4096];
         vw_path_join(path, sizeof path, resume, "checkpoint.bin");
+        remove_stale_temporaries(resume);
         if (vw_checkpoint_read(&t, path, &err) != VW_OK) goto fail;
         fprintf(stderr, "veggie train: resuming %s at step %ld with %d Gaussians\n", resume, t.step, t.params.n);
+        if (t.params.n > t.opt.densify.max_gaussians) {
+            vw_error_set(&err, VW_ERR_NOMEM, path, "%d Gaussians, over the cap of %d (--max-memory %s)", t.params.n,
+                         t.opt.densify.max_gaussians, c->max_memory ? c->max_memory : "none");
+            goto fail;
+        }
     }
+    print_estimate(images, scene.n_views, t.params.n, t.opt.densify.max_gaussians);
     if (write_config(c->output, table, n_opts, data_path, &t, init.n, &err) != VW_OK) goto fail;
     fprintf(stderr, "veggie train: %d training views, %d held out, %dx%d, %d Gaussians, extent %.3g, %d threads\n",
             t.n_train, t.n_eval, cams[0].width, cams[0].height, t.params.n, data.extent, vw_pool_threads(pool));
@@ -499,6 +644,7 @@ int vw_cmd_train(int argc, char **argv) {
         goto done;
     }
     if (s != VW_OK) goto fail;
+    print_peak(&t);
     if (t.step < t.opt.iterations) {
         printf("stopped after step %ld of %d; checkpoint in %s\n", t.step, t.opt.iterations, c->output);
         code = 0;

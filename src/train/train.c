@@ -1,6 +1,7 @@
 /* train.c: the training loop (see train.h). */
 #include "train/train.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -148,6 +149,21 @@ static float veggie_term(vw_trainer *t, vw_metrics_row *row) {
     return loss;
 }
 
+/* 1 when every float of x[0..n) is finite. */
+static int all_finite(const float *x, size_t n) {
+    int ok = 1;
+    for (size_t i = 0; i < n; i++) ok &= isfinite(x[i]) != 0;
+    return ok;
+}
+
+/* The step's loss and every gradient (parameters' and screen-space) are finite. */
+static int step_is_finite(const vw_trainer *t, float loss) {
+    if (!isfinite(loss)) return 0;
+    for (int k = 0; k < VW_G_COUNT; k++)
+        if (!all_finite(t->grads.group[k], (size_t)t->grads.n * (size_t)vw_group_width[k])) return 0;
+    return all_finite(t->d_mean2d, (size_t)t->params.n * 2);
+}
+
 vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     double t0 = vw_time_now(), tp = t0;
     double *ph = t->phase_seconds;
@@ -181,7 +197,15 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     memset(&row, 0, sizeof row);
     row.veggie_loss = veggie_term(t, &row);
     PHASE_END(VW_PHASE_VEGGIE);
-    if (t->step < t->opt.densify.stop_step) vw_densify_accumulate(&t->dens, t->d_mean2d, out.radii, cam->width, cam->height);
+    if (t->opt.inject_nan_at > 0 && t->step + 1 == t->opt.inject_nan_at && t->grads.n > 0)
+        vw_sh_dc(&t->grads)[0] = NAN;
+    t->last_skipped = !step_is_finite(t, lv.loss + row.veggie_loss);
+    if (t->last_skipped) {
+        t->n_skipped++;
+        vw_warn("step %ld: non-finite loss or gradient (loss %g); update skipped, parameters and Adam moments kept",
+                t->step + 1, (double)(lv.loss + row.veggie_loss));
+    }
+    if (!t->last_skipped && t->step < t->opt.densify.stop_step) vw_densify_accumulate(&t->dens, t->d_mean2d, out.radii, cam->width, cam->height);
 
     float lr[VW_G_COUNT];
     memcpy(lr, t->opt.lr, sizeof lr);
@@ -189,7 +213,7 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     double ta = vw_time_now();
     ph[VW_PHASE_DENSIFY] += ta - tp;
     tp = ta;
-    vw_adam_step(&t->params, &t->adam, &t->grads, lr, t->pool);
+    if (!t->last_skipped) vw_adam_step(&t->params, &t->adam, &t->grads, lr, t->pool);
     PHASE_END(VW_PHASE_ADAM);
     t->step++;
 
@@ -265,9 +289,12 @@ static vw_status save(const vw_trainer *t, vw_error *err) {
 
 vw_status vw_trainer_run(vw_trainer *t, vw_error *err) {
     vw_progress p;
-    char extra[160];
+    char extra[160] = ""; /* a run resumed at its last step never fills it */
     vw_progress_begin(&p, t->opt.progress, "train", t->opt.iterations, "it");
-    vw_status s = VW_OK;
+    /* work for the current count: after a checkpoint read it may exceed what init sized, and a run
+     * resumed at its last step takes no step (the caller's vw_veggie_step on t->veggie needs it) */
+    vw_status s = grow_work(t, err);
+    if (s != VW_OK) return s;
     while (t->step < t->opt.iterations) {
         if (t->opt.interrupt && *t->opt.interrupt) {
             if ((s = save(t, err)) != VW_OK) return s;

@@ -63,6 +63,8 @@ typedef struct vw_train_options {
     const char *run_dir;  /* checkpoint.bin and metrics.csv go here; NULL: nowhere */
     FILE *progress;       /* NULL: silent */
     const volatile sig_atomic_t *interrupt; /* set by a signal handler: checkpoint and stop */
+    long inject_nan_at;   /* testing aid: > 0 poisons step inject_nan_at's gradient with a NaN (it
+                             must be skipped, see vw_trainer_step); 0 in real runs */
 } vw_train_options;
 
 /* Fills the zeros of o with the defaults. */
@@ -136,6 +138,8 @@ typedef struct vw_trainer {
     vw_raster_tape *tape;
     vw_loss_tape loss_tape;
     vw_metrics_row last; /* the latest step's figures */
+    int last_skipped;    /* the latest step's update was skipped (non-finite loss or gradient) */
+    long n_skipped;      /* skipped updates in this process (not saved) */
     double phase_seconds[VW_PHASE_COUNT];
 } vw_trainer;
 
@@ -144,7 +148,10 @@ vw_status vw_trainer_init(vw_trainer *t, const vw_train_options *o, const vw_tra
                           const vw_gaussians *init, vw_pool *pool, vw_error *err);
 void vw_trainer_free(vw_trainer *t);
 
-/* One training step (t->step advances by one). */
+/* One training step (t->step advances by one). When the loss or any gradient is NaN or infinite
+ * the update is skipped: parameters, Adam moments and densification accumulators stay as the
+ * previous step left them, t->last_skipped is set, one warning goes to vw_warn, and the step still
+ * counts (so the schedule and the RNG go on as in a run without the fault). */
 vw_status vw_trainer_step(vw_trainer *t, vw_error *err);
 
 /* Steps until opt.iterations (or stop_after, or an interrupt: then VW_ERR_INTERRUPTED after a
