@@ -128,6 +128,7 @@ static int same_file(const char *a, const char *b) {
     return same;
 }
 
+
 static int count_in(const char *path, const char *needle) {
     char *text = slurp(path, NULL);
     if (!text) return 0;
@@ -137,7 +138,17 @@ static int count_in(const char *path, const char *needle) {
     return n;
 }
 
-static double g_ref_seconds;
+/* Waits until log holds `count` lines with needle (training began), up to 120 s. */
+static int wait_for(const char *log, const char *needle, int count) {
+    double t0 = vw_time_now();
+    while (count_in(log, needle) < count) {
+        if (vw_time_now() - t0 > 120) return -1;
+        sleep_ms(5);
+    }
+    return 0;
+}
+
+static double g_ref_seconds; /* of the uninterrupted run's training loop (after loading) */
 static double g_ref_psnr;
 
 static void test_make_reference(void) {
@@ -145,11 +156,13 @@ static void test_make_reference(void) {
     snprintf(run, sizeof run, "%s/ref", g_root);
     snprintf(log, sizeof log, "%s/ref.log", g_root);
     train_argv(argv, run, 0, NULL, NULL);
+    pid_t pid = spawn(argv, log);
+    VW_CHECK_INT(wait_for(log, "training views", 1), 0);
     double t0 = vw_time_now();
-    VW_CHECK_INT(run_to_end(argv, log), 0);
+    VW_CHECK_INT(wait_status(pid), 0);
     g_ref_seconds = vw_time_now() - t0;
     g_ref_psnr = eval_psnr(run);
-    printf("  uninterrupted: %.1f s, held-out PSNR %.3f dB\n", g_ref_seconds, g_ref_psnr);
+    printf("  uninterrupted: %.1f s training, held-out PSNR %.3f dB\n", g_ref_seconds, g_ref_psnr);
     VW_CHECK(isfinite(g_ref_psnr) && g_ref_psnr > 10);
     VW_CHECK_INT(count_temporaries(run), 0);
     /* resuming a finished run (its checkpoint is at the last step) rewrites the same outputs; it
@@ -184,8 +197,10 @@ static void test_sigkill_and_resume(void) {
         resumes += started && has_ckpt;
         started = 1;
         pid_t pid = spawn(argv, log);
-        /* a moment between 10 % and 30 % of an uninterrupted run's time (start-up included) */
-        double ms = (0.1 + 0.2 * vw_rng_uniform(&rng)) * g_ref_seconds * 1000;
+        /* once training began (the handler is installed then), 5 % to 18 % of the uninterrupted
+         * run's training time more: so N_KILLS kills fit in one run, checkpoints every 3 steps */
+        VW_CHECK_INT(wait_for(log, "training views", killed + 1), 0);
+        double ms = (0.05 + 0.13 * vw_rng_uniform(&rng)) * g_ref_seconds * 1000;
         sleep_ms(ms);
         kill(pid, SIGKILL);
         int st = wait_status(pid);
@@ -228,8 +243,7 @@ static void test_sigint_saves_and_resumes(void) {
     train_argv(argv, run, 0, NULL, NULL);
     pid_t pid = spawn(argv, log);
     /* wait until training has begun (the handler is installed then), then a little more */
-    double t0 = vw_time_now();
-    while (!count_in(log, "training views") && vw_time_now() - t0 < 60) sleep_ms(10);
+    VW_CHECK_INT(wait_for(log, "training views", 1), 0);
     sleep_ms(0.2 * g_ref_seconds * 1000);
     kill(pid, SIGINT);
     int st = wait_status(pid);
