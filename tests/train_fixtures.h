@@ -22,7 +22,7 @@ typedef struct fixture {
 } fixture;
 
 /* Camera at centre c looking at the origin, world up +z, OpenCV axes. */
-static void fixture_look_at(vw_camera *cam, const double c[3], int size, double focal) {
+static inline void fixture_look_at(vw_camera *cam, const double c[3], int size, double focal) {
     double z[3] = {-c[0], -c[1], -c[2]}, up[3] = {0, 0, 1}, x[3], y[3];
     double n = sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2]);
     for (int a = 0; a < 3; a++) z[a] /= n;
@@ -48,7 +48,7 @@ static void fixture_look_at(vw_camera *cam, const double c[3], int size, double 
 
 /* n_gauss random Gaussians in a ball of radius 0.6, n_views cameras on a tilted ring of radius 3,
  * every 8th view held out. Returns 0 on success. */
-static int fixture_make(fixture *f, int n_gauss, int n_views, int size, uint64_t seed) {
+static inline int fixture_make(fixture *f, int n_gauss, int n_views, int size, uint64_t seed) {
     memset(f, 0, sizeof *f);
     vw_error err;
     vw_rng rng;
@@ -91,7 +91,7 @@ static int fixture_make(fixture *f, int n_gauss, int n_views, int size, uint64_t
 }
 
 /* Initial Gaussians as a point cloud would give them: the true means jittered, grey. */
-static int fixture_init(vw_gaussians *g, const fixture *f, int n, float jitter, uint64_t seed) {
+static inline int fixture_init(vw_gaussians *g, const fixture *f, int n, float jitter, uint64_t seed) {
     vw_rng rng;
     vw_rng_seed(&rng, seed, 7);
     float *xyz = malloc(sizeof(float) * 3 * n);
@@ -104,7 +104,7 @@ static int fixture_init(vw_gaussians *g, const fixture *f, int n, float jitter, 
     return rc;
 }
 
-static void fixture_free(fixture *f) {
+static inline void fixture_free(fixture *f) {
     for (int v = 0; v < f->n_views; v++) free(f->images[v].rgb);
     free(f->images);
     free(f->cams);

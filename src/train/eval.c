@@ -33,8 +33,13 @@ static vw_status write_side_by_side(const char *dir, const char *name, int view,
     /* name may be a path ("test/r_0"): keep its last component */
     const char *base = name ? strrchr(name, '/') : NULL;
     base = base ? base + 1 : name;
-    if (base && *base) snprintf(file, sizeof file, "%03d_%s.png", view, base);
-    else snprintf(file, sizeof file, "%03d.png", view);
+    if (base && *base) {
+        const char *dot = strrchr(base, '.');
+        int len = dot && dot != base ? (int)(dot - base) : (int)strlen(base); /* "0001.jpg" -> "0001" */
+        snprintf(file, sizeof file, "%03d_%.*s.png", view, len, base);
+    } else {
+        snprintf(file, sizeof file, "%03d.png", view);
+    }
     for (char *p = file; *p; p++)
         if (*p == ' ' || *p == '\\') *p = '_';
     vw_path_join(path, sizeof path, dir, file);

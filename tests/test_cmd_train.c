@@ -1,0 +1,173 @@
+/* Tests of `veggie train` (src/cli/cmd_train.c) end to end on a nerfstudio-style dataset the test
+ * writes (the fixture scene, 8 views of 32x32 PNGs, a transforms.json): the run folder's files,
+ * config.json's options, --stop-after then --resume, and bad input (missing data, a broken
+ * checkpoint) failing with one message and a non-zero exit. */
+#include <cJSON.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include "core/fileio.h"
+#include "core/progress.h"
+#include "data/image.h"
+#include "train_fixtures.h"
+#include "vw_test.h"
+
+static char g_data[4096];
+
+/* Writes the fixture as transforms.json (camera-to-world, OpenGL axes) plus images/NNN.png. */
+static int write_dataset(const char *dir, const fixture *f) {
+    vw_error err;
+    char path[4096], images[4096];
+    vw_path_join(images, sizeof images, dir, "images");
+    if (vw_mkdir_p(images, &err) != VW_OK) return -1;
+    cJSON *root = cJSON_CreateObject(), *frames = cJSON_CreateArray();
+    const vw_camera *c0 = &f->cams[0];
+    cJSON_AddNumberToObject(root, "fl_x", c0->fx);
+    cJSON_AddNumberToObject(root, "fl_y", c0->fy);
+    cJSON_AddNumberToObject(root, "cx", c0->cx);
+    cJSON_AddNumberToObject(root, "cy", c0->cy);
+    cJSON_AddNumberToObject(root, "w", c0->width);
+    cJSON_AddNumberToObject(root, "h", c0->height);
+    for (int v = 0; v < f->n_views; v++) {
+        char name[64];
+        snprintf(name, sizeof name, "images/%03d.png", v);
+        vw_path_join(path, sizeof path, dir, name);
+        if (vw_image_write_png(path, &f->images[v], &err) != VW_OK) return -1;
+        const vw_camera *c = &f->cams[v];
+        double m[16] = {0};
+        for (int r = 0; r < 3; r++) {
+            for (int k = 0; k < 3; k++) m[4 * r + k] = c->R[3 * k + r] * (k == 0 ? 1 : -1); /* R^T, y and z flipped */
+            m[4 * r + 3] = -(c->R[r] * c->t[0] + c->R[3 + r] * c->t[1] + c->R[6 + r] * c->t[2]);
+        }
+        m[15] = 1;
+        cJSON *fr = cJSON_CreateObject(), *rows = cJSON_CreateArray();
+        cJSON_AddStringToObject(fr, "file_path", name);
+        for (int r = 0; r < 4; r++) cJSON_AddItemToArray(rows, cJSON_CreateDoubleArray(m + 4 * r, 4));
+        cJSON_AddItemToObject(fr, "transform_matrix", rows);
+        cJSON_AddItemToArray(frames, fr);
+    }
+    cJSON_AddItemToObject(root, "frames", frames);
+    char *text = cJSON_Print(root);
+    cJSON_Delete(root);
+    vw_path_join(path, sizeof path, dir, "transforms.json");
+    int rc = vw_write_file(path, text, strlen(text), &err) == VW_OK ? 0 : -1;
+    free(text);
+    return rc;
+}
+
+/* Runs veggie with args, stderr to errfile; returns the exit code. */
+static int run_veggie(const char *args, const char *errfile) {
+    const char *bin = getenv("VW_VEGGIE");
+    if (!bin) return -1;
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd, "%s %s >/dev/null 2>%s", bin, args, errfile);
+    int st = system(cmd);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* vw_test_tmpdir returns a shared buffer: keep a copy. */
+static const char *tmpdir_copy(char *out, size_t size, const char *name) {
+    const char *d = vw_test_tmpdir(name);
+    if (!d) return NULL;
+    snprintf(out, size, "%s", d);
+    return out;
+}
+
+static int file_has(const char *path, const char *needle) {
+    char *data;
+    size_t n;
+    vw_error err;
+    if (vw_read_file(&data, &n, path, 0, &err) != VW_OK) return 0;
+    int found = strstr(data, needle) != NULL;
+    free(data);
+    return found;
+}
+
+static void test_run_folder(void) {
+    char run_buf[4096];
+    const char *run = tmpdir_copy(run_buf, sizeof run_buf, "test_cmd_train/run");
+    char log_buf[4096];
+    const char *log = tmpdir_copy(log_buf, sizeof log_buf, "test_cmd_train/log");
+    VW_REQUIRE(run && log);
+    char args[8192], errfile[4096], path[4096];
+    vw_path_join(errfile, sizeof errfile, log, "stderr.txt");
+    snprintf(args, sizeof args, "train %s -o %s -n 60 -j 2 --init-random 300 --checkpoint-every 20 --eval-every 30 --seed 3",
+             g_data, run);
+    VW_REQUIRE(run_veggie(args, errfile) == 0);
+    const char *files[] = {"config.json", "metrics.csv", "checkpoint.bin", "splat.ply", "eval.json", "eval/000_000.png"};
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+        vw_path_join(path, sizeof path, run, files[i]);
+        if (!vw_path_is_file(path)) vw_test_fail(__FILE__, __LINE__, "missing %s", path);
+    }
+    vw_path_join(path, sizeof path, run, "config.json");
+    VW_CHECK(file_has(path, "\"iterations\":\t60"));
+    VW_CHECK(file_has(path, "\"densify-grad\""));
+    VW_CHECK(file_has(path, "\"veggie-dropout\":\t\"repeated\""));
+    vw_path_join(path, sizeof path, run, "eval.json");
+    VW_CHECK(file_has(path, "\"mean_psnr\""));
+    VW_CHECK(file_has(path, "\"history\""));
+    vw_path_join(path, sizeof path, run, "metrics.csv");
+    VW_CHECK(file_has(path, "step,seconds,loss"));
+    VW_CHECK(file_has(path, "count_carrot"));
+    vw_path_join(path, sizeof path, run, "splat.ply");
+    VW_CHECK(file_has(path, "property short veggie") || file_has(path, "veggie"));
+}
+
+static void test_stop_and_resume(void) {
+    char run_buf[4096];
+    const char *run = tmpdir_copy(run_buf, sizeof run_buf, "test_cmd_train/resume");
+    char log_buf[4096];
+    const char *log = tmpdir_copy(log_buf, sizeof log_buf, "test_cmd_train/log2");
+    VW_REQUIRE(run && log);
+    char args[8192], errfile[4096], path[4096];
+    vw_path_join(errfile, sizeof errfile, log, "stderr.txt");
+    snprintf(args, sizeof args, "train %s -o %s -n 40 --init-random 200 --no-veggie --stop-after 25", g_data, run);
+    VW_REQUIRE(run_veggie(args, errfile) == 0);
+    vw_path_join(path, sizeof path, run, "splat.ply");
+    VW_CHECK(!vw_path_is_file(path)); /* not finished: no splat yet */
+    snprintf(args, sizeof args, "train %s --resume %s", g_data, run);
+    VW_REQUIRE(run_veggie(args, errfile) == 0);
+    VW_CHECK(file_has(errfile, "resuming"));
+    VW_CHECK(file_has(errfile, "at step 25"));
+    VW_CHECK(vw_path_is_file(path));
+    vw_path_join(path, sizeof path, run, "metrics.csv");
+    VW_CHECK(file_has(path, "\n40,"));
+    /* a damaged checkpoint is refused, naming it */
+    vw_path_join(path, sizeof path, run, "checkpoint.bin");
+    vw_error err;
+    VW_REQUIRE_OK(vw_write_file(path, "junk", 4, &err), &err);
+    VW_CHECK(run_veggie(args, errfile) == 1);
+    VW_CHECK(file_has(errfile, "checkpoint.bin: not a veggie checkpoint"));
+}
+
+static void test_bad_input(void) {
+    char log_buf[4096];
+    const char *log = tmpdir_copy(log_buf, sizeof log_buf, "test_cmd_train/log3");
+    VW_REQUIRE(log);
+    char errfile[4096];
+    vw_path_join(errfile, sizeof errfile, log, "stderr.txt");
+    VW_CHECK(run_veggie("train /nonexistent/scene -o /tmp/vw_never", errfile) == 1);
+    VW_CHECK(file_has(errfile, "/nonexistent/scene"));
+    VW_CHECK(!vw_path_is_dir("/tmp/vw_never"));
+    VW_CHECK(run_veggie("train", errfile) == 2);
+    char args[8192];
+    snprintf(args, sizeof args, "train %s -o %s/x --iterations -5", g_data, log);
+    VW_CHECK(run_veggie(args, errfile) == 2);
+    VW_CHECK(file_has(errfile, "--iterations"));
+}
+
+int main(void) {
+    vw_log_set(NULL, NULL);
+    fixture f;
+    if (fixture_make(&f, 80, 8, 32, 13) != 0) return 1;
+    char dir_buf[4096];
+    const char *dir = tmpdir_copy(dir_buf, sizeof dir_buf, "test_cmd_train/data");
+    if (!dir || write_dataset(dir, &f) != 0) return 1;
+    snprintf(g_data, sizeof g_data, "%s", dir);
+    fixture_free(&f);
+    VW_RUN(test_run_folder);
+    VW_RUN(test_stop_and_resume);
+    VW_RUN(test_bad_input);
+    return vw_test_finish();
+}
