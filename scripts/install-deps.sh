@@ -5,7 +5,7 @@
 set -euo pipefail
 need=(build-essential cmake ninja-build pkg-config libstb-dev libcjson-dev libembree-dev libassimp-dev libgif-dev)
 case "${1:-build}" in
-  test) need+=(clang libclang-rt-14-dev valgrind) ;;
+  test) need+=(chromium clang libclang-rt-14-dev valgrind) ;;  # chromium: the report screenshot test
   bench) need+=(clang libclang-rt-14-dev valgrind time ffmpeg blender python3-numpy) ;;
 esac
 missing=()

@@ -1,10 +1,161 @@
+/* cmd_demo.c: `veggie demo`: the whole pipeline on the built-in sheep, no download.
+ *
+ * Stages, each the ordinary command a user would run (so the demo shows them how):
+ *   1 scene  the sheep rendered by our ray tracer into DIR/scene (transforms_{train,test}.json)
+ *   2 train  veggie train DIR/scene -o DIR/run (with the veggie regularizer)
+ *   3 views  veggie render DIR/run --views dataset: photo | splat | Veggie World on the test views
+ *   4 orbit  veggie render DIR/run: a turntable (PNG frames, GIF, MP4 when ffmpeg is there)
+ *   5 eval   veggie eval DIR/run: splat and Veggie World against the held-out photos
+ *   6 report DIR/run/report.html with the stages' timings
+ */
+#include <stdio.h>
+#include <string.h>
+
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "core/fileio.h"
+#include "core/progress.h"
+#include "demo/dataset.h"
+#include "report/run_report.h"
+
+enum { N_STAGES = 6, MAX_ARGS = 40 };
+
+typedef struct demo_cli {
+    const char *out;
+    int quick, iterations, size, views, frames, threads, no_mp4;
+} demo_cli;
+
+/* The settings of a default and a --quick demo; explicit options override them. */
+typedef struct demo_plan {
+    int n_train, n_test, size, iterations, frames, frame_size, spp;
+} demo_plan;
+
+static const demo_plan DEFAULT_PLAN = {48, 8, 160, 3000, 36, 256, 8};
+static const demo_plan QUICK_PLAN = {16, 4, 96, 300, 12, 128, 4};
+
+typedef struct demo_run {
+    char dir[4096], scene[4200], test_json[4300], run[4200];
+    char threads[16];
+    demo_plan plan;
+    double t_start;
+    int stage;
+} demo_run;
+
+static void stage_begin(demo_run *d, const char *name, const char *what) {
+    char el[32];
+    vw_format_duration(el, sizeof el, vw_time_now() - d->t_start);
+    fprintf(stderr, "\n[%d/%d] %s: %s (%s so far)\n", ++d->stage, N_STAGES, name, what, el);
+}
+
+/* Runs one command with argv, times it into timings.json; returns its exit status. */
+static int stage_command(demo_run *d, const char *name, int (*cmd)(int, char **), char **argv) {
+    int argc = 0;
+    while (argv[argc]) argc++;
+    double t0 = vw_time_now();
+    int rc = cmd(argc, argv);
+    fflush(stdout); /* the command's summary line before the next stage's output */
+    vw_error err;
+    if (rc == 0 && vw_path_is_dir(d->run) && vw_run_timing_add(d->run, name, vw_time_now() - t0, &err) != VW_OK)
+        return vw_cli_fail("demo", err.msg);
+    if (rc != 0) fprintf(stderr, "veggie demo: stage '%s' failed (exit %d); its message is above\n", name, rc);
+    return rc;
+}
+
+static int stage_scene(demo_run *d) {
+    stage_begin(d, "scene", "rendering the built-in sheep from known cameras");
+    vw_demo_dataset_options o = {.n_train = d->plan.n_train, .n_test = d->plan.n_test, .size = d->plan.size,
+                                 .progress = stderr};
+    vw_pool *pool = vw_pool_new(0);
+    vw_error err;
+    double t0 = vw_time_now();
+    vw_status s = pool ? vw_demo_make_dataset(d->scene, &o, pool, &err) : vw_error_set(&err, VW_ERR_NOMEM, NULL, "threads");
+    vw_pool_free(pool);
+    if (s != VW_OK) return vw_cli_fail("demo", err.msg);
+    fprintf(stderr, "wrote %s (%d training and %d test views, %dx%d) in %.1f s\n", d->scene, o.n_train, o.n_test,
+            o.size, o.size, vw_time_now() - t0);
+    return 0;
+}
+
+static int run_demo(demo_run *d, const demo_cli *c) {
+    char iters[16], frames[16], fsize[16], spp[16];
+    snprintf(iters, sizeof iters, "%d", d->plan.iterations);
+    snprintf(frames, sizeof frames, "%d", d->plan.frames);
+    snprintf(fsize, sizeof fsize, "%d", d->plan.frame_size);
+    snprintf(spp, sizeof spp, "%d", d->plan.spp);
+    double t_scene = vw_time_now();
+    if (stage_scene(d)) return 1;
+    t_scene = vw_time_now() - t_scene;
+
+    stage_begin(d, "train", "a Gaussian splat with the veggie regularizer");
+    char *train[] = {"train", d->scene, "-o", d->run, "--iterations", iters, "--background", "1,1,1",
+                     "--threads", d->threads, NULL};
+    if (stage_command(d, "train", vw_cmd_train, train)) return 1;
+    vw_error err;
+    if (vw_run_timing_add(d->run, "scene", t_scene, &err) != VW_OK) return vw_cli_fail("demo", err.msg);
+
+    stage_begin(d, "views", "photo | splat | Veggie World from the test cameras");
+    char *views[] = {"render", d->run, "--views", "dataset", "--data", d->test_json, "--spp", spp,
+                     "--threads", d->threads, NULL};
+    if (stage_command(d, "views", vw_cmd_render, views)) return 1;
+
+    stage_begin(d, "orbit", "a turntable of the Veggie World");
+    char *orbit[MAX_ARGS] = {"render", d->run, "--data", d->scene, "--frames", frames, "--width", fsize, "--height",
+                             fsize, "--spp", spp, "--gif", "--threads", d->threads};
+    if (!c->no_mp4) orbit[15] = "--mp4";
+    if (stage_command(d, "orbit", vw_cmd_render, orbit)) return 1;
+
+    stage_begin(d, "eval", "splat and Veggie World against the held-out photos");
+    char *eval[] = {"eval", d->run, "--spp", spp, "--threads", d->threads, NULL};
+    if (stage_command(d, "eval", vw_cmd_eval, eval)) return 1;
+
+    stage_begin(d, "report", "report.html");
+    if (vw_run_timing_add(d->run, "total", vw_time_now() - d->t_start, &err) != VW_OK ||
+        vw_run_report_write(d->run, &err) != VW_OK)
+        return vw_cli_fail("demo", err.msg);
+    char el[32];
+    vw_format_duration(el, sizeof el, vw_time_now() - d->t_start);
+    printf("demo done in %s: open %s/report.html (turntable: %s/render/turntable.gif)\n", el, d->run, d->run);
+    return 0;
+}
+
+static int plan_demo(demo_run *d, const demo_cli *c) {
+    memset(d, 0, sizeof *d);
+    d->plan = c->quick ? QUICK_PLAN : DEFAULT_PLAN;
+    if (c->iterations) d->plan.iterations = c->iterations;
+    if (c->size) d->plan.size = c->size;
+    if (c->views) d->plan.n_train = c->views;
+    if (c->frames) d->plan.frames = c->frames;
+    snprintf(d->threads, sizeof d->threads, "%d", c->threads);
+    snprintf(d->dir, sizeof d->dir, "%s", c->out);
+    vw_path_join(d->scene, sizeof d->scene, d->dir, "scene");
+    vw_path_join(d->test_json, sizeof d->test_json, d->scene, "transforms_test.json");
+    vw_path_join(d->run, sizeof d->run, d->dir, "run");
+    vw_error err;
+    if (vw_mkdir_p(d->dir, &err) != VW_OK) return vw_cli_fail("demo", err.msg);
+    d->t_start = vw_time_now();
+    return 0;
+}
 
 int vw_cmd_demo(int argc, char **argv) {
-    static const vw_cmd_spec spec = {"demo", "[options]", "Not available yet: the demo (issue 6).", NULL, 0, 0, VW_ARGS_MAX_POSITIONAL};
+    demo_cli c = {.out = "demo-run"};
+    const vw_opt opts[] = {
+        {"output", 'o', VW_OPT_STRING, &c.out, "DIR", "where the scene and the run go (default demo-run)", 0, 0, NULL},
+        {"quick", 0, VW_OPT_FLAG, &c.quick, NULL, "a sub-minute version: fewer, smaller views and steps", 0, 0, NULL},
+        {"iterations", 0, VW_OPT_INT, &c.iterations, "N", "training steps (default 3000; quick 300)", 1, 1e7, NULL},
+        {"size", 0, VW_OPT_INT, &c.size, "PX", "photo size (default 160; quick 96)", 16, 4096, NULL},
+        {"views", 0, VW_OPT_INT, &c.views, "N", "training views (default 48; quick 16)", 2, 10000, NULL},
+        {"frames", 0, VW_OPT_INT, &c.frames, "N", "turntable frames (default 36; quick 12)", 2, 10000, NULL},
+        {"threads", 0, VW_OPT_INT, &c.threads, "N", "threads (default: all cores)", 0, 1024, NULL},
+        {"no-mp4", 0, VW_OPT_FLAG, &c.no_mp4, NULL, "skip the MP4 even when ffmpeg is installed", 0, 0, NULL},
+    };
+    const vw_cmd_spec spec = {"demo", "[-o DIR] [options]",
+                              "The whole pipeline on a built-in scene (a sheep made and rendered by our own code): "
+                              "scene, training with the veggie regularizer, views, turntable, evaluation, report.",
+                              opts, (int)(sizeof opts / sizeof opts[0]), 0, 0};
     vw_args args;
     int rc = vw_args_parse(&args, &spec, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
-    return vw_cli_not_yet("demo", "the demo (issue 6)");
+    demo_run d;
+    if (plan_demo(&d, &c)) return 1;
+    return run_demo(&d, &c);
 }

@@ -21,6 +21,7 @@
 #include "data/image.h"
 #include "data/scene.h"
 #include "data/splat_ply.h"
+#include "train/dataset.h"
 #include "train/eval.h"
 #include "train/init.h"
 #include "train/memory.h"
@@ -70,7 +71,7 @@ static void cli_defaults(train_cli *c) {
     c->lr_sh_rest = o.lr[VW_G_SH_REST];
     const vw_densify_options *d = &o.densify;
     c->densify_from = d->start_step;
-    c->densify_until = d->stop_step;
+    c->densify_until = 0; /* 0: resolved from --iterations (half the run, at most 15000) */
     c->densify_every = d->refine_every;
     c->reset_every = d->reset_every;
     c->prune_screen_until = d->stop_screen_size_at;
@@ -120,7 +121,7 @@ static int build_table(vw_opt *t, train_cli *c) {
         OPT("lr-sh-dc", 0, VW_OPT_FLOAT, lr_sh_dc, "LR", "SH degree-0 rate (0.0025)", 0, 10),
         OPT("lr-sh-rest", 0, VW_OPT_FLOAT, lr_sh_rest, "LR", "higher SH rate (0.000125)", 0, 10),
         OPT("densify-from", 0, VW_OPT_INT, densify_from, "STEP", "first refinement after this step (500)", 0, 1e8),
-        OPT("densify-until", 0, VW_OPT_INT, densify_until, "STEP", "last refinement step (15000; -1: never densify)", -1, 1e8),
+        OPT("densify-until", 0, VW_OPT_INT, densify_until, "STEP", "last refinement step (half the iterations, at most 15000; -1: never densify)", -1, 1e8),
         OPT("densify-every", 0, VW_OPT_INT, densify_every, "N", "steps between refinements (100)", 1, 1e8),
         OPT("densify-grad", 0, VW_OPT_FLOAT, densify_grad, "G", "mean screen-space gradient threshold (0.0002)", 0, 1),
         OPT("densify-size", 0, VW_OPT_FLOAT, densify_size, "F", "clone at or below F x extent, split above (0.01)", 0, 10),
@@ -378,6 +379,16 @@ static vw_status check_images_fit(const vw_scene *scene, int f, double limit, vw
                         scene->n_views, need, have);
 }
 
+typedef struct fit_check {
+    int downscale;
+    double limit;
+} fit_check;
+
+static vw_status images_fit(const vw_scene *scene, void *user, vw_error *err) {
+    const fit_check *f = user;
+    return check_images_fit(scene, f->downscale, f->limit, err);
+}
+
 /* Prints the estimate for n0 Gaussians and for the cap n_max. */
 static void print_estimate(const vw_image *images, int n_views, int n0, int n_max) {
     double n_px = 0, max_px = 0;
@@ -439,6 +450,7 @@ static vw_status write_config(const char *run, const vw_opt *table, int n_opts, 
     cJSON_AddNumberToObject(r, "width", t->data.cams[0].width);
     cJSON_AddNumberToObject(r, "height", t->data.cams[0].height);
     cJSON_AddNumberToObject(r, "veggie_lambda", t->opt.veggie.lambda);
+    cJSON_AddNumberToObject(r, "densify_until", t->opt.densify.stop_step);
     cJSON_AddNumberToObject(r, "adam_beta1", t->adam.beta1);
     cJSON_AddNumberToObject(r, "adam_beta2", t->adam.beta2);
     cJSON_AddNumberToObject(r, "adam_eps", t->adam.eps);
@@ -533,18 +545,14 @@ int vw_cmd_train(int argc, char **argv) {
     }
 
     vw_error err;
-    vw_scene scene;
-    memset(&scene, 0, sizeof scene);
-    vw_image *images = NULL;
+    vw_dataset ds;
+    memset(&ds, 0, sizeof ds);
     vw_catalog catalog;
     memset(&catalog, 0, sizeof catalog);
     vw_gaussians init;
     memset(&init, 0, sizeof init);
     vw_trainer t;
     memset(&t, 0, sizeof t);
-    vw_split *split = NULL;
-    const char **names = NULL;
-    vw_camera *cams = NULL;
     vw_eval_result ev;
     memset(&ev, 0, sizeof ev);
     int code = 1;
@@ -553,40 +561,20 @@ int vw_cmd_train(int argc, char **argv) {
         vw_cli_fail("train", "cannot start the threads");
         goto done;
     }
-    vw_scene_options so = {.holdout_every = c->holdout_every};
-    if (vw_scene_load(&scene, data_path, &so, &err) != VW_OK) goto fail;
-    if (scene.n_views == 0) {
-        vw_error_set(&err, VW_ERR_VALUE, data_path, "no images found (%d listed, all missing)", scene.n_listed);
-        goto fail;
-    }
-    if (mem_limit > 0 && check_images_fit(&scene, c->downscale, mem_limit, &err) != VW_OK) goto fail;
-    vw_image_load_options lo = {.downscale = c->downscale, .progress = stderr};
-    memcpy(lo.background, c->background, sizeof lo.background);
-    images = calloc((size_t)scene.n_views, sizeof *images);
-    split = calloc((size_t)scene.n_views, sizeof *split);
-    names = calloc((size_t)scene.n_views, sizeof *names);
-    if (!images || !split || !names) {
-        vw_error_set(&err, VW_ERR_NOMEM, NULL, "cannot allocate %d views", scene.n_views);
-        goto fail;
-    }
-    if (vw_images_load(images, &scene, &lo, pool, &err) != VW_OK) goto fail;
-    cams = calloc((size_t)scene.n_views, sizeof *cams);
-    if (!cams) {
-        vw_error_set(&err, VW_ERR_NOMEM, NULL, "cannot allocate %d cameras", scene.n_views);
-        goto fail;
-    }
-    for (int i = 0; i < scene.n_views; i++) {
-        cams[i] = scene.views[i].cam;
-        split[i] = scene.views[i].split;
-        names[i] = scene.views[i].name;
-    }
-    vw_train_data data = {scene.n_views, cams, images, split, names, (float)vw_scene_extent(&scene)};
+    fit_check fit = {c->downscale, mem_limit};
+    vw_dataset_options dso = {.holdout_every = c->holdout_every, .downscale = c->downscale, .progress = stderr,
+                              .before_images = mem_limit > 0 ? images_fit : NULL, .user = &fit};
+    memcpy(dso.background, c->background, sizeof dso.background);
+    if (vw_dataset_load(&ds, data_path, &dso, pool, &err) != VW_OK) goto fail;
+    const vw_scene *scene = &ds.scene;
+    const vw_camera *cams = ds.cams;
+    vw_train_data data = ds.data;
 
     if (!c->no_veggie) {
         vw_status s = c->assets ? vw_catalog_load_assets(&catalog, c->assets, &err) : vw_catalog_builtin(&catalog, &err);
         if (s != VW_OK) goto fail;
     }
-    if (!resume && initial_gaussians(&init, c, &scene, &err) != VW_OK) goto fail;
+    if (!resume && initial_gaussians(&init, c, scene, &err) != VW_OK) goto fail;
     if (resume && vw_gaussians_init(&init, 0, 1, &err) != VW_OK) goto fail;
     vw_train_options o;
     to_options(&o, c);
@@ -597,8 +585,8 @@ int vw_cmd_train(int argc, char **argv) {
     if (mem_limit > 0) {
         double n_px, max_px;
         int alpha = 0;
-        count_pixels(&n_px, &max_px, &scene, 1); /* the cameras are downscaled by now */
-        for (int i = 0; i < scene.n_views; i++) alpha |= images[i].alpha != NULL;
+        count_pixels(&n_px, &max_px, scene, 1); /* the cameras are downscaled by now */
+        for (int i = 0; i < scene->n_views; i++) alpha |= ds.images[i].alpha != NULL;
         long cap = vw_train_memory_max_gaussians(mem_limit, n_px, alpha, max_px);
         int n0 = resume ? 0 : init.n;
         if (cap < n0 || cap < 1) {
@@ -629,7 +617,7 @@ int vw_cmd_train(int argc, char **argv) {
             goto fail;
         }
     }
-    print_estimate(images, scene.n_views, t.params.n, t.opt.densify.max_gaussians);
+    print_estimate(ds.images, scene->n_views, t.params.n, t.opt.densify.max_gaussians);
     if (write_config(c->output, table, n_opts, data_path, &t, init.n, &err) != VW_OK) goto fail;
     fprintf(stderr, "veggie train: %d training views, %d held out, %dx%d, %d Gaussians, extent %.3g, %d threads\n",
             t.n_train, t.n_eval, cams[0].width, cams[0].height, t.params.n, data.extent, vw_pool_threads(pool));
@@ -662,17 +650,11 @@ int vw_cmd_train(int argc, char **argv) {
 fail:
     fail_err(&err);
 done:
-    free(cams);
     vw_eval_result_free(&ev);
     vw_trainer_free(&t);
     vw_gaussians_free(&init);
     if (catalog.items) vw_catalog_free(&catalog);
-    if (images)
-        for (int i = 0; i < scene.n_views; i++) vw_image_free(&images[i]);
-    free(images);
-    free(split);
-    free(names);
-    vw_scene_free(&scene);
+    vw_dataset_free(&ds);
     vw_pool_free(pool);
     cJSON_Delete(saved);
     return code;

@@ -66,10 +66,13 @@ static vw_status write_panel(const vw_world_eval_input *in, int i, const float *
             for (int k = 0; k < 3; k++)
                 for (int ch = 0; ch < 3; ch++)
                     w->panel[3 * ((size_t)y * 3 * W + (size_t)k * W + x) + ch] = to8(panels[k][3 * ((size_t)y * W + x) + ch]);
+    /* the view's file stem: "./test/r_3.png" -> "r_3.png" */
+    const char *full = in->names && in->names[i] ? in->names[i] : "view", *slash = strrchr(full, '/');
     char name[512], path[4700];
-    snprintf(name, sizeof name, "%s.png", in->names && in->names[i] ? in->names[i] : "view");
-    for (char *p = name; *p; p++)
-        if (*p == '/') *p = '_';
+    snprintf(name, sizeof name, "%s", slash ? slash + 1 : full);
+    char *dot = strrchr(name, '.');
+    if (dot && dot != name) *dot = 0;
+    strncat(name, ".png", sizeof name - strlen(name) - 1);
     vw_path_join(path, sizeof path, in->png_dir, name);
     return vw_png_write_u8(path, w->panel, 3 * W, H, 3, err);
 }

@@ -26,6 +26,10 @@ void vw_train_options_resolve(vw_train_options *o) {
     for (int k = 0; k < VW_G_COUNT; k++)
         if (o->lr[k] == 0) o->lr[k] = lr_default[k];
     if (o->lr_means_final == 0) o->lr_means_final = VW_LR_MEANS_FINAL;
+    /* 3DGS refines (and resets opacities) during the first half of its 30000 steps: a shorter run
+     * keeps that proportion, or a reset on its last step would leave every opacity at the reset
+     * value (a 3000-step demo lost 8 dB to that). */
+    if (o->densify.stop_step == 0 && o->iterations / 2 < VW_DENSIFY_STOP) o->densify.stop_step = o->iterations / 2;
     vw_densify_options_resolve(&o->densify);
     static const vw_veggie_options zero_veggie;
     if (memcmp(&o->veggie, &zero_veggie, sizeof zero_veggie) == 0) vw_veggie_options_default(&o->veggie);
