@@ -6,6 +6,7 @@
  *
  *   bench_render [--sizes 1000,10000,100000,1000000] [--spp 16] [--res 512] [--threads 0]
  *                [--full] (also every pixel at all samples) [--turntable FRAMES] (1080p frames of 1M)
+ *                [--shadow-rays N] [--ao-rays N] (decoupled shading budgets, render.h)
  *                [--export DIR] (writes DIR/<N>/instances.ply, prototypes/, build_scene.py for
  *                bench/bench_blender.sh to render the same worlds in Blender)
  */
@@ -108,7 +109,7 @@ static int bench_world(vw_world *w, const vw_catalog *c, int n) {
 }
 
 typedef struct bench_opts {
-    int spp, res, threads, full, turntable;
+    int spp, res, threads, full, turntable, shadow_rays, ao_rays;
     const char *export_dir;
 } bench_opts;
 
@@ -144,6 +145,7 @@ static int bench_one(int n, const bench_opts *o) {
     uint8_t *rgb = malloc((size_t)o->res * o->res * 3);
     for (int pass = 0; pass < (o->full ? 2 : 1); pass++) {
         vw_render_options ro = {.spp = o->spp, .adaptive = pass ? -1 : 1, .up = {0, 0, 1}};
+        ro.shadow_rays = o->shadow_rays, ro.ao_rays = o->ao_rays;
         if (pass) ro.shadow_rays = ro.ao_rays = -1;
         vw_render_stats st;
         double c1 = cpu_s();
@@ -202,7 +204,7 @@ static int bench_one(int n, const bench_opts *o) {
 }
 
 int main(int argc, char **argv) {
-    bench_opts o = {16, 512, 0, 0, 0, NULL};
+    bench_opts o = {16, 512, 0, 0, 0, 0, 0, NULL};
     const char *sizes = "1000,10000,100000,1000000";
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -212,10 +214,12 @@ int main(int argc, char **argv) {
         else if (v && !strcmp(a, "--res")) o.res = atoi(v), i++;
         else if (v && !strcmp(a, "--threads")) o.threads = atoi(v), i++;
         else if (v && !strcmp(a, "--turntable")) o.turntable = atoi(v), i++;
+        else if (v && !strcmp(a, "--shadow-rays")) o.shadow_rays = atoi(v), i++;
+        else if (v && !strcmp(a, "--ao-rays")) o.ao_rays = atoi(v), i++;
         else if (v && !strcmp(a, "--export")) o.export_dir = v, i++;
         else {
             fprintf(stderr, "usage: bench_render [--sizes N,N,..] [--spp 16] [--res 512] [--threads 0] [--full] "
-                            "[--turntable FRAMES] [--export DIR]\n");
+                            "[--turntable FRAMES] [--shadow-rays N] [--ao-rays N] [--export DIR]\n");
             return 2;
         }
     }
