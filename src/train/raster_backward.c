@@ -34,10 +34,10 @@ typedef struct bwd_ctx {
 
 enum { ACC_MX, ACC_MY, ACC_A, ACC_B, ACC_C, ACC_OP, ACC_R, ACC_G, ACC_B_, ACC_COUNT };
 
-/* The forward's walk in reverse, 4 pixels a vector with the same kernels (raster_simd.h); each
- * Gaussian's gradients are summed in 4-lane accumulators over its rows, then across the lanes, in a
+/* The forward's walk in reverse, 8 pixels a vector with the same kernels (raster_simd.h); each
+ * Gaussian's gradients are summed in 8-lane accumulators over its rows, then across the lanes, in a
  * fixed order. */
-static void composite_backward_task(void *p, int tile, int thread) {
+VW__SIMD_CLONES static void composite_backward_task(void *p, int tile, int thread) {
     const bwd_ctx *ctx = p;
     const vw_raster_tape *t = ctx->t;
     float *partial = t->work->partial;
@@ -45,21 +45,21 @@ static void composite_backward_task(void *p, int tile, int thread) {
     int x1 = x0 + VW_TILE_SIZE < t->width ? x0 + VW_TILE_SIZE : t->width;
     int y1 = y0 + VW_TILE_SIZE < t->height ? y0 + VW_TILE_SIZE : t->height;
     int start = t->tile_start[tile];
-    enum { NV = TILE_PX / VW__V4 };
-    vw__v4f T[NV], S[NV], Q[NV], G0[NV], G1[NV], G2[NV], pxc[VW__ROW_VECS];
-    vw__v4i last[NV];
+    enum { NV = TILE_PX / VW__LANES };
+    vw__vf T[NV], S[NV], Q[NV], G0[NV], G1[NV], G2[NV], pxc[VW__ROW_VECS];
+    vw__vi last[NV];
     for (int v = 0; v < VW__ROW_VECS; v++)
-        for (int l = 0; l < VW__V4; l++) pxc[v][l] = (float)(x0 + VW__V4 * v + l) + 0.5f;
+        for (int l = 0; l < VW__LANES; l++) pxc[v][l] = (float)(x0 + VW__LANES * v + l) + 0.5f;
     for (int i = 0; i < NV; i++) {
-        T[i] = vw__v4f_set1(1.0f);
-        S[i] = Q[i] = G0[i] = G1[i] = G2[i] = vw__v4f_set1(0.0f);
-        last[i] = vw__v4i_set1(0);
+        T[i] = vw__vf_set1(1.0f);
+        S[i] = Q[i] = G0[i] = G1[i] = G2[i] = vw__vf_set1(0.0f);
+        last[i] = vw__vi_set1(0);
     }
     int jmax = 0, row_last[VW_TILE_SIZE] = {0}; /* the largest n_contrib of each row */
     const float *bg = t->settings.background;
     for (int y = y0; y < y1; y++)
         for (int x = x0; x < x1; x++) {
-            int q = (y - y0) * VW_TILE_SIZE + (x - x0), i = q / VW__V4, l = q % VW__V4;
+            int q = (y - y0) * VW_TILE_SIZE + (x - x0), i = q / VW__LANES, l = q % VW__LANES;
             size_t o = (size_t)y * t->width + x;
             float Tf = t->final_T[o];
             const float *g = ctx->d_rgb + 3 * o;
@@ -70,35 +70,35 @@ static void composite_backward_task(void *p, int tile, int thread) {
             if (t->n_contrib[o] > row_last[y - y0]) row_last[y - y0] = t->n_contrib[o];
             if (t->n_contrib[o] > jmax) jmax = t->n_contrib[o];
         }
-    const vw__v4f zero = vw__v4f_set1(0.0f);
+    const vw__vf zero = vw__vf_set1(0.0f);
     for (int j = jmax - 1; j >= 0; j--) {
         if (j >= VW__PREFETCH_AHEAD) __builtin_prefetch(t->splat + t->tile_ids[start + j - VW__PREFETCH_AHEAD]);
         const vw__splat sp = t->splat[t->tile_ids[start + j]];
-        vw__v4f acc[ACC_COUNT];
+        vw__vf acc[ACC_COUNT];
         for (int a = 0; a < ACC_COUNT; a++) acc[a] = zero;
         int ax, bx, ay, by;
         vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
         vw__pixel_span(&ax, &bx, sp.mx, sp.ext_x, x0, x1);
-        int v0 = (ax - x0) / VW__V4, v1 = (bx - x0 + VW__V4 - 1) / VW__V4;
-        vw__v4i jv = vw__v4i_set1(j);
+        int v0 = (ax - x0) / VW__LANES, v1 = (bx - x0 + VW__LANES - 1) / VW__LANES;
+        vw__vi jv = vw__vi_set1(j);
         for (int y = ay; y < by; y++) {
             if (j >= row_last[y - y0]) continue; /* no pixel of the row reaches this far back */
             float dy = sp.my - ((float)y + 0.5f);
             for (int v = v0; v < v1; v++) {
                 int i = (y - y0) * VW__ROW_VECS + v;
-                vw__v4_splat s = vw__v4_eval(sp.mx, dy, sp.ca, sp.cb, sp.cc, sp.opacity, pxc[v]);
-                vw__v4i valid = (jv < last[i]) & vw__v4_passes(&s);
-                vw__v4f inv_one_minus = 1.0f / (1.0f - s.alpha); /* alpha <= 0.99 */
-                vw__v4f Ti = T[i] * inv_one_minus;
-                vw__v4f cgk = sp.r * G0[i] + sp.g * G1[i] + sp.b * G2[i];
-                vw__v4f d_alpha = Ti * cgk - (S[i] + Q[i]) * inv_one_minus;
-                vw__v4f w = vw__v4f_select(valid, s.alpha * Ti, zero);
+                vw__vsplat s = vw__veval(sp.mx, dy, sp.ca, sp.cb, sp.cc, sp.opacity, pxc[v]);
+                vw__vi valid = (jv < last[i]) & vw__vpasses(&s);
+                vw__vf inv_one_minus = 1.0f / (1.0f - s.alpha); /* alpha <= 0.99 */
+                vw__vf Ti = T[i] * inv_one_minus;
+                vw__vf cgk = sp.r * G0[i] + sp.g * G1[i] + sp.b * G2[i];
+                vw__vf d_alpha = Ti * cgk - (S[i] + Q[i]) * inv_one_minus;
+                vw__vf w = vw__vf_select(valid, s.alpha * Ti, zero);
                 S[i] += w * cgk; /* w = 0 leaves S as it was */
-                T[i] = vw__v4f_select(valid, Ti, T[i]);
+                T[i] = vw__vf_select(valid, Ti, T[i]);
                 acc[ACC_R] += w * G0[i], acc[ACC_G] += w * G1[i], acc[ACC_B_] += w * G2[i];
-                vw__v4i unclamped = valid & (s.raw < VW_ALPHA_MAX);
-                vw__v4f d_power = vw__v4f_select(unclamped, d_alpha * s.alpha, zero);
-                acc[ACC_OP] += vw__v4f_select(unclamped, s.vis * d_alpha, zero);
+                vw__vi unclamped = valid & (s.raw < VW_ALPHA_MAX);
+                vw__vf d_power = vw__vf_select(unclamped, d_alpha * s.alpha, zero);
+                acc[ACC_OP] += vw__vf_select(unclamped, s.vis * d_alpha, zero);
                 acc[ACC_MX] -= d_power * (sp.ca * s.dx + sp.cb * dy);
                 acc[ACC_MY] -= d_power * (sp.cc * dy + sp.cb * s.dx);
                 acc[ACC_A] -= 0.5f * d_power * s.dx * s.dx;
@@ -107,12 +107,12 @@ static void composite_backward_task(void *p, int tile, int thread) {
             }
         }
         float *slot = partial + (size_t)(start + j) * VW__P_COUNT;
-        slot[VW__P_MEAN2D_X] = vw__v4f_hsum(acc[ACC_MX]), slot[VW__P_MEAN2D_Y] = vw__v4f_hsum(acc[ACC_MY]);
-        slot[VW__P_CONIC_A] = vw__v4f_hsum(acc[ACC_A]), slot[VW__P_CONIC_B] = vw__v4f_hsum(acc[ACC_B]);
-        slot[VW__P_CONIC_C] = vw__v4f_hsum(acc[ACC_C]);
-        slot[VW__P_OPACITY] = vw__v4f_hsum(acc[ACC_OP]);
-        slot[VW__P_COLOR_R] = vw__v4f_hsum(acc[ACC_R]), slot[VW__P_COLOR_G] = vw__v4f_hsum(acc[ACC_G]);
-        slot[VW__P_COLOR_B] = vw__v4f_hsum(acc[ACC_B_]);
+        slot[VW__P_MEAN2D_X] = vw__vf_hsum(acc[ACC_MX]), slot[VW__P_MEAN2D_Y] = vw__vf_hsum(acc[ACC_MY]);
+        slot[VW__P_CONIC_A] = vw__vf_hsum(acc[ACC_A]), slot[VW__P_CONIC_B] = vw__vf_hsum(acc[ACC_B]);
+        slot[VW__P_CONIC_C] = vw__vf_hsum(acc[ACC_C]);
+        slot[VW__P_OPACITY] = vw__vf_hsum(acc[ACC_OP]);
+        slot[VW__P_COLOR_R] = vw__vf_hsum(acc[ACC_R]), slot[VW__P_COLOR_G] = vw__vf_hsum(acc[ACC_G]);
+        slot[VW__P_COLOR_B] = vw__vf_hsum(acc[ACC_B_]);
     }
 }
 

@@ -239,22 +239,22 @@ static void bin_cursors(vw_raster_tape *t) {
  * that touch its alpha box (pixels outside the box fail the alpha rule anyway, so this only saves
  * work), with masks instead of branches inside a vector; rows whose pixels all stopped are
  * skipped. Pixels outside the image start dead. */
-static void composite_task(void *p, int tile, int thread) {
+VW__SIMD_CLONES static void composite_task(void *p, int tile, int thread) {
     vw_raster_tape *t = p;
     int x0 = (tile % t->tiles_x) * VW_TILE_SIZE, y0 = (tile / t->tiles_x) * VW_TILE_SIZE;
     int x1 = x0 + VW_TILE_SIZE < t->width ? x0 + VW_TILE_SIZE : t->width;
     int y1 = y0 + VW_TILE_SIZE < t->height ? y0 + VW_TILE_SIZE : t->height;
-    enum { NV = TILE_PX / VW__V4 };
-    vw__v4f T[NV], cr[NV], cg[NV], cb[NV], dep[NV], pxc[VW__ROW_VECS];
-    vw__v4i last[NV], alive[NV];
+    enum { NV = TILE_PX / VW__LANES };
+    vw__vf T[NV], cr[NV], cg[NV], cb[NV], dep[NV], pxc[VW__ROW_VECS];
+    vw__vi last[NV], alive[NV];
     for (int v = 0; v < VW__ROW_VECS; v++)
-        for (int l = 0; l < VW__V4; l++) pxc[v][l] = (float)(x0 + VW__V4 * v + l) + 0.5f;
+        for (int l = 0; l < VW__LANES; l++) pxc[v][l] = (float)(x0 + VW__LANES * v + l) + 0.5f;
     for (int i = 0; i < NV; i++) {
-        T[i] = vw__v4f_set1(1.0f);
-        cr[i] = cg[i] = cb[i] = dep[i] = vw__v4f_set1(0.0f);
-        last[i] = vw__v4i_set1(0);
-        for (int l = 0; l < VW__V4; l++) {
-            int q = VW__V4 * i + l, x = x0 + q % VW_TILE_SIZE, y = y0 + q / VW_TILE_SIZE;
+        T[i] = vw__vf_set1(1.0f);
+        cr[i] = cg[i] = cb[i] = dep[i] = vw__vf_set1(0.0f);
+        last[i] = vw__vi_set1(0);
+        for (int l = 0; l < VW__LANES; l++) {
+            int q = VW__LANES * i + l, x = x0 + q % VW_TILE_SIZE, y = y0 + q / VW_TILE_SIZE;
             alive[i][l] = x < x1 && y < y1 ? -1 : 0;
         }
     }
@@ -268,28 +268,28 @@ static void composite_task(void *p, int tile, int thread) {
         int ax, bx, ay, by;
         vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
         vw__pixel_span(&ax, &bx, sp.mx, sp.ext_x, x0, x1);
-        int v0 = (ax - x0) / VW__V4, v1 = (bx - x0 + VW__V4 - 1) / VW__V4; /* vectors touching the box */
-        vw__v4i idx = vw__v4i_set1(j - start + 1);
+        int v0 = (ax - x0) / VW__LANES, v1 = (bx - x0 + VW__LANES - 1) / VW__LANES; /* vectors touching the box */
+        vw__vi idx = vw__vi_set1(j - start + 1);
         for (int y = ay; y < by; y++) {
             int r = y - y0;
             if (!row_alive[r]) continue;
             float dy = sp.my - ((float)y + 0.5f);
-            vw__v4i stopped = vw__v4i_set1(0);
+            vw__vi stopped = vw__vi_set1(0);
             for (int v = v0; v < v1; v++) {
                 int i = r * VW__ROW_VECS + v;
-                vw__v4_splat s = vw__v4_eval(sp.mx, dy, sp.ca, sp.cb, sp.cc, sp.opacity, pxc[v]);
-                vw__v4f next_T = T[i] * (1.0f - s.alpha);
-                vw__v4i valid = alive[i] & vw__v4_passes(&s);
-                vw__v4i stop = valid & (next_T < VW_T_MIN);
-                vw__v4i take = valid & ~stop;
-                vw__v4f w = vw__v4f_select(take, s.alpha * T[i], vw__v4f_set1(0.0f));
+                vw__vsplat s = vw__veval(sp.mx, dy, sp.ca, sp.cb, sp.cc, sp.opacity, pxc[v]);
+                vw__vf next_T = T[i] * (1.0f - s.alpha);
+                vw__vi valid = alive[i] & vw__vpasses(&s);
+                vw__vi stop = valid & (next_T < VW_T_MIN);
+                vw__vi take = valid & ~stop;
+                vw__vf w = vw__vf_select(take, s.alpha * T[i], vw__vf_set1(0.0f));
                 cr[i] += w * sp.r, cg[i] += w * sp.g, cb[i] += w * sp.b, dep[i] += w * sp.depth;
-                T[i] = vw__v4f_select(take, next_T, T[i]);
-                last[i] = vw__v4i_select(take, idx, last[i]);
+                T[i] = vw__vf_select(take, next_T, T[i]);
+                last[i] = vw__vi_select(take, idx, last[i]);
                 alive[i] &= ~stop;
                 stopped += stop; /* -1 per stopped lane */
             }
-            int n_stopped = vw__v4i_hsum(stopped);
+            int n_stopped = vw__vi_hsum(stopped);
             row_alive[r] += n_stopped;
             active += n_stopped;
         }
@@ -298,7 +298,7 @@ static void composite_task(void *p, int tile, int thread) {
     int tile_last = 0;
     for (int y = y0; y < y1; y++)
         for (int x = x0; x < x1; x++) {
-            int q = (y - y0) * VW_TILE_SIZE + (x - x0), i = q / VW__V4, l = q % VW__V4;
+            int q = (y - y0) * VW_TILE_SIZE + (x - x0), i = q / VW__LANES, l = q % VW__LANES;
             if (last[i][l] > tile_last) tile_last = last[i][l];
             size_t o = (size_t)y * t->width + x;
             float Tq = T[i][l];
