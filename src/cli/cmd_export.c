@@ -34,11 +34,12 @@ int vw_cmd_export(int argc, char **argv) {
         vw_args_print_help(&spec, stderr);
         return 2;
     }
+    vw_error err;
+    if (vw_path_check_creatable(out, &err) != VW_OK) return vw_cli_fail("export", err.msg);
     vw_pool *pool = vw_pool_new(wo.threads);
     if (!pool) return vw_cli_fail("export", "cannot start threads");
     vw_cli_world cw;
     rc = vw_cli_world_load(&cw, "export", args.positional[0], &wo, pool, stderr);
-    vw_error err;
     char path[4200];
     vw_status s = VW_OK;
     if (rc) goto done;

@@ -336,7 +336,10 @@ int vw_cmd_info(int argc, char **argv) {
     if (rc) return rc == 1 ? 0 : rc;
     const char *path = args.positional[0];
     if (vw_path_has_ext(path, "ply")) {
-        if (vw_path_is_dir(path)) return vw_cli_fail("info", "a .ply path is a directory, expected a PLY file");
+        if (vw_path_is_dir(path)) {
+            fprintf(stderr, "veggie info: %s: is a directory, expected a PLY file\n", path);
+            return 1;
+        }
         return info_ply(path);
     }
     if (vw_path_is_dir(path) && is_run(path)) return info_run(path);

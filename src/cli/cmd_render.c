@@ -88,6 +88,11 @@ static int run(render_cli *o, const char *input) {
     vw_pool *pool = vw_pool_new(o->wo.threads);
     if (!pool) return vw_cli_fail("render", "cannot start threads");
     vw_cli_world cw;
+    vw_error out_err;
+    if (o->out && vw_path_check_creatable(o->out, &out_err) != VW_OK) {
+        vw_pool_free(pool);
+        return vw_cli_fail("render", out_err.msg);
+    }
     int rc = vw_cli_world_load(&cw, "render", input, &o->wo, pool, stderr);
     vw_renderer *r = NULL;
     vw_camera *cams = NULL;

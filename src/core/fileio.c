@@ -140,6 +140,26 @@ vw_status vw_mkdir_p(const char *path, vw_error *err) {
     return VW_OK;
 }
 
+vw_status vw_path_check_creatable(const char *path, vw_error *err) {
+    char buf[4096];
+    if (strlen(path) >= sizeof buf) return vw_error_set(err, VW_ERR_ARG, path, "path too long");
+    strcpy(buf, path);
+    struct stat st;
+    while (stat(buf, &st) != 0) {
+        char *slash = strrchr(buf, '/');
+        if (!slash) {
+            strcpy(buf, ".");
+            break;
+        }
+        if (slash == buf) slash[1] = 0;
+        else *slash = 0;
+    }
+    if (stat(buf, &st) != 0 || !S_ISDIR(st.st_mode))
+        return vw_error_set(err, VW_ERR_IO, path, "cannot create it: %s is not a folder", buf);
+    if (access(buf, W_OK) != 0) return vw_error_set(err, VW_ERR_IO, path, "cannot create it: %s is not writable", buf);
+    return VW_OK;
+}
+
 int vw_path_has_ext(const char *path, const char *ext) {
     const char *dot = strrchr(path, '.');
     const char *slash = strrchr(path, '/');

@@ -38,6 +38,9 @@ int vw_path_is_file(const char *path);
 int vw_path_is_dir(const char *path);
 /* Creates a folder and its parents; succeeds when it already exists. */
 vw_status vw_mkdir_p(const char *path, vw_error *err);
+/* Whether vw_mkdir_p(path) could succeed, without creating anything: the nearest existing
+ * ancestor must be a writable folder. Lets a command refuse a bad output path before its work. */
+vw_status vw_path_check_creatable(const char *path, vw_error *err);
 /* Case-insensitive test of a file name's extension, ext without the dot ("png"). */
 int vw_path_has_ext(const char *path, const char *ext);
 
