@@ -233,7 +233,11 @@ int main(int argc, char **argv) {
     for (const char *p = sizes; *p;) {
         int n = atoi(p);
         pid_t pid = fork();
-        if (pid == 0) _exit(bench_one(n, &o));
+        if (pid == 0) {
+            int rc = bench_one(n, &o);
+            fflush(stdout); /* _exit does not flush */
+            _exit(rc);
+        }
         int status = 0;
         waitpid(pid, &status, 0);
         if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) fprintf(stderr, "bench: size %d failed\n", n);
