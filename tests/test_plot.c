@@ -101,7 +101,7 @@ static void test_counts_plot_from_metrics_csv(void) {
     VW_CHECK_FAILS(vw_counts_plot(png, csv, NULL, &err), &err, VW_ERR_FORMAT, "count_");
     const char not_num[] = "step,count_a\n0,x\n";
     VW_REQUIRE_OK(vw_write_file(csv, not_num, strlen(not_num), &err), &err);
-    VW_CHECK_FAILS(vw_counts_plot(png, csv, NULL, &err), &err, VW_ERR_FORMAT, "not a number");
+    VW_CHECK_FAILS(vw_counts_plot(png, csv, NULL, &err), &err, VW_ERR_FORMAT, "column count_a: \"x\" is not a number");
 }
 
 int main(void) {
