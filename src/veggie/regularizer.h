@@ -58,7 +58,10 @@ typedef enum vw_dropout {
 extern const char *const vw_dropout_name[VW_DROPOUT_COUNT];
 
 /* Defaults, and where they come from. */
-#define VW_VEGGIE_DEFAULT_LAMBDA 0.1f   /* PROVISIONAL: to be chosen by measurement with the trainer */
+/* Chosen by measurement (README "veggie veggify", lego 100x100, 1500 steps, two seeds): the largest
+ * weight tried (0.01, 0.03, 0.1, 1, 10) whose held-out PSNR cost is <= 1 dB while mean D drops >= 5x.
+ * 0.01: -0.42 dB, median D 0.67 -> 0.015; 0.03: -1.17 dB; 0.1: -2.06 dB. */
+#define VW_VEGGIE_DEFAULT_LAMBDA 0.01f
 #define VW_VEGGIE_DEFAULT_START 100     /* paper 3.1.1 */
 #define VW_VEGGIE_DEFAULT_RHO (1.0f / 6.0f) /* paper 3.1.3 */
 #define VW_VEGGIE_DEFAULT_TOLERANCE 0.1f /* "fits": ratios within 0.1 (about 10 %) of the vegetable's */
