@@ -34,6 +34,7 @@ static int run_setting(const char *root, int downscale, int iterations, int thre
     if (veggie && vw_catalog_builtin(&cat, &err) != VW_OK) return 1;
     double rss0 = bench_rss_mb();
     vw_train_options o = {.iterations = iterations, .checkpoint_every = -1, .use_veggie = veggie, .catalog = veggie ? &cat : NULL};
+    o.densify.stop_step = VW_DENSIFY_STOP; /* as OpenSplat: densify from 500 to 15000 whatever the run's length */
     vw_trainer t;
     if (vw_trainer_init(&t, &o, &b.data, &init, pool, &err) != VW_OK) {
         fprintf(stderr, "%s\n", err.msg);
