@@ -1,5 +1,6 @@
 /* Tests of src/core: status messages, atomic files, paths, the thread pool, the Gaussian block. */
 #include <stdlib.h>
+#include <string.h>
 
 #include "core/fileio.h"
 #include "core/gaussians.h"
@@ -107,6 +108,16 @@ static void test_gaussians_remap(void) {
     }
     VW_REQUIRE_OK(vw_gaussians_reserve(&g, 100, &err), &err);
     VW_CHECK_NEAR(vw_sh_rest(&g)[45 * 5 + 44], 11, 0);
+    /* copies into and from empty (zeroed) sets */
+    vw_gaussians empty, dst;
+    memset(&empty, 0, sizeof empty);
+    memset(&dst, 0, sizeof dst);
+    VW_REQUIRE_OK(vw_gaussians_copy(&dst, &empty, &err), &err);
+    VW_CHECK_INT(dst.n, 0);
+    VW_REQUIRE_OK(vw_gaussians_copy(&dst, &g, &err), &err);
+    VW_CHECK_INT(dst.n, 6);
+    VW_CHECK_NEAR(vw_sh_rest(&dst)[45 * 5 + 44], 11, 0);
+    vw_gaussians_free(&dst);
     vw_gaussians_free(&g);
 }
 

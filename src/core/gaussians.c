@@ -55,10 +55,11 @@ void vw_gaussians_zero(vw_gaussians *g) {
 }
 
 vw_status vw_gaussians_copy(vw_gaussians *dst, const vw_gaussians *src, vw_error *err) {
-    vw_status s = vw_gaussians_reserve(dst, src->n, err);
+    /* an empty (zeroed) dst gets a block first: memcpy to or from NULL is undefined even for 0 bytes */
+    vw_status s = dst->block ? vw_gaussians_reserve(dst, src->n, err) : vw_gaussians_init(dst, 0, src->n, err);
     if (s != VW_OK) return s;
     dst->n = src->n;
-    for (int k = 0; k < VW_G_COUNT; k++)
+    for (int k = 0; src->n > 0 && k < VW_G_COUNT; k++)
         memcpy(dst->group[k], src->group[k], (size_t)src->n * (size_t)vw_group_width[k] * sizeof(float));
     return VW_OK;
 }
