@@ -106,7 +106,7 @@ VW__SIMD_CLONES static void composite_backward_task(void *p, int tile, int threa
                 acc[ACC_C] -= 0.5f * d_power * dy * dy;
             }
         }
-        float *slot = partial + (size_t)(start + j) * VW__P_COUNT;
+        float *slot = partial + (size_t)(t->slot_start[tile] + j) * VW__P_COUNT;
         slot[VW__P_MEAN2D_X] = vw__vf_hsum(acc[ACC_MX]), slot[VW__P_MEAN2D_Y] = vw__vf_hsum(acc[ACC_MY]);
         slot[VW__P_CONIC_A] = vw__vf_hsum(acc[ACC_A]), slot[VW__P_CONIC_B] = vw__vf_hsum(acc[ACC_B]);
         slot[VW__P_CONIC_C] = vw__vf_hsum(acc[ACC_C]);
@@ -116,18 +116,22 @@ VW__SIMD_CLONES static void composite_backward_task(void *p, int tile, int threa
     }
 }
 
-/* Sums Gaussian i's slots, in the order of its tiles (the rect in row order), skipping those past
- * their tile's last contributor (never written). Returns 0 when none counts. */
-static int reduce_one(float out[VW__P_COUNT], const vw_raster_tape *t, int i) {
+/* Sums Gaussian i's slots, in the order of its tiles (the rect in row order), skipping its list
+ * entries past their tile's last contributor (they have no slot). Returns 0 when none counts. */
+static int reduce_one(float out[VW__P_COUNT], const vw_raster_tape *t, int i, int prefetch_only) {
     for (int k = 0; k < VW__P_COUNT; k++) out[k] = 0.0f;
     const float *partial = t->work->partial;
     const int *r = t->rect + 4 * i;
     int e = t->isect_start[i], any = 0;
     for (int ty = r[1]; ty < r[3]; ty++)
         for (int tx = r[0]; tx < r[2]; tx++, e++) {
-            int tile = ty * t->tiles_x + tx, pos = t->gauss_isect[e];
-            if (pos - t->tile_start[tile] >= t->tile_last[tile]) continue;
-            const float *slot = partial + (size_t)pos * VW__P_COUNT;
+            int tile = ty * t->tiles_x + tx, j = t->gauss_isect[e] - t->tile_start[tile];
+            if (j >= t->tile_last[tile]) continue;
+            const float *slot = partial + (size_t)(t->slot_start[tile] + j) * VW__P_COUNT;
+            if (prefetch_only) {
+                __builtin_prefetch(slot);
+                continue;
+            }
             for (int k = 0; k < VW__P_COUNT; k++) out[k] += slot[k];
             any = 1;
         }
@@ -142,12 +146,10 @@ static void gaussian_backward_task(void *p, int task, int thread) {
     int i0 = task * GAUSS_CHUNK, i1 = i0 + GAUSS_CHUNK < t->n ? i0 + GAUSS_CHUNK : t->n;
     for (int i = i0; i < i1; i++) {
         /* The slots of a Gaussian lie scattered over the tiles' ranges: fetch a few Gaussians ahead. */
-        if (i + VW__PREFETCH_AHEAD < t->n)
-            for (int e = t->isect_start[i + VW__PREFETCH_AHEAD]; e < t->isect_start[i + VW__PREFETCH_AHEAD + 1]; e++)
-                __builtin_prefetch(t->work->partial + (size_t)t->gauss_isect[e] * VW__P_COUNT);
-        if (t->radii[i] == 0) continue;
         float r[VW__P_COUNT];
-        if (!reduce_one(r, t, i)) continue; /* hidden behind others everywhere: no gradient */
+        if (i + VW__PREFETCH_AHEAD < t->n) reduce_one(r, t, i + VW__PREFETCH_AHEAD, 1);
+        if (t->radii[i] == 0) continue;
+        if (!reduce_one(r, t, i, 0)) continue; /* hidden behind others everywhere: no gradient */
         if (ctx->d2d) {
             memcpy(ctx->d2d + (size_t)i * VW__P_COUNT, r, sizeof r);
             continue;
@@ -172,7 +174,7 @@ static void gaussian_backward_task(void *p, int task, int thread) {
 static void run_backward(bwd_ctx *ctx, vw_pool *pool) {
     const vw_raster_tape *t = ctx->t;
     assert(!t->settings.no_backward && "vw_raster_forward ran with no_backward set");
-    assert(t->n_isect == 0 || t->work->cap_partial >= (size_t)t->n_isect);
+    assert(t->n_slots == 0 || t->work->cap_partial >= (size_t)t->n_slots);
     vw_pool_run(pool, t->n_tiles, composite_backward_task, ctx);
     vw_pool_run(pool, (t->n + GAUSS_CHUNK - 1) / GAUSS_CHUNK, gaussian_backward_task, ctx);
 }

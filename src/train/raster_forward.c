@@ -34,7 +34,7 @@ void vw_raster_tape_free(vw_raster_tape *t) {
     if (!t) return;
     free(t->splat), free(t->clamped), free(t->radii), free(t->rect), free(t->isect_start);
     free(t->order), free(t->order_tmp), free(t->keys), free(t->keys_tmp);
-    free(t->tile_start), free(t->tile_last), free(t->chunk_count), free(t->tile_ids), free(t->gauss_isect);
+    free(t->tile_start), free(t->tile_last), free(t->slot_start), free(t->chunk_count), free(t->tile_ids), free(t->gauss_isect);
     free(t->rgb), free(t->alpha), free(t->out_depth), free(t->final_T), free(t->n_contrib);
     if (t->work) free(t->work->partial);
     free(t->work);
@@ -74,7 +74,7 @@ static vw_status reserve_pixels(vw_raster_tape *t, size_t px, size_t tiles, vw_e
         t->cap_px = px;
     }
     if (tiles + 1 > t->cap_tiles) {
-        if (!(GROW(t->tile_start, tiles + 1) && GROW(t->tile_last, tiles + 1) &&
+        if (!(GROW(t->tile_start, tiles + 1) && GROW(t->tile_last, tiles + 1) && GROW(t->slot_start, tiles + 1) &&
               GROW(t->chunk_count, VW__BIN_CHUNKS * tiles))) {
             t->cap_tiles = 0;
             return vw_error_set(err, VW_ERR_NOMEM, NULL, "rasterizer: cannot allocate %zu tiles", tiles);
@@ -84,7 +84,7 @@ static vw_status reserve_pixels(vw_raster_tape *t, size_t px, size_t tiles, vw_e
     return VW_OK;
 }
 
-static vw_status reserve_isects(vw_raster_tape *t, size_t n_isect, int backward, vw_error *err) {
+static vw_status reserve_isects(vw_raster_tape *t, size_t n_isect, vw_error *err) {
     if (n_isect > t->cap_isect) {
         size_t c = n_isect + n_isect / 4 + 64;
         if (!(GROW(t->tile_ids, c) && GROW(t->gauss_isect, c))) {
@@ -94,13 +94,25 @@ static vw_status reserve_isects(vw_raster_tape *t, size_t n_isect, int backward,
         }
         t->cap_isect = c;
     }
+    return VW_OK;
+}
+
+/* After compositing: one backward slot per list entry before its tile's last contributor. */
+static vw_status reserve_slots(vw_raster_tape *t, vw_error *err) {
+    long long total = 0;
+    for (int tile = 0; tile < t->n_tiles; tile++) {
+        t->slot_start[tile] = (int)total;
+        total += t->tile_last[tile];
+    }
+    t->slot_start[t->n_tiles] = (int)total;
+    t->n_slots = (int)total;
     vw__raster_work *w = t->work;
-    if (backward && n_isect > w->cap_partial) {
-        size_t c = n_isect + n_isect / 4 + 64;
+    if ((size_t)total > w->cap_partial) {
+        size_t c = (size_t)total + (size_t)total / 4 + 64;
         if (!GROW(w->partial, c * VW__P_COUNT)) {
             w->cap_partial = 0;
-            return vw_error_set(err, VW_ERR_NOMEM, NULL, "rasterizer: cannot allocate gradients of %zu tile intersections",
-                                n_isect);
+            return vw_error_set(err, VW_ERR_NOMEM, NULL, "rasterizer: cannot allocate gradients of %lld tile intersections",
+                                total);
         }
         w->cap_partial = c;
     }
@@ -359,7 +371,7 @@ vw_status vw_raster_forward(vw_raster_out *out, vw_raster_tape *t, const vw_gaus
     }
     t->n_visible = n_visible;
     t->n_isect = (int)total;
-    if ((st = reserve_isects(t, (size_t)total, !s->no_backward, err)) != VW_OK) return st;
+    if ((st = reserve_isects(t, (size_t)total, err)) != VW_OK) return st;
 
     sort_by_depth(t);
     bin_ctx bc = {t, 0};
@@ -369,6 +381,7 @@ vw_status vw_raster_forward(vw_raster_out *out, vw_raster_tape *t, const vw_gaus
     vw_pool_run(pool, VW__BIN_CHUNKS, bin_task, &bc);
 
     vw_pool_run(pool, t->n_tiles, composite_task, t);
+    if (!s->no_backward && (st = reserve_slots(t, err)) != VW_OK) return st;
 
     out->width = t->width, out->height = t->height;
     out->rgb = t->rgb, out->alpha = t->alpha, out->depth = t->out_depth;

@@ -19,8 +19,8 @@
 
 /* Per intersection the backward's compositing writes these partial gradients (one slot per tile
  * and Gaussian, so no two tasks ever write the same float); a per-Gaussian pass then sums a
- * Gaussian's slots in tile order. The result does not depend on threads or scheduling. Slots at
- * list index >= tile_last of their tile are neither written nor read. */
+ * Gaussian's slots in tile order. The result does not depend on threads or scheduling. Only list
+ * entries before their tile's last contributor (tile_last) have a slot. */
 enum {
     VW__P_MEAN2D_X,
     VW__P_MEAN2D_Y,
@@ -35,7 +35,7 @@ enum {
 };
 
 typedef struct vw__raster_work {
-    float *partial; /* [n_isect][VW__P_COUNT] */
+    float *partial; /* [n_slots][VW__P_COUNT], tile t's entry j at slot_start[t] + j, j < tile_last[t] */
     size_t cap_partial;
 } vw__raster_work;
 
@@ -83,6 +83,8 @@ struct vw_raster_tape {
     int n_isect;
     int *tile_start;  /* [n_tiles + 1] */
     int *tile_last;   /* [n_tiles] the largest n_contrib in the tile: later list entries never count */
+    int *slot_start;  /* [n_tiles + 1] prefix sums of tile_last: the backward's slots */
+    int n_slots;
     int *chunk_count; /* [VW__BIN_CHUNKS][n_tiles]: counts, then cursors */
     size_t cap_tiles;
     int *tile_ids;    /* [n_isect] Gaussian index */
