@@ -1,17 +1,4 @@
-/* Fuzz target: COLMAP text sparse models. The input is split into cameras.txt, images.txt and
- * points3D.txt (see fuzz_split). */
-#include "data/scene.h"
-#include "fuzz_common.h"
+/* Fuzz target: COLMAP text sparse models (cameras.txt, images.txt, points3D.txt). */
+#include "fuzz_colmap.h"
 
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
-    const uint8_t *part[3];
-    size_t part_size[3];
-    fuzz_split(part, part_size, 3, data, size);
-    fuzz_write("cameras.txt", part[0], part_size[0]);
-    fuzz_write("images.txt", part[1], part_size[1]);
-    fuzz_write("points3D.txt", part[2], part_size[2]);
-    vw_scene scene;
-    vw_error err;
-    if (vw_colmap_load(&scene, fuzz_dir(), NULL, &err) == VW_OK) vw_scene_free(&scene);
-    return 0;
-}
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) { return fuzz_colmap(data, size, "txt"); }
