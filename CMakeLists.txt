@@ -7,6 +7,8 @@ option(VW_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OF
 option(VW_TSAN "Build with ThreadSanitizer" OFF)
 option(VW_FUZZ "Build the libFuzzer targets (needs clang: CC=clang)" OFF)
 set(VW_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real datasets for the second test tier")
+# Test timeouts are multiplied by this (the valgrind build, `make test-valgrind`, runs ~30x slower).
+set(VW_TEST_TIMEOUT_SCALE 1 CACHE STRING "Factor on every test's timeout")
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -67,6 +69,7 @@ function(vw_add_test source timeout labels)
   target_include_directories(${name} PRIVATE tests)
   target_link_libraries(${name} PRIVATE vwcore)
   add_test(NAME ${name} COMMAND ${name})
+  math(EXPR timeout "${timeout} * ${VW_TEST_TIMEOUT_SCALE}")
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} LABELS "${labels}"
     ENVIRONMENT "VW_DATA=${VW_SHARED_DATA};VW_VEGGIE=$<TARGET_FILE:veggie>;VW_SOURCE=${CMAKE_SOURCE_DIR}"
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR})

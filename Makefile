@@ -1,10 +1,12 @@
 # The two set-up commands: `make demo` and `make test`. Both install missing Debian packages.
 BUILD      ?= build
 ASAN_BUILD ?= build-asan
+TSAN_BUILD ?= build-tsan
+VALGRIND_BUILD ?= build-valgrind
 JOBS       ?= $(shell nproc)
 WERROR     ?= $(if $(CI),ON,OFF)
 
-.PHONY: all deps build demo test test-fast test-asan clean format tidy
+.PHONY: all deps build demo test test-fast test-asan test-tsan test-valgrind clean format tidy
 
 all: build
 
@@ -30,6 +32,25 @@ test-asan:
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -LE slow
 
+# ThreadSanitizer on the tests that run threads: the pool, the rasterizer, the loss, Adam, the
+# regularizer, the trainer, the renderer (Embree), image loading. Suppressions: tools/tsan.supp.
+TSAN_TESTS ?= test_core|test_raster|test_raster_grad|test_loss|test_adam|test_regularizer|test_train|test_train_nan|test_render|test_image
+test-tsan:
+	@cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVW_TSAN=ON -DVW_WERROR=$(WERROR) >/dev/null
+	@cmake --build $(TSAN_BUILD) -j $(JOBS)
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$(CURDIR)/tools/tsan.supp" \
+	  ctest --test-dir $(TSAN_BUILD) --output-on-failure -j $(JOBS) -R '^($(TSAN_TESTS))$$'
+
+# Valgrind memcheck on every test not labelled slow (each test binary runs under valgrind through
+# CMake's test launcher; the CLI tests' veggie runs are traced too): any error or a definite or
+# indirect leak fails the test. Suppressions: tools/valgrind.supp. Not in `make test`: it is slow.
+VALGRIND = valgrind;--error-exitcode=1;--leak-check=full;--errors-for-leak-kinds=definite,indirect;--show-leak-kinds=definite,indirect;--trace-children=yes;--trace-children-skip=/bin/*,/usr/bin/*;--suppressions=$(CURDIR)/tools/valgrind.supp;--quiet
+test-valgrind:
+	@cmake -S . -B $(VALGRIND_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVW_WERROR=$(WERROR) \
+	  "-DCMAKE_CROSSCOMPILING_EMULATOR=$(VALGRIND)" -DVW_TEST_TIMEOUT_SCALE=20 >/dev/null
+	@cmake --build $(VALGRIND_BUILD) -j $(JOBS)
+	ctest --test-dir $(VALGRIND_BUILD) --output-on-failure -j $(JOBS) -LE slow
+
 format:
 	clang-format -i src/*/*.c src/*/*.h tests/*.c tests/*.h bench/*.c
 
@@ -37,4 +58,4 @@ tidy: build
 	clang-tidy -p $(BUILD) src/*/*.c
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(TSAN_BUILD) $(VALGRIND_BUILD)

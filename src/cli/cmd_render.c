@@ -13,6 +13,8 @@
 #include "core/progress.h"
 #include "data/image.h"
 #include "render/render.h"
+#include "render/render_memory.h"
+#include "train/memory.h"
 #include "train/raster.h"
 
 typedef struct render_cli {
@@ -118,6 +120,19 @@ static int run(render_cli *o, const char *input) {
     if (vw_mkdir_p(outdir, &err) != VW_OK) {
         vw_cli_fail("render", err.msg);
         goto done;
+    }
+    {
+        double px = (double)(o->width > 0 ? o->width : 512 /* render.h: 0 means 512 */) *
+                    (o->height > 0 ? o->height : 512 /* render.h: 0 means 512 */);
+        if (o->views == VIEWS_DATASET)
+            for (int i = 0; i < cw.scene.n_views; i++) {
+                int f = o->downscale > 1 ? o->downscale : 1;
+                double p = (double)(cw.scene.views[i].cam.width / f) * (cw.scene.views[i].cam.height / f);
+                px = p > px || i == 0 ? p : px;
+            }
+        char est[32];
+        vw_format_bytes(est, sizeof est, vw_render_memory_estimate(cw.world.n, px));
+        fprintf(stderr, "render: peak memory estimate %s (%d instances, %.0f-pixel frames)\n", est, cw.world.n, px);
     }
     double t0 = vw_time_now();
     if (vw_renderer_new(&r, &cw.world, &err) != VW_OK) {
