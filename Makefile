@@ -33,16 +33,20 @@ test-asan:
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -LE slow
 
 # ThreadSanitizer on the tests that run threads: the pool, the rasterizer, the loss, Adam, the
-# regularizer, the trainer, the renderer (Embree), image loading. Suppressions: tools/tsan.supp.
+# regularizer, the trainer, the renderer (Embree), image loading. No suppressions: Embree and TBB
+# are not instrumented and synchronise through atomics TSan cannot see, so reports from inside
+# them are false (e.g. a string compare on a TBB worker of a block Embree's rtcNewDevice wrote);
+# ignore_noninstrumented_modules drops those and keeps every access our own code makes.
 TSAN_TESTS ?= test_core|test_raster|test_raster_grad|test_loss|test_adam|test_regularizer|test_train|test_train_nan|test_render|test_image
 test-tsan:
 	@cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVW_TSAN=ON -DVW_WERROR=$(WERROR) >/dev/null
 	@cmake --build $(TSAN_BUILD) -j $(JOBS)
-	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$(CURDIR)/tools/tsan.supp" \
+	TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 ignore_noninstrumented_modules=1" \
 	  ctest --test-dir $(TSAN_BUILD) --output-on-failure -j $(JOBS) -R '^($(TSAN_TESTS))$$'
 
 # Valgrind memcheck on every test not labelled slow (each test binary runs under valgrind through
-# CMake's test launcher; the CLI tests' veggie runs are traced too): any error or a definite or
+# CMake's test launcher, CMAKE_CROSSCOMPILING_EMULATOR, which CMake 3.25 applies to every test;
+# the CLI tests' veggie runs are traced too): any error or a definite or
 # indirect leak fails the test. Suppressions: tools/valgrind.supp. Not in `make test`: it is slow.
 VALGRIND = valgrind;--error-exitcode=1;--leak-check=full;--errors-for-leak-kinds=definite,indirect;--show-leak-kinds=definite,indirect;--trace-children=yes;--trace-children-skip=/bin/*,/usr/bin/*;--suppressions=$(CURDIR)/tools/valgrind.supp;--quiet
 test-valgrind:
