@@ -121,7 +121,7 @@ static void test_max_memory_caps_gaussians(void) {
     /* 2000 initial Gaussians that densify fast, capped by 45 MiB (32 MiB of it is the base) */
     int st = train(0, run,
                    "-n 300 --init-random 2000 --densify-from 20 --densify-every 20 --densify-grad 0.00002 "
-                   "--max-memory 45M",
+                   "--prune-opacity -1 --max-memory 45M",
                    log);
     char *text = slurp(log);
     VW_REQUIRE(text);
@@ -129,15 +129,13 @@ static void test_max_memory_caps_gaussians(void) {
     const char *cap = strstr(text, "caps the Gaussian count at ");
     VW_REQUIRE(cap);
     long n_cap = strtol(cap + strlen("caps the Gaussian count at "), NULL, 10);
-    const char *done = strstr(text, "trained 300 steps in");
-    VW_REQUIRE(done);
-    const char *g = strstr(done, "step), ");
-    VW_REQUIRE(g);
-    long n_final = strtol(g + strlen("step), "), NULL, 10);
-    printf("  --max-memory 45M: cap %ld Gaussians, ended with %ld\n", n_cap, n_final);
+    const char *most = strstr(text, "most Gaussians reached (");
+    VW_REQUIRE(most);
+    long n_most = strtol(most + strlen("most Gaussians reached ("), NULL, 10);
+    printf("  --max-memory 45M: cap %ld Gaussians, the most reached %ld\n", n_cap, n_most);
     VW_CHECK(n_cap > 2000 && n_cap < 10000);
-    VW_CHECK(n_final <= n_cap);
-    VW_CHECK(n_final > 2000); /* it did densify, up to the cap */
+    VW_CHECK(n_most <= n_cap);
+    VW_CHECK(n_most > 2000); /* it did densify, up to the cap */
     free(text);
 }
 
