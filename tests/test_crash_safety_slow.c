@@ -26,6 +26,7 @@
 #include "vw_test.h"
 
 #define ITERATIONS "300"
+#define ITERATIONS_N 300
 #define N_KILLS 4
 
 static const char *g_veggie;
@@ -80,6 +81,13 @@ static int wait_status(pid_t pid) {
 
 static int run_to_end(char **argv, const char *log) { return wait_status(spawn(argv, log)); }
 
+/* The child has ended (left unreaped for wait_status). */
+static int exited(pid_t pid) {
+    siginfo_t info;
+    memset(&info, 0, sizeof info);
+    return waitid(P_PID, (id_t)pid, &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid;
+}
+
 static void sleep_ms(double ms) {
     struct timespec ts = {(time_t)(ms / 1000), (long)(fmod(ms, 1000) * 1e6)};
     nanosleep(&ts, NULL);
@@ -94,6 +102,22 @@ static int count_temporaries(const char *dir) {
     while ((e = readdir(d))) n += strstr(e->d_name, ".tmp.") != NULL;
     closedir(d);
     return n;
+}
+
+/* The step saved in a checkpoint (its header: 8-byte magic, u32 version, u32 stride, i64 step;
+ * train/checkpoint.c), -1 when there is none. */
+static long checkpoint_step(const char *path) {
+    FILE *f = fopen(path, "rb");
+    if (!f) return -1;
+    unsigned char h[24];
+    long step = -1;
+    if (fread(h, 1, sizeof h, f) == sizeof h) {
+        int64_t s;
+        memcpy(&s, h + 16, sizeof s);
+        step = (long)s;
+    }
+    fclose(f);
+    return step;
 }
 
 static char *slurp(const char *path, size_t *size) {
@@ -197,10 +221,13 @@ static void test_sigkill_and_resume(void) {
         resumes += started && has_ckpt;
         started = 1;
         pid_t pid = spawn(argv, log);
-        /* once training began (the handler is installed then), 5 % to 18 % of the uninterrupted
-         * run's training time more: so N_KILLS kills fit in one run, checkpoints every 3 steps */
-        VW_CHECK_INT(wait_for(log, "training views", killed + 1), 0);
-        double ms = (0.05 + 0.13 * vw_rng_uniform(&rng)) * g_ref_seconds * 1000;
+        /* kill k lands once the checkpoint has passed a random step in the k-th of N_KILLS + 1
+         * equal parts of the run (so the kills are spread whatever the machine's load), then a
+         * random 0-20 ms later: inside a step or a checkpoint write */
+        int per = ITERATIONS_N / (N_KILLS + 1);
+        long target = (long)killed * per + 1 + (long)(vw_rng_uniform(&rng) * (float)(per - 2));
+        double ms = 20 * vw_rng_uniform(&rng), t0 = vw_time_now();
+        while (checkpoint_step(path) < target && vw_time_now() - t0 < 120 && !exited(pid)) sleep_ms(1);
         sleep_ms(ms);
         kill(pid, SIGKILL);
         int st = wait_status(pid);
@@ -211,8 +238,8 @@ static void test_sigkill_and_resume(void) {
         tmp_seen += tmps;
         size_t size = 0;
         char *ck = slurp(path, &size);
-        printf("  kill %d after %.0f ms: checkpoint %s (%zu bytes), %d temporaries\n", killed, ms,
-               ck ? "present" : "absent", size, tmps);
+        printf("  kill %d past step %ld (+%.0f ms): checkpoint at step %ld (%zu bytes), %d temporaries\n", killed,
+               target, ms, checkpoint_step(path), size, tmps);
         free(ck);
         snprintf(path, sizeof path, "%s/splat.ply", run);
         VW_CHECK(!vw_path_is_file(path)); /* only the finished run writes it */
