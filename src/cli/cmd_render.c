@@ -14,6 +14,7 @@
 #include "data/image.h"
 #include "render/render.h"
 #include "render/render_memory.h"
+#include "report/run_report.h"
 #include "train/memory.h"
 #include "train/raster.h"
 
@@ -293,6 +294,8 @@ static int run(render_cli *o, const char *input) {
              rays / 1e6 / (t_render > 0 ? t_render : 1), anim && o->gif ? ", turntable.gif" : "",
              anim && o->mp4 && vw_ffmpeg_available() ? ", turntable.mp4" : "");
     printf("%s\n", msg);
+    /* a run folder's report shows the new renders */
+    if (vw_path_is_dir(input) && vw_run_report_write(input, &err) != VW_OK) vw_warn("no report: %s", err.msg);
     rc = 0;
 done:
     vw_gif_abort(gif);

@@ -21,6 +21,7 @@
 #include "data/image.h"
 #include "data/scene.h"
 #include "data/splat_ply.h"
+#include "report/run_report.h"
 #include "train/dataset.h"
 #include "train/eval.h"
 #include "train/init.h"
@@ -639,6 +640,8 @@ int vw_cmd_train(int argc, char **argv) {
         goto done;
     }
     if (write_outputs(&t, c->output, !c->no_eval_images, &ev, &err) != VW_OK) goto fail;
+    if (vw_run_timing_add(c->output, "train", t.seconds, &err) != VW_OK || vw_run_report_write(c->output, &err) != VW_OK)
+        vw_warn("no report: %s", err.msg); /* the run itself is complete */
     char dur[32];
     vw_format_duration(dur, sizeof dur, t.seconds);
     printf("trained %ld steps in %s (%.1f ms/step), %d Gaussians", t.step, dur, t.seconds * 1000.0 / (double)t.step,
