@@ -221,7 +221,7 @@ static void test_contact_sheet_shows_each_vegetable(void) {
     const vw_contact_options o = {48, 2, {0, 0, 0}, 1};
     uint8_t *rgb;
     int w, h;
-    VW_REQUIRE_OK(vw_contact_sheet_render(&rgb, &w, &h, &c, &o, NULL, &err), &err);
+    VW_REQUIRE_OK(vw_catalog_sheet_render(&rgb, &w, &h, &c, &o, NULL, &err), &err);
     VW_CHECK_INT(w, 4 * 48);
     VW_CHECK(h > 4 * 48);
     int row_h = h / 4;

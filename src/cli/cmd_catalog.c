@@ -72,7 +72,7 @@ int vw_cmd_catalog(int argc, char **argv) {
         if (assets && co.up[0] == 0 && co.up[1] == 0 && co.up[2] == 0) co.up[1] = 1; /* glTF / OBJ: y up */
         vw_pool *pool = vw_pool_new(threads);
         if (!pool) rc = vw_cli_fail("catalog", "cannot start the worker threads");
-        else if ((s = vw_contact_sheet_write(out, &c, &co, pool, &err)) != VW_OK) rc = vw_cli_fail("catalog", err.msg);
+        else if ((s = vw_catalog_sheet_write(out, &c, &co, pool, &err)) != VW_OK) rc = vw_cli_fail("catalog", err.msg);
         else printf("wrote %s\n", out);
         vw_pool_free(pool);
     }

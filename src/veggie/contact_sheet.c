@@ -51,7 +51,7 @@ static vw_catalog low_view(const vw_catalog *c, vw_vegetable *items) {
     return (vw_catalog){c->n, items};
 }
 
-vw_status vw_contact_sheet_render(uint8_t **rgb, int *width, int *height, const vw_catalog *c,
+vw_status vw_catalog_sheet_render(uint8_t **rgb, int *width, int *height, const vw_catalog *c,
                                   const vw_contact_options *o, vw_pool *pool, vw_error *err) {
     *rgb = NULL;
     if (c->n <= 0) return vw_error_set(err, VW_ERR_VALUE, NULL, "the catalog is empty");
@@ -127,11 +127,11 @@ vw_status vw_contact_sheet_render(uint8_t **rgb, int *width, int *height, const 
     return VW_OK;
 }
 
-vw_status vw_contact_sheet_write(const char *path, const vw_catalog *c, const vw_contact_options *o, vw_pool *pool,
+vw_status vw_catalog_sheet_write(const char *path, const vw_catalog *c, const vw_contact_options *o, vw_pool *pool,
                                  vw_error *err) {
     uint8_t *rgb;
     int w, h;
-    vw_status s = vw_contact_sheet_render(&rgb, &w, &h, c, o, pool, err);
+    vw_status s = vw_catalog_sheet_render(&rgb, &w, &h, c, o, pool, err);
     if (s) return s;
     s = vw_render_write_png(path, rgb, w, h, err);
     free(rgb);

@@ -1,8 +1,11 @@
 /* contact_sheet.h: every vegetable of a catalog rendered in a grid, each labelled with its name, by
  * the Veggie World ray tracer (render/render.h): one world with one instance per vegetable, far
- * apart, each seen by its own camera from the same three-quarter view. */
-#ifndef VW_CONTACT_SHEET_H
-#define VW_CONTACT_SHEET_H
+ * apart, each seen by its own camera from the same three-quarter view, around a chosen up axis
+ * (assets are usually y-up). render/contact_sheet.h (render-export's) does the same for z-up
+ * catalogs; `veggie catalog -o` uses this one for its --up option. Names differ (vw_catalog_sheet_*)
+ * so both link. */
+#ifndef VW_VEGGIE_CONTACT_SHEET_H
+#define VW_VEGGIE_CONTACT_SHEET_H
 
 #include "core/pool.h"
 #include "core/status.h"
@@ -16,10 +19,10 @@ typedef struct vw_contact_options {
 } vw_contact_options;
 
 /* Renders the sheet into *rgb (malloc'd, [*height][*width][3]). */
-vw_status vw_contact_sheet_render(uint8_t **rgb, int *width, int *height, const vw_catalog *c,
+vw_status vw_catalog_sheet_render(uint8_t **rgb, int *width, int *height, const vw_catalog *c,
                                   const vw_contact_options *o, vw_pool *pool, vw_error *err);
 /* Renders and writes a PNG atomically. */
-vw_status vw_contact_sheet_write(const char *path, const vw_catalog *c, const vw_contact_options *o, vw_pool *pool,
+vw_status vw_catalog_sheet_write(const char *path, const vw_catalog *c, const vw_contact_options *o, vw_pool *pool,
                                  vw_error *err);
 
 #endif
