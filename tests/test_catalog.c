@@ -242,6 +242,8 @@ static void test_contact_sheet_shows_each_vegetable(void) {
     VW_CHECK(p[0] > 2 * p[1] && p[0] > 2 * p[2]);
     free(rgb);
     vw_catalog_free(&c);
+    vw_catalog empty = {0, NULL};
+    VW_CHECK_FAILS(vw_catalog_sheet_render(&rgb, &w, &h, &empty, &o, NULL, &err), &err, VW_ERR_VALUE, "empty");
 }
 
 int main(void) {

@@ -8,7 +8,6 @@
 #include <sys/stat.h>
 
 #include "core/pool.h"
-#include "render/contact_sheet.h"
 #include "render/render.h"
 #include "test_meshes.h"
 #include "vw_test.h"
@@ -399,35 +398,6 @@ static void test_auto_k(void) {
     tm_catalog_free(&c);
 }
 
-static void test_contact_sheet(void) {
-    vw_catalog c;
-    VW_REQUIRE(tm_catalog(&c) == 0);
-    const char *dir = vw_test_tmpdir("test_render/sheet");
-    char path[512];
-    snprintf(path, sizeof path, "%s/sheet.png", dir);
-    vw_error err;
-    vw_contact_sheet_options o = {.cell = 64, .spp = 4};
-    VW_REQUIRE_OK(vw_contact_sheet_write(path, &c, &o, NULL, &err), &err);
-    int w, h, comp;
-    unsigned char *px = stbi_load(path, &w, &h, &comp, 3);
-    VW_REQUIRE(px != NULL);
-    VW_CHECK_INT(w, 2 * 64); /* ceil(sqrt(2)) = 2 across */
-    VW_CHECK_INT(h, 64 + 22);
-    /* Each cell's centre shows its vegetable: the ball is orange (r > b), the box's faces coloured. */
-    const unsigned char *ball = px + 3 * (32 * w + 64 + 32), *box = px + 3 * (32 * w + 32);
-    VW_CHECK(ball[0] > ball[2] + 60);
-    VW_CHECK(!(abs(box[0] - box[1]) < 10 && abs(box[1] - box[2]) < 10)); /* not grey sky */
-    /* The name under it: dark ink on white. */
-    int dark = 0;
-    for (int y = 64; y < h; y++)
-        for (int x = 0; x < w; x++) dark += px[3 * (y * w + x)] < 100;
-    VW_CHECK(dark > 20);
-    stbi_image_free(px);
-    vw_catalog empty = {0, NULL};
-    VW_CHECK_FAILS(vw_contact_sheet_write(path, &empty, NULL, NULL, &err), &err, VW_ERR_VALUE, "empty");
-    tm_catalog_free(&c);
-}
-
 int main(void) {
     vw_log_set(NULL, NULL);
     VW_RUN(test_box_coverage);
@@ -436,7 +406,6 @@ int main(void) {
     VW_RUN(test_level_of_detail);
     VW_RUN(test_orbit);
     VW_RUN(test_writers);
-    VW_RUN(test_contact_sheet);
     VW_RUN(test_auto_k);
     return vw_test_finish();
 }

@@ -150,6 +150,11 @@ static float veggie_term(vw_trainer *t, vw_metrics_row *row) {
     int nv = t->opt.catalog->n < VW_TRAIN_METRICS_MAX_VEGGIES ? t->opt.catalog->n : VW_TRAIN_METRICS_MAX_VEGGIES;
     row->n_veggies = nv;
     for (int i = 0; i < nv; i++) row->veggie_counts[i] = stats.counts[i];
+    row->max_share = stats.max_share;
+    row->mean_d = stats.mean_d;
+    row->median_d = stats.median_d;
+    row->frac_fit = stats.frac_fit;
+    row->entropy_norm = stats.entropy_norm;
     return loss;
 }
 
@@ -330,6 +335,7 @@ vw_status vw_metrics_write_csv(const char *path, const vw_trainer *t, vw_error *
     fprintf(f.fp, "step,seconds,loss,l1,ssim,psnr,veggie_loss,gaussians,sh_degree,lr_means");
     if (t->opt.use_veggie && t->opt.catalog) {
         nv = t->opt.catalog->n < VW_TRAIN_METRICS_MAX_VEGGIES ? t->opt.catalog->n : VW_TRAIN_METRICS_MAX_VEGGIES;
+        fprintf(f.fp, ",max_share,mean_d,median_d,frac_fit,entropy_norm");
         for (int i = 0; i < nv; i++) fprintf(f.fp, ",count_%s", t->opt.catalog->items[i].name);
     }
     fputc('\n', f.fp);
@@ -337,6 +343,8 @@ vw_status vw_metrics_write_csv(const char *path, const vw_trainer *t, vw_error *
         const vw_metrics_row *m = &t->metrics[r];
         fprintf(f.fp, "%ld,%.3f,%.6g,%.6g,%.6g,%.4f,%.6g,%d,%d,%.6g", m->step, m->seconds, m->loss, m->l1, m->ssim,
                 m->psnr, m->veggie_loss, m->n_gaussians, m->sh_degree, m->lr_means);
+        if (nv > 0)
+            fprintf(f.fp, ",%.4f,%.6g,%.6g,%.4f,%.4f", m->max_share, m->mean_d, m->median_d, m->frac_fit, m->entropy_norm);
         for (int i = 0; i < nv; i++) fprintf(f.fp, ",%d", i < m->n_veggies ? m->veggie_counts[i] : 0);
         fputc('\n', f.fp);
     }

@@ -89,6 +89,7 @@ typedef struct vw_metrics_row {
     double seconds; /* wall time since the run began (resumes continue the clock) */
     int n_veggies;  /* 0 when the regularizer is off */
     int veggie_counts[VW_TRAIN_METRICS_MAX_VEGGIES];
+    float max_share, mean_d, median_d, frac_fit, entropy_norm; /* vw_veggie_stats of the step */
 } vw_metrics_row;
 
 typedef struct vw_eval_point {

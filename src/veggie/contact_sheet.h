@@ -1,9 +1,7 @@
 /* contact_sheet.h: every vegetable of a catalog rendered in a grid, each labelled with its name, by
  * the Veggie World ray tracer (render/render.h): one world with one instance per vegetable, far
  * apart, each seen by its own camera from the same three-quarter view, around a chosen up axis
- * (assets are usually y-up). render/contact_sheet.h (render-export's) does the same for z-up
- * catalogs; `veggie catalog -o` uses this one for its --up option. Names differ (vw_catalog_sheet_*)
- * so both link. */
+ * (assets are usually y-up). `veggie catalog -o` writes it. */
 #ifndef VW_VEGGIE_CONTACT_SHEET_H
 #define VW_VEGGIE_CONTACT_SHEET_H
 
