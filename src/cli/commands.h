@@ -16,7 +16,4 @@ int vw_cmd_demo(int argc, char **argv);
 /* Prints "veggie <cmd>: <message>" to stderr and returns 1: the one way commands report errors. */
 int vw_cli_fail(const char *cmd, const char *msg);
 
-/* For a command whose stage has not landed yet: says so plainly and returns 1. */
-int vw_cli_not_yet(const char *cmd, const char *what);
-
 #endif
