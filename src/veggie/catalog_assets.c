@@ -161,8 +161,30 @@ static vw_status append_ai_mesh(vw_mesh *m, const struct aiScene *sc, const stru
     return s;
 }
 
+/* glTF 2.0 binary container (glTF spec, "GLB File Format"): a 12-byte header (magic "glTF",
+ * version, total length) and chunks of (length, type, data). assimp 5.2.4 allocates whatever the
+ * first chunk declares (fuzz_assets: a 14 KB file declaring 2.5 GB), so the lengths are checked
+ * against the file first. */
+static vw_status check_glb(const char *path, vw_error *err) {
+    FILE *fp = fopen(path, "rb");
+    if (!fp) return vw_error_set(err, VW_ERR_IO, path, "cannot open");
+    uint32_t h[5] = {0};
+    size_t got = fread(h, 4, 5, fp);
+    fseek(fp, 0, SEEK_END);
+    long size = ftell(fp);
+    fclose(fp);
+    if (got < 5 || memcmp(h, "glTF", 4) != 0) return vw_error_set(err, VW_ERR_FORMAT, path, "not a GLB file (no glTF header)");
+    if (h[2] > (uint64_t)size) return vw_error_set(err, VW_ERR_FORMAT, path, "GLB header declares %u bytes, the file has %ld", h[2], size);
+    if ((uint64_t)h[3] + 20 > h[2]) return vw_error_set(err, VW_ERR_FORMAT, path, "GLB first chunk of %u bytes runs past the %u-byte file", h[3], h[2]);
+    return VW_OK;
+}
+
 static vw_status load_asset(vw_vegetable *v, const char *path, const char *name, vw_error *err) {
     memset(v, 0, sizeof *v);
+    if (vw_path_has_ext(path, "glb")) {
+        vw_status g = check_glb(path, err);
+        if (g != VW_OK) return g;
+    }
     snprintf(v->name, sizeof v->name, "%s", name);
     char *dot = strrchr(v->name, '.');
     if (dot && dot != v->name) *dot = 0;
