@@ -268,6 +268,123 @@ static void test_isolation(void) {
     vw_gaussians_free(&g);
 }
 
+/* Uniform point in the unit ball. */
+static void ball_point(float d[3]) {
+    float len;
+    do {
+        for (int a = 0; a < 3; a++) d[a] = 2 * frand() - 1;
+        len = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    } while (len > 1);
+}
+
+/* Kept counts per group: group g holds indices [start[g], start[g + 1]). */
+static void count_kept(int *kept, const int *keep, int nk, const int *start, int n_groups) {
+    for (int gi = 0; gi < n_groups; gi++) kept[gi] = 0;
+    for (int t = 0; t < nk; t++)
+        for (int gi = 0; gi < n_groups; gi++)
+            if (keep[t] >= start[gi] && keep[t] < start[gi + 1]) kept[gi]++;
+}
+
+static void test_isolation_wall(void) {
+    /* The fox's case, generated: a subject (a ball of radius 0.5, 1500 Gaussians) 0.8 in front of a
+     * wall (the plane x = -0.8, 8 x 8, 3000 Gaussians), 40 floaters between the cameras and the
+     * subject, and 15 cameras on a 120-degree arc in front of the wall at distance 4 that all look at
+     * a point on the wall behind the subject (as the fox's cameras turn about a point in the wall,
+     * so their least-squares look-at point is not the subject). */
+    const int start[5] = {0, 1500, 4500, 4540, 4540};
+    int n = start[3];
+    vw_gaussians g;
+    VW_REQUIRE(make_gaussians(&g, n) == 0);
+    float *mu = vw_means(&g);
+    for (int i = 0; i < n; i++) {
+        float d[3];
+        vw_opacity(&g)[i] = 2.0f; /* opacity 0.88 */
+        if (i < start[1]) {
+            ball_point(d);
+            for (int a = 0; a < 3; a++) mu[3 * i + a] = 0.5f * d[a];
+        } else if (i < start[2]) {
+            mu[3 * i] = -0.8f, mu[3 * i + 1] = 8 * frand() - 4, mu[3 * i + 2] = 8 * frand() - 4;
+        } else {
+            float r = 1.5f + 1.5f * frand(), ang = (float)M_PI * (frand() - 0.5f);
+            mu[3 * i] = r * cosf(ang), mu[3 * i + 1] = r * sinf(ang), mu[3 * i + 2] = 2 * frand() - 1;
+        }
+    }
+    for (int i = 0; i < n; i++) vw_log_scales(&g)[3 * i] = vw_log_scales(&g)[3 * i + 1] = vw_log_scales(&g)[3 * i + 2] = logf(0.03f);
+    vw_camera cams[15];
+    const double target[3] = {-0.8, 0, 0};
+    for (int k = 0; k < 15; k++) {
+        double ang = M_PI / 180 * (-60 + 120.0 * k / 14), el = M_PI / 180 * (k % 3 - 1) * 15;
+        double eye[3] = {4 * cos(ang) * cos(el), 4 * sin(ang) * cos(el), 4 * sin(el)};
+        look_at(&cams[k], eye, target);
+    }
+    int *keep = malloc((size_t)n * sizeof *keep), nk, kept[4];
+    vw_select_stats st;
+    vw_select_options o;
+    vw_error err;
+    memset(&o, 0, sizeof o);
+    o.isolate = 1;
+    VW_REQUIRE_OK(vw_select(keep, &nk, &st, &g, NULL, cams, 15, &o, &err), &err);
+    count_kept(kept, keep, nk, start, 3);
+    printf("isolation, wall: kept %d of %d subject, %d of %d wall, %d of %d floaters; centre (%.2f, %.2f, %.2f), "
+           "radius %.2f, plane %d (%.2f %.2f %.2f %.2f); dropped %d unseen, %d region, %d background, %d floaters\n",
+           kept[0], start[1], kept[1], start[2] - start[1], kept[2], start[3] - start[2], (double)st.center[0],
+           (double)st.center[1], (double)st.center[2], (double)st.radius, st.has_plane, (double)st.plane[0],
+           (double)st.plane[1], (double)st.plane[2], (double)st.plane[3], st.n_unseen, st.n_region, st.n_background,
+           st.n_outlier);
+    VW_CHECK(kept[0] >= start[1] * 95 / 100);
+    VW_CHECK(kept[1] <= (start[2] - start[1]) / 100);
+    VW_CHECK_INT(kept[2], 0);
+    VW_CHECK(st.has_plane);
+    VW_CHECK(st.plane[0] > 0.99f); /* the wall's normal, towards the cameras */
+    /* The least-squares look-at point is on the wall, 0.8 behind the subject's centre; the centre
+     * of the central surface hits is on the subject. */
+    VW_CHECK(st.center[0] > -0.5f && st.center[0] < 0.5f);
+    free(keep);
+    vw_gaussians_free(&g);
+}
+
+static void test_isolation_keeps_flat_base(void) {
+    /* A lego-like subject on its own flat base, nothing else, cameras on a ring above: the base is
+     * a plane behind the centre for every camera but does not reach past the sphere, so it stays. */
+    const int start[3] = {0, 1500, 2300};
+    int n = start[2];
+    vw_gaussians g;
+    VW_REQUIRE(make_gaussians(&g, n) == 0);
+    float *mu = vw_means(&g);
+    for (int i = 0; i < n; i++) {
+        vw_opacity(&g)[i] = 2.0f;
+        for (int a = 0; a < 3; a++) vw_log_scales(&g)[3 * i + a] = logf(0.03f);
+        if (i < start[1]) {
+            float d[3];
+            ball_point(d);
+            for (int a = 0; a < 3; a++) mu[3 * i + a] = 0.45f * d[a];
+        } else {
+            float r = 0.6f * sqrtf(frand()), ang = 2 * (float)M_PI * frand();
+            mu[3 * i] = r * cosf(ang), mu[3 * i + 1] = r * sinf(ang), mu[3 * i + 2] = -0.5f;
+        }
+    }
+    vw_camera cams[12];
+    const double target[3] = {0, 0, 0};
+    for (int k = 0; k < 12; k++) {
+        double ang = 2 * M_PI * k / 12, eye[3] = {4 * cos(ang) * cos(0.5), 4 * sin(ang) * cos(0.5), 4 * sin(0.5)};
+        look_at(&cams[k], eye, target);
+    }
+    int *keep = malloc((size_t)n * sizeof *keep), nk, kept[2];
+    vw_select_stats st;
+    vw_select_options o;
+    vw_error err;
+    memset(&o, 0, sizeof o);
+    o.isolate = 1;
+    VW_REQUIRE_OK(vw_select(keep, &nk, &st, &g, NULL, cams, 12, &o, &err), &err);
+    count_kept(kept, keep, nk, start, 2);
+    printf("isolation, flat base: kept %d of %d subject, %d of %d base; radius %.2f, plane %d\n", kept[0], start[1],
+           kept[1], start[2] - start[1], (double)st.radius, st.has_plane);
+    VW_CHECK(kept[0] >= start[1] * 95 / 100);
+    VW_CHECK(kept[1] >= (start[2] - start[1]) * 95 / 100);
+    free(keep);
+    vw_gaussians_free(&g);
+}
+
 static void test_k_area_match_sphere(void) {
     /* A sphere of radius k sigma covers pi k^2 sigma^2; an opaque isotropic Gaussian's alpha mass
      * is 2 pi sigma^2: equal at k = sqrt(2). */
@@ -294,6 +411,8 @@ int main(void) {
     VW_RUN(test_build_world);
     VW_RUN(test_select_filters);
     VW_RUN(test_isolation);
+    VW_RUN(test_isolation_wall);
+    VW_RUN(test_isolation_keeps_flat_base);
     VW_RUN(test_k_area_match_sphere);
     return vw_test_finish();
 }

@@ -174,13 +174,20 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
         fprintf(log, "%s: %d Gaussians -> %d instances of %d vegetables (k %.2f, %s scale, mean distortion %.2f)\n",
                 cw->input, t->n_in, cw->world.n, cw->catalog.n, (double)cw->k,
                 vw_scale_mode_name[o->scale_mode], cw->world.mean_distortion);
-        fprintf(log, "  dropped: %d no vegetable, %d opacity < %.3g, %d crop, %d size, %d outside region, %d floaters, "
-                     "%d over budget, %d non-finite\n",
-                t->n_no_veggie, t->n_opacity, (double)o->opacity_min, t->n_crop, t->n_size, t->n_region, t->n_outlier,
-                t->n_budget, skipped);
-        if (o->isolate && t->radius > 0)
-            fprintf(log, "  isolation: focus (%.3f, %.3f, %.3f), radius %.3f\n", (double)t->focus[0], (double)t->focus[1],
-                    (double)t->focus[2], (double)t->radius);
+        fprintf(log, "  dropped: %d no vegetable, %d opacity < %.3g, %d crop, %d size, %d over budget, %d non-finite\n",
+                t->n_no_veggie, t->n_opacity, (double)o->opacity_min, t->n_crop, t->n_size, t->n_budget, skipped);
+        if (o->isolate) {
+            fprintf(log, "  isolation dropped: %d seen by under half the views, %d outside the subject's sphere, "
+                         "%d on or behind the background plane, %d floaters\n",
+                    t->n_unseen, t->n_region, t->n_background, t->n_outlier);
+            if (t->radius > 0)
+                fprintf(log, "  isolation: centre (%.3f, %.3f, %.3f) from %d central surface hits, radius %.3f%s\n",
+                        (double)t->center[0], (double)t->center[1], (double)t->center[2], t->n_hits, (double)t->radius,
+                        t->has_plane ? "" : ", no background plane");
+            if (t->has_plane)
+                fprintf(log, "  isolation: background plane %.3f x + %.3f y + %.3f z + %.3f = 0\n", (double)t->plane[0],
+                        (double)t->plane[1], (double)t->plane[2], (double)t->plane[3]);
+        }
     }
     if (cw->world.n == 0) {
         snprintf(msg, sizeof msg, "%s: no Gaussian is left after selection (see the counts above)", cw->input);

@@ -90,9 +90,9 @@ typedef struct vw_select_options {
     float obox_center[3], obox_rot[9], obox_half[3];
     float size_min, size_max; /* limits on the largest standard deviation; 0: none */
     int max_instances;        /* > 0: keep the most important this many (opacity * volume^(2/3)) */
-    int isolate;              /* automatic subject isolation: with cams, a sphere around their focus
-                                 and the central-frame vote (select.c); then floaters removed */
-    float isolate_radius;     /* > 0: radius around the cameras' focus; 0: chosen automatically */
+    int isolate;              /* automatic subject isolation (isolate.c, vw_isolate) */
+    float isolate_radius;     /* > 0: the kept sphere's radius about the subject's centre; 0: chosen
+                                 automatically */
     float outlier_std;        /* statistical outlier removal threshold in standard deviations of
                                  the mean neighbour distance; 0: VW_OUTLIER_STD_DEFAULT */
 } vw_select_options;
@@ -109,12 +109,18 @@ typedef struct vw_select_stats {
     int n_opacity;     /* removed by the opacity threshold */
     int n_crop;        /* removed by a crop box */
     int n_size;        /* removed by size limits */
-    int n_region;      /* removed as outside the cameras' region (isolation) */
-    int n_outlier;     /* removed as floaters (isolation) */
+    int n_unseen;      /* isolation: removed as seen by too few views */
+    int n_region;      /* isolation: removed as outside the subject's sphere */
+    int n_background;  /* isolation: removed as on or behind the background plane */
+    int n_outlier;     /* isolation: removed as floaters */
     int n_budget;      /* removed by max_instances */
     int n_kept;
-    float focus[3];    /* isolation: the point nearest the cameras' optical axes */
-    float radius;      /* isolation: the region's radius */
+    int n_hits;        /* isolation: surface hits in the views' central cells */
+    float center[3];   /* isolation: the subject's centre (median of the hits) */
+    float extent;      /* isolation: the hits' quantile distance to the centre */
+    float radius;      /* isolation: the kept sphere's radius (0: no cameras, no sphere) */
+    int has_plane;     /* isolation: a background plane was found and cut */
+    float plane[4];    /* its n.x + d = 0, the subject on the positive side */
 } vw_select_stats;
 
 /* Fills keep [g->n] (caller-allocated) with the kept indices in increasing order, *n_keep their
@@ -122,6 +128,17 @@ typedef struct vw_select_stats {
  * NULL. Fails only on bad options (an inverted crop box, a negative size) or memory. */
 vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gaussians *g, const int16_t *veggie,
                     const vw_camera *cams, int n_cams, const vw_select_options *o, vw_error *err);
+
+/* Automatic subject isolation (isolate.c, whose header says how and why): narrows keep [*n]
+ * (indices into g) in place, in increasing order, to the subject the cameras [n_cams] look at,
+ * and adds to st's isolation counts and fields. Without cameras (NULL or n_cams < 2) only the
+ * floaters go. radius > 0 sets the sphere's radius; outlier_std 0: VW_OUTLIER_STD_DEFAULT. */
+vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians *g, const vw_camera *cams,
+                     int n_cams, float radius, float outlier_std, vw_error *err);
+
+/* Statistical outlier removal (outliers.c) over pts [m][3]: out[i] = 1 marks a floater. Returns 0,
+ * or -1 without memory. */
+int vw_outliers(uint8_t *out, const float *pts, int m, float n_std);
 
 /* Least-squares point nearest all the cameras' optical axes (returns -1 when they are all
  * parallel or n_cams < 2, else 0). */

@@ -1,0 +1,336 @@
+/* isolate.c: automatic subject isolation (world.h, vw_isolate): keep the object the cameras look
+ * at, drop floaters and the far background, with no hand-drawn crop box (the paper's limitation,
+ * section 4.4). Five steps, each on what the previous left:
+ *
+ *   1. seen:       a Gaussian stays when it lies in front of the camera and inside the frame in at
+ *                  least VW_ISOLATE_SEEN of the views (what most cameras do not see is not the
+ *                  subject: background beside the views, floaters behind the cameras);
+ *   2. centre:     what the cameras look at. In every view, the central VW_ISOLATE_CENTRAL of the
+ *                  frame (of the width and of the height) is cut into cells of 1/VW_ISOLATE_GRID of
+ *                  the width; in each cell the VW_ISOLATE_HIT_RANK-th nearest opaque Gaussian is the
+ *                  surface that cell sees (the rank skips a lone floater in front). The subject's
+ *                  centre is the coordinate-wise median of these surface hits over all views, its
+ *                  extent the VW_ISOLATE_HIT_QUANTILE quantile of the hits' distances to it. (The
+ *                  least-squares point nearest the optical axes is not the subject: on the fox the
+ *                  cameras turn about a point 1.5 behind the head's surface, in the wall.)
+ *   3. region:     a sphere about the centre, VW_ISOLATE_RADIUS_FACTOR times that extent;
+ *   4. background: the dominant plane (RANSAC over the opaque Gaussians within
+ *                  VW_ISOLATE_PLANE_REACH radii) is a wall or a table and not part of the subject
+ *                  when it is behind the centre for nearly every camera and reaches well past the
+ *                  subject's surface hits (a subject's own flat base stays within them); then what
+ *                  lies on it or behind it goes;
+ *   5. floaters:   statistical outlier removal on what is left (PCL's SOR, world.h).
+ * Without cameras only step 5 runs. Deterministic: RANSAC draws from a fixed-seed generator.
+ */
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/math3.h"
+#include "world/world.h"
+
+/* Step 1: share of the views that must see a Gaussian. Half: the fox's head is in the frame of
+ * all 50 views, the close-ups (about a fifth) cut off the wall around it. */
+#define VW_ISOLATE_SEEN 0.5f
+/* Step 2: the central window (photographers centre their subject), its cell size (1/32 of the
+ * width: 34 px cells on the fox's 1080 px), the rank of the hit in a cell, the opacity that makes a
+ * Gaussian a surface (an opaque one: alpha 1/2 at its centre), and the extent's quantile. */
+#define VW_ISOLATE_CENTRAL 0.5f
+#define VW_ISOLATE_GRID 32
+#define VW_ISOLATE_HIT_RANK 3
+#define VW_ISOLATE_OPAQUE 0.5f
+#define VW_ISOLATE_HIT_QUANTILE 0.9f
+#define VW_ISOLATE_NEAR_SHARE 0.5f
+/* Step 3: the sphere's radius over the hits' extent. The hits lie on the subject's visible front
+ * only: for a ball of radius a seen from one side (the fox, test_isolation_wall) their median is
+ * about a/2 in front of its centre and their 90 % distance about 0.9 a, so the far side is 1.5 a /
+ * 0.9 a = 1.67 extents away; 1.75 with a margin (1.25 lost 13 % of that test's subject). */
+#define VW_ISOLATE_RADIUS_FACTOR 1.75f
+/* Step 4: RANSAC. Plane tolerance as a share of the radius; the reach of the points it fits; the
+ * share of cameras that must be on the centre's side; the share of its inliers that must lie
+ * outside the hits' extent for a plane to be background (measured: the fox's wall 0.70, the
+ * generated wall 1.0, a subject's own flat base 0.15, test_isolation_keeps_flat_base); the least
+ * share of the points it must hold. */
+#define VW_ISOLATE_PLANE_ITERS 256
+#define VW_ISOLATE_PLANE_TOL 0.04f
+#define VW_ISOLATE_PLANE_REACH 2.0f
+#define VW_ISOLATE_PLANE_CAMS 0.9f
+#define VW_ISOLATE_PLANE_OUTSIDE 0.3f
+#define VW_ISOLATE_PLANE_MIN_SHARE 0.1f
+#define VW_ISOLATE_SEED 0x5eedu
+
+static int cmp_float(const void *a, const void *b) {
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
+static void cam_center(double c[3], const vw_camera *cam) {
+    for (int a = 0; a < 3; a++) c[a] = -(cam->R[a] * cam->t[0] + cam->R[3 + a] * cam->t[1] + cam->R[6 + a] * cam->t[2]);
+}
+
+/* Projects p into cam: returns 0 when behind the camera, else 1 with pixel (u, v) and depth z. */
+static int project(double *u, double *v, double *z, const vw_camera *c, const float *p) {
+    double q[3];
+    for (int a = 0; a < 3; a++) q[a] = c->R[3 * a] * p[0] + c->R[3 * a + 1] * p[1] + c->R[3 * a + 2] * p[2] + c->t[a];
+    if (!(q[2] > 0)) return 0;
+    *u = c->fx * q[0] / q[2] + c->cx, *v = c->fy * q[1] / q[2] + c->cy, *z = q[2];
+    return 1;
+}
+
+/* Step 1: keeps the Gaussians in front and inside the frame of at least VW_ISOLATE_SEEN of views. */
+static int filter_seen(int *keep, int m, const float *mu, const vw_camera *cams, int n_cams) {
+    int need = (int)ceilf(VW_ISOLATE_SEEN * n_cams), w = 0;
+    for (int t = 0; t < m; t++) {
+        int seen = 0;
+        for (int i = 0; i < n_cams && seen < need; i++) {
+            double u, v, z;
+            if (project(&u, &v, &z, &cams[i], mu + 3 * keep[t]))
+                seen += u >= 0 && u < cams[i].width && v >= 0 && v < cams[i].height;
+        }
+        if (seen >= need) keep[w++] = keep[t];
+    }
+    return w;
+}
+
+/* One cell's VW_ISOLATE_HIT_RANK nearest depths and their Gaussians. */
+typedef struct hit_cell {
+    float z[VW_ISOLATE_HIT_RANK];
+    int idx[VW_ISOLATE_HIT_RANK];
+    int n;
+} hit_cell;
+
+static void cell_insert(hit_cell *c, float z, int idx) {
+    int s;
+    if (c->n < VW_ISOLATE_HIT_RANK) s = c->n++;
+    else if (z < c->z[VW_ISOLATE_HIT_RANK - 1]) s = VW_ISOLATE_HIT_RANK - 1;
+    else return;
+    while (s > 0 && c->z[s - 1] > z) c->z[s] = c->z[s - 1], c->idx[s] = c->idx[s - 1], s--;
+    c->z[s] = z, c->idx[s] = idx;
+}
+
+/* Step 2: the surface hits of every view's central cells, appended to hits [cap][3]. Returns
+ * their count, or -1 without memory. */
+static int central_hits(float **hits_out, const int *keep, int m, const float *mu, const float *op_logit,
+                        const vw_camera *cams, int n_cams) {
+    int cap = 0;
+    float *hits = NULL;
+    int n_hits = 0;
+    for (int i = 0; i < n_cams; i++) {
+        const vw_camera *c = &cams[i];
+        double cell = (double)c->width / VW_ISOLATE_GRID;
+        double u0 = 0.5 * c->width * (1 - VW_ISOLATE_CENTRAL), v0 = 0.5 * c->height * (1 - VW_ISOLATE_CENTRAL);
+        int gw = (int)ceil(VW_ISOLATE_CENTRAL * c->width / cell), gh = (int)ceil(VW_ISOLATE_CENTRAL * c->height / cell);
+        if (gw < 1 || gh < 1) continue;
+        hit_cell *cells = calloc((size_t)gw * gh, sizeof *cells);
+        if (!cells) {
+            free(hits);
+            return -1;
+        }
+        for (int t = 0; t < m; t++) {
+            int g = keep[t];
+            if (vw_sigmoidf(op_logit[g]) < VW_ISOLATE_OPAQUE) continue;
+            double u, v, z;
+            if (!project(&u, &v, &z, c, mu + 3 * g)) continue;
+            int cx = (int)floor((u - u0) / cell), cy = (int)floor((v - v0) / cell);
+            if (cx < 0 || cy < 0 || cx >= gw || cy >= gh) continue;
+            cell_insert(&cells[cy * gw + cx], (float)z, g);
+        }
+        /* The nearer VW_ISOLATE_NEAR_SHARE of this view's hits: the subject is in front of what
+         * the window sees around it. */
+        int n_cell = 0;
+        for (int k = 0; k < gw * gh; k++)
+            if (cells[k].n == VW_ISOLATE_HIT_RANK) cells[n_cell++] = cells[k];
+        if (n_cell == 0) {
+            free(cells);
+            continue;
+        }
+        float *zs = malloc((size_t)n_cell * sizeof *zs);
+        if (!zs) {
+            free(hits), free(cells);
+            return -1;
+        }
+        for (int k = 0; k < n_cell; k++) zs[k] = cells[k].z[VW_ISOLATE_HIT_RANK - 1];
+        qsort(zs, (size_t)n_cell, sizeof *zs, cmp_float);
+        float z_cut = zs[(int)(VW_ISOLATE_NEAR_SHARE * (n_cell - 1))];
+        free(zs);
+        for (int k = 0; k < n_cell; k++) {
+            if (cells[k].z[VW_ISOLATE_HIT_RANK - 1] > z_cut) continue;
+            if (n_hits == cap) {
+                cap = cap ? 2 * cap : 1024;
+                float *h = realloc(hits, (size_t)cap * 3 * sizeof *h);
+                if (!h) {
+                    free(hits), free(cells);
+                    return -1;
+                }
+                hits = h;
+            }
+            memcpy(hits + 3 * n_hits++, mu + 3 * cells[k].idx[VW_ISOLATE_HIT_RANK - 1], 3 * sizeof(float));
+        }
+        free(cells);
+    }
+    *hits_out = hits;
+    return n_hits;
+}
+
+/* Coordinate-wise median of hits [n][3] into centre; returns the q-quantile distance to it. */
+static float hits_centre(float centre[3], const float *hits, int n, float *tmp) {
+    for (int a = 0; a < 3; a++) {
+        for (int k = 0; k < n; k++) tmp[k] = hits[3 * k + a];
+        qsort(tmp, (size_t)n, sizeof *tmp, cmp_float);
+        centre[a] = tmp[n / 2];
+    }
+    for (int k = 0; k < n; k++) {
+        float e2 = 0;
+        for (int a = 0; a < 3; a++) e2 += (hits[3 * k + a] - centre[a]) * (hits[3 * k + a] - centre[a]);
+        tmp[k] = sqrtf(e2);
+    }
+    qsort(tmp, (size_t)n, sizeof *tmp, cmp_float);
+    return tmp[(int)(VW_ISOLATE_HIT_QUANTILE * (n - 1))];
+}
+
+static float dist2(const float *a, const float *b) {
+    float e2 = 0;
+    for (int k = 0; k < 3; k++) e2 += (a[k] - b[k]) * (a[k] - b[k]);
+    return e2;
+}
+
+static uint32_t lcg(uint32_t *s) {
+    *s = *s * 1664525u + 1013904223u;
+    return *s >> 8;
+}
+
+/* Plane n.x + d = 0 through three points; returns 0 when they are (nearly) collinear. */
+static int plane_of(float pl[4], const float *a, const float *b, const float *c) {
+    float e[3], f[3], n[3];
+    for (int k = 0; k < 3; k++) e[k] = b[k] - a[k], f[k] = c[k] - a[k];
+    n[0] = e[1] * f[2] - e[2] * f[1], n[1] = e[2] * f[0] - e[0] * f[2], n[2] = e[0] * f[1] - e[1] * f[0];
+    float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 1e-12f)) return 0;
+    for (int k = 0; k < 3; k++) pl[k] = n[k] / len;
+    pl[3] = -(pl[0] * a[0] + pl[1] * a[1] + pl[2] * a[2]);
+    return 1;
+}
+
+static float plane_dist(const float pl[4], const float *p) { return pl[0] * p[0] + pl[1] * p[1] + pl[2] * p[2] + pl[3]; }
+
+/* Step 4: finds the background plane among pts [n][3] (opaque Gaussians near the subject);
+ * returns 1 with pl oriented so the centre is on its positive side, else 0. */
+static int background_plane(float pl[4], const float *pts, int n, const float centre[3], float radius,
+                            float extent, const vw_camera *cams, int n_cams) {
+    if (n < 3) return 0;
+    float tol = VW_ISOLATE_PLANE_TOL * radius, best[4] = {0};
+    int best_in = 0;
+    uint32_t seed = VW_ISOLATE_SEED;
+    for (int it = 0; it < VW_ISOLATE_PLANE_ITERS; it++) {
+        int a = (int)(lcg(&seed) % (uint32_t)n), b = (int)(lcg(&seed) % (uint32_t)n), c = (int)(lcg(&seed) % (uint32_t)n);
+        float p[4];
+        if (a == b || b == c || a == c || !plane_of(p, pts + 3 * a, pts + 3 * b, pts + 3 * c)) continue;
+        int in = 0;
+        for (int k = 0; k < n; k++) in += fabsf(plane_dist(p, pts + 3 * k)) <= tol;
+        if (in > best_in) best_in = in, memcpy(best, p, sizeof best);
+    }
+    if (best_in < VW_ISOLATE_PLANE_MIN_SHARE * n) return 0;
+    float side = plane_dist(best, centre);
+    if (!(fabsf(side) > tol)) return 0; /* the centre is on the plane: a subject's own face */
+    if (side < 0)
+        for (int k = 0; k < 4; k++) best[k] = -best[k];
+    int front = 0;
+    for (int i = 0; i < n_cams; i++) {
+        double cc[3];
+        cam_center(cc, &cams[i]);
+        float c[3] = {(float)cc[0], (float)cc[1], (float)cc[2]};
+        front += plane_dist(best, c) > 0;
+    }
+    if (front < VW_ISOLATE_PLANE_CAMS * n_cams) return 0;
+    int outside = 0;
+    for (int k = 0; k < n; k++)
+        if (fabsf(plane_dist(best, pts + 3 * k)) <= tol) outside += dist2(pts + 3 * k, centre) > extent * extent;
+    if (outside < VW_ISOLATE_PLANE_OUTSIDE * best_in) return 0;
+    memcpy(pl, best, sizeof best);
+    return 1;
+}
+
+/* Steps 2-4 with cameras; returns the new count or -1 without memory. */
+static int isolate_region(int *keep, int m, vw_select_stats *st, const float *mu, const float *op,
+                          const vw_camera *cams, int n_cams, float radius_set) {
+    int m0 = m;
+    m = filter_seen(keep, m, mu, cams, n_cams);
+    st->n_unseen += m0 - m;
+    if (m == 0) return 0;
+    float *hits = NULL;
+    int n_hits = central_hits(&hits, keep, m, mu, op, cams, n_cams);
+    if (n_hits < 0) return -1;
+    st->n_hits = n_hits;
+    if (n_hits == 0) { /* nothing opaque in any view's centre: the look-at point, the radius as set */
+        free(hits);
+        if (vw_cameras_focus(st->center, cams, n_cams) != 0 || !(radius_set > 0)) return m;
+    } else {
+        float *tmp = malloc((size_t)(n_hits > m ? n_hits : m) * 3 * sizeof *tmp);
+        if (!tmp) {
+            free(hits);
+            return -1;
+        }
+        st->extent = hits_centre(st->center, hits, n_hits, tmp);
+        free(hits);
+        free(tmp);
+    }
+    float r = radius_set > 0 ? radius_set : VW_ISOLATE_RADIUS_FACTOR * st->extent;
+    st->radius = r;
+    /* Step 4 before 3, on the wider reach: the plane must be seen extending past the sphere. */
+    float *pts = malloc((size_t)m * 3 * sizeof *pts);
+    if (!pts) return -1;
+    int np = 0;
+    float reach2 = VW_ISOLATE_PLANE_REACH * r * VW_ISOLATE_PLANE_REACH * r;
+    for (int t = 0; t < m; t++) {
+        const float *p = mu + 3 * keep[t];
+        if (vw_sigmoidf(op[keep[t]]) >= VW_ISOLATE_OPAQUE && dist2(p, st->center) <= reach2)
+            memcpy(pts + 3 * np++, p, 3 * sizeof(float));
+    }
+    st->has_plane = background_plane(st->plane, pts, np, st->center, r, st->extent > 0 ? st->extent : r, cams, n_cams);
+    free(pts);
+    float tol = VW_ISOLATE_PLANE_TOL * r;
+    int w = 0, n_bg = 0;
+    for (int t = 0; t < m; t++) {
+        const float *p = mu + 3 * keep[t];
+        if (dist2(p, st->center) > r * r) continue;
+        if (st->has_plane && plane_dist(st->plane, p) <= tol) {
+            n_bg++;
+            continue;
+        }
+        keep[w++] = keep[t];
+    }
+    st->n_background += n_bg;
+    st->n_region += m - w - n_bg;
+    return w;
+}
+
+vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians *g, const vw_camera *cams,
+                     int n_cams, float radius, float outlier_std, vw_error *err) {
+    const float *mu = vw_means(g), *op = vw_opacity(g);
+    int m = *n;
+    if (m == 0) return VW_OK;
+    if (cams && n_cams >= 2) {
+        m = isolate_region(keep, m, st, mu, op, cams, n_cams, radius);
+        if (m < 0) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory to isolate %d Gaussians", *n);
+    }
+    float *pts = malloc((size_t)(m > 0 ? m : 1) * 3 * sizeof *pts);
+    uint8_t *drop = malloc((size_t)(m > 0 ? m : 1));
+    if (!pts || !drop) {
+        free(pts), free(drop);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the outlier filter");
+    }
+    for (int t = 0; t < m; t++) memcpy(pts + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
+    if (vw_outliers(drop, pts, m, outlier_std > 0 ? outlier_std : VW_OUTLIER_STD_DEFAULT) != 0) {
+        free(pts), free(drop);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the outlier filter");
+    }
+    int w = 0;
+    for (int t = 0; t < m; t++)
+        if (!drop[t]) keep[w++] = keep[t];
+    st->n_outlier += m - w;
+    *n = w;
+    free(pts), free(drop);
+    return VW_OK;
+}
