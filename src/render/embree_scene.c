@@ -13,14 +13,24 @@ typedef struct proto {
     const vw_mesh *mesh[2];
     float lo[3], hi[3];  /* local box of both meshes */
     float radius;        /* half the box diagonal: the size used for the level of detail */
+    float cen[3], ax[3]; /* bounding ellipsoid of both meshes: centre, semi-axes along the local axes */
 } proto;
+
+/* One instance as the intersect callbacks read it, in one cache line: the map from the world to
+ * the unit-sphere frame of the instance's bounding ellipsoid (3x3 row-major, then translation), and
+ * the prototype with the level-of-detail bit (veggie << 1 | low, set by vw_rt_set_view). */
+typedef struct inst_rec {
+    float sph[12];
+    uint32_t code;
+    uint32_t pad[3];
+} inst_rec;
 
 struct vw_rt {
     RTCDevice device;
     RTCScene top;
     const vw_world *w;
     proto *protos;       /* [catalog n] */
-    float *inv;          /* [n][12] world -> local: 3x3 row-major, then translation */
+    inst_rec *rec;       /* [n], 64-byte aligned */
     float eye[3], focal_px, lod_pixels;
     atomic_llong embree_bytes;
     size_t own_bytes;
@@ -71,30 +81,55 @@ static int use_low(const vw_rt *rt, const vw_instance *in, const proto *p) {
     return size * size < rt->lod_pixels * rt->lod_pixels * (dx * dx + dy * dy + dz * dz);
 }
 
-static void to_local(float o[3], float d[3], const float *inv, const float org[3], const float dir[3]) {
-    for (int r = 0; r < 3; r++) {
-        o[r] = inv[3 * r] * org[0] + inv[3 * r + 1] * org[1] + inv[3 * r + 2] * org[2] + inv[9 + r];
-        d[r] = inv[3 * r] * dir[0] + inv[3 * r + 1] * dir[1] + inv[3 * r + 2] * dir[2];
-    }
-}
-
 static void inst_bounds(const struct RTCBoundsFunctionArguments *args) {
     const vw_rt *rt = args->geometryUserPtr;
     const vw_instance *in = &rt->w->inst[args->primID];
     const proto *p = &rt->protos[in->veggie];
     float lo[3], hi[3];
+    /* Two boxes that both hold the mesh: the world box of the rotated local box, and that of the
+     * rotated bounding ellipsoid (tight for round vegetables in oblique poses, where the first is up
+     * to sqrt 3 too wide an axis); their intersection holds it too. Fewer rays reach the callbacks. */
     for (int r = 0; r < 3; r++) {
-        float cen = in->pos[r], half = 0;
+        float cbox = in->pos[r], hbox = 0, cell = in->pos[r], hell = 0;
         for (int c = 0; c < 3; c++) {
             float m = in->rot[3 * r + c] * in->scale[c];
-            cen += m * 0.5f * (p->lo[c] + p->hi[c]);
-            half += fabsf(m) * 0.5f * (p->hi[c] - p->lo[c]);
+            cbox += m * 0.5f * (p->lo[c] + p->hi[c]);
+            hbox += fabsf(m) * 0.5f * (p->hi[c] - p->lo[c]);
+            cell += m * p->cen[c];
+            hell += (m * p->ax[c]) * (m * p->ax[c]);
         }
-        lo[r] = cen - half, hi[r] = cen + half;
+        hell = sqrtf(hell);
+        lo[r] = fmaxf(cbox - hbox, cell - hell), hi[r] = fminf(cbox + hbox, cell + hell);
     }
     struct RTCBounds *b = args->bounds_o;
     b->lower_x = lo[0], b->lower_y = lo[1], b->lower_z = lo[2];
     b->upper_x = hi[0], b->upper_y = hi[1], b->upper_z = hi[2];
+}
+
+/* The ray in the instance's bounding-ellipsoid frame, where the ellipsoid is the unit sphere.
+ * Returns 0 when it misses the sphere within (*t0, *t1); else narrows (*t0, *t1) to the chord
+ * and sets the ray in the prototype's local frame. An affine map keeps the ray parameter. */
+static int ellipsoid_clip(float o[3], float d[3], float *t0, float *t1, const inst_rec *q, const proto *p,
+                          const float org[3], const float dir[3]) {
+    const float *m = q->sph;
+    float so[3], sd[3];
+    for (int r = 0; r < 3; r++) {
+        so[r] = m[3 * r] * org[0] + m[3 * r + 1] * org[1] + m[3 * r + 2] * org[2] + m[9 + r];
+        sd[r] = m[3 * r] * dir[0] + m[3 * r + 1] * dir[1] + m[3 * r + 2] * dir[2];
+    }
+    float a = sd[0] * sd[0] + sd[1] * sd[1] + sd[2] * sd[2];
+    if (!(a > 0)) return 0;
+    /* The closest point of the line to the centre, then half the chord: no cancellation of large
+     * squares for rays from far away (b^2 - ac would lose it). */
+    float tc = -(so[0] * sd[0] + so[1] * sd[1] + so[2] * sd[2]) / a;
+    float l0 = so[0] + tc * sd[0], l1 = so[1] + tc * sd[1], l2 = so[2] + tc * sd[2];
+    float h2 = 1.0f - (l0 * l0 + l1 * l1 + l2 * l2);
+    if (!(h2 >= 0)) return 0;
+    float half = sqrtf(h2 / a), lo = fmaxf(*t0, tc - half), hi = fminf(*t1, tc + half);
+    if (!(lo <= hi)) return 0;
+    *t0 = lo, *t1 = hi;
+    for (int r = 0; r < 3; r++) o[r] = p->cen[r] + p->ax[r] * so[r], d[r] = p->ax[r] * sd[r];
+    return 1;
 }
 
 static void inst_intersect(const struct RTCIntersectFunctionNArguments *args) {
@@ -102,23 +137,22 @@ static void inst_intersect(const struct RTCIntersectFunctionNArguments *args) {
     if (!args->valid[0]) return;
     const vw_rt *rt = ((const rt_context *)args->context)->rt;
     struct RTCRayHit *rh = (struct RTCRayHit *)args->rayhit;
-    const vw_instance *in = &rt->w->inst[args->primID];
-    const proto *p = &rt->protos[in->veggie];
-    int low = use_low(rt, in, p);
-    struct RTCRayHit loc;
+    const inst_rec *q = &rt->rec[args->primID];
+    const proto *p = &rt->protos[q->code >> 1];
+    int low = (int)(q->code & 1);
     float o[3], d[3], org[3] = {rh->ray.org_x, rh->ray.org_y, rh->ray.org_z}, dir[3] = {rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z};
-    /* An affine map keeps the ray parameter: t in the instance frame is t in the world. */
-    to_local(o, d, rt->inv + 12 * (size_t)args->primID, org, dir);
+    float t0 = rh->ray.tnear, t1 = rh->ray.tfar;
+    if (!ellipsoid_clip(o, d, &t0, &t1, q, p, org, dir)) return;
+    struct RTCRayHit loc;
     loc.ray.org_x = o[0], loc.ray.org_y = o[1], loc.ray.org_z = o[2];
     loc.ray.dir_x = d[0], loc.ray.dir_y = d[1], loc.ray.dir_z = d[2];
-    loc.ray.tnear = rh->ray.tnear, loc.ray.tfar = rh->ray.tfar;
+    loc.ray.tnear = t0, loc.ray.tfar = t1;
     loc.ray.mask = 0xFFFFFFFFu, loc.ray.flags = 0, loc.ray.time = 0, loc.ray.id = 0;
     loc.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     loc.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rt_context inner;
-    rtcInitIntersectContext(&inner.ctx);
-    inner.rt = rt;
-    rtcIntersect1(p->scene[low], &inner.ctx, &loc);
+    struct RTCIntersectContext inner;
+    rtcInitIntersectContext(&inner);
+    rtcIntersect1(p->scene[low], &inner, &loc);
     if (loc.hit.geomID == RTC_INVALID_GEOMETRY_ID || !(loc.ray.tfar < rh->ray.tfar)) return;
     rh->ray.tfar = loc.ray.tfar;
     rh->hit.u = loc.hit.u, rh->hit.v = loc.hit.v;
@@ -134,20 +168,20 @@ static void inst_occluded(const struct RTCOccludedFunctionNArguments *args) {
     if (!args->valid[0]) return;
     const vw_rt *rt = ((const rt_context *)args->context)->rt;
     struct RTCRay *ray = (struct RTCRay *)args->ray;
-    const vw_instance *in = &rt->w->inst[args->primID];
-    const proto *p = &rt->protos[in->veggie];
-    int low = use_low(rt, in, p);
-    struct RTCRay loc;
+    const inst_rec *q = &rt->rec[args->primID];
+    const proto *p = &rt->protos[q->code >> 1];
+    int low = (int)(q->code & 1);
     float o[3], d[3], org[3] = {ray->org_x, ray->org_y, ray->org_z}, dir[3] = {ray->dir_x, ray->dir_y, ray->dir_z};
-    to_local(o, d, rt->inv + 12 * (size_t)args->primID, org, dir);
+    float t0 = ray->tnear, t1 = ray->tfar;
+    if (!ellipsoid_clip(o, d, &t0, &t1, q, p, org, dir)) return;
+    struct RTCRay loc;
     loc.org_x = o[0], loc.org_y = o[1], loc.org_z = o[2];
     loc.dir_x = d[0], loc.dir_y = d[1], loc.dir_z = d[2];
-    loc.tnear = ray->tnear, loc.tfar = ray->tfar;
+    loc.tnear = t0, loc.tfar = t1;
     loc.mask = 0xFFFFFFFFu, loc.flags = 0, loc.time = 0, loc.id = 0;
-    rt_context inner;
-    rtcInitIntersectContext(&inner.ctx);
-    inner.rt = rt;
-    rtcOccluded1(p->scene[low], &inner.ctx, &loc);
+    struct RTCIntersectContext inner;
+    rtcInitIntersectContext(&inner);
+    rtcOccluded1(p->scene[low], &inner, &loc);
     if (loc.tfar < 0) ray->tfar = -INFINITY; /* Embree's "occluded" mark */
 }
 
@@ -159,13 +193,53 @@ static void local_box(float lo[3], float hi[3], const vw_mesh *m) {
         }
 }
 
-static int invert_instance(float inv[12], const vw_instance *in) {
-    /* M = rot * diag(scale): M^-1 = diag(1/scale) rot^T; translation -M^-1 pos. */
+/* Squared largest of |v - cen| / ax over the mesh's vertices: the mesh lies in the ellipsoid
+ * scaled by its root. */
+static float ellipsoid_reach2(const vw_mesh *m, const float cen[3], const float ax[3]) {
+    float f2 = 0;
+    for (int v = 0; v < m->n_vertices; v++) {
+        float s = 0;
+        for (int a = 0; a < 3; a++) {
+            float x = (m->positions[3 * v + a] - cen[a]) / ax[a];
+            s += x * x;
+        }
+        f2 = fmaxf(f2, s);
+    }
+    return f2;
+}
+
+/* The centred ellipsoid along the local axes, proportional to the box (a flat axis floored at a
+ * thousandth of the largest), grown to hold every vertex of both meshes, then by
+ * VW_ELLIPSOID_MARGIN: so float rounding in the clip never cuts a true hit. */
+#define VW_ELLIPSOID_MARGIN 1.001f
+static void bounding_ellipsoid(proto *p) {
+    float hmax = 0;
+    for (int a = 0; a < 3; a++) {
+        p->cen[a] = 0.5f * (p->lo[a] + p->hi[a]);
+        p->ax[a] = 0.5f * (p->hi[a] - p->lo[a]);
+        hmax = fmaxf(hmax, p->ax[a]);
+    }
+    for (int a = 0; a < 3; a++) p->ax[a] = fmaxf(p->ax[a], 1e-3f * hmax);
+    float f2 = fmaxf(ellipsoid_reach2(p->mesh[0], p->cen, p->ax), ellipsoid_reach2(p->mesh[1], p->cen, p->ax));
+    float f = sqrtf(f2) * VW_ELLIPSOID_MARGIN;
+    for (int a = 0; a < 3; a++) p->ax[a] *= f;
+}
+
+/* The callbacks' record of instance i: world -> unit sphere = diag(1/ax) (M^-1 x - cen) with
+ * M = rot * diag(scale), M^-1 = diag(1/scale) rot^T. */
+static int make_record(inst_rec *q, const vw_instance *in, const proto *p, int veggie) {
     for (int c = 0; c < 3; c++)
         if (!(in->scale[c] > 0) || !isfinite(in->scale[c])) return -1;
+    float inv[12];
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++) inv[3 * r + c] = in->rot[3 * c + r] / in->scale[r];
     for (int r = 0; r < 3; r++) inv[9 + r] = -(inv[3 * r] * in->pos[0] + inv[3 * r + 1] * in->pos[1] + inv[3 * r + 2] * in->pos[2]);
+    for (int r = 0; r < 3; r++) {
+        for (int c = 0; c < 3; c++) q->sph[3 * r + c] = inv[3 * r + c] / p->ax[r];
+        q->sph[9 + r] = (inv[9 + r] - p->cen[r]) / p->ax[r];
+    }
+    q->code = (uint32_t)veggie << 1;
+    q->pad[0] = q->pad[1] = q->pad[2] = 0;
     return 0;
 }
 
@@ -183,13 +257,14 @@ vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
     }
     rtcSetDeviceMemoryMonitorFunction(rt->device, memory_monitor, &rt->embree_bytes);
     int nv = w->catalog->n;
+    size_t rec_bytes = (size_t)(w->n > 0 ? w->n : 1) * sizeof *rt->rec;
     rt->protos = calloc((size_t)(nv > 0 ? nv : 1), sizeof *rt->protos);
-    rt->inv = malloc((size_t)(w->n > 0 ? w->n : 1) * 12 * sizeof *rt->inv);
-    if (!rt->protos || !rt->inv) {
+    rt->rec = aligned_alloc(64, rec_bytes);
+    if (!rt->protos || !rt->rec) {
         vw_rt_free(rt);
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d instances", w->n);
     }
-    rt->own_bytes = (size_t)nv * sizeof *rt->protos + (size_t)w->n * 12 * sizeof(float);
+    rt->own_bytes = (size_t)nv * sizeof *rt->protos + (size_t)w->n * sizeof *rt->rec;
     /* Only the vegetables some instance uses get a prototype. */
     char *used = calloc((size_t)(nv > 0 ? nv : 1), 1);
     if (!used) {
@@ -220,6 +295,7 @@ vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
         }
         float dx = p->hi[0] - p->lo[0], dy = p->hi[1] - p->lo[1], dz = p->hi[2] - p->lo[2];
         p->radius = 0.5f * sqrtf(dx * dx + dy * dy + dz * dz);
+        bounding_ellipsoid(p);
         if (!p->scene[0] || !p->scene[1]) {
             free(used);
             vw_rt_free(rt);
@@ -228,12 +304,14 @@ vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
         }
     }
     free(used);
-    for (int i = 0; i < w->n; i++)
-        if (invert_instance(rt->inv + 12 * (size_t)i, &w->inst[i]) != 0) {
+    for (int i = 0; i < w->n; i++) {
+        const vw_instance *in = &w->inst[i];
+        if (make_record(&rt->rec[i], in, &rt->protos[in->veggie], in->veggie) != 0) {
             vw_rt_free(rt);
             return vw_error_set(err, VW_ERR_VALUE, NULL, "instance %d: scale %g %g %g is not positive and finite", i,
-                                w->inst[i].scale[0], w->inst[i].scale[1], w->inst[i].scale[2]);
+                                in->scale[0], in->scale[1], in->scale[2]);
         }
+    }
     rt->top = rtcNewScene(rt->device);
     /* FACTS.md: a compact top-level scene saves 10-20 B an instance at no cost. */
     rtcSetSceneFlags(rt->top, RTC_SCENE_FLAG_COMPACT);
@@ -270,7 +348,7 @@ void vw_rt_free(vw_rt *rt) {
             if (p->scene[0]) rtcReleaseScene(p->scene[0]);
         }
     free(rt->protos);
-    free(rt->inv);
+    free(rt->rec);
     if (rt->device) rtcReleaseDevice(rt->device);
     free(rt);
 }
@@ -279,6 +357,11 @@ void vw_rt_set_view(vw_rt *rt, const float eye[3], float focal_px, float lod_pix
     memcpy(rt->eye, eye, sizeof rt->eye);
     rt->focal_px = focal_px;
     rt->lod_pixels = lod_pixels;
+    /* The level of detail of every instance for this view, once, instead of in every callback. */
+    for (int i = 0; i < rt->w->n; i++) {
+        const vw_instance *in = &rt->w->inst[i];
+        rt->rec[i].code = (uint32_t)in->veggie << 1 | (uint32_t)use_low(rt, in, &rt->protos[in->veggie]);
+    }
 }
 
 int vw_rt_intersect(const vw_rt *rt, vw_rt_hit *hit, const float org[3], const float dir[3], float tnear, float tfar) {

@@ -6,7 +6,11 @@
  * transforms the ray into the instance's frame and traces the prototype. Chosen over native
  * RTC_GEOMETRY_TYPE_INSTANCE by FACTS.md's measurement at 1M instances: ~123 B and 0.54 s to build
  * per million against ~415 B and 2.0 s, for ~15% slower tracing, which our sampling (render.c)
- * makes the smaller cost. Level of detail: an instance whose size on screen (from the camera given
+ * makes the smaller cost. Culling: each prototype has a bounding ellipsoid (centred on its box,
+ * proportional to it, grown to hold every vertex); an instance's box is the tighter of its rotated
+ * local box and its rotated ellipsoid, and the callback traces the prototype only for rays that
+ * cross the ellipsoid, over that chord. Most rays that reach a callback pass beside the vegetable
+ * (bench_render: ~5 callbacks a ray, ~1 hit), so this halves the tracing time. Level of detail: an instance whose size on screen (from the camera given
  * to vw_rt_set_view) is under lod_pixels is traced with its low-detail mesh, by every ray, so a
  * surface never shadows its own other version.
  */
