@@ -1,6 +1,8 @@
 /* bench_render.c: the Veggie World ray tracer on N instances of 6 base meshes (32 to 256 triangles,
  * random poses in a unit cube), 512x512, 16 samples per pixel: world + BVH build time, render time,
  * rays, and the process's peak memory, one child process per size (so each peak is its own).
+ * "process CPU s" is everything a size costs in its child (world generation, build, render, PNG),
+ * the fair figure against Blender's whole run; "refined %" the pixels that took all samples.
  * The scene is FACTS.md's / issue 5's, which Blender 3.4 Cycles (Geometry Nodes) renders in 19-29 s
  * at 1M and 12 s at 100k on this 2-core machine.
  *
@@ -26,6 +28,7 @@
 #include "world/world.h"
 
 #define BENCH_MESHES 6
+#define BENCH_AZIMUTH -60.0f /* src/export/blender_script.c: the camera at azimuth -60 degrees */
 
 /* A UV ellipsoid with `slices` around and `stacks` bands: 2 * slices * (stacks - 1) triangles. */
 static int uv_mesh(vw_mesh *m, int slices, int stacks, const float radii[3], const uint8_t rgb[3]) {
@@ -139,9 +142,15 @@ static int bench_one(int n, const bench_opts *o) {
         return 1;
     }
     double build = vw_time_now() - t0, build_cpu = cpu_s() - c0;
+    /* The camera `veggie export`'s Blender script sets (orbit frame at azimuth -60, elevation 20,
+     * fov 40, the bounding sphere framed), so both renderers see the same picture. */
     vw_camera cam;
-    float eye[3] = {1.8f, -1.4f, 1.1f}, target[3] = {0, 0, 0}, up[3] = {0, 0, 1};
-    vw_camera_look_at(&cam, eye, target, up, 45, o->res, o->res);
+    vw_orbit_options view = {.frames = 1, .start_azimuth_deg = BENCH_AZIMUTH, .elevation_deg = 20, .fov_deg = 40,
+                             .width = o->res, .height = o->res, .up = {0, 0, 1}};
+    if (vw_orbit_cameras(&cam, &view, w.lo, w.hi, &err) != VW_OK) {
+        fprintf(stderr, "bench: %s\n", err.msg);
+        return 1;
+    }
     uint8_t *rgb = malloc((size_t)o->res * o->res * 3);
     for (int pass = 0; pass < (o->full ? 2 : 1); pass++) {
         vw_render_options ro = {.spp = o->spp, .adaptive = pass ? -1 : 1, .up = {0, 0, 1}};
@@ -155,15 +164,17 @@ static int bench_one(int n, const bench_opts *o) {
         }
         double render_cpu = cpu_s() - c1;
         long long rays = st.rays_primary + st.rays_shadow + st.rays_ao;
-        printf("| %9d | %-5s | %7.2f | %8.2f | %8.2f | %7.2f | %9.2f | %6.1f | %7.2f | %7.1f |\n", n,
-               pass ? "full" : "smart", build, st.seconds, build + st.seconds, build_cpu, render_cpu, rays / 1e6,
-               rays / 1e6 / render_cpu, peak_mb());
-        fflush(stdout);
         if (pass == 0) {
             char path[256];
             snprintf(path, sizeof path, "bench_render_%d.png", n);
-            vw_render_write_png(path, rgb, o->res, o->res, &err);
+            if (vw_render_write_png(path, rgb, o->res, o->res, &err) != VW_OK) fprintf(stderr, "bench: %s\n", err.msg);
         }
+        /* The child's CPU since fork: world generation, build, this render and its PNG (the smart
+         * pass; the full pass adds its render). */
+        printf("| %9d | %-5s | %7.2f | %8.2f | %8.2f | %7.2f | %9.2f | %9.2f | %6.1f | %7.2f | %5.1f | %7.1f |\n", n,
+               pass ? "full" : "smart", build, st.seconds, build + st.seconds, build_cpu, render_cpu, cpu_s(),
+               rays / 1e6, rays / 1e6 / render_cpu, 100.0 * st.pixels_refined / ((double)o->res * o->res), peak_mb());
+        fflush(stdout);
     }
     if (o->turntable > 0) {
         vw_orbit_options oo = {.frames = 120, .width = 1920, .height = 1080, .up = {0, 0, 1}};
@@ -227,8 +238,10 @@ int main(int argc, char **argv) {
            "%d threads\n", o.res, o.res, o.spp, o.threads ? o.threads : vw_cpu_count());
     printf("smart: adaptive 4/16 samples + decoupled shading (8 shadow, 4 AO samples a pixel); full: 16 samples, each "
            "with its own shadow and AO ray\n");
-    printf("| instances | rays | build s | render s | total s | build CPU s | render CPU s | Mrays | Mray/CPU-s | peak MB |\n");
-    printf("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    printf("process start (exec, libraries, before the first size): %.3f CPU s\n", cpu_s());
+    printf("| instances | rays | build s | render s | total s | build CPU s | render CPU s | process CPU s | Mrays | "
+           "Mray/CPU-s | refined %% | peak MB |\n");
+    printf("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     fflush(stdout);
     for (const char *p = sizes; *p;) {
         int n = atoi(p);
