@@ -42,6 +42,10 @@ typedef struct rt_context {
     const vw_rt *rt;
 } rt_context;
 
+/* fminf / fmaxf are calls into libm (NaN rules) at our -march; the callbacks want one instruction. */
+static inline float min_f(float a, float b) { return a < b ? a : b; }
+static inline float max_f(float a, float b) { return a > b ? a : b; }
+
 static bool memory_monitor(void *user, ssize_t bytes, bool post) {
     (void)post;
     atomic_fetch_add((atomic_llong *)user, (long long)bytes);
@@ -99,7 +103,7 @@ static void inst_bounds(const struct RTCBoundsFunctionArguments *args) {
             hell += (m * p->ax[c]) * (m * p->ax[c]);
         }
         hell = sqrtf(hell);
-        lo[r] = fmaxf(cbox - hbox, cell - hell), hi[r] = fminf(cbox + hbox, cell + hell);
+        lo[r] = max_f(cbox - hbox, cell - hell), hi[r] = min_f(cbox + hbox, cell + hell);
     }
     struct RTCBounds *b = args->bounds_o;
     b->lower_x = lo[0], b->lower_y = lo[1], b->lower_z = lo[2];
@@ -125,7 +129,7 @@ static int ellipsoid_clip(float o[3], float d[3], float *t0, float *t1, const in
     float l0 = so[0] + tc * sd[0], l1 = so[1] + tc * sd[1], l2 = so[2] + tc * sd[2];
     float h2 = 1.0f - (l0 * l0 + l1 * l1 + l2 * l2);
     if (!(h2 >= 0)) return 0;
-    float half = sqrtf(h2 / a), lo = fmaxf(*t0, tc - half), hi = fminf(*t1, tc + half);
+    float half = sqrtf(h2 / a), lo = max_f(*t0, tc - half), hi = min_f(*t1, tc + half);
     if (!(lo <= hi)) return 0;
     *t0 = lo, *t1 = hi;
     for (int r = 0; r < 3; r++) o[r] = p->cen[r] + p->ax[r] * so[r], d[r] = p->ax[r] * sd[r];

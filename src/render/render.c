@@ -34,6 +34,10 @@ struct vw_renderer {
     double build_s;
 };
 
+/* fminf / fmaxf are libm calls (NaN rules) at our -march; these are one instruction. */
+static inline float min_f(float a, float b) { return a < b ? a : b; }
+static inline float max_f(float a, float b) { return a > b ? a : b; }
+
 static float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f); }
 static float linear_to_srgb(float c) {
     c = c < 0 ? 0 : c > 1 ? 1 : c;
@@ -201,7 +205,7 @@ static void sky(float out[3], const settings *s, const float d[3]) {
         float t = sqrtf(h);
         for (int a = 0; a < 3; a++) out[a] = sky_horizon[a] + t * (sky_zenith[a] - sky_horizon[a]);
     } else {
-        float t = fminf(1.0f, -4 * h);
+        float t = min_f(1.0f, -4 * h);
         for (int a = 0; a < 3; a++) out[a] = sky_horizon[a] + t * (ground_color[a] - sky_horizon[a]);
     }
 }
@@ -262,7 +266,7 @@ static void primary(sample *sm, const vw_renderer *r, const settings *s, const f
         for (int a = 0; a < 3; a++) ng[a] = -ng[a];
     if (dot3(n, ng) < 0)
         for (int a = 0; a < 3; a++) n[a] = ng[a];
-    float size = fmaxf(in->scale[0], fmaxf(in->scale[1], in->scale[2])) * r->veg_radius[in->veggie];
+    float size = max_f(in->scale[0], max_f(in->scale[1], in->scale[2])) * r->veg_radius[in->veggie];
     float eps = 1e-3f * size + 1e-6f * h.t;
     for (int a = 0; a < 3; a++) sm->p[a] = org[a] + h.t * dir[a] + eps * ng[a];
     sm->ndl = dot3(n, s->sun);
@@ -272,7 +276,7 @@ static void primary(sample *sm, const vw_renderer *r, const settings *s, const f
 static void sun_ray(sample *sm, const vw_renderer *r, const settings *s, counts *c) {
     sm->own_sun = 1;
     float z = 1 - rng_next(&sm->g) * (1 - s->sun_cos), ph = 2 * (float)M_PI * rng_next(&sm->g);
-    float rr = sqrtf(fmaxf(0, 1 - z * z)), L[3];
+    float rr = sqrtf(max_f(0, 1 - z * z)), L[3];
     for (int a = 0; a < 3; a++) L[a] = z * s->sun[a] + rr * (cosf(ph) * s->sun_u[a] + sinf(ph) * s->sun_v[a]);
     if (!(dot3(sm->n, L) > 0 && dot3(sm->ng, L) > 0)) {
         /* Facing away: unlit, but no visibility was measured, so it lends none. */
@@ -297,7 +301,7 @@ static void ao_rays(sample *sm, const vw_renderer *r, const settings *s, counts 
     basis(u, v, sm->n);
     int open = 0;
     for (int k = 0; k < s->ao_n; k++) {
-        float r1 = rng_next(&sm->g), r2 = rng_next(&sm->g), rr = sqrtf(r1), ph = 2 * (float)M_PI * r2, z = sqrtf(fmaxf(0, 1 - r1));
+        float r1 = rng_next(&sm->g), r2 = rng_next(&sm->g), rr = sqrtf(r1), ph = 2 * (float)M_PI * r2, z = sqrtf(max_f(0, 1 - r1));
         float d[3];
         for (int a = 0; a < 3; a++) d[a] = rr * cosf(ph) * u[a] + rr * sinf(ph) * v[a] + z * sm->n[a];
         if (dot3(d, sm->ng) <= 0) continue;
@@ -309,7 +313,7 @@ static void ao_rays(sample *sm, const vw_renderer *r, const settings *s, counts 
 
 static void finish(sample *sm, const settings *s) {
     if (sm->inst < 0) return;
-    float up_t = 0.5f + 0.5f * dot3(sm->n, s->up), sun = s->sun_int * fmaxf(0, sm->ndl) * sm->vis_sun;
+    float up_t = 0.5f + 0.5f * dot3(sm->n, s->up), sun = s->sun_int * max_f(0, sm->ndl) * sm->vis_sun;
     for (int a = 0; a < 3; a++) {
         float skyc = ground_color[a] + up_t * (sky_zenith[a] - ground_color[a]);
         sm->col[a] = sm->alb[a] * (sun * sun_color[a] + s->sky_int * sm->vis_ao * skyc);
@@ -385,7 +389,7 @@ static void render_pixel(job *j, int x, int y, counts *c) {
         for (int k = 0; k < s->first; k++) {
             same &= sm[k].inst == sm[0].inst;
             float l = lum(sm[k].col);
-            lo = fminf(lo, l), hi = fmaxf(hi, l);
+            lo = min_f(lo, l), hi = max_f(hi, l);
         }
         if (same && hi - lo <= VW_ADAPTIVE_CONTRAST) break;
         c->refined++;
