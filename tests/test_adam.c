@@ -1,6 +1,7 @@
 /* Tests of src/train/adam.c: one update against a double-precision scalar Adam, per-group rates
- * (a zero rate freezes its group), convergence on a quadratic, and the means' rate schedule. */
+ * (a zero rate freezes its group), the SH-rest prefix update against the full one, convergence on a quadratic, and the means' rate schedule. */
 #include <stdlib.h>
+#include <string.h>
 
 #include "train/adam.h"
 #include "vw_test.h"
@@ -24,7 +25,7 @@ static void test_matches_scalar_adam(void) {
     for (int s = 0; s < steps; s++) {
         for (int k = 0; k < VW_G_COUNT; k++)
             for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++) g.group[k][j] = grad_of(k, j, s);
-        vw_adam_step(&p, &a, &g, lr, pool);
+        vw_adam_step(&p, &a, &g, lr, VW_SH_REST_COEFFS, pool);
     }
     VW_CHECK_INT(a.t, steps);
     double max_err = 0;
@@ -50,6 +51,49 @@ static void test_matches_scalar_adam(void) {
     vw_gaussians_free(&g);
 }
 
+/* Updating only a prefix of the SH-rest coefficients gives the same bits as updating all of them
+ * when the others have zero gradients and zero moments (the trainer's inactive SH bands), and
+ * leaves those others untouched. */
+static void test_sh_rest_prefix_is_exact(void) {
+    vw_error err;
+    int n = 4500, live = 3; /* degree 1 */
+    vw_gaussians p[2], g;
+    vw_adam a[2];
+    VW_REQUIRE_OK(vw_gaussians_init(&g, n, n, &err), &err);
+    for (int r = 0; r < 2; r++) {
+        VW_REQUIRE_OK(vw_gaussians_init(&p[r], n, n, &err), &err);
+        VW_REQUIRE_OK(vw_adam_init(&a[r], n, n, 0, 0, 0, &err), &err);
+        for (int k = 0; k < VW_G_COUNT; k++)
+            for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++) p[r].group[k][j] = value_of(k, j) - 0.2f;
+    }
+    float lr[VW_G_COUNT] = {1e-3f, 5e-3f, 1e-3f, 0.05f, 2.5e-3f, 1.25e-4f};
+    vw_pool *pool = vw_pool_new(2);
+    size_t w = (size_t)vw_group_width[VW_G_SH_REST];
+    for (int s = 0; s < 3; s++) {
+        for (int k = 0; k < VW_G_COUNT; k++)
+            for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++)
+                g.group[k][j] = k == VW_G_SH_REST && j % w >= 3 * (size_t)live ? 0.0f : grad_of(k, j, s);
+        vw_adam_step(&p[0], &a[0], &g, lr, VW_SH_REST_COEFFS, pool);
+        vw_adam_step(&p[1], &a[1], &g, lr, live, s == 1 ? NULL : pool);
+    }
+    int same = 1;
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        size_t bytes = (size_t)n * vw_group_width[k] * sizeof(float);
+        same &= memcmp(p[0].group[k], p[1].group[k], bytes) == 0;
+        same &= memcmp(a[0].m.group[k], a[1].m.group[k], bytes) == 0;
+        same &= memcmp(a[0].v.group[k], a[1].v.group[k], bytes) == 0;
+    }
+    VW_CHECK(same);
+    VW_CHECK(p[1].group[VW_G_SH_REST][w + 3 * live] == value_of(VW_G_SH_REST, w + 3 * live) - 0.2f);
+    VW_CHECK(p[1].group[VW_G_SH_REST][w + 3 * live - 1] != value_of(VW_G_SH_REST, w + 3 * live - 1) - 0.2f);
+    vw_pool_free(pool);
+    for (int r = 0; r < 2; r++) {
+        vw_adam_free(&a[r]);
+        vw_gaussians_free(&p[r]);
+    }
+    vw_gaussians_free(&g);
+}
+
 static void test_converges_on_quadratic(void) {
     vw_error err;
     vw_gaussians p, g;
@@ -61,7 +105,7 @@ static void test_converges_on_quadratic(void) {
     float target[9] = {1, -2, 0.5f, 3, 0, -1, 0.25f, 0.75f, -0.5f};
     for (int s = 0; s < 3000; s++) {
         for (int j = 0; j < 9; j++) g.group[VW_G_MEANS][j] = 2 * (p.group[VW_G_MEANS][j] - target[j]);
-        vw_adam_step(&p, &a, &g, lr, NULL);
+        vw_adam_step(&p, &a, &g, lr, VW_SH_REST_COEFFS, NULL);
     }
     for (int j = 0; j < 9; j++) VW_CHECK_NEAR(p.group[VW_G_MEANS][j], target[j], 1e-2);
     vw_adam_free(&a);
@@ -78,6 +122,7 @@ static void test_means_schedule(void) {
 
 int main(void) {
     VW_RUN(test_matches_scalar_adam);
+    VW_RUN(test_sh_rest_prefix_is_exact);
     VW_RUN(test_converges_on_quadratic);
     VW_RUN(test_means_schedule);
     return vw_test_finish();

@@ -27,7 +27,19 @@ typedef struct step_ctx {
     const vw_gaussians *g;
     float step_size[VW_G_COUNT]; /* lr / (1 - b1^t) */
     float inv_sqrt_bc2;          /* 1 / sqrt(1 - b2^t) */
+    int rest_floats;             /* SH-rest floats updated per Gaussian (a prefix of its 45) */
 } step_ctx;
+
+/* The update of floats [j0, j1) of one group. */
+static inline void update_range(float *restrict x, float *restrict m, float *restrict v, const float *restrict g,
+                                size_t j0, size_t j1, float b1, float b2, float eps, float ss, float ib) {
+    for (size_t j = j0; j < j1; j++) {
+        float gj = g[j];
+        m[j] = b1 * m[j] + (1 - b1) * gj;
+        v[j] = b2 * v[j] + (1 - b2) * gj * gj;
+        x[j] -= ss * m[j] / (sqrtf(v[j]) * ib + eps);
+    }
+}
 
 static void step_task(void *p, int task, int thread) {
     const step_ctx *c = p;
@@ -36,23 +48,25 @@ static void step_task(void *p, int task, int thread) {
     float b1 = c->a->beta1, b2 = c->a->beta2, eps = c->a->eps;
     for (int k = 0; k < VW_G_COUNT; k++) {
         if (c->step_size[k] == 0) continue;
-        size_t w = (size_t)vw_group_width[k], j0 = (size_t)i0 * w, j1 = (size_t)i1 * w;
+        size_t w = (size_t)vw_group_width[k];
         float *x = c->p->group[k], *m = c->a->m.group[k], *v = c->a->v.group[k];
         const float *g = c->g->group[k];
         float ss = c->step_size[k], ib = c->inv_sqrt_bc2;
-        for (size_t j = j0; j < j1; j++) {
-            float gj = g[j];
-            m[j] = b1 * m[j] + (1 - b1) * gj;
-            v[j] = b2 * v[j] + (1 - b2) * gj * gj;
-            x[j] -= ss * m[j] / (sqrtf(v[j]) * ib + eps);
+        if (k != VW_G_SH_REST || (size_t)c->rest_floats == w) {
+            update_range(x, m, v, g, (size_t)i0 * w, (size_t)i1 * w, b1, b2, eps, ss, ib);
+        } else if (c->rest_floats > 0) {
+            for (int i = i0; i < i1; i++)
+                update_range(x, m, v, g, (size_t)i * w, (size_t)i * w + (size_t)c->rest_floats, b1, b2, eps, ss, ib);
         }
     }
 }
 
 void vw_adam_step(vw_gaussians *params, vw_adam *a, const vw_gaussians *grad, const float lr[VW_G_COUNT],
-                  vw_pool *pool) {
+                  int sh_rest_coeffs, vw_pool *pool) {
     a->t++;
-    step_ctx c = {.p = params, .a = a, .g = grad};
+    if (sh_rest_coeffs < 0) sh_rest_coeffs = 0;
+    if (sh_rest_coeffs > VW_SH_REST_COEFFS) sh_rest_coeffs = VW_SH_REST_COEFFS;
+    step_ctx c = {.p = params, .a = a, .g = grad, .rest_floats = 3 * sh_rest_coeffs};
     double bc1 = 1.0 - pow((double)a->beta1, (double)a->t), bc2 = 1.0 - pow((double)a->beta2, (double)a->t);
     for (int k = 0; k < VW_G_COUNT; k++) c.step_size[k] = (float)(lr[k] / bc1);
     c.inv_sqrt_bc2 = (float)(1.0 / sqrt(bc2));

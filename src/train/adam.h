@@ -38,9 +38,14 @@ vw_status vw_adam_init(vw_adam *a, int n, int capacity, float beta1, float beta2
 void vw_adam_free(vw_adam *a);
 
 /* One step on every group: params -= update(grad). lr[k] is group k's rate (0 freezes it).
- * params, grad and a's moments must have the same n. */
+ * params, grad and a's moments must have the same n.
+ * sh_rest_coeffs (0..VW_SH_REST_COEFFS): only the first sh_rest_coeffs SH-rest coefficients of each
+ * Gaussian are updated; the others' gradients are not read. Where a coefficient's gradient and
+ * both its moments are zero the update leaves all three as they are, bit for bit (m = b1 0 + (1 - b1) 0 = +0,
+ * and x - 0 / (0 + eps) = x), so skipping the SH bands that are not active yet is exact as long as
+ * their moments are still zero (vw_trainer tracks that). */
 void vw_adam_step(vw_gaussians *params, vw_adam *a, const vw_gaussians *grad, const float lr[VW_G_COUNT],
-                  vw_pool *pool);
+                  int sh_rest_coeffs, vw_pool *pool);
 
 /* The means' rate at `step` of `max_steps`: extent * init * (final / init)^(step / max_steps),
  * clamped to final after the last step (log-linear interpolation, as splatfacto's scheduler). */

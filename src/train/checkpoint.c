@@ -150,6 +150,30 @@ static vw_status resize_state(vw_trainer *t, int n, int n_metrics, int n_evals, 
     return VW_OK;
 }
 
+/* 1 when the three floats at p are not all +0 (bit for bit: a -0 moment would change sign under
+ * an update with a zero gradient). */
+static int any_bits(const float *p) {
+    uint32_t u[3];
+    memcpy(u, p, sizeof u);
+    return (u[0] | u[1] | u[2]) != 0;
+}
+
+/* The SH-rest coefficients whose moments are not all +0 (a prefix count), so that the trainer
+ * keeps updating them whatever degree the run is at (train.h sh_rest_live). */
+static int live_rest_coeffs(const vw_adam *a) {
+    int live = 0;
+    size_t w = (size_t)vw_group_width[VW_G_SH_REST];
+    for (int i = 0; i < a->m.n; i++) {
+        const float *m = a->m.group[VW_G_SH_REST] + (size_t)i * w, *v = a->v.group[VW_G_SH_REST] + (size_t)i * w;
+        for (int k = VW_SH_REST_COEFFS - 1; k >= live; k--)
+            if (any_bits(m + 3 * k) || any_bits(v + 3 * k)) {
+                live = k + 1;
+                break;
+            }
+    }
+    return live;
+}
+
 vw_status vw_checkpoint_read(vw_trainer *t, const char *path, vw_error *err) {
     FILE *fp = fopen(path, "rb");
     if (!fp) return vw_error_set(err, VW_ERR_IO, path, "cannot open the checkpoint");
@@ -202,6 +226,8 @@ vw_status vw_checkpoint_read(vw_trainer *t, const char *path, vw_error *err) {
     t->n_metrics = h.n_metrics;
     t->n_evals = h.n_evals;
     if (t->n_metrics > 0) t->last = t->metrics[t->n_metrics - 1];
+    int live = live_rest_coeffs(&t->adam);
+    if (live > t->sh_rest_live) t->sh_rest_live = live;
     t->grads.n = 0;
     t->work_capacity = 0; /* the next step sizes the work buffers (train.c grow_work) */
     return VW_OK;

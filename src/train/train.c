@@ -158,6 +158,24 @@ static float veggie_term(vw_trainer *t, vw_metrics_row *row) {
     return loss;
 }
 
+/* SH-rest coefficients of degree d: (d + 1)^2 - 1. */
+static int sh_rest_coeffs(int degree) { return (degree + 1) * (degree + 1) - 1; }
+
+/* Zeroes the gradients of every group, of the SH rest only its first sh_rest_live coefficients
+ * (the others are zero already: nothing writes them). */
+static void zero_grads(vw_trainer *t) {
+    vw_gaussians *g = &t->grads;
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        if (k == VW_G_SH_REST && t->sh_rest_live < VW_SH_REST_COEFFS) continue;
+        memset(g->group[k], 0, (size_t)g->n * (size_t)vw_group_width[k] * sizeof(float));
+    }
+    if (t->sh_rest_live > 0 && t->sh_rest_live < VW_SH_REST_COEFFS) {
+        size_t w = (size_t)vw_group_width[VW_G_SH_REST], live = 3 * (size_t)t->sh_rest_live;
+        float *rest = g->group[VW_G_SH_REST];
+        for (int i = 0; i < g->n; i++) memset(rest + (size_t)i * w, 0, live * sizeof(float));
+    }
+}
+
 /* 1 when every float of x[0..n) is finite. */
 static int all_finite(const float *x, size_t n) {
     int ok = 1;
@@ -168,8 +186,15 @@ static int all_finite(const float *x, size_t n) {
 /* The step's loss and every gradient (parameters' and screen-space) are finite. */
 static int step_is_finite(const vw_trainer *t, float loss) {
     if (!isfinite(loss)) return 0;
-    for (int k = 0; k < VW_G_COUNT; k++)
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        if (k == VW_G_SH_REST && t->sh_rest_live < VW_SH_REST_COEFFS) continue;
         if (!all_finite(t->grads.group[k], (size_t)t->grads.n * (size_t)vw_group_width[k])) return 0;
+    }
+    if (t->sh_rest_live > 0 && t->sh_rest_live < VW_SH_REST_COEFFS) {
+        size_t w = (size_t)vw_group_width[VW_G_SH_REST], live = 3 * (size_t)t->sh_rest_live;
+        for (int i = 0; i < t->grads.n; i++)
+            if (!all_finite(t->grads.group[VW_G_SH_REST] + (size_t)i * w, live)) return 0;
+    }
     return all_finite(t->d_mean2d, (size_t)t->params.n * 2);
 }
 
@@ -186,6 +211,7 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     const vw_camera *cam = &t->data.cams[v];
     const vw_image *img = &t->data.images[v];
     vw_raster_settings rs = {.sh_degree = vw_trainer_sh_degree(t)};
+    if (sh_rest_coeffs(rs.sh_degree) > t->sh_rest_live) t->sh_rest_live = sh_rest_coeffs(rs.sh_degree);
     memcpy(rs.background, t->opt.background, sizeof rs.background);
     vw_raster_out out;
     vw_status s = vw_raster_forward(&out, t->tape, &t->params, cam, &rs, t->pool, err);
@@ -197,7 +223,7 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     vw_loss_backward(t->d_rgb, &t->loss_tape, t->pool);
     PHASE_END(VW_PHASE_LOSS);
     if ((s = grow_work(t, err)) != VW_OK) return s;
-    vw_gaussians_zero(&t->grads);
+    zero_grads(t);
     memset(t->d_mean2d, 0, (size_t)t->params.n * 2 * sizeof(float));
     vw_raster_backward(&t->grads, t->d_mean2d, t->d_rgb, NULL, t->tape, &t->params, t->pool);
     PHASE_END(VW_PHASE_BACKWARD);
@@ -222,7 +248,7 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     double ta = vw_time_now();
     ph[VW_PHASE_DENSIFY] += ta - tp;
     tp = ta;
-    if (!t->last_skipped) vw_adam_step(&t->params, &t->adam, &t->grads, lr, t->pool);
+    if (!t->last_skipped) vw_adam_step(&t->params, &t->adam, &t->grads, lr, t->sh_rest_live, t->pool);
     PHASE_END(VW_PHASE_ADAM);
     t->step++;
 

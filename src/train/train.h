@@ -138,6 +138,10 @@ typedef struct vw_trainer {
     int work_capacity;
     vw_raster_tape *tape;
     vw_loss_tape loss_tape;
+    /* SH-rest coefficients (a prefix of the 15) that may have a non-zero gradient or Adam moment:
+     * the most the active degree has reached (and whatever a checkpoint's moments hold). Beyond
+     * it the gradients stay zero, so zeroing, the finite check and Adam skip them exactly. */
+    int sh_rest_live;
     vw_metrics_row last; /* the latest step's figures */
     int last_skipped;    /* the latest step's update was skipped (non-finite loss or gradient) */
     long n_skipped;      /* skipped updates in this process (not saved) */
