@@ -12,6 +12,8 @@
  */
 #include "train/loss.h"
 
+#include "train/raster_simd.h" /* VW__SIMD_CLONES: the AVX2 clones of the row passes */
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -37,7 +39,6 @@ void vw_loss_tape_init(vw_loss_tape *tape) { memset(tape, 0, sizeof *tape); }
 void vw_loss_tape_free(vw_loss_tape *tape) {
     free(tape->scratch);
     free(tape->stats);
-    free(tape->dmap);
     free(tape->dmap_h);
     free(tape->partial);
     memset(tape, 0, sizeof *tape);
@@ -54,16 +55,14 @@ static vw_status tape_reserve(vw_loss_tape *tape, int width, int height, vw_erro
     size_t scratch = (size_t)tasks * scratch_floats(width);
     if (px > tape->capacity_px || scratch > tape->capacity_scratch) {
         free(tape->stats);
-        free(tape->dmap);
         free(tape->dmap_h);
         free(tape->scratch);
         tape->stats = malloc(px * N_STATS * sizeof(float));
-        tape->dmap = malloc(px * N_DMAP * sizeof(float));
         tape->dmap_h = malloc(px * N_DMAP * sizeof(float));
         tape->scratch = malloc(scratch * sizeof(float));
         tape->capacity_px = px;
         tape->capacity_scratch = scratch;
-        if (!tape->stats || !tape->dmap || !tape->dmap_h || !tape->scratch) {
+        if (!tape->stats || !tape->dmap_h || !tape->scratch) {
             tape->capacity_px = tape->capacity_scratch = 0;
             return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the loss buffers for %dx%d", width, height);
         }
@@ -91,31 +90,42 @@ static void row_range(int *r0, int *r1, int task, int height) {
     *r1 = *r0 + ROWS_PER_TASK < height ? *r0 + ROWS_PER_TASK : height;
 }
 
-/* out[c] = sum_k g[k] src[c + k] over a row padded with HALF zeros on each side. */
-static void blur_row_h(float *restrict out, const float *restrict padded, const float *g, int w) {
-    for (int c = 0; c < w; c++) out[c] = 0;
-    for (int k = 0; k < VW_SSIM_WINDOW; k++) {
-        float gk = g[k];
-        const float *src = padded + k;
-        for (int c = 0; c < w; c++) out[c] += gk * src[c];
+/* out[c] = sum_k g[k] src[c + k] over a row padded with HALF zeros on each side, the taps added
+ * in order k = 0..10 to a register (the loop over c vectorises, each out[c] the same sum in the
+ * same order whatever the vector width). */
+static inline void blur_row_h(float *restrict out, const float *restrict padded, const float *restrict g, int w) {
+    for (int c = 0; c < w; c++) {
+        float a = 0;
+        for (int k = 0; k < VW_SSIM_WINDOW; k++) a += g[k] * padded[c + k];
+        out[c] = a;
     }
 }
 
-/* out[c] = sum_k g[k] plane[r + k - HALF][c], rows outside the image being zero. */
-static void blur_row_v(float *restrict out, const float *restrict plane, const float *g, int r, int w, int h) {
+/* out[c] = sum_k g[k] plane[r + k - HALF][c], rows outside the image being zero (left out of
+ * the sum), again in order of k. */
+static inline void blur_row_v(float *restrict out, const float *restrict plane, const float *restrict g, int r, int w,
+                              int h) {
     int k0 = r - HALF < 0 ? HALF - r : 0, k1 = r + HALF >= h ? HALF + (h - 1 - r) : 2 * HALF;
-    for (int c = 0; c < w; c++) out[c] = 0;
-    for (int k = k0; k <= k1; k++) {
-        float gk = g[k];
-        const float *src = plane + (size_t)(r + k - HALF) * w;
-        for (int c = 0; c < w; c++) out[c] += gk * src[c];
+    if (k0 == 0 && k1 == 2 * HALF) { /* all 11 rows inside: a fixed trip count that unrolls */
+        const float *src = plane + (size_t)(r - HALF) * w;
+        for (int c = 0; c < w; c++) {
+            float a = 0;
+            for (int k = 0; k < VW_SSIM_WINDOW; k++) a += g[k] * src[(size_t)k * w + c];
+            out[c] = a;
+        }
+        return;
+    }
+    for (int c = 0; c < w; c++) {
+        float a = 0;
+        for (int k = k0; k <= k1; k++) a += g[k] * plane[(size_t)(r + k - HALF) * w + c];
+        out[c] = a;
     }
 }
 
 static float *task_scratch(const vw_loss_tape *t, int task) { return t->scratch + (size_t)task * scratch_floats(t->width); }
 
 /* Horizontal pass of x, y, x^2, y^2, xy per channel into the planes stats[ch * 5 + q]. */
-static void stats_h_task(void *p, int task, int thread) {
+VW__SIMD_CLONES static void stats_h_task(void *p, int task, int thread) {
     const pass_ctx *ctx = p;
     const vw_loss_tape *t = ctx->tape;
     int w = t->width, h = t->height, pw = w + 2 * HALF, r0, r1;
@@ -141,36 +151,46 @@ static void stats_h_task(void *p, int task, int thread) {
     }
 }
 
-/* Vertical pass of the statistics, then the SSIM map, its derivatives and the L1/MSE sums. */
-static void ssim_v_task(void *p, int task, int thread) {
+/* Vertical pass of the statistics, then the SSIM map, its derivative maps and the L1/MSE sums;
+ * each derivative row goes straight into its horizontal pass (the backward's first blur), so the
+ * maps themselves are never stored. */
+VW__SIMD_CLONES static void ssim_v_task(void *p, int task, int thread) {
     const pass_ctx *ctx = p;
     const vw_loss_tape *t = ctx->tape;
-    int w = t->width, h = t->height, r0, r1;
+    int w = t->width, h = t->height, pw = w + 2 * HALF, r0, r1;
     size_t plane = (size_t)w * h;
     row_range(&r0, &r1, task, h);
-    float *acc = task_scratch(t, task) + (size_t)N_STATS * (w + 2 * HALF);
+    float *pad = task_scratch(t, task); /* N_DMAP padded derivative rows, then the SSIM row */
+    float *acc = pad + (size_t)N_STATS * pw;
+    float *s_row = pad + (size_t)N_DMAP * pw;
+    for (int q = 0; q < N_DMAP; q++)
+        for (int k = 0; k < HALF; k++) pad[(size_t)q * pw + k] = pad[(size_t)q * pw + HALF + w + k] = 0;
     float inv_n = (float)(1.0 / ((double)w * h * 3));
     double s_sum = 0, l1_sum = 0, se_sum = 0;
     for (int r = r0; r < r1; r++) {
         for (int q = 0; q < N_STATS; q++) blur_row_v(acc + (size_t)q * w, t->stats + q * plane, ctx->g, r, w, h);
         for (int ch = 0; ch < 3; ch++) {
             const float *mxr = acc + (size_t)(ch * 5) * w, *myr = mxr + w, *exx = myr + w, *eyy = exx + w, *exy = eyy + w;
-            float *dmu = t->dmap + (size_t)(ch * 3) * plane + (size_t)r * w, *dxx = dmu + plane, *dxy = dxx + plane;
-            float row_s = 0;
+            float *restrict dmu = pad + (size_t)(ch * 3) * pw + HALF, *restrict dxx = dmu + pw, *restrict dxy = dxx + pw;
+            float *restrict srow = s_row;
             for (int c = 0; c < w; c++) {
                 float mx = mxr[c], my = myr[c];
                 float sxx = exx[c] - mx * mx, syy = eyy[c] - my * my, sxy = exy[c] - mx * my;
                 float a1 = 2 * mx * my + VW_SSIM_C1, a2 = 2 * sxy + VW_SSIM_C2;
                 float b1 = mx * mx + my * my + VW_SSIM_C1, b2 = sxx + syy + VW_SSIM_C2;
                 float inv_b1 = 1.0f / b1, inv_b2 = 1.0f / b2;
-                float s = a1 * a2 * inv_b1 * inv_b2;
-                row_s += s;
-                dmu[c] = inv_n * (2 * my * (a2 - a1) * inv_b1 * inv_b2 - 2 * mx * s * inv_b1 + 2 * mx * s * inv_b2);
-                dxx[c] = inv_n * (-s * inv_b2);
+                float sv = a1 * a2 * inv_b1 * inv_b2;
+                srow[c] = sv;
+                dmu[c] = inv_n * (2 * my * (a2 - a1) * inv_b1 * inv_b2 - 2 * mx * sv * inv_b1 + 2 * mx * sv * inv_b2);
+                dxx[c] = inv_n * (-sv * inv_b2);
                 dxy[c] = inv_n * (2 * a1 * inv_b1 * inv_b2);
             }
+            float row_s = 0; /* summed apart, in column order: the loop above vectorises */
+            for (int c = 0; c < w; c++) row_s += srow[c];
             s_sum += row_s;
         }
+        for (int q = 0; q < N_DMAP; q++)
+            blur_row_h(t->dmap_h + q * plane + (size_t)r * w, pad + (size_t)q * pw, ctx->g, w);
         const float *xr = t->x + (size_t)r * w * 3, *yr = t->y + (size_t)r * w * 3;
         float row_l1 = 0, row_se = 0;
         for (int i = 0; i < 3 * w; i++) {
@@ -216,24 +236,8 @@ vw_status vw_loss_forward(vw_loss_value *out, vw_loss_tape *tape, const float *x
     return VW_OK;
 }
 
-/* Horizontal pass of the nine derivative planes. */
-static void dmap_h_task(void *p, int task, int thread) {
-    const pass_ctx *ctx = p;
-    const vw_loss_tape *t = ctx->tape;
-    int w = t->width, h = t->height, r0, r1;
-    size_t plane = (size_t)w * h;
-    row_range(&r0, &r1, task, h);
-    float *pad = task_scratch(t, task);
-    for (int k = 0; k < HALF; k++) pad[k] = pad[HALF + w + k] = 0;
-    for (int r = r0; r < r1; r++)
-        for (int q = 0; q < N_DMAP; q++) {
-            memcpy(pad + HALF, t->dmap + q * plane + (size_t)r * w, (size_t)w * sizeof(float));
-            blur_row_h(t->dmap_h + q * plane + (size_t)r * w, pad, ctx->g, w);
-        }
-}
-
 /* Vertical pass of the derivative planes, combined with x, y and the L1 term into d_x. */
-static void grad_v_task(void *p, int task, int thread) {
+VW__SIMD_CLONES static void grad_v_task(void *p, int task, int thread) {
     const pass_ctx *ctx = p;
     const vw_loss_tape *t = ctx->tape;
     int w = t->width, h = t->height, r0, r1;
@@ -262,7 +266,6 @@ void vw_loss_backward(float *d_x, const vw_loss_tape *tape, vw_pool *pool) {
     pass_ctx ctx = {.tape = tape, .d_x = d_x};
     vw_ssim_window(ctx.g);
     int tasks = n_row_tasks(tape->height);
-    vw_pool_run(pool, tasks, dmap_h_task, &ctx);
     vw_pool_run(pool, tasks, grad_v_task, &ctx);
 }
 

@@ -10,9 +10,10 @@
  * Fast path (vw_loss_forward / vw_loss_backward): the window is separable, so every blur is a
  * horizontal then a vertical 11-tap pass over planar rows (one plane per statistic and channel, so
  * the inner loops run along a row and vectorise); each pass is threaded over blocks of rows.
- * The forward keeps, per pixel and channel, dS/dmu_x, dS/dE[x^2] and dS/dE[xy] in the tape; the
- * backward blurs those three maps once more (the window is symmetric, so the adjoint of the blur
- * is the same blur) and combines them with x and y. Per-task partial sums are added in task order,
+ * The forward computes, per pixel and channel, dS/dmu_x, dS/dE[x^2] and dS/dE[xy] and keeps their
+ * horizontal blur in the tape (the window is symmetric, so the adjoint of the blur is the same
+ * blur); the backward adds the vertical blur and combines them with x and y. The blurs sum their
+ * 11 taps in a fixed order per pixel, so the SSE and AVX2 builds of the passes give the same bits. Per-task partial sums are added in task order,
  * so the result does not depend on thread timing.
  *
  * Oracle (vw_ssim_reference): the direct 2D window in double precision, for the tests.
@@ -46,8 +47,7 @@ typedef struct vw_loss_tape {
     float lambda;
     const float *x, *y; /* the inputs of the last forward (not owned) */
     float *stats;       /* [15][h][w] horizontal pass of x, y, x^2, y^2, xy, plane ch * 5 + q */
-    float *dmap;        /* [9][h][w] dS/dmu_x, dS/dE[x^2], dS/dE[xy], plane ch * 3 + q, / N */
-    float *dmap_h;      /* [9][h][w] horizontal pass of dmap */
+    float *dmap_h;      /* [9][h][w] horizontal pass of dS/dmu_x, dS/dE[x^2], dS/dE[xy] (/ N), plane ch * 3 + q */
     float *scratch;     /* per task: 15 zero-padded rows and 15 row accumulators */
     double *partial;    /* [n_tasks][4] per-task sums of ssim, l1, squared error */
     size_t capacity_px, capacity_scratch;
