@@ -1,7 +1,7 @@
 /* Tests of src/train/train.c and checkpoint.c on a tiny scene made here: the whole loss's gradient
  * (loss backward through the rasterizer's backward) against central differences for every
  * parameter group; a run interrupted by a checkpoint and resumed equals the uninterrupted run bit
- * for bit; damaged checkpoints are refused with a clear message. */
+ * for bit; damaged checkpoints are refused with a clear message; the schedule a run's length resolves to. */
 #include <stdio.h>
 
 #include "core/fileio.h"
@@ -215,8 +215,28 @@ static void test_damaged_checkpoints(void) {
     fixture_free(&f);
 }
 
+/* The schedule scales with a short run and is 3DGS's for 30000 steps; explicit values stay. */
+static void test_schedule_defaults(void) {
+    const struct {
+        int iterations, from, until, lr_steps;
+    } cases[] = {{1000, 200, 500, 30000}, {3000, 500, 1500, 30000}, {30000, 500, 15000, 30000}, {60000, 500, 15000, 60000}};
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        vw_train_options o = {.iterations = cases[k].iterations};
+        vw_train_options_resolve(&o);
+        VW_CHECK_INT(o.densify.start_step, cases[k].from);
+        VW_CHECK_INT(o.densify.stop_step, cases[k].until);
+        VW_CHECK_INT(o.lr_means_steps, cases[k].lr_steps);
+    }
+    vw_train_options o = {.iterations = 1000, .lr_means_steps = 700, .densify = {.start_step = 50, .stop_step = 900}};
+    vw_train_options_resolve(&o);
+    VW_CHECK_INT(o.densify.start_step, 50);
+    VW_CHECK_INT(o.densify.stop_step, 900);
+    VW_CHECK_INT(o.lr_means_steps, 700);
+}
+
 int main(void) {
     vw_log_set(NULL, NULL);
+    VW_RUN(test_schedule_defaults);
     VW_RUN(test_whole_loss_gradient);
     VW_RUN(test_resume_is_exact);
     VW_RUN(test_damaged_checkpoints);

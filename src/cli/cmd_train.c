@@ -44,6 +44,7 @@ typedef struct train_cli {
     float background[3];
     int sh_degree, sh_degree_every;
     float ssim_lambda;
+    int lr_means_steps;
     float lr_means, lr_means_final, lr_scales, lr_quats, lr_opacity, lr_sh_dc, lr_sh_rest;
     int densify_from, densify_until, densify_every, reset_every, prune_screen_until, max_gaussians, split_count;
     float densify_grad, densify_size, split_scale_div, prune_opacity, reset_opacity, prune_world, prune_screen;
@@ -71,7 +72,7 @@ static void cli_defaults(train_cli *c) {
     c->lr_sh_dc = o.lr[VW_G_SH_DC];
     c->lr_sh_rest = o.lr[VW_G_SH_REST];
     const vw_densify_options *d = &o.densify;
-    c->densify_from = d->start_step;
+    c->densify_from = 0; /* 0: resolved from --iterations (500, or a fifth of a shorter run) */
     c->densify_until = 0; /* 0: resolved from --iterations (half the run, at most 15000) */
     c->densify_every = d->refine_every;
     c->reset_every = d->reset_every;
@@ -116,12 +117,13 @@ static int build_table(vw_opt *t, train_cli *c) {
         OPT("ssim-lambda", 0, VW_OPT_FLOAT, ssim_lambda, "W", "weight of 1-SSIM in the loss (0.2)", 0, 1),
         OPT("lr-means", 0, VW_OPT_FLOAT, lr_means, "LR", "means' initial rate, times the scene extent (1.6e-4)", 0, 10),
         OPT("lr-means-final", 0, VW_OPT_FLOAT, lr_means_final, "LR", "means' final rate, times the extent (1.6e-6)", 0, 10),
+        OPT("lr-means-steps", 0, VW_OPT_INT, lr_means_steps, "N", "steps of the means' decay (the run's length, at least 30000)", 0, 1e8),
         OPT("lr-scales", 0, VW_OPT_FLOAT, lr_scales, "LR", "log-scales' rate (0.005)", 0, 10),
         OPT("lr-quats", 0, VW_OPT_FLOAT, lr_quats, "LR", "quaternions' rate (0.001)", 0, 10),
         OPT("lr-opacity", 0, VW_OPT_FLOAT, lr_opacity, "LR", "opacity logits' rate (0.05)", 0, 10),
         OPT("lr-sh-dc", 0, VW_OPT_FLOAT, lr_sh_dc, "LR", "SH degree-0 rate (0.0025)", 0, 10),
         OPT("lr-sh-rest", 0, VW_OPT_FLOAT, lr_sh_rest, "LR", "higher SH rate (0.000125)", 0, 10),
-        OPT("densify-from", 0, VW_OPT_INT, densify_from, "STEP", "first refinement after this step (500)", 0, 1e8),
+        OPT("densify-from", 0, VW_OPT_INT, densify_from, "STEP", "first refinement after this step (500, or a fifth of a shorter run)", 0, 1e8),
         OPT("densify-until", 0, VW_OPT_INT, densify_until, "STEP", "last refinement step (half the iterations, at most 15000; -1: never densify)", -1, 1e8),
         OPT("densify-every", 0, VW_OPT_INT, densify_every, "N", "steps between refinements (100)", 1, 1e8),
         OPT("densify-grad", 0, VW_OPT_FLOAT, densify_grad, "G", "mean screen-space gradient threshold (0.0002)", 0, 1),
@@ -253,6 +255,7 @@ static void to_options(vw_train_options *o, const train_cli *c) {
     o->lr[VW_G_SH_DC] = c->lr_sh_dc;
     o->lr[VW_G_SH_REST] = c->lr_sh_rest;
     o->lr_means_final = c->lr_means_final;
+    o->lr_means_steps = c->lr_means_steps;
     vw_densify_options *d = &o->densify;
     d->start_step = c->densify_from;
     d->stop_step = c->densify_until;
@@ -451,7 +454,9 @@ static vw_status write_config(const char *run, const vw_opt *table, int n_opts, 
     cJSON_AddNumberToObject(r, "width", t->data.cams[0].width);
     cJSON_AddNumberToObject(r, "height", t->data.cams[0].height);
     cJSON_AddNumberToObject(r, "veggie_lambda", t->opt.veggie.lambda);
+    cJSON_AddNumberToObject(r, "densify_from", t->opt.densify.start_step);
     cJSON_AddNumberToObject(r, "densify_until", t->opt.densify.stop_step);
+    cJSON_AddNumberToObject(r, "lr_means_steps", t->opt.lr_means_steps);
     cJSON_AddNumberToObject(r, "adam_beta1", t->adam.beta1);
     cJSON_AddNumberToObject(r, "adam_beta2", t->adam.beta2);
     cJSON_AddNumberToObject(r, "adam_eps", t->adam.eps);

@@ -20,7 +20,8 @@
 #define VW_ADAM_EPS 1e-15f /* 3DGS / splatfacto: eps=1e-15 */
 
 #define VW_LR_MEANS_INIT 1.6e-4f  /* times the scene extent */
-#define VW_LR_MEANS_FINAL 1.6e-6f /* times the scene extent, reached at the last step */
+#define VW_LR_MEANS_FINAL 1.6e-6f /* times the scene extent, reached after VW_LR_MEANS_STEPS */
+#define VW_LR_MEANS_STEPS 30000   /* 3DGS position_lr_max_steps: the decay's length, whatever the run's */
 #define VW_LR_SH_DC 2.5e-3f
 #define VW_LR_SH_REST (VW_LR_SH_DC / 20.0f) /* 1.25e-4 */
 #define VW_LR_OPACITY 0.05f

@@ -26,10 +26,15 @@ void vw_train_options_resolve(vw_train_options *o) {
     for (int k = 0; k < VW_G_COUNT; k++)
         if (o->lr[k] == 0) o->lr[k] = lr_default[k];
     if (o->lr_means_final == 0) o->lr_means_final = VW_LR_MEANS_FINAL;
+    if (o->lr_means_steps <= 0) o->lr_means_steps = o->iterations > VW_LR_MEANS_STEPS ? o->iterations : VW_LR_MEANS_STEPS;
     /* 3DGS refines (and resets opacities) during the first half of its 30000 steps: a shorter run
      * keeps that proportion, or a reset on its last step would leave every opacity at the reset
      * value (a 3000-step demo lost 8 dB to that). */
     if (o->densify.stop_step == 0 && o->iterations / 2 < VW_DENSIFY_STOP) o->densify.stop_step = o->iterations / 2;
+    /* and starts after a fifth of a run shorter than 2500 steps (500 of 3DGS's 30000 would leave a
+     * 1000-step run none: measured on the fox at 1000 steps, refining from 200 to 500 gives 27.8k
+     * Gaussians and 29.1 dB held-out, none 27.3 dB) */
+    if (o->densify.start_step == 0 && o->iterations / 5 < VW_DENSIFY_START) o->densify.start_step = o->iterations / 5;
     vw_densify_options_resolve(&o->densify);
     static const vw_veggie_options zero_veggie;
     if (memcmp(&o->veggie, &zero_veggie, sizeof zero_veggie) == 0) vw_veggie_options_default(&o->veggie);
@@ -244,7 +249,7 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
 
     float lr[VW_G_COUNT];
     memcpy(lr, t->opt.lr, sizeof lr);
-    lr[VW_G_MEANS] = vw_means_lr(t->opt.lr[VW_G_MEANS], t->opt.lr_means_final, t->data.extent, t->step, t->opt.iterations);
+    lr[VW_G_MEANS] = vw_means_lr(t->opt.lr[VW_G_MEANS], t->opt.lr_means_final, t->data.extent, t->step, t->opt.lr_means_steps);
     double ta = vw_time_now();
     ph[VW_PHASE_DENSIFY] += ta - tp;
     tp = ta;

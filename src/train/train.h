@@ -52,6 +52,8 @@ typedef struct vw_train_options {
     float ssim_lambda;   /* weight of (1 - SSIM); negative: 0 (L1 only) */
     float lr[VW_G_COUNT]; /* per group; lr[VW_G_MEANS] is the initial means' rate before the extent */
     float lr_means_final;
+    int lr_means_steps;  /* the means' rate reaches lr_means_final here; 0: the run's length, at least
+                            VW_LR_MEANS_STEPS (3DGS: a 1000-step run keeps 86% of the initial rate) */
     vw_densify_options densify;
     int use_veggie;      /* 1: add the veggie regularizer (needs catalog) */
     vw_veggie_options veggie;
