@@ -200,8 +200,9 @@ int main(int argc, char **argv) {
     printf("%s: %d Gaussians, %d views; cameras' least-squares look-at point (%.3f, %.3f, %.3f)\n", splat_path,
            s.g.n, sc.n_views, (double)focus[0], (double)focus[1], (double)focus[2]);
     printf("isolation in %.2f s: %d opacity < %.1f, %d seen by under half the views, %d outside the sphere, "
-           "%d on or behind the background plane, %d floaters; kept %d\n",
-           secs, st.n_opacity, (double)BENCH_OPACITY_MIN, st.n_unseen, st.n_region, st.n_background, st.n_outlier, n_iso);
+           "%d on or behind the background plane, %d in small pieces, %d floaters; kept %d\n",
+           secs, st.n_opacity, (double)BENCH_OPACITY_MIN, st.n_unseen, st.n_region, st.n_background, st.n_pieces,
+           st.n_outlier, n_iso);
     printf("  centre (%.3f, %.3f, %.3f) from %d hits, extent %.3f, radius %.3f\n", (double)st.center[0],
            (double)st.center[1], (double)st.center[2], st.n_hits, (double)st.extent, (double)st.radius);
     if (st.has_plane)

@@ -286,13 +286,13 @@ static void count_kept(int *kept, const int *keep, int nk, const int *start, int
 }
 
 static void test_isolation_wall(void) {
-    /* The fox's case, generated: a subject (a ball of radius 0.5, 1500 Gaussians) 0.8 in front of a
-     * wall (the plane x = -0.8, 8 x 8, 3000 Gaussians), 40 floaters between the cameras and the
+    /* The fox's case, generated: a subject (a ball of radius 0.5, 1500 Gaussians) 0.05 in front of a
+     * wall (the plane x = -0.55, 8 x 8, 3000 Gaussians), 40 floaters between the cameras and the
      * subject, and 15 cameras on a 120-degree arc in front of the wall at distance 4 that all look at
      * a point on the wall behind the subject (as the fox's cameras turn about a point in the wall,
      * so their least-squares look-at point is not the subject). */
-    const int start[5] = {0, 1500, 4500, 4540, 4540};
-    int n = start[3];
+    const int start[5] = {0, 1500, 4500, 4540, 4560};
+    int n = start[4];
     vw_gaussians g;
     VW_REQUIRE(make_gaussians(&g, n) == 0);
     float *mu = vw_means(&g);
@@ -303,15 +303,18 @@ static void test_isolation_wall(void) {
             ball_point(d);
             for (int a = 0; a < 3; a++) mu[3 * i + a] = 0.5f * d[a];
         } else if (i < start[2]) {
-            mu[3 * i] = -0.8f, mu[3 * i + 1] = 8 * frand() - 4, mu[3 * i + 2] = 8 * frand() - 4;
-        } else {
+            mu[3 * i] = -0.55f, mu[3 * i + 1] = 8 * frand() - 4, mu[3 * i + 2] = 8 * frand() - 4;
+        } else if (i < start[3]) {
             float r = 1.5f + 1.5f * frand(), ang = (float)M_PI * (frand() - 0.5f);
             mu[3 * i] = r * cosf(ang), mu[3 * i + 1] = r * sinf(ang), mu[3 * i + 2] = 2 * frand() - 1;
+        } else { /* a clump of 20 floaters within 0.05 of (0.3, 0.6, 0.6), past SOR's 8 neighbours */
+            ball_point(d);
+            mu[3 * i] = 0.3f + 0.05f * d[0], mu[3 * i + 1] = 0.6f + 0.05f * d[1], mu[3 * i + 2] = 0.6f + 0.05f * d[2];
         }
     }
     for (int i = 0; i < n; i++) vw_log_scales(&g)[3 * i] = vw_log_scales(&g)[3 * i + 1] = vw_log_scales(&g)[3 * i + 2] = logf(0.03f);
     vw_camera cams[15];
-    const double target[3] = {-0.8, 0, 0};
+    const double target[3] = {-0.55, 0, 0};
     for (int k = 0; k < 15; k++) {
         double ang = M_PI / 180 * (-60 + 120.0 * k / 14), el = M_PI / 180 * (k % 3 - 1) * 15;
         double eye[3] = {4 * cos(ang) * cos(el), 4 * sin(ang) * cos(el), 4 * sin(el)};
@@ -324,20 +327,23 @@ static void test_isolation_wall(void) {
     memset(&o, 0, sizeof o);
     o.isolate = 1;
     VW_REQUIRE_OK(vw_select(keep, &nk, &st, &g, NULL, cams, 15, &o, &err), &err);
-    count_kept(kept, keep, nk, start, 3);
+    count_kept(kept, keep, nk, start, 4);
     printf("isolation, wall: kept %d of %d subject, %d of %d wall, %d of %d floaters; centre (%.2f, %.2f, %.2f), "
-           "radius %.2f, plane %d (%.2f %.2f %.2f %.2f); dropped %d unseen, %d region, %d background, %d floaters\n",
+           "radius %.2f, plane %d (%.2f %.2f %.2f %.2f); dropped %d unseen, %d region, %d background, %d pieces, "
+           "%d floaters; clump kept %d of %d\n",
            kept[0], start[1], kept[1], start[2] - start[1], kept[2], start[3] - start[2], (double)st.center[0],
            (double)st.center[1], (double)st.center[2], (double)st.radius, st.has_plane, (double)st.plane[0],
            (double)st.plane[1], (double)st.plane[2], (double)st.plane[3], st.n_unseen, st.n_region, st.n_background,
-           st.n_outlier);
+           st.n_pieces, st.n_outlier, kept[3], start[4] - start[3]);
     VW_CHECK(kept[0] >= start[1] * 95 / 100);
-    VW_CHECK(kept[1] <= (start[2] - start[1]) / 100);
+    VW_CHECK(kept[1] <= 3);
     VW_CHECK_INT(kept[2], 0);
+    VW_CHECK_INT(kept[3], 0);
+    VW_CHECK(st.n_pieces >= start[4] - start[3]);
     VW_CHECK(st.has_plane);
     VW_CHECK(st.plane[0] > 0.99f); /* the wall's normal, towards the cameras */
-    /* The least-squares look-at point is on the wall, 0.8 behind the subject's centre; the centre
-     * of the central surface hits is on the subject. */
+    /* The least-squares look-at point is on the wall, behind the subject; the centre of the
+     * central surface hits is on the subject. */
     VW_CHECK(st.center[0] > -0.5f && st.center[0] < 0.5f);
     free(keep);
     vw_gaussians_free(&g);

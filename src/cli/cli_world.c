@@ -178,8 +178,8 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
                 t->n_no_veggie, t->n_opacity, (double)o->opacity_min, t->n_crop, t->n_size, t->n_budget, skipped);
         if (o->isolate) {
             fprintf(log, "  isolation dropped: %d seen by under half the views, %d outside the subject's sphere, "
-                         "%d on or behind the background plane, %d floaters\n",
-                    t->n_unseen, t->n_region, t->n_background, t->n_outlier);
+                         "%d on or behind the background plane, %d in small separate pieces, %d floaters\n",
+                    t->n_unseen, t->n_region, t->n_background, t->n_pieces, t->n_outlier);
             if (t->radius > 0)
                 fprintf(log, "  isolation: centre (%.3f, %.3f, %.3f) from %d central surface hits, radius %.3f%s\n",
                         (double)t->center[0], (double)t->center[1], (double)t->center[2], t->n_hits, (double)t->radius,

@@ -19,8 +19,11 @@
  *                  when it is behind the centre for nearly every camera and reaches well past the
  *                  subject's surface hits (a subject's own flat base stays within them); then what
  *                  lies on it or behind it goes;
- *   5. floaters:   statistical outlier removal on what is left (PCL's SOR, world.h).
- * Without cameras only step 5 runs. Deterministic: RANSAC draws from a fixed-seed generator.
+ *   5. pieces:     connected components of what is left on a grid of VW_ISOLATE_CC_CELLS cells a
+ *                  radius (components.c); pieces under VW_ISOLATE_CC_KEEP of the biggest go
+ *                  (floaters that hold together, which SOR below keeps);
+ *   6. floaters:   statistical outlier removal on what is left (PCL's SOR, world.h).
+ * Without cameras only step 6 runs. Deterministic: RANSAC draws from a fixed-seed generator.
  */
 #include <float.h>
 #include <math.h>
@@ -53,13 +56,21 @@
  * outside the hits' extent for a plane to be background (measured: the fox's wall 0.70, the
  * generated wall 1.0, a subject's own flat base 0.15, test_isolation_keeps_flat_base); the least
  * share of the points it must hold. */
-#define VW_ISOLATE_PLANE_ITERS 256
+/* Iterations: a plane holding the least share 0.1 of the points is missed with probability
+ * (1 - 0.1^3)^4096 = 1.7 %, one holding 0.2 never (3e-15); scored on at most 2048 points. */
+#define VW_ISOLATE_PLANE_ITERS 4096
+#define VW_ISOLATE_PLANE_SAMPLE 2048
 #define VW_ISOLATE_PLANE_TOL 0.04f
 #define VW_ISOLATE_PLANE_REACH 2.0f
 #define VW_ISOLATE_PLANE_CAMS 0.9f
 #define VW_ISOLATE_PLANE_OUTSIDE 0.3f
 #define VW_ISOLATE_PLANE_MIN_SHARE 0.1f
 #define VW_ISOLATE_SEED 0x5eedu
+/* Step 5: the connected pieces' cell (the radius over this; on the fox r/8 to r/32 all split off
+ * the same 24-Gaussian floater by the picture frame and nothing else), and the least size of a
+ * kept piece as a share of the biggest. */
+#define VW_ISOLATE_CC_CELLS 16.0f
+#define VW_ISOLATE_CC_KEEP 0.05f
 
 static int cmp_float(const void *a, const void *b) {
     float x = *(const float *)a, y = *(const float *)b;
@@ -221,6 +232,8 @@ static int background_plane(float pl[4], const float *pts, int n, const float ce
                             float extent, const vw_camera *cams, int n_cams) {
     if (n < 3) return 0;
     float tol = VW_ISOLATE_PLANE_TOL * radius, best[4] = {0};
+    /* Candidates are scored on an evenly strided sample: the cost does not grow with the splat. */
+    int stride = n > VW_ISOLATE_PLANE_SAMPLE ? (n + VW_ISOLATE_PLANE_SAMPLE - 1) / VW_ISOLATE_PLANE_SAMPLE : 1;
     int best_in = 0;
     uint32_t seed = VW_ISOLATE_SEED;
     for (int it = 0; it < VW_ISOLATE_PLANE_ITERS; it++) {
@@ -228,9 +241,11 @@ static int background_plane(float pl[4], const float *pts, int n, const float ce
         float p[4];
         if (a == b || b == c || a == c || !plane_of(p, pts + 3 * a, pts + 3 * b, pts + 3 * c)) continue;
         int in = 0;
-        for (int k = 0; k < n; k++) in += fabsf(plane_dist(p, pts + 3 * k)) <= tol;
+        for (int k = 0; k < n; k += stride) in += fabsf(plane_dist(p, pts + 3 * k)) <= tol;
         if (in > best_in) best_in = in, memcpy(best, p, sizeof best);
     }
+    best_in = 0;
+    for (int k = 0; k < n; k++) best_in += fabsf(plane_dist(best, pts + 3 * k)) <= tol;
     if (best_in < VW_ISOLATE_PLANE_MIN_SHARE * n) return 0;
     float side = plane_dist(best, centre);
     if (!(fabsf(side) > tol)) return 0; /* the centre is on the plane: a subject's own face */
@@ -252,7 +267,7 @@ static int background_plane(float pl[4], const float *pts, int n, const float ce
     return 1;
 }
 
-/* Steps 2-4 with cameras; returns the new count or -1 without memory. */
+/* Steps 1-5 with cameras; returns the new count or -1 without memory. */
 static int isolate_region(int *keep, int m, vw_select_stats *st, const float *mu, const float *op,
                           const vw_camera *cams, int n_cams, float radius_set) {
     int m0 = m;
@@ -303,6 +318,27 @@ static int isolate_region(int *keep, int m, vw_select_stats *st, const float *mu
     }
     st->n_background += n_bg;
     st->n_region += m - w - n_bg;
+    m = w;
+    /* Step 5: connected pieces, floaters that hold together (more than SOR's neighbours). */
+    int *lab = malloc((size_t)(m > 0 ? m : 1) * sizeof *lab), *sizes = malloc((size_t)(m > 0 ? m : 1) * sizeof *sizes);
+    float *cp = malloc((size_t)(m > 0 ? m : 1) * 3 * sizeof *cp);
+    int n_lab = 0;
+    if (!lab || !sizes || !cp) {
+        free(lab), free(sizes), free(cp);
+        return -1;
+    }
+    for (int t = 0; t < m; t++) memcpy(cp + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
+    if (vw_components(lab, &n_lab, sizes, cp, m, r / VW_ISOLATE_CC_CELLS) != 0) {
+        free(lab), free(sizes), free(cp);
+        return -1;
+    }
+    int biggest = 0;
+    for (int l = 0; l < n_lab; l++) biggest = sizes[l] > biggest ? sizes[l] : biggest;
+    w = 0;
+    for (int t = 0; t < m; t++)
+        if (sizes[lab[t]] >= VW_ISOLATE_CC_KEEP * biggest) keep[w++] = keep[t];
+    st->n_pieces += m - w;
+    free(lab), free(sizes), free(cp);
     return w;
 }
 

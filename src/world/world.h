@@ -112,6 +112,7 @@ typedef struct vw_select_stats {
     int n_unseen;      /* isolation: removed as seen by too few views */
     int n_region;      /* isolation: removed as outside the subject's sphere */
     int n_background;  /* isolation: removed as on or behind the background plane */
+    int n_pieces;      /* isolation: removed as small separate pieces */
     int n_outlier;     /* isolation: removed as floaters */
     int n_budget;      /* removed by max_instances */
     int n_kept;
@@ -139,6 +140,11 @@ vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians 
 /* Statistical outlier removal (outliers.c) over pts [m][3]: out[i] = 1 marks a floater. Returns 0,
  * or -1 without memory. */
 int vw_outliers(uint8_t *out, const float *pts, int m, float n_std);
+
+/* Connected components (components.c) of pts [m][3] on a grid of cubes of side `cell`: two points
+ * are connected when their cubes touch (26-neighbourhood). label [m] gets 0..*n_labels-1, and
+ * sizes (NULL, or room for m) the points per label. Returns 0, or -1 without memory. */
+int vw_components(int *label, int *n_labels, int *sizes, const float *pts, int m, float cell);
 
 /* Least-squares point nearest all the cameras' optical axes (returns -1 when they are all
  * parallel or n_cams < 2, else 0). */
