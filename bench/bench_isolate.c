@@ -203,8 +203,9 @@ int main(int argc, char **argv) {
            "%d on or behind the background plane, %d in small pieces, %d floaters; kept %d\n",
            secs, st.n_opacity, (double)BENCH_OPACITY_MIN, st.n_unseen, st.n_region, st.n_background, st.n_pieces,
            st.n_outlier, n_iso);
-    printf("  centre (%.3f, %.3f, %.3f) from %d hits, extent %.3f, radius %.3f\n", (double)st.center[0],
-           (double)st.center[1], (double)st.center[2], st.n_hits, (double)st.extent, (double)st.radius);
+    printf("  centre (%.3f, %.3f, %.3f) from %d hits, extent %.3f, radius %.3f, piece cell %.3f\n", (double)st.center[0],
+           (double)st.center[1], (double)st.center[2], st.n_hits, (double)st.extent, (double)st.radius,
+           (double)st.piece_cell);
     if (st.has_plane)
         printf("  background plane %.3f x + %.3f y + %.3f z + %.3f = 0\n", (double)st.plane[0], (double)st.plane[1],
                (double)st.plane[2], (double)st.plane[3]);

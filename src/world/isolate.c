@@ -19,11 +19,11 @@
  *                  when it is behind the centre for nearly every camera and reaches well past the
  *                  subject's surface hits (a subject's own flat base stays within them); then what
  *                  lies on it or behind it goes;
- *   5. pieces:     connected components of what is left on a grid of VW_ISOLATE_CC_CELLS cells a
- *                  radius (components.c); pieces under VW_ISOLATE_CC_KEEP of the biggest go
- *                  (floaters that hold together, which SOR below keeps);
- *   6. floaters:   statistical outlier removal on what is left (PCL's SOR, world.h).
- * Without cameras only step 6 runs. Deterministic: RANSAC draws from a fixed-seed generator.
+ *   5. floaters:   statistical outlier removal on what is left (PCL's SOR, world.h);
+ *   6. pieces:     connected components on a grid whose cell follows the points' spacing
+ *                  (components.c); pieces under VW_ISOLATE_CC_KEEP of the biggest go (floaters
+ *                  that hold together, which SOR keeps).
+ * Without cameras only steps 5 and 6 run. Deterministic: RANSAC draws from a fixed-seed generator.
  */
 #include <float.h>
 #include <math.h>
@@ -66,10 +66,10 @@
 #define VW_ISOLATE_PLANE_OUTSIDE 0.3f
 #define VW_ISOLATE_PLANE_MIN_SHARE 0.1f
 #define VW_ISOLATE_SEED 0x5eedu
-/* Step 5: the connected pieces' cell (the radius over this; on the fox r/8 to r/32 all split off
- * the same 24-Gaussian floater by the picture frame and nothing else), and the least size of a
- * kept piece as a share of the biggest. */
-#define VW_ISOLATE_CC_CELLS 16.0f
+/* Step 6: the connected pieces' cell, this many times the median distance of a point to its
+ * VW_OUTLIER_NEIGHBOURS nearest (from SOR: the cell follows the splat's density), and the least
+ * size of a kept piece as a share of the biggest. */
+#define VW_ISOLATE_CC_KNN 2.0f
 #define VW_ISOLATE_CC_KEEP 0.05f
 
 static int cmp_float(const void *a, const void *b) {
@@ -267,7 +267,7 @@ static int background_plane(float pl[4], const float *pts, int n, const float ce
     return 1;
 }
 
-/* Steps 1-5 with cameras; returns the new count or -1 without memory. */
+/* Steps 1-4 with cameras; returns the new count or -1 without memory. */
 static int isolate_region(int *keep, int m, vw_select_stats *st, const float *mu, const float *op,
                           const vw_camera *cams, int n_cams, float radius_set) {
     int m0 = m;
@@ -318,28 +318,32 @@ static int isolate_region(int *keep, int m, vw_select_stats *st, const float *mu
     }
     st->n_background += n_bg;
     st->n_region += m - w - n_bg;
-    m = w;
-    /* Step 5: connected pieces, floaters that hold together (more than SOR's neighbours). */
-    int *lab = malloc((size_t)(m > 0 ? m : 1) * sizeof *lab), *sizes = malloc((size_t)(m > 0 ? m : 1) * sizeof *sizes);
-    float *cp = malloc((size_t)(m > 0 ? m : 1) * 3 * sizeof *cp);
-    int n_lab = 0;
+    return w;
+}
+
+/* Step 6: keeps the pieces of keep [*m] holding at least VW_ISOLATE_CC_KEEP of the biggest. */
+static int drop_pieces(int *keep, int *m, vw_select_stats *st, const float *mu, float cell) {
+    int n = *m;
+    int *lab = malloc((size_t)n * sizeof *lab), *sizes = malloc((size_t)n * sizeof *sizes), n_lab = 0;
+    float *cp = malloc((size_t)n * 3 * sizeof *cp);
     if (!lab || !sizes || !cp) {
         free(lab), free(sizes), free(cp);
         return -1;
     }
-    for (int t = 0; t < m; t++) memcpy(cp + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
-    if (vw_components(lab, &n_lab, sizes, cp, m, r / VW_ISOLATE_CC_CELLS) != 0) {
+    for (int t = 0; t < n; t++) memcpy(cp + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
+    if (vw_components(lab, &n_lab, sizes, cp, n, cell) != 0) {
         free(lab), free(sizes), free(cp);
         return -1;
     }
-    int biggest = 0;
+    int biggest = 0, w = 0;
     for (int l = 0; l < n_lab; l++) biggest = sizes[l] > biggest ? sizes[l] : biggest;
-    w = 0;
-    for (int t = 0; t < m; t++)
+    for (int t = 0; t < n; t++)
         if (sizes[lab[t]] >= VW_ISOLATE_CC_KEEP * biggest) keep[w++] = keep[t];
-    st->n_pieces += m - w;
+    st->n_pieces += n - w;
+    st->piece_cell = cell;
+    *m = w;
     free(lab), free(sizes), free(cp);
-    return w;
+    return 0;
 }
 
 vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians *g, const vw_camera *cams,
@@ -351,14 +355,18 @@ vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians 
         m = isolate_region(keep, m, st, mu, op, cams, n_cams, radius);
         if (m < 0) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory to isolate %d Gaussians", *n);
     }
-    float *pts = malloc((size_t)(m > 0 ? m : 1) * 3 * sizeof *pts);
-    uint8_t *drop = malloc((size_t)(m > 0 ? m : 1));
+    if (m == 0) {
+        *n = 0;
+        return VW_OK;
+    }
+    float *pts = malloc((size_t)m * 3 * sizeof *pts), knn = 0;
+    uint8_t *drop = malloc((size_t)m);
     if (!pts || !drop) {
         free(pts), free(drop);
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the outlier filter");
     }
     for (int t = 0; t < m; t++) memcpy(pts + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
-    if (vw_outliers(drop, pts, m, outlier_std > 0 ? outlier_std : VW_OUTLIER_STD_DEFAULT) != 0) {
+    if (vw_outliers(drop, &knn, pts, m, outlier_std > 0 ? outlier_std : VW_OUTLIER_STD_DEFAULT) != 0) {
         free(pts), free(drop);
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the outlier filter");
     }
@@ -366,7 +374,9 @@ vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians 
     for (int t = 0; t < m; t++)
         if (!drop[t]) keep[w++] = keep[t];
     st->n_outlier += m - w;
-    *n = w;
     free(pts), free(drop);
+    if (w > 0 && knn > 0 && drop_pieces(keep, &w, st, mu, VW_ISOLATE_CC_KNN * knn) != 0)
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory to find the pieces of %d Gaussians", w);
+    *n = w;
     return VW_OK;
 }

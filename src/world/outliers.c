@@ -142,9 +142,9 @@ static float mean_knn(const grid *gr, const float *pts, int q) {
     return (float)(sum / K);
 }
 
-/* Marks floaters among the m points (pts [m][3]): out[i] = 1 to drop. */
-int vw_outliers(uint8_t *out, const float *pts, int m, float n_std) {
+int vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float n_std) {
     memset(out, 0, (size_t)m);
+    if (median_knn) *median_knn = 0;
     if (m <= VW_OUTLIER_NEIGHBOURS) return 0;
     /* Cell size from the robust (10th-90th percentile) extent, ~4 points a cell. */
     float *tmp = malloc((size_t)m * sizeof *tmp), *mk = malloc((size_t)m * sizeof *mk);
@@ -175,6 +175,10 @@ int vw_outliers(uint8_t *out, const float *pts, int m, float n_std) {
     }
     double mean = s / m, sd = sqrt(fmax(0.0, s2 / m - mean * mean));
     for (int i = 0; i < m; i++) out[i] = mk[i] > mean + n_std * sd;
+    if (median_knn) {
+        qsort(mk, (size_t)m, sizeof *mk, cmp_float);
+        *median_knn = mk[m / 2];
+    }
     grid_free(&gr);
     free(tmp);
     free(mk);

@@ -113,6 +113,7 @@ typedef struct vw_select_stats {
     int n_region;      /* isolation: removed as outside the subject's sphere */
     int n_background;  /* isolation: removed as on or behind the background plane */
     int n_pieces;      /* isolation: removed as small separate pieces */
+    float piece_cell;  /* isolation: the grid cell the pieces were found on */
     int n_outlier;     /* isolation: removed as floaters */
     int n_budget;      /* removed by max_instances */
     int n_kept;
@@ -137,9 +138,10 @@ vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gau
 vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians *g, const vw_camera *cams,
                      int n_cams, float radius, float outlier_std, vw_error *err);
 
-/* Statistical outlier removal (outliers.c) over pts [m][3]: out[i] = 1 marks a floater. Returns 0,
- * or -1 without memory. */
-int vw_outliers(uint8_t *out, const float *pts, int m, float n_std);
+/* Statistical outlier removal (outliers.c) over pts [m][3]: out[i] = 1 marks a floater;
+ * median_knn (NULL: not wanted) gets the median over the points of their mean distance to their
+ * VW_OUTLIER_NEIGHBOURS nearest (0 for m <= that). Returns 0, or -1 without memory. */
+int vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float n_std);
 
 /* Connected components (components.c) of pts [m][3] on a grid of cubes of side `cell`: two points
  * are connected when their cubes touch (26-neighbourhood). label [m] gets 0..*n_labels-1, and
