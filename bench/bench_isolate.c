@@ -2,7 +2,7 @@
  * real splat and its dataset (issue 5: "show it on the fox against a hand-set box").
  *
  *   bench_isolate DATA SPLAT.ply [--box x0,y0,z0,x1,y1,z1] [--obox cx,cy,cz,rx,ry,rz,hx,hy,hz]
- *                 [--out DIR] [--view I]... [--downscale F] [--spp N] [--threads N]
+ *                 [--out DIR] [--view I]... [--downscale F] [--spp N] [--threads N] [--renders-only]
  *
  * Both selections start from the CLI's default opacity threshold (0.1). Prints the isolation's
  * steps and counts and its time; with a box, the box's count and the overlap of the two kept sets
@@ -10,7 +10,8 @@
  * the first, the middle and the last view) it writes DIR/isolate_VIEW.png, four across at 1/F
  * (default 8) of the photo's size: the photo with the isolated Gaussians' centres drawn red, the
  * photo with the box's drawn blue, the Veggie World of the isolated set, of the box's set (our
- * renderer, the dataset camera).
+ * renderer, the dataset camera); --renders-only keeps the two renders (no photo: what goes into
+ * the repository, docs/figures/isolate_fox.png).
  */
 #include <math.h>
 #include <stdio.h>
@@ -92,7 +93,7 @@ static int render_set(uint8_t *rgb, const vw_splat *s, const int *keep, int n_ke
 
 static int write_figure(const char *dir, const vw_scene *sc, int v, int downscale, const vw_splat *s,
                         const vw_catalog *cat, const int *iso, int n_iso, const int *box, int n_box, int spp,
-                        vw_pool *pool) {
+                        int renders_only, vw_pool *pool) {
     vw_camera cam = sc->views[v].cam;
     vw_image img = {0}, photo = {0};
     vw_error err;
@@ -105,28 +106,30 @@ static int write_figure(const char *dir, const vw_scene *sc, int v, int downscal
     vw_image_free(&img);
     vw_camera_downscale(&cam, downscale);
     cam.dist.active = 0;
-    int w = cam.width, h = cam.height, panels = box ? 4 : 2;
+    int w = cam.width, h = cam.height, panels = box ? 4 : 2, first = renders_only ? panels / 2 : 0;
     if (photo.width != w || photo.height != h) {
         fprintf(stderr, "bench_isolate: photo %dx%d, camera %dx%d\n", photo.width, photo.height, w, h);
         vw_image_free(&photo);
         return -1;
     }
-    uint8_t *panel = malloc((size_t)w * h * 3), *fig = calloc((size_t)w * h * 3 * panels, 1);
+    int across = panels - first;
+    uint8_t *panel = malloc((size_t)w * h * 3), *fig = calloc((size_t)w * h * 3 * across, 1);
     int rc = panel && fig ? 0 : -1;
     static const uint8_t red[3] = {255, 40, 40}, blue[3] = {60, 140, 255};
-    for (int p = 0; p < panels && rc == 0; p++) {
+    for (int p = first; p < panels && rc == 0; p++) {
         const int *k = p == 0 || p == 2 ? iso : box;
         int nk = p == 0 || p == 2 ? n_iso : n_box;
         if (panels == 2) k = iso, nk = n_iso;
         if (p < panels / 2) draw_overlay(panel, &photo, &cam, &s->g, k, nk, p == 0 ? red : blue);
         else rc = render_set(panel, s, k, nk, cat, &cam, spp, pool);
-        for (int y = 0; y < h && rc == 0; y++) memcpy(fig + 3 * ((size_t)y * w * panels + (size_t)p * w), panel + 3 * (size_t)y * w, 3 * (size_t)w);
+        for (int y = 0; y < h && rc == 0; y++)
+            memcpy(fig + 3 * ((size_t)y * w * across + (size_t)(p - first) * w), panel + 3 * (size_t)y * w, 3 * (size_t)w);
     }
     char path[4096];
     const char *name = strrchr(sc->views[v].name, '/');
     name = name ? name + 1 : sc->views[v].name;
     snprintf(path, sizeof path, "%s/isolate_%.*s.png", dir, (int)strcspn(name, "."), name);
-    if (rc == 0 && vw_render_write_png(path, fig, w * panels, h, &err) != VW_OK) {
+    if (rc == 0 && vw_render_write_png(path, fig, w * across, h, &err) != VW_OK) {
         fprintf(stderr, "bench_isolate: %s\n", err.msg);
         rc = -1;
     }
@@ -139,16 +142,20 @@ static int write_figure(const char *dir, const vw_scene *sc, int v, int downscal
 int main(int argc, char **argv) {
     if (argc < 3) {
         fprintf(stderr, "usage: bench_isolate DATA SPLAT.ply [--box x0,y0,z0,x1,y1,z1] [--obox cx,cy,cz,rx,ry,rz,hx,hy,hz]\n"
-                        "                     [--out DIR] [--view I]... [--downscale F] [--spp N] [--threads N]\n");
+                        "                     [--out DIR] [--view I]... [--downscale F] [--spp N] [--threads N] [--renders-only]\n");
         return 2;
     }
     const char *data = argv[1], *splat_path = argv[2], *out = NULL;
     vw_select_options box_o;
     memset(&box_o, 0, sizeof box_o);
     box_o.opacity_min = BENCH_OPACITY_MIN;
-    int has_box = 0, views[BENCH_MAX_VIEWS], n_views = 0, downscale = 8, spp = 16, threads = 0;
+    int has_box = 0, views[BENCH_MAX_VIEWS], n_views = 0, downscale = 8, spp = 16, threads = 0, renders_only = 0;
     for (int i = 3; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--renders-only")) {
+            renders_only = 1;
+            continue;
+        }
         if (!v) {
             fprintf(stderr, "bench_isolate: %s needs a value\n", a);
             return 2;
@@ -241,7 +248,8 @@ int main(int argc, char **argv) {
         vw_pool *pool = vw_pool_new(threads);
         for (int k = 0; k < n_views; k++) {
             if (views[k] < 0 || views[k] >= sc.n_views) continue;
-            if (write_figure(out, &sc, views[k], downscale, &s, &cat, iso, n_iso, has_box ? box : NULL, n_box, spp, pool))
+            if (write_figure(out, &sc, views[k], downscale, &s, &cat, iso, n_iso, has_box ? box : NULL, n_box, spp,
+                             renders_only, pool))
                 return 1;
         }
         vw_pool_free(pool);

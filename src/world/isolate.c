@@ -1,6 +1,6 @@
 /* isolate.c: automatic subject isolation (world.h, vw_isolate): keep the object the cameras look
  * at, drop floaters and the far background, with no hand-drawn crop box (the paper's limitation,
- * section 4.4). Five steps, each on what the previous left:
+ * section 4.4). Six steps, each on what the previous left:
  *
  *   1. seen:       a Gaussian stays when it lies in front of the camera and inside the frame in at
  *                  least VW_ISOLATE_SEEN of the views (what most cameras do not see is not the
@@ -8,9 +8,12 @@
  *   2. centre:     what the cameras look at. In every view, the central VW_ISOLATE_CENTRAL of the
  *                  frame (of the width and of the height) is cut into cells of 1/VW_ISOLATE_GRID of
  *                  the width; in each cell the VW_ISOLATE_HIT_RANK-th nearest opaque Gaussian is the
- *                  surface that cell sees (the rank skips a lone floater in front). The subject's
- *                  centre is the coordinate-wise median of these surface hits over all views, its
- *                  extent the VW_ISOLATE_HIT_QUANTILE quantile of the hits' distances to it. (The
+ *                  surface that cell sees (the rank skips a lone floater in front); the nearer
+ *                  VW_ISOLATE_NEAR_SHARE of a view's cells count (the subject is in front of what
+ *                  is seen around it: all the hits put the fox's centre 0.67 further back, half
+ *                  way to the wall). The subject's centre is the coordinate-wise median of these
+ *                  surface hits over all views, its extent the VW_ISOLATE_HIT_QUANTILE quantile
+ *                  of the hits' distances to it. (The
  *                  least-squares point nearest the optical axes is not the subject: on the fox the
  *                  cameras turn about a point 1.5 behind the head's surface, in the wall.)
  *   3. region:     a sphere about the centre, VW_ISOLATE_RADIUS_FACTOR times that extent;
@@ -34,8 +37,9 @@
 #include "core/math3.h"
 #include "world/world.h"
 
-/* Step 1: share of the views that must see a Gaussian. Half: the fox's head is in the frame of
- * all 50 views, the close-ups (about a fifth) cut off the wall around it. */
+/* Step 1: share of the views that must see a Gaussian. Half: of the hand-set fox box's 4,559
+ * Gaussians none is in the frame of fewer than 40 % of the 50 views, 2 % of 40-50 % (close-ups cut
+ * parts of the head off). */
 #define VW_ISOLATE_SEEN 0.5f
 /* Step 2: the central window (photographers centre their subject), its cell size (1/32 of the
  * width: 34 px cells on the fox's 1080 px), the rank of the hit in a cell, the opacity that makes a
@@ -57,7 +61,7 @@
  * generated wall 1.0, a subject's own flat base 0.15, test_isolation_keeps_flat_base); the least
  * share of the points it must hold. */
 /* Iterations: a plane holding the least share 0.1 of the points is missed with probability
- * (1 - 0.1^3)^4096 = 1.7 %, one holding 0.2 never (3e-15); scored on at most 2048 points. */
+ * (1 - 0.1^3)^4096 = 1.7 %, one holding 0.2 with 6e-15; scored on at most 2048 points. */
 #define VW_ISOLATE_PLANE_ITERS 4096
 #define VW_ISOLATE_PLANE_SAMPLE 2048
 #define VW_ISOLATE_PLANE_TOL 0.04f
