@@ -140,6 +140,18 @@ static void test_render_and_export_cli(void) {
     snprintf(args, sizeof args, "export '%s' --auto-k -o '%s/autok'", splat, dir);
     VW_CHECK_INT(run(args, log), 1);
     VW_CHECK(file_has(log, "--auto-k needs --data"));
+    /* Isolation: with the dataset's cameras every step's count and the subject are reported;
+     * without them only the floater steps run, and a note says so. */
+    snprintf(args, sizeof args, "export '%s' --data '%s' --isolate -o '%s/iso'", splat, data, dir);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "isolation dropped: "));
+    VW_CHECK(file_has(log, "too few for the subject's extent")); /* 2 views of 64x48: 2 hits */
+    snprintf(args, sizeof args, "export '%s' --data '%s' --isolate --isolate-radius 1.2 -o '%s/iso'", splat, data, dir);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "isolation: centre ("));
+    snprintf(args, sizeof args, "export '%s' --isolate -o '%s/iso2'", splat, dir);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "--isolate without --data"));
     /* A plain 3DGS splat gets vegetables assigned on the fly. */
     snprintf(out, sizeof out, "%s/plain_out", dir);
     snprintf(args, sizeof args, "export '%s' -o '%s'", plain, out);

@@ -184,6 +184,10 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
                 fprintf(log, "  isolation: centre (%.3f, %.3f, %.3f) from %d central surface hits, radius %.3f%s\n",
                         (double)t->center[0], (double)t->center[1], (double)t->center[2], t->n_hits, (double)t->radius,
                         t->has_plane ? "" : ", no background plane");
+            else if (cw->has_scene)
+                fprintf(log, "  isolation: only %d surface hits in the views' centres, too few for the subject's extent: "
+                             "no sphere, no plane (--isolate-radius R sets one about the cameras' look-at point)\n",
+                        t->n_hits);
             if (t->has_plane)
                 fprintf(log, "  isolation: background plane %.3f x + %.3f y + %.3f z + %.3f = 0\n", (double)t->plane[0],
                         (double)t->plane[1], (double)t->plane[2], (double)t->plane[3]);

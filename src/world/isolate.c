@@ -50,6 +50,10 @@
 #define VW_ISOLATE_OPAQUE 0.5f
 #define VW_ISOLATE_HIT_QUANTILE 0.9f
 #define VW_ISOLATE_NEAR_SHARE 0.5f
+/* The fewest hits that set a centre and an extent (a median and a 90 % quantile of fewer than 32
+ * points move by a tenth of the extent from one point to the next). The scenes here gave 969
+ * (COLMAP figurine, 2.1k Gaussians) to 6,268 (lego); a 200-Gaussian ring in two 64x48 views, 2. */
+#define VW_ISOLATE_MIN_HITS 32
 /* Step 3: the sphere's radius over the hits' extent. The hits lie on the subject's visible front
  * only: for a ball of radius a seen from one side (the fox, test_isolation_wall) their median is
  * about a/2 in front of its centre and their 90 % distance about 0.9 a, so the far side is 1.5 a /
@@ -282,9 +286,15 @@ static int isolate_region(int *keep, int m, vw_select_stats *st, const float *mu
     int n_hits = central_hits(&hits, keep, m, mu, op, cams, n_cams);
     if (n_hits < 0) return -1;
     st->n_hits = n_hits;
-    if (n_hits == 0) { /* nothing opaque in any view's centre: the look-at point, the radius as set */
+    if (n_hits < VW_ISOLATE_MIN_HITS) {
+        /* Too little seen in the views' centres to tell the subject's extent: no sphere or plane
+         * (keeping too much beats losing the subject), unless a radius is set: then about the
+         * look-at point. */
         free(hits);
-        if (vw_cameras_focus(st->center, cams, n_cams) != 0 || !(radius_set > 0)) return m;
+        if (vw_cameras_focus(st->center, cams, n_cams) != 0 || !(radius_set > 0)) {
+            memset(st->center, 0, sizeof st->center);
+            return m;
+        }
     } else {
         float *tmp = malloc((size_t)(n_hits > m ? n_hits : m) * 3 * sizeof *tmp);
         if (!tmp) {
