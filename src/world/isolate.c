@@ -23,8 +23,8 @@
  *                  subject's surface hits (a subject's own flat base stays within them); then what
  *                  lies on it or behind it goes;
  *   5. floaters:   statistical outlier removal on what is left (PCL's SOR, world.h);
- *   6. pieces:     connected components on a grid whose cell follows the points' spacing
- *                  (components.c); pieces under VW_ISOLATE_CC_KEEP of the biggest go (floaters
+ *   6. pieces:     connected components on a grid whose cell follows the points' spacing, and
+ *                  is at least 1/VW_ISOLATE_CC_CELLS of the radius (components.c); pieces under VW_ISOLATE_CC_KEEP of the biggest go (floaters
  *                  that hold together, which SOR keeps).
  * Without cameras only steps 5 and 6 run. Deterministic: RANSAC draws from a fixed-seed generator.
  */
@@ -74,10 +74,15 @@
 #define VW_ISOLATE_PLANE_OUTSIDE 0.3f
 #define VW_ISOLATE_PLANE_MIN_SHARE 0.1f
 #define VW_ISOLATE_SEED 0x5eedu
-/* Step 6: the connected pieces' cell, this many times the median distance of a point to its
- * VW_OUTLIER_NEIGHBOURS nearest (from SOR: the cell follows the splat's density), and the least
- * size of a kept piece as a share of the biggest. */
+/* Step 6: the connected pieces' cell: this many times the median distance of a point to its
+ * VW_OUTLIER_NEIGHBOURS nearest (from SOR: the cell follows the splat's density; r/16 split the
+ * sparse lego splat here into pieces, 110 of its 496 Gaussians lost), and at least the sphere's
+ * radius over VW_ISOLATE_CC_CELLS (the median spacing of a clumpy splat is far below the gaps
+ * inside its subject: the fox's Gaussians copied 44 times with 0.02 of jitter lost 16 % of the
+ * kept as pieces). On the fox r/8 to r/32 split off the same 24-Gaussian floater by the picture
+ * frame and nothing else. The least size of a kept piece is a share of the biggest. */
 #define VW_ISOLATE_CC_KNN 2.0f
+#define VW_ISOLATE_CC_CELLS 16.0f
 #define VW_ISOLATE_CC_KEEP 0.05f
 
 static int cmp_float(const void *a, const void *b) {
@@ -389,7 +394,8 @@ vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians 
         if (!drop[t]) keep[w++] = keep[t];
     st->n_outlier += m - w;
     free(pts), free(drop);
-    if (w > 0 && knn > 0 && drop_pieces(keep, &w, st, mu, VW_ISOLATE_CC_KNN * knn) != 0)
+    float cell = fmaxf(VW_ISOLATE_CC_KNN * knn, st->radius / VW_ISOLATE_CC_CELLS);
+    if (w > 0 && cell > 0 && drop_pieces(keep, &w, st, mu, cell) != 0)
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory to find the pieces of %d Gaussians", w);
     *n = w;
     return VW_OK;

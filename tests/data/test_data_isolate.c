@@ -67,7 +67,7 @@ static void test_fox_isolate(const char *fox_dir) {
     /* The wall: on the trained splat the plane is (0.890, -0.441, -0.117); within 10 degrees. */
     VW_CHECK(st.has_plane);
     VW_CHECK(st.plane[0] * 0.890f - st.plane[1] * 0.441f - st.plane[2] * 0.117f > cosf(10 * (float)M_PI / 180));
-    /* Measured on these points: IoU 0.911, 0.945 of the isolated set in the box (README). */
+    /* Measured on these points: IoU 0.891, 0.921 of the isolated set in the box (README). */
     VW_CHECK(iou > 0.85);
     VW_CHECK(both > 0.9 * n_iso);
     free(cams), free(iso), free(box);
