@@ -5,6 +5,7 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 #include "render/rt.h"
 
@@ -247,6 +248,19 @@ static int make_record(inst_rec *q, const vw_instance *in, const proto *p, int v
     return 0;
 }
 
+/* The instance records: 64 MB at 1M instances, first touched while they are filled. In 2 MiB
+ * transparent huge pages (madvise; this kernel's THP mode) that is 32 page faults instead of 16k,
+ * which cost ~0.2 CPU s at 1M in this VM (bench_render's build). */
+#define VW_HUGE_PAGE ((size_t)2 << 20)
+static inst_rec *records_alloc(size_t n) {
+    size_t bytes = (n > 0 ? n : 1) * sizeof(inst_rec);
+    if (bytes < 2 * VW_HUGE_PAGE) return aligned_alloc(64, (bytes + 63) / 64 * 64);
+    bytes = (bytes + VW_HUGE_PAGE - 1) / VW_HUGE_PAGE * VW_HUGE_PAGE;
+    inst_rec *r = aligned_alloc(VW_HUGE_PAGE, bytes);
+    if (r) (void)madvise(r, bytes, MADV_HUGEPAGE); /* a hint: without it, 4k pages */
+    return r;
+}
+
 vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
     *out = NULL;
     vw_rt *rt = calloc(1, sizeof *rt);
@@ -261,9 +275,8 @@ vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
     }
     rtcSetDeviceMemoryMonitorFunction(rt->device, memory_monitor, &rt->embree_bytes);
     int nv = w->catalog->n;
-    size_t rec_bytes = (size_t)(w->n > 0 ? w->n : 1) * sizeof *rt->rec;
     rt->protos = calloc((size_t)(nv > 0 ? nv : 1), sizeof *rt->protos);
-    rt->rec = aligned_alloc(64, rec_bytes);
+    rt->rec = records_alloc((size_t)w->n);
     if (!rt->protos || !rt->rec) {
         vw_rt_free(rt);
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d instances", w->n);
