@@ -128,7 +128,10 @@ typedef struct settings {
 
 static void normalize3(float v[3]) {
     float n = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if (n > 0) v[0] /= n, v[1] /= n, v[2] /= n;
+    if (n > 0) {
+        float k = 1.0f / n;
+        v[0] *= k, v[1] *= k, v[2] *= k;
+    }
 }
 
 static void cross3(float o[3], const float a[3], const float b[3]) {
@@ -252,13 +255,15 @@ static void primary(sample *sm, const vw_renderer *r, const settings *s, const f
         for (int a = 0; a < 3; a++) nl[a] += b[k] * n[a], sm->alb[a] += b[k] * r->lin[col[a]];
     }
     /* Normals go to the world by the inverse transpose of rot * diag(scale): rot * diag(1/scale). */
-    float *n = sm->n, *ng = sm->ng;
+    float *n = sm->n, *ng = sm->ng, nls[3], ngs[3];
+    for (int cc = 0; cc < 3; cc++) {
+        float is = 1.0f / in->scale[cc];
+        nls[cc] = nl[cc] * is, ngs[cc] = h.ng[cc] * is;
+    }
     for (int a = 0; a < 3; a++) {
-        n[a] = ng[a] = 0;
-        for (int cc = 0; cc < 3; cc++) {
-            n[a] += in->rot[3 * a + cc] * nl[cc] / in->scale[cc];
-            ng[a] += in->rot[3 * a + cc] * h.ng[cc] / in->scale[cc];
-        }
+        const float *row = in->rot + 3 * a;
+        n[a] = row[0] * nls[0] + row[1] * nls[1] + row[2] * nls[2];
+        ng[a] = row[0] * ngs[0] + row[1] * ngs[1] + row[2] * ngs[2];
     }
     normalize3(n);
     normalize3(ng);
@@ -320,29 +325,40 @@ static void finish(sample *sm, const settings *s) {
     }
 }
 
-/* The nearest sample in [0, n) with its own rays of that kind on the same instance, or -1. */
-static int donor(const sample *sm, int n, const sample *to, int want_sun) {
+/* The nearest of the samples listed in own [n_own] (those with their own rays of one kind) on the
+ * same instance as `to`, or -1. */
+static int donor(const sample *sm, const int *own, int n_own, const sample *to) {
     int best = -1;
     float bd = INFINITY;
-    for (int k = 0; k < n; k++) {
-        if (sm[k].inst != to->inst || !(want_sun ? sm[k].own_sun : sm[k].own_ao)) continue;
-        float dx = sm[k].sx - to->sx, dy = sm[k].sy - to->sy, d = dx * dx + dy * dy;
-        if (d < bd) bd = d, best = k;
+    for (int i = 0; i < n_own; i++) {
+        const sample *q = &sm[own[i]];
+        if (q->inst != to->inst) continue;
+        float dx = q->sx - to->sx, dy = q->sy - to->sy, d = dx * dx + dy * dy;
+        if (d < bd) bd = d, best = own[i];
     }
     return best;
 }
 
 /* Secondary rays for samples [from, to): own rays within the pixel's budgets, else borrowed from
- * the nearest sample on the same instance that has its own (decoupled shading). */
+ * the nearest sample on the same instance that has its own (decoupled shading). The samples with
+ * their own rays are kept in two lists, so a borrower looks only at them. */
 static void light_samples(sample *sm, int from, int to, const vw_renderer *r, const settings *s, counts *c) {
+    int own_sun[VW_SPP_MAX], own_ao[VW_SPP_MAX], n_sun = 0, n_ao = 0;
+    for (int k = 0; k < from; k++) {
+        if (sm[k].inst < 0) continue;
+        if (sm[k].own_sun) own_sun[n_sun++] = k;
+        if (sm[k].own_ao) own_ao[n_ao++] = k;
+    }
     for (int k = from; k < to; k++) {
         sample *x = &sm[k];
         if (x->inst < 0) continue;
         int d;
-        if (k < s->shadow_budget || (d = donor(sm, to, x, 1)) < 0) sun_ray(x, r, s, c);
+        if (k < s->shadow_budget || (d = donor(sm, own_sun, n_sun, x)) < 0) sun_ray(x, r, s, c);
         else x->vis_sun = sm[d].vis_sun;
-        if (k < s->ao_budget || (d = donor(sm, to, x, 0)) < 0) ao_rays(x, r, s, c);
+        if (x->own_sun) own_sun[n_sun++] = k;
+        if (k < s->ao_budget || (d = donor(sm, own_ao, n_ao, x)) < 0) ao_rays(x, r, s, c);
         else x->vis_ao = sm[d].vis_ao;
+        if (x->own_ao) own_ao[n_ao++] = k;
         finish(x, s);
     }
 }
@@ -368,11 +384,12 @@ static void render_pixel(job *j, int x, int y, counts *c) {
     const vw_camera *cam = j->cam;
     sample sm[VW_SPP_MAX];
     int m = s->cells_side, taken = s->first;
+    uint32_t pixel_key = hash32(s->seed ^ 0x51ed27u) ^ hash32((uint32_t)(y * cam->width + x));
     for (int pass = 0; pass < 2; pass++) {
         int from = pass == 0 ? 0 : s->first, to = pass == 0 ? s->first : s->spp;
         for (int k = from; k < to; k++) {
             sample *q = &sm[k];
-            q->g.s = hash32(hash32(s->seed ^ 0x51ed27u) ^ hash32((uint32_t)(y * cam->width + x)) ^ (uint32_t)k * 0x632be5abu);
+            q->g.s = hash32(pixel_key ^ (uint32_t)k * 0x632be5abu);
             int cell = s->order[k];
             q->sx = ((cell % m) + rng_next(&q->g)) / m, q->sy = ((cell / m) + rng_next(&q->g)) / m;
             float dc[3] = {(float)((x + q->sx - cam->cx) / cam->fx), (float)((y + q->sy - cam->cy) / cam->fy), 1}, d[3];
