@@ -267,7 +267,10 @@ vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
     if (!rt) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the ray tracer");
     rt->w = w;
     atomic_init(&rt->embree_bytes, 0);
-    rt->device = rtcNewDevice("verbose=0");
+    /* The instance boxes in an 8-wide BVH (Embree 3 picks BVH4 for user geometry): 3-5% less render
+     * CPU at 1k-100k instances on this AVX-512 machine (bench_render), ~7 B more an instance.
+     * Embree has BVH8 kernels only from AVX on: elsewhere its default. */
+    rt->device = rtcNewDevice(__builtin_cpu_supports("avx") ? "verbose=0,object_accel=bvh8.object" : "verbose=0");
     if (!rt->device) {
         free(rt);
         return vw_error_set(err, VW_ERR_UNSUPPORTED, NULL, "Embree: cannot create a device (error %d)",

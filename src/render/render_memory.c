@@ -1,9 +1,9 @@
 /* render_memory.c: see render_memory.h. */
 #include "render/render_memory.h"
 
-/* Measured by bench_render (README, Rendering): 232.6 MB peak at 1M instances, i.e. ~232 bytes an
- * instance in all (68-byte instance, the tracer's 64-byte record, Embree's user-geometry BVH). */
-#define INSTANCE_BYTES 232.0
+/* Measured by bench_render (README, Rendering): 241 MB peak at 1M instances, i.e. ~241 bytes an
+ * instance in all (68-byte instance, the tracer's 64-byte record, Embree's 8-wide BVH over them). */
+#define INSTANCE_BYTES 241.0
 /* The same bench peaked at 8.9 MB with 1k instances at 512x512 (program, libraries, meshes); the
  * CLI also holds the splat and the catalog: 16 MiB leaves room. */
 #define BASE_BYTES (16.0 * 1024 * 1024)
