@@ -151,7 +151,9 @@ static int bench_one(int n, const bench_opts *o) {
         fprintf(stderr, "bench: %s\n", err.msg);
         return 1;
     }
-    uint8_t *rgb = malloc((size_t)o->res * o->res * 3);
+    size_t n_px = (size_t)o->res * o->res * 3;
+    uint8_t *rgb = malloc(n_px), *smart = malloc(n_px), *full = malloc(n_px);
+    if (!rgb || !smart || !full) return 1;
     for (int pass = 0; pass < (o->full ? 2 : 1); pass++) {
         vw_render_options ro = {.spp = o->spp, .adaptive = pass ? -1 : 1, .up = {0, 0, 1}};
         ro.shadow_rays = o->shadow_rays, ro.ao_rays = o->ao_rays;
@@ -174,6 +176,56 @@ static int bench_one(int n, const bench_opts *o) {
         printf("| %9d | %-5s | %7.2f | %8.2f | %8.2f | %7.2f | %9.2f | %9.2f | %6.1f | %7.2f | %5.1f | %7.1f |\n", n,
                pass ? "full" : "smart", build, st.seconds, build + st.seconds, build_cpu, render_cpu, cpu_s(),
                rays / 1e6, rays / 1e6 / render_cpu, 100.0 * st.pixels_refined / ((double)o->res * o->res), peak_mb());
+        fflush(stdout);
+        memcpy(pass ? full : smart, rgb, n_px);
+        if (pass == 1) {
+            char path[256];
+            snprintf(path, sizeof path, "bench_render_%d_full.png", n);
+            if (vw_render_write_png(path, rgb, o->res, o->res, &err) != VW_OK) fprintf(stderr, "bench: %s\n", err.msg);
+        }
+    }
+    if (o->full) {
+        /* How far the smart image is from the brute-force one (every sample, every ray), against
+         * the brute-force image's own noise: the same render with another sample seed. */
+        vw_render_options ro = {.spp = o->spp, .adaptive = -1, .shadow_rays = -1, .ao_rays = -1, .up = {0, 0, 1},
+                                .seed = 99};
+        if (vw_render_view(rgb, NULL, NULL, r, &cam, &ro, pool, NULL, &err) != VW_OK) {
+            fprintf(stderr, "bench: %s\n", err.msg);
+            return 1;
+        }
+        double diff = 0, bias = 0, noise = 0, worst = 0;
+        for (size_t i = 0; i < n_px; i++) {
+            int d = (int)smart[i] - (int)full[i];
+            diff += abs(d), bias += d, noise += abs((int)rgb[i] - (int)full[i]);
+        }
+        /* The largest difference of 16x16-pixel block means: a local bias would show here. */
+        /* Block means in linear light, in sRGB levels of a mid grey: the renderer averages linear
+         * radiance, and the sRGB curve is concave, so a noisier pixel reads darker in sRGB on
+         * average even when its linear mean is right. */
+        double worst_noise = 0, worst_lin = 0, worst_lin_noise = 0, lin[256];
+        for (int i = 0; i < 256; i++) {
+            double v = i / 255.0;
+            lin[i] = v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4);
+        }
+        const double lin_to_levels = 255.0 / 2.4 / 0.5; /* d(sRGB)/d(linear) near mid grey, roughly */
+        for (int by = 0; by + 16 <= o->res; by += 16)
+            for (int bx = 0; bx + 16 <= o->res; bx += 16) {
+                double sum = 0, sum_noise = 0, sum_lin = 0, sum_lin_noise = 0;
+                for (int y = by; y < by + 16; y++)
+                    for (int x = bx; x < bx + 16; x++)
+                        for (int a = 0; a < 3; a++) {
+                            size_t i = ((size_t)y * o->res + x) * 3 + a;
+                            sum += (int)smart[i] - (int)full[i], sum_noise += (int)rgb[i] - (int)full[i];
+                            sum_lin += lin[smart[i]] - lin[full[i]], sum_lin_noise += lin[rgb[i]] - lin[full[i]];
+                        }
+                worst = fmax(worst, fabs(sum / (16 * 16 * 3)));
+                worst_noise = fmax(worst_noise, fabs(sum_noise / (16 * 16 * 3)));
+                worst_lin = fmax(worst_lin, fabs(sum_lin / (16 * 16 * 3)) * lin_to_levels);
+                worst_lin_noise = fmax(worst_lin_noise, fabs(sum_lin_noise / (16 * 16 * 3)) * lin_to_levels);
+            }
+        printf("| %9d | smart vs full: mean |diff| %.2f of 255, bias %+.2f, worst 16x16 block mean %.2f (linear %.2f); "
+               "full vs full with another seed (the noise floor): %.2f, worst block %.2f (linear %.2f) |\n",
+               n, diff / n_px, bias / n_px, worst, worst_lin, noise / n_px, worst_noise, worst_lin_noise);
         fflush(stdout);
     }
     if (o->turntable > 0) {
@@ -210,7 +262,7 @@ static int bench_one(int n, const bench_opts *o) {
     }
     vw_renderer_free(r);
     vw_pool_free(pool);
-    free(rgb);
+    free(rgb), free(smart), free(full);
     return 0;
 }
 

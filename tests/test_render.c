@@ -231,6 +231,18 @@ static void test_determinism_and_adaptive(void) {
     VW_CHECK(diff_d < 1.5 * noise + 0.5);
     VW_CHECK(fabs(bias_d) < 1.0);
     o.shadow_rays = o.ao_rays = 0;
+    /* The adaptive stop looks at the primary hits only, never at the shadow and AO rays' random
+     * outcomes (stopping on those biases: 4 blocked AO rays in a 20%-open crevice stop the pixel
+     * dark 41% of the time): the same pixels are refined with shadows and AO off. */
+    vw_render_stats s_lit, s_flat;
+    o.adaptive = 0;
+    VW_REQUIRE_OK(vw_render_view(b, NULL, &s_lit, r, &cam, &o, pool, NULL, &err), &err);
+    o.no_shadows = 1, o.ao_samples = -1;
+    VW_REQUIRE_OK(vw_render_view(b, NULL, &s_flat, r, &cam, &o, pool, NULL, &err), &err);
+    o.no_shadows = 0, o.ao_samples = 0;
+    printf("refined pixels: %lld with shadows and AO, %lld without\n", s_lit.pixels_refined, s_flat.pixels_refined);
+    VW_CHECK_INT(s_lit.pixels_refined, s_flat.pixels_refined);
+    VW_CHECK(s_lit.pixels_refined > 0 && s_lit.pixels_refined < 96 * 80);
     /* Another seed changes the noise, not the picture. */
     o.adaptive = 0, o.seed = 99;
     VW_REQUIRE_OK(vw_render_view(b, NULL, NULL, r, &cam, &o, pool, NULL, &err), &err);

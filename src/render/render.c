@@ -213,6 +213,8 @@ static void sky(float out[3], const settings *s, const float d[3]) {
     }
 }
 
+static float lum(const float c[3]) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }
+
 typedef struct counts {
     long long primary, shadow, ao, refined;
 } counts;
@@ -225,6 +227,7 @@ typedef struct sample {
     float col[3];                 /* the radiance, once shaded (the sky for a miss) */
     float ndl;                    /* n . sun direction (the disc's centre) */
     float vis_sun, vis_ao;        /* visibilities, own or borrowed */
+    float lum_open;               /* luminance as if nothing shadowed or occluded it (no random rays) */
     int own_sun, own_ao;          /* 1: from this sample's own rays */
     rng g;
 } sample;
@@ -241,6 +244,7 @@ static void primary(sample *sm, const vw_renderer *r, const settings *s, const f
             sm->col[0] = sm->col[1] = sm->col[2] = 0;
         else
             sky(sm->col, s, dir);
+        sm->lum_open = lum(sm->col);
         return;
     }
     sm->inst = h.inst;
@@ -318,11 +322,14 @@ static void ao_rays(sample *sm, const vw_renderer *r, const settings *s, counts 
 
 static void finish(sample *sm, const settings *s) {
     if (sm->inst < 0) return;
-    float up_t = 0.5f + 0.5f * dot3(sm->n, s->up), sun = s->sun_int * max_f(0, sm->ndl) * sm->vis_sun;
+    float up_t = 0.5f + 0.5f * dot3(sm->n, s->up), sun_open = s->sun_int * max_f(0, sm->ndl), sun = sun_open * sm->vis_sun;
+    float open[3];
     for (int a = 0; a < 3; a++) {
         float skyc = ground_color[a] + up_t * (sky_zenith[a] - ground_color[a]);
         sm->col[a] = sm->alb[a] * (sun * sun_color[a] + s->sky_int * sm->vis_ao * skyc);
+        open[a] = sm->alb[a] * (sun_open * sun_color[a] + s->sky_int * skyc);
     }
+    sm->lum_open = lum(open);
 }
 
 /* The nearest of the samples listed in own [n_own] (those with their own rays of one kind) on the
@@ -377,7 +384,6 @@ typedef struct job {
     float eye[3], Rt[9]; /* camera centre, camera-to-world rotation (row-major) */
 } job;
 
-static float lum(const float c[3]) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }
 
 static void render_pixel(job *j, int x, int y, counts *c) {
     const settings *s = j->s;
@@ -400,12 +406,16 @@ static void render_pixel(job *j, int x, int y, counts *c) {
         light_samples(sm, from, to, j->r, s, c);
         taken = to;
         if (pass == 1 || s->first == s->spp) break;
-        /* Flat: every first sample on the sky, or all on one instance, close in brightness. */
+        /* Flat: every first sample on the sky, or all on one instance, close in brightness as lit
+         * without shadows and occlusion. Deciding on the shadow and AO rays' outcomes would bias:
+         * where a pixel is 20% open to the sky, all 4 first AO rays are blocked 41% of the time,
+         * and stopping then makes the crevice darker on average (bench_render --full showed
+         * 16x16 blocks up to 8 levels darker than the brute-force image). */
         int same = 1;
         float lo = INFINITY, hi = -INFINITY;
         for (int k = 0; k < s->first; k++) {
             same &= sm[k].inst == sm[0].inst;
-            float l = lum(sm[k].col);
+            float l = sm[k].lum_open;
             lo = min_f(lo, l), hi = max_f(hi, l);
         }
         if (same && hi - lo <= VW_ADAPTIVE_CONTRAST) break;

@@ -7,7 +7,9 @@
  * "Fewer, smarter rays" (FACTS.md: the ray count, not the instance count, sets the time):
  * with `adaptive` on (the default), a pixel first takes 4 of its samples, one in each quadrant
  * (VW_ADAPTIVE_FIRST); when they all see the sky, or all hit the same instance and agree in
- * brightness within VW_ADAPTIVE_CONTRAST, the pixel is done; otherwise it takes all spp samples.
+ * brightness as lit without shadows and occlusion within VW_ADAPTIVE_CONTRAST, the pixel is done;
+ * otherwise it takes all spp samples. The decision never looks at the shadow and AO rays' random
+ * outcomes, so a stopped pixel's mean (in linear light) is not biased by it.
  * Shading is decoupled from sampling (VW_SHADOW_RAYS_DEFAULT, VW_AO_RAYS_DEFAULT below).
  * Far instances are traced with their low-detail mesh (lod_pixels). Colours: meshes store sRGB,
  * shading is linear, the output is sRGB 8-bit.
@@ -29,7 +31,7 @@
 
 #define VW_RENDER_TILE 16
 #define VW_ADAPTIVE_FIRST 4
-#define VW_ADAPTIVE_CONTRAST 0.04f /* linear luminance spread under which a pixel is "flat" */
+#define VW_ADAPTIVE_CONTRAST 0.04f /* unshadowed linear luminance spread under which a pixel is "flat" */
 #define VW_SPP_MAX 256
 /* Decoupled shading: in a pixel, only the first this many samples (in stratified order) cast their
  * own shadow / AO rays; the others take the visibility of the nearest sample on the same instance
