@@ -35,8 +35,8 @@ typedef struct vw_cli_world_options {
     {"size-min", 0, VW_OPT_FLOAT, &(o).size_min, "S", "drop Gaussians whose largest sigma is below S", 0, 1e9, NULL}, \
     {"size-max", 0, VW_OPT_FLOAT, &(o).size_max, "S", "drop Gaussians whose largest sigma is above S", 0, 1e9, NULL}, \
     {"max-instances", 0, VW_OPT_INT, &(o).max_instances, "N", "keep the N most important (opacity * volume^2/3)", 0, 2e9, NULL}, \
-    {"isolate", 0, VW_OPT_FLAG, &(o).isolate, NULL, "keep the subject: the cameras' focus region, floaters removed", 0, 0, NULL}, \
-    {"isolate-radius", 0, VW_OPT_FLOAT, &(o).isolate_radius, "R", "radius of the kept region (default: automatic)", 0, 1e9, NULL}, \
+    {"isolate", 0, VW_OPT_FLAG, &(o).isolate, NULL, "keep what the cameras look at: drop the unseen, the far, the wall behind, floaters", 0, 0, NULL}, \
+    {"isolate-radius", 0, VW_OPT_FLOAT, &(o).isolate_radius, "R", "radius of the kept sphere about the subject (default: automatic)", 0, 1e9, NULL}, \
     {"threads", 0, VW_OPT_INT, &(o).threads, "N", "threads (default: all cores)", 0, 1024, NULL}
 
 typedef struct vw_cli_world {
