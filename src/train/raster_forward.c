@@ -282,6 +282,7 @@ VW__SIMD_CLONES static void composite_task(void *p, int tile, int thread) {
         vw__pixel_span(&ax, &bx, sp.mx, sp.ext_x, x0, x1);
         int v0 = (ax - x0) / VW__LANES, v1 = (bx - x0 + VW__LANES - 1) / VW__LANES; /* vectors touching the box */
         vw__vi idx = vw__vi_set1(j - start + 1);
+        float cutoff = vw__power_cutoff(sp.opacity);
         for (int y = ay; y < by; y++) {
             int r = y - y0;
             if (!row_alive[r]) continue;
@@ -289,7 +290,9 @@ VW__SIMD_CLONES static void composite_task(void *p, int tile, int thread) {
             vw__vi stopped = vw__vi_set1(0);
             for (int v = v0; v < v1; v++) {
                 int i = r * VW__ROW_VECS + v;
-                vw__vsplat s = vw__veval(sp.mx, dy, sp.ca, sp.cb, sp.cc, sp.opacity, pxc[v]);
+                vw__vsplat s = vw__vpower(sp.mx, dy, sp.ca, sp.cb, sp.cc, pxc[v]);
+                if (vw__vall_below(s.power, cutoff)) continue; /* a third of the vectors at the fox's start */
+                vw__valpha(&s, sp.opacity);
                 vw__vf next_T = T[i] * (1.0f - s.alpha);
                 vw__vi valid = alive[i] & vw__vpasses(&s);
                 vw__vi stop = valid & (next_T < VW_T_MIN);

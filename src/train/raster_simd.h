@@ -7,6 +7,7 @@
 #ifndef VW_RASTER_SIMD_H
 #define VW_RASTER_SIMD_H
 
+#include <math.h>
 #include <stdint.h>
 
 #include "train/raster.h"
@@ -64,15 +65,43 @@ typedef struct vw__vsplat {
     vw__vf dx, power, vis, raw, alpha;
 } vw__vsplat;
 
-static inline vw__vsplat vw__veval(float mx, float dy, float ca, float cb, float cc, float opacity,
-                                       vw__vf px) {
+/* The first half of vw__veval: dx and power only. */
+static inline vw__vsplat vw__vpower(float mx, float dy, float ca, float cb, float cc, vw__vf px) {
     vw__vsplat s;
     s.dx = mx - px;
     s.power = -0.5f * (ca * s.dx * s.dx + cc * dy * dy) - cb * s.dx * dy;
-    s.vis = vw__vf_exp(s.power);
-    s.raw = opacity * s.vis;
-    s.alpha = vw__vf_select(s.raw < VW_ALPHA_MAX, s.raw, vw__vf_set1(VW_ALPHA_MAX));
     return s;
+}
+
+/* The second half: vis, raw and alpha from the power. */
+static inline void vw__valpha(vw__vsplat *s, float opacity) {
+    s->vis = vw__vf_exp(s->power);
+    s->raw = opacity * s->vis;
+    s->alpha = vw__vf_select(s->raw < VW_ALPHA_MAX, s->raw, vw__vf_set1(VW_ALPHA_MAX));
+}
+
+static inline vw__vsplat vw__veval(float mx, float dy, float ca, float cb, float cc, float opacity,
+                                       vw__vf px) {
+    vw__vsplat s = vw__vpower(mx, dy, ca, cb, cc, px);
+    vw__valpha(&s, opacity);
+    return s;
+}
+
+/* Margin of vw__power_cutoff, in units of the power (a factor e^-0.001 on alpha): far above the
+ * ~1e-6 relative error of logf, of vw__vf_exp (~2 ulp) and of the product with the opacity. */
+#define VW__CUTOFF_MARGIN 1e-3f
+
+/* A power below which a splat of this opacity fails the alpha rule for certain:
+ * opacity exp(power) < VW_ALPHA_MIN e^-margin. A vector whose lanes all lie below it takes no
+ * part, so the compositing loops skip it before the exp; a skip changes no bit, since such lanes
+ * add only zeros (to sums that start at +0 and so are never -0). NaN opacity gives NaN: no skip. */
+static inline float vw__power_cutoff(float opacity) { return logf(VW_ALPHA_MIN / opacity) - VW__CUTOFF_MARGIN; }
+
+/* 1 when every lane of the power lies below the cutoff (a NaN lane is not below). */
+static inline int vw__vall_below(vw__vf power, float cutoff) {
+    typedef int64_t vw__v64 __attribute__((vector_size(4 * VW__LANES)));
+    vw__v64 m = (vw__v64)~(power < cutoff);
+    return ((m[0] | m[1]) | (m[2] | m[3])) == 0;
 }
 
 /* Lanes where the splat takes part: power <= 0 and alpha >= 1/255. */
