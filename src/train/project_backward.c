@@ -41,8 +41,10 @@ void vw__project_backward(float d_mean[3], float d_log_scale[3], float d_quat[4]
     vw_mat3_mul_vec(t, c->R, mean);
     t[0] += c->t[0], t[1] += c->t[1], t[2] += c->t[2];
     float u = t[0] / t[2], v = t[1] / t[2];
-    float uc = fminf(fmaxf(u, -c->clamp_xn), c->clamp_xp);
-    float vc = fminf(fmaxf(v, -c->clamp_yn), c->clamp_yp);
+    /* the clamp in comparisons (fminf / fmaxf are libm calls at our -march); u, v are finite here */
+    float uc = u > -c->clamp_xn ? u : -c->clamp_xn, vc = v > -c->clamp_yn ? v : -c->clamp_yn;
+    uc = uc < c->clamp_xp ? uc : c->clamp_xp;
+    vc = vc < c->clamp_yp ? vc : c->clamp_yp;
     float iz = 1.0f / t[2];
     float j00 = c->fx * iz, j02 = -c->fx * uc * iz, j11 = c->fy * iz, j12 = -c->fy * vc * iz;
     const float *W = c->R;

@@ -81,14 +81,13 @@ VW__SIMD_CLONES static void composite_backward_task(void *p, int tile, int threa
         vw__pixel_span(&ax, &bx, sp.mx, sp.ext_x, x0, x1);
         int v0 = (ax - x0) / VW__LANES, v1 = (bx - x0 + VW__LANES - 1) / VW__LANES;
         vw__vi jv = vw__vi_set1(j);
-        float cutoff = vw__power_cutoff(sp.opacity);
         for (int y = ay; y < by; y++) {
             if (j >= row_last[y - y0]) continue; /* no pixel of the row reaches this far back */
             float dy = sp.my - ((float)y + 0.5f);
             for (int v = v0; v < v1; v++) {
                 int i = (y - y0) * VW__ROW_VECS + v;
                 vw__vsplat s = vw__vpower(sp.mx, dy, sp.ca, sp.cb, sp.cc, pxc[v]);
-                if (vw__vall_below(s.power, cutoff)) continue; /* no lane passes: adds only zeros */
+                if (vw__vall_below(s.power, sp.cutoff)) continue; /* no lane passes: adds only zeros */
                 vw__valpha(&s, sp.opacity);
                 vw__vi valid = (jv < last[i]) & vw__vpasses(&s);
                 vw__vf inv_one_minus = 1.0f / (1.0f - s.alpha); /* alpha <= 0.99 */

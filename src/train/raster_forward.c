@@ -154,6 +154,7 @@ static void project_task(void *p, int task, int thread) {
         float ext[2];
         vw__alpha_extent(ext, pr.cov2d, sp->opacity);
         sp->ext_x = ext[0], sp->ext_y = ext[1];
+        sp->cutoff = vw__power_cutoff(sp->opacity);
         const float *m = means + 3 * i;
         float dir[3] = {m[0] - t->cam.center[0], m[1] - t->cam.center[1], m[2] - t->cam.center[2]}, rgb[3];
         vw__sh_color(rgb, t->clamped + i, t->settings.sh_degree, dir, dc + 3 * i, rest + 3 * VW_SH_REST_COEFFS * (size_t)i);
@@ -282,7 +283,6 @@ VW__SIMD_CLONES static void composite_task(void *p, int tile, int thread) {
         vw__pixel_span(&ax, &bx, sp.mx, sp.ext_x, x0, x1);
         int v0 = (ax - x0) / VW__LANES, v1 = (bx - x0 + VW__LANES - 1) / VW__LANES; /* vectors touching the box */
         vw__vi idx = vw__vi_set1(j - start + 1);
-        float cutoff = vw__power_cutoff(sp.opacity);
         for (int y = ay; y < by; y++) {
             int r = y - y0;
             if (!row_alive[r]) continue;
@@ -291,7 +291,7 @@ VW__SIMD_CLONES static void composite_task(void *p, int tile, int thread) {
             for (int v = v0; v < v1; v++) {
                 int i = r * VW__ROW_VECS + v;
                 vw__vsplat s = vw__vpower(sp.mx, dy, sp.ca, sp.cb, sp.cc, pxc[v]);
-                if (vw__vall_below(s.power, cutoff)) continue; /* a third of the vectors at the fox's start */
+                if (vw__vall_below(s.power, sp.cutoff)) continue; /* a third of the vectors at the fox's start */
                 vw__valpha(&s, sp.opacity);
                 vw__vf next_T = T[i] * (1.0f - s.alpha);
                 vw__vi valid = alive[i] & vw__vpasses(&s);

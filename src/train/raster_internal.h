@@ -85,16 +85,23 @@ void vw__sh_basis(float *b, float (*grad)[3], int degree, const float d[3]);
 void vw__sh_color_backward(float d_dc[3], float *d_rest, float d_dir[3], const float d_rgb[3], uint8_t clamped,
                            int degree, const float dir[3], const float *rest);
 
+/* fminf(fmaxf(x, 0), hi) (NaN gives 0 as there) in comparisons: at our -march fminf and fmaxf
+ * are libm calls. */
+static inline float vw__clamp_grid(float x, float hi) {
+    x = x > 0.0f ? x : 0.0f;
+    return x < hi ? x : hi;
+}
+
 /* The tile rect [x0, x1) x [y0, y1) of a Gaussian at mean2d with the given radius (gsplat's
  * floor / ceil), clamped to the grid. Returns the number of tiles (0: off screen). */
 static inline int vw__tile_rect(int rect[4], float mx, float my, int radius, int tiles_x, int tiles_y) {
     float r = (float)radius, ts = (float)VW_TILE_SIZE;
     float x0 = floorf((mx - r) / ts), x1 = ceilf((mx + r) / ts);
     float y0 = floorf((my - r) / ts), y1 = ceilf((my + r) / ts);
-    x0 = fminf(fmaxf(x0, 0.0f), (float)tiles_x);
-    x1 = fminf(fmaxf(x1, 0.0f), (float)tiles_x);
-    y0 = fminf(fmaxf(y0, 0.0f), (float)tiles_y);
-    y1 = fminf(fmaxf(y1, 0.0f), (float)tiles_y);
+    x0 = vw__clamp_grid(x0, (float)tiles_x);
+    x1 = vw__clamp_grid(x1, (float)tiles_x);
+    y0 = vw__clamp_grid(y0, (float)tiles_y);
+    y1 = vw__clamp_grid(y1, (float)tiles_y);
     rect[0] = (int)x0, rect[1] = (int)y0, rect[2] = (int)x1, rect[3] = (int)y1;
     int w = rect[2] - rect[0], h = rect[3] - rect[1];
     return w > 0 && h > 0 ? w * h : 0;

@@ -39,8 +39,8 @@ typedef struct vw__raster_work {
     size_t cap_partial;
 } vw__raster_work;
 
-/* A projected Gaussian, what compositing reads: one record (48 bytes) so that a tile's walk
- * through its list touches one cache line per Gaussian. */
+/* A projected Gaussian, what compositing reads: one record (52 bytes) so that a tile's walk
+ * through its list touches one or two cache lines per Gaussian. */
 typedef struct vw__splat {
     float mx, my;       /* mean2d, pixels */
     float ca, cb, cc;   /* conic */
@@ -48,6 +48,7 @@ typedef struct vw__splat {
     float r, g, b;      /* SH colour after the clamp at 0 */
     float depth;        /* camera z */
     float ext_x, ext_y; /* half-extents of the alpha >= 1/255 box, see vw__alpha_extent */
+    float cutoff;       /* vw__power_cutoff(opacity): vectors whose power lies below it are skipped */
 } vw__splat;
 
 /* The compositing walks prefetch the splat record this many list entries ahead: the records are

@@ -9,6 +9,10 @@ void vw__sh_color_backward(float d_dc[3], float *d_rest, float d_dir[3], const f
     float g[3];
     for (int ch = 0; ch < 3; ch++) g[ch] = (clamped >> ch) & 1u ? 0.0f : d_rgb[ch];
     if (g[0] == 0.0f && g[1] == 0.0f && g[2] == 0.0f) return;
+    if (degree == 0) { /* no direction term: the same as below with nb = 1 */
+        for (int ch = 0; ch < 3; ch++) d_dc[ch] += VW_SH_C0 * g[ch];
+        return;
+    }
     float len = sqrtf(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
     float il = len > 0.0f ? 1.0f / len : 0.0f;
     float d[3] = {dir[0] * il, dir[1] * il, dir[2] * il};

@@ -63,6 +63,19 @@ void vw__sh_basis(float *b, float (*g)[3], int degree, const float d[3]) {
 
 void vw__sh_color(float rgb[3], uint8_t *clamped, int degree, const float dir[3], const float dc[3],
                   const float *rest) {
+    if (degree == 0) { /* the direction is not needed: the same sums as below with nb = 1 */
+        uint8_t mask = 0;
+        for (int ch = 0; ch < 3; ch++) {
+            float v = VW_SH_C0 * dc[ch] + 0.5f;
+            if (v < 0.0f) {
+                v = 0.0f;
+                mask |= (uint8_t)(1u << ch);
+            }
+            rgb[ch] = v;
+        }
+        *clamped = mask;
+        return;
+    }
     float len = sqrtf(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
     float il = len > 0.0f ? 1.0f / len : 0.0f;
     float d[3] = {dir[0] * il, dir[1] * il, dir[2] * il};
