@@ -80,6 +80,7 @@ VW__SIMD_CLONES static void composite_backward_task(void *p, int tile, int threa
         vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
         vw__pixel_span(&ax, &bx, sp.mx, sp.ext_x, x0, x1);
         int v0 = (ax - x0) / VW__LANES, v1 = (bx - x0 + VW__LANES - 1) / VW__LANES;
+        if (v0 >= v1) by = ay; /* the box misses the tile's columns: no rows, a zero slot */
         vw__vi jv = vw__vi_set1(j);
         for (int y = ay; y < by; y++) {
             if (j >= row_last[y - y0]) continue; /* no pixel of the row reaches this far back */

@@ -282,6 +282,7 @@ VW__SIMD_CLONES static void composite_task(void *p, int tile, int thread) {
         vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
         vw__pixel_span(&ax, &bx, sp.mx, sp.ext_x, x0, x1);
         int v0 = (ax - x0) / VW__LANES, v1 = (bx - x0 + VW__LANES - 1) / VW__LANES; /* vectors touching the box */
+        if (v0 >= v1) continue; /* the box misses the tile's columns (a third of the entries at the fox's start) */
         vw__vi idx = vw__vi_set1(j - start + 1);
         for (int y = ay; y < by; y++) {
             int r = y - y0;
