@@ -29,6 +29,7 @@ static void setup(vw_gaussians *p, vw_adam *a, vw_densify_state *st) {
                 a->m.group[k][at] = tag(i, k, j) + 0.5f;
                 a->v.group[k][at] = tag(i, k, j) + 0.25f;
             }
+    a->sh_rest_live = VW_SH_REST_COEFFS; /* moments written here, not by vw_adam_step: all may be non-zero */
     const float max_scale[N] = {0.005f, 0.1f, 0.005f, 0.005f, 0.05f, 0.01f, 0.005f, 0.005f};
     const float opacity[N] = {0.5f, 0.5f, 0.05f, 0.5f, 0.5f, 0.5f, 0.5f, 0.01f};
     const float grad[N] = {3e-4f, 5e-4f, 1e-3f, 1e-4f, 4e-4f, 9e-4f, 0, 2e-3f};
@@ -121,6 +122,38 @@ static void test_clone_split_prune_aligned(void) {
     VW_CHECK(memcmp(vw_means(&p) + 18, vw_means(&p) + 21, 12) != 0);
     /* accumulators restarted */
     for (int i = 0; i < st.n; i++) VW_CHECK(st.grad_sum[i] == 0 && st.vis_count[i] == 0);
+    free_all(&p, &a, &st);
+}
+
+/* With Adam's SH-rest prefix at one coefficient (degree 1 reached, as if the other moments had
+ * stayed zero), a refinement copies the prefix of every kept row's SH-rest moments and leaves the
+ * rest +0, exactly what a full remap of such moments gives. */
+static void test_moment_prefix_remap(void) {
+    vw_gaussians p;
+    vw_adam a;
+    vw_densify_state st;
+    setup(&p, &a, &st);
+    size_t w = (size_t)vw_group_width[VW_G_SH_REST];
+    for (int i = 0; i < N; i++)
+        for (size_t j = 3; j < w; j++) vw_sh_rest(&a.m)[i * w + j] = vw_sh_rest(&a.v)[i * w + j] = 0.0f;
+    a.sh_rest_live = 1;
+    vw_densify_options o = {0};
+    vw_densify_options_resolve(&o);
+    vw_rng rng;
+    vw_rng_seed(&rng, 1, 2);
+    vw_densify_report rep;
+    vw_error err;
+    VW_REQUIRE_OK(vw_densify_step(&rep, &p, &a, &st, &o, 600, EXTENT, &rng, &err), &err);
+    VW_REQUIRE(a.m.n == 10);
+    const int src[4] = {0, 3, 5, 6}; /* the kept rows (test_clone_split_prune_aligned) */
+    for (int r = 0; r < 10; r++)
+        for (size_t j = 0; j < w; j++) {
+            float want_m = r < 4 && j < 3 ? tag(src[r], VW_G_SH_REST, (int)j) + 0.5f : 0.0f;
+            float want_v = r < 4 && j < 3 ? tag(src[r], VW_G_SH_REST, (int)j) + 0.25f : 0.0f;
+            VW_CHECK(vw_sh_rest(&a.m)[r * w + j] == want_m && vw_sh_rest(&a.v)[r * w + j] == want_v);
+        }
+    VW_CHECK(row_is(&a.m, 2, 5, 0.5f, 0) == 0); /* (the SH rest differs past the prefix) */
+    VW_CHECK(vw_means(&a.m)[3 * 2] == tag(5, VW_G_MEANS, 0) + 0.5f);
     free_all(&p, &a, &st);
 }
 
@@ -220,6 +253,7 @@ static void test_accumulate_units(void) {
 
 int main(void) {
     VW_RUN(test_clone_split_prune_aligned);
+    VW_RUN(test_moment_prefix_remap);
     VW_RUN(test_cap_keeps_largest_gradients);
     VW_RUN(test_schedule_and_reset);
     VW_RUN(test_size_pruning_after_first_reset);

@@ -6,6 +6,7 @@
 
 vw_status vw_adam_init(vw_adam *a, int n, int capacity, float beta1, float beta2, float eps, vw_error *err) {
     a->t = 0;
+    a->sh_rest_live = 0;
     a->beta1 = beta1 > 0 ? beta1 : VW_ADAM_BETA1;
     a->beta2 = beta2 > 0 ? beta2 : VW_ADAM_BETA2;
     a->eps = eps > 0 ? eps : VW_ADAM_EPS;
@@ -66,6 +67,7 @@ void vw_adam_step(vw_gaussians *params, vw_adam *a, const vw_gaussians *grad, co
     a->t++;
     if (sh_rest_coeffs < 0) sh_rest_coeffs = 0;
     if (sh_rest_coeffs > VW_SH_REST_COEFFS) sh_rest_coeffs = VW_SH_REST_COEFFS;
+    if (sh_rest_coeffs > a->sh_rest_live) a->sh_rest_live = sh_rest_coeffs;
     step_ctx c = {.p = params, .a = a, .g = grad, .rest_floats = 3 * sh_rest_coeffs};
     double bc1 = 1.0 - pow((double)a->beta1, (double)a->t), bc2 = 1.0 - pow((double)a->beta2, (double)a->t);
     for (int k = 0; k < VW_G_COUNT; k++) c.step_size[k] = (float)(lr[k] / bc1);

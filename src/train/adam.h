@@ -32,6 +32,10 @@ typedef struct vw_adam {
     vw_gaussians m, v; /* first and second moments, same n as the parameters */
     long t;            /* steps taken */
     float beta1, beta2, eps;
+    /* SH-rest coefficients (a prefix) whose moments may be non-zero: the most vw_adam_step has
+     * updated; past it both moments are +0 in every row, so densification copies only the prefix
+     * and the rest of the block is never written (pages that are never touched cost no memory). */
+    int sh_rest_live;
 } vw_adam;
 
 /* Zero moments for n Gaussians (room for capacity). beta1 = beta2 = eps = 0 there means default. */

@@ -228,6 +228,7 @@ vw_status vw_checkpoint_read(vw_trainer *t, const char *path, vw_error *err) {
     if (t->n_metrics > 0) t->last = t->metrics[t->n_metrics - 1];
     int live = live_rest_coeffs(&t->adam);
     if (live > t->sh_rest_live) t->sh_rest_live = live;
+    t->adam.sh_rest_live = t->sh_rest_live;
     t->grads.n = 0;
     t->work_capacity = 0; /* the next step sizes the work buffers (train.c grow_work) */
     return VW_OK;

@@ -143,10 +143,39 @@ static int build_index(int *index, int *n_base, const unsigned char *what, int n
     return k;
 }
 
-static void zero_rows(vw_gaussians *g, int from, int to) {
+/* Floats per Gaussian of group k that a moment block may hold non-zero: all, but of the SH rest
+ * only the first rest_live coefficients (adam.h sh_rest_live). */
+static size_t moment_width(int k, int rest_live) {
+    return k == VW_G_SH_REST ? 3 * (size_t)rest_live : (size_t)vw_group_width[k];
+}
+
+/* vw_gaussians_remap for an Adam moment block: the SH-rest coefficients past rest_live are +0 in
+ * every row, and stay so in the new (zeroed) block without being copied. */
+static vw_status remap_moments(vw_gaussians *g, const int *src_index, int n_new, int rest_live, vw_error *err) {
+    vw_gaussians out;
+    int cap = n_new > g->capacity ? n_new + n_new / 4 : g->capacity;
+    vw_status s = vw_gaussians_init(&out, n_new, cap, err);
+    if (s != VW_OK) return s;
     for (int k = 0; k < VW_G_COUNT; k++) {
-        size_t w = (size_t)vw_group_width[k];
-        memset(g->group[k] + (size_t)from * w, 0, (size_t)(to - from) * w * sizeof(float));
+        size_t w = (size_t)vw_group_width[k], cw = moment_width(k, rest_live);
+        if (cw == 0) continue;
+        for (int i = 0; i < n_new; i++)
+            memcpy(out.group[k] + (size_t)i * w, g->group[k] + (size_t)src_index[i] * w, cw * sizeof(float));
+    }
+    vw_gaussians_free(g);
+    *g = out;
+    return VW_OK;
+}
+
+/* Zeroes rows [from, to) of a moment block (the part that may be non-zero). */
+static void zero_rows(vw_gaussians *g, int from, int to, int rest_live) {
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        size_t w = (size_t)vw_group_width[k], cw = moment_width(k, rest_live);
+        if (cw == w) {
+            memset(g->group[k] + (size_t)from * w, 0, (size_t)(to - from) * w * sizeof(float));
+            continue;
+        }
+        for (int i = from; cw > 0 && i < to; i++) memset(g->group[k] + (size_t)i * w, 0, cw * sizeof(float));
     }
 }
 
@@ -177,10 +206,10 @@ static vw_status refine(vw_densify_report *rep, vw_gaussians *params, vw_adam *a
     }
     int n_base, n_new = build_index(index, &n_base, what, n, o->n_split);
     if ((s = vw_gaussians_remap(params, index, n_new, err)) != VW_OK) goto done;
-    if ((s = vw_gaussians_remap(&adam->m, index, n_new, err)) != VW_OK) goto done;
-    if ((s = vw_gaussians_remap(&adam->v, index, n_new, err)) != VW_OK) goto done;
-    zero_rows(&adam->m, n_base, n_new);
-    zero_rows(&adam->v, n_base, n_new);
+    if ((s = remap_moments(&adam->m, index, n_new, adam->sh_rest_live, err)) != VW_OK) goto done;
+    if ((s = remap_moments(&adam->v, index, n_new, adam->sh_rest_live, err)) != VW_OK) goto done;
+    zero_rows(&adam->m, n_base, n_new, adam->sh_rest_live);
+    zero_rows(&adam->v, n_base, n_new, adam->sh_rest_live);
     place_split_samples(params, n_base + rep->n_cloned, n_new, o->split_scale_div, rng);
     rep->n_after = n_new;
 done:

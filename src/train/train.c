@@ -52,7 +52,10 @@ static vw_status grow_work(vw_trainer *t, vw_error *err) {
     int n = t->params.n;
     if (n > t->work_capacity || n > t->grads.capacity) {
         int cap = n + n / 4 + 64;
-        vw_status s = vw_gaussians_reserve(&t->grads, cap, err);
+        /* a fresh zeroed block, not a copy: the gradients are zeroed before each use anyway, and
+         * the SH-rest part past sh_rest_live is then never written (nor resident) */
+        vw_gaussians_free(&t->grads);
+        vw_status s = vw_gaussians_init(&t->grads, 0, cap, err);
         if (s != VW_OK) return s;
         float *d = realloc(t->d_mean2d, (size_t)cap * 2 * sizeof *d);
         if (d) t->d_mean2d = d;
