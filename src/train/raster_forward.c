@@ -305,9 +305,11 @@ VW__SIMD_CLONES static void composite_task(void *p, int tile, int thread) {
                 alive[i] &= ~stop;
                 stopped += stop; /* -1 per stopped lane */
             }
-            int n_stopped = vw__vi_hsum(stopped);
-            row_alive[r] += n_stopped;
-            active += n_stopped;
+            if (vw__vi_any(stopped)) { /* rare: the horizontal sum only then */
+                int n_stopped = vw__vi_hsum(stopped);
+                row_alive[r] += n_stopped;
+                active += n_stopped;
+            }
         }
     }
     const float *bg = t->settings.background;

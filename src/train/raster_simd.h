@@ -97,12 +97,16 @@ static inline vw__vsplat vw__veval(float mx, float dy, float ca, float cb, float
  * add only zeros (to sums that start at +0 and so are never -0). NaN opacity gives NaN: no skip. */
 static inline float vw__power_cutoff(float opacity) { return logf(VW_ALPHA_MIN / opacity) - VW__CUTOFF_MARGIN; }
 
-/* 1 when every lane of the power lies below the cutoff (a NaN lane is not below). */
-static inline int vw__vall_below(vw__vf power, float cutoff) {
+/* 1 when any lane of m is non-zero (an OR over four 64-bit halves: no intrinsics, so it builds
+ * in both clones). */
+static inline int vw__vi_any(vw__vi m) {
     typedef int64_t vw__v64 __attribute__((vector_size(4 * VW__LANES)));
-    vw__v64 m = (vw__v64)~(power < cutoff);
-    return ((m[0] | m[1]) | (m[2] | m[3])) == 0;
+    vw__v64 x = (vw__v64)m;
+    return ((x[0] | x[1]) | (x[2] | x[3])) != 0;
 }
+
+/* 1 when every lane of the power lies below the cutoff (a NaN lane is not below). */
+static inline int vw__vall_below(vw__vf power, float cutoff) { return !vw__vi_any(~(power < cutoff)); }
 
 /* Lanes where the splat takes part: power <= 0 and alpha >= 1/255. */
 static inline vw__vi vw__vpasses(const vw__vsplat *s) { return (s->power <= 0.0f) & (s->alpha >= VW_ALPHA_MIN); }
