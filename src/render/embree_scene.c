@@ -5,6 +5,7 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <smmintrin.h> /* SSE4.1, in our -march=x86-64-v2 */
 #include <sys/mman.h>
 
 #include "render/rt.h"
@@ -18,13 +19,16 @@ typedef struct proto {
 } proto;
 
 /* One instance as the intersect callbacks read it, in one cache line: the map from the world to
- * the unit-sphere frame of the instance's bounding ellipsoid (3x3 row-major, then translation), and
- * the prototype with the level-of-detail bit (veggie << 1 | low, set by vw_rt_set_view). */
+ * the unit-sphere frame of the instance's bounding ellipsoid as four SSE columns (col[c][r] =
+ * S[r][c], col[3] the translation), so x -> S x + t is three multiplies and three adds of four
+ * lanes. Lane 3 is 0 in the three matrix columns and holds, in col[3], the prototype with the
+ * level-of-detail bit (veggie << 1 | low, set by vw_rt_set_view) as an exact float. */
 typedef struct inst_rec {
-    float sph[12];
-    uint32_t code;
-    uint32_t pad[3];
+    _Alignas(16) float col[4][4];
 } inst_rec;
+
+static inline uint32_t rec_code(const inst_rec *q) { return (uint32_t)q->col[3][3]; }
+static inline void rec_set_code(inst_rec *q, uint32_t code) { q->col[3][3] = (float)code; }
 
 struct vw_rt {
     RTCDevice device;
@@ -116,24 +120,25 @@ static void inst_bounds(const struct RTCBoundsFunctionArguments *args) {
  * and sets the ray in the prototype's local frame. An affine map keeps the ray parameter. */
 static int ellipsoid_clip(float o[3], float d[3], float *t0, float *t1, const inst_rec *q, const proto *p,
                           const float org[3], const float dir[3]) {
-    const float *m = q->sph;
-    float so[3], sd[3];
-    for (int r = 0; r < 3; r++) {
-        so[r] = m[3 * r] * org[0] + m[3 * r + 1] * org[1] + m[3 * r + 2] * org[2] + m[9 + r];
-        sd[r] = m[3 * r] * dir[0] + m[3 * r + 1] * dir[1] + m[3 * r + 2] * dir[2];
-    }
-    float a = sd[0] * sd[0] + sd[1] * sd[1] + sd[2] * sd[2];
+    __m128 c0 = _mm_load_ps(q->col[0]), c1 = _mm_load_ps(q->col[1]), c2 = _mm_load_ps(q->col[2]);
+    __m128 so = _mm_add_ps(_mm_add_ps(_mm_mul_ps(c0, _mm_set1_ps(org[0])), _mm_mul_ps(c1, _mm_set1_ps(org[1]))),
+                           _mm_add_ps(_mm_mul_ps(c2, _mm_set1_ps(org[2])), _mm_load_ps(q->col[3])));
+    __m128 sd = _mm_add_ps(_mm_add_ps(_mm_mul_ps(c0, _mm_set1_ps(dir[0])), _mm_mul_ps(c1, _mm_set1_ps(dir[1]))),
+                           _mm_mul_ps(c2, _mm_set1_ps(dir[2])));
+    float a = _mm_cvtss_f32(_mm_dp_ps(sd, sd, 0x71));
     if (!(a > 0)) return 0;
     /* The closest point of the line to the centre, then half the chord: no cancellation of large
      * squares for rays from far away (b^2 - ac would lose it). */
-    float tc = -(so[0] * sd[0] + so[1] * sd[1] + so[2] * sd[2]) / a;
-    float l0 = so[0] + tc * sd[0], l1 = so[1] + tc * sd[1], l2 = so[2] + tc * sd[2];
-    float h2 = 1.0f - (l0 * l0 + l1 * l1 + l2 * l2);
+    float tc = -_mm_cvtss_f32(_mm_dp_ps(so, sd, 0x71)) / a;
+    __m128 l = _mm_add_ps(so, _mm_mul_ps(_mm_set1_ps(tc), sd));
+    float h2 = 1.0f - _mm_cvtss_f32(_mm_dp_ps(l, l, 0x71));
     if (!(h2 >= 0)) return 0;
     float half = sqrtf(h2 / a), lo = max_f(*t0, tc - half), hi = min_f(*t1, tc + half);
     if (!(lo <= hi)) return 0;
     *t0 = lo, *t1 = hi;
-    for (int r = 0; r < 3; r++) o[r] = p->cen[r] + p->ax[r] * so[r], d[r] = p->ax[r] * sd[r];
+    float sov[4], sdv[4];
+    _mm_storeu_ps(sov, so), _mm_storeu_ps(sdv, sd);
+    for (int r = 0; r < 3; r++) o[r] = p->cen[r] + p->ax[r] * sov[r], d[r] = p->ax[r] * sdv[r];
     return 1;
 }
 
@@ -143,8 +148,9 @@ static void inst_intersect(const struct RTCIntersectFunctionNArguments *args) {
     const vw_rt *rt = ((const rt_context *)args->context)->rt;
     struct RTCRayHit *rh = (struct RTCRayHit *)args->rayhit;
     const inst_rec *q = &rt->rec[args->primID];
-    const proto *p = &rt->protos[q->code >> 1];
-    int low = (int)(q->code & 1);
+    uint32_t code = rec_code(q);
+    const proto *p = &rt->protos[code >> 1];
+    int low = (int)(code & 1);
     float o[3], d[3], org[3] = {rh->ray.org_x, rh->ray.org_y, rh->ray.org_z}, dir[3] = {rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z};
     float t0 = rh->ray.tnear, t1 = rh->ray.tfar;
     if (!ellipsoid_clip(o, d, &t0, &t1, q, p, org, dir)) return;
@@ -174,8 +180,9 @@ static void inst_occluded(const struct RTCOccludedFunctionNArguments *args) {
     const vw_rt *rt = ((const rt_context *)args->context)->rt;
     struct RTCRay *ray = (struct RTCRay *)args->ray;
     const inst_rec *q = &rt->rec[args->primID];
-    const proto *p = &rt->protos[q->code >> 1];
-    int low = (int)(q->code & 1);
+    uint32_t code = rec_code(q);
+    const proto *p = &rt->protos[code >> 1];
+    int low = (int)(code & 1);
     float o[3], d[3], org[3] = {ray->org_x, ray->org_y, ray->org_z}, dir[3] = {ray->dir_x, ray->dir_y, ray->dir_z};
     float t0 = ray->tnear, t1 = ray->tfar;
     if (!ellipsoid_clip(o, d, &t0, &t1, q, p, org, dir)) return;
@@ -240,11 +247,11 @@ static int make_record(inst_rec *q, const vw_instance *in, const proto *p, int v
         for (int c = 0; c < 3; c++) inv[3 * r + c] = in->rot[3 * c + r] / in->scale[r];
     for (int r = 0; r < 3; r++) inv[9 + r] = -(inv[3 * r] * in->pos[0] + inv[3 * r + 1] * in->pos[1] + inv[3 * r + 2] * in->pos[2]);
     for (int r = 0; r < 3; r++) {
-        for (int c = 0; c < 3; c++) q->sph[3 * r + c] = inv[3 * r + c] / p->ax[r];
-        q->sph[9 + r] = (inv[9 + r] - p->cen[r]) / p->ax[r];
+        for (int c = 0; c < 3; c++) q->col[c][r] = inv[3 * r + c] / p->ax[r];
+        q->col[3][r] = (inv[9 + r] - p->cen[r]) / p->ax[r];
     }
-    q->code = (uint32_t)veggie << 1;
-    q->pad[0] = q->pad[1] = q->pad[2] = 0;
+    q->col[0][3] = q->col[1][3] = q->col[2][3] = 0;
+    rec_set_code(q, (uint32_t)veggie << 1);
     return 0;
 }
 
@@ -278,6 +285,10 @@ vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
     }
     rtcSetDeviceMemoryMonitorFunction(rt->device, memory_monitor, &rt->embree_bytes);
     int nv = w->catalog->n;
+    if (nv > (1 << 22)) { /* the record keeps veggie << 1 | low as an exact float */
+        vw_rt_free(rt);
+        return vw_error_set(err, VW_ERR_VALUE, NULL, "catalog of %d vegetables: at most %d", nv, 1 << 22);
+    }
     rt->protos = calloc((size_t)(nv > 0 ? nv : 1), sizeof *rt->protos);
     rt->rec = records_alloc((size_t)w->n);
     if (!rt->protos || !rt->rec) {
@@ -380,7 +391,7 @@ void vw_rt_set_view(vw_rt *rt, const float eye[3], float focal_px, float lod_pix
     /* The level of detail of every instance for this view, once, instead of in every callback. */
     for (int i = 0; i < rt->w->n; i++) {
         const vw_instance *in = &rt->w->inst[i];
-        rt->rec[i].code = (uint32_t)in->veggie << 1 | (uint32_t)use_low(rt, in, &rt->protos[in->veggie]);
+        rec_set_code(&rt->rec[i], (uint32_t)in->veggie << 1 | (uint32_t)use_low(rt, in, &rt->protos[in->veggie]));
     }
 }
 
