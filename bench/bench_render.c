@@ -233,7 +233,7 @@ static int bench_one(int n, const bench_opts *o) {
         vw_camera *cams = malloc(120 * sizeof *cams);
         uint8_t *big = malloc(1920 * 1080 * 3);
         vw_orbit_cameras(cams, &oo, w.lo, w.hi, &err);
-        double sum = 0;
+        double sum = 0, cpu0 = cpu_s();
         int nf = o->turntable < 120 ? o->turntable : 120;
         for (int f = 0; f < nf; f++) {
             vw_render_options ro = {.spp = o->spp, .up = {0, 0, 1}};
@@ -241,8 +241,10 @@ static int bench_one(int n, const bench_opts *o) {
             vw_render_view(big, NULL, &st, r, &cams[(f * 120) / nf], &ro, pool, NULL, &err);
             sum += st.seconds;
         }
-        printf("turntable 1920x1080, %d spp, %d instances: %.2f s a frame over %d of the 120 frames (120 frames: ~%.0f s)\n",
-               o->spp, n, sum / nf, nf, 120 * sum / nf);
+        double cpu = (cpu_s() - cpu0) / nf;
+        printf("turntable 1920x1080, %d spp, %d instances: %.2f s a frame wall, %.2f CPU s a frame, over %d of the 120 "
+               "frames (120 frames: ~%.0f s wall here, ~%.0f s on %d unshared cores)\n",
+               o->spp, n, sum / nf, cpu, nf, 120 * sum / nf, 120 * cpu / vw_cpu_count(), vw_cpu_count());
         free(cams), free(big);
     }
     if (o->export_dir) {
