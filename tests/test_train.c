@@ -218,14 +218,18 @@ static void test_damaged_checkpoints(void) {
 /* The schedule scales with a short run and is 3DGS's for 30000 steps; explicit values stay. */
 static void test_schedule_defaults(void) {
     const struct {
-        int iterations, from, until, lr_steps;
-    } cases[] = {{1000, 200, 500, 30000}, {3000, 500, 1500, 30000}, {30000, 500, 15000, 30000}, {60000, 500, 15000, 60000}};
+        int iterations, from, until, lr_steps, sh_every;
+    } cases[] = {{1000, 200, 500, 30000, 33},
+                 {3000, 500, 1500, 30000, 100},
+                 {30000, 500, 15000, 30000, 1000},
+                 {60000, 500, 15000, 60000, 1000}};
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         vw_train_options o = {.iterations = cases[k].iterations};
         vw_train_options_resolve(&o);
         VW_CHECK_INT(o.densify.start_step, cases[k].from);
         VW_CHECK_INT(o.densify.stop_step, cases[k].until);
         VW_CHECK_INT(o.lr_means_steps, cases[k].lr_steps);
+        VW_CHECK_INT(o.sh_degree_every, cases[k].sh_every);
     }
     vw_train_options o = {.iterations = 1000, .lr_means_steps = 700, .densify = {.start_step = 50, .stop_step = 900}};
     vw_train_options_resolve(&o);

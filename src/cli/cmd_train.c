@@ -29,8 +29,14 @@
 #include "train/train.h"
 #include "veggie/catalog.h"
 #include "veggie/regularizer.h"
+#include "world/world.h"
 
-#define INIT_BOX_FRACTION 0.5 /* random init: a cube of half-side this times the cameras' spread */
+/* Random init: a cube around the point the cameras look at, of half-side this times their median
+ * distance to it (3DGS's cube of half-side 1.3 for NeRF-synthetic cameras 4.03 away). A cube around
+ * the cameras themselves (the earlier rule) filled the lego's views with floaters near the lens. */
+#define INIT_BOX_FRACTION 0.32
+/* A point cloud the dataset does not name but ships beside it (instant-ngp's fox, COLMAP exports) */
+#define INIT_POINTS_BESIDE "points3D.ply"
 
 static volatile sig_atomic_t g_interrupt;
 static void on_signal(int sig) {
@@ -62,7 +68,7 @@ static void cli_defaults(train_cli *c) {
     c->init_random = VW_TRAIN_RANDOM_POINTS;
     c->holdout_every = 8;
     c->sh_degree = o.sh_degree;
-    c->sh_degree_every = o.sh_degree_every;
+    c->sh_degree_every = 0; /* 0: resolved from --iterations (1000, or a thirtieth of a shorter run) */
     c->ssim_lambda = o.ssim_lambda;
     c->lr_means = o.lr[VW_G_MEANS];
     c->lr_means_final = o.lr_means_final;
@@ -113,7 +119,7 @@ static int build_table(vw_opt *t, train_cli *c) {
         OPT("max-gaussians", 0, VW_OPT_INT, max_gaussians, "N", "hard cap on the Gaussian count", 1, 2e8),
         OPT("max-memory", 0, VW_OPT_STRING, max_memory, "SIZE", "memory limit (2G, 512M): caps the Gaussian count, refuses images that do not fit", 0, 0),
         OPT("sh-degree", 0, VW_OPT_INT, sh_degree, "D", "largest SH degree (0..3)", 0, 3),
-        OPT("sh-degree-every", 0, VW_OPT_INT, sh_degree_every, "N", "raise the SH degree every N steps", 1, 1e8),
+        OPT("sh-degree-every", 0, VW_OPT_INT, sh_degree_every, "N", "raise the SH degree every N steps (1000, or a thirtieth of a shorter run)", 0, 1e8),
         OPT("ssim-lambda", 0, VW_OPT_FLOAT, ssim_lambda, "W", "weight of 1-SSIM in the loss (0.2)", 0, 1),
         OPT("lr-means", 0, VW_OPT_FLOAT, lr_means, "LR", "means' initial rate, times the scene extent (1.6e-4)", 0, 10),
         OPT("lr-means-final", 0, VW_OPT_FLOAT, lr_means_final, "LR", "means' final rate, times the extent (1.6e-6)", 0, 10),
@@ -295,35 +301,81 @@ static const char *find_resume(int argc, char **argv) {
 
 static int fail_err(const vw_error *err) { return vw_cli_fail("train", err->msg); }
 
-/* Initial Gaussians: --init-points, else the dataset's points, else random in the cameras' box. */
-static vw_status initial_gaussians(vw_gaussians *g, const train_cli *c, const vw_scene *scene, vw_error *err) {
-    if (c->init_points) {
-        vw_points pts;
-        vw_status s = vw_points_read(&pts, c->init_points, err);
-        if (s != VW_OK) return s;
-        s = vw_init_from_points(g, pts.xyz, pts.rgb, pts.n, pts.n, err);
-        vw_points_free(&pts);
-        if (s != VW_OK) vw_error_prefix(err, c->init_points);
-        return s;
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The cube random points start in: around the cameras' focus (their mean centre when their axes
+ * are parallel), of half-side INIT_BOX_FRACTION times their median distance to it. */
+static void random_box(float lo[3], float hi[3], const vw_scene *scene) {
+    int n = scene->n_views;
+    vw_camera *cams = malloc((size_t)(n > 0 ? n : 1) * sizeof *cams);
+    double *dist = malloc((size_t)(n > 0 ? n : 1) * sizeof *dist);
+    float focus[3] = {0, 0, 0};
+    double half = 1.0;
+    if (cams && dist && n > 0) {
+        for (int i = 0; i < n; i++) cams[i] = scene->views[i].cam;
+        if (vw_cameras_focus(focus, cams, n) != 0) {
+            for (int i = 0; i < n; i++) {
+                double ctr[3];
+                vw_camera_center(ctr, &cams[i]);
+                for (int a = 0; a < 3; a++) focus[a] += (float)(ctr[a] / n);
+            }
+        }
+        for (int i = 0; i < n; i++) {
+            double ctr[3], d = 0;
+            vw_camera_center(ctr, &cams[i]);
+            for (int a = 0; a < 3; a++) d += (ctr[a] - focus[a]) * (ctr[a] - focus[a]);
+            dist[i] = sqrt(d);
+        }
+        qsort(dist, (size_t)n, sizeof *dist, cmp_double);
+        if (dist[n / 2] > 0) half = INIT_BOX_FRACTION * dist[n / 2];
+    }
+    for (int a = 0; a < 3; a++) {
+        lo[a] = focus[a] - (float)half;
+        hi[a] = focus[a] + (float)half;
+    }
+    free(cams);
+    free(dist);
+}
+
+static vw_status init_from_ply(vw_gaussians *g, const char *path, vw_error *err) {
+    vw_points pts;
+    vw_status s = vw_points_read(&pts, path, err);
+    if (s != VW_OK) return s;
+    s = vw_init_from_points(g, pts.xyz, pts.rgb, pts.n, pts.n, err);
+    vw_points_free(&pts);
+    if (s != VW_OK) vw_error_prefix(err, path);
+    return s;
+}
+
+/* DATA/points3D.ply when DATA is a folder (or DATA's folder when it is a file) that has one. */
+static int points_beside(char *path, size_t size, const char *data_path) {
+    char dir[4096];
+    if (vw_path_is_dir(data_path)) snprintf(dir, sizeof dir, "%s", data_path);
+    else {
+        snprintf(dir, sizeof dir, "%s", data_path);
+        char *slash = strrchr(dir, '/');
+        if (slash) *slash = 0;
+        else snprintf(dir, sizeof dir, ".");
+    }
+    return vw_path_join(path, size, dir, INIT_POINTS_BESIDE) == 0 && vw_path_is_file(path);
+}
+
+/* Initial Gaussians: --init-points, else the dataset's points, else a points3D.ply beside the
+ * dataset, else random in a cube around the cameras' focus. */
+static vw_status initial_gaussians(vw_gaussians *g, const train_cli *c, const char *data_path, const vw_scene *scene,
+                                   vw_error *err) {
+    if (c->init_points) return init_from_ply(g, c->init_points, err);
+    char beside[4096];
+    if (scene->n_points == 0 && points_beside(beside, sizeof beside, data_path)) {
+        vw_note("starting from %s (the dataset names no points; --init-points overrides)", beside);
+        return init_from_ply(g, beside, err);
     }
     if (scene->n_points > 0) return vw_init_from_points(g, scene->points, scene->point_rgb, scene->n_points, scene->n_points, err);
-    double mean[3] = {0, 0, 0}, spread = 0;
-    for (int i = 0; i < scene->n_views; i++) {
-        double ctr[3];
-        vw_camera_center(ctr, &scene->views[i].cam);
-        for (int a = 0; a < 3; a++) mean[a] += ctr[a] / scene->n_views;
-    }
-    for (int i = 0; i < scene->n_views; i++) {
-        double ctr[3], d = 0;
-        vw_camera_center(ctr, &scene->views[i].cam);
-        for (int a = 0; a < 3; a++) d += (ctr[a] - mean[a]) * (ctr[a] - mean[a]);
-        if (sqrt(d) > spread) spread = sqrt(d);
-    }
-    float lo[3], hi[3], half = (float)(INIT_BOX_FRACTION * (spread > 0 ? spread : 1.0));
-    for (int a = 0; a < 3; a++) {
-        lo[a] = (float)mean[a] - half;
-        hi[a] = (float)mean[a] + half;
-    }
+    float lo[3], hi[3];
+    random_box(lo, hi, scene);
     vw_rng rng;
     vw_rng_seed(&rng, (uint64_t)c->seed, 0x696e6974ULL /* "init" */);
     return vw_init_random(g, c->init_random, lo, hi, c->init_random, &rng, err);
@@ -457,6 +509,7 @@ static vw_status write_config(const char *run, const vw_opt *table, int n_opts, 
     cJSON_AddNumberToObject(r, "densify_from", t->opt.densify.start_step);
     cJSON_AddNumberToObject(r, "densify_until", t->opt.densify.stop_step);
     cJSON_AddNumberToObject(r, "lr_means_steps", t->opt.lr_means_steps);
+    cJSON_AddNumberToObject(r, "sh_degree_every", t->opt.sh_degree_every);
     cJSON_AddNumberToObject(r, "adam_beta1", t->adam.beta1);
     cJSON_AddNumberToObject(r, "adam_beta2", t->adam.beta2);
     cJSON_AddNumberToObject(r, "adam_eps", t->adam.eps);
@@ -580,7 +633,7 @@ int vw_cmd_train(int argc, char **argv) {
         vw_status s = c->assets ? vw_catalog_load_assets(&catalog, c->assets, &err) : vw_catalog_builtin(&catalog, &err);
         if (s != VW_OK) goto fail;
     }
-    if (!resume && initial_gaussians(&init, c, scene, &err) != VW_OK) goto fail;
+    if (!resume && initial_gaussians(&init, c, data_path, scene, &err) != VW_OK) goto fail;
     if (resume && vw_gaussians_init(&init, 0, 1, &err) != VW_OK) goto fail;
     vw_train_options o;
     to_options(&o, c);

@@ -20,7 +20,12 @@ void vw_train_options_resolve(vw_train_options *o) {
     if (o->sh_degree == 0) o->sh_degree = VW_TRAIN_SH_DEGREE;
     if (o->sh_degree < 0) o->sh_degree = 0;
     if (o->sh_degree > VW_SH_MAX_DEGREE) o->sh_degree = VW_SH_MAX_DEGREE;
-    if (o->sh_degree_every == 0) o->sh_degree_every = VW_TRAIN_SH_EVERY;
+    /* the fox at 1000 steps, held-out: every 1000 steps (degree 0 throughout) 29.13 dB, every 500
+     * 29.20, 250 30.11, 100 30.25, 34 (the proportion) 30.23 */
+    if (o->sh_degree_every == 0) {
+        int share = o->iterations / VW_TRAIN_SH_RUN_SHARE;
+        o->sh_degree_every = share < 1 ? 1 : share < VW_TRAIN_SH_EVERY ? share : VW_TRAIN_SH_EVERY;
+    }
     if (o->ssim_lambda == 0) o->ssim_lambda = VW_LOSS_SSIM_LAMBDA;
     if (o->ssim_lambda < 0) o->ssim_lambda = 0;
     for (int k = 0; k < VW_G_COUNT; k++)

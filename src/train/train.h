@@ -36,7 +36,8 @@
 
 #define VW_TRAIN_ITERATIONS 30000   /* splatfacto / 3DGS */
 #define VW_TRAIN_SH_DEGREE 3        /* splatfacto / 3DGS */
-#define VW_TRAIN_SH_EVERY 1000      /* splatfacto / 3DGS: one SH degree more every 1000 steps */
+#define VW_TRAIN_SH_EVERY 1000      /* splatfacto / 3DGS: one SH degree more every 1000 steps of 30000 */
+#define VW_TRAIN_SH_RUN_SHARE 30    /* a shorter run keeps the proportion: every iterations / 30 steps */
 #define VW_TRAIN_CHECKPOINT_EVERY 2000
 #define VW_TRAIN_METRICS_EVERY 10
 #define VW_TRAIN_RANDOM_POINTS 100000 /* 3DGS's random init for NeRF-synthetic scenes */
