@@ -1,7 +1,7 @@
 /* test_rt.c: the instance tracer (render/rt.h) against brute force: every ray against every
  * triangle of every instance, in the instance's frame. The tracer culls with bounding ellipsoids
  * (tight world boxes, a ray-ellipsoid test before a prototype is traced); a cull that cut a true
- * hit would show here as a miss or a farther hit. Meshes: a box (corners far outside its box's
+ * hit would show here as a miss or a farther hit; packets must give what single rays give. Meshes: a box (corners far outside its box's
  * inscribed ellipsoid), an icosphere, and a flat off-centre quad (a zero-thickness axis). */
 #include <math.h>
 #include <stdlib.h>
@@ -146,6 +146,32 @@ static void test_against_brute_force(void) {
     /* Rays through a shared edge may go either way in float against double: a few in a thousand. */
     VW_CHECK(agree >= n - n / 1000);
     VW_CHECK(occl_agree >= n_occl - n_occl / 1000);
+    /* Packets (a pixel's primary rays: one origin, 1 to 16 rays, so widths 4, 8 and 16 with idle
+     * lanes): every ray as the single-ray trace, which matches brute force above. */
+    int n_packet_rays = 0, packet_agree = 0;
+    for (int k = 0; k < 300; k++) {
+        int n_rays = 1 + k % VW_RT_PACKET;
+        float org[3], dirs[VW_RT_PACKET][3];
+        float z = 2 * u01(&s) - 1, ph = 6.2831853f * u01(&s), rr = sqrtf(1 - z * z);
+        org[0] = 3 * rr * cosf(ph), org[1] = 3 * rr * sinf(ph), org[2] = 3 * z;
+        for (int i = 0; i < n_rays; i++) {
+            float len = 0;
+            for (int a = 0; a < 3; a++) dirs[i][a] = 0.8f * (u01(&s) - 0.5f) - org[a], len += dirs[i][a] * dirs[i][a];
+            for (int a = 0; a < 3; a++) dirs[i][a] /= sqrtf(len);
+        }
+        vw_rt_hit ph_hits[VW_RT_PACKET];
+        vw_rt_intersect_n(rt, ph_hits, n_rays, org, (const float(*)[3])dirs, 1e-4f, INFINITY);
+        for (int i = 0; i < n_rays; i++) {
+            vw_rt_hit h1;
+            int got = vw_rt_intersect(rt, &h1, org, dirs[i], 1e-4f, INFINITY);
+            n_packet_rays++;
+            packet_agree += got ? ph_hits[i].inst == h1.inst && ph_hits[i].prim == h1.prim &&
+                                      fabsf(ph_hits[i].t - h1.t) <= 1e-5f * (1 + h1.t)
+                                : ph_hits[i].inst == -1;
+        }
+    }
+    printf("packets: %d of %d rays as the single-ray trace\n", packet_agree, n_packet_rays);
+    VW_CHECK_INT(packet_agree, n_packet_rays);
     vw_rt_free(rt);
     tm_catalog_free(&c);
 }

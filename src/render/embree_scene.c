@@ -142,36 +142,46 @@ static int ellipsoid_clip(float o[3], float d[3], float *t0, float *t1, const in
     return 1;
 }
 
+/* Packets of any width N arrive in Embree's SOA layout: field k of lane i at float k * N + i (ray:
+ * org xyz, tnear, dir xyz, time, tfar, mask, id, flags; then the hit: Ng xyz, u, v, primID,
+ * geomID, instID[0]). N = 1 is struct RTCRayHit itself. */
+enum { R_OX, R_OY, R_OZ, R_TNEAR, R_DX, R_DY, R_DZ, R_TIME, R_TFAR, R_MASK, R_ID, R_FLAGS, R_FIELDS };
+enum { H_NGX, H_NGY, H_NGZ, H_U, H_V, H_PRIM, H_GEOM, H_INST };
+
 static void inst_intersect(const struct RTCIntersectFunctionNArguments *args) {
-    assert(args->N == 1); /* we only trace single rays */
-    if (!args->valid[0]) return;
     const vw_rt *rt = ((const rt_context *)args->context)->rt;
-    struct RTCRayHit *rh = (struct RTCRayHit *)args->rayhit;
+    const unsigned N = args->N;
+    float *ray = (float *)args->rayhit, *hit = ray + R_FIELDS * N;
+    unsigned *rayu = (unsigned *)ray, *hitu = (unsigned *)hit;
     const inst_rec *q = &rt->rec[args->primID];
     uint32_t code = rec_code(q);
     const proto *p = &rt->protos[code >> 1];
     int low = (int)(code & 1);
-    float o[3], d[3], org[3] = {rh->ray.org_x, rh->ray.org_y, rh->ray.org_z}, dir[3] = {rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z};
-    float t0 = rh->ray.tnear, t1 = rh->ray.tfar;
-    if (!ellipsoid_clip(o, d, &t0, &t1, q, p, org, dir)) return;
-    struct RTCRayHit loc;
-    loc.ray.org_x = o[0], loc.ray.org_y = o[1], loc.ray.org_z = o[2];
-    loc.ray.dir_x = d[0], loc.ray.dir_y = d[1], loc.ray.dir_z = d[2];
-    loc.ray.tnear = t0, loc.ray.tfar = t1;
-    loc.ray.mask = 0xFFFFFFFFu, loc.ray.flags = 0, loc.ray.time = 0, loc.ray.id = 0;
-    loc.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    loc.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    struct RTCIntersectContext inner;
-    rtcInitIntersectContext(&inner);
-    rtcIntersect1(p->scene[low], &inner, &loc);
-    if (loc.hit.geomID == RTC_INVALID_GEOMETRY_ID || !(loc.ray.tfar < rh->ray.tfar)) return;
-    rh->ray.tfar = loc.ray.tfar;
-    rh->hit.u = loc.hit.u, rh->hit.v = loc.hit.v;
-    rh->hit.Ng_x = loc.hit.Ng_x, rh->hit.Ng_y = loc.hit.Ng_y, rh->hit.Ng_z = loc.hit.Ng_z;
-    rh->hit.primID = loc.hit.primID;
-    rh->hit.geomID = args->geomID;
-    rh->hit.instID[0] = args->primID;   /* the instance */
-    rh->ray.id = (unsigned)low;         /* which mesh was traced, for shading */
+    for (unsigned i = 0; i < N; i++) {
+        if (!args->valid[i]) continue;
+        float o[3], d[3], org[3] = {ray[R_OX * N + i], ray[R_OY * N + i], ray[R_OZ * N + i]};
+        float dir[3] = {ray[R_DX * N + i], ray[R_DY * N + i], ray[R_DZ * N + i]};
+        float t0 = ray[R_TNEAR * N + i], t1 = ray[R_TFAR * N + i];
+        if (!ellipsoid_clip(o, d, &t0, &t1, q, p, org, dir)) continue;
+        struct RTCRayHit loc;
+        loc.ray.org_x = o[0], loc.ray.org_y = o[1], loc.ray.org_z = o[2];
+        loc.ray.dir_x = d[0], loc.ray.dir_y = d[1], loc.ray.dir_z = d[2];
+        loc.ray.tnear = t0, loc.ray.tfar = t1;
+        loc.ray.mask = 0xFFFFFFFFu, loc.ray.flags = 0, loc.ray.time = 0, loc.ray.id = 0;
+        loc.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        loc.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        struct RTCIntersectContext inner;
+        rtcInitIntersectContext(&inner);
+        rtcIntersect1(p->scene[low], &inner, &loc);
+        if (loc.hit.geomID == RTC_INVALID_GEOMETRY_ID || !(loc.ray.tfar < ray[R_TFAR * N + i])) continue;
+        ray[R_TFAR * N + i] = loc.ray.tfar;
+        hit[H_U * N + i] = loc.hit.u, hit[H_V * N + i] = loc.hit.v;
+        hit[H_NGX * N + i] = loc.hit.Ng_x, hit[H_NGY * N + i] = loc.hit.Ng_y, hit[H_NGZ * N + i] = loc.hit.Ng_z;
+        hitu[H_PRIM * N + i] = loc.hit.primID;
+        hitu[H_GEOM * N + i] = args->geomID;
+        hitu[H_INST * N + i] = args->primID; /* the instance */
+        rayu[R_ID * N + i] = (unsigned)low;  /* which mesh was traced, for shading */
+    }
 }
 
 static void inst_occluded(const struct RTCOccludedFunctionNArguments *args) {
@@ -418,6 +428,48 @@ int vw_rt_intersect(const vw_rt *rt, vw_rt_hit *hit, const float org[3], const f
     hit->u = rh.hit.u, hit->v = rh.hit.v;
     hit->ng[0] = rh.hit.Ng_x, hit->ng[1] = rh.hit.Ng_y, hit->ng[2] = rh.hit.Ng_z;
     return 1;
+}
+
+void vw_rt_intersect_n(const vw_rt *rt, vw_rt_hit *hits, int n, const float org[3], const float (*dir)[3],
+                       float tnear, float tfar) {
+    if (n <= 0) return;
+    if (n == 1) {
+        vw_rt_intersect(rt, hits, org, dir[0], tnear, tfar);
+        return;
+    }
+    unsigned N = n <= 4 ? 4 : n <= 8 ? 8 : 16;
+    _Alignas(64) float buf[(R_FIELDS + H_INST + 1) * 16];
+    _Alignas(64) int valid[16];
+    float *ray = buf, *hit = buf + R_FIELDS * N;
+    unsigned *rayu = (unsigned *)ray, *hitu = (unsigned *)hit;
+    for (unsigned i = 0; i < N; i++) {
+        int k = (int)i < n ? (int)i : n - 1; /* idle lanes repeat the last ray, marked invalid */
+        valid[i] = (int)i < n ? -1 : 0;
+        ray[R_OX * N + i] = org[0], ray[R_OY * N + i] = org[1], ray[R_OZ * N + i] = org[2];
+        ray[R_DX * N + i] = dir[k][0], ray[R_DY * N + i] = dir[k][1], ray[R_DZ * N + i] = dir[k][2];
+        ray[R_TNEAR * N + i] = tnear, ray[R_TFAR * N + i] = tfar, ray[R_TIME * N + i] = 0;
+        rayu[R_MASK * N + i] = 0xFFFFFFFFu, rayu[R_ID * N + i] = 0, rayu[R_FLAGS * N + i] = 0;
+        hitu[H_GEOM * N + i] = RTC_INVALID_GEOMETRY_ID, hitu[H_INST * N + i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rt_context c;
+    rtcInitIntersectContext(&c.ctx);
+    c.rt = rt;
+    if (N == 4) rtcIntersect4(valid, rt->top, &c.ctx, (struct RTCRayHit4 *)buf);
+    else if (N == 8) rtcIntersect8(valid, rt->top, &c.ctx, (struct RTCRayHit8 *)buf);
+    else rtcIntersect16(valid, rt->top, &c.ctx, (struct RTCRayHit16 *)buf);
+    for (int i = 0; i < n; i++) {
+        vw_rt_hit *h = &hits[i];
+        if (hitu[H_GEOM * N + i] == RTC_INVALID_GEOMETRY_ID) {
+            h->inst = -1;
+            continue;
+        }
+        h->t = ray[R_TFAR * N + i];
+        h->inst = (int)hitu[H_INST * N + i];
+        h->prim = (int)hitu[H_PRIM * N + i];
+        h->low = (int)rayu[R_ID * N + i];
+        h->u = hit[H_U * N + i], h->v = hit[H_V * N + i];
+        h->ng[0] = hit[H_NGX * N + i], h->ng[1] = hit[H_NGY * N + i], h->ng[2] = hit[H_NGZ * N + i];
+    }
 }
 
 int vw_rt_occluded(const vw_rt *rt, const float org[3], const float dir[3], float tnear, float tfar) {

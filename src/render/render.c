@@ -232,13 +232,13 @@ typedef struct sample {
     rng g;
 } sample;
 
-/* Traces the primary ray of a sample; fills the hit's point, normals and albedo. */
+/* A sample's primary hit h (traced by the caller, h.inst -1 for a miss): fills the point, normals
+ * and albedo, or the sky. */
 static void primary(sample *sm, const vw_renderer *r, const settings *s, const float org[3], const float dir[3],
-                    counts *c) {
-    vw_rt_hit h;
-    c->primary++;
+                    const vw_rt_hit *hp) {
+    const vw_rt_hit h = *hp;
     sm->own_sun = sm->own_ao = 0;
-    if (!vw_rt_intersect(r->rt, &h, org, dir, 0.0f, INFINITY)) {
+    if (h.inst < 0) {
         sm->inst = -1;
         if (s->transparent)
             sm->col[0] = sm->col[1] = sm->col[2] = 0;
@@ -389,6 +389,8 @@ static void render_pixel(job *j, int x, int y, counts *c) {
     const settings *s = j->s;
     const vw_camera *cam = j->cam;
     sample sm[VW_SPP_MAX];
+    float dirs[VW_SPP_MAX][3];
+    vw_rt_hit pk[VW_RT_PACKET];
     int m = s->cells_side, taken = s->first;
     uint32_t pixel_key = hash32(s->seed ^ 0x51ed27u) ^ hash32((uint32_t)(y * cam->width + x));
     for (int pass = 0; pass < 2; pass++) {
@@ -398,11 +400,18 @@ static void render_pixel(job *j, int x, int y, counts *c) {
             q->g.s = hash32(pixel_key ^ (uint32_t)k * 0x632be5abu);
             int cell = s->order[k];
             q->sx = ((cell % m) + rng_next(&q->g)) / m, q->sy = ((cell / m) + rng_next(&q->g)) / m;
-            float dc[3] = {(float)((x + q->sx - cam->cx) / cam->fx), (float)((y + q->sy - cam->cy) / cam->fy), 1}, d[3];
+            float dc[3] = {(float)((x + q->sx - cam->cx) / cam->fx), (float)((y + q->sy - cam->cy) / cam->fy), 1};
+            float *d = dirs[k - from];
             for (int a = 0; a < 3; a++) d[a] = j->Rt[3 * a] * dc[0] + j->Rt[3 * a + 1] * dc[1] + j->Rt[3 * a + 2] * dc[2];
             normalize3(d);
-            primary(q, j->r, s, j->eye, d, c);
         }
+        /* The pass's primary rays as packets: they share the eye and nearly the direction. */
+        for (int k0 = from; k0 < to; k0 += VW_RT_PACKET) {
+            int nk = to - k0 < VW_RT_PACKET ? to - k0 : VW_RT_PACKET;
+            vw_rt_intersect_n(j->r->rt, pk, nk, j->eye, (const float(*)[3])dirs[k0 - from], 0.0f, INFINITY);
+            for (int i = 0; i < nk; i++) primary(&sm[k0 + i], j->r, s, j->eye, dirs[k0 - from + i], &pk[i]);
+        }
+        c->primary += to - from;
         light_samples(sm, from, to, j->r, s, c);
         taken = to;
         if (pass == 1 || s->first == s->spp) break;

@@ -9,7 +9,9 @@
  * makes the smaller cost. Culling: each prototype has a bounding ellipsoid (centred on its box,
  * proportional to it, grown to hold every vertex); an instance's box is the tighter of its rotated
  * local box and its rotated ellipsoid, and the callback traces the prototype only for rays that
- * cross the ellipsoid, over that chord. Most rays that reach a callback pass beside the vegetable
+ * cross the ellipsoid, over that chord. A pixel's primary rays go as one packet
+ * (vw_rt_intersect_n): the instance BVH is walked once for all of them, and the callback takes
+ * packets of any width, lane by lane. Most rays that reach a callback pass beside the vegetable
  * (bench_render: ~5 callbacks a ray, ~1 hit), so this halves the tracing time. Level of detail: an instance whose size on screen (from the camera given
  * to vw_rt_set_view) is under lod_pixels is traced with its low-detail mesh, by every ray, so a
  * surface never shadows its own other version.
@@ -41,6 +43,12 @@ void vw_rt_set_view(vw_rt *rt, const float eye[3], float focal_px, float lod_pix
 
 /* Nearest hit along org + t dir, t in (tnear, tfar). Returns 1 on a hit. Thread-safe. */
 int vw_rt_intersect(const vw_rt *rt, vw_rt_hit *hit, const float org[3], const float dir[3], float tnear, float tfar);
+/* The nearest hits of n (at most VW_RT_PACKET) rays from one origin, t in (tnear, tfar), traced as
+ * one Embree packet (a pixel's primary rays: coherent, so the instance BVH is walked once for
+ * all). hits[i].inst = -1 for a miss. Thread-safe. */
+#define VW_RT_PACKET 16
+void vw_rt_intersect_n(const vw_rt *rt, vw_rt_hit *hits, int n, const float org[3], const float (*dir)[3],
+                       float tnear, float tfar);
 /* 1 when anything lies along org + t dir, t in (tnear, tfar). Thread-safe. */
 int vw_rt_occluded(const vw_rt *rt, const float org[3], const float dir[3], float tnear, float tfar);
 
