@@ -52,6 +52,8 @@ find_package(GIF REQUIRED)
 file(GLOB_RECURSE VW_CORE_SOURCES CONFIGURE_DEPENDS src/*.c)
 list(FILTER VW_CORE_SOURCES EXCLUDE REGEX "/src/cli/")
 add_library(vwcore STATIC ${VW_CORE_SOURCES})
+# Adam's update loop vectorises only without errno on sqrtf (the same bits: sqrt is exact-rounded).
+set_source_files_properties(src/train/adam.c PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_include_directories(vwcore PUBLIC src)
 target_link_libraries(vwcore PUBLIC PkgConfig::CJSON PkgConfig::STB PkgConfig::ASSIMP embree GIF::GIF Threads::Threads m)
 

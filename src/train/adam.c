@@ -2,6 +2,8 @@
 
 #include <math.h>
 
+#include "train/raster_simd.h" /* VW__SIMD_CLONES: the update's AVX2 clone (no FMA: the same bits) */
+
 #define GAUSSIANS_PER_TASK 4096 /* enough work per task to hide the pool's wake-up */
 
 vw_status vw_adam_init(vw_adam *a, int n, int capacity, float beta1, float beta2, float eps, vw_error *err) {
@@ -31,7 +33,9 @@ typedef struct step_ctx {
     int rest_floats;             /* SH-rest floats updated per Gaussian (a prefix of its 45) */
 } step_ctx;
 
-/* The update of floats [j0, j1) of one group. */
+/* The update of floats [j0, j1) of one group. CMakeLists.txt builds this file with
+ * -fno-math-errno: v >= 0 here and sqrt is correctly rounded either way, but with errno the loop
+ * stayed scalar (27 instructions a float); now it vectorises, with an AVX2 clone. */
 static inline void update_range(float *restrict x, float *restrict m, float *restrict v, const float *restrict g,
                                 size_t j0, size_t j1, float b1, float b2, float eps, float ss, float ib) {
     for (size_t j = j0; j < j1; j++) {
@@ -42,7 +46,7 @@ static inline void update_range(float *restrict x, float *restrict m, float *res
     }
 }
 
-static void step_task(void *p, int task, int thread) {
+VW__SIMD_CLONES static void step_task(void *p, int task, int thread) {
     const step_ctx *c = p;
     int i0 = task * GAUSSIANS_PER_TASK;
     int i1 = i0 + GAUSSIANS_PER_TASK < c->p->n ? i0 + GAUSSIANS_PER_TASK : c->p->n;
