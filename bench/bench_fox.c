@@ -5,7 +5,8 @@
  * Each setting runs in its own process so that peak memory is its own.
  *
  *   bench_fox [DATA_DIR (default ../shared/data)] [--downscale F] [--iterations N] [--threads N]
- *             [--densify-until N (default: veggie train's, half the run)] [--veggie]
+ *             [--densify-until N (default: veggie train's, half the run)]
+ *             [--sh-degree-every N (default: veggie train's, a thirtieth of a short run)] [--veggie]
  */
 #include <sys/wait.h>
 
@@ -14,7 +15,8 @@
 #include "train/init.h"
 #include "veggie/catalog.h"
 
-static int run_setting(const char *root, int downscale, int iterations, int threads, int veggie, int densify_until) {
+static int run_setting(const char *root, int downscale, int iterations, int threads, int veggie, int densify_until,
+                       int sh_every) {
     char path[4096], ply[4096];
     snprintf(path, sizeof path, "%s/fox", root);
     snprintf(ply, sizeof ply, "%s/fox/points3D.ply", root);
@@ -38,13 +40,15 @@ static int run_setting(const char *root, int downscale, int iterations, int thre
     /* veggie train's own schedule: a 1000-step run refines from step 200 to 500 (a fifth and half of
      * the run), which reaches about OpenSplat's Gaussian count (~25k); --densify-until N overrides */
     if (densify_until) o.densify.stop_step = densify_until;
+    o.sh_degree_every = sh_every; /* 0: veggie train's (a thirtieth of a short run) */
     vw_trainer t;
     if (vw_trainer_init(&t, &o, &b.data, &init, pool, &err) != VW_OK) {
         fprintf(stderr, "%s\n", err.msg);
         return 1;
     }
-    printf("fox downscale %d: refine every %d steps after %d up to %d, means' rate decaying over %d steps\n", downscale,
-           t.opt.densify.refine_every, t.opt.densify.start_step, t.opt.densify.stop_step, t.opt.lr_means_steps);
+    printf("fox downscale %d: refine every %d steps after %d up to %d, means' rate decaying over %d steps, SH degree +1 every "
+           "%d steps\n", downscale, t.opt.densify.refine_every, t.opt.densify.start_step, t.opt.densify.stop_step,
+           t.opt.lr_means_steps, t.opt.sh_degree_every);
     double c0 = bench_cpu_seconds(), w0 = vw_time_now();
     long g_sum = 0;
     int g_max = 0;
@@ -80,16 +84,17 @@ static int run_setting(const char *root, int downscale, int iterations, int thre
 
 int main(int argc, char **argv) {
     const char *root = "../shared/data";
-    int downscale = 0, iterations = 1000, threads = 2, veggie = 0, densify_until = 0;
+    int downscale = 0, iterations = 1000, threads = 2, veggie = 0, densify_until = 0, sh_every = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--downscale") && i + 1 < argc) downscale = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--threads") && i + 1 < argc) threads = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--densify-until") && i + 1 < argc) densify_until = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--sh-degree-every") && i + 1 < argc) sh_every = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--veggie")) veggie = 1;
         else if (argv[i][0] != '-') root = argv[i];
         else {
-            fprintf(stderr, "usage: bench_fox [DATA_DIR] [--downscale F] [--iterations N] [--threads N] [--densify-until N] [--veggie]\n");
+            fprintf(stderr, "usage: bench_fox [DATA_DIR] [--downscale F] [--iterations N] [--threads N] [--densify-until N] [--sh-degree-every N] [--veggie]\n");
             return 2;
         }
     }
@@ -98,7 +103,7 @@ int main(int argc, char **argv) {
     for (int k = 0; k < 2; k++) {
         int ds = downscale ? downscale : settings[k];
         pid_t pid = fork();
-        if (pid == 0) _exit(run_setting(root, ds, iterations, threads, veggie, densify_until));
+        if (pid == 0) _exit(run_setting(root, ds, iterations, threads, veggie, densify_until, sh_every));
         int status = 0;
         waitpid(pid, &status, 0);
         if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return 1;
