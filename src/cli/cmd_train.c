@@ -6,6 +6,7 @@
  * RUN/checkpoint.bin, and goes on from the saved step.
  */
 #include <cJSON.h>
+#include <math.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -316,7 +317,8 @@ static void random_box(float lo[3], float hi[3], const vw_scene *scene) {
     double half = 1.0;
     if (cams && dist && n > 0) {
         for (int i = 0; i < n; i++) cams[i] = scene->views[i].cam;
-        if (vw_cameras_focus(focus, cams, n) != 0) {
+        if (vw_cameras_focus(focus, cams, n) != 0 || !isfinite(focus[0] + focus[1] + focus[2])) {
+            memset(focus, 0, sizeof focus);
             for (int i = 0; i < n; i++) {
                 double ctr[3];
                 vw_camera_center(ctr, &cams[i]);
