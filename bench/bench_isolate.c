@@ -18,6 +18,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/csv.h"
+#include "core/math3.h"
 #include "core/pool.h"
 #include "core/progress.h"
 #include "data/image.h"
@@ -30,24 +32,6 @@
 
 #define BENCH_OPACITY_MIN 0.1f /* the CLI's default (cli_world.h: the trainer's prune threshold) */
 #define BENCH_MAX_VIEWS 16
-
-static int parse_floats(float *out, int n, const char *s) {
-    for (int i = 0; i < n; i++) {
-        char *end;
-        out[i] = strtof(s, &end);
-        if (end == s) return -1;
-        s = end + (*end == ',');
-    }
-    return 0;
-}
-
-static void euler_xyz(float R[9], const float deg[3]) {
-    float a = deg[0] * (float)M_PI / 180, b = deg[1] * (float)M_PI / 180, c = deg[2] * (float)M_PI / 180;
-    float ca = cosf(a), sa = sinf(a), cb = cosf(b), sb = sinf(b), cc = cosf(c), sc = sinf(c);
-    R[0] = cc * cb, R[1] = cc * sb * sa - sc * ca, R[2] = cc * sb * ca + sc * sa;
-    R[3] = sc * cb, R[4] = sc * sb * sa + cc * ca, R[5] = sc * sb * ca - cc * sa;
-    R[6] = -sb, R[7] = cb * sa, R[8] = cb * ca;
-}
 
 /* Photo of view v at cam's size (undistorted, downscaled), dimmed, with the kept centres drawn. */
 static void draw_overlay(uint8_t *out, const vw_image *photo, const vw_camera *cam, const vw_gaussians *g,
@@ -163,15 +147,15 @@ int main(int argc, char **argv) {
         i++;
         if (!strcmp(a, "--box")) {
             float b[6];
-            if (parse_floats(b, 6, v)) return fprintf(stderr, "bench_isolate: bad --box\n"), 2;
+            if (vw_csv_parse_floats(b, 6, v)) return fprintf(stderr, "bench_isolate: bad --box\n"), 2;
             box_o.has_crop = has_box = 1;
             memcpy(box_o.crop_lo, b, sizeof box_o.crop_lo), memcpy(box_o.crop_hi, b + 3, sizeof box_o.crop_hi);
         } else if (!strcmp(a, "--obox")) {
             float b[9];
-            if (parse_floats(b, 9, v)) return fprintf(stderr, "bench_isolate: bad --obox\n"), 2;
+            if (vw_csv_parse_floats(b, 9, v)) return fprintf(stderr, "bench_isolate: bad --obox\n"), 2;
             box_o.has_obox = has_box = 1;
             memcpy(box_o.obox_center, b, sizeof box_o.obox_center);
-            euler_xyz(box_o.obox_rot, b + 3);
+            vw_mat3_from_euler_deg(box_o.obox_rot, b + 3);
             memcpy(box_o.obox_half, b + 6, sizeof box_o.obox_half);
         } else if (!strcmp(a, "--out")) out = v;
         else if (!strcmp(a, "--view") && n_views < BENCH_MAX_VIEWS) views[n_views++] = atoi(v);

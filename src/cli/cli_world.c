@@ -5,6 +5,7 @@
 
 #include "cli/cli_world.h"
 #include "cli/commands.h"
+#include "core/csv.h"
 #include "core/fileio.h"
 #include "core/math3.h"
 #include "render/render.h"
@@ -15,34 +16,12 @@ void vw_cli_world_options_init(vw_cli_world_options *o) {
     o->opacity_min = VW_CLI_OPACITY_MIN_DEFAULT;
 }
 
-int vw_cli_parse_floats(float *out, int n, const char *text) {
-    const char *p = text;
-    for (int i = 0; i < n; i++) {
-        char *end;
-        out[i] = strtof(p, &end);
-        if (end == p || !isfinite(out[i])) return -1;
-        p = end;
-        if (i < n - 1) {
-            if (*p != ',') return -1;
-            p++;
-        }
-    }
-    return *p ? -1 : 0;
-}
 
 /* The range the automatic k searches: from well inside one standard deviation to well past the
  * 3-sigma a splat rasterizer draws. */
 #define VW_AUTO_K_LO 0.5f
 #define VW_AUTO_K_HI 3.5f
 
-/* Rotation (row-major) of XYZ Euler angles in degrees: R = Rz Ry Rx. */
-static void euler_xyz(float R[9], const float deg[3]) {
-    float a = deg[0] * (float)M_PI / 180, b = deg[1] * (float)M_PI / 180, c = deg[2] * (float)M_PI / 180;
-    float ca = cosf(a), sa = sinf(a), cb = cosf(b), sb = sinf(b), cc = cosf(c), sc = sinf(c);
-    R[0] = cc * cb, R[1] = cc * sb * sa - sc * ca, R[2] = cc * sb * ca + sc * sa;
-    R[3] = sc * cb, R[4] = sc * sb * sa + cc * ca, R[5] = sc * sb * ca - cc * sa;
-    R[6] = -sb, R[7] = cb * sa, R[8] = cb * ca;
-}
 
 static int fail(const char *cmd, vw_error *err, const char *where) {
     if (where) vw_error_prefix(err, where);
@@ -74,7 +53,7 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
     so.isolate = o->isolate, so.isolate_radius = o->isolate_radius;
     if (o->crop) {
         float b[6];
-        if (vw_cli_parse_floats(b, 6, o->crop) != 0) {
+        if (vw_csv_parse_floats(b, 6, o->crop) != 0) {
             snprintf(msg, sizeof msg, "--crop wants six numbers x0,y0,z0,x1,y1,z1, got \"%s\"", o->crop);
             return vw_cli_fail(cmd, msg);
         }
@@ -83,14 +62,14 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
     }
     if (o->obox) {
         float b[9];
-        if (vw_cli_parse_floats(b, 9, o->obox) != 0 || !(b[6] > 0 && b[7] > 0 && b[8] > 0)) {
+        if (vw_csv_parse_floats(b, 9, o->obox) != 0 || !(b[6] > 0 && b[7] > 0 && b[8] > 0)) {
             snprintf(msg, sizeof msg, "--obox wants nine numbers cx,cy,cz,rx,ry,rz,hx,hy,hz (half sizes > 0), got \"%s\"",
                      o->obox);
             return vw_cli_fail(cmd, msg);
         }
         so.has_obox = 1;
         memcpy(so.obox_center, b, 3 * sizeof *b);
-        euler_xyz(so.obox_rot, b + 3);
+        vw_mat3_from_euler_deg(so.obox_rot, b + 3);
         memcpy(so.obox_half, b + 6, 3 * sizeof *b);
     }
     if (resolve_input(cw->input, sizeof cw->input, input) != 0) {

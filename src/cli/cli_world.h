@@ -60,7 +60,4 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
                       vw_pool *pool, FILE *log);
 void vw_cli_world_free(vw_cli_world *cw);
 
-/* Parses n comma-separated floats; returns 0 on success. */
-int vw_cli_parse_floats(float *out, int n, const char *text);
-
 #endif

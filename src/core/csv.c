@@ -1,6 +1,7 @@
 /* csv.c: see csv.h. */
 #include "core/csv.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -100,4 +101,19 @@ int vw_csv_column(const vw_csv *t, const char *name) {
 
 void vw_csv_get_column(float *out, const vw_csv *t, int k) {
     for (int r = 0; r < t->n_rows; r++) out[r] = t->values[(size_t)r * t->n_cols + k];
+}
+
+int vw_csv_parse_floats(float *out, int n, const char *text) {
+    const char *p = text;
+    for (int i = 0; i < n; i++) {
+        char *end;
+        out[i] = strtof(p, &end);
+        if (end == p || !isfinite(out[i])) return -1;
+        p = end;
+        if (i < n - 1) {
+            if (*p != ',') return -1;
+            p++;
+        }
+    }
+    return *p ? -1 : 0;
 }

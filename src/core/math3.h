@@ -41,4 +41,13 @@ static inline void vw_mat3_mul_vec(float out[3], const float M[9], const float v
     out[0] = a; out[1] = b; out[2] = c;
 }
 
+/* Rotation (row-major) of XYZ Euler angles in degrees: R = Rz Ry Rx. */
+static inline void vw_mat3_from_euler_deg(float R[9], const float deg[3]) {
+    float a = deg[0] * (float)M_PI / 180, b = deg[1] * (float)M_PI / 180, c = deg[2] * (float)M_PI / 180;
+    float ca = cosf(a), sa = sinf(a), cb = cosf(b), sb = sinf(b), cc = cosf(c), sc = sinf(c);
+    R[0] = cc * cb, R[1] = cc * sb * sa - sc * ca, R[2] = cc * sb * ca + sc * sa;
+    R[3] = sc * cb, R[4] = sc * sb * sa + cc * ca, R[5] = sc * sb * ca - cc * sa;
+    R[6] = -sb, R[7] = cb * sa, R[8] = cb * ca;
+}
+
 #endif
