@@ -5,6 +5,8 @@
  *   bench_train_lego [DATA_DIR (default ../shared/data)] [--minutes M (10)] [--iterations N (30000:
  *       the schedule's length)] [--eval-every N (500)] [--eval-views N (200)] [--downscale F (1)]
  *       [--threads N (2)] [--init-random N (100000)] [--background R G B (1 1 1)] [--veggie]
+ *       [--prune-opacity A] [--reset-opacity A] [--densify-grad G] [--max-gaussians N]
+ *       (the last four: veggie train's defaults unless given; 3DGS's own are 0.005, 0.01, 0.0002)
  * Stops at --iterations or after --minutes of training, whichever comes first.
  */
 #include "bench_train_common.h"
@@ -16,6 +18,7 @@ int main(int argc, char **argv) {
     double minutes = 10;
     int iterations = 30000, eval_every = 500, eval_views = 200, downscale = 1, threads = 2, n_random = 100000, veggie = 0;
     float bg[3] = {1, 1, 1};
+    vw_densify_options dens = {0};
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--minutes") && i + 1 < argc) minutes = atof(argv[++i]);
         else if (!strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = atoi(argv[++i]);
@@ -27,10 +30,15 @@ int main(int argc, char **argv) {
         else if (!strcmp(argv[i], "--background") && i + 3 < argc) {
             for (int k = 0; k < 3; k++) bg[k] = (float)atof(argv[++i]);
         } else if (!strcmp(argv[i], "--veggie")) veggie = 1;
+        else if (!strcmp(argv[i], "--prune-opacity") && i + 1 < argc) dens.prune_opacity = (float)atof(argv[++i]);
+        else if (!strcmp(argv[i], "--reset-opacity") && i + 1 < argc) dens.reset_opacity = (float)atof(argv[++i]);
+        else if (!strcmp(argv[i], "--densify-grad") && i + 1 < argc) dens.grad_threshold = (float)atof(argv[++i]);
+        else if (!strcmp(argv[i], "--max-gaussians") && i + 1 < argc) dens.max_gaussians = atoi(argv[++i]);
         else if (argv[i][0] != '-') root = argv[i];
         else {
             fprintf(stderr, "usage: bench_train_lego [DATA_DIR] [--minutes M] [--iterations N] [--eval-every N] "
-                            "[--eval-views N] [--downscale F] [--threads N] [--init-random N] [--background R G B] [--veggie]\n");
+                            "[--eval-views N] [--downscale F] [--threads N] [--init-random N] [--background R G B] [--veggie] "
+                            "[--prune-opacity A] [--reset-opacity A] [--densify-grad G] [--max-gaussians N]\n");
             return 2;
         }
     }
@@ -50,7 +58,8 @@ int main(int argc, char **argv) {
     vw_catalog cat;
     memset(&cat, 0, sizeof cat);
     if (veggie && vw_catalog_builtin(&cat, &err) != VW_OK) return 1;
-    vw_train_options o = {.iterations = iterations, .checkpoint_every = -1, .use_veggie = veggie, .catalog = veggie ? &cat : NULL};
+    vw_train_options o = {.iterations = iterations, .checkpoint_every = -1, .use_veggie = veggie, .catalog = veggie ? &cat : NULL,
+                          .densify = dens};
     memcpy(o.background, bg, sizeof o.background);
     double rss0 = bench_rss_mb();
     vw_trainer t;
@@ -61,6 +70,9 @@ int main(int argc, char **argv) {
     if (eval_views < t.n_eval) t.n_eval = eval_views; /* the first N test views */
     printf("lego %dx%d, %d train / %d test views evaluated, %d threads, %d random points, schedule %d steps, budget %.1f min\n",
            b.cams[0].width, b.cams[0].height, t.n_train, t.n_eval, vw_pool_threads(pool), n_random, iterations, minutes);
+    printf("densify: threshold %g, prune below opacity %g, reset to %g every %d steps before %d, cap %d\n",
+           t.opt.densify.grad_threshold, t.opt.densify.prune_opacity, t.opt.densify.reset_opacity, t.opt.densify.reset_every,
+           t.opt.densify.stop_step, t.opt.densify.max_gaussians);
     printf("%8s %10s %10s %10s %9s %8s %10s\n", "step", "train_s", "cpu_s", "gaussians", "psnr_dB", "ssim", "ms/step");
     double c0 = bench_cpu_seconds();
     long last_step = 0;

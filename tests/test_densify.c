@@ -201,6 +201,9 @@ static void test_schedule_and_reset(void) {
     VW_CHECK(!rep.refined);
     VW_REQUIRE_OK(vw_densify_step(&rep, &p, &a, &st, &o, 15100, EXTENT, &rng, &err), &err);
     VW_CHECK(!rep.refined && !rep.reset);
+    /* the last refinement step (15000, a multiple of 3000) refines but does not reset (3DGS) */
+    VW_REQUIRE_OK(vw_densify_step(&rep, &p, &a, &st, &o, 15000, EXTENT, &rng, &err), &err);
+    VW_CHECK(rep.refined && !rep.reset);
     /* a reset step clamps the opacities to 0.2 and zeroes their moments */
     VW_REQUIRE_OK(vw_densify_step(&rep, &p, &a, &st, &o, 3000, EXTENT, &rng, &err), &err);
     VW_CHECK(rep.refined && rep.reset);

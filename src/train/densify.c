@@ -233,7 +233,10 @@ vw_status vw_densify_step(vw_densify_report *rep, vw_gaussians *params, vw_adam 
     rep->n_before = rep->n_after = params->n;
     int in_range = o->stop_step > 0 && step > o->start_step && step <= o->stop_step;
     int do_refine = in_range && step % o->refine_every == 0;
-    int do_reset = o->reset_every > 0 && o->stop_step > 0 && step <= o->stop_step && step % o->reset_every == 0;
+    /* 3DGS resets only while refinement goes on (iteration < densify_until_iter): a reset at the
+     * last refinement step would have no refinement after it to prune what stays transparent, and
+     * costs the rest of the run its recovery (the lego's 15000-step reset fell to 24.4 dB). */
+    int do_reset = o->reset_every > 0 && o->stop_step > 0 && step < o->stop_step && step % o->reset_every == 0;
     if (do_refine) {
         vw_status s = refine(rep, params, adam, st, o, step, extent, rng, err);
         if (s != VW_OK) return s;

@@ -12,7 +12,8 @@
  *     scale <= size_threshold * extent: an exact copy) or split (into n_split samples drawn from the
  *     Gaussian, scales divided by split_scale_div; the original goes);
  *   - never lets the count pass max_gaussians: the candidates with the largest gradients go first;
- *   - every reset_every steps clamps opacities to reset_opacity.
+ *   - every reset_every steps before stop_step clamps opacities to reset_opacity (none at
+ *     stop_step itself, as in 3DGS: no refinement would follow it).
  * Parameters and both Adam moments are rebuilt with ONE index list (vw_gaussians_remap on each);
  * the moments of new Gaussians (clones and split samples) start at zero, as in 3DGS and gsplat, and
  * so do the opacity moments after a reset. The accumulators restart after every refinement.
