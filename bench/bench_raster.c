@@ -9,7 +9,14 @@
  * shared machine; 1T / 2T columns compare wall times.
  *   bench_raster            the full table: N = 100k, 300k, 1M x 200, 400, 800 px, plus the two
  *                           OpenSplat fox settings (134x239 with 25k, 269x479 with 28k)
- *   bench_raster --quick    a small version (N = 10k, 30k x 100, 200 px) */
+ *   bench_raster --quick    a small version (N = 10k, 30k x 100, 200 px)
+ *   bench_raster --splat PLY --scene DATA [--downscale F (1)] [--views K (all)] [--threads N (2)]
+ *                [--repeat R (3)]
+ *                           a trained splat seen from a dataset's own cameras (say the fox's
+ *                           splat.ply after `veggie train --downscale 8 -n 1000`): its depth
+ *                           complexity is the training's, not the random cube's. Prints forward and
+ *                           backward ms per view (medians over the views of the per-view minimum
+ *                           of R passes) and the tile work of the forward. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -20,7 +27,10 @@
 #include "core/gaussians.h"
 #include "core/math3.h"
 #include "core/pool.h"
+#include "data/scene.h"
+#include "data/splat_ply.h"
 #include "train/raster.h"
+#include "train/raster_tape.h" /* the tape's intersection count */
 
 static uint64_t rng_state = 12345;
 static double uniform(void) {
@@ -178,7 +188,102 @@ static int bench_reference(int n, int size) {
     return 1;
 }
 
+/* One view: forward and backward, best of `repeat` passes each (wall ms), on the same tape. */
+static int trained_view(double *fwd, double *bwd, long long *isect, const vw_gaussians *g, vw_gaussians *d,
+                        const vw_camera *cam, int sh_degree, float *d_rgb, float *d_mean2d, vw_raster_tape *tape,
+                        vw_pool *pool, int repeat) {
+    vw_raster_settings s = {sh_degree, {0, 0, 0}, 0};
+    vw_raster_out o;
+    vw_error err;
+    *fwd = *bwd = 1e30;
+    for (int r = 0; r < repeat; r++) {
+        double t0 = now_ms();
+        if (vw_raster_forward(&o, tape, g, cam, &s, pool, &err) != VW_OK) {
+            fprintf(stderr, "bench_raster: %s\n", err.msg);
+            return 0;
+        }
+        double t1 = now_ms();
+        vw_gaussians_zero(d);
+        memset(d_mean2d, 0, (size_t)g->n * 2 * sizeof(float));
+        double t2 = now_ms();
+        vw_raster_backward(d, d_mean2d, d_rgb, NULL, tape, g, pool);
+        double t3 = now_ms();
+        if (t1 - t0 < *fwd) *fwd = t1 - t0;
+        if (t3 - t2 < *bwd) *bwd = t3 - t2;
+    }
+    *isect = tape->n_isect;
+    return 1;
+}
+
+static int bench_trained(const char *ply, const char *data, int downscale, int max_views, int threads, int repeat) {
+    vw_splat sp;
+    vw_scene sc;
+    vw_error err;
+    if (vw_splat_read(&sp, ply, &err) != VW_OK || vw_scene_load(&sc, data, NULL, &err) != VW_OK) {
+        fprintf(stderr, "bench_raster: %s\n", err.msg);
+        return 0;
+    }
+    int n = sp.g.n, n_views = max_views > 0 && max_views < sc.n_views ? max_views : sc.n_views;
+    vw_gaussians d;
+    if (vw_gaussians_init(&d, n, n, &err) != VW_OK) return 0;
+    vw_pool *pool = vw_pool_new(threads);
+    vw_raster_tape *tape = vw_raster_tape_new();
+    double *tf = malloc((size_t)n_views * sizeof *tf), *tb = malloc((size_t)n_views * sizeof *tb);
+    float *d_mean2d = malloc((size_t)n * 2 * sizeof(float)), *d_rgb = NULL;
+    if (!pool || !tape || !tf || !tb || !d_mean2d) return 0;
+    long long isect_sum = 0;
+    int w = 0, h = 0;
+    double c0 = cpu_ms();
+    for (int v = 0; v < n_views; v++) {
+        vw_camera cam = sc.views[v].cam;
+        if (downscale > 1) vw_camera_downscale(&cam, downscale);
+        memset(&cam.dist, 0, sizeof cam.dist);
+        if (cam.width * cam.height > w * h) {
+            free(d_rgb);
+            d_rgb = malloc((size_t)3 * cam.width * cam.height * sizeof(float));
+            if (!d_rgb) return 0;
+            for (size_t i = 0; i < (size_t)3 * cam.width * cam.height; i++) d_rgb[i] = (float)(uniform() - 0.5) * 1e-3f;
+        }
+        w = cam.width, h = cam.height;
+        long long isect;
+        if (!trained_view(&tf[v], &tb[v], &isect, &sp.g, &d, &cam, sp.sh_degree, d_rgb, d_mean2d, tape, pool, repeat))
+            return 0;
+        isect_sum += isect;
+    }
+    double cpu = cpu_ms() - c0;
+    qsort(tf, (size_t)n_views, sizeof *tf, cmp_double);
+    qsort(tb, (size_t)n_views, sizeof *tb, cmp_double);
+    printf("trained splat %s: %d Gaussians, SH degree %d, %d views of %s at %dx%d, %d threads, best of %d: forward %.2f ms, "
+           "backward %.2f ms (medians over the views); %.0f tile intersections a view; %.2f CPU ms a forward + backward\n",
+           ply, n, sp.sh_degree, n_views, data, w, h, vw_pool_threads(pool), repeat, tf[n_views / 2], tb[n_views / 2],
+           (double)isect_sum / n_views, cpu / ((double)repeat * n_views));
+    free(tf), free(tb), free(d_mean2d), free(d_rgb);
+    vw_raster_tape_free(tape);
+    vw_pool_free(pool);
+    vw_gaussians_free(&d);
+    vw_splat_free(&sp);
+    vw_scene_free(&sc);
+    return 1;
+}
+
 int main(int argc, char **argv) {
+    const char *ply = NULL, *data = NULL;
+    int downscale = 1, views = 0, threads = 2, repeat = 3;
+    for (int i = 1; i + 1 < argc; i += 2) {
+        if (!strcmp(argv[i], "--splat")) ply = argv[i + 1];
+        else if (!strcmp(argv[i], "--scene")) data = argv[i + 1];
+        else if (!strcmp(argv[i], "--downscale")) downscale = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--views")) views = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--threads")) threads = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--repeat")) repeat = atoi(argv[i + 1]);
+    }
+    if (ply || data) {
+        if (!ply || !data || downscale < 1 || repeat < 1) {
+            fprintf(stderr, "usage: bench_raster --splat PLY --scene DATA [--downscale F] [--views K] [--threads N] [--repeat R]\n");
+            return 2;
+        }
+        return bench_trained(ply, data, downscale, views, threads, repeat) ? 0 : 1;
+    }
     int quick = argc > 1 && strcmp(argv[1], "--quick") == 0;
     if (argc > 1 && !quick) {
         fprintf(stderr, "usage: bench_raster [--quick]\n");
