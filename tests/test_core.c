@@ -89,6 +89,38 @@ static void test_pool_runs_every_task_once(void) {
     VW_CHECK(vw_cpu_count() >= 1);
 }
 
+/* Each task counts its own runs; a context lives on the stack of one run only, so a worker that
+ * ran a task of a finished run (a stale context) would show up as a count off by one. */
+typedef struct count_ctx {
+    int runs[97];
+    int bad_thread;
+    int n_threads;
+} count_ctx;
+
+static void count_task(void *p, int task, int thread) {
+    count_ctx *c = p;
+    c->runs[task]++;
+    if (thread < 0 || thread >= c->n_threads) c->bad_thread = 1;
+}
+
+/* Many short runs back to back, of 2 to 97 tasks: a run returns only when each of its tasks ran
+ * exactly once, whether or not a worker woke in time to take part. */
+static void test_pool_short_runs_back_to_back(void) {
+    for (int threads = 2; threads <= 3; threads++) {
+        vw_pool *pool = vw_pool_new(threads);
+        VW_REQUIRE(pool);
+        int wrong = 0;
+        for (int rep = 0; rep < 20000; rep++) {
+            count_ctx c = {.n_threads = threads};
+            int n = 2 + rep % 96;
+            vw_pool_run(pool, n, count_task, &c);
+            for (int t = 0; t < 97; t++) wrong += c.runs[t] != (t < n) || c.bad_thread;
+        }
+        VW_CHECK_INT(wrong, 0);
+        vw_pool_free(pool);
+    }
+}
+
 static void test_gaussians_remap(void) {
     vw_error err;
     vw_gaussians g;
@@ -126,6 +158,7 @@ int main(void) {
     VW_RUN(test_atomic_write_and_read);
     VW_RUN(test_paths);
     VW_RUN(test_pool_runs_every_task_once);
+    VW_RUN(test_pool_short_runs_back_to_back);
     VW_RUN(test_gaussians_remap);
     return vw_test_finish();
 }
