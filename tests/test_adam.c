@@ -1,5 +1,6 @@
 /* Tests of src/train/adam.c: one update against a double-precision scalar Adam, per-group rates
- * (a zero rate freezes its group), the SH-rest prefix update against the full one, convergence on a quadratic, and the means' rate schedule. */
+ * (a zero rate freezes its group), the SH-rest prefix update against the full one,
+ * the consuming update (zeroes the gradient it read) against the plain one, convergence on a quadratic, and the means' rate schedule. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -94,6 +95,55 @@ static void test_sh_rest_prefix_is_exact(void) {
     vw_gaussians_free(&g);
 }
 
+/* vw_adam_step_consume gives the bits of vw_adam_step and leaves the gradient it read +0: every
+ * float of the live prefix (a frozen group's too), none past it. */
+static void test_consume_zeroes_what_it_read(void) {
+    vw_error err;
+    int n = 4500, live = 8;
+    vw_gaussians p[2], g[2];
+    vw_adam a[2];
+    for (int r = 0; r < 2; r++) {
+        VW_REQUIRE_OK(vw_gaussians_init(&p[r], n, n, &err), &err);
+        VW_REQUIRE_OK(vw_gaussians_init(&g[r], n, n, &err), &err);
+        VW_REQUIRE_OK(vw_adam_init(&a[r], n, n, 0, 0, 0, &err), &err);
+        for (int k = 0; k < VW_G_COUNT; k++)
+            for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++) p[r].group[k][j] = value_of(k, j);
+    }
+    float lr[VW_G_COUNT] = {1e-3f, 5e-3f, 0.0f, 0.05f, 2.5e-3f, 1.25e-4f}; /* quaternions frozen */
+    vw_pool *pool = vw_pool_new(2);
+    size_t w = (size_t)vw_group_width[VW_G_SH_REST];
+    int zeroed = 1, rest_kept = 1;
+    for (int s = 0; s < 3; s++) {
+        for (int r = 0; r < 2; r++)
+            for (int k = 0; k < VW_G_COUNT; k++)
+                for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++) g[r].group[k][j] = grad_of(k, j, s);
+        vw_adam_step(&p[0], &a[0], &g[0], lr, live, pool);
+        vw_adam_step_consume(&p[1], &a[1], &g[1], lr, live, s == 1 ? NULL : pool);
+        for (int k = 0; k < VW_G_COUNT; k++)
+            for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++) {
+                int read = k != VW_G_SH_REST || j % w < 3 * (size_t)live;
+                if (read) zeroed &= g[1].group[k][j] == 0 && !signbit(g[1].group[k][j]);
+                else rest_kept &= g[1].group[k][j] == grad_of(k, j, s);
+            }
+    }
+    VW_CHECK(zeroed);
+    VW_CHECK(rest_kept);
+    int same = 1;
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        size_t bytes = (size_t)n * vw_group_width[k] * sizeof(float);
+        same &= memcmp(p[0].group[k], p[1].group[k], bytes) == 0;
+        same &= memcmp(a[0].m.group[k], a[1].m.group[k], bytes) == 0;
+        same &= memcmp(a[0].v.group[k], a[1].v.group[k], bytes) == 0;
+    }
+    VW_CHECK(same);
+    vw_pool_free(pool);
+    for (int r = 0; r < 2; r++) {
+        vw_adam_free(&a[r]);
+        vw_gaussians_free(&p[r]);
+        vw_gaussians_free(&g[r]);
+    }
+}
+
 static void test_converges_on_quadratic(void) {
     vw_error err;
     vw_gaussians p, g;
@@ -123,6 +173,7 @@ static void test_means_schedule(void) {
 int main(void) {
     VW_RUN(test_matches_scalar_adam);
     VW_RUN(test_sh_rest_prefix_is_exact);
+    VW_RUN(test_consume_zeroes_what_it_read);
     VW_RUN(test_converges_on_quadratic);
     VW_RUN(test_means_schedule);
     return vw_test_finish();

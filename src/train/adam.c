@@ -1,6 +1,7 @@
 #include "train/adam.h"
 
 #include <math.h>
+#include <string.h>
 
 #include "train/raster_simd.h" /* VW__SIMD_CLONES: the update's AVX2 clone (no FMA: the same bits) */
 
@@ -28,6 +29,7 @@ typedef struct step_ctx {
     vw_gaussians *p;
     vw_adam *a;
     const vw_gaussians *g;
+    vw_gaussians *consume;       /* g itself, to zero what was read (vw_adam_step_consume), or NULL */
     float step_size[VW_G_COUNT]; /* lr / (1 - b1^t) */
     float inv_sqrt_bc2;          /* 1 / sqrt(1 - b2^t) */
     int rest_floats;             /* SH-rest floats updated per Gaussian (a prefix of its 45) */
@@ -46,38 +48,71 @@ static inline void update_range(float *restrict x, float *restrict m, float *res
     }
 }
 
+/* update_range, then g[j0, j1) = +0: the same pass, while the gradient is in cache. */
+static inline void update_range_consume(float *restrict x, float *restrict m, float *restrict v, float *restrict g,
+                                        size_t j0, size_t j1, float b1, float b2, float eps, float ss, float ib) {
+    for (size_t j = j0; j < j1; j++) {
+        float gj = g[j];
+        m[j] = b1 * m[j] + (1 - b1) * gj;
+        v[j] = b2 * v[j] + (1 - b2) * gj * gj;
+        x[j] -= ss * m[j] / (sqrtf(v[j]) * ib + eps);
+        g[j] = 0;
+    }
+}
+
+/* Floats [j0, j1) of one group, consuming the gradient or not. */
+static inline void update(const step_ctx *c, float *x, float *m, float *v, int k, size_t j0, size_t j1, float b1,
+                          float b2, float eps, float ss, float ib) {
+    if (c->consume) update_range_consume(x, m, v, c->consume->group[k], j0, j1, b1, b2, eps, ss, ib);
+    else update_range(x, m, v, c->g->group[k], j0, j1, b1, b2, eps, ss, ib);
+}
+
 VW__SIMD_CLONES static void step_task(void *p, int task, int thread) {
     const step_ctx *c = p;
     int i0 = task * GAUSSIANS_PER_TASK;
     int i1 = i0 + GAUSSIANS_PER_TASK < c->p->n ? i0 + GAUSSIANS_PER_TASK : c->p->n;
     float b1 = c->a->beta1, b2 = c->a->beta2, eps = c->a->eps;
     for (int k = 0; k < VW_G_COUNT; k++) {
-        if (c->step_size[k] == 0) continue;
         size_t w = (size_t)vw_group_width[k];
+        if (c->step_size[k] == 0) { /* frozen: no update, but a consumed gradient is still zeroed */
+            size_t read = k == VW_G_SH_REST ? (size_t)c->rest_floats : w;
+            for (int i = i0; c->consume && read > 0 && i < i1; i++)
+                memset(c->consume->group[k] + (size_t)i * w, 0, read * sizeof(float));
+            continue;
+        }
         float *x = c->p->group[k], *m = c->a->m.group[k], *v = c->a->v.group[k];
-        const float *g = c->g->group[k];
         float ss = c->step_size[k], ib = c->inv_sqrt_bc2;
         if (k != VW_G_SH_REST || (size_t)c->rest_floats == w) {
-            update_range(x, m, v, g, (size_t)i0 * w, (size_t)i1 * w, b1, b2, eps, ss, ib);
+            update(c, x, m, v, k, (size_t)i0 * w, (size_t)i1 * w, b1, b2, eps, ss, ib);
         } else if (c->rest_floats > 0) {
             for (int i = i0; i < i1; i++)
-                update_range(x, m, v, g, (size_t)i * w, (size_t)i * w + (size_t)c->rest_floats, b1, b2, eps, ss, ib);
+                update(c, x, m, v, k, (size_t)i * w, (size_t)i * w + (size_t)c->rest_floats, b1, b2, eps, ss, ib);
         }
     }
 }
 
-void vw_adam_step(vw_gaussians *params, vw_adam *a, const vw_gaussians *grad, const float lr[VW_G_COUNT],
-                  int sh_rest_coeffs, vw_pool *pool) {
+static void adam_step(vw_gaussians *params, vw_adam *a, const vw_gaussians *grad, vw_gaussians *consume,
+                      const float lr[VW_G_COUNT], int sh_rest_coeffs, vw_pool *pool) {
     a->t++;
     if (sh_rest_coeffs < 0) sh_rest_coeffs = 0;
     if (sh_rest_coeffs > VW_SH_REST_COEFFS) sh_rest_coeffs = VW_SH_REST_COEFFS;
     if (sh_rest_coeffs > a->sh_rest_live) a->sh_rest_live = sh_rest_coeffs;
-    step_ctx c = {.p = params, .a = a, .g = grad, .rest_floats = 3 * sh_rest_coeffs};
+    step_ctx c = {.p = params, .a = a, .g = grad, .consume = consume, .rest_floats = 3 * sh_rest_coeffs};
     double bc1 = 1.0 - pow((double)a->beta1, (double)a->t), bc2 = 1.0 - pow((double)a->beta2, (double)a->t);
     for (int k = 0; k < VW_G_COUNT; k++) c.step_size[k] = (float)(lr[k] / bc1);
     c.inv_sqrt_bc2 = (float)(1.0 / sqrt(bc2));
     int tasks = (params->n + GAUSSIANS_PER_TASK - 1) / GAUSSIANS_PER_TASK;
     vw_pool_run(pool, tasks, step_task, &c);
+}
+
+void vw_adam_step(vw_gaussians *params, vw_adam *a, const vw_gaussians *grad, const float lr[VW_G_COUNT],
+                  int sh_rest_coeffs, vw_pool *pool) {
+    adam_step(params, a, grad, NULL, lr, sh_rest_coeffs, pool);
+}
+
+void vw_adam_step_consume(vw_gaussians *params, vw_adam *a, vw_gaussians *grad, const float lr[VW_G_COUNT],
+                          int sh_rest_coeffs, vw_pool *pool) {
+    adam_step(params, a, grad, grad, lr, sh_rest_coeffs, pool);
 }
 
 float vw_means_lr(float init, float final, float extent, long step, long max_steps) {

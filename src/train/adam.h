@@ -52,6 +52,14 @@ void vw_adam_free(vw_adam *a);
 void vw_adam_step(vw_gaussians *params, vw_adam *a, const vw_gaussians *grad, const float lr[VW_G_COUNT],
                   int sh_rest_coeffs, vw_pool *pool);
 
+/* vw_adam_step, and every gradient float it reads is set to +0 in the same pass (a frozen group,
+ * lr 0, is zeroed too; the SH-rest coefficients past sh_rest_coeffs are neither read nor zeroed). The
+ * trainer's backward accumulates into a zeroed block: consuming it here spares a separate pass
+ * that zeroed 28k x 236 bytes every step. The parameters and moments get the same bits as from
+ * vw_adam_step. */
+void vw_adam_step_consume(vw_gaussians *params, vw_adam *a, vw_gaussians *grad, const float lr[VW_G_COUNT],
+                          int sh_rest_coeffs, vw_pool *pool);
+
 /* The means' rate at `step` of `max_steps`: extent * init * (final / init)^(step / max_steps),
  * clamped to final after the last step (log-linear interpolation, as splatfacto's scheduler). */
 float vw_means_lr(float init, float final, float extent, long step, long max_steps);

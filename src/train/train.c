@@ -8,6 +8,7 @@
 #include "core/fileio.h"
 #include "core/progress.h"
 #include "train/eval.h"
+#include "train/raster_simd.h" /* VW__SIMD_CLONES: the finite check's AVX2 clone */
 
 #define RNG_STREAM 0x76656767ULL /* "vegg": the trainer's PCG32 stream */
 
@@ -60,8 +61,10 @@ static vw_status grow_work(vw_trainer *t, vw_error *err) {
         /* a fresh zeroed block, not a copy: the gradients are zeroed before each use anyway, and
          * the SH-rest part past sh_rest_live is then never written (nor resident) */
         vw_gaussians_free(&t->grads);
+        t->grads_clean = 0;
         vw_status s = vw_gaussians_init(&t->grads, 0, cap, err);
         if (s != VW_OK) return s;
+        t->grads_clean = 1;
         float *d = realloc(t->d_mean2d, (size_t)cap * 2 * sizeof *d);
         if (d) t->d_mean2d = d;
         int16_t *v = realloc(t->veggie, (size_t)cap * sizeof *v);
@@ -152,6 +155,7 @@ void vw_trainer_free(vw_trainer *t) {
     free(t->d_rgb);
     free(t->veggie);
     free(t->veggie_perm);
+    free(t->finite_ok);
     memset(t, 0, sizeof *t);
 }
 
@@ -189,26 +193,66 @@ static void zero_grads(vw_trainer *t) {
     }
 }
 
-/* 1 when every float of x[0..n) is finite. */
-static int all_finite(const float *x, size_t n) {
-    int ok = 1;
-    for (size_t i = 0; i < n; i++) ok &= isfinite(x[i]) != 0;
-    return ok;
+#define FINITE_PER_TASK 4096 /* Gaussians per task of the finite check */
+#define FLOAT_EXP_ALL_ONES 0x7f800000u /* IEEE 754 binary32: an exponent of all ones is inf or NaN */
+
+/* 1 when every float of x[0..n) is finite: |x| as an integer is below the all-ones exponent
+ * exactly when x is neither infinite nor NaN; a maximum over the integers vectorises. */
+static inline int all_finite(const float *restrict x, size_t n) {
+    uint32_t m = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t b;
+        memcpy(&b, &x[i], sizeof b);
+        b &= 0x7fffffffu;
+        m = b > m ? b : m;
+    }
+    return m < FLOAT_EXP_ALL_ONES;
+}
+
+typedef struct finite_ctx {
+    const vw_trainer *t;
+    unsigned char *ok; /* [tasks] */
+} finite_ctx;
+
+/* Rows [i0, i1) of every gradient group (of the SH rest the live prefix) and of d_mean2d. */
+VW__SIMD_CLONES static void finite_task(void *p, int task, int thread) {
+    const finite_ctx *c = p;
+    const vw_trainer *t = c->t;
+    size_t i0 = (size_t)task * FINITE_PER_TASK, i1 = i0 + FINITE_PER_TASK < (size_t)t->grads.n ? i0 + FINITE_PER_TASK : (size_t)t->grads.n;
+    int ok = all_finite(t->d_mean2d + 2 * i0, 2 * (i1 - i0));
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        size_t w = (size_t)vw_group_width[k];
+        const float *g = t->grads.group[k];
+        if (k != VW_G_SH_REST || t->sh_rest_live >= VW_SH_REST_COEFFS) ok &= all_finite(g + i0 * w, (i1 - i0) * w);
+        else
+            for (size_t i = i0; t->sh_rest_live > 0 && i < i1; i++) ok &= all_finite(g + i * w, 3 * (size_t)t->sh_rest_live);
+    }
+    c->ok[task] = (unsigned char)ok;
 }
 
 /* The step's loss and every gradient (parameters' and screen-space) are finite. */
-static int step_is_finite(const vw_trainer *t, float loss) {
+static int step_is_finite(vw_trainer *t, float loss) {
     if (!isfinite(loss)) return 0;
-    for (int k = 0; k < VW_G_COUNT; k++) {
-        if (k == VW_G_SH_REST && t->sh_rest_live < VW_SH_REST_COEFFS) continue;
-        if (!all_finite(t->grads.group[k], (size_t)t->grads.n * (size_t)vw_group_width[k])) return 0;
+    int tasks = (t->grads.n + FINITE_PER_TASK - 1) / FINITE_PER_TASK;
+    if (tasks > t->cap_finite) {
+        unsigned char *ok = realloc(t->finite_ok, (size_t)tasks);
+        if (!ok) { /* no room for the per-task flags: check on the caller alone */
+            finite_ctx c1 = {t, (unsigned char[1]){0}};
+            int all = 1;
+            for (int k = 0; k < tasks; k++) {
+                finite_task(&c1, k, 0);
+                all &= c1.ok[0];
+            }
+            return all;
+        }
+        t->finite_ok = ok;
+        t->cap_finite = tasks;
     }
-    if (t->sh_rest_live > 0 && t->sh_rest_live < VW_SH_REST_COEFFS) {
-        size_t w = (size_t)vw_group_width[VW_G_SH_REST], live = 3 * (size_t)t->sh_rest_live;
-        for (int i = 0; i < t->grads.n; i++)
-            if (!all_finite(t->grads.group[VW_G_SH_REST] + (size_t)i * w, live)) return 0;
-    }
-    return all_finite(t->d_mean2d, (size_t)t->params.n * 2);
+    finite_ctx c = {t, t->finite_ok};
+    vw_pool_run(t->pool, tasks, finite_task, &c);
+    int all = 1;
+    for (int k = 0; k < tasks; k++) all &= t->finite_ok[k];
+    return all;
 }
 
 vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
@@ -236,7 +280,8 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     vw_loss_backward(t->d_rgb, &t->loss_tape, t->pool);
     PHASE_END(VW_PHASE_LOSS);
     if ((s = grow_work(t, err)) != VW_OK) return s;
-    zero_grads(t);
+    if (!t->grads_clean) zero_grads(t);
+    t->grads_clean = 0;
     memset(t->d_mean2d, 0, (size_t)t->params.n * 2 * sizeof(float));
     vw_raster_backward(&t->grads, t->d_mean2d, t->d_rgb, NULL, t->tape, &t->params, t->pool);
     PHASE_END(VW_PHASE_BACKWARD);
@@ -252,6 +297,8 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
         t->n_skipped++;
         vw_warn("step %ld: non-finite loss or gradient (loss %g); update skipped, parameters and Adam moments kept",
                 t->step + 1, (double)(lv.loss + row.veggie_loss));
+        zero_grads(t); /* now, at the count the backward wrote, before densification changes it */
+        t->grads_clean = 1;
     }
     if (!t->last_skipped && t->step < t->opt.densify.stop_step) vw_densify_accumulate(&t->dens, t->d_mean2d, out.radii, cam->width, cam->height);
 
@@ -261,7 +308,10 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     double ta = vw_time_now();
     ph[VW_PHASE_DENSIFY] += ta - tp;
     tp = ta;
-    if (!t->last_skipped) vw_adam_step(&t->params, &t->adam, &t->grads, lr, t->sh_rest_live, t->pool);
+    if (!t->last_skipped) {
+        vw_adam_step_consume(&t->params, &t->adam, &t->grads, lr, t->sh_rest_live, t->pool);
+        t->grads_clean = 1;
+    }
     PHASE_END(VW_PHASE_ADAM);
     t->step++;
 

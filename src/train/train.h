@@ -139,12 +139,17 @@ typedef struct vw_trainer {
     int16_t *veggie;
     uint8_t *veggie_perm;
     int work_capacity;
+    unsigned char *finite_ok; /* [cap_finite] per-task results of the finite check */
+    int cap_finite;
     vw_raster_tape *tape;
     vw_loss_tape loss_tape;
     /* SH-rest coefficients (a prefix of the 15) that may have a non-zero gradient or Adam moment:
      * the most the active degree has reached (and whatever a checkpoint's moments hold). Beyond
      * it the gradients stay zero, so zeroing, the finite check and Adam skip them exactly. */
     int sh_rest_live;
+    /* 1 when the whole gradient block (every row of its capacity) is +0: a fresh block, or the
+     * last step's Adam consumed it (vw_adam_step_consume), so the next backward needs no zeroing */
+    int grads_clean;
     vw_metrics_row last; /* the latest step's figures */
     int last_skipped;    /* the latest step's update was skipped (non-finite loss or gradient) */
     long n_skipped;      /* skipped updates in this process (not saved) */
