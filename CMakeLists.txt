@@ -54,6 +54,9 @@ list(FILTER VW_CORE_SOURCES EXCLUDE REGEX "/src/cli/")
 add_library(vwcore STATIC ${VW_CORE_SOURCES})
 # Adam's update loop vectorises only without errno on sqrtf (the same bits: sqrt is exact-rounded).
 set_source_files_properties(src/train/adam.c PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The per-Gaussian kernels' per-lane square roots become vector instructions only without errno.
+set_source_files_properties(src/train/project_forward.c src/train/project_backward.c src/train/sh_forward.c
+  src/train/sh_backward.c PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_include_directories(vwcore PUBLIC src)
 target_link_libraries(vwcore PUBLIC PkgConfig::CJSON PkgConfig::STB PkgConfig::ASSIMP embree GIF::GIF Threads::Threads m)
 

@@ -141,37 +141,47 @@ static int reduce_one(float out[VW__P_COUNT], const vw_raster_tape *t, int i, in
     return any;
 }
 
-static void gaussian_backward_task(void *p, int task, int thread) {
-    const bwd_ctx *ctx = p;
+/* The Gaussians of a batch with their reduced slots, through the sigmoid, the SH and the
+ * projection: each a pure function of its own slots (gauss_simd.h). */
+static void backward_batch(const bwd_ctx *ctx, const vw__gbatch *b, const float (*r)[VW__P_COUNT]) {
     const vw_raster_tape *t = ctx->t;
     const vw_gaussians *g = ctx->g;
     vw_gaussians *d = ctx->d_g;
-    int i0 = task * GAUSS_CHUNK, i1 = i0 + GAUSS_CHUNK < t->n ? i0 + GAUSS_CHUNK : t->n;
-    for (int i = i0; i < i1; i++) {
-        /* The slots of a Gaussian lie scattered over the tiles' ranges: fetch a few Gaussians ahead. */
-        float r[VW__P_COUNT];
-        if (i + VW__PREFETCH_AHEAD < t->n) reduce_one(r, t, i + VW__PREFETCH_AHEAD, 1);
-        if (t->radii[i] == 0) continue;
-        if (!reduce_one(r, t, i, 0)) continue; /* hidden behind others everywhere: no gradient */
-        if (ctx->d2d) {
-            memcpy(ctx->d2d + (size_t)i * VW__P_COUNT, r, sizeof r);
-            continue;
-        }
+    for (int l = 0; l < b->n; l++) {
+        int i = b->ids[l];
         if (ctx->d_mean2d) {
-            ctx->d_mean2d[2 * i] += r[VW__P_MEAN2D_X];
-            ctx->d_mean2d[2 * i + 1] += r[VW__P_MEAN2D_Y];
+            ctx->d_mean2d[2 * i] += r[l][VW__P_MEAN2D_X];
+            ctx->d_mean2d[2 * i + 1] += r[l][VW__P_MEAN2D_Y];
         }
         float o = t->splat[i].opacity;
-        vw_opacity(d)[i] += r[VW__P_OPACITY] * o * (1.0f - o);
-        const float *m = vw_means(g) + 3 * i;
-        float *d_m = vw_means(d) + 3 * i;
-        float dir[3] = {m[0] - t->cam.center[0], m[1] - t->cam.center[1], m[2] - t->cam.center[2]};
-        size_t ro = (size_t)3 * VW_SH_REST_COEFFS * i;
-        vw__sh_color_backward(vw_sh_dc(d) + 3 * i, vw_sh_rest(d) + ro, d_m, r + VW__P_COLOR_R, t->clamped[i],
-                              t->settings.sh_degree, dir, vw_sh_rest(g) + ro);
-        vw__project_backward(d_m, vw_log_scales(d) + 3 * i, vw_quats(d) + 4 * i, r + VW__P_MEAN2D_X,
-                             r + VW__P_CONIC_A, m, vw_log_scales(g) + 3 * i, vw_quats(g) + 4 * i, &t->cam);
+        vw_opacity(d)[i] += r[l][VW__P_OPACITY] * o * (1.0f - o);
     }
+    vw__gparams gp = {vw_means(g), vw_log_scales(g), vw_quats(g), vw_sh_dc(g), vw_sh_rest(g)};
+    vw__ggrads dp = {vw_means(d), vw_log_scales(d), vw_quats(d), vw_sh_dc(d), vw_sh_rest(d)};
+    vw__sh_color_backward_batch(&dp, b, r[0] + VW__P_COLOR_R, VW__P_COUNT, t->clamped, t->settings.sh_degree,
+                                t->cam.center, &gp);
+    vw__project_backward_batch(&dp, b, r[0] + VW__P_MEAN2D_X, VW__P_COUNT, &gp, &t->cam);
+}
+
+static void gaussian_backward_task(void *p, int task, int thread) {
+    const bwd_ctx *ctx = p;
+    const vw_raster_tape *t = ctx->t;
+    int i0 = task * GAUSS_CHUNK, i1 = i0 + GAUSS_CHUNK < t->n ? i0 + GAUSS_CHUNK : t->n;
+    vw__gbatch b = {0, {0}};
+    float r[VW__GB][VW__P_COUNT];
+    for (int i = i0; i < i1; i++) {
+        /* The slots of a Gaussian lie scattered over the tiles' ranges: fetch a few Gaussians ahead. */
+        if (i + VW__PREFETCH_AHEAD < t->n) reduce_one(r[b.n], t, i + VW__PREFETCH_AHEAD, 1);
+        if (t->radii[i] == 0) continue;
+        if (!reduce_one(r[b.n], t, i, 0)) continue; /* hidden behind others everywhere: no gradient */
+        if (ctx->d2d) {
+            memcpy(ctx->d2d + (size_t)i * VW__P_COUNT, r[b.n], sizeof r[b.n]);
+            continue;
+        }
+        b.ids[b.n++] = i;
+        if (b.n == VW__GB) backward_batch(ctx, &b, (const float(*)[VW__P_COUNT])r), b.n = 0;
+    }
+    if (b.n) backward_batch(ctx, &b, (const float(*)[VW__P_COUNT])r);
 }
 
 static void run_backward(bwd_ctx *ctx, vw_pool *pool) {

@@ -126,39 +126,49 @@ typedef struct project_ctx {
     const vw_gaussians *g;
 } project_ctx;
 
+/* Projects Gaussians in batches of VW__GB (gauss_simd.h), then the colours of the visible ones of
+ * each batch, again as one batch. */
 static void project_task(void *p, int task, int thread) {
     project_ctx *ctx = p;
     vw_raster_tape *t = ctx->t;
     const vw_gaussians *g = ctx->g;
     int i0 = task * PROJECT_CHUNK, i1 = i0 + PROJECT_CHUNK < t->n ? i0 + PROJECT_CHUNK : t->n;
-    const float *means = vw_means(g), *ls = vw_log_scales(g), *qs = vw_quats(g), *op = vw_opacity(g);
-    const float *dc = vw_sh_dc(g), *rest = vw_sh_rest(g);
-    for (int i = i0; i < i1; i++) {
-        vw__proj pr;
-        int n_tiles = 0;
-        int *rect = t->rect + 4 * i;
-        if (vw__project(&pr, means + 3 * i, ls + 3 * i, qs + 4 * i, &t->cam))
-            n_tiles = vw__tile_rect(rect, pr.mean2d[0], pr.mean2d[1], pr.radius, t->tiles_x, t->tiles_y);
-        t->isect_start[i + 1] = n_tiles;
-        if (!n_tiles) {
-            t->radii[i] = 0;
-            rect[0] = rect[1] = rect[2] = rect[3] = 0;
-            continue;
+    const float *op = vw_opacity(g);
+    vw__gparams gp = {vw_means(g), vw_log_scales(g), vw_quats(g), vw_sh_dc(g), vw_sh_rest(g)};
+    for (int b0 = i0; b0 < i1; b0 += VW__GB) {
+        vw__gbatch all = {b0 + VW__GB < i1 ? VW__GB : i1 - b0, {0}}, vis = {0, {0}};
+        for (int l = 0; l < all.n; l++) all.ids[l] = b0 + l;
+        vw__proj pr[VW__GB];
+        vw__project_batch(pr, &all, &gp, &t->cam);
+        for (int l = 0; l < all.n; l++) {
+            int i = b0 + l, n_tiles = 0, *rect = t->rect + 4 * i;
+            if (pr[l].radius > 0)
+                n_tiles = vw__tile_rect(rect, pr[l].mean2d[0], pr[l].mean2d[1], pr[l].radius, t->tiles_x, t->tiles_y);
+            t->isect_start[i + 1] = n_tiles;
+            if (!n_tiles) {
+                t->radii[i] = 0;
+                rect[0] = rect[1] = rect[2] = rect[3] = 0;
+                continue;
+            }
+            vis.ids[vis.n++] = i;
+            t->radii[i] = pr[l].radius;
+            vw__splat *sp = t->splat + i;
+            sp->mx = pr[l].mean2d[0], sp->my = pr[l].mean2d[1];
+            sp->ca = pr[l].conic[0], sp->cb = pr[l].conic[1], sp->cc = pr[l].conic[2];
+            sp->depth = pr[l].depth;
+            sp->opacity = vw_sigmoidf(op[i]);
+            float ext[2];
+            vw__alpha_extent(ext, pr[l].cov2d, sp->opacity);
+            sp->ext_x = ext[0], sp->ext_y = ext[1];
+            sp->cutoff = vw__power_cutoff(sp->opacity);
         }
-        t->radii[i] = pr.radius;
-        vw__splat *sp = t->splat + i;
-        sp->mx = pr.mean2d[0], sp->my = pr.mean2d[1];
-        sp->ca = pr.conic[0], sp->cb = pr.conic[1], sp->cc = pr.conic[2];
-        sp->depth = pr.depth;
-        sp->opacity = vw_sigmoidf(op[i]);
-        float ext[2];
-        vw__alpha_extent(ext, pr.cov2d, sp->opacity);
-        sp->ext_x = ext[0], sp->ext_y = ext[1];
-        sp->cutoff = vw__power_cutoff(sp->opacity);
-        const float *m = means + 3 * i;
-        float dir[3] = {m[0] - t->cam.center[0], m[1] - t->cam.center[1], m[2] - t->cam.center[2]}, rgb[3];
-        vw__sh_color(rgb, t->clamped + i, t->settings.sh_degree, dir, dc + 3 * i, rest + 3 * VW_SH_REST_COEFFS * (size_t)i);
-        sp->r = rgb[0], sp->g = rgb[1], sp->b = rgb[2];
+        if (!vis.n) continue;
+        float rgb[VW__GB][3];
+        vw__sh_color_batch(rgb, t->clamped, &vis, t->settings.sh_degree, t->cam.center, &gp);
+        for (int l = 0; l < vis.n; l++) {
+            vw__splat *sp = t->splat + vis.ids[l];
+            sp->r = rgb[l][0], sp->g = rgb[l][1], sp->b = rgb[l][2];
+        }
     }
 }
 

@@ -58,6 +58,48 @@ typedef struct vw__proj {
     int radius;      /* pixels; 0 when culled */
 } vw__proj;
 
+/* ---- batches: the per-Gaussian kernels run on VW__GB Gaussians at once, one per vector lane
+ * (gauss_simd.h); the single-Gaussian functions below are batches of one, so the tests check the
+ * code that runs. A Gaussian's result does not depend on the others in its batch. ---- */
+#define VW__GB 8
+
+/* Lanes 0..n-1 are Gaussians ids[0..n-1] (distinct), 1 <= n <= VW__GB. */
+typedef struct vw__gbatch {
+    int n;
+    int ids[VW__GB];
+} vw__gbatch;
+
+/* What the kernels read, arrays indexed by Gaussian in the layout of vw_gaussians:
+ * means [][3], log_scales [][3], quats [][4], dc [][3], rest [][15][3]. */
+typedef struct vw__gparams {
+    const float *means, *log_scales, *quats, *dc, *rest;
+} vw__gparams;
+
+/* The same layout for the gradients the backwards accumulate into. */
+typedef struct vw__ggrads {
+    float *means, *log_scales, *quats, *dc, *rest;
+} vw__ggrads;
+
+/* vw__project of each lane: p[l] (l < b->n) for Gaussian ids[l] (project_forward.c). */
+void vw__project_batch(vw__proj *p, const vw__gbatch *b, const vw__gparams *g, const vw__cam *c);
+
+/* vw__project_backward of each lane (project_backward.c): lane l's dL/dmean2d (x, y) then
+ * dL/dconic (a, b, c) are the 5 floats at d_2d + l * d_stride; accumulates into d's means,
+ * log_scales and quats. */
+void vw__project_backward_batch(const vw__ggrads *d, const vw__gbatch *b, const float *d_2d, int d_stride,
+                                const vw__gparams *g, const vw__cam *c);
+
+/* vw__sh_color of each lane (sh_forward.c), the direction mean - center: rgb[l], and
+ * clamped[ids[l]] gets the clamp bits. */
+void vw__sh_color_batch(float (*rgb)[3], uint8_t *clamped, const vw__gbatch *b, int degree, const float center[3],
+                        const vw__gparams *g);
+
+/* vw__sh_color_backward of each lane (sh_backward.c): lane l's dL/drgb is d_rgb + l * d_stride,
+ * its clamp bits clamped[ids[l]]; accumulates into d's dc, rest (first (degree+1)^2 - 1
+ * coefficients) and means (the direction's gradient). */
+void vw__sh_color_backward_batch(const vw__ggrads *d, const vw__gbatch *b, const float *d_rgb, int d_stride,
+                                 const uint8_t *clamped, int degree, const float center[3], const vw__gparams *g);
+
 /* EWA projection of one Gaussian (project_forward.c). Returns 0 (radius 0) when culled: z below
  * the near plane, the mean outside the cull band, or a singular 2D covariance. The tile rect is
  * not looked at here. */
@@ -74,11 +116,6 @@ void vw__project_backward(float d_mean[3], float d_log_scale[3], float d_quat[4]
  * rest: [15][3] coefficient-major (only the first (degree+1)^2 - 1 are read). */
 void vw__sh_color(float rgb[3], uint8_t *clamped, int degree, const float dir[3], const float dc[3],
                   const float *rest);
-
-/* The real SH basis of 3DGS at the unit direction d: b[(degree+1)^2]; when grad is not NULL also
- * grad[k][3] = db_k/dd (d's components taken as free variables). */
-#define VW_SH_BASIS_MAX 16
-void vw__sh_basis(float *b, float (*grad)[3], int degree, const float d[3]);
 
 /* Backward of vw__sh_color (sh_backward.c): accumulates into d_dc [3], d_rest [15][3] (the first
  * (degree+1)^2 - 1 coefficients) and d_dir [3] (the unnormalised direction, so d_mean += d_dir). */

@@ -1,35 +1,62 @@
-/* sh_backward.c: backward of vw__sh_color: to the coefficients (per channel, zero for a channel the
- * forward clamped at 0) and to the unnormalised view direction (so to the mean). */
+/* sh_backward.c: backward of vw__sh_color, on batches (sh_forward.c): to the coefficients (per
+ * channel, zero for a channel the forward clamped at 0) and to the unnormalised view direction
+ * (so to the mean). */
 #include <math.h>
 
-#include "train/raster_internal.h"
+#include "train/sh_basis.h"
+
+VW__GAUSS_CLONES void vw__sh_color_backward_batch(const vw__ggrads *d, const vw__gbatch *b, const float *d_rgb,
+                                                  int d_stride, const uint8_t *clamped, int degree,
+                                                  const float center[3], const vw__gparams *g) {
+    int ids[VW__GB];
+    for (int l = 0; l < VW__GB; l++) ids[l] = b->ids[l < b->n ? l : 0];
+    vw__gf gr[3];
+    for (int l = 0; l < VW__GB; l++) {
+        int lane = l < b->n ? l : 0;
+        for (int ch = 0; ch < 3; ch++) gr[ch][l] = (clamped[ids[l]] >> ch) & 1u ? 0.0f : d_rgb[lane * d_stride + ch];
+    }
+    vw__gf d_dc[3];
+    if (degree == 0) { /* no direction term: the same as below with nb = 1 */
+        for (int ch = 0; ch < 3; ch++) d_dc[ch] = VW_SH_C0 * gr[ch];
+        vw__gf_scatter_add(d->dc, 3, 3, d_dc, ids, b->n);
+        return;
+    }
+    int nb = (degree + 1) * (degree + 1), n_rest = 3 * (nb - 1);
+    vw__gf m[3], dir[3], il, bs[VW__SH_BASIS_MAX], w[VW__SH_BASIS_MAX], rest[3 * VW_SH_REST_COEFFS],
+        d_rest[3 * VW_SH_REST_COEFFS];
+    vw__gf_gather(m, g->means, 3, 3, ids);
+    vw__sh_dirs(dir, &il, m, center);
+    vw__sh_basis_v(bs, degree, dir);
+    const float *rows[VW__GB];
+    float *d_rows[VW__GB];
+    for (int l = 0; l < VW__GB; l++) {
+        size_t o = (size_t)3 * VW_SH_REST_COEFFS * ids[l];
+        rows[l] = g->rest + o, d_rows[l] = d->rest + o;
+    }
+    vw__gf_gather_rows(rest, rows, n_rest);
+    for (int ch = 0; ch < 3; ch++) d_dc[ch] = bs[0] * gr[ch];
+    for (int k = 1; k < nb; k++) {
+        const vw__gf *c = rest + 3 * (k - 1);
+        for (int ch = 0; ch < 3; ch++) d_rest[3 * (k - 1) + ch] = bs[k] * gr[ch];
+        w[k] = c[0] * gr[0] + c[1] * gr[1] + c[2] * gr[2];
+    }
+    vw__gf dd[3];
+    vw__sh_basis_grad_dot(dd, w, degree, dir);
+    /* d = v / |v|: dL/dv = (dL/dd - d (d . dL/dd)) / |v|; nothing where no channel has a gradient
+     * (so that infinite coefficients there give no NaN) */
+    vw__gi any = (gr[0] != 0.0f) | (gr[1] != 0.0f) | (gr[2] != 0.0f);
+    vw__gf dot = dir[0] * dd[0] + dir[1] * dd[1] + dir[2] * dd[2], d_m[3];
+    for (int i = 0; i < 3; i++) d_m[i] = vw__gf_sel(any, (dd[i] - dir[i] * dot) * il, vw__gf_set1(0.0f));
+    vw__gf_scatter_add(d->dc, 3, 3, d_dc, ids, b->n);
+    vw__gf_scatter_add_rows(d_rows, b->n, d_rest, n_rest);
+    vw__gf_scatter_add(d->means, 3, 3, d_m, ids, b->n);
+}
 
 void vw__sh_color_backward(float d_dc[3], float *d_rest, float d_dir[3], const float d_rgb[3], uint8_t clamped,
                            int degree, const float dir[3], const float *rest) {
-    float g[3];
-    for (int ch = 0; ch < 3; ch++) g[ch] = (clamped >> ch) & 1u ? 0.0f : d_rgb[ch];
-    if (g[0] == 0.0f && g[1] == 0.0f && g[2] == 0.0f) return;
-    if (degree == 0) { /* no direction term: the same as below with nb = 1 */
-        for (int ch = 0; ch < 3; ch++) d_dc[ch] += VW_SH_C0 * g[ch];
-        return;
-    }
-    float len = sqrtf(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
-    float il = len > 0.0f ? 1.0f / len : 0.0f;
-    float d[3] = {dir[0] * il, dir[1] * il, dir[2] * il};
-    float b[VW_SH_BASIS_MAX], db[VW_SH_BASIS_MAX][3];
-    vw__sh_basis(b, db, degree, d);
-    int nb = (degree + 1) * (degree + 1);
-    for (int ch = 0; ch < 3; ch++) d_dc[ch] += b[0] * g[ch];
-    float dd[3] = {0, 0, 0};
-    for (int k = 1; k < nb; k++) {
-        const float *c = rest + 3 * (k - 1);
-        float *dc = d_rest + 3 * (k - 1);
-        for (int ch = 0; ch < 3; ch++) dc[ch] += b[k] * g[ch];
-        float w = c[0] * g[0] + c[1] * g[1] + c[2] * g[2];
-        dd[0] += w * db[k][0], dd[1] += w * db[k][1], dd[2] += w * db[k][2];
-    }
-    if (degree < 1) return;
-    /* d = v / |v|: dL/dv = (dL/dd - d (d . dL/dd)) / |v| */
-    float dot = d[0] * dd[0] + d[1] * dd[1] + d[2] * dd[2];
-    for (int i = 0; i < 3; i++) d_dir[i] += (dd[i] - d[i] * dot) * il;
+    static const float origin[3] = {0, 0, 0}; /* dir - 0 = dir exactly */
+    vw__gbatch b = {1, {0}};
+    vw__gparams g = {dir, NULL, NULL, NULL, rest};
+    vw__ggrads dg = {d_dir, NULL, NULL, d_dc, d_rest};
+    vw__sh_color_backward_batch(&dg, &b, d_rgb, 0, &clamped, degree, origin, &g);
 }
