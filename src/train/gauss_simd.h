@@ -118,7 +118,10 @@ static inline void vw__gf_gather_rows(vw__gf *v, const float *const rows[VW__GB]
         vw__gf r[8];
         for (int l = 0; l < VW__GB; l++) r[l] = vw__gf_load(rows[l] + o);
         vw__gf_transpose(r);
-        for (int j = off - o; j < 8; j++) v[o + j] = r[j];
+        /* all 8, also those an overlapping last block shares with the one before (the same
+         * values): a fixed count keeps GCC from turning the copy into a memcpy call */
+#pragma GCC unroll 8
+        for (int j = 0; j < 8; j++) v[o + j] = r[j];
     }
 }
 
@@ -135,15 +138,18 @@ static inline void vw__gf_scatter_add_rows(float *const rows[VW__GB], int n, con
 
 /* v[k][l] = base[stride * ids[l] + k] for k < width: a small strided gather, lane by lane. */
 static inline void vw__gf_gather(vw__gf *v, const float *base, int stride, int width, const int ids[VW__GB]) {
-    for (int k = 0; k < width; k++)
-        for (int l = 0; l < VW__GB; l++) v[k][l] = base[(size_t)stride * ids[l] + k];
+    const float *p[VW__GB];
+    for (int l = 0; l < VW__GB; l++) p[l] = base + (size_t)stride * ids[l];
+    for (int k = 0; k < width; k++) v[k] = (vw__gf){p[0][k], p[1][k], p[2][k], p[3][k], p[4][k], p[5][k], p[6][k], p[7][k]};
 }
 
 /* base[stride * ids[l] + k] += v[k][l] for lanes l < n. */
 static inline void vw__gf_scatter_add(float *base, int stride, int width, const vw__gf *v, const int ids[VW__GB],
                                       int n) {
-    for (int l = 0; l < n; l++)
-        for (int k = 0; k < width; k++) base[(size_t)stride * ids[l] + k] += v[k][l];
+    for (int l = 0; l < n; l++) {
+        float *p = base + (size_t)stride * ids[l];
+        for (int k = 0; k < width; k++) p[k] += v[k][l];
+    }
 }
 
 #endif

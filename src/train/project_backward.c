@@ -20,8 +20,8 @@ static inline void conic_backward(vw__gf d_cov[3], const vw__gf d_conic[3], vw__
     d_cov[2] = (-b * b * dA + a * b * dB - a * a * dC) * i2;
 }
 
-/* dL/dq of R(q / |q|) given G = dL/dR (row-major); qn = q / |q|, il = 1 / |q|. */
-static inline void quat_backward(vw__gf d_q[4], const vw__gf G[9], const vw__gf qn[4], vw__gf il) {
+/* dL/dq of R(q / |q|) given G = dL/dR (row-major); qn = q / |q|. */
+static inline void quat_backward(vw__gf d_q[4], const vw__gf G[9], const vw__gf qn[4], vw__gf qlen) {
     vw__gf w = qn[0], x = qn[1], y = qn[2], z = qn[3];
     vw__gf dn[4];
     dn[0] = 2.0f * (-z * G[1] + y * G[2] + z * G[3] - x * G[5] - y * G[6] + x * G[7]);
@@ -29,7 +29,7 @@ static inline void quat_backward(vw__gf d_q[4], const vw__gf G[9], const vw__gf 
     dn[2] = 2.0f * (-2.0f * y * G[0] + x * G[1] + w * G[2] + x * G[3] + z * G[5] - w * G[6] + z * G[7] - 2.0f * y * G[8]);
     dn[3] = 2.0f * (-2.0f * z * G[0] - w * G[1] + x * G[2] + w * G[3] - 2.0f * z * G[4] + y * G[5] + x * G[6] + y * G[7]);
     vw__gf dot = w * dn[0] + x * dn[1] + y * dn[2] + z * dn[3];
-    for (int i = 0; i < 4; i++) d_q[i] = (dn[i] - qn[i] * dot) * il;
+    for (int i = 0; i < 4; i++) d_q[i] = (dn[i] - qn[i] * dot) / qlen;
 }
 
 VW__GAUSS_CLONES void vw__project_backward_batch(const vw__ggrads *d, const vw__gbatch *b, const float *d_2d,
@@ -63,7 +63,7 @@ VW__GAUSS_CLONES void vw__project_backward_batch(const vw__ggrads *d, const vw__
         T1[k] = j11 * W[3 + k] + j12 * W[6 + k];
     }
     vw__gf qlen = vw__gf_sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    vw__gf qn[4] = {q[0] / qlen, q[1] / qlen, q[2] / qlen, q[3] / qlen}, iql = 1.0f / qlen;
+    vw__gf qn[4] = {q[0] / qlen, q[1] / qlen, q[2] / qlen, q[3] / qlen};
     vw__gf w = qn[0], x = qn[1], y = qn[2], z = qn[3];
     vw__gf R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z),     2 * (x * z + w * y),
                    2 * (x * y + w * z),     1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
@@ -97,7 +97,7 @@ VW__GAUSS_CLONES void vw__project_backward_batch(const vw__ggrads *d, const vw__
         }
     }
     vw__gf d_q[4];
-    quat_backward(d_q, G, qn, iql);
+    quat_backward(d_q, G, qn, qlen);
 
     /* T = J W -> J -> t. */
     vw__gf d_j00 = {0}, d_j02 = {0}, d_j11 = {0}, d_j12 = {0};

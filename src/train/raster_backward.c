@@ -124,20 +124,18 @@ VW__SIMD_CLONES static void composite_backward_task(void *p, int tile, int threa
 static int reduce_one(float out[VW__P_COUNT], const vw_raster_tape *t, int i, int prefetch_only) {
     for (int k = 0; k < VW__P_COUNT; k++) out[k] = 0.0f;
     const float *partial = t->work->partial;
-    const int *r = t->rect + 4 * i;
-    int e = t->isect_start[i], any = 0;
-    for (int ty = r[1]; ty < r[3]; ty++)
-        for (int tx = r[0]; tx < r[2]; tx++, e++) {
-            int tile = ty * t->tiles_x + tx, j = t->gauss_isect[e] - t->tile_start[tile];
-            if (j >= t->tile_last[tile]) continue;
-            const float *slot = partial + (size_t)(t->slot_start[tile] + j) * VW__P_COUNT;
-            if (prefetch_only) {
-                __builtin_prefetch(slot);
-                continue;
-            }
-            for (int k = 0; k < VW__P_COUNT; k++) out[k] += slot[k];
-            any = 1;
+    int any = 0;
+    for (int e = t->isect_start[i]; e < t->isect_start[i + 1]; e++) {
+        int s = t->gauss_isect[e]; /* the slot, see raster_tape.h */
+        if (s < 0) continue;
+        const float *slot = partial + (size_t)s * VW__P_COUNT;
+        if (prefetch_only) {
+            __builtin_prefetch(slot);
+            continue;
         }
+        for (int k = 0; k < VW__P_COUNT; k++) out[k] += slot[k];
+        any = 1;
+    }
     return any;
 }
 

@@ -119,6 +119,22 @@ static vw_status reserve_slots(vw_raster_tape *t, vw_error *err) {
     return VW_OK;
 }
 
+/* After reserve_slots: each intersection's position in tile_ids becomes its backward slot, or -1
+ * past its tile's last contributor (tasks of Gaussian ranges, disjoint writes). */
+static void slot_task(void *p, int task, int thread) {
+    vw_raster_tape *t = p;
+    int i0 = task * PROJECT_CHUNK, i1 = i0 + PROJECT_CHUNK < t->n ? i0 + PROJECT_CHUNK : t->n;
+    for (int i = i0; i < i1; i++) {
+        const int *r = t->rect + 4 * i;
+        int *e = t->gauss_isect + t->isect_start[i];
+        for (int ty = r[1]; ty < r[3]; ty++)
+            for (int tx = r[0]; tx < r[2]; tx++, e++) {
+                int tile = ty * t->tiles_x + tx, j = *e - t->tile_start[tile];
+                *e = j < t->tile_last[tile] ? t->slot_start[tile] + j : -1;
+            }
+    }
+}
+
 /* ---- 1. projection ---- */
 
 typedef struct project_ctx {
@@ -397,7 +413,10 @@ vw_status vw_raster_forward(vw_raster_out *out, vw_raster_tape *t, const vw_gaus
     vw_pool_run(pool, VW__BIN_CHUNKS, bin_task, &bc);
 
     vw_pool_run(pool, t->n_tiles, composite_task, t);
-    if (!s->no_backward && (st = reserve_slots(t, err)) != VW_OK) return st;
+    if (!s->no_backward) {
+        if ((st = reserve_slots(t, err)) != VW_OK) return st;
+        vw_pool_run(pool, (g->n + PROJECT_CHUNK - 1) / PROJECT_CHUNK, slot_task, t);
+    }
 
     out->width = t->width, out->height = t->height;
     out->rgb = t->rgb, out->alpha = t->alpha, out->depth = t->out_depth;

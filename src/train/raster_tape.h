@@ -5,7 +5,9 @@
  * cannot fail). Buffers grow when a forward needs more and are kept between calls.
  *
  * Intersections: each visible Gaussian g covers the tiles of its rect; its k-th tile (rect in row
- * order) is intersection gauss_isect[isect_start[g] + k], a position in tile_ids. Each tile's
+ * order) is intersection gauss_isect[isect_start[g] + k], a position in tile_ids (binning), then
+ * the backward's slot of that pair (see the slots below; rewritten once compositing has sized
+ * them, so that the backward's per-Gaussian sums read their slots without walking tiles). Each tile's
  * range [tile_start[t], tile_start[t+1]) of tile_ids lists its Gaussians front to back (a stable
  * depth sort, so ties keep index order, the same order as the reference). */
 #ifndef VW_RASTER_TAPE_H
@@ -89,7 +91,7 @@ struct vw_raster_tape {
     int *chunk_count; /* [VW__BIN_CHUNKS][n_tiles]: counts, then cursors */
     size_t cap_tiles;
     int *tile_ids;    /* [n_isect] Gaussian index */
-    int *gauss_isect; /* [n_isect] */
+    int *gauss_isect; /* [n_isect] position in tile_ids; after the forward (unless no_backward) the slot, -1 for none */
     size_t cap_isect;
 
     /* per pixel [height][width] */

@@ -11,10 +11,13 @@ VW__GAUSS_CLONES void vw__sh_color_backward_batch(const vw__ggrads *d, const vw_
     int ids[VW__GB];
     for (int l = 0; l < VW__GB; l++) ids[l] = b->ids[l < b->n ? l : 0];
     vw__gf gr[3];
+    vw__gi cl;
     for (int l = 0; l < VW__GB; l++) {
         int lane = l < b->n ? l : 0;
-        for (int ch = 0; ch < 3; ch++) gr[ch][l] = (clamped[ids[l]] >> ch) & 1u ? 0.0f : d_rgb[lane * d_stride + ch];
+        for (int ch = 0; ch < 3; ch++) gr[ch][l] = d_rgb[lane * d_stride + ch];
+        cl[l] = clamped[ids[l]];
     }
+    for (int ch = 0; ch < 3; ch++) gr[ch] = vw__gf_sel(((cl >> ch) & 1) != 0, vw__gf_set1(0.0f), gr[ch]);
     vw__gf d_dc[3];
     if (degree == 0) { /* no direction term: the same as below with nb = 1 */
         for (int ch = 0; ch < 3; ch++) d_dc[ch] = VW_SH_C0 * gr[ch];
