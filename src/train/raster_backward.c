@@ -122,9 +122,11 @@ VW__SIMD_CLONES static void composite_backward_task(void *p, int tile, int threa
 /* Sums Gaussian i's slots, in the order of its tiles (the rect in row order), skipping its list
  * entries past their tile's last contributor (they have no slot). Returns 0 when none counts. */
 static int reduce_one(float out[VW__P_COUNT], const vw_raster_tape *t, int i, int prefetch_only) {
-    for (int k = 0; k < VW__P_COUNT; k++) out[k] = 0.0f;
+    _Static_assert(VW__P_COUNT == VW__LANES + 1, "a slot is one vector and one float");
     const float *partial = t->work->partial;
     int any = 0;
+    vw__vf acc = vw__vf_set1(0.0f); /* slot floats 0..7, summed lane by lane: the same sums */
+    float last = 0.0f;
     for (int e = t->isect_start[i]; e < t->isect_start[i + 1]; e++) {
         int s = t->gauss_isect[e]; /* the slot, see raster_tape.h */
         if (s < 0) continue;
@@ -133,9 +135,13 @@ static int reduce_one(float out[VW__P_COUNT], const vw_raster_tape *t, int i, in
             __builtin_prefetch(slot);
             continue;
         }
-        for (int k = 0; k < VW__P_COUNT; k++) out[k] += slot[k];
+        vw__vf v;
+        memcpy(&v, slot, sizeof v);
+        acc += v, last += slot[VW__LANES];
         any = 1;
     }
+    memcpy(out, &acc, sizeof acc);
+    out[VW__LANES] = last;
     return any;
 }
 

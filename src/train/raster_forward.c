@@ -196,20 +196,28 @@ static uint32_t float_key(float z) {
     return u; /* z >= VW_NEAR_PLANE > 0: the bits order like the values */
 }
 
-/* Stable LSD radix sort of t->order (n_visible ids) by depth, 8 bits a pass. */
+/* Stable LSD radix sort of t->order (n_visible ids) by depth, 8 bits a pass; the four digits'
+ * histograms come from one read of the keys, and a digit that is the same for all keys is no
+ * pass at all. */
 static void sort_by_depth(vw_raster_tape *t) {
     int n = t->n_visible;
     int *ids = t->order, *ids_tmp = t->order_tmp;
     uint32_t *k = t->keys, *k_tmp = t->keys_tmp;
     if (n == 0) return;
-    for (int i = 0; i < n; i++) k[i] = float_key(t->splat[ids[i]].depth);
-    for (int shift = 0; shift < 32; shift += 8) {
-        int count[257] = {0};
-        for (int i = 0; i < n; i++) count[((k[i] >> shift) & 255u) + 1]++;
-        if (count[((k[0] >> shift) & 255u) + 1] == n) continue; /* one bucket: nothing moves */
-        for (int b = 0; b < 256; b++) count[b + 1] += count[b];
+    int count[4][257];
+    memset(count, 0, sizeof count);
+    for (int i = 0; i < n; i++) {
+        uint32_t key = float_key(t->splat[ids[i]].depth);
+        k[i] = key;
+        count[0][(key & 255u) + 1]++, count[1][((key >> 8) & 255u) + 1]++;
+        count[2][((key >> 16) & 255u) + 1]++, count[3][(key >> 24) + 1]++;
+    }
+    for (int d = 0; d < 4; d++) {
+        int shift = 8 * d, *c = count[d];
+        if (c[((k[0] >> shift) & 255u) + 1] == n) continue; /* one bucket: nothing moves */
+        for (int b = 0; b < 256; b++) c[b + 1] += c[b];
         for (int i = 0; i < n; i++) {
-            int dst = count[(k[i] >> shift) & 255u]++;
+            int dst = c[(k[i] >> shift) & 255u]++;
             k_tmp[dst] = k[i];
             ids_tmp[dst] = ids[i];
         }
