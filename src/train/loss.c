@@ -12,7 +12,7 @@
  */
 #include "train/loss.h"
 
-#include "train/raster_simd.h" /* VW__SIMD_CLONES: the AVX2 clones of the row passes */
+#include "train/raster_simd.h" /* VW__SIMD_CLONES: the condition under which clones are built */
 
 #include <math.h>
 #include <stdlib.h>
@@ -23,6 +23,18 @@
 #define N_STATS 15 /* 5 statistics x 3 channels */
 #define N_DMAP 9   /* 3 derivative maps x 3 channels */
 #define PSNR_EXACT 99.0f
+
+/* The row passes get an AVX-512 clone (x86-64-v4: AVX-512 F/BW/CD/DQ/VL, with FMA) and an AVX2
+ * clone beside the default SSE4.2 build, chosen at run time. CMakeLists.txt builds this file with
+ * -ffp-contract=fast, so the x86-64-v4 clone fuses each blur tap's multiply and add (one rounding
+ * instead of two); the AVX2 and default clones have no FMA, so their bits stay equal to each
+ * other. Every clone sums the taps in the same order, so one machine always gives one result. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
+    !defined(__SANITIZE_THREAD__)
+#define LOSS_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+#else
+#define LOSS_CLONES
+#endif
 
 void vw_ssim_window(float w[VW_SSIM_WINDOW]) {
     double g[VW_SSIM_WINDOW], sum = 0;
@@ -125,7 +137,7 @@ static inline void blur_row_v(float *restrict out, const float *restrict plane, 
 static float *task_scratch(const vw_loss_tape *t, int task) { return t->scratch + (size_t)task * scratch_floats(t->width); }
 
 /* Horizontal pass of x, y, x^2, y^2, xy per channel into the planes stats[ch * 5 + q]. */
-VW__SIMD_CLONES static void stats_h_task(void *p, int task, int thread) {
+LOSS_CLONES static void stats_h_task(void *p, int task, int thread) {
     const pass_ctx *ctx = p;
     const vw_loss_tape *t = ctx->tape;
     int w = t->width, h = t->height, pw = w + 2 * HALF, r0, r1;
@@ -137,6 +149,9 @@ VW__SIMD_CLONES static void stats_h_task(void *p, int task, int thread) {
         const float *xr = t->x + (size_t)r * w * 3, *yr = t->y + (size_t)r * w * 3;
         for (int ch = 0; ch < 3; ch++) {
             float *px = pad + (size_t)(ch * 5) * pw + HALF;
+            /* the 5 rows lie apart and apart from the images: without ivdep the alias checks
+             * kept this loop scalar */
+#pragma GCC ivdep
             for (int c = 0; c < w; c++) {
                 float a = xr[3 * c + ch], b = yr[3 * c + ch];
                 px[c] = a;
@@ -154,7 +169,7 @@ VW__SIMD_CLONES static void stats_h_task(void *p, int task, int thread) {
 /* Vertical pass of the statistics, then the SSIM map, its derivative maps and the L1/MSE sums;
  * each derivative row goes straight into its horizontal pass (the backward's first blur), so the
  * maps themselves are never stored. */
-VW__SIMD_CLONES static void ssim_v_task(void *p, int task, int thread) {
+LOSS_CLONES static void ssim_v_task(void *p, int task, int thread) {
     const pass_ctx *ctx = p;
     const vw_loss_tape *t = ctx->tape;
     int w = t->width, h = t->height, pw = w + 2 * HALF, r0, r1;
@@ -173,17 +188,21 @@ VW__SIMD_CLONES static void ssim_v_task(void *p, int task, int thread) {
             const float *mxr = acc + (size_t)(ch * 5) * w, *myr = mxr + w, *exx = myr + w, *eyy = exx + w, *exy = eyy + w;
             float *restrict dmu = pad + (size_t)(ch * 3) * pw + HALF, *restrict dxx = dmu + pw, *restrict dxy = dxx + pw;
             float *restrict srow = s_row;
+            /* 5 rows read, 4 written, all apart: more alias checks than GCC versions a loop for,
+             * so without ivdep this loop stayed scalar (40 instructions a pixel and channel) */
+#pragma GCC ivdep
             for (int c = 0; c < w; c++) {
                 float mx = mxr[c], my = myr[c];
                 float sxx = exx[c] - mx * mx, syy = eyy[c] - my * my, sxy = exy[c] - mx * my;
                 float a1 = 2 * mx * my + VW_SSIM_C1, a2 = 2 * sxy + VW_SSIM_C2;
                 float b1 = mx * mx + my * my + VW_SSIM_C1, b2 = sxx + syy + VW_SSIM_C2;
-                float inv_b1 = 1.0f / b1, inv_b2 = 1.0f / b2;
-                float sv = a1 * a2 * inv_b1 * inv_b2;
+                float inv_b12 = 1.0f / (b1 * b2); /* one division: b1 >= C1, b2 >= C2, so no underflow */
+                float inv_b1 = b2 * inv_b12, inv_b2 = b1 * inv_b12;
+                float sv = a1 * a2 * inv_b12;
                 srow[c] = sv;
-                dmu[c] = inv_n * (2 * my * (a2 - a1) * inv_b1 * inv_b2 - 2 * mx * sv * inv_b1 + 2 * mx * sv * inv_b2);
+                dmu[c] = inv_n * (2 * my * (a2 - a1) * inv_b12 - 2 * mx * sv * inv_b1 + 2 * mx * sv * inv_b2);
                 dxx[c] = inv_n * (-sv * inv_b2);
-                dxy[c] = inv_n * (2 * a1 * inv_b1 * inv_b2);
+                dxy[c] = inv_n * (2 * a1 * inv_b12);
             }
             float row_s = 0; /* summed apart, in column order: the loop above vectorises */
             for (int c = 0; c < w; c++) row_s += srow[c];
@@ -237,7 +256,7 @@ vw_status vw_loss_forward(vw_loss_value *out, vw_loss_tape *tape, const float *x
 }
 
 /* Vertical pass of the derivative planes, combined with x, y and the L1 term into d_x. */
-VW__SIMD_CLONES static void grad_v_task(void *p, int task, int thread) {
+LOSS_CLONES static void grad_v_task(void *p, int task, int thread) {
     const pass_ctx *ctx = p;
     const vw_loss_tape *t = ctx->tape;
     int w = t->width, h = t->height, r0, r1;
