@@ -9,18 +9,22 @@
  *   dS/de_xx = -S / B2
  *   dS/dmu_x = 2 mu_y (A2 - A1) / (B1 B2) - 2 mu_x S / B1 + 2 mu_x S / B2
  * and dSSIM/dx_q = G*(dS/dmu_x)_q + 2 x_q G*(dS/de_xx)_q + y_q G*(dS/de_xy)_q, all divided by N.
+ * e_xx and e_yy enter only through their sum (B2 = e_xx + e_yy - mu_x^2 - mu_y^2 + C2), so the
+ * forward blurs x^2 + y^2 as one statistic.
  */
 #include "train/loss.h"
 
 #include "train/raster_simd.h" /* VW__SIMD_CLONES: the condition under which clones are built */
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define ROWS_PER_TASK 8 /* rows of one pool task: small enough to balance two threads at 64 px */
 #define HALF (VW_SSIM_WINDOW / 2)
-#define N_STATS 15 /* 5 statistics x 3 channels */
+#define N_Q 4      /* statistics per channel: x, y, x^2 + y^2, xy */
+#define N_STATS 12 /* N_Q x 3 channels */
 #define N_DMAP 9   /* 3 derivative maps x 3 channels */
 #define PSNR_EXACT 99.0f
 
@@ -134,9 +138,57 @@ static inline void blur_row_v(float *restrict out, const float *restrict plane, 
     }
 }
 
+#define SUM_LANES 8 /* partial sums of a row, one per lane, added in lane order at the end */
+
+/* Sum of x[0..n): SUM_LANES running sums (lane j takes x[j], x[j + 8], ...), then the lanes in
+ * order: the same bits in every clone (the lane loop is one vector add), unlike a running sum in
+ * column order, which GCC may not vectorise (it keeps the order of the additions). */
+static inline float sum_lanes(const float *restrict x, int n) {
+    float acc[SUM_LANES] = {0};
+    int c = 0;
+    for (; c + SUM_LANES <= n; c += SUM_LANES)
+        for (int j = 0; j < SUM_LANES; j++) acc[j] += x[c + j];
+    for (int j = 0; c < n; c++, j++) acc[j] += x[c];
+    float s = 0;
+    for (int j = 0; j < SUM_LANES; j++) s += acc[j];
+    return s;
+}
+
+/* The same for |x - y| and (x - y)^2 over n floats, in GCC vector extensions (the loop over
+ * lanes with two sums did not vectorise). */
+typedef float lanes_f __attribute__((vector_size(4 * SUM_LANES)));
+typedef int32_t lanes_i __attribute__((vector_size(4 * SUM_LANES)));
+
+static inline void abs_sq_lanes(float *l1, float *se, const float *restrict x, const float *restrict y, int n) {
+    lanes_f a = {0}, q = {0};
+    int c = 0;
+    for (; c + SUM_LANES <= n; c += SUM_LANES) {
+        lanes_f xv, yv;
+        memcpy(&xv, x + c, sizeof xv);
+        memcpy(&yv, y + c, sizeof yv);
+        lanes_f d = xv - yv;
+        a += (lanes_f)((lanes_i)d & 0x7fffffff); /* |d| */
+        q += d * d;
+    }
+    for (int j = 0; c < n; c++, j++) {
+        float d = x[c] - y[c];
+        a[j] += fabsf(d);
+        q[j] += d * d;
+    }
+    float sa = 0, sq = 0;
+    for (int j = 0; j < SUM_LANES; j++) {
+        sa += a[j];
+        sq += q[j];
+    }
+    *l1 = sa;
+    *se = sq;
+}
+
 static float *task_scratch(const vw_loss_tape *t, int task) { return t->scratch + (size_t)task * scratch_floats(t->width); }
 
-/* Horizontal pass of x, y, x^2, y^2, xy per channel into the planes stats[ch * 5 + q]. */
+/* Horizontal pass of x, y, x^2 + y^2, xy per channel into the planes stats[ch * N_Q + q]. SSIM
+ * needs E[x^2] and E[y^2] only in their sum (B2 = s_xx + s_yy + C2), and the blur is linear, so
+ * one plane of x^2 + y^2 replaces two: 12 blurred planes, not 15. */
 LOSS_CLONES static void stats_h_task(void *p, int task, int thread) {
     const pass_ctx *ctx = p;
     const vw_loss_tape *t = ctx->tape;
@@ -147,20 +199,18 @@ LOSS_CLONES static void stats_h_task(void *p, int task, int thread) {
         for (int k = 0; k < HALF; k++) pad[(size_t)q * pw + k] = pad[(size_t)q * pw + HALF + w + k] = 0;
     for (int r = r0; r < r1; r++) {
         const float *xr = t->x + (size_t)r * w * 3, *yr = t->y + (size_t)r * w * 3;
-        for (int ch = 0; ch < 3; ch++) {
-            float *px = pad + (size_t)(ch * 5) * pw + HALF;
-            /* the 5 rows lie apart and apart from the images: without ivdep the alias checks
-             * kept this loop scalar */
+        /* the rows lie apart and apart from the images: without ivdep the alias checks kept this
+         * loop scalar; the three channels of a pixel in one iteration load whole groups of 3 */
 #pragma GCC ivdep
-            for (int c = 0; c < w; c++) {
+        for (int c = 0; c < w; c++)
+            for (int ch = 0; ch < 3; ch++) {
+                float *px = pad + (size_t)(ch * N_Q) * pw + HALF;
                 float a = xr[3 * c + ch], b = yr[3 * c + ch];
                 px[c] = a;
                 px[pw + c] = b;
-                px[2 * pw + c] = a * a;
-                px[3 * pw + c] = b * b;
-                px[4 * pw + c] = a * b;
+                px[2 * pw + c] = a * a + b * b;
+                px[3 * pw + c] = a * b;
             }
-        }
         for (int q = 0; q < N_STATS; q++)
             blur_row_h(t->stats + (size_t)q * w * h + (size_t)r * w, pad + (size_t)q * pw, ctx->g, w);
     }
@@ -185,17 +235,17 @@ LOSS_CLONES static void ssim_v_task(void *p, int task, int thread) {
     for (int r = r0; r < r1; r++) {
         for (int q = 0; q < N_STATS; q++) blur_row_v(acc + (size_t)q * w, t->stats + q * plane, ctx->g, r, w, h);
         for (int ch = 0; ch < 3; ch++) {
-            const float *mxr = acc + (size_t)(ch * 5) * w, *myr = mxr + w, *exx = myr + w, *eyy = exx + w, *exy = eyy + w;
+            const float *mxr = acc + (size_t)(ch * N_Q) * w, *myr = mxr + w, *esq = myr + w, *exy = esq + w;
             float *restrict dmu = pad + (size_t)(ch * 3) * pw + HALF, *restrict dxx = dmu + pw, *restrict dxy = dxx + pw;
             float *restrict srow = s_row;
-            /* 5 rows read, 4 written, all apart: more alias checks than GCC versions a loop for,
+            /* 4 rows read, 4 written, all apart: more alias checks than GCC versions a loop for,
              * so without ivdep this loop stayed scalar (40 instructions a pixel and channel) */
 #pragma GCC ivdep
             for (int c = 0; c < w; c++) {
                 float mx = mxr[c], my = myr[c];
-                float sxx = exx[c] - mx * mx, syy = eyy[c] - my * my, sxy = exy[c] - mx * my;
+                float sxy = exy[c] - mx * my;
                 float a1 = 2 * mx * my + VW_SSIM_C1, a2 = 2 * sxy + VW_SSIM_C2;
-                float b1 = mx * mx + my * my + VW_SSIM_C1, b2 = sxx + syy + VW_SSIM_C2;
+                float b1 = mx * mx + my * my + VW_SSIM_C1, b2 = esq[c] - mx * mx - my * my + VW_SSIM_C2;
                 float inv_b12 = 1.0f / (b1 * b2); /* one division: b1 >= C1, b2 >= C2, so no underflow */
                 float inv_b1 = b2 * inv_b12, inv_b2 = b1 * inv_b12;
                 float sv = a1 * a2 * inv_b12;
@@ -204,19 +254,13 @@ LOSS_CLONES static void ssim_v_task(void *p, int task, int thread) {
                 dxx[c] = inv_n * (-sv * inv_b2);
                 dxy[c] = inv_n * (2 * a1 * inv_b12);
             }
-            float row_s = 0; /* summed apart, in column order: the loop above vectorises */
-            for (int c = 0; c < w; c++) row_s += srow[c];
-            s_sum += row_s;
+            s_sum += sum_lanes(srow, w); /* summed apart: the loop above vectorises */
         }
         for (int q = 0; q < N_DMAP; q++)
             blur_row_h(t->dmap_h + q * plane + (size_t)r * w, pad + (size_t)q * pw, ctx->g, w);
         const float *xr = t->x + (size_t)r * w * 3, *yr = t->y + (size_t)r * w * 3;
-        float row_l1 = 0, row_se = 0;
-        for (int i = 0; i < 3 * w; i++) {
-            float d = xr[i] - yr[i];
-            row_l1 += fabsf(d);
-            row_se += d * d;
-        }
+        float row_l1, row_se;
+        abs_sq_lanes(&row_l1, &row_se, xr, yr, 3 * w);
         l1_sum += row_l1;
         se_sum += row_se;
     }
@@ -269,15 +313,17 @@ LOSS_CLONES static void grad_v_task(void *p, int task, int thread) {
         for (int q = 0; q < N_DMAP; q++) blur_row_v(acc + (size_t)q * w, t->dmap_h + q * plane, ctx->g, r, w, h);
         const float *xr = t->x + (size_t)r * w * 3, *yr = t->y + (size_t)r * w * 3;
         float *dr = ctx->d_x + (size_t)r * w * 3;
-        for (int ch = 0; ch < 3; ch++) {
-            const float *bmu = acc + (size_t)(ch * 3) * w, *bxx = bmu + w, *bxy = bxx + w;
-            for (int c = 0; c < w; c++) {
+        /* the three channels of a pixel in one iteration: whole groups of 3 loads and stores,
+         * which vectorise with shuffles (a channel at a time, the stride-3 stores did not) */
+#pragma GCC ivdep /* d_x, the images and the rows lie apart */
+        for (int c = 0; c < w; c++)
+            for (int ch = 0; ch < 3; ch++) {
+                const float *bmu = acc + (size_t)(ch * 3) * w, *bxx = bmu + w, *bxy = bxx + w;
                 float xv = xr[3 * c + ch], yv = yr[3 * c + ch], d = xv - yv;
-                float sign = d > 0 ? 1.0f : (d < 0 ? -1.0f : 0.0f);
+                float sign = (float)((d > 0) - (d < 0));
                 float d_ssim = bmu[c] + 2 * xv * bxx[c] + yv * bxy[c];
                 dr[3 * c + ch] = l1_scale * sign - lam * d_ssim;
             }
-        }
     }
 }
 

@@ -46,9 +46,9 @@ typedef struct vw_loss_tape {
     int width, height;
     float lambda;
     const float *x, *y; /* the inputs of the last forward (not owned) */
-    float *stats;       /* [15][h][w] horizontal pass of x, y, x^2, y^2, xy, plane ch * 5 + q */
+    float *stats;       /* [12][h][w] horizontal pass of x, y, x^2 + y^2, xy, plane ch * 4 + q */
     float *dmap_h;      /* [9][h][w] horizontal pass of dS/dmu_x, dS/dE[x^2], dS/dE[xy] (/ N), plane ch * 3 + q */
-    float *scratch;     /* per task: 15 zero-padded rows and 15 row accumulators */
+    float *scratch;     /* per task: 12 zero-padded rows and 12 row accumulators */
     double *partial;    /* [n_tasks][4] per-task sums of ssim, l1, squared error */
     size_t capacity_px, capacity_scratch;
     int capacity_tasks;

@@ -22,9 +22,9 @@
 #define ISECT_BYTES (2 * 4.0 + VW__P_COUNT * FLOAT_BYTES)      /* tile_ids, gauss_isect, partial */
 #define DENSIFY_BYTES (4.0 + 4 + 4 + 1 + 4 * 2)               /* accumulators; what/index during refinement */
 #define TRAIN_WORK_BYTES (2 * 4.0 + 2 + 1)                     /* d_mean2d, veggie id, permutation */
-/* Per pixel: tape rgb+alpha+depth+T+n_contrib (7 floats), loss statistics (15) and the blurred
+/* Per pixel: tape rgb+alpha+depth+T+n_contrib (7 floats), loss statistics (12) and the blurred
  * derivative maps (9), the image gradient (3), the evaluation's render and its PNG (4). */
-#define PIXEL_BYTES ((7.0 + 15 + 9 + 3 + 4) * FLOAT_BYTES)
+#define PIXEL_BYTES ((7.0 + 12 + 9 + 3 + 4) * FLOAT_BYTES)
 /* The program, Embree, assimp, the built-in catalog, thread stacks: `veggie train --resume` of a
  * finished 64 px run (no step taken) peaked at 15 MiB resident; 32 MiB leaves room. */
 #define BASE_BYTES (32.0 * 1024 * 1024)
