@@ -5,7 +5,7 @@
 
 #include "train/raster_simd.h" /* VW__SIMD_CLONES: the update's AVX2 clone (no FMA: the same bits) */
 
-#define GAUSSIANS_PER_TASK 4096 /* enough work per task to hide the pool's wake-up */
+#define GAUSSIANS_PER_TASK 2048 /* the fox's 28k make 14 tasks, so two threads end within a small task of each other; each still streams ~1.9 MB */
 
 vw_status vw_adam_init(vw_adam *a, int n, int capacity, float beta1, float beta2, float eps, vw_error *err) {
     a->t = 0;

@@ -193,7 +193,7 @@ static void zero_grads(vw_trainer *t) {
     }
 }
 
-#define FINITE_PER_TASK 4096 /* Gaussians per task of the finite check */
+#define FINITE_PER_TASK 2048 /* Gaussians per task of the finite check (as Adam's) */
 #define FLOAT_EXP_ALL_ONES 0x7f800000u /* IEEE 754 binary32: an exponent of all ones is inf or NaN */
 
 /* 1 when every float of x[0..n) is finite: |x| as an integer is below the all-ones exponent
