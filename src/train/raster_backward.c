@@ -9,8 +9,9 @@
  *    then through alpha = opacity exp(power) (no gradient where the 0.99 cap holds) to the
  *    opacity, the conic and the 2D mean. The tile writes one slot per (tile, Gaussian) pair of the
  *    work buffer: no two tasks touch the same float.
- * 2. Per Gaussian (tasks of index ranges): sum its slots in tile order, then the sigmoid, the SH
- *    (sh_backward.c) and the projection (project_backward.c).
+ * 2. Per Gaussian (tasks of index ranges): sum its slots in tile order (each intersection's slot
+ *    resolved by the forward), then the sigmoid, the SH (sh_backward.c) and the projection
+ *    (project_backward.c), 8 Gaussians with gradients a vector (gauss_simd.h).
  * So the gradients are the same bits for any thread count and any scheduling. */
 #include <assert.h>
 #include <string.h>

@@ -2,7 +2,8 @@
  *
  * Stages, each a pass over the vw_pool with tasks that write disjoint outputs (so the result does
  * not depend on the thread count or the scheduling):
- *   1. project: per Gaussian, EWA projection, tile rect, opacity, SH colour (tasks of index ranges);
+ *   1. project: per Gaussian, EWA projection, tile rect, opacity, SH colour (tasks of index ranges,
+ *      8 Gaussians a vector: gauss_simd.h);
  *   2. sort: the visible Gaussians by depth, a stable LSD radix sort of the float bits (serial);
  *   3. bin: the depth order cut into VW__BIN_CHUNKS chunks; each counts its tiles, one serial pass
  *      turns counts into cursors, each fills its own slots: a stable counting sort by tile, so each
