@@ -114,9 +114,50 @@ static void test_infinite_loss_is_skipped(void) {
     fixture_free(&f);
 }
 
+/* Every float of the gradient block (its whole capacity) is +0 between steps: Adam consumes it
+ * (vw_adam_step_consume), a skipped step zeroes it, and refinement (which changes the count) never
+ * exposes a stale row, so the next backward may accumulate into it without a memset. */
+static int block_is_zero(const vw_gaussians *g) {
+    for (int k = 0; k < VW_G_COUNT; k++)
+        for (size_t i = 0; i < (size_t)g->capacity * (size_t)vw_group_width[k]; i++)
+            if (g->group[k][i] != 0 || signbit(g->group[k][i])) return 0;
+    return 1;
+}
+
+static void test_gradient_block_is_zero_between_steps(void) {
+    fixture f;
+    VW_REQUIRE(fixture_make(&f, 60, 6, 32, 7) == 0);
+    vw_gaussians init;
+    VW_REQUIRE(fixture_init(&init, &f, 60, 0.05f, 8) == 0);
+    vw_pool *pool = vw_pool_new(2);
+    vw_error err;
+    vw_train_options o = {.iterations = 40, .seed = 3, .checkpoint_every = -1, .inject_nan_at = 12};
+    o.densify.start_step = 4;
+    o.densify.stop_step = 30;
+    o.densify.refine_every = 5;
+    o.densify.grad_threshold = 1e-7f; /* refine a lot: the count moves */
+    vw_trainer t;
+    VW_REQUIRE_OK(vw_trainer_init(&t, &o, &f.data, &init, pool, &err), &err);
+    int zero = 1, counts_moved = 0, n0 = t.params.n;
+    g_warnings = 0;
+    for (int i = 0; i < 40; i++) {
+        VW_REQUIRE_OK(vw_trainer_step(&t, &err), &err);
+        zero &= block_is_zero(&t.grads) && t.grads_clean;
+        counts_moved |= t.params.n != n0;
+    }
+    VW_CHECK(zero);
+    VW_CHECK(counts_moved);
+    VW_CHECK_INT(t.n_skipped, 1);
+    vw_trainer_free(&t);
+    vw_gaussians_free(&init);
+    vw_pool_free(pool);
+    fixture_free(&f);
+}
+
 int main(void) {
     vw_log_set(count_warning, NULL);
     VW_RUN(test_poisoned_gradient_is_skipped);
     VW_RUN(test_infinite_loss_is_skipped);
+    VW_RUN(test_gradient_block_is_zero_between_steps);
     return vw_test_finish();
 }
