@@ -28,14 +28,16 @@
 #define N_DMAP 9   /* 3 derivative maps x 3 channels */
 #define PSNR_EXACT 99.0f
 
-/* The row passes get an AVX-512 clone (x86-64-v4: AVX-512 F/BW/CD/DQ/VL, with FMA) and an AVX2
- * clone beside the default SSE4.2 build, chosen at run time. CMakeLists.txt builds this file with
- * -ffp-contract=fast, so the x86-64-v4 clone fuses each blur tap's multiply and add (one rounding
- * instead of two); the AVX2 and default clones have no FMA, so their bits stay equal to each
- * other. Every clone sums the taps in the same order, so one machine always gives one result. */
+/* The row passes get an x86-64-v3 clone (AVX2 with FMA) and an AVX2 clone beside the default
+ * SSE4.2 build, chosen at run time. CMakeLists.txt builds this file with -ffp-contract=fast, so
+ * the x86-64-v3 clone fuses each blur tap's multiply and add (one rounding instead of two); the
+ * AVX2 and default clones have no FMA, so their bits stay equal to each other. Every clone sums
+ * the taps in the same order, so one machine always gives one result. Measured on the Zen 4 here
+ * (bench_loss, 1 thread, back to back): the FMA clone 5-12% under the AVX2 one; an x86-64-v4
+ * (AVX-512) clone was no faster than AVX2 (512-bit operations run as two halves on Zen 4). */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
     !defined(__SANITIZE_THREAD__)
-#define LOSS_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+#define LOSS_CLONES __attribute__((target_clones("arch=x86-64-v3", "avx2", "default")))
 #else
 #define LOSS_CLONES
 #endif
