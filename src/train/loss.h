@@ -13,8 +13,10 @@
  * The forward computes, per pixel and channel, dS/dmu_x, dS/dE[x^2] and dS/dE[xy] and keeps their
  * horizontal blur in the tape (the window is symmetric, so the adjoint of the blur is the same
  * blur); the backward adds the vertical blur and combines them with x and y. The blurs sum their
- * 11 taps in a fixed order per pixel, so the SSE and AVX2 builds of the passes give the same bits. Per-task partial sums are added in task order,
- * so the result does not depend on thread timing.
+ * 11 taps in a fixed order per pixel, so the SSE and AVX2 builds of the passes give the same bits;
+ * the x86-64-v3 build (AVX2 with FMA, picked at run time where the CPU has it) rounds each fused
+ * multiply-add once, so its bits differ from theirs, but one machine always runs the same build.
+ * Per-task partial sums are added in task order, so the result does not depend on thread timing.
  *
  * Oracle (vw_ssim_reference): the direct 2D window in double precision, for the tests.
  *
