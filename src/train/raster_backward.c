@@ -16,6 +16,9 @@
 #include <assert.h>
 #include <string.h>
 
+/* The compositing clones fuse a * b + c where they have FMA (raster_simd.h). */
+#pragma GCC optimize("fp-contract=fast")
+
 #include "train/raster_simd.h"
 #include "train/raster_tape.h"
 
@@ -33,12 +36,36 @@ typedef struct bwd_ctx {
     float *d2d; /* [n][VW__P_COUNT] for vw__raster_backward_2d, else NULL */
 } bwd_ctx;
 
-enum { ACC_MX, ACC_MY, ACC_A, ACC_B, ACC_C, ACC_OP, ACC_R, ACC_G, ACC_B_, ACC_COUNT };
+/* A Gaussian's gradients in one tile. The geometric ones come from three row sums: with
+ * d_power per pixel, D = sum over rows of d_power, E = of d_power dy, F = of d_power dy^2 (lane by
+ * lane, dx being the lane's), since
+ *   dL/dmx = -sum d_power (a dx + b dy), dL/dmy = -sum d_power (c dy + b dx),
+ *   dL/da = -0.5 sum d_power dx^2, dL/db = -sum d_power dx dy, dL/dc = -0.5 sum d_power dy^2. */
+typedef struct entry_acc {
+    vw__vf D, E, F, op, r, g, b;
+} entry_acc;
+
+static inline void write_slot(float *slot, const entry_acc *a, const vw__vrow *e, const vw__splat *sp) {
+    /* the two vectors of a row are summed lane by lane first, then across the lanes */
+    vw__vf Ddx = a[0].D * e[0].dx + a[1].D * e[1].dx;
+    vw__vf Ddx2 = (a[0].D * e[0].dx) * e[0].dx + (a[1].D * e[1].dx) * e[1].dx;
+    vw__vf Edx = a[0].E * e[0].dx + a[1].E * e[1].dx;
+    float s_dx = vw__vf_hsum(Ddx), s_dx2 = vw__vf_hsum(Ddx2), s_dxdy = vw__vf_hsum(Edx);
+    float s_dy = vw__vf_hsum(a[0].E + a[1].E), s_dy2 = vw__vf_hsum(a[0].F + a[1].F);
+    slot[VW__P_MEAN2D_X] = -(sp->ca * s_dx + sp->cb * s_dy);
+    slot[VW__P_MEAN2D_Y] = -(sp->cc * s_dy + sp->cb * s_dx);
+    slot[VW__P_CONIC_A] = -0.5f * s_dx2;
+    slot[VW__P_CONIC_B] = -s_dxdy;
+    slot[VW__P_CONIC_C] = -0.5f * s_dy2;
+    slot[VW__P_OPACITY] = vw__vf_hsum(a[0].op + a[1].op);
+    slot[VW__P_COLOR_R] = vw__vf_hsum(a[0].r + a[1].r), slot[VW__P_COLOR_G] = vw__vf_hsum(a[0].g + a[1].g);
+    slot[VW__P_COLOR_B] = vw__vf_hsum(a[0].b + a[1].b);
+}
 
 /* The forward's walk in reverse, 8 pixels a vector with the same kernels (raster_simd.h); each
- * Gaussian's gradients are summed in 8-lane accumulators over its rows, then across the lanes, in a
- * fixed order. */
-VW__SIMD_CLONES static void composite_backward_task(void *p, int tile, int thread) {
+ * Gaussian's gradients are summed lane by lane over its rows (a tile row's two vectors apart),
+ * then across the lanes, in a fixed order. */
+VW__RASTER_CLONES static void composite_backward_task(void *p, int tile, int thread) {
     const bwd_ctx *ctx = p;
     const vw_raster_tape *t = ctx->t;
     float *partial = t->work->partial;
@@ -75,20 +102,24 @@ VW__SIMD_CLONES static void composite_backward_task(void *p, int tile, int threa
     for (int j = jmax - 1; j >= 0; j--) {
         if (j >= VW__PREFETCH_AHEAD) __builtin_prefetch(t->splat + t->tile_ids[start + j - VW__PREFETCH_AHEAD]);
         const vw__splat sp = t->splat[t->tile_ids[start + j]];
-        vw__vf acc[ACC_COUNT];
-        for (int a = 0; a < ACC_COUNT; a++) acc[a] = zero;
+        entry_acc a[VW__ROW_VECS];
+        vw__vrow e[VW__ROW_VECS];
+        for (int v = 0; v < VW__ROW_VECS; v++) {
+            a[v] = (entry_acc){zero, zero, zero, zero, zero, zero, zero};
+            e[v] = vw__vrow_make(sp.mx, sp.ca, sp.cb, pxc[v]);
+        }
         int ax, bx, ay, by;
-        vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
         vw__pixel_span(&ax, &bx, sp.mx, sp.ext_x, x0, x1);
+        vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
         int v0 = (ax - x0) / VW__LANES, v1 = (bx - x0 + VW__LANES - 1) / VW__LANES;
         if (v0 >= v1) by = ay; /* the box misses the tile's columns: no rows, a zero slot */
         vw__vi jv = vw__vi_set1(j);
         for (int y = ay; y < by; y++) {
             if (j >= row_last[y - y0]) continue; /* no pixel of the row reaches this far back */
-            float dy = sp.my - ((float)y + 0.5f);
+            float dy = sp.my - ((float)y + 0.5f), c_dy2 = vw__row_c_dy2(sp.cc, dy), dy2 = dy * dy;
             for (int v = v0; v < v1; v++) {
                 int i = (y - y0) * VW__ROW_VECS + v;
-                vw__vsplat s = vw__vpower(sp.mx, dy, sp.ca, sp.cb, sp.cc, pxc[v]);
+                vw__vsplat s = vw__vpower(&e[v], dy, c_dy2);
                 if (vw__vall_below(s.power, sp.cutoff)) continue; /* no lane passes: adds only zeros */
                 vw__valpha(&s, sp.opacity);
                 vw__vi valid = (jv < last[i]) & vw__vpasses(&s);
@@ -99,24 +130,16 @@ VW__SIMD_CLONES static void composite_backward_task(void *p, int tile, int threa
                 vw__vf w = vw__vf_select(valid, s.alpha * Ti, zero);
                 S[i] += w * cgk; /* w = 0 leaves S as it was */
                 T[i] = vw__vf_select(valid, Ti, T[i]);
-                acc[ACC_R] += w * G0[i], acc[ACC_G] += w * G1[i], acc[ACC_B_] += w * G2[i];
+                a[v].r += w * G0[i], a[v].g += w * G1[i], a[v].b += w * G2[i];
                 vw__vi unclamped = valid & (s.raw < VW_ALPHA_MAX);
                 vw__vf d_power = vw__vf_select(unclamped, d_alpha * s.alpha, zero);
-                acc[ACC_OP] += vw__vf_select(unclamped, s.vis * d_alpha, zero);
-                acc[ACC_MX] -= d_power * (sp.ca * s.dx + sp.cb * dy);
-                acc[ACC_MY] -= d_power * (sp.cc * dy + sp.cb * s.dx);
-                acc[ACC_A] -= 0.5f * d_power * s.dx * s.dx;
-                acc[ACC_B] -= d_power * s.dx * dy;
-                acc[ACC_C] -= 0.5f * d_power * dy * dy;
+                a[v].op += vw__vf_select(unclamped, s.vis * d_alpha, zero);
+                a[v].D += d_power;
+                a[v].E += d_power * dy;
+                a[v].F += d_power * dy2;
             }
         }
-        float *slot = partial + (size_t)(t->slot_start[tile] + j) * VW__P_COUNT;
-        slot[VW__P_MEAN2D_X] = vw__vf_hsum(acc[ACC_MX]), slot[VW__P_MEAN2D_Y] = vw__vf_hsum(acc[ACC_MY]);
-        slot[VW__P_CONIC_A] = vw__vf_hsum(acc[ACC_A]), slot[VW__P_CONIC_B] = vw__vf_hsum(acc[ACC_B]);
-        slot[VW__P_CONIC_C] = vw__vf_hsum(acc[ACC_C]);
-        slot[VW__P_OPACITY] = vw__vf_hsum(acc[ACC_OP]);
-        slot[VW__P_COLOR_R] = vw__vf_hsum(acc[ACC_R]), slot[VW__P_COLOR_G] = vw__vf_hsum(acc[ACC_G]);
-        slot[VW__P_COLOR_B] = vw__vf_hsum(acc[ACC_B_]);
+        write_slot(partial + (size_t)(t->slot_start[tile] + j) * VW__P_COUNT, a, e, &sp);
     }
 }
 

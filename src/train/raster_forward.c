@@ -13,6 +13,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The compositing clones fuse a * b + c where they have FMA (raster_simd.h). */
+#pragma GCC optimize("fp-contract=fast")
+
 #include "core/math3.h"
 #include "train/raster_simd.h"
 #include "train/raster_tape.h"
@@ -283,11 +286,12 @@ static void bin_cursors(vw_raster_tape *t) {
 
 #define TILE_PX (VW_TILE_SIZE * VW_TILE_SIZE)
 
-/* Walks the tile's list front to back, each Gaussian over the 4-pixel vectors (raster_simd.h)
+/* Walks the tile's list front to back, each Gaussian over the 8-pixel vectors (raster_simd.h)
  * that touch its alpha box (pixels outside the box fail the alpha rule anyway, so this only saves
- * work), with masks instead of branches inside a vector; rows whose pixels all stopped are
- * skipped. Pixels outside the image start dead. */
-VW__SIMD_CLONES static void composite_task(void *p, int tile, int thread) {
+ * work), with masks instead of branches inside a vector; a vector whose lanes all lie below the
+ * splat's power cutoff is skipped before its exp, and rows whose pixels all stopped are skipped.
+ * Pixels outside the image start dead. */
+VW__RASTER_CLONES static void composite_task(void *p, int tile, int thread) {
     vw_raster_tape *t = p;
     int x0 = (tile % t->tiles_x) * VW_TILE_SIZE, y0 = (tile / t->tiles_x) * VW_TILE_SIZE;
     int x1 = x0 + VW_TILE_SIZE < t->width ? x0 + VW_TILE_SIZE : t->width;
@@ -314,20 +318,22 @@ VW__SIMD_CLONES static void composite_task(void *p, int tile, int thread) {
         if (j + VW__PREFETCH_AHEAD < end) __builtin_prefetch(t->splat + t->tile_ids[j + VW__PREFETCH_AHEAD]);
         const vw__splat sp = t->splat[t->tile_ids[j]];
         int ax, bx, ay, by;
-        vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
         vw__pixel_span(&ax, &bx, sp.mx, sp.ext_x, x0, x1);
         int v0 = (ax - x0) / VW__LANES, v1 = (bx - x0 + VW__LANES - 1) / VW__LANES; /* vectors touching the box */
-        if (v0 >= v1) continue; /* the box misses the tile's columns (a third of the entries at the fox's start) */
+        if (v0 >= v1) continue; /* the box misses the tile's columns (a tenth of the entries on the fox) */
+        vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
+        vw__vrow e[VW__ROW_VECS];
+        for (int v = v0; v < v1; v++) e[v] = vw__vrow_make(sp.mx, sp.ca, sp.cb, pxc[v]);
         vw__vi idx = vw__vi_set1(j - start + 1);
         for (int y = ay; y < by; y++) {
             int r = y - y0;
             if (!row_alive[r]) continue;
-            float dy = sp.my - ((float)y + 0.5f);
+            float dy = sp.my - ((float)y + 0.5f), c_dy2 = vw__row_c_dy2(sp.cc, dy);
             vw__vi stopped = vw__vi_set1(0);
             for (int v = v0; v < v1; v++) {
                 int i = r * VW__ROW_VECS + v;
-                vw__vsplat s = vw__vpower(sp.mx, dy, sp.ca, sp.cb, sp.cc, pxc[v]);
-                if (vw__vall_below(s.power, sp.cutoff)) continue; /* a third of the vectors at the fox's start */
+                vw__vsplat s = vw__vpower(&e[v], dy, c_dy2);
+                if (vw__vall_below(s.power, sp.cutoff)) continue; /* a third of the vectors on the fox */
                 vw__valpha(&s, sp.opacity);
                 vw__vf next_T = T[i] * (1.0f - s.alpha);
                 vw__vi valid = alive[i] & vw__vpasses(&s);

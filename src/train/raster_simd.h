@@ -1,9 +1,11 @@
-/* raster_simd.h: the compositing kernels' 8-wide arithmetic, in GCC / Clang vector extensions (no
- * intrinsics): on x86-64 the compiler lowers a vector to two SSE registers, or to one AVX2
- * register in the clones that VW__SIMD_CLONES asks for (chosen at run time; no FMA, so both give
- * the same bits). Forward (raster_forward.c) and backward (raster_backward.c) evaluate each splat
- * with these same functions, so they take the same alpha, skip and stop decisions bit for bit.
- * A tile row of 16 pixels is 2 vectors. */
+/* raster_simd.h: the compositing kernels' 8-wide arithmetic (half a tile row), in GCC vector
+ * extensions (no intrinsics): a vector is one AVX2 register in the x86-64-v3 (AVX2 + FMA) and avx2
+ * clones that VW__RASTER_CLONES asks for, two SSE registers in the default one (chosen at run
+ * time). The files that include this header contract a * b + c
+ * into FMA where the clone has it (raster_forward.c / raster_backward.c say so with a pragma), so
+ * the clones differ in the last bits; on one machine the same clone always runs. Forward and
+ * backward evaluate each splat with these same inline functions, so they take the same alpha,
+ * skip and stop decisions bit for bit. */
 #ifndef VW_RASTER_SIMD_H
 #define VW_RASTER_SIMD_H
 
@@ -17,17 +19,20 @@
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 #define VW__LANES 8
-#define VW__ROW_VECS (VW_TILE_SIZE / VW__LANES)
+#define VW__ROW_VECS (VW_TILE_SIZE / VW__LANES) /* a tile row is two vectors */
 
 typedef float vw__vf __attribute__((vector_size(4 * VW__LANES)));
 typedef int32_t vw__vi __attribute__((vector_size(4 * VW__LANES)));
 
-/* The compositing loops get an AVX2 clone on x86-64 (GCC's function multi-versioning). */
+/* Row passes elsewhere (loss.c, adam.c) get an AVX2 clone on x86-64 (GCC's function
+ * multi-versioning); the compositing loops also an AVX-512 one (x86-64-v3: AVX2 with FMA). */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
     !defined(__SANITIZE_THREAD__)
 #define VW__SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#define VW__RASTER_CLONES __attribute__((target_clones("arch=x86-64-v3", "avx2", "default")))
 #else
 #define VW__SIMD_CLONES
+#define VW__RASTER_CLONES
 #endif
 
 static inline vw__vf vw__vf_set1(float x) { return (vw__vf){0} + x; }
@@ -59,32 +64,40 @@ static inline vw__vf vw__vf_exp(vw__vf x) {
     return (vw__vf)((vw__vi)(p * scale) & (x > -87.0f));
 }
 
-/* The splat at 8 pixels of one row: power = -0.5 (a dx^2 + c dy^2) - b dx dy with (dx, dy) =
- * mean2d - pixel centre; vis = exp(power); alpha = min(0.99, opacity vis). */
+/* A splat's terms along a tile row that do not depend on the row: dx = mean_x - pixel centre,
+ * a_dx2 = -0.5 a dx^2 and b_dx = -b dx, so that on the row at dy = mean_y - row centre
+ * power = -0.5 (a dx^2 + c dy^2) - b dx dy = a_dx2 + dy b_dx - 0.5 c dy^2. */
+typedef struct vw__vrow {
+    vw__vf dx, a_dx2, b_dx;
+} vw__vrow;
+
+static inline vw__vrow vw__vrow_make(float mx, float ca, float cb, vw__vf px) {
+    vw__vrow e;
+    e.dx = mx - px;
+    e.a_dx2 = (-0.5f * ca) * e.dx * e.dx;
+    e.b_dx = -cb * e.dx;
+    return e;
+}
+
+/* The splat on one row: power; vis = exp(power); raw = opacity vis; alpha = min(0.99, raw). */
 typedef struct vw__vsplat {
-    vw__vf dx, power, vis, raw, alpha;
+    vw__vf power, vis, raw, alpha;
 } vw__vsplat;
 
-/* The first half of vw__veval: dx and power only. */
-static inline vw__vsplat vw__vpower(float mx, float dy, float ca, float cb, float cc, vw__vf px) {
+/* The row's power; c_dy2 = -0.5 c dy^2 (vw__row_c_dy2), the same scalar in forward and backward. */
+static inline vw__vsplat vw__vpower(const vw__vrow *e, float dy, float c_dy2) {
     vw__vsplat s;
-    s.dx = mx - px;
-    s.power = -0.5f * (ca * s.dx * s.dx + cc * dy * dy) - cb * s.dx * dy;
+    s.power = (e->a_dx2 + dy * e->b_dx) + c_dy2;
     return s;
 }
+
+static inline float vw__row_c_dy2(float cc, float dy) { return (-0.5f * cc) * dy * dy; }
 
 /* The second half: vis, raw and alpha from the power. */
 static inline void vw__valpha(vw__vsplat *s, float opacity) {
     s->vis = vw__vf_exp(s->power);
     s->raw = opacity * s->vis;
     s->alpha = vw__vf_select(s->raw < VW_ALPHA_MAX, s->raw, vw__vf_set1(VW_ALPHA_MAX));
-}
-
-static inline vw__vsplat vw__veval(float mx, float dy, float ca, float cb, float cc, float opacity,
-                                       vw__vf px) {
-    vw__vsplat s = vw__vpower(mx, dy, ca, cb, cc, px);
-    vw__valpha(&s, opacity);
-    return s;
 }
 
 /* Margin of vw__power_cutoff, in units of the power (a factor e^-0.001 on alpha): far above the
@@ -97,12 +110,16 @@ static inline vw__vsplat vw__veval(float mx, float dy, float ca, float cb, float
  * add only zeros (to sums that start at +0 and so are never -0). NaN opacity gives NaN: no skip. */
 static inline float vw__power_cutoff(float opacity) { return logf(VW_ALPHA_MIN / opacity) - VW__CUTOFF_MARGIN; }
 
-/* 1 when any lane of m is non-zero (an OR over four 64-bit halves: no intrinsics, so it builds
- * in both clones). */
+/* Halves of a vector, for the reductions below (GCC 12's __builtin_shufflevector). */
+typedef float vw__vf4 __attribute__((vector_size(16)));
+typedef int32_t vw__vi4 __attribute__((vector_size(16)));
+
+/* 1 when any lane of m is non-zero: an OR folded 8 -> 4 lanes, then two 64-bit halves. */
 static inline int vw__vi_any(vw__vi m) {
-    typedef int64_t vw__v64 __attribute__((vector_size(4 * VW__LANES)));
-    vw__v64 x = (vw__v64)m;
-    return ((x[0] | x[1]) | (x[2] | x[3])) != 0;
+    vw__vi4 b = __builtin_shufflevector(m, m, 0, 1, 2, 3) | __builtin_shufflevector(m, m, 4, 5, 6, 7);
+    typedef int64_t v2 __attribute__((vector_size(16)));
+    v2 c = (v2)b;
+    return (c[0] | c[1]) != 0;
 }
 
 /* 1 when every lane of the power lies below the cutoff (a NaN lane is not below). */
@@ -111,7 +128,14 @@ static inline int vw__vall_below(vw__vf power, float cutoff) { return !vw__vi_an
 /* Lanes where the splat takes part: power <= 0 and alpha >= 1/255. */
 static inline vw__vi vw__vpasses(const vw__vsplat *s) { return (s->power <= 0.0f) & (s->alpha >= VW_ALPHA_MIN); }
 
-static inline float vw__vf_hsum(vw__vf v) { return ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7])); }
-static inline int32_t vw__vi_hsum(vw__vi v) { return ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7])); }
+/* Sums of the 8 lanes, folded in halves (a fixed order: the same bits on every call). */
+static inline float vw__vf_hsum(vw__vf v) {
+    vw__vf4 b = __builtin_shufflevector(v, v, 0, 1, 2, 3) + __builtin_shufflevector(v, v, 4, 5, 6, 7);
+    return (b[0] + b[2]) + (b[1] + b[3]);
+}
+static inline int32_t vw__vi_hsum(vw__vi v) {
+    vw__vi4 b = __builtin_shufflevector(v, v, 0, 1, 2, 3) + __builtin_shufflevector(v, v, 4, 5, 6, 7);
+    return (b[0] + b[2]) + (b[1] + b[3]);
+}
 
 #endif
