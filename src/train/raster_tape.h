@@ -111,8 +111,12 @@ struct vw_raster_tape {
 void vw__raster_backward_2d(float *d2d, const float *d_rgb, const float *d_alpha, const vw_raster_tape *tape,
                             vw_pool *pool);
 
-/* min(max(x, lo), hi) without libm's NaN-aware calls. */
-static inline float vw__clampf(float x, float lo, float hi) { return x < lo ? lo : x > hi ? hi : x; }
+/* min(max(x, lo), hi) without libm's NaN-aware calls, in the forms that are one maxss and one minss
+ * (no branch: the span's ends are data the predictor cannot learn); NaN gives lo. */
+static inline float vw__clampf(float x, float lo, float hi) {
+    x = x > lo ? x : lo;
+    return x < hi ? x : hi;
+}
 
 /* Shared by forward and backward: the pixel columns [*a, *b) (or rows) of the tile range
  * [lo, hi) whose centres p + 0.5 lie in [m - e, m + e]. Empty when e < 0. */
