@@ -138,7 +138,7 @@ static int build_table(vw_opt *t, train_cli *c) {
         OPT("split-count", 0, VW_OPT_INT, split_count, "N", "samples a split Gaussian becomes (2)", 2, 16),
         OPT("split-scale-div", 0, VW_OPT_FLOAT, split_scale_div, "F", "split samples' scales divided by F (1.6)", 1, 100),
         OPT("prune-opacity", 0, VW_OPT_FLOAT, prune_opacity, "A", "prune below this opacity (0.1; -1: off)", -1, 1),
-        OPT("reset-opacity-every", 0, VW_OPT_INT, reset_every, "N", "reset opacities every N steps (3000; -1: off)", -1, 1e8),
+        OPT("reset-opacity-every", 0, VW_OPT_INT, reset_every, "N", "reset opacities every N steps while refining (3000; -1: off)", -1, 1e8),
         OPT("reset-opacity", 0, VW_OPT_FLOAT, reset_opacity, "A", "the opacity a reset clamps to (0.2)", 0.001, 0.999),
         OPT("prune-world-scale", 0, VW_OPT_FLOAT, prune_world, "F", "prune larger than F x extent (0.5; -1: off)", -1, 100),
         OPT("prune-screen-size", 0, VW_OPT_FLOAT, prune_screen, "F", "prune wider than F x image size (0.15; -1: off)", -1, 100),
