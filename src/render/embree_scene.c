@@ -51,6 +51,21 @@ typedef struct rt_context {
 static inline float min_f(float a, float b) { return a < b ? a : b; }
 static inline float max_f(float a, float b) { return a > b ? a : b; }
 
+/* An Embree ray from org along dir over [tnear, tfar], visible to every geometry. */
+static inline void ray_init(struct RTCRay *r, const float org[3], const float dir[3], float tnear, float tfar) {
+    r->org_x = org[0], r->org_y = org[1], r->org_z = org[2];
+    r->dir_x = dir[0], r->dir_y = dir[1], r->dir_z = dir[2];
+    r->tnear = tnear, r->tfar = tfar;
+    r->mask = 0xFFFFFFFFu, r->flags = 0, r->time = 0, r->id = 0;
+}
+
+/* The same ray with no hit yet. */
+static inline void ray_hit_init(struct RTCRayHit *rh, const float org[3], const float dir[3], float tnear, float tfar) {
+    ray_init(&rh->ray, org, dir, tnear, tfar);
+    rh->hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+}
+
 static bool memory_monitor(void *user, ssize_t bytes, bool post) {
     (void)post;
     atomic_fetch_add((atomic_llong *)user, (long long)bytes);
@@ -164,12 +179,7 @@ static void inst_intersect(const struct RTCIntersectFunctionNArguments *args) {
         float t0 = ray[R_TNEAR * N + i], t1 = ray[R_TFAR * N + i];
         if (!ellipsoid_clip(o, d, &t0, &t1, q, p, org, dir)) continue;
         struct RTCRayHit loc;
-        loc.ray.org_x = o[0], loc.ray.org_y = o[1], loc.ray.org_z = o[2];
-        loc.ray.dir_x = d[0], loc.ray.dir_y = d[1], loc.ray.dir_z = d[2];
-        loc.ray.tnear = t0, loc.ray.tfar = t1;
-        loc.ray.mask = 0xFFFFFFFFu, loc.ray.flags = 0, loc.ray.time = 0, loc.ray.id = 0;
-        loc.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        loc.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        ray_hit_init(&loc, o, d, t0, t1);
         struct RTCIntersectContext inner;
         rtcInitIntersectContext(&inner);
         rtcIntersect1(p->scene[low], &inner, &loc);
@@ -197,10 +207,7 @@ static void inst_occluded(const struct RTCOccludedFunctionNArguments *args) {
     float t0 = ray->tnear, t1 = ray->tfar;
     if (!ellipsoid_clip(o, d, &t0, &t1, q, p, org, dir)) return;
     struct RTCRay loc;
-    loc.org_x = o[0], loc.org_y = o[1], loc.org_z = o[2];
-    loc.dir_x = d[0], loc.dir_y = d[1], loc.dir_z = d[2];
-    loc.tnear = t0, loc.tfar = t1;
-    loc.mask = 0xFFFFFFFFu, loc.flags = 0, loc.time = 0, loc.id = 0;
+    ray_init(&loc, o, d, t0, t1);
     struct RTCIntersectContext inner;
     rtcInitIntersectContext(&inner);
     rtcOccluded1(p->scene[low], &inner, &loc);
@@ -407,12 +414,7 @@ void vw_rt_set_view(vw_rt *rt, const float eye[3], float focal_px, float lod_pix
 
 int vw_rt_intersect(const vw_rt *rt, vw_rt_hit *hit, const float org[3], const float dir[3], float tnear, float tfar) {
     struct RTCRayHit rh;
-    rh.ray.org_x = org[0], rh.ray.org_y = org[1], rh.ray.org_z = org[2];
-    rh.ray.dir_x = dir[0], rh.ray.dir_y = dir[1], rh.ray.dir_z = dir[2];
-    rh.ray.tnear = tnear, rh.ray.tfar = tfar;
-    rh.ray.mask = 0xFFFFFFFFu, rh.ray.flags = 0, rh.ray.time = 0, rh.ray.id = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    ray_hit_init(&rh, org, dir, tnear, tfar);
     rt_context c;
     rtcInitIntersectContext(&c.ctx);
     c.rt = rt;
@@ -474,10 +476,7 @@ void vw_rt_intersect_n(const vw_rt *rt, vw_rt_hit *hits, int n, const float org[
 
 int vw_rt_occluded(const vw_rt *rt, const float org[3], const float dir[3], float tnear, float tfar) {
     struct RTCRay r;
-    r.org_x = org[0], r.org_y = org[1], r.org_z = org[2];
-    r.dir_x = dir[0], r.dir_y = dir[1], r.dir_z = dir[2];
-    r.tnear = tnear, r.tfar = tfar;
-    r.mask = 0xFFFFFFFFu, r.flags = 0, r.time = 0, r.id = 0;
+    ray_init(&r, org, dir, tnear, tfar);
     rt_context c;
     rtcInitIntersectContext(&c.ctx);
     c.rt = rt;
