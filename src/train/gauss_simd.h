@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "train/raster_internal.h"
+#include "train/simd_exp.h"
 
 /* 32- and 64-byte vectors passed between static inline functions: GCC warns that their ABI
  * differs with and without AVX, which cannot matter for functions that are always inlined. */
@@ -62,9 +63,8 @@ static inline vw__gf vw__gf_load(const float *p) {
 }
 static inline void vw__gf_store(float *p, vw__gf v) { memcpy(p, &v, sizeof v); }
 
-/* exp(x) in float for any x, ~2 ulp: Cephes expf's range reduction (x = n ln2 + r, ln2 split in
- * two) and degree-6 polynomial. x is clamped to [-87, 88] first (so 2^n is a normal float and
- * the product cannot overflow); NaN stays NaN. */
+/* exp(x) in float for any x, ~2 ulp (simd_exp.h). x is clamped to [-87, 88] first (so 2^n is a
+ * normal float and the product cannot overflow); NaN stays NaN. */
 static inline vw__gf vw__gf_exp(vw__gf x) {
     vw__gi nan = x != x;
     vw__gf xc = vw__gf_sel(nan, vw__gf_set1(0.0f), x);
@@ -73,18 +73,7 @@ static inline vw__gf vw__gf_exp(vw__gf x) {
     vw__gf tt = xc * 1.44269504088896341f + 0.5f;
     vw__gi n = __builtin_convertvector(tt, vw__gi); /* truncation: floor below, after the fix */
     n += (vw__gi)(__builtin_convertvector(n, vw__gf) > tt);
-    vw__gf fn = __builtin_convertvector(n, vw__gf);
-    vw__gf r = xc - fn * 0.693359375f;
-    r = r - fn * -2.12194440e-4f;
-    vw__gf p = vw__gf_set1(1.9875691500e-4f);
-    p = p * r + 1.3981999507e-3f;
-    p = p * r + 8.3334519073e-3f;
-    p = p * r + 4.1665795894e-2f;
-    p = p * r + 1.6666665459e-1f;
-    p = p * r + 5.0000001201e-1f;
-    p = p * r * r + r + 1.0f;
-    vw__gf scale = (vw__gf)((n + 127) << 23);
-    return vw__gf_sel(nan, x, p * scale);
+    return vw__gf_sel(nan, x, vw__exp_reduced(xc, n));
 }
 
 /* In-place 8x8 transpose: r[i][j] becomes r[j][i] (the unpack / shuffle / lane-swap sequence of

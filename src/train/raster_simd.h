@@ -13,6 +13,7 @@
 #include <stdint.h>
 
 #include "train/raster.h"
+#include "train/simd_exp.h"
 
 /* 32-byte vectors passed between static inline functions: GCC warns that their ABI differs
  * with and without AVX, which cannot matter for functions that are always inlined. */
@@ -44,24 +45,13 @@ static inline vw__vf vw__vf_select(vw__vi m, vw__vf a, vw__vf b) {
 }
 static inline vw__vi vw__vi_select(vw__vi m, vw__vi a, vw__vi b) { return (m & a) | (~m & b); }
 
-/* exp(x) for x <= 0 with ~2 ulp error: Cephes expf's range reduction (x = n ln2 + r, ln2 split in
- * two) and degree-6 polynomial; exactly 0 for x <= -87. |x| < ~10^3 here (the power is bounded
- * by the alpha box and the low-pass), so the int conversion cannot overflow. */
+/* exp(x) for x <= 0 with ~2 ulp error (simd_exp.h); exactly 0 for x <= -87. |x| < ~10^3 here
+ * (the power is bounded by the alpha box and the low-pass), so the int conversion cannot
+ * overflow. */
 static inline vw__vf vw__vf_exp(vw__vf x) {
     vw__vi n = __builtin_convertvector(x * 1.44269504088896341f - 0.5f, vw__vi); /* round(x / ln2), x <= 0 */
     n = vw__vi_select(n > -126, n, vw__vi_set1(-126));
-    vw__vf fn = __builtin_convertvector(n, vw__vf);
-    vw__vf r = x - fn * 0.693359375f;
-    r = r - fn * -2.12194440e-4f;
-    vw__vf p = vw__vf_set1(1.9875691500e-4f);
-    p = p * r + 1.3981999507e-3f;
-    p = p * r + 8.3334519073e-3f;
-    p = p * r + 4.1665795894e-2f;
-    p = p * r + 1.6666665459e-1f;
-    p = p * r + 5.0000001201e-1f;
-    p = p * r * r + r + 1.0f;
-    vw__vf scale = (vw__vf)((n + 127) << 23);
-    return (vw__vf)((vw__vi)(p * scale) & (x > -87.0f));
+    return (vw__vf)((vw__vi)vw__exp_reduced(x, n) & (x > -87.0f));
 }
 
 /* A splat's terms along a tile row that do not depend on the row: dx = mean_x - pixel centre,
