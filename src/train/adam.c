@@ -35,36 +35,28 @@ typedef struct step_ctx {
     int rest_floats;             /* SH-rest floats updated per Gaussian (a prefix of its 45) */
 } step_ctx;
 
-/* The update of floats [j0, j1) of one group. CMakeLists.txt builds this file with
+/* The update of floats [j0, j1) of one group; with `consume` also g[j] = +0 in the same pass,
+ * while the gradient is in cache (only then is g written). The flag is a constant at each call
+ * below, so each call inlines to its own loop. CMakeLists.txt builds this file with
  * -fno-math-errno: v >= 0 here and sqrt is correctly rounded either way, but with errno the loop
  * stayed scalar (27 instructions a float); now it vectorises, with an AVX2 clone. */
-static inline void update_range(float *restrict x, float *restrict m, float *restrict v, const float *restrict g,
-                                size_t j0, size_t j1, float b1, float b2, float eps, float ss, float ib) {
+static inline void update_range(float *restrict x, float *restrict m, float *restrict v, float *restrict g, size_t j0,
+                                size_t j1, float b1, float b2, float eps, float ss, float ib, int consume) {
     for (size_t j = j0; j < j1; j++) {
         float gj = g[j];
         m[j] = b1 * m[j] + (1 - b1) * gj;
         v[j] = b2 * v[j] + (1 - b2) * gj * gj;
         x[j] -= ss * m[j] / (sqrtf(v[j]) * ib + eps);
+        if (consume) g[j] = 0;
     }
 }
 
-/* update_range, then g[j0, j1) = +0: the same pass, while the gradient is in cache. */
-static inline void update_range_consume(float *restrict x, float *restrict m, float *restrict v, float *restrict g,
-                                        size_t j0, size_t j1, float b1, float b2, float eps, float ss, float ib) {
-    for (size_t j = j0; j < j1; j++) {
-        float gj = g[j];
-        m[j] = b1 * m[j] + (1 - b1) * gj;
-        v[j] = b2 * v[j] + (1 - b2) * gj * gj;
-        x[j] -= ss * m[j] / (sqrtf(v[j]) * ib + eps);
-        g[j] = 0;
-    }
-}
-
-/* Floats [j0, j1) of one group, consuming the gradient or not. */
+/* Floats [j0, j1) of one group, consuming the gradient or not (the plain step never writes the
+ * const gradient it was given). */
 static inline void update(const step_ctx *c, float *x, float *m, float *v, int k, size_t j0, size_t j1, float b1,
                           float b2, float eps, float ss, float ib) {
-    if (c->consume) update_range_consume(x, m, v, c->consume->group[k], j0, j1, b1, b2, eps, ss, ib);
-    else update_range(x, m, v, c->g->group[k], j0, j1, b1, b2, eps, ss, ib);
+    if (c->consume) update_range(x, m, v, c->consume->group[k], j0, j1, b1, b2, eps, ss, ib, 1);
+    else update_range(x, m, v, (float *)c->g->group[k], j0, j1, b1, b2, eps, ss, ib, 0);
 }
 
 VW__SIMD_CLONES static void step_task(void *p, int task, int thread) {
