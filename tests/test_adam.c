@@ -52,6 +52,18 @@ static void test_matches_scalar_adam(void) {
     vw_gaussians_free(&g);
 }
 
+/* 1 when two runs hold the same bits: parameters and both moments of all n Gaussians. */
+static int same_state(const vw_gaussians p[2], const vw_adam a[2], int n) {
+    int same = 1;
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        size_t bytes = (size_t)n * vw_group_width[k] * sizeof(float);
+        same &= memcmp(p[0].group[k], p[1].group[k], bytes) == 0;
+        same &= memcmp(a[0].m.group[k], a[1].m.group[k], bytes) == 0;
+        same &= memcmp(a[0].v.group[k], a[1].v.group[k], bytes) == 0;
+    }
+    return same;
+}
+
 /* Updating only a prefix of the SH-rest coefficients gives the same bits as updating all of them
  * when the others have zero gradients and zero moments (the trainer's inactive SH bands), and
  * leaves those others untouched. */
@@ -77,14 +89,7 @@ static void test_sh_rest_prefix_is_exact(void) {
         vw_adam_step(&p[0], &a[0], &g, lr, VW_SH_REST_COEFFS, pool);
         vw_adam_step(&p[1], &a[1], &g, lr, live, s == 1 ? NULL : pool);
     }
-    int same = 1;
-    for (int k = 0; k < VW_G_COUNT; k++) {
-        size_t bytes = (size_t)n * vw_group_width[k] * sizeof(float);
-        same &= memcmp(p[0].group[k], p[1].group[k], bytes) == 0;
-        same &= memcmp(a[0].m.group[k], a[1].m.group[k], bytes) == 0;
-        same &= memcmp(a[0].v.group[k], a[1].v.group[k], bytes) == 0;
-    }
-    VW_CHECK(same);
+    VW_CHECK(same_state(p, a, n));
     VW_CHECK(p[1].group[VW_G_SH_REST][w + 3 * live] == value_of(VW_G_SH_REST, w + 3 * live) - 0.2f);
     VW_CHECK(p[1].group[VW_G_SH_REST][w + 3 * live - 1] != value_of(VW_G_SH_REST, w + 3 * live - 1) - 0.2f);
     vw_pool_free(pool);
@@ -128,14 +133,7 @@ static void test_consume_zeroes_what_it_read(void) {
     }
     VW_CHECK(zeroed);
     VW_CHECK(rest_kept);
-    int same = 1;
-    for (int k = 0; k < VW_G_COUNT; k++) {
-        size_t bytes = (size_t)n * vw_group_width[k] * sizeof(float);
-        same &= memcmp(p[0].group[k], p[1].group[k], bytes) == 0;
-        same &= memcmp(a[0].m.group[k], a[1].m.group[k], bytes) == 0;
-        same &= memcmp(a[0].v.group[k], a[1].v.group[k], bytes) == 0;
-    }
-    VW_CHECK(same);
+    VW_CHECK(same_state(p, a, n));
     vw_pool_free(pool);
     for (int r = 0; r < 2; r++) {
         vw_adam_free(&a[r]);

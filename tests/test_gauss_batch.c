@@ -33,18 +33,27 @@ static void make_perm(int *perm, scene_rng *r) {
     }
 }
 
+/* A mixed random scene of N Gaussians before a 90x70 camera, and two zeroed gradient blocks;
+ * 0 (a failed check) when out of memory. */
+static int setup(scene_rng *r, vw__cam *c, vw_gaussians *g, vw_gaussians *d1, vw_gaussians *d2) {
+    vw_camera cam;
+    scene_camera(&cam, r, 90, 70);
+    vw__cam_from_camera(c, &cam);
+    vw_error err;
+    if (vw_gaussians_init(g, N, N, &err) != VW_OK || vw_gaussians_init(d1, N, N, &err) != VW_OK ||
+        vw_gaussians_init(d2, N, N, &err) != VW_OK) {
+        vw_test_fail(__FILE__, __LINE__, "%s", err.msg);
+        return 0;
+    }
+    scene_fill(g, r, &cam, SCENE_MIXED, 3.0);
+    return 1;
+}
+
 static void test_projection_lanes(void) {
     scene_rng r = {5};
-    vw_camera cam;
-    scene_camera(&cam, &r, 90, 70);
     vw__cam c;
-    vw__cam_from_camera(&c, &cam);
     vw_gaussians g, d1, d2;
-    vw_error err;
-    VW_REQUIRE_OK(vw_gaussians_init(&g, N, N, &err), &err);
-    VW_REQUIRE_OK(vw_gaussians_init(&d1, N, N, &err), &err);
-    VW_REQUIRE_OK(vw_gaussians_init(&d2, N, N, &err), &err);
-    scene_fill(&g, &r, &cam, SCENE_MIXED, 3.0);
+    VW_REQUIRE(setup(&r, &c, &g, &d1, &d2));
     int perm[N], kept = 0;
     make_perm(perm, &r);
     vw__gparams gp = params_of(&g);
@@ -92,16 +101,9 @@ static void test_projection_lanes(void) {
 
 static void test_sh_lanes(void) {
     scene_rng r = {6};
-    vw_camera cam;
-    scene_camera(&cam, &r, 90, 70);
     vw__cam c;
-    vw__cam_from_camera(&c, &cam);
     vw_gaussians g, d1, d2;
-    vw_error err;
-    VW_REQUIRE_OK(vw_gaussians_init(&g, N, N, &err), &err);
-    VW_REQUIRE_OK(vw_gaussians_init(&d1, N, N, &err), &err);
-    VW_REQUIRE_OK(vw_gaussians_init(&d2, N, N, &err), &err);
-    scene_fill(&g, &r, &cam, SCENE_MIXED, 3.0);
+    VW_REQUIRE(setup(&r, &c, &g, &d1, &d2));
     vw__gparams gp = params_of(&g);
     int perm[N];
     make_perm(perm, &r);
