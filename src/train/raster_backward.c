@@ -16,9 +16,6 @@
 #include <assert.h>
 #include <string.h>
 
-/* The compositing clones fuse a * b + c where they have FMA (raster_simd.h). */
-#pragma GCC optimize("fp-contract=fast")
-
 #include "train/raster_simd.h"
 #include "train/raster_tape.h"
 

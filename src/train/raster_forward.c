@@ -13,9 +13,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The compositing clones fuse a * b + c where they have FMA (raster_simd.h). */
-#pragma GCC optimize("fp-contract=fast")
-
 #include "core/math3.h"
 #include "train/raster_simd.h"
 #include "train/raster_tape.h"

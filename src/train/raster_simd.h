@@ -1,9 +1,9 @@
 /* raster_simd.h: the compositing kernels' 8-wide arithmetic (half a tile row), in GCC vector
  * extensions (no intrinsics): a vector is one AVX2 register in the x86-64-v3 (AVX2 + FMA) and avx2
  * clones that VW__RASTER_CLONES asks for, two SSE registers in the default one (chosen at run
- * time). The files that include this header contract a * b + c
- * into FMA where the clone has it (raster_forward.c / raster_backward.c say so with a pragma), so
- * the clones differ in the last bits; on one machine the same clone always runs. Forward and
+ * time). raster_forward.c and raster_backward.c are built with -ffp-contract=fast (CMakeLists.txt),
+ * so their x86-64-v3 clones fuse a * b + c into FMA and differ from the other two in the last
+ * bits; on one machine the same clone always runs. Forward and
  * backward evaluate each splat with these same inline functions, so they take the same alpha,
  * skip and stop decisions bit for bit. */
 #ifndef VW_RASTER_SIMD_H
