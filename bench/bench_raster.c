@@ -6,7 +6,10 @@
  * U(-2, 2), SH degree 3 with random coefficients. The loss gradient fed to the backward is random.
  * Each figure is the median of several timed iterations after one warm-up: wall ms of the forward
  * and of the backward, and the CPU ms (all threads) of both together, the fairer figure on a
- * shared machine; 1T / 2T columns compare wall times.
+ * shared machine. The 1- and 2-thread iterations alternate, the 1-thread ones pinned to each CPU
+ * in turn, and the 1T / 2T columns compare their fastest iterations (wall): a neighbour's burst
+ * on this shared machine can only slow an iteration, and slows a 2-thread one more (it waits for
+ * its slower thread).
  *   bench_raster            the full table: N = 100k, 300k, 1M x 200, 400, 800 px, plus the two
  *                           OpenSplat fox settings (134x239 with 25k, 269x479 with 28k)
  *   bench_raster --quick    a small version (N = 10k, 30k x 100, 200 px)
@@ -17,7 +20,9 @@
  *                           complexity is the training's, not the random cube's. Prints forward and
  *                           backward ms per view (medians over the views of the per-view minimum
  *                           of R passes) and the tile work of the forward. */
+#define _GNU_SOURCE /* sched_setaffinity */
 #include <math.h>
+#include <sched.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -80,55 +85,86 @@ static void make_camera(vw_camera *cam, int width, int height) {
 }
 
 typedef struct timing {
-    double fwd, bwd; /* wall ms, medians */
-    double cpu;      /* CPU ms of forward + backward, all threads, median */
+    double fwd, bwd;         /* wall ms, medians */
+    double fwd_min, bwd_min; /* wall ms, the fastest iteration */
+    double cpu;              /* CPU ms of forward + backward, all threads, median */
     int visible;
-    long long isect;
 } timing;
 
-static int run_case(timing *out, vw_gaussians *g, vw_gaussians *d, int width, int height, int threads, int iters) {
+/* The median of v[0..n-1] (sorts v); *min gets the smallest. */
+static double median_min(double *v, int n, double *min) {
+    qsort(v, (size_t)n, sizeof(double), cmp_double);
+    *min = v[0];
+    return v[n / 2];
+}
+
+/* Pins the calling thread to CPU `cpu` (its 1-thread pool runs every task there), or lets it run
+ * on any CPU of `all` when cpu < 0. */
+static void pin(int cpu, const cpu_set_t *all) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    if (cpu >= 0) CPU_SET(cpu, &one);
+    sched_setaffinity(0, sizeof(cpu_set_t), cpu >= 0 ? &one : all);
+}
+
+/* The i-th CPU of the set (i < CPU_COUNT), or -1. */
+static int nth_cpu(const cpu_set_t *set, int i) {
+    for (int c = 0; c < CPU_SETSIZE; c++)
+        if (CPU_ISSET(c, set) && i-- == 0) return c;
+    return -1;
+}
+
+/* Forward and backward on 1 and on 2 threads, the two alternating iteration by iteration on the
+ * same tape (results do not depend on the thread count), so that a noisy neighbour on this shared
+ * machine slows both alike; out[0] is 1 thread, out[1] 2. The 1-thread iterations are pinned to
+ * each CPU in turn: the virtual CPUs here are not always equally fast (a 1-thread pass can take
+ * 20-35% longer on one than on the other, enough to fake a 2.2x "scaling"), so the fastest
+ * 1-thread iteration is the best single core's, the fair baseline. */
+static int run_case(timing out[2], vw_gaussians *g, vw_gaussians *d, int width, int height, int iters) {
     vw_camera cam;
     make_camera(&cam, width, height);
-    vw_pool *pool = vw_pool_new(threads);
+    vw_pool *pools[2] = {vw_pool_new(1), vw_pool_new(2)};
     vw_raster_tape *tape = vw_raster_tape_new();
     size_t px = (size_t)width * height;
     float *d_rgb = malloc(3 * px * sizeof(float)), *d_mean2d = malloc((size_t)g->n * 2 * sizeof(float));
-    double *tf = malloc((size_t)iters * sizeof(double)), *tb = malloc((size_t)iters * sizeof(double));
-    double *tc = malloc((size_t)iters * sizeof(double));
-    if (!pool || !tape || !d_rgb || !d_mean2d || !tf || !tb || !tc) {
-        fprintf(stderr, "bench_raster: out of memory\n");
-        return 0;
-    }
-    for (size_t i = 0; i < 3 * px; i++) d_rgb[i] = (float)(uniform() - 0.5) * 1e-3f;
+    double *tm = malloc((size_t)6 * iters * sizeof(double)); /* [pool][fwd, bwd, cpu][iters] */
+    int ok = pools[0] && pools[1] && tape && d_rgb && d_mean2d && tm;
+    if (!ok) fprintf(stderr, "bench_raster: out of memory\n");
+    for (size_t i = 0; ok && i < 3 * px; i++) d_rgb[i] = (float)(uniform() - 0.5) * 1e-3f;
     vw_raster_settings s = {3, {0, 0, 0}, 0};
     vw_raster_out o;
     vw_error err;
-    int ok = 1;
-    for (int it = -1; it < iters && ok; it++) {
-        double c0 = cpu_ms(), t0 = now_ms();
-        if (vw_raster_forward(&o, tape, g, &cam, &s, pool, &err) != VW_OK) {
-            fprintf(stderr, "bench_raster: %s\n", err.msg);
-            ok = 0;
-            break;
+    cpu_set_t all;
+    int n_cpus = sched_getaffinity(0, sizeof all, &all) == 0 ? CPU_COUNT(&all) : 0;
+    for (int it = -1; it < iters && ok; it++)
+        for (int k = 0; k < 2 && ok; k++) {
+            if (n_cpus > 1) pin(k == 0 ? nth_cpu(&all, (it + 1) % n_cpus) : -1, &all);
+            double c0 = cpu_ms(), t0 = now_ms();
+            if (vw_raster_forward(&o, tape, g, &cam, &s, pools[k], &err) != VW_OK) {
+                fprintf(stderr, "bench_raster: %s\n", err.msg);
+                ok = 0;
+                break;
+            }
+            double t1 = now_ms(), c1 = cpu_ms();
+            vw_gaussians_zero(d);
+            memset(d_mean2d, 0, (size_t)g->n * 2 * sizeof(float));
+            double c2 = cpu_ms(), t2 = now_ms();
+            vw_raster_backward(d, d_mean2d, d_rgb, NULL, tape, g, pools[k]);
+            double t3 = now_ms(), c3 = cpu_ms();
+            double *m = tm + (size_t)3 * iters * k;
+            if (it >= 0) m[it] = t1 - t0, m[iters + it] = t3 - t2, m[2 * iters + it] = (c1 - c0) + (c3 - c2);
         }
-        double t1 = now_ms(), c1 = cpu_ms();
-        vw_gaussians_zero(d);
-        memset(d_mean2d, 0, (size_t)g->n * 2 * sizeof(float));
-        double c2 = cpu_ms(), t2 = now_ms();
-        vw_raster_backward(d, d_mean2d, d_rgb, NULL, tape, g, pool);
-        double t3 = now_ms(), c3 = cpu_ms();
-        if (it >= 0) tf[it] = t1 - t0, tb[it] = t3 - t2, tc[it] = (c1 - c0) + (c3 - c2);
+    if (n_cpus > 1) pin(-1, &all);
+    for (int k = 0; k < 2 && ok; k++) {
+        double *m = tm + (size_t)3 * iters * k, unused;
+        out[k].fwd = median_min(m, iters, &out[k].fwd_min);
+        out[k].bwd = median_min(m + iters, iters, &out[k].bwd_min);
+        out[k].cpu = median_min(m + 2 * iters, iters, &unused);
+        out[k].visible = o.n_visible;
     }
-    if (ok) {
-        qsort(tf, (size_t)iters, sizeof(double), cmp_double);
-        qsort(tb, (size_t)iters, sizeof(double), cmp_double);
-        qsort(tc, (size_t)iters, sizeof(double), cmp_double);
-        out->fwd = tf[iters / 2], out->bwd = tb[iters / 2], out->cpu = tc[iters / 2];
-        out->visible = o.n_visible;
-    }
-    free(d_rgb), free(d_mean2d), free(tf), free(tb), free(tc);
+    free(d_rgb), free(d_mean2d), free(tm);
     vw_raster_tape_free(tape);
-    vw_pool_free(pool);
+    vw_pool_free(pools[0]), vw_pool_free(pools[1]);
     return ok;
 }
 
@@ -142,13 +178,13 @@ static int bench(int n, int width, int height) {
     make_scene(&g);
     /* enough iterations for a median, fewer for the big cases */
     double work = (double)n * 1e-6 + (double)width * height * 1e-6;
-    int iters = work > 1.0 ? 3 : work > 0.3 ? 5 : 9;
-    timing t1, t2;
-    int ok = run_case(&t1, &g, &d, width, height, 1, iters) && run_case(&t2, &g, &d, width, height, 2, iters);
+    int iters = work > 1.0 ? 5 : work > 0.3 ? 7 : 9;
+    timing t[2];
+    int ok = run_case(t, &g, &d, width, height, iters);
     if (ok)
         printf("| %8d | %4dx%-4d | %7.1f | %7.1f | %7.1f | %7.1f | %7.1f | %7.1f | %7.1f | %4.2fx | %4.2fx |\n", n,
-               width, height, t1.fwd, t1.bwd, t1.cpu, t2.fwd, t2.bwd, t2.fwd + t2.bwd, t2.cpu, t1.fwd / t2.fwd,
-               t1.bwd / t2.bwd);
+               width, height, t[0].fwd, t[0].bwd, t[0].cpu, t[1].fwd, t[1].bwd, t[1].fwd + t[1].bwd, t[1].cpu,
+               t[0].fwd_min / t[1].fwd_min, t[0].bwd_min / t[1].bwd_min);
     fflush(stdout);
     vw_gaussians_free(&g);
     vw_gaussians_free(&d);
@@ -295,7 +331,8 @@ int main(int argc, char **argv) {
         if (fscanf(f, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3) load[0] = load[1] = load[2] = 0;
         fclose(f);
     }
-    printf("Rasterizer ms per iteration (median), SH degree 3, %d online CPUs, load average %.1f at start\n\n",
+    printf("Rasterizer ms per iteration (median; the 1T/2T ratios of the fastest), SH degree 3, %d online CPUs, load "
+           "average %.1f at start\n\n",
            vw_cpu_count(), load[0]);
     printf("| Gaussians | image | fwd 1T | bwd 1T | CPU 1T | fwd 2T | bwd 2T | total 2T | CPU 2T | fwd 1T/2T | bwd 1T/2T |\n");
     printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
