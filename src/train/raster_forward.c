@@ -8,7 +8,8 @@
  *   3. bin: the depth order cut into VW__BIN_CHUNKS chunks; each counts its tiles, one serial pass
  *      turns counts into cursors, each fills its own slots: a stable counting sort by tile, so each
  *      tile's list comes out front to back with no per-tile sort;
- *   4. composite: one task per tile, Gaussian-major over the tile's pixels, front to back.
+ *   4. composite: tasks of COMPOSITE_TILES consecutive tiles, each tile Gaussian-major over its
+ *      pixels, front to back.
  * No allocation happens inside any of them: buffers are grown before, in the tape. */
 #include <stdlib.h>
 #include <string.h>
@@ -19,6 +20,11 @@
 
 #define PROJECT_CHUNK 2048   /* Gaussians per projection task */
 #define BIN_PREFETCH_AHEAD 16 /* binning reads each Gaussian's rect this many entries ahead */
+/* Consecutive tiles per compositing task. Neighbouring tiles share many splats, so a thread that
+ * walks them one after the other finds the records in its cache; with one tile a task, two
+ * threads take alternate tiles and each loses that (on the fox at 270x480 the 2-thread forward
+ * took 6.7 ms instead of 6.1, 1.5x the 1-thread time instead of 1.7x). */
+#define COMPOSITE_TILES 4
 
 vw_raster_tape *vw_raster_tape_new(void) {
     vw_raster_tape *t = calloc(1, sizeof *t);
@@ -369,6 +375,12 @@ VW__RASTER_CLONES static void composite_task(void *p, int tile, int thread) {
     t->tile_last[tile] = tile_last;
 }
 
+static void composite_tiles_task(void *p, int task, int thread) {
+    const vw_raster_tape *t = p;
+    int end = (task + 1) * COMPOSITE_TILES < t->n_tiles ? (task + 1) * COMPOSITE_TILES : t->n_tiles;
+    for (int tile = task * COMPOSITE_TILES; tile < end; tile++) composite_task(p, tile, thread);
+}
+
 /* ---- the whole forward ---- */
 
 static vw_status check_inputs(const vw_gaussians *g, const vw_camera *cam, const vw_raster_settings *s, vw_error *err) {
@@ -424,7 +436,7 @@ vw_status vw_raster_forward(vw_raster_out *out, vw_raster_tape *t, const vw_gaus
     bc.fill = 1;
     vw_pool_run(pool, VW__BIN_CHUNKS, bin_task, &bc);
 
-    vw_pool_run(pool, t->n_tiles, composite_task, t);
+    vw_pool_run(pool, (t->n_tiles + COMPOSITE_TILES - 1) / COMPOSITE_TILES, composite_tiles_task, t);
     if (!s->no_backward) {
         if ((st = reserve_slots(t, err)) != VW_OK) return st;
         vw_pool_run(pool, (g->n + PROJECT_CHUNK - 1) / PROJECT_CHUNK, slot_task, t);
