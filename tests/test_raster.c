@@ -7,6 +7,7 @@
 #include "core/pool.h"
 #include "raster_scenes.h"
 #include "train/raster.h"
+#include "train/raster_tape.h" /* the depth order */
 #include "vw_test.h"
 
 #define MATCH_TOL 1e-5
@@ -151,6 +152,49 @@ static void test_threads_bitwise(void) {
     vw_gaussians_free(&g);
 }
 
+/* The depth order past VW__SORT_PARALLEL_MIN (the radix sort's chunks run on the pool): sorted by
+ * depth, ties (a fifth of the Gaussians share each of 40 depths) in index order, the same on 1
+ * and 2 threads. */
+static void test_depth_sort_parallel(void) {
+    int n = VW__SORT_PARALLEL_MIN + 34567;
+    vw_camera cam;
+    memset(&cam, 0, sizeof cam);
+    cam.width = cam.height = 64;
+    cam.fx = cam.fy = 40, cam.cx = cam.cy = 32;
+    cam.R[0] = cam.R[4] = cam.R[8] = 1;
+    vw_gaussians g;
+    vw_error err;
+    VW_REQUIRE_OK(vw_gaussians_init(&g, n, n, &err), &err);
+    scene_rng r = {7};
+    for (int i = 0; i < n; i++) {
+        double z = i % 5 ? rng_range(&r, 1, 30) : 1 + (double)(i / 5 % 40) * 0.5;
+        float *m = vw_means(&g) + 3 * i;
+        m[0] = (float)(rng_range(&r, -0.6, 0.6) * z), m[1] = (float)(rng_range(&r, -0.6, 0.6) * z), m[2] = (float)z;
+        for (int k = 0; k < 3; k++) vw_log_scales(&g)[3 * i + k] = -3.0f;
+        vw_quats(&g)[4 * i] = 1.0f;
+    }
+    vw_raster_settings s = {0, {0, 0, 0}, 0};
+    vw_pool *pool = vw_pool_new(2);
+    vw_raster_tape *t1 = vw_raster_tape_new(), *t2 = vw_raster_tape_new();
+    VW_REQUIRE(pool && t1 && t2);
+    vw_raster_out o1, o2;
+    VW_REQUIRE_OK(vw_raster_forward(&o1, t1, &g, &cam, &s, NULL, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(&o2, t2, &g, &cam, &s, pool, &err), &err);
+    VW_REQUIRE(t1->n_visible >= VW__SORT_PARALLEL_MIN && t1->n_visible == t2->n_visible);
+    VW_CHECK(memcmp(t1->order, t2->order, (size_t)t1->n_visible * sizeof *t1->order) == 0);
+    int bad = 0;
+    for (int k = 1; k < t2->n_visible; k++) {
+        int a = t2->order[k - 1], b = t2->order[k];
+        float za = t2->splat[a].depth, zb = t2->splat[b].depth;
+        bad += za > zb || (za == zb && a > b);
+    }
+    VW_CHECK(bad == 0);
+    vw_raster_tape_free(t1);
+    vw_raster_tape_free(t2);
+    vw_pool_free(pool);
+    vw_gaussians_free(&g);
+}
+
 static void test_empty_and_bad_input(void) {
     vw_camera cam;
     scene_rng r = {3};
@@ -177,6 +221,7 @@ int main(void) {
     VW_RUN(test_tiled_matches_reference);
     VW_RUN(test_culling);
     VW_RUN(test_threads_bitwise);
+    VW_RUN(test_depth_sort_parallel);
     VW_RUN(test_empty_and_bad_input);
     return vw_test_finish();
 }
