@@ -93,7 +93,7 @@ static vw_status eval_splat(const char *run, const vw_cli_world *cw, const vw_da
     vw_path_join(path, sizeof path, run, "eval.json");
     vw_eval_result r;
     vw_status s = vw_eval_views(&r, &cw->splat.g, &ds->data, views, n, cw->splat.sh_degree, rc->ds.background,
-                              o->no_images ? NULL : png_dir, pool, err);
+                              o->no_images ? NULL : png_dir, pool, NULL, err);
     free(views);
     if (s != VW_OK) return s;
     vw_eval_point *hist;

@@ -49,13 +49,14 @@ static vw_status write_side_by_side(const char *dir, const char *name, int view,
 }
 
 vw_status vw_eval_views(vw_eval_result *r, const vw_gaussians *g, const vw_train_data *d, const int *views, int n,
-                        int sh_degree, const float background[3], const char *png_dir, vw_pool *pool, vw_error *err) {
+                        int sh_degree, const float background[3], const char *png_dir, vw_pool *pool,
+                        vw_eval_scratch *scratch, vw_error *err) {
     memset(r, 0, sizeof *r);
     r->n_gaussians = g->n;
     r->views = calloc((size_t)(n > 0 ? n : 1), sizeof *r->views);
-    vw_raster_tape *tape = vw_raster_tape_new();
-    vw_loss_tape lt;
-    vw_loss_tape_init(&lt);
+    vw_raster_tape *own_tape = scratch ? NULL : vw_raster_tape_new(), *tape = scratch ? scratch->tape : own_tape;
+    vw_loss_tape own_lt, *lt = scratch ? scratch->loss : &own_lt;
+    vw_loss_tape_init(&own_lt);
     float *clamped = NULL;
     size_t clamped_px = 0;
     vw_status s = VW_OK;
@@ -64,7 +65,7 @@ vw_status vw_eval_views(vw_eval_result *r, const vw_gaussians *g, const vw_train
         goto done;
     }
     if (png_dir && (s = vw_mkdir_p(png_dir, err)) != VW_OK) goto done;
-    vw_raster_settings rs = {.sh_degree = sh_degree};
+    vw_raster_settings rs = {.sh_degree = sh_degree, .no_backward = 1};
     memcpy(rs.background, background, sizeof rs.background);
     double t0 = vw_time_now();
     for (int i = 0; i < n; i++) {
@@ -84,7 +85,7 @@ vw_status vw_eval_views(vw_eval_result *r, const vw_gaussians *g, const vw_train
         }
         for (size_t j = 0; j < px * 3; j++) clamped[j] = out.rgb[j] < 0 ? 0 : (out.rgb[j] > 1 ? 1 : out.rgb[j]);
         vw_loss_value lv;
-        if ((s = vw_loss_forward(&lv, &lt, clamped, d->images[v].rgb, cam->width, cam->height, VW_LOSS_SSIM_LAMBDA, pool,
+        if ((s = vw_loss_forward(&lv, lt, clamped, d->images[v].rgb, cam->width, cam->height, VW_LOSS_SSIM_LAMBDA, pool,
                                  err)) != VW_OK)
             goto done;
         r->views[i] = (vw_eval_view_result){v, vw_psnr(lv.mse), lv.ssim, lv.l1};
@@ -99,8 +100,8 @@ vw_status vw_eval_views(vw_eval_result *r, const vw_gaussians *g, const vw_train
     r->ms_per_view = n > 0 ? (vw_time_now() - t0) * 1000.0 / n : 0;
 done:
     free(clamped);
-    vw_loss_tape_free(&lt);
-    if (tape) vw_raster_tape_free(tape);
+    vw_loss_tape_free(&own_lt);
+    vw_raster_tape_free(own_tape);
     if (s != VW_OK) vw_eval_result_free(r);
     return s;
 }
@@ -110,9 +111,10 @@ void vw_eval_result_free(vw_eval_result *r) {
     memset(r, 0, sizeof *r);
 }
 
-vw_status vw_trainer_eval(vw_eval_result *r, const vw_trainer *t, const char *png_dir, vw_error *err) {
+vw_status vw_trainer_eval(vw_eval_result *r, vw_trainer *t, const char *png_dir, vw_error *err) {
+    vw_eval_scratch scratch = {t->tape, &t->loss_tape};
     vw_status s = vw_eval_views(r, &t->params, &t->data, t->eval_views, t->n_eval, vw_trainer_sh_degree(t),
-                                t->opt.background, png_dir, t->pool, err);
+                                t->opt.background, png_dir, t->pool, &scratch, err);
     r->step = t->step;
     return s;
 }

@@ -26,14 +26,23 @@ typedef struct vw_eval_result {
     double ms_per_view; /* render time */
 } vw_eval_result;
 
+/* Work buffers an evaluation may borrow (a trainer's, between steps) instead of allocating its
+ * own second set beside them. */
+typedef struct vw_eval_scratch {
+    vw_raster_tape *tape;
+    vw_loss_tape *loss;
+} vw_eval_scratch;
+
 /* Evaluates g on the listed views. png_dir: where "<name>.png" side-by-sides go (created), or
- * NULL for none. */
+ * NULL for none. scratch: buffers to use, or NULL for the evaluation's own. */
 vw_status vw_eval_views(vw_eval_result *r, const vw_gaussians *g, const vw_train_data *d, const int *views, int n,
-                        int sh_degree, const float background[3], const char *png_dir, vw_pool *pool, vw_error *err);
+                        int sh_degree, const float background[3], const char *png_dir, vw_pool *pool,
+                        vw_eval_scratch *scratch, vw_error *err);
 void vw_eval_result_free(vw_eval_result *r);
 
-/* The trainer's held-out views at its current state. */
-vw_status vw_trainer_eval(vw_eval_result *r, const vw_trainer *t, const char *png_dir, vw_error *err);
+/* The trainer's held-out views at its current state, in the trainer's own tapes (scratch between
+ * steps: the next step rebuilds them), so an evaluation during training adds no peak memory. */
+vw_status vw_trainer_eval(vw_eval_result *r, vw_trainer *t, const char *png_dir, vw_error *err);
 
 /* eval.json: {"step", "gaussians", "mean_psnr", "mean_ssim", "mean_l1", "views": [{"name", "psnr",
  * "ssim", "l1"}], "history": [{"step", "seconds", "gaussians", "psnr", "ssim"}]}, atomically. */
