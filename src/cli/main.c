@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "cli/commands.h"
+#include "core/malloc_policy.h"
 
 typedef struct command {
     const char *name;
@@ -28,6 +29,7 @@ static void usage(FILE *fp) {
 }
 
 int main(int argc, char **argv) {
+    vw_malloc_policy();
     if (argc < 2) {
         usage(stderr);
         return 2;
