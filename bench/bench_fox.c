@@ -58,6 +58,7 @@ static int run_setting(const char *root, int downscale, int max_gaussians, uint6
     memset(&cat, 0, sizeof cat);
     if (veggie && vw_catalog_builtin(&cat, &err) != VW_OK) return 1;
     double rss0 = bench_rss_mb();
+    if (!bench_reset_peak()) fprintf(stderr, "warning: cannot reset the peak RSS: it includes the loading's\n");
     vw_train_options o = {.iterations = iterations, .seed = seed, .checkpoint_every = -1, .use_veggie = veggie,
                           .catalog = veggie ? &cat : NULL};
     o.densify.stop_step = fo->densify_until; /* 0: veggie train's, half the run */

@@ -10,6 +10,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "core/malloc_policy.h"
 #include "core/progress.h"
 #include "data/image.h"
 #include "data/scene.h"
@@ -26,6 +27,7 @@ typedef struct bench_data {
 } bench_data;
 
 static int bench_load(bench_data *b, const char *path, int downscale, const float bg[3], vw_pool *pool) {
+    vw_malloc_policy(); /* as veggie's main: the memory figures are the program's */
     memset(b, 0, sizeof *b);
     vw_error err;
     if (vw_scene_load(&b->scene, path, NULL, &err) != VW_OK) {
@@ -77,10 +79,28 @@ static double bench_rss_mb(void) {
     return (double)rss * (double)sysconf(_SC_PAGESIZE) / 1048576.0;
 }
 
+/* The peak resident set since the last bench_reset_peak (or the start), from VmHWM. */
 static double bench_peak_rss_mb(void) {
+    double kb = 0;
+    char line[256];
+    FILE *fp = fopen("/proc/self/status", "r");
+    while (fp && fgets(line, sizeof line, fp))
+        if (sscanf(line, "VmHWM: %lf kB", &kb) == 1) break;
+    if (fp) fclose(fp);
+    if (kb > 0) return kb / 1024.0;
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     return (double)ru.ru_maxrss / 1024.0;
+}
+
+/* Starts the peak over at the current resident set (Linux: "5" to clear_refs resets VmHWM), so
+ * that training's peak is not the image loading's: decoding full-size photos before the
+ * downscale can take more than a small training run holds. Returns 0 when it could not. */
+static inline int bench_reset_peak(void) {
+    FILE *fp = fopen("/proc/self/clear_refs", "w");
+    if (!fp) return 0;
+    int ok = fputs("5", fp) >= 0;
+    return fclose(fp) == 0 && ok;
 }
 
 static void bench_print_phases(const vw_trainer *t) {

@@ -62,6 +62,7 @@ int main(int argc, char **argv) {
                           .densify = dens};
     memcpy(o.background, bg, sizeof o.background);
     double rss0 = bench_rss_mb();
+    if (!bench_reset_peak()) fprintf(stderr, "warning: cannot reset the peak RSS: it includes the loading's\n");
     vw_trainer t;
     if (vw_trainer_init(&t, &o, &b.data, &init, pool, &err) != VW_OK) {
         fprintf(stderr, "%s\n", err.msg);
