@@ -121,6 +121,42 @@ static void test_pool_short_runs_back_to_back(void) {
     }
 }
 
+/* In place (room enough): kept rows move down, the others come through the buffer, dropped rows
+ * end up zero; with copy widths, the floats not copied keep the destination row's. */
+static void test_gaussians_remap_in_place(void) {
+    vw_error err;
+    vw_gaussians g;
+    VW_REQUIRE_OK(vw_gaussians_init(&g, 6, 10, &err), &err);
+    for (int i = 0; i < 6; i++)
+        for (int k = 0; k < VW_G_COUNT; k++)
+            for (int c = 0; c < vw_group_width[k]; c++) g.group[k][i * vw_group_width[k] + c] = (float)(100 * k + 10 * i + c % 10);
+    float *block = g.block;
+    int idx[7] = {0, 2, 3, 5, 1, 1, 4};
+    VW_REQUIRE_OK(vw_gaussians_remap(&g, idx, 7, &err), &err);
+    VW_CHECK(g.block == block && g.n == 7);
+    int bad = 0;
+    for (int i = 0; i < 7; i++)
+        for (int k = 0; k < VW_G_COUNT; k++)
+            for (int c = 0; c < vw_group_width[k]; c++)
+                bad += g.group[k][i * vw_group_width[k] + c] != (float)(100 * k + 10 * idx[i] + c % 10);
+    VW_CHECK_INT(bad, 0);
+    int keep[2] = {6, 3}; /* a later row first: the whole list goes through the buffer */
+    VW_REQUIRE_OK(vw_gaussians_remap(&g, keep, 2, &err), &err);
+    VW_CHECK_NEAR(vw_means(&g)[0], 10 * idx[6], 0);
+    VW_CHECK_NEAR(vw_means(&g)[3], 10 * idx[3], 0);
+    for (int i = 2; i < 7; i++) bad += vw_sh_rest(&g)[45 * i + 7] != 0.0f || vw_opacity(&g)[i] != 0.0f;
+    VW_CHECK_INT(bad, 0);
+    size_t cw[VW_G_COUNT] = {3, 0, 0, 0, 0, 6};
+    vw_sh_rest(&g)[45 * 1 + 20] = -1.0f;
+    int swap[2] = {1, 0};
+    VW_REQUIRE_OK(vw_gaussians_remap_columns(&g, swap, 2, cw, &err), &err);
+    VW_CHECK_NEAR(vw_means(&g)[0], 10 * idx[3], 0);
+    VW_CHECK_NEAR(vw_sh_rest(&g)[45 * 1 + 5], 500 + 10 * idx[6] + 5, 0);
+    VW_CHECK_NEAR(vw_sh_rest(&g)[45 * 1 + 20], -1, 0); /* not copied: the destination's own */
+    VW_CHECK_NEAR(vw_opacity(&g)[0], 300 + 10 * idx[6], 0);
+    vw_gaussians_free(&g);
+}
+
 static void test_gaussians_remap(void) {
     vw_error err;
     vw_gaussians g;
@@ -160,5 +196,6 @@ int main(void) {
     VW_RUN(test_pool_runs_every_task_once);
     VW_RUN(test_pool_short_runs_back_to_back);
     VW_RUN(test_gaussians_remap);
+    VW_RUN(test_gaussians_remap_in_place);
     return vw_test_finish();
 }

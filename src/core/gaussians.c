@@ -64,16 +64,56 @@ vw_status vw_gaussians_copy(vw_gaussians *dst, const vw_gaussians *src, vw_error
     return VW_OK;
 }
 
-vw_status vw_gaussians_remap(vw_gaussians *g, const int *src_index, int n_new, vw_error *err) {
+/* Floats of group k that a remap copies per row: copy_width[k], or all of them. */
+static size_t remap_width(const size_t *copy_width, int k) {
+    return copy_width ? copy_width[k] : (size_t)vw_group_width[k];
+}
+
+/* The remap into a new block (n_new > capacity): every row straight from the old block. */
+static vw_status remap_grow(vw_gaussians *g, const int *src_index, int n_new, const size_t *copy_width, vw_error *err) {
     vw_gaussians out;
-    int cap = n_new > g->capacity ? n_new + n_new / 4 : g->capacity;
-    vw_status s = vw_gaussians_init(&out, n_new, cap, err);
+    vw_status s = vw_gaussians_init(&out, n_new, n_new + n_new / 4, err);
     if (s != VW_OK) return s;
     for (int k = 0; k < VW_G_COUNT; k++) {
-        size_t w = (size_t)vw_group_width[k];
-        for (int i = 0; i < n_new; i++) memcpy(out.group[k] + (size_t)i * w, g->group[k] + (size_t)src_index[i] * w, w * sizeof(float));
+        size_t w = (size_t)vw_group_width[k], cw = remap_width(copy_width, k);
+        for (int i = 0; cw > 0 && i < n_new; i++)
+            memcpy(out.group[k] + (size_t)i * w, g->group[k] + (size_t)src_index[i] * w, cw * sizeof(float));
     }
     vw_gaussians_free(g);
     *g = out;
     return VW_OK;
+}
+
+vw_status vw_gaussians_remap_columns(vw_gaussians *g, const int *src_index, int n_new, const size_t *copy_width,
+                                     vw_error *err) {
+    if (n_new > g->capacity) return remap_grow(g, src_index, n_new, copy_width, err);
+    /* rows [0, p) move down in order (src_index[i] >= i, increasing): in place, front to back,
+     * each source still unread; rows [p, n_new) go through a buffer read before anything moves */
+    int p = 0;
+    while (p < n_new && src_index[p] >= p && (p == 0 || src_index[p] > src_index[p - 1])) p++;
+    size_t tail_floats = 0;
+    for (int k = 0; k < VW_G_COUNT; k++) tail_floats += (size_t)(n_new - p) * remap_width(copy_width, k);
+    float *tail = malloc((tail_floats > 0 ? tail_floats : 1) * sizeof *tail), *t = tail;
+    if (!tail) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate %d Gaussians to remap", n_new - p);
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        size_t w = (size_t)vw_group_width[k], cw = remap_width(copy_width, k);
+        for (int i = p; cw > 0 && i < n_new; i++, t += cw) memcpy(t, g->group[k] + (size_t)src_index[i] * w, cw * sizeof(float));
+    }
+    t = tail;
+    for (int k = 0; k < VW_G_COUNT; k++) {
+        size_t w = (size_t)vw_group_width[k], cw = remap_width(copy_width, k);
+        float *base = g->group[k];
+        for (int i = 0; cw > 0 && i < p; i++)
+            if (src_index[i] != i) memcpy(base + (size_t)i * w, base + (size_t)src_index[i] * w, cw * sizeof(float));
+        for (int i = p; cw > 0 && i < n_new; i++, t += cw) memcpy(base + (size_t)i * w, t, cw * sizeof(float));
+        /* rows past the new count are zero again, as in a new block */
+        if (n_new < g->n) memset(base + (size_t)n_new * w, 0, (size_t)(g->n - n_new) * w * sizeof(float));
+    }
+    free(tail);
+    g->n = n_new;
+    return VW_OK;
+}
+
+vw_status vw_gaussians_remap(vw_gaussians *g, const int *src_index, int n_new, vw_error *err) {
+    return vw_gaussians_remap_columns(g, src_index, n_new, NULL, err);
 }

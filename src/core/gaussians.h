@@ -57,8 +57,15 @@ void vw_gaussians_zero(vw_gaussians *g);
 /* Copies src (n and values) into dst, growing dst as needed. */
 vw_status vw_gaussians_copy(vw_gaussians *dst, const vw_gaussians *src, vw_error *err);
 /* Rebuilds g as new[i] = old[src_index[i]] for i in [0, n_new); indices may repeat (clones) or be
- * left out (prunes). Grows the block when n_new > capacity. */
+ * left out (prunes); rows past n_new are zero afterwards. In place when n_new <= capacity: the
+ * leading rows whose sources only move down (kept Gaussians in order) are moved where they lie,
+ * and only the rest go through a buffer, so a densification that keeps most Gaussians needs no
+ * second copy of the block (the old way's peak held both). Grows the block when n_new > capacity. */
 vw_status vw_gaussians_remap(vw_gaussians *g, const int *src_index, int n_new, vw_error *err);
+/* The same, copying only the first copy_width[k] floats of each row of group k (NULL: all); the
+ * other floats of a row are left as they were in the destination row (zero in a grown block). */
+vw_status vw_gaussians_remap_columns(vw_gaussians *g, const int *src_index, int n_new, const size_t *copy_width,
+                                     vw_error *err);
 
 static inline float *vw_means(const vw_gaussians *g) { return g->group[VW_G_MEANS]; }
 static inline float *vw_log_scales(const vw_gaussians *g) { return g->group[VW_G_LOG_SCALES]; }

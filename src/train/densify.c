@@ -150,21 +150,11 @@ static size_t moment_width(int k, int rest_live) {
 }
 
 /* vw_gaussians_remap for an Adam moment block: the SH-rest coefficients past rest_live are +0 in
- * every row, and stay so in the new (zeroed) block without being copied. */
+ * every row, so only the live ones are copied (the rows they land in hold +0 there already). */
 static vw_status remap_moments(vw_gaussians *g, const int *src_index, int n_new, int rest_live, vw_error *err) {
-    vw_gaussians out;
-    int cap = n_new > g->capacity ? n_new + n_new / 4 : g->capacity;
-    vw_status s = vw_gaussians_init(&out, n_new, cap, err);
-    if (s != VW_OK) return s;
-    for (int k = 0; k < VW_G_COUNT; k++) {
-        size_t w = (size_t)vw_group_width[k], cw = moment_width(k, rest_live);
-        if (cw == 0) continue;
-        for (int i = 0; i < n_new; i++)
-            memcpy(out.group[k] + (size_t)i * w, g->group[k] + (size_t)src_index[i] * w, cw * sizeof(float));
-    }
-    vw_gaussians_free(g);
-    *g = out;
-    return VW_OK;
+    size_t cw[VW_G_COUNT];
+    for (int k = 0; k < VW_G_COUNT; k++) cw[k] = moment_width(k, rest_live);
+    return vw_gaussians_remap_columns(g, src_index, n_new, cw, err);
 }
 
 /* Zeroes rows [from, to) of a moment block (the part that may be non-zero). */
