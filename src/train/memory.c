@@ -31,8 +31,9 @@
 
 static double bytes_per_gaussian(void) {
     double g = vw_gaussians_stride() * FLOAT_BYTES;
-    /* parameters + two moments at PARAM_SLACK, and while the densifier remaps them a second copy
-     * of each; gradients at WORK_SLACK */
+    /* parameters + two moments at PARAM_SLACK, and a second copy of each for when the densifier
+     * grows a block past its capacity (it remaps in place otherwise, and copies one block at a
+     * time: an upper bound); gradients at WORK_SLACK */
     double state = 3 * g * PARAM_SLACK + 3 * g + g * WORK_SLACK;
     double work = (TRAIN_WORK_BYTES + TAPE_BYTES_PER_GAUSSIAN + ISECTS_PER_GAUSSIAN * ISECT_BYTES) * WORK_SLACK;
     return state + work + DENSIFY_BYTES;
