@@ -354,6 +354,18 @@ static void bin_cursors(vw_raster_tape *t) {
 
 #define TILE_PX (VW_TILE_SIZE * VW_TILE_SIZE)
 
+/* Live pixels of rows [r0, r1) from their lanes; returns how many fewer there are. */
+static inline int recount_rows(int *row_alive, const vw__vi *alive, int r0, int r1) {
+    int fewer = 0;
+    for (int r = r0; r < r1; r++) {
+        int n = 0;
+        for (int v = 0; v < VW__ROW_VECS; v++) n -= vw__vi_hsum(alive[r * VW__ROW_VECS + v]); /* lanes -1 or 0 */
+        fewer += row_alive[r] - n;
+        row_alive[r] = n;
+    }
+    return fewer;
+}
+
 /* Walks the tile's list front to back, each Gaussian over the 8-pixel vectors (raster_simd.h)
  * that touch its alpha box (pixels outside the box fail the alpha rule anyway, so this only saves
  * work), with masks instead of branches inside a vector; a vector whose lanes all lie below the
@@ -392,12 +404,11 @@ VW__RASTER_CLONES static void composite_task(void *p, int tile, int thread) {
         vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
         vw__vrow e[VW__ROW_VECS];
         for (int v = v0; v < v1; v++) e[v] = vw__vrow_make(sp.mx, sp.ca, sp.cb, pxc[v]);
-        vw__vi idx = vw__vi_set1(j - start + 1);
+        vw__vi idx = vw__vi_set1(j - start + 1), stopped = vw__vi_set1(0);
         for (int y = ay; y < by; y++) {
             int r = y - y0;
             if (!row_alive[r]) continue;
             float dy = sp.my - ((float)y + 0.5f), c_dy2 = vw__row_c_dy2(sp.cc, dy);
-            vw__vi stopped = vw__vi_set1(0);
             for (int v = v0; v < v1; v++) {
                 int i = r * VW__ROW_VECS + v;
                 vw__vsplat s = vw__vpower(&e[v], dy, c_dy2);
@@ -412,14 +423,12 @@ VW__RASTER_CLONES static void composite_task(void *p, int tile, int thread) {
                 T[i] = vw__vf_select(take, next_T, T[i]);
                 last[i] = vw__vi_select(take, idx, last[i]);
                 alive[i] &= ~stop;
-                stopped += stop; /* -1 per stopped lane */
-            }
-            if (vw__vi_any(stopped)) { /* rare: the horizontal sum only then */
-                int n_stopped = vw__vi_hsum(stopped);
-                row_alive[r] += n_stopped;
-                active += n_stopped;
+                stopped |= stop;
             }
         }
+        /* Rare: a pixel of this entry's rows stopped. Recounted once an entry, not once a row (the
+         * check was a tenth of the loop's instructions); no other row of the entry depends on it. */
+        if (vw__vi_any(stopped)) active -= recount_rows(row_alive, alive, ay - y0, by - y0);
     }
     const float *bg = t->settings.background;
     int tile_last = 0;
