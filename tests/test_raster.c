@@ -117,6 +117,29 @@ static void test_culling(void) {
     vw_gaussians_free(&g);
 }
 
+/* One scene rendered on 1 thread (no pool) and on a pool of 2, each into its own tape; 0 when
+ * something failed. */
+typedef struct two_renders {
+    vw_pool *pool;
+    vw_raster_tape *t1, *t2;
+    vw_raster_out o1, o2;
+} two_renders;
+
+static int render_on_1_and_2_threads(two_renders *r, const vw_gaussians *g, const vw_camera *cam,
+                                     const vw_raster_settings *s) {
+    vw_error err;
+    r->pool = vw_pool_new(2);
+    r->t1 = vw_raster_tape_new(), r->t2 = vw_raster_tape_new();
+    return r->pool && r->t1 && r->t2 && vw_raster_forward(&r->o1, r->t1, g, cam, s, NULL, &err) == VW_OK &&
+           vw_raster_forward(&r->o2, r->t2, g, cam, s, r->pool, &err) == VW_OK;
+}
+
+static void two_renders_free(two_renders *r) {
+    vw_raster_tape_free(r->t1);
+    vw_raster_tape_free(r->t2);
+    vw_pool_free(r->pool);
+}
+
 /* 1 and 2 threads, and a reused tape, give bit-identical images. */
 static void test_threads_bitwise(void) {
     scene_rng r = {99};
@@ -127,12 +150,9 @@ static void test_threads_bitwise(void) {
     VW_REQUIRE_OK(vw_gaussians_init(&g, 3000, 3000, &err), &err);
     scene_fill(&g, &r, &cam, SCENE_MIXED, 3.0);
     vw_raster_settings s = {3, {1, 1, 1}, 0};
-    vw_pool *pool = vw_pool_new(2);
-    vw_raster_tape *t1 = vw_raster_tape_new(), *t2 = vw_raster_tape_new();
-    VW_REQUIRE(pool && t1 && t2);
-    vw_raster_out o1, o2;
-    VW_REQUIRE_OK(vw_raster_forward(&o1, t1, &g, &cam, &s, NULL, &err), &err);
-    VW_REQUIRE_OK(vw_raster_forward(&o2, t2, &g, &cam, &s, pool, &err), &err);
+    two_renders tr;
+    VW_REQUIRE(render_on_1_and_2_threads(&tr, &g, &cam, &s));
+    vw_raster_out o1 = tr.o1, o2 = tr.o2;
     size_t px = (size_t)cam.width * cam.height;
     VW_CHECK(memcmp(o1.rgb, o2.rgb, 3 * px * sizeof(float)) == 0);
     VW_CHECK(memcmp(o1.alpha, o2.alpha, px * sizeof(float)) == 0);
@@ -143,12 +163,10 @@ static void test_threads_bitwise(void) {
     small.n = 100;
     vw_camera cam2 = cam;
     cam2.width = 33, cam2.height = 20;
-    VW_REQUIRE_OK(vw_raster_forward(&o2, t2, &small, &cam2, &s, pool, &err), &err);
-    VW_REQUIRE_OK(vw_raster_forward(&o2, t2, &g, &cam, &s, pool, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(&o2, tr.t2, &small, &cam2, &s, tr.pool, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(&o2, tr.t2, &g, &cam, &s, tr.pool, &err), &err);
     VW_CHECK(memcmp(o1.rgb, o2.rgb, 3 * px * sizeof(float)) == 0);
-    vw_raster_tape_free(t1);
-    vw_raster_tape_free(t2);
-    vw_pool_free(pool);
+    two_renders_free(&tr);
     vw_gaussians_free(&g);
 }
 
@@ -174,12 +192,9 @@ static void test_depth_sort_parallel(void) {
         vw_quats(&g)[4 * i] = 1.0f;
     }
     vw_raster_settings s = {0, {0, 0, 0}, 0};
-    vw_pool *pool = vw_pool_new(2);
-    vw_raster_tape *t1 = vw_raster_tape_new(), *t2 = vw_raster_tape_new();
-    VW_REQUIRE(pool && t1 && t2);
-    vw_raster_out o1, o2;
-    VW_REQUIRE_OK(vw_raster_forward(&o1, t1, &g, &cam, &s, NULL, &err), &err);
-    VW_REQUIRE_OK(vw_raster_forward(&o2, t2, &g, &cam, &s, pool, &err), &err);
+    two_renders tr;
+    VW_REQUIRE(render_on_1_and_2_threads(&tr, &g, &cam, &s));
+    const vw_raster_tape *t1 = tr.t1, *t2 = tr.t2;
     VW_REQUIRE(t1->n_visible >= VW__SORT_PARALLEL_MIN && t1->n_visible == t2->n_visible);
     VW_CHECK(memcmp(t1->order, t2->order, (size_t)t1->n_visible * sizeof *t1->order) == 0);
     int bad = 0;
@@ -189,9 +204,7 @@ static void test_depth_sort_parallel(void) {
         bad += za > zb || (za == zb && a > b);
     }
     VW_CHECK(bad == 0);
-    vw_raster_tape_free(t1);
-    vw_raster_tape_free(t2);
-    vw_pool_free(pool);
+    two_renders_free(&tr);
     vw_gaussians_free(&g);
 }
 
