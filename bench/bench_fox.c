@@ -130,14 +130,18 @@ static int run_child(const char *root, int ds, int cap, uint64_t seed, const fox
 
 static void print_summary(const fox_result *r, int n, int ds) {
     double wall = 0, cpu = 0, psnr = 0, ssim = 0, lo = 1e30, hi = -1e30, wmin = 1e30;
+    int g_lo = r[0].n_final, g_hi = r[0].n_final;
     for (int i = 0; i < n; i++) {
         wall += r[i].ms_wall / n, cpu += r[i].ms_cpu / n, psnr += r[i].psnr / n, ssim += r[i].ssim / n;
         if (r[i].psnr < lo) lo = r[i].psnr;
         if (r[i].psnr > hi) hi = r[i].psnr;
         if (r[i].ms_wall < wmin) wmin = r[i].ms_wall;
+        if (r[i].n_final < g_lo) g_lo = r[i].n_final;
+        if (r[i].n_final > g_hi) g_hi = r[i].n_final;
     }
-    printf("SUMMARY fox downscale %d over %d seeds: %.1f ms/step wall (fastest %.1f), %.1f ms/step CPU; final Gaussians %d; "
-           "held-out PSNR %.2f dB (%.2f to %.2f), SSIM %.4f\n\n", ds, n, wall, wmin, cpu, r[0].n_final, psnr, lo, hi, ssim);
+    printf("SUMMARY fox downscale %d over %d seeds: %.1f ms/step wall (fastest %.1f), %.1f ms/step CPU; final Gaussians "
+           "%d to %d; held-out PSNR %.2f dB (%.2f to %.2f), SSIM %.4f\n\n", ds, n, wall, wmin, cpu, g_lo, g_hi, psnr, lo, hi,
+           ssim);
     fflush(stdout);
 }
 

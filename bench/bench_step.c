@@ -151,6 +151,7 @@ static int run(const char *dir, int steps, vw_pool *pool) {
         return 1;
     }
     long step0 = t.step;
+    bench_reset_peak(); /* the peak of the steps, not of reading the cache */
     double rss0 = bench_rss_mb(), c0 = bench_cpu_seconds(), w0 = vw_time_now();
     for (int s = 0; s < steps; s++)
         if (vw_trainer_step(&t, &err) != VW_OK) {

@@ -96,7 +96,7 @@ static double bench_peak_rss_mb(void) {
 /* Starts the peak over at the current resident set (Linux: "5" to clear_refs resets VmHWM), so
  * that training's peak is not the image loading's: decoding full-size photos before the
  * downscale can take more than a small training run holds. Returns 0 when it could not. */
-static inline int bench_reset_peak(void) {
+static int bench_reset_peak(void) {
     FILE *fp = fopen("/proc/self/clear_refs", "w");
     if (!fp) return 0;
     int ok = fputs("5", fp) >= 0;

@@ -140,7 +140,7 @@ static void test_gaussians_remap_in_place(void) {
             for (int c = 0; c < vw_group_width[k]; c++)
                 bad += g.group[k][i * vw_group_width[k] + c] != (float)(100 * k + 10 * idx[i] + c % 10);
     VW_CHECK_INT(bad, 0);
-    int keep[2] = {6, 3}; /* a later row first: the whole list goes through the buffer */
+    int keep[2] = {6, 3}; /* each row reads from a later one: both move in place */
     VW_REQUIRE_OK(vw_gaussians_remap(&g, keep, 2, &err), &err);
     VW_CHECK_NEAR(vw_means(&g)[0], 10 * idx[6], 0);
     VW_CHECK_NEAR(vw_means(&g)[3], 10 * idx[3], 0);
@@ -154,6 +154,12 @@ static void test_gaussians_remap_in_place(void) {
     VW_CHECK_NEAR(vw_sh_rest(&g)[45 * 1 + 5], 500 + 10 * idx[6] + 5, 0);
     VW_CHECK_NEAR(vw_sh_rest(&g)[45 * 1 + 20], -1, 0); /* not copied: the destination's own */
     VW_CHECK_NEAR(vw_opacity(&g)[0], 300 + 10 * idx[6], 0);
+    /* a row past the count gets zeros where nothing is copied, whatever it held */
+    vw_log_scales(&g)[3 * 2] = 7.0f;
+    int grow[3] = {0, 1, 0};
+    VW_REQUIRE_OK(vw_gaussians_remap_columns(&g, grow, 3, cw, &err), &err);
+    VW_CHECK_NEAR(vw_means(&g)[3 * 2], vw_means(&g)[0], 0);
+    VW_CHECK_NEAR(vw_log_scales(&g)[3 * 2], 0, 0);
     vw_gaussians_free(&g);
 }
 

@@ -170,11 +170,10 @@ static void test_threads_bitwise(void) {
     vw_gaussians_free(&g);
 }
 
-/* The depth order past VW__SORT_PARALLEL_MIN (the radix sort's chunks run on the pool): sorted by
- * depth, ties (a fifth of the Gaussians share each of 40 depths) in index order, the same on 1
- * and 2 threads. */
-static void test_depth_sort_parallel(void) {
-    int n = VW__SORT_PARALLEL_MIN + 34567;
+/* The depth order of n Gaussians in [z_lo, z_hi) (every fifth on one of 40 depths there, so ties
+ * abound) is a permutation of the visible ones, sorted by depth with ties in index order, the
+ * same on 1 and 2 threads. */
+static void check_depth_order(int n, double z_lo, double z_hi) {
     vw_camera cam;
     memset(&cam, 0, sizeof cam);
     cam.width = cam.height = 64;
@@ -185,7 +184,7 @@ static void test_depth_sort_parallel(void) {
     VW_REQUIRE_OK(vw_gaussians_init(&g, n, n, &err), &err);
     scene_rng r = {7};
     for (int i = 0; i < n; i++) {
-        double z = i % 5 ? rng_range(&r, 1, 30) : 1 + (double)(i / 5 % 40) * 0.5;
+        double z = i % 5 ? rng_range(&r, z_lo, z_hi) : z_lo + (z_hi - z_lo) * (double)(i / 5 % 40) / 40;
         float *m = vw_means(&g) + 3 * i;
         m[0] = (float)(rng_range(&r, -0.6, 0.6) * z), m[1] = (float)(rng_range(&r, -0.6, 0.6) * z), m[2] = (float)z;
         for (int k = 0; k < 3; k++) vw_log_scales(&g)[3 * i + k] = -3.0f;
@@ -193,19 +192,31 @@ static void test_depth_sort_parallel(void) {
     }
     vw_raster_settings s = {0, {0, 0, 0}, 0};
     two_renders tr;
-    VW_REQUIRE(render_on_1_and_2_threads(&tr, &g, &cam, &s));
+    unsigned char *seen = calloc((size_t)n, 1);
+    VW_REQUIRE(seen && render_on_1_and_2_threads(&tr, &g, &cam, &s));
     const vw_raster_tape *t1 = tr.t1, *t2 = tr.t2;
-    VW_REQUIRE(t1->n_visible >= VW__SORT_PARALLEL_MIN && t1->n_visible == t2->n_visible);
+    VW_REQUIRE(t1->n_visible > n / 2 && t1->n_visible == t2->n_visible);
     VW_CHECK(memcmp(t1->order, t2->order, (size_t)t1->n_visible * sizeof *t1->order) == 0);
     int bad = 0;
-    for (int k = 1; k < t2->n_visible; k++) {
-        int a = t2->order[k - 1], b = t2->order[k];
+    for (int k = 0; k < t2->n_visible; k++) {
+        int b = t2->order[k];
+        bad += b < 0 || b >= n || seen[b]++ || t2->radii[b] == 0; /* each visible one once */
+        if (k == 0 || bad) continue;
+        int a = t2->order[k - 1];
         float za = t2->splat[a].depth, zb = t2->splat[b].depth;
         bad += za > zb || (za == zb && a > b);
     }
-    VW_CHECK(bad == 0);
+    VW_CHECK_INT(bad, 0);
+    free(seen);
     two_renders_free(&tr);
     vw_gaussians_free(&g);
+}
+
+/* Depths over many exponents (every byte of the keys varies: four radix passes) and within one
+ * binade (the top byte is the same for all: three passes, the result copied back). */
+static void test_depth_order(void) {
+    check_depth_order(100000, 1, 30);
+    check_depth_order(20000, 2, 4);
 }
 
 static void test_empty_and_bad_input(void) {
@@ -234,7 +245,7 @@ int main(void) {
     VW_RUN(test_tiled_matches_reference);
     VW_RUN(test_culling);
     VW_RUN(test_threads_bitwise);
-    VW_RUN(test_depth_sort_parallel);
+    VW_RUN(test_depth_order);
     VW_RUN(test_empty_and_bad_input);
     return vw_test_finish();
 }

@@ -84,30 +84,41 @@ static vw_status remap_grow(vw_gaussians *g, const int *src_index, int n_new, co
     return VW_OK;
 }
 
-vw_status vw_gaussians_remap_columns(vw_gaussians *g, const int *src_index, int n_new, const size_t *copy_width,
-                                     vw_error *err) {
-    if (n_new > g->capacity) return remap_grow(g, src_index, n_new, copy_width, err);
-    /* rows [0, p) move down in order (src_index[i] >= i, increasing): in place, front to back,
-     * each source still unread; rows [p, n_new) go through a buffer read before anything moves */
-    int p = 0;
-    while (p < n_new && src_index[p] >= p && (p == 0 || src_index[p] > src_index[p - 1])) p++;
-    size_t tail_floats = 0;
-    for (int k = 0; k < VW_G_COUNT; k++) tail_floats += (size_t)(n_new - p) * remap_width(copy_width, k);
-    float *tail = malloc((tail_floats > 0 ? tail_floats : 1) * sizeof *tail), *t = tail;
-    if (!tail) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate %d Gaussians to remap", n_new - p);
-    for (int k = 0; k < VW_G_COUNT; k++) {
+/* Rows [p, n_new) of the remap, read into one buffer (group by group) before anything moves. */
+static float *gather_tail(const vw_gaussians *g, const int *src_index, int p, int n_new, const size_t *copy_width) {
+    size_t floats = 0;
+    for (int k = 0; k < VW_G_COUNT; k++) floats += (size_t)(n_new - p) * remap_width(copy_width, k);
+    float *tail = malloc((floats > 0 ? floats : 1) * sizeof *tail), *t = tail;
+    for (int k = 0; tail && k < VW_G_COUNT; k++) {
         size_t w = (size_t)vw_group_width[k], cw = remap_width(copy_width, k);
         for (int i = p; cw > 0 && i < n_new; i++, t += cw) memcpy(t, g->group[k] + (size_t)src_index[i] * w, cw * sizeof(float));
     }
-    t = tail;
+    return tail;
+}
+
+/* Row i of group k gets cw floats from src; a row past the old count gets zeros in the rest
+ * (rows in use keep theirs: an Adam moment row holds +0 past its live coefficients). */
+static void put_row(vw_gaussians *g, int k, int i, const float *src, size_t cw) {
+    size_t w = (size_t)vw_group_width[k];
+    float *row = g->group[k] + (size_t)i * w;
+    if (row != src) memcpy(row, src, cw * sizeof(float));
+    if (i >= g->n && cw < w) memset(row + cw, 0, (w - cw) * sizeof(float));
+}
+
+vw_status vw_gaussians_remap_columns(vw_gaussians *g, const int *src_index, int n_new, const size_t *copy_width,
+                                     vw_error *err) {
+    if (n_new > g->capacity) return remap_grow(g, src_index, n_new, copy_width, err);
+    /* rows [0, p) read from at or after themselves: moved front to back, each source is still
+     * unwritten when read; rows [p, n_new) go through a buffer read before anything moves */
+    int p = 0;
+    while (p < n_new && src_index[p] >= p) p++;
+    float *tail = gather_tail(g, src_index, p, n_new, copy_width), *t = tail;
+    if (!tail) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate %d Gaussians to remap", n_new - p);
     for (int k = 0; k < VW_G_COUNT; k++) {
         size_t w = (size_t)vw_group_width[k], cw = remap_width(copy_width, k);
-        float *base = g->group[k];
-        for (int i = 0; cw > 0 && i < p; i++)
-            if (src_index[i] != i) memcpy(base + (size_t)i * w, base + (size_t)src_index[i] * w, cw * sizeof(float));
-        for (int i = p; cw > 0 && i < n_new; i++, t += cw) memcpy(base + (size_t)i * w, t, cw * sizeof(float));
-        /* rows past the new count are zero again, as in a new block */
-        if (n_new < g->n) memset(base + (size_t)n_new * w, 0, (size_t)(g->n - n_new) * w * sizeof(float));
+        for (int i = 0; i < p; i++) put_row(g, k, i, g->group[k] + (size_t)src_index[i] * w, cw);
+        for (int i = p; i < n_new; i++, t += cw) put_row(g, k, i, t, cw);
+        if (n_new < g->n) memset(g->group[k] + (size_t)n_new * w, 0, (size_t)(g->n - n_new) * w * sizeof(float));
     }
     free(tail);
     g->n = n_new;

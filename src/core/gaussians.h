@@ -63,7 +63,8 @@ vw_status vw_gaussians_copy(vw_gaussians *dst, const vw_gaussians *src, vw_error
  * second copy of the block (the old way's peak held both). Grows the block when n_new > capacity. */
 vw_status vw_gaussians_remap(vw_gaussians *g, const int *src_index, int n_new, vw_error *err);
 /* The same, copying only the first copy_width[k] floats of each row of group k (NULL: all); the
- * other floats of a row are left as they were in the destination row (zero in a grown block). */
+ * other floats of a row keep the destination row's values where it was in use (row < n), and are
+ * zero in rows past the old count. */
 vw_status vw_gaussians_remap_columns(vw_gaussians *g, const int *src_index, int n_new, const size_t *copy_width,
                                      vw_error *err);
 

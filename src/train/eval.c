@@ -54,9 +54,14 @@ vw_status vw_eval_views(vw_eval_result *r, const vw_gaussians *g, const vw_train
     memset(r, 0, sizeof *r);
     r->n_gaussians = g->n;
     r->views = calloc((size_t)(n > 0 ? n : 1), sizeof *r->views);
-    vw_raster_tape *own_tape = scratch ? NULL : vw_raster_tape_new(), *tape = scratch ? scratch->tape : own_tape;
-    vw_loss_tape own_lt, *lt = scratch ? scratch->loss : &own_lt;
+    vw_raster_tape *own_tape = NULL, *tape;
+    vw_loss_tape own_lt, *lt;
     vw_loss_tape_init(&own_lt);
+    if (scratch) {
+        tape = scratch->tape, lt = scratch->loss;
+    } else {
+        tape = own_tape = vw_raster_tape_new(), lt = &own_lt;
+    }
     float *clamped = NULL;
     size_t clamped_px = 0;
     vw_status s = VW_OK;

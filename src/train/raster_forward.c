@@ -22,8 +22,8 @@
 #define BIN_PREFETCH_AHEAD 16 /* binning reads each Gaussian's rect this many entries ahead */
 /* Consecutive tiles per compositing task. Neighbouring tiles share many splats, so a thread that
  * walks them one after the other finds the records in its cache; with one tile a task, two
- * threads take alternate tiles and each loses that (on the fox at 270x480 the 2-thread forward
- * took 6.7 ms instead of 6.1, 1.5x the 1-thread time instead of 1.7x). */
+ * threads take alternate tiles and each loses that (bench_raster's 28k Gaussians at 269x479: the
+ * 2-thread forward 7.1 -> 5.8 ms, fastest of each run, two runs each). */
 #define COMPOSITE_TILES 4
 
 vw_raster_tape *vw_raster_tape_new(void) {
@@ -203,96 +203,33 @@ static uint32_t float_key(float z) {
     return u; /* z >= VW_NEAR_PLANE > 0: the bits order like the values */
 }
 
-/* Stable LSD radix sort of t->order (n_visible ids) by depth, 8 bits a pass, over VW__SORT_CHUNKS
- * chunks of the array in parallel: a first pass reads the keys and counts each chunk's four
- * digits; each pass then scatters every chunk to cursors that one serial loop computed (bucket by
- * bucket, chunk by chunk within a bucket: the stable order); after a pass has moved keys, the
- * chunks count the next digit again. A digit that is the same for all keys is no pass at all. A
- * stable sort has one result, so the chunks change nothing but the speed (one thread sorted 1M
- * keys in 8 ms, a twentieth of that forward). Fewer than VW__SORT_PARALLEL_MIN keys are one chunk:
- * the whole array's counts hold for every pass, and no pool wakes up. */
-
-typedef struct sort_ctx {
-    vw_raster_tape *t;
-    int n, chunks, shift;
-    const uint32_t *k;
-    const int *ids;
-    uint32_t *k_out;
-    int *ids_out;
-} sort_ctx;
-
-static int sort_chunk_start(int n, int chunks, int c) { return (int)((long long)n * c / chunks); }
-
-static void sort_keys_task(void *p, int c, int thread) {
-    sort_ctx *s = p;
-    vw_raster_tape *t = s->t;
-    int (*cnt)[256] = t->sort_count[c];
-    memset(cnt, 0, sizeof t->sort_count[c]);
-    for (int i = sort_chunk_start(s->n, s->chunks, c); i < sort_chunk_start(s->n, s->chunks, c + 1); i++) {
-        uint32_t key = float_key(t->splat[t->order[i]].depth);
-        t->keys[i] = key;
-        cnt[0][key & 255u]++, cnt[1][(key >> 8) & 255u]++, cnt[2][(key >> 16) & 255u]++, cnt[3][key >> 24]++;
-    }
-}
-
-static void sort_scatter_task(void *p, int c, int thread) {
-    sort_ctx *s = p;
-    int *cur = s->t->sort_count[c][s->shift / 8];
-    for (int i = sort_chunk_start(s->n, s->chunks, c); i < sort_chunk_start(s->n, s->chunks, c + 1); i++) {
-        int dst = cur[(s->k[i] >> s->shift) & 255u]++;
-        s->k_out[dst] = s->k[i];
-        s->ids_out[dst] = s->ids[i];
-    }
-}
-
-/* Digit d's counts of each chunk of the array as it stands (the first pass counted the input's). */
-static void sort_count_task(void *p, int c, int thread) {
-    sort_ctx *s = p;
-    int *cnt = s->t->sort_count[c][s->shift / 8];
-    memset(cnt, 0, 256 * sizeof *cnt);
-    for (int i = sort_chunk_start(s->n, s->chunks, c); i < sort_chunk_start(s->n, s->chunks, c + 1); i++)
-        cnt[(s->k[i] >> s->shift) & 255u]++;
-}
-
-/* 1 when one bucket of digit d holds every key (the counts' sums over the chunks do not depend
- * on the order, so the first pass's serve every digit). */
-static int sort_digit_constant(const vw_raster_tape *t, int chunks, int d, int n) {
-    for (int b = 0; b < 256; b++) {
-        int total = 0;
-        for (int c = 0; c < chunks; c++) total += t->sort_count[c][d][b];
-        if (total) return total == n;
-    }
-    return 1;
-}
-
-/* Digit d's per-chunk counts become cursors: bucket by bucket, chunk by chunk within a bucket. */
-static void sort_cursors(vw_raster_tape *t, int chunks, int d) {
-    int pos = 0;
-    for (int b = 0; b < 256; b++)
-        for (int c = 0; c < chunks; c++) {
-            int k = t->sort_count[c][d][b];
-            t->sort_count[c][d][b] = pos;
-            pos += k;
-        }
-}
-
-static void sort_by_depth(vw_raster_tape *t, vw_pool *pool) {
+/* Stable LSD radix sort of t->order (n_visible ids) by depth, 8 bits a pass; the four digits'
+ * histograms come from one read of the keys, and a digit that is the same for all keys is no
+ * pass at all. Serial: its passes over 16 chunks on the pool (tried, tested, not kept) took the
+ * sort of 1M keys from 8.3 to 7.2 ms on two threads (the scatter is bound by memory), 1% of that
+ * forward, and nothing below 65k visible Gaussians, where training runs. */
+static void sort_by_depth(vw_raster_tape *t) {
     int n = t->n_visible;
-    if (n == 0) return;
-    sort_ctx s = {t, n, n >= VW__SORT_PARALLEL_MIN ? VW__SORT_CHUNKS : 1, 0, NULL, NULL, NULL, NULL};
-    vw_pool_run(pool, s.chunks, sort_keys_task, &s);
-    int constant[4];
-    for (int d = 0; d < 4; d++) constant[d] = sort_digit_constant(t, s.chunks, d, n);
-    int *ids = t->order, *ids_tmp = t->order_tmp, moved = 0;
+    int *ids = t->order, *ids_tmp = t->order_tmp;
     uint32_t *k = t->keys, *k_tmp = t->keys_tmp;
+    if (n == 0) return;
+    int count[4][257];
+    memset(count, 0, sizeof count);
+    for (int i = 0; i < n; i++) {
+        uint32_t key = float_key(t->splat[ids[i]].depth);
+        k[i] = key;
+        count[0][(key & 255u) + 1]++, count[1][((key >> 8) & 255u) + 1]++;
+        count[2][((key >> 16) & 255u) + 1]++, count[3][(key >> 24) + 1]++;
+    }
     for (int d = 0; d < 4; d++) {
-        if (constant[d]) continue; /* one bucket: nothing moves */
-        s.shift = 8 * d, s.k = k, s.ids = ids, s.k_out = k_tmp, s.ids_out = ids_tmp;
-        /* chunks of the array as it stands now hold other keys than the input's chunks */
-        if (moved && s.chunks > 1) vw_pool_run(pool, s.chunks, sort_count_task, &s);
-        sort_cursors(t, s.chunks, d);
-        vw_pool_run(pool, s.chunks, sort_scatter_task, &s);
-        moved = 1;
+        int shift = 8 * d, *c = count[d];
+        if (c[((k[0] >> shift) & 255u) + 1] == n) continue; /* one bucket: nothing moves */
+        for (int b = 0; b < 256; b++) c[b + 1] += c[b];
+        for (int i = 0; i < n; i++) {
+            int dst = c[(k[i] >> shift) & 255u]++;
+            k_tmp[dst] = k[i];
+            ids_tmp[dst] = ids[i];
+        }
         uint32_t *ks = k; k = k_tmp; k_tmp = ks;
         int *is = ids; ids = ids_tmp; ids_tmp = is;
     }
@@ -503,7 +440,7 @@ vw_status vw_raster_forward(vw_raster_out *out, vw_raster_tape *t, const vw_gaus
     t->n_isect = (int)total;
     if ((st = reserve_isects(t, (size_t)total, err)) != VW_OK) return st;
 
-    sort_by_depth(t, pool);
+    sort_by_depth(t);
     bin_ctx bc = {t, 0};
     vw_pool_run(pool, VW__BIN_CHUNKS, bin_task, &bc);
     bin_cursors(t);

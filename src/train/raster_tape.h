@@ -59,10 +59,6 @@ typedef struct vw__splat {
 
 /* The depth-sort chunks of the binning: each chunk counts and fills its own per-tile cursors. */
 #define VW__BIN_CHUNKS 16
-/* The radix sort's chunks: each counts its keys' digits and scatters them, in parallel; fewer
- * visible Gaussians than VW__SORT_PARALLEL_MIN are sorted as one chunk. */
-#define VW__SORT_CHUNKS 16
-#define VW__SORT_PARALLEL_MIN 65536
 
 struct vw_raster_tape {
     /* what the last forward was given */
@@ -85,7 +81,6 @@ struct vw_raster_tape {
     int *order_tmp;     /* [n] radix sort work */
     uint32_t *keys;     /* [n] */
     uint32_t *keys_tmp; /* [n] */
-    int sort_count[VW__SORT_CHUNKS][4][256]; /* per chunk: digit counts, then scatter cursors */
 
     /* tiles */
     int n_isect;
