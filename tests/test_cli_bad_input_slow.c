@@ -53,9 +53,10 @@ static void write_splat_ply(const char *name, int declared, int actual, float po
     size_t body = (size_t)actual * 62 * sizeof(float);
     uint8_t *buf = calloc(1, (size_t)len + body);
     memcpy(buf, header, (size_t)len);
-    float *f = (float *)(buf + len);
-    for (int i = 0; i < actual; i++) f[62 * i + 58] = 1.0f; /* rot_0 = 1 */
-    if (actual > 0) f[0] = poison;
+    uint8_t *f = buf + len; /* floats at any byte offset after the header: stored with memcpy */
+    const float one = 1.0f;
+    for (int i = 0; i < actual; i++) memcpy(f + (62 * (size_t)i + 58) * sizeof(float), &one, sizeof one); /* rot_0 = 1 */
+    if (actual > 0) memcpy(f, &poison, sizeof poison);
     write_bytes(name, buf, (size_t)len + body);
     free(buf);
 }
