@@ -7,6 +7,7 @@
 #include "core/pool.h"
 #include "raster_scenes.h"
 #include "train/raster.h"
+#include "train/raster_composite.h"
 #include "train/raster_tape.h" /* the depth order */
 #include "vw_test.h"
 
@@ -241,8 +242,17 @@ static void test_empty_and_bad_input(void) {
     vw_gaussians_free(&g);
 }
 
+/* The tiled forward on the compositing's baseline (SSE) build, which this CPU would not pick. */
+static void test_baseline_build(void) {
+    vw__composite_force_baseline(1);
+    test_tiled_matches_reference();
+    test_threads_bitwise();
+    vw__composite_force_baseline(0);
+}
+
 int main(void) {
     VW_RUN(test_tiled_matches_reference);
+    VW_RUN(test_baseline_build);
     VW_RUN(test_culling);
     VW_RUN(test_threads_bitwise);
     VW_RUN(test_depth_order);

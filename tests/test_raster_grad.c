@@ -17,6 +17,7 @@
 #include "core/pool.h"
 #include "raster_scenes.h"
 #include "train/raster.h"
+#include "train/raster_composite.h"
 #include "train/raster_tape.h"
 #include "vw_test.h"
 
@@ -423,11 +424,20 @@ static void test_backward_bitwise(void) {
     free(w), free(u), free(m1), free(m2);
 }
 
+/* The same checks on the compositing's baseline (SSE) build, which this CPU would not pick. */
+static void test_baseline_build(void) {
+    vw__composite_force_baseline(1);
+    test_compositing_backward();
+    test_whole_rasterizer();
+    vw__composite_force_baseline(0);
+}
+
 int main(void) {
     VW_RUN(test_sh_backward);
     VW_RUN(test_projection_backward);
     VW_RUN(test_compositing_backward);
     VW_RUN(test_whole_rasterizer);
+    VW_RUN(test_baseline_build);
     VW_RUN(test_backward_bitwise);
     return vw_test_finish();
 }

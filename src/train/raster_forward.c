@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "core/math3.h"
+#include "train/raster_composite.h"
 #include "train/raster_simd.h"
 #include "train/raster_tape.h"
 
@@ -287,109 +288,18 @@ static void bin_cursors(vw_raster_tape *t) {
     t->tile_start[t->n_tiles] = pos;
 }
 
-/* ---- 4. compositing ---- */
+/* ---- 4. compositing (raster_composite_forward.c) ---- */
 
-#define TILE_PX (VW_TILE_SIZE * VW_TILE_SIZE)
-
-/* Live pixels of rows [r0, r1) from their lanes; returns how many fewer there are. */
-static inline int recount_rows(int *row_alive, const vw__vi *alive, int r0, int r1) {
-    int fewer = 0;
-    for (int r = r0; r < r1; r++) {
-        int n = 0;
-        for (int v = 0; v < VW__ROW_VECS; v++) n -= vw__vi_hsum(alive[r * VW__ROW_VECS + v]); /* lanes -1 or 0 */
-        fewer += row_alive[r] - n;
-        row_alive[r] = n;
-    }
-    return fewer;
-}
-
-/* Walks the tile's list front to back, each Gaussian over the 8-pixel vectors (raster_simd.h)
- * that touch its alpha box (pixels outside the box fail the alpha rule anyway, so this only saves
- * work), with masks instead of branches inside a vector; a vector whose lanes all lie below the
- * splat's power cutoff is skipped before its exp, and rows whose pixels all stopped are skipped.
- * Pixels outside the image start dead. */
-VW__RASTER_CLONES static void composite_task(void *p, int tile, int thread) {
-    vw_raster_tape *t = p;
-    int x0 = (tile % t->tiles_x) * VW_TILE_SIZE, y0 = (tile / t->tiles_x) * VW_TILE_SIZE;
-    int x1 = x0 + VW_TILE_SIZE < t->width ? x0 + VW_TILE_SIZE : t->width;
-    int y1 = y0 + VW_TILE_SIZE < t->height ? y0 + VW_TILE_SIZE : t->height;
-    enum { NV = TILE_PX / VW__LANES };
-    vw__vf T[NV], cr[NV], cg[NV], cb[NV], dep[NV], pxc[VW__ROW_VECS];
-    vw__vi last[NV], alive[NV];
-    for (int v = 0; v < VW__ROW_VECS; v++)
-        for (int l = 0; l < VW__LANES; l++) pxc[v][l] = (float)(x0 + VW__LANES * v + l) + 0.5f;
-    for (int i = 0; i < NV; i++) {
-        T[i] = vw__vf_set1(1.0f);
-        cr[i] = cg[i] = cb[i] = dep[i] = vw__vf_set1(0.0f);
-        last[i] = vw__vi_set1(0);
-        for (int l = 0; l < VW__LANES; l++) {
-            int q = VW__LANES * i + l, x = x0 + q % VW_TILE_SIZE, y = y0 + q / VW_TILE_SIZE;
-            alive[i][l] = x < x1 && y < y1 ? -1 : 0;
-        }
-    }
-    int active = (x1 - x0) * (y1 - y0);
-    int row_alive[VW_TILE_SIZE]; /* live pixels per row: dead rows are skipped */
-    for (int r = 0; r < VW_TILE_SIZE; r++) row_alive[r] = y0 + r < y1 ? x1 - x0 : 0;
-    int start = t->tile_start[tile], end = t->tile_start[tile + 1];
-    for (int j = start; j < end && active > 0; j++) {
-        if (j + VW__PREFETCH_AHEAD < end) __builtin_prefetch(t->splat + t->tile_ids[j + VW__PREFETCH_AHEAD]);
-        const vw__splat sp = t->splat[t->tile_ids[j]];
-        int ax, bx, ay, by;
-        vw__pixel_span(&ax, &bx, sp.mx, sp.ext_x, x0, x1);
-        int v0 = (ax - x0) / VW__LANES, v1 = (bx - x0 + VW__LANES - 1) / VW__LANES; /* vectors touching the box */
-        if (v0 >= v1) continue; /* the box misses the tile's columns (a tenth of the entries on the fox) */
-        vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
-        vw__vrow e[VW__ROW_VECS];
-        for (int v = v0; v < v1; v++) e[v] = vw__vrow_make(sp.mx, sp.ca, sp.cb, pxc[v]);
-        vw__vi idx = vw__vi_set1(j - start + 1), stopped = vw__vi_set1(0);
-        for (int y = ay; y < by; y++) {
-            int r = y - y0;
-            if (!row_alive[r]) continue;
-            float dy = sp.my - ((float)y + 0.5f), c_dy2 = vw__row_c_dy2(sp.cc, dy);
-            for (int v = v0; v < v1; v++) {
-                int i = r * VW__ROW_VECS + v;
-                vw__vsplat s = vw__vpower(&e[v], dy, c_dy2);
-                if (vw__vall_below(s.power, sp.cutoff)) continue; /* a third of the vectors on the fox */
-                vw__valpha(&s, sp.opacity);
-                vw__vf next_T = T[i] * (1.0f - s.alpha);
-                vw__vi valid = alive[i] & vw__vpasses(&s);
-                vw__vi stop = valid & (next_T < VW_T_MIN);
-                vw__vi take = valid & ~stop;
-                vw__vf w = vw__vf_select(take, s.alpha * T[i], vw__vf_set1(0.0f));
-                cr[i] += w * sp.r, cg[i] += w * sp.g, cb[i] += w * sp.b, dep[i] += w * sp.depth;
-                T[i] = vw__vf_select(take, next_T, T[i]);
-                last[i] = vw__vi_select(take, idx, last[i]);
-                alive[i] &= ~stop;
-                stopped |= stop;
-            }
-        }
-        /* Rare: a pixel of this entry's rows stopped. Recounted once an entry, not once a row (the
-         * check was a tenth of the loop's instructions); no other row of the entry depends on it. */
-        if (vw__vi_any(stopped)) active -= recount_rows(row_alive, alive, ay - y0, by - y0);
-    }
-    const float *bg = t->settings.background;
-    int tile_last = 0;
-    for (int y = y0; y < y1; y++)
-        for (int x = x0; x < x1; x++) {
-            int q = (y - y0) * VW_TILE_SIZE + (x - x0), i = q / VW__LANES, l = q % VW__LANES;
-            if (last[i][l] > tile_last) tile_last = last[i][l];
-            size_t o = (size_t)y * t->width + x;
-            float Tq = T[i][l];
-            t->rgb[3 * o] = cr[i][l] + Tq * bg[0];
-            t->rgb[3 * o + 1] = cg[i][l] + Tq * bg[1];
-            t->rgb[3 * o + 2] = cb[i][l] + Tq * bg[2];
-            t->alpha[o] = 1.0f - Tq;
-            t->out_depth[o] = dep[i][l];
-            t->final_T[o] = Tq;
-            t->n_contrib[o] = last[i][l];
-        }
-    t->tile_last[tile] = tile_last;
-}
+typedef struct composite_ctx {
+    vw_raster_tape *t;
+    vw__composite_forward_fn *tile_fn; /* the build for this CPU */
+} composite_ctx;
 
 static void composite_tiles_task(void *p, int task, int thread) {
-    const vw_raster_tape *t = p;
-    int end = (task + 1) * COMPOSITE_TILES < t->n_tiles ? (task + 1) * COMPOSITE_TILES : t->n_tiles;
-    for (int tile = task * COMPOSITE_TILES; tile < end; tile++) composite_task(p, tile, thread);
+    const composite_ctx *c = p;
+    int n_tiles = c->t->n_tiles;
+    int end = (task + 1) * COMPOSITE_TILES < n_tiles ? (task + 1) * COMPOSITE_TILES : n_tiles;
+    for (int tile = task * COMPOSITE_TILES; tile < end; tile++) c->tile_fn(c->t, tile);
 }
 
 /* ---- the whole forward ---- */
@@ -447,7 +357,8 @@ vw_status vw_raster_forward(vw_raster_out *out, vw_raster_tape *t, const vw_gaus
     bc.fill = 1;
     vw_pool_run(pool, VW__BIN_CHUNKS, bin_task, &bc);
 
-    vw_pool_run(pool, (t->n_tiles + COMPOSITE_TILES - 1) / COMPOSITE_TILES, composite_tiles_task, t);
+    composite_ctx cc = {t, vw__composite_forward_pick()};
+    vw_pool_run(pool, (t->n_tiles + COMPOSITE_TILES - 1) / COMPOSITE_TILES, composite_tiles_task, &cc);
     if (!s->no_backward) {
         if ((st = reserve_slots(t, err)) != VW_OK) return st;
         vw_pool_run(pool, (g->n + PROJECT_CHUNK - 1) / PROJECT_CHUNK, slot_task, t);

@@ -1,11 +1,11 @@
 /* raster_simd.h: the compositing kernels' 8-wide arithmetic (half a tile row), in GCC vector
- * extensions (no intrinsics): a vector is one AVX2 register in the x86-64-v3 (AVX2 + FMA) and avx2
- * clones that VW__RASTER_CLONES asks for, two SSE registers in the default one (chosen at run
- * time). raster_forward.c and raster_backward.c are built with -ffp-contract=fast (CMakeLists.txt),
- * so their x86-64-v3 clones fuse a * b + c into FMA and differ from the other two in the last
- * bits; on one machine the same clone always runs. Forward and
- * backward evaluate each splat with these same inline functions, so they take the same alpha,
- * skip and stop decisions bit for bit. */
+ * extensions: a vector is one AVX2 register in the x86-64-v3 builds of raster_composite_*.c, two
+ * SSE registers in the baseline ones (raster_composite.h chooses at run time). Those files are
+ * built with -ffp-contract=fast (CMakeLists.txt), so their x86-64-v3 builds fuse a * b + c into FMA
+ * and differ from the baseline in the last bits; on one machine the same build always runs. The
+ * two mask tests use AVX's vptest and vmovmskps where the build has AVX (GCC's generic vectors
+ * fold lanes with shuffles instead). Forward and backward evaluate each splat with these same
+ * inline functions, so they take the same alpha, skip and stop decisions bit for bit. */
 #ifndef VW_RASTER_SIMD_H
 #define VW_RASTER_SIMD_H
 
@@ -26,14 +26,12 @@ typedef float vw__vf __attribute__((vector_size(4 * VW__LANES)));
 typedef int32_t vw__vi __attribute__((vector_size(4 * VW__LANES)));
 
 /* Row passes elsewhere (loss.c, adam.c) get an AVX2 clone on x86-64 (GCC's function
- * multi-versioning); the compositing loops also an AVX-512 one (x86-64-v3: AVX2 with FMA). */
+ * multi-versioning). */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
     !defined(__SANITIZE_THREAD__)
 #define VW__SIMD_CLONES __attribute__((target_clones("avx2", "default")))
-#define VW__RASTER_CLONES __attribute__((target_clones("arch=x86-64-v3", "avx2", "default")))
 #else
 #define VW__SIMD_CLONES
-#define VW__RASTER_CLONES
 #endif
 
 static inline vw__vf vw__vf_set1(float x) { return (vw__vf){0} + x; }
@@ -104,6 +102,17 @@ static inline float vw__power_cutoff(float opacity) { return logf(VW_ALPHA_MIN /
 typedef float vw__vf4 __attribute__((vector_size(16)));
 typedef int32_t vw__vi4 __attribute__((vector_size(16)));
 
+#if defined(__AVX__)
+typedef long long vw__v4di __attribute__((vector_size(32)));
+
+/* 1 when any lane of m is non-zero: vptest. */
+static inline int vw__vi_any(vw__vi m) { return !__builtin_ia32_ptestz256((vw__v4di)m, (vw__v4di)m); }
+
+/* 1 when every lane of the power lies below the cutoff (a NaN lane is not below): vmovmskps. */
+static inline int vw__vall_below(vw__vf power, float cutoff) {
+    return __builtin_ia32_movmskps256((vw__vf)(power < cutoff)) == 0xff;
+}
+#else
 /* 1 when any lane of m is non-zero: an OR folded 8 -> 4 lanes, then two 64-bit halves. */
 static inline int vw__vi_any(vw__vi m) {
     vw__vi4 b = __builtin_shufflevector(m, m, 0, 1, 2, 3) | __builtin_shufflevector(m, m, 4, 5, 6, 7);
@@ -114,6 +123,7 @@ static inline int vw__vi_any(vw__vi m) {
 
 /* 1 when every lane of the power lies below the cutoff (a NaN lane is not below). */
 static inline int vw__vall_below(vw__vf power, float cutoff) { return !vw__vi_any(~(power < cutoff)); }
+#endif
 
 /* Lanes where the splat takes part: power <= 0 and alpha >= 1/255. */
 static inline vw__vi vw__vpasses(const vw__vsplat *s) { return (s->power <= 0.0f) & (s->alpha >= VW_ALPHA_MIN); }
