@@ -24,7 +24,7 @@
 /* Consecutive tiles per compositing task. Neighbouring tiles share many splats, so a thread that
  * walks them one after the other finds the records in its cache; with one tile a task, two
  * threads take alternate tiles and each loses that (bench_raster's 28k Gaussians at 269x479: the
- * 2-thread forward 7.1 -> 5.8 ms, fastest of each run, two runs each). */
+ * 2-thread forward's median 6.6-7.1 -> 5.8-6.4 ms over five back-to-back pairs of runs). */
 #define COMPOSITE_TILES 4
 
 vw_raster_tape *vw_raster_tape_new(void) {
