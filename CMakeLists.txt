@@ -55,14 +55,14 @@ add_library(vwcore STATIC ${VW_CORE_SOURCES})
 # Adam's update loop vectorises only without errno on sqrtf (the same bits: sqrt is exact-rounded).
 set_source_files_properties(src/train/adam.c PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # The per-Gaussian kernels' per-lane square roots become vector instructions only without errno.
-set_source_files_properties(src/train/project_forward.c src/train/project_backward.c src/train/sh_forward.c
-  src/train/sh_backward.c PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+set_source_files_properties(src/splat/project_forward.c src/splat/project_backward.c src/splat/sh_forward.c
+  src/splat/sh_backward.c PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # The loss's x86-64-v3 clone and the compositing kernels' x86-64-v3 builds fuse multiply-adds (FMA);
 # the SSE and AVX2 code has none to fuse.
-set_source_files_properties(src/train/loss.c src/train/raster_composite_forward.c
-  src/train/raster_composite_backward.c PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
+set_source_files_properties(src/train/loss.c src/splat/raster_composite_forward.c
+  src/splat/raster_composite_backward.c PROPERTIES COMPILE_OPTIONS -ffp-contract=fast)
 # The compositing kernels' x86-64-v3 builds (raster_composite.h picks one at run time).
-set_source_files_properties(src/train/raster_composite_forward_v3.c src/train/raster_composite_backward_v3.c
+set_source_files_properties(src/splat/raster_composite_forward_v3.c src/splat/raster_composite_backward_v3.c
   PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast;-march=x86-64-v3")
 target_include_directories(vwcore PUBLIC src)
 target_link_libraries(vwcore PUBLIC PkgConfig::CJSON PkgConfig::STB PkgConfig::ASSIMP embree GIF::GIF Threads::Threads m)

@@ -26,6 +26,7 @@
 #include "data/scene.h"
 #include "data/splat_ply.h"
 #include "render/render.h"
+#include "report/frames_out.h"
 #include "veggie/catalog.h"
 #include "veggie/regularizer.h"
 #include "world/world.h"

@@ -34,8 +34,8 @@
 #include "core/pool.h"
 #include "data/scene.h"
 #include "data/splat_ply.h"
-#include "train/raster.h"
-#include "train/raster_tape.h" /* the tape's intersection count */
+#include "splat/raster.h"
+#include "splat/raster_tape.h" /* the tape's intersection count */
 
 static uint64_t rng_state = 12345;
 static double uniform(void) {

@@ -25,6 +25,7 @@
 #include "core/progress.h"
 #include "export/export.h"
 #include "render/render.h"
+#include "report/frames_out.h"
 #include "world/world.h"
 
 #define BENCH_MESHES 6

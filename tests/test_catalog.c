@@ -5,7 +5,7 @@
 
 #include "core/fileio.h"
 #include "veggie/catalog.h"
-#include "veggie/contact_sheet.h"
+#include "report/contact_sheet.h"
 #include "veggie/regularizer.h"
 #include "vw_test.h"
 

@@ -10,6 +10,7 @@
 #include "core/fileio.h"
 #include "data/splat_ply.h"
 #include "render/render.h"
+#include "report/frames_out.h"
 #include "vw_test.h"
 
 unsigned char *stbi_load(const char *filename, int *x, int *y, int *comp, int req_comp);

@@ -7,7 +7,7 @@
 #include <string.h>
 
 #include "raster_scenes.h"
-#include "train/raster_internal.h"
+#include "splat/raster_internal.h"
 #include "vw_test.h"
 
 #define N 203

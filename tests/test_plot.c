@@ -6,7 +6,7 @@
 
 #include "core/fileio.h"
 #include "core/plot.h"
-#include "veggie/counts_plot.h"
+#include "report/counts_plot.h"
 #include "vw_test.h"
 
 static int count_color(const uint8_t *rgb, int w, int x0, int y0, int x1, int y1, const uint8_t col[3]) {

@@ -6,9 +6,9 @@
 
 #include "core/pool.h"
 #include "raster_scenes.h"
-#include "train/raster.h"
-#include "train/raster_composite.h"
-#include "train/raster_tape.h" /* the depth order */
+#include "splat/raster.h"
+#include "splat/raster_composite.h"
+#include "splat/raster_tape.h" /* the depth order */
 #include "vw_test.h"
 
 #define MATCH_TOL 1e-5

@@ -16,9 +16,9 @@
 
 #include "core/pool.h"
 #include "raster_scenes.h"
-#include "train/raster.h"
-#include "train/raster_composite.h"
-#include "train/raster_tape.h"
+#include "splat/raster.h"
+#include "splat/raster_composite.h"
+#include "splat/raster_tape.h"
 #include "vw_test.h"
 
 /* ---- the checker ---- */

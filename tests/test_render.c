@@ -9,6 +9,8 @@
 
 #include "core/pool.h"
 #include "render/render.h"
+#include "render/auto_k.h"
+#include "report/frames_out.h"
 #include "test_meshes.h"
 #include "vw_test.h"
 #include "world/world.h"

@@ -8,7 +8,7 @@
 
 #include "core/math3.h"
 #include "train/init.h"
-#include "train/raster.h"
+#include "splat/raster.h"
 #include "train/rng.h"
 #include "train/train.h"
 

@@ -9,6 +9,7 @@
 #include "core/fileio.h"
 #include "core/math3.h"
 #include "render/render.h"
+#include "render/auto_k.h"
 #include "veggie/regularizer.h"
 
 void vw_cli_world_options_init(vw_cli_world_options *o) {

@@ -6,7 +6,7 @@
 #include "cli/commands.h"
 #include "core/pool.h"
 #include "veggie/catalog.h"
-#include "veggie/contact_sheet.h"
+#include "report/contact_sheet.h"
 
 static void print_table(const vw_catalog *c, FILE *fp) {
     fprintf(fp, "%-22s %22s %22s %14s %14s\n", "vegetable", "extents x y z", "ratios (sorted)", "triangles",

@@ -13,10 +13,11 @@
 #include "core/progress.h"
 #include "data/image.h"
 #include "render/render.h"
+#include "report/frames_out.h"
 #include "render/render_memory.h"
 #include "report/run_report.h"
 #include "train/memory.h"
-#include "train/raster.h"
+#include "splat/raster.h"
 
 typedef struct render_cli {
     vw_cli_world_options wo;

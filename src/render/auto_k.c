@@ -4,8 +4,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "render/auto_k.h"
 #include "render/render.h"
-#include "train/raster.h"
+#include "splat/raster.h"
 
 #define AUTO_K_VIEWS 4     /* views compared, spread over the dataset */
 #define AUTO_K_STEPS 10    /* golden-section steps: the bracket shrinks to 0.618^10 = 0.8% */

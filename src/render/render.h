@@ -81,18 +81,6 @@ vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, 
                          const vw_camera *cam, const vw_render_options *o, vw_pool *pool, vw_progress *progress,
                          vw_error *err);
 
-/* --- automatic hull scale (auto_k.c) --- */
-
-/* The k in [k_lo, k_hi] whose Veggie World coverage best matches the splat's alpha: up to 4 of the
- * cameras (spread over them, downscaled to at most max_px on the long side; 0: 128), the splat's
- * alpha from the rasterizer (train/raster.h) over the kept Gaussians, the world's coverage from
- * the tracer (4 samples, no lighting), mean |coverage - alpha| minimised by golden-section search
- * (12 world builds). keep [n_keep] as for vw_world_build (NULL: all). mismatch_best may be NULL. */
-vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g, const int16_t *veggie,
-                    const uint8_t *perm, const int *keep, int n_keep, const vw_catalog *c, vw_scale_mode mode,
-                    const vw_camera *cams, int n_cams, int max_px, float k_lo, float k_hi, vw_pool *pool,
-                    vw_error *err);
-
 /* --- camera paths (orbit.c) --- */
 
 typedef struct vw_orbit_options {
@@ -120,26 +108,5 @@ void vw_camera_look_at(vw_camera *cam, const float eye[3], const float target[3]
 
 /* World up as the cameras see it: the mean of their "up" (-y) axes, normalised. Returns -1 for none. */
 int vw_cameras_up(float up[3], const vw_camera *cams, int n_cams);
-
-/* --- frame output (frames_out.c) --- */
-
-/* Writes 8-bit RGB as PNG, atomically. */
-vw_status vw_render_write_png(const char *path, const uint8_t *rgb, int width, int height, vw_error *err);
-
-/* An animated GIF written frame by frame (giflib; each frame median-cut to 256 colours),
- * atomically: the file appears at close. */
-typedef struct vw_gif_writer vw_gif_writer;
-vw_status vw_gif_open(vw_gif_writer **out, const char *path, int width, int height, float fps, vw_error *err);
-vw_status vw_gif_add(vw_gif_writer *g, const uint8_t *rgb, vw_error *err);
-vw_status vw_gif_close(vw_gif_writer *g, vw_error *err); /* frees g */
-void vw_gif_abort(vw_gif_writer *g);                     /* frees g, writes nothing */
-
-/* An H.264 MP4 through an ffmpeg process (frames piped as raw RGB), atomically. */
-int vw_ffmpeg_available(void);
-typedef struct vw_mp4_writer vw_mp4_writer;
-vw_status vw_mp4_open(vw_mp4_writer **out, const char *path, int width, int height, float fps, vw_error *err);
-vw_status vw_mp4_add(vw_mp4_writer *m, const uint8_t *rgb, vw_error *err);
-vw_status vw_mp4_close(vw_mp4_writer *m, vw_error *err);
-void vw_mp4_abort(vw_mp4_writer *m);
 
 #endif

@@ -13,7 +13,7 @@
 #include "data/splat_ply.h"
 #include "report/html.h"
 #include "veggie/catalog.h"
-#include "veggie/counts_plot.h"
+#include "report/counts_plot.h"
 #include "veggie/regularizer.h"
 
 enum { MAX_VIEWS_SHOWN = 8, MAX_EVAL_SHOWN = 4, D_HIST_BINS = 40 };

@@ -9,7 +9,7 @@
 #include "core/progress.h"
 #include "render/composite.h"
 #include "train/loss.h"
-#include "train/raster.h"
+#include "splat/raster.h"
 
 typedef struct work {
     uint8_t *rgb, *panel;

@@ -3,7 +3,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "train/raster_simd.h" /* VW__SIMD_CLONES: the update's AVX2 clone (no FMA: the same bits) */
+#include "splat/raster_simd.h" /* VW__SIMD_CLONES: the update's AVX2 clone (no FMA: the same bits) */
 
 #define GAUSSIANS_PER_TASK 2048 /* the fox's 28k make 14 tasks, so two threads end within a small task of each other; each still streams ~1.9 MB */
 

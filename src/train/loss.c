@@ -14,7 +14,7 @@
  */
 #include "train/loss.h"
 
-#include "train/raster_simd.h" /* VW__SIMD_CLONES: the condition under which clones are built */
+#include "splat/raster_simd.h" /* VW__SIMD_CLONES: the condition under which clones are built */
 
 #include <math.h>
 #include <stdint.h>

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 
 #include "core/gaussians.h"
-#include "train/raster_tape.h"
+#include "splat/raster_tape.h"
 
 #define FLOAT_BYTES 4.0
 /* Headroom: the parameters start at n + n/2 (vw_trainer_init) and the densifier's reserve grows

@@ -8,7 +8,7 @@
 #include "core/fileio.h"
 #include "core/progress.h"
 #include "train/eval.h"
-#include "train/raster_simd.h" /* VW__SIMD_CLONES: the finite check's AVX2 clone */
+#include "splat/raster_simd.h" /* VW__SIMD_CLONES: the finite check's AVX2 clone */
 
 #define RNG_STREAM 0x76656767ULL /* "vegg": the trainer's PCG32 stream */
 

@@ -29,7 +29,7 @@
 #include "train/adam.h"
 #include "train/densify.h"
 #include "train/loss.h"
-#include "train/raster.h"
+#include "splat/raster.h"
 #include "train/rng.h"
 #include "veggie/catalog.h"
 #include "veggie/regularizer.h"

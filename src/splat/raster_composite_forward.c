@@ -4,9 +4,9 @@
  * vw__vall_below are one vptest / vmovmskps: raster_simd.h); vw__composite_forward_pick chooses at
  * run time. Both are built with -ffp-contract=fast (CMakeLists.txt), so the v3 build fuses
  * a * b + c and differs from the baseline in the last bits; one machine always runs the same build. */
-#include "train/raster_composite.h"
+#include "splat/raster_composite.h"
 
-#include "train/raster_simd.h"
+#include "splat/raster_simd.h"
 
 #define TILE_PX (VW_TILE_SIZE * VW_TILE_SIZE)
 

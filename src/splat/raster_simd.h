@@ -12,8 +12,8 @@
 #include <math.h>
 #include <stdint.h>
 
-#include "train/raster.h"
-#include "train/simd_exp.h"
+#include "splat/raster.h"
+#include "splat/simd_exp.h"
 
 /* 32-byte vectors passed between static inline functions: GCC warns that their ABI differs
  * with and without AVX, which cannot matter for functions that are always inlined. */

@@ -16,8 +16,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "train/raster.h"
-#include "train/raster_internal.h"
+#include "splat/raster.h"
+#include "splat/raster_internal.h"
 
 /* Per intersection the backward's compositing writes these partial gradients (one slot per tile
  * and Gaussian, so no two tasks ever write the same float); a per-Gaussian pass then sums a

@@ -7,8 +7,8 @@
  * t -> mean through W^T; mean2d -> t. The forward's intermediates are recomputed, not stored. */
 #include <math.h>
 
-#include "train/gauss_simd.h"
-#include "train/raster_internal.h"
+#include "splat/gauss_simd.h"
+#include "splat/raster_internal.h"
 
 /* dL/dcov2d (a, b, c with b the off-diagonal as one scalar) from dL/dconic. */
 static inline void conic_backward(vw__gf d_cov[3], const vw__gf d_conic[3], vw__gf a, vw__gf b, vw__gf c) {

@@ -6,7 +6,7 @@
 #ifndef VW_RASTER_COMPOSITE_H
 #define VW_RASTER_COMPOSITE_H
 
-#include "train/raster_tape.h"
+#include "splat/raster_tape.h"
 
 #ifdef VW__COMPOSITE_V3
 #define VW__ISA(name) name##_v3

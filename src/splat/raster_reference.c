@@ -8,7 +8,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "train/raster_internal.h"
+#include "splat/raster_internal.h"
 
 static void quat_to_mat3_d(double R[9], const double q[4]) {
     double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);

@@ -5,7 +5,7 @@
 #define VW_SH_BASIS_H
 
 #include "core/gaussians.h"
-#include "train/gauss_simd.h"
+#include "splat/gauss_simd.h"
 
 #define VW__SH_BASIS_MAX 16 /* (VW_SH_MAX_DEGREE + 1)^2 */
 

@@ -10,9 +10,9 @@
  * then through alpha = opacity exp(power) (no gradient where the 0.99 cap holds) to the opacity,
  * the conic and the 2D mean. The tile writes one slot per (tile, Gaussian) pair of the work
  * buffer: no two tasks touch the same float. */
-#include "train/raster_composite.h"
+#include "splat/raster_composite.h"
 
-#include "train/raster_simd.h"
+#include "splat/raster_simd.h"
 
 #define TILE_PX (VW_TILE_SIZE * VW_TILE_SIZE)
 

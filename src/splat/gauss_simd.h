@@ -15,8 +15,8 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "train/raster_internal.h"
-#include "train/simd_exp.h"
+#include "splat/raster_internal.h"
+#include "splat/simd_exp.h"
 
 /* 32- and 64-byte vectors passed between static inline functions: GCC warns that their ABI
  * differs with and without AVX, which cannot matter for functions that are always inlined. */

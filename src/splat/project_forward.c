@@ -7,8 +7,8 @@
  * (project_backward.c) is in float. */
 #include <math.h>
 
-#include "train/gauss_simd.h"
-#include "train/raster_internal.h"
+#include "splat/gauss_simd.h"
+#include "splat/raster_internal.h"
 
 void vw__cam_from_camera(vw__cam *c, const vw_camera *cam) {
     c->width = cam->width, c->height = cam->height;

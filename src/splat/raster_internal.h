@@ -21,7 +21,7 @@
 
 #include "core/gaussians.h"
 #include "data/scene.h"
-#include "train/raster.h"
+#include "splat/raster.h"
 
 /* Guard band (3DGS / gsplat): the Jacobian uses x/z, y/z clamped to the frustum widened by this
  * fraction of its half-extent on each side ("1.3x the frustum"). */

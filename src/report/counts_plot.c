@@ -1,5 +1,5 @@
 /* counts_plot.c: count_<vegetable> columns of metrics.csv as a line plot. */
-#include "veggie/counts_plot.h"
+#include "report/counts_plot.h"
 
 #include <math.h>
 #include <stdlib.h>

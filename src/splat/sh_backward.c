@@ -3,7 +3,7 @@
  * (so to the mean). */
 #include <math.h>
 
-#include "train/sh_basis.h"
+#include "splat/sh_basis.h"
 
 VW__GAUSS_CLONES void vw__sh_color_backward_batch(const vw__ggrads *d, const vw__gbatch *b, const float *d_rgb,
                                                   int d_stride, const uint8_t *clamped, int degree,

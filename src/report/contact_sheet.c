@@ -1,5 +1,5 @@
 /* contact_sheet.c: the catalog as a labelled grid of ray-traced vegetables. */
-#include "veggie/contact_sheet.h"
+#include "report/contact_sheet.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -7,6 +7,7 @@
 
 #include "core/plot.h"
 #include "render/render.h"
+#include "report/frames_out.h"
 #include "world/world.h"
 
 #define VW_SHEET_SPACING 50.0f  /* instances this far apart (each normalised to size 1): no neighbour in view */

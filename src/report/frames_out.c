@@ -7,7 +7,7 @@
 #include <unistd.h>
 
 #include "core/fileio.h"
-#include "render/render.h"
+#include "report/frames_out.h"
 
 /* libstb's (Debian) implementation of stb_image_write. */
 unsigned char *stbi_write_png_to_mem(const unsigned char *pixels, int stride_bytes, int x, int y, int n, int *out_len);

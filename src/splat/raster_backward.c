@@ -10,9 +10,9 @@
 #include <assert.h>
 #include <string.h>
 
-#include "train/raster_composite.h"
-#include "train/raster_simd.h"
-#include "train/raster_tape.h"
+#include "splat/raster_composite.h"
+#include "splat/raster_simd.h"
+#include "splat/raster_tape.h"
 
 #define GAUSS_CHUNK 2048 /* Gaussians per task of the per-Gaussian pass */
 

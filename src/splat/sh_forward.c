@@ -3,7 +3,7 @@
  * transposed into lanes (gauss_simd.h), the sums run 8 Gaussians a vector. */
 #include <math.h>
 
-#include "train/sh_basis.h"
+#include "splat/sh_basis.h"
 
 VW__GAUSS_CLONES void vw__sh_color_batch(float (*rgb)[3], uint8_t *clamped, const vw__gbatch *b, int degree,
                                          const float center[3], const vw__gparams *g) {

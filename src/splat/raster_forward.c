@@ -15,9 +15,9 @@
 #include <string.h>
 
 #include "core/math3.h"
-#include "train/raster_composite.h"
-#include "train/raster_simd.h"
-#include "train/raster_tape.h"
+#include "splat/raster_composite.h"
+#include "splat/raster_simd.h"
+#include "splat/raster_tape.h"
 
 #define PROJECT_CHUNK 2048   /* Gaussians per projection task */
 #define BIN_PREFETCH_AHEAD 16 /* binning reads each Gaussian's rect this many entries ahead */
