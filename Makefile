@@ -6,7 +6,7 @@ VALGRIND_BUILD ?= build-valgrind
 JOBS       ?= $(shell nproc)
 WERROR     ?= $(if $(CI),ON,OFF)
 
-.PHONY: all deps build demo test test-fast test-asan test-tsan test-valgrind clean format tidy
+.PHONY: all deps build demo test lint test-fast test-asan test-tsan test-valgrind clean format tidy
 
 all: build
 
@@ -21,7 +21,7 @@ demo: build
 	./$(BUILD)/veggie demo -o demo-run
 
 # Release build: every test, both tiers; then the sanitizer build: every test not labelled slow.
-test: build
+test: build lint
 	@scripts/install-deps.sh test
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 	@$(MAKE) --no-print-directory test-asan
@@ -55,8 +55,14 @@ test-valgrind:
 	@cmake --build $(VALGRIND_BUILD) -j $(JOBS)
 	ctest --test-dir $(VALGRIND_BUILD) --output-on-failure -j $(JOBS) -LE slow
 
+# The layer stack, clang-format's style (.clang-format) and the function-length limits.
+lint:
+	@tools/check_layers.sh src
+	@git ls-files '*.c' '*.h' | xargs clang-format --dry-run -Werror
+	@echo "format: clang-format clean"
+
 format:
-	clang-format -i src/*/*.c src/*/*.h tests/*.c tests/*.h bench/*.c
+	git ls-files '*.c' '*.h' | xargs clang-format -i
 
 tidy: build
 	clang-tidy -p $(BUILD) src/*/*.c

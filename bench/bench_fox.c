@@ -59,20 +59,23 @@ static int run_setting(const char *root, int downscale, int max_gaussians, uint6
     if (veggie && vw_catalog_builtin(&cat, &err) != VW_OK) return 1;
     double rss0 = bench_rss_mb();
     if (!bench_reset_peak()) fprintf(stderr, "warning: cannot reset the peak RSS: it includes the loading's\n");
-    vw_train_options o = {.iterations = iterations, .seed = seed, .checkpoint_every = -1, .use_veggie = veggie,
+    vw_train_options o = {.iterations = iterations,
+                          .seed = seed,
+                          .checkpoint_every = -1,
+                          .use_veggie = veggie,
                           .catalog = veggie ? &cat : NULL};
     o.densify.stop_step = fo->densify_until; /* 0: veggie train's, half the run */
     o.densify.max_gaussians = max_gaussians; /* 0: veggie train's */
-    o.sh_degree_every = fo->sh_every; /* 0: veggie train's (a thirtieth of a short run) */
+    o.sh_degree_every = fo->sh_every;        /* 0: veggie train's (a thirtieth of a short run) */
     vw_trainer t;
     if (vw_trainer_init(&t, &o, &b.data, &init, pool, &err) != VW_OK) {
         fprintf(stderr, "%s\n", err.msg);
         return 1;
     }
     printf("fox downscale %d, seed %llu: refine every %d steps after %d up to %d (at most %d Gaussians), means' rate "
-           "decaying over %d steps, SH degree +1 every %d steps\n", downscale, (unsigned long long)seed,
-           t.opt.densify.refine_every, t.opt.densify.start_step, t.opt.densify.stop_step, t.opt.densify.max_gaussians,
-           t.opt.lr_means_steps, t.opt.sh_degree_every);
+           "decaying over %d steps, SH degree +1 every %d steps\n",
+           downscale, (unsigned long long)seed, t.opt.densify.refine_every, t.opt.densify.start_step,
+           t.opt.densify.stop_step, t.opt.densify.max_gaussians, t.opt.lr_means_steps, t.opt.sh_degree_every);
     double c0 = bench_cpu_seconds(), w0 = vw_time_now();
     long g_sum = 0;
     int g_max = 0;
@@ -92,8 +95,9 @@ static int run_setting(const char *root, int downscale, int max_gaussians, uint6
            "Gaussians %d -> %d (mean %.0f, max %d); held-out PSNR %.2f dB, SSIM %.4f (%d views); peak RSS %.0f MB, "
            "%.0f bytes per Gaussian beyond the images\n",
            b.cams[0].width, b.cams[0].height, downscale, vw_pool_threads(pool), iterations, veggie ? ", veggie on" : "",
-           wall * 1000 / iterations, cpu * 1000 / iterations, cpu / wall, init.n, t.params.n, (double)g_sum / iterations,
-           g_max, ev.mean_psnr, ev.mean_ssim, ev.n, peak, (peak - rss0) * 1048576.0 / g_max);
+           wall * 1000 / iterations, cpu * 1000 / iterations, cpu / wall, init.n, t.params.n,
+           (double)g_sum / iterations, g_max, ev.mean_psnr, ev.mean_ssim, ev.n, peak,
+           (peak - rss0) * 1048576.0 / g_max);
     bench_print_phases(&t);
     fflush(stdout);
     *res = (fox_result){wall * 1000 / iterations, cpu * 1000 / iterations, ev.mean_psnr, ev.mean_ssim, t.params.n};
@@ -139,29 +143,42 @@ static void print_summary(const fox_result *r, int n, int ds) {
         if (r[i].n_final < g_lo) g_lo = r[i].n_final;
         if (r[i].n_final > g_hi) g_hi = r[i].n_final;
     }
-    printf("SUMMARY fox downscale %d over %d seeds: %.1f ms/step wall (fastest %.1f), %.1f ms/step CPU; final Gaussians "
-           "%d to %d; held-out PSNR %.2f dB (%.2f to %.2f), SSIM %.4f\n\n", ds, n, wall, wmin, cpu, g_lo, g_hi, psnr, lo, hi,
-           ssim);
+    printf(
+        "SUMMARY fox downscale %d over %d seeds: %.1f ms/step wall (fastest %.1f), %.1f ms/step CPU; final Gaussians "
+        "%d to %d; held-out PSNR %.2f dB (%.2f to %.2f), SSIM %.4f\n\n",
+        ds, n, wall, wmin, cpu, g_lo, g_hi, psnr, lo, hi, ssim);
     fflush(stdout);
 }
 
 int main(int argc, char **argv) {
     const char *root = "../shared/data";
     int downscale = 0;
-    fox_options fo = {.iterations = 1000, .threads = 2, .densify_until = FOX_DENSIFY_UNTIL, .max_gaussians = -1, .seeds = 3};
+    fox_options fo = {
+        .iterations = 1000, .threads = 2, .densify_until = FOX_DENSIFY_UNTIL, .max_gaussians = -1, .seeds = 3};
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--downscale") && i + 1 < argc) downscale = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--iterations") && i + 1 < argc) fo.iterations = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--threads") && i + 1 < argc) fo.threads = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--densify-until") && i + 1 < argc) fo.densify_until = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--sh-degree-every") && i + 1 < argc) fo.sh_every = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--max-gaussians") && i + 1 < argc) fo.max_gaussians = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--seeds") && i + 1 < argc) fo.seeds = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--veggie")) fo.veggie = 1;
-        else if (argv[i][0] != '-') root = argv[i];
+        if (!strcmp(argv[i], "--downscale") && i + 1 < argc)
+            downscale = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--iterations") && i + 1 < argc)
+            fo.iterations = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--threads") && i + 1 < argc)
+            fo.threads = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--densify-until") && i + 1 < argc)
+            fo.densify_until = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--sh-degree-every") && i + 1 < argc)
+            fo.sh_every = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--max-gaussians") && i + 1 < argc)
+            fo.max_gaussians = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--seeds") && i + 1 < argc)
+            fo.seeds = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--veggie"))
+            fo.veggie = 1;
+        else if (argv[i][0] != '-')
+            root = argv[i];
         else {
-            fprintf(stderr, "usage: bench_fox [DATA_DIR] [--downscale F] [--iterations N] [--threads N] [--densify-until N] "
-                            "[--sh-degree-every N] [--max-gaussians N] [--seeds K (1..%d)] [--veggie]\n", FOX_MAX_SEEDS);
+            fprintf(stderr,
+                    "usage: bench_fox [DATA_DIR] [--downscale F] [--iterations N] [--threads N] [--densify-until N] "
+                    "[--sh-degree-every N] [--max-gaussians N] [--seeds K (1..%d)] [--veggie]\n",
+                    FOX_MAX_SEEDS);
             return 2;
         }
     }

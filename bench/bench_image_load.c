@@ -71,7 +71,8 @@ int main(int argc, char **argv) {
     if (vw_images_load(imgs, &sc, &opt, pool, &err) != VW_OK) return fprintf(stderr, "%s\n", err.msg), 1;
     clock3 t1 = now3();
     report("vw_images_load (all views)", t0, t1);
-    for (int i = 0; i < sc.n_views; i++) vw_image_free(&imgs[i]);
+    for (int i = 0; i < sc.n_views; i++)
+        vw_image_free(&imgs[i]);
     free(imgs);
     vw_pool_free(pool);
     vw_scene_free(&sc);

@@ -39,11 +39,13 @@ static void draw_overlay(uint8_t *out, const vw_image *photo, const vw_camera *c
                          const int *keep, int n_keep, const uint8_t colour[3]) {
     int w = cam->width, h = cam->height;
     for (int i = 0; i < w * h; i++)
-        for (int c = 0; c < 3; c++) out[3 * i + c] = (uint8_t)(255 * 0.6f * fminf(1, fmaxf(0, photo->rgb[3 * i + c])));
+        for (int c = 0; c < 3; c++)
+            out[3 * i + c] = (uint8_t)(255 * 0.6f * fminf(1, fmaxf(0, photo->rgb[3 * i + c])));
     for (int t = 0; t < n_keep; t++) {
         const float *p = vw_means(g) + 3 * keep[t];
         double q[3];
-        for (int a = 0; a < 3; a++) q[a] = cam->R[3 * a] * p[0] + cam->R[3 * a + 1] * p[1] + cam->R[3 * a + 2] * p[2] + cam->t[a];
+        for (int a = 0; a < 3; a++)
+            q[a] = cam->R[3 * a] * p[0] + cam->R[3 * a + 1] * p[1] + cam->R[3 * a + 2] * p[2] + cam->t[a];
         if (!(q[2] > 0)) continue;
         int u = (int)floor(cam->fx * q[0] / q[2] + cam->cx), v = (int)floor(cam->fy * q[1] / q[2] + cam->cy);
         if (u < 0 || v < 0 || u >= w || v >= h) continue;
@@ -105,10 +107,13 @@ static int write_figure(const char *dir, const vw_scene *sc, int v, int downscal
         const int *k = p == 0 || p == 2 ? iso : box;
         int nk = p == 0 || p == 2 ? n_iso : n_box;
         if (panels == 2) k = iso, nk = n_iso;
-        if (p < panels / 2) draw_overlay(panel, &photo, &cam, &s->g, k, nk, p == 0 ? red : blue);
-        else rc = render_set(panel, s, k, nk, cat, &cam, spp, pool);
+        if (p < panels / 2)
+            draw_overlay(panel, &photo, &cam, &s->g, k, nk, p == 0 ? red : blue);
+        else
+            rc = render_set(panel, s, k, nk, cat, &cam, spp, pool);
         for (int y = 0; y < h && rc == 0; y++)
-            memcpy(fig + 3 * ((size_t)y * w * across + (size_t)(p - first) * w), panel + 3 * (size_t)y * w, 3 * (size_t)w);
+            memcpy(fig + 3 * ((size_t)y * w * across + (size_t)(p - first) * w), panel + 3 * (size_t)y * w,
+                   3 * (size_t)w);
     }
     char path[4096];
     const char *name = strrchr(sc->views[v].name, '/');
@@ -126,8 +131,10 @@ static int write_figure(const char *dir, const vw_scene *sc, int v, int downscal
 
 int main(int argc, char **argv) {
     if (argc < 3) {
-        fprintf(stderr, "usage: bench_isolate DATA SPLAT.ply [--box x0,y0,z0,x1,y1,z1] [--obox cx,cy,cz,rx,ry,rz,hx,hy,hz]\n"
-                        "                     [--out DIR] [--view I]... [--downscale F] [--spp N] [--threads N] [--renders-only]\n");
+        fprintf(stderr,
+                "usage: bench_isolate DATA SPLAT.ply [--box x0,y0,z0,x1,y1,z1] [--obox cx,cy,cz,rx,ry,rz,hx,hy,hz]\n"
+                "                     [--out DIR] [--view I]... [--downscale F] [--spp N] [--threads N] "
+                "[--renders-only]\n");
         return 2;
     }
     const char *data = argv[1], *splat_path = argv[2], *out = NULL;
@@ -158,12 +165,18 @@ int main(int argc, char **argv) {
             memcpy(box_o.obox_center, b, sizeof box_o.obox_center);
             vw_mat3_from_euler_deg(box_o.obox_rot, b + 3);
             memcpy(box_o.obox_half, b + 6, sizeof box_o.obox_half);
-        } else if (!strcmp(a, "--out")) out = v;
-        else if (!strcmp(a, "--view") && n_views < BENCH_MAX_VIEWS) views[n_views++] = atoi(v);
-        else if (!strcmp(a, "--downscale")) downscale = atoi(v);
-        else if (!strcmp(a, "--spp")) spp = atoi(v);
-        else if (!strcmp(a, "--threads")) threads = atoi(v);
-        else return fprintf(stderr, "bench_isolate: unknown option %s\n", a), 2;
+        } else if (!strcmp(a, "--out"))
+            out = v;
+        else if (!strcmp(a, "--view") && n_views < BENCH_MAX_VIEWS)
+            views[n_views++] = atoi(v);
+        else if (!strcmp(a, "--downscale"))
+            downscale = atoi(v);
+        else if (!strcmp(a, "--spp"))
+            spp = atoi(v);
+        else if (!strcmp(a, "--threads"))
+            threads = atoi(v);
+        else
+            return fprintf(stderr, "bench_isolate: unknown option %s\n", a), 2;
     }
     vw_error err;
     vw_scene sc;
@@ -175,7 +188,8 @@ int main(int argc, char **argv) {
     vw_camera *cams = malloc((size_t)sc.n_views * sizeof *cams);
     int *iso = malloc((size_t)s.g.n * sizeof *iso), *box = malloc((size_t)s.g.n * sizeof *box), n_iso = 0, n_box = 0;
     if (!cams || !iso || !box) return fprintf(stderr, "bench_isolate: no memory\n"), 1;
-    for (int i = 0; i < sc.n_views; i++) cams[i] = sc.views[i].cam;
+    for (int i = 0; i < sc.n_views; i++)
+        cams[i] = sc.views[i].cam;
     vw_select_options o;
     memset(&o, 0, sizeof o);
     o.opacity_min = BENCH_OPACITY_MIN;
@@ -189,15 +203,15 @@ int main(int argc, char **argv) {
     double secs = vw_time_now() - t0;
     float focus[3] = {0};
     vw_cameras_focus(focus, cams, sc.n_views);
-    printf("%s: %d Gaussians, %d views; cameras' least-squares look-at point (%.3f, %.3f, %.3f)\n", splat_path,
-           s.g.n, sc.n_views, (double)focus[0], (double)focus[1], (double)focus[2]);
+    printf("%s: %d Gaussians, %d views; cameras' least-squares look-at point (%.3f, %.3f, %.3f)\n", splat_path, s.g.n,
+           sc.n_views, (double)focus[0], (double)focus[1], (double)focus[2]);
     printf("isolation in %.2f s: %d opacity < %.1f, %d seen by under half the views, %d outside the sphere, "
            "%d on or behind the background plane, %d in small pieces, %d floaters; kept %d\n",
            secs, st.n_opacity, (double)BENCH_OPACITY_MIN, st.n_unseen, st.n_region, st.n_background, st.n_pieces,
            st.n_outlier, n_iso);
-    printf("  centre (%.3f, %.3f, %.3f) from %d hits, extent %.3f, radius %.3f, piece cell %.3f\n", (double)st.center[0],
-           (double)st.center[1], (double)st.center[2], st.n_hits, (double)st.extent, (double)st.radius,
-           (double)st.piece_cell);
+    printf("  centre (%.3f, %.3f, %.3f) from %d hits, extent %.3f, radius %.3f, piece cell %.3f\n",
+           (double)st.center[0], (double)st.center[1], (double)st.center[2], st.n_hits, (double)st.extent,
+           (double)st.radius, (double)st.piece_cell);
     if (st.has_plane)
         printf("  background plane %.3f x + %.3f y + %.3f z + %.3f = 0\n", (double)st.plane[0], (double)st.plane[1],
                (double)st.plane[2], (double)st.plane[3]);
@@ -208,9 +222,12 @@ int main(int argc, char **argv) {
         }
         int both = 0;
         for (int a = 0, b = 0; a < n_iso && b < n_box;) {
-            if (iso[a] == box[b]) both++, a++, b++;
-            else if (iso[a] < box[b]) a++;
-            else b++;
+            if (iso[a] == box[b])
+                both++, a++, b++;
+            else if (iso[a] < box[b])
+                a++;
+            else
+                b++;
         }
         int uni = n_iso + n_box - both;
         printf("hand-set box: kept %d; both %d, IoU %.3f; %.3f of the isolated set is in the box, %.3f of the box's "
@@ -226,7 +243,8 @@ int main(int argc, char **argv) {
             s.veggie_perm = malloc((size_t)s.g.n);
             vw_veggie_options vo;
             vw_veggie_options_default(&vo);
-            if (!s.veggie || !s.veggie_perm || isnan(vw_veggie_step(NULL, s.veggie, s.veggie_perm, NULL, &s.g, &cat, &vo, NULL)))
+            if (!s.veggie || !s.veggie_perm ||
+                isnan(vw_veggie_step(NULL, s.veggie, s.veggie_perm, NULL, &s.g, &cat, &vo, NULL)))
                 return fprintf(stderr, "bench_isolate: no memory\n"), 1;
         }
         if (n_views == 0) views[n_views++] = 0, views[n_views++] = sc.n_views / 2, views[n_views++] = sc.n_views - 1;

@@ -38,8 +38,8 @@ int main(int argc, char **argv) {
                 vw_loss_backward(d, &tape, pool);
             }
             double wall = (vw_time_now() - t0) * 1000 / repeats, cpu = (cpu_now() - c0) * 1000 / repeats;
-            printf("loss %dx%d, %d thread%s: %.2f ms wall, %.2f ms CPU per forward+backward (ssim %.4f)\n", w, h, threads,
-                   threads > 1 ? "s" : "", wall, cpu, v.ssim);
+            printf("loss %dx%d, %d thread%s: %.2f ms wall, %.2f ms CPU per forward+backward (ssim %.4f)\n", w, h,
+                   threads, threads > 1 ? "s" : "", wall, cpu, v.ssim);
             vw_loss_tape_free(&tape);
             free(x);
             free(y);

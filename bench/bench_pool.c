@@ -24,14 +24,16 @@ typedef struct work_ctx {
 static void work_task(void *p, int task, int thread) {
     work_ctx *c = p;
     float x = (float)task;
-    for (int i = 0; i < c->iters; i++) x = x * 0.999f + 1.0f;
+    for (int i = 0; i < c->iters; i++)
+        x = x * 0.999f + 1.0f;
     c->out[task & 255] = x;
 }
 
 static void measure(vw_pool *pool, int runs, int tasks, int iters, const char *label) {
     work_ctx c = {.iters = iters};
     double w0 = vw_time_now(), c0 = cpu_now();
-    for (int r = 0; r < runs; r++) vw_pool_run(pool, tasks, work_task, &c);
+    for (int r = 0; r < runs; r++)
+        vw_pool_run(pool, tasks, work_task, &c);
     double wall = (vw_time_now() - w0) * 1e6 / runs, cpu = (cpu_now() - c0) * 1e6 / runs;
     printf("  %-8s %3d tasks x %6d iterations: %8.2f us wall, %8.2f us CPU per run\n", label, tasks, iters, wall, cpu);
 }

@@ -62,13 +62,17 @@ static int cmp_double(const void *a, const void *b) {
 
 static void make_scene(vw_gaussians *g) {
     for (int i = 0; i < g->n; i++) {
-        for (int k = 0; k < 3; k++) vw_means(g)[3 * i + k] = (float)(2 * uniform() - 1);
-        for (int k = 0; k < 3; k++) vw_log_scales(g)[3 * i + k] = (float)(log(0.004) + uniform() * log(5.0));
+        for (int k = 0; k < 3; k++)
+            vw_means(g)[3 * i + k] = (float)(2 * uniform() - 1);
+        for (int k = 0; k < 3; k++)
+            vw_log_scales(g)[3 * i + k] = (float)(log(0.004) + uniform() * log(5.0));
         float *q = vw_quats(g) + 4 * i;
-        for (int k = 0; k < 4; k++) q[k] = (float)(2 * uniform() - 1);
+        for (int k = 0; k < 4; k++)
+            q[k] = (float)(2 * uniform() - 1);
         q[0] += 1.0f;
         vw_opacity(g)[i] = (float)(4 * uniform() - 2);
-        for (int k = 0; k < 3; k++) vw_sh_dc(g)[3 * i + k] = (float)(2 * uniform() - 1);
+        for (int k = 0; k < 3; k++)
+            vw_sh_dc(g)[3 * i + k] = (float)(2 * uniform() - 1);
         for (int k = 0; k < 3 * VW_SH_REST_COEFFS; k++)
             vw_sh_rest(g)[(size_t)3 * VW_SH_REST_COEFFS * i + k] = (float)(0.2 * (2 * uniform() - 1));
     }
@@ -130,7 +134,8 @@ static int run_case(timing out[2], vw_gaussians *g, vw_gaussians *d, int width, 
     double *tm = malloc((size_t)6 * iters * sizeof(double)); /* [pool][fwd, bwd, cpu][iters] */
     int ok = pools[0] && pools[1] && tape && d_rgb && d_mean2d && tm;
     if (!ok) fprintf(stderr, "bench_raster: out of memory\n");
-    for (size_t i = 0; ok && i < 3 * px; i++) d_rgb[i] = (float)(uniform() - 0.5) * 1e-3f;
+    for (size_t i = 0; ok && i < 3 * px; i++)
+        d_rgb[i] = (float)(uniform() - 0.5) * 1e-3f;
     vw_raster_settings s = {3, {0, 0, 0}, 0};
     vw_raster_out o;
     vw_error err;
@@ -201,7 +206,8 @@ static int bench_reference(int n, int size) {
     vw_camera cam;
     make_camera(&cam, size, size);
     size_t px = (size_t)size * size;
-    float *rgb = malloc(3 * px * sizeof(float)), *alpha = malloc(px * sizeof(float)), *depth = malloc(px * sizeof(float));
+    float *rgb = malloc(3 * px * sizeof(float)), *alpha = malloc(px * sizeof(float)),
+          *depth = malloc(px * sizeof(float));
     vw_raster_tape *tape = vw_raster_tape_new();
     if (!rgb || !alpha || !depth || !tape) return 0;
     vw_raster_settings s = {3, {0, 0, 0}, 0};
@@ -217,7 +223,8 @@ static int bench_reference(int n, int size) {
         if (t2 - t1 < best_ref) best_ref = t2 - t1;
     }
     printf("\nPlain twin, %d Gaussians at %dx%d, 1 thread (best of 3): tiled forward %.2f ms, double reference "
-           "%.1f ms: %.0fx\n", n, size, size, best_tiled, best_ref, best_ref / best_tiled);
+           "%.1f ms: %.0fx\n",
+           n, size, size, best_tiled, best_ref, best_ref / best_tiled);
     free(rgb), free(alpha), free(depth);
     vw_raster_tape_free(tape);
     vw_gaussians_free(&g);
@@ -278,7 +285,8 @@ static int bench_trained(const char *ply, const char *data, int downscale, int m
             free(d_rgb);
             d_rgb = malloc((size_t)3 * cam.width * cam.height * sizeof(float));
             if (!d_rgb) return 0;
-            for (size_t i = 0; i < (size_t)3 * cam.width * cam.height; i++) d_rgb[i] = (float)(uniform() - 0.5) * 1e-3f;
+            for (size_t i = 0; i < (size_t)3 * cam.width * cam.height; i++)
+                d_rgb[i] = (float)(uniform() - 0.5) * 1e-3f;
         }
         w = cam.width, h = cam.height;
         long long isect;
@@ -289,10 +297,12 @@ static int bench_trained(const char *ply, const char *data, int downscale, int m
     double cpu = cpu_ms() - c0;
     qsort(tf, (size_t)n_views, sizeof *tf, cmp_double);
     qsort(tb, (size_t)n_views, sizeof *tb, cmp_double);
-    printf("trained splat %s: %d Gaussians, SH degree %d, %d views of %s at %dx%d, %d threads, best of %d: forward %.2f ms, "
-           "backward %.2f ms (medians over the views); %.0f tile intersections a view; %.2f CPU ms a forward + backward\n",
-           ply, n, sp.sh_degree, n_views, data, w, h, vw_pool_threads(pool), repeat, tf[n_views / 2], tb[n_views / 2],
-           (double)isect_sum / n_views, cpu / ((double)repeat * n_views));
+    printf(
+        "trained splat %s: %d Gaussians, SH degree %d, %d views of %s at %dx%d, %d threads, best of %d: forward %.2f "
+        "ms, "
+        "backward %.2f ms (medians over the views); %.0f tile intersections a view; %.2f CPU ms a forward + backward\n",
+        ply, n, sp.sh_degree, n_views, data, w, h, vw_pool_threads(pool), repeat, tf[n_views / 2], tb[n_views / 2],
+        (double)isect_sum / n_views, cpu / ((double)repeat * n_views));
     free(tf), free(tb), free(d_mean2d), free(d_rgb);
     vw_raster_tape_free(tape);
     vw_pool_free(pool);
@@ -306,16 +316,23 @@ int main(int argc, char **argv) {
     const char *ply = NULL, *data = NULL;
     int downscale = 1, views = 0, threads = 2, repeat = 3;
     for (int i = 1; i + 1 < argc; i += 2) {
-        if (!strcmp(argv[i], "--splat")) ply = argv[i + 1];
-        else if (!strcmp(argv[i], "--scene")) data = argv[i + 1];
-        else if (!strcmp(argv[i], "--downscale")) downscale = atoi(argv[i + 1]);
-        else if (!strcmp(argv[i], "--views")) views = atoi(argv[i + 1]);
-        else if (!strcmp(argv[i], "--threads")) threads = atoi(argv[i + 1]);
-        else if (!strcmp(argv[i], "--repeat")) repeat = atoi(argv[i + 1]);
+        if (!strcmp(argv[i], "--splat"))
+            ply = argv[i + 1];
+        else if (!strcmp(argv[i], "--scene"))
+            data = argv[i + 1];
+        else if (!strcmp(argv[i], "--downscale"))
+            downscale = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--views"))
+            views = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--threads"))
+            threads = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--repeat"))
+            repeat = atoi(argv[i + 1]);
     }
     if (ply || data) {
         if (!ply || !data || downscale < 1 || repeat < 1) {
-            fprintf(stderr, "usage: bench_raster --splat PLY --scene DATA [--downscale F] [--views K] [--threads N] [--repeat R]\n");
+            fprintf(stderr, "usage: bench_raster --splat PLY --scene DATA [--downscale F] [--views K] [--threads N] "
+                            "[--repeat R]\n");
             return 2;
         }
         return bench_trained(ply, data, downscale, views, threads, repeat) ? 0 : 1;
@@ -334,7 +351,8 @@ int main(int argc, char **argv) {
     printf("Rasterizer ms per iteration (median; the 1T/2T ratios of the fastest), SH degree 3, %d online CPUs, load "
            "average %.1f at start\n\n",
            vw_cpu_count(), load[0]);
-    printf("| Gaussians | image | fwd 1T | bwd 1T | CPU 1T | fwd 2T | bwd 2T | total 2T | CPU 2T | fwd 1T/2T | bwd 1T/2T |\n");
+    printf("| Gaussians | image | fwd 1T | bwd 1T | CPU 1T | fwd 2T | bwd 2T | total 2T | CPU 2T | fwd 1T/2T | bwd "
+           "1T/2T |\n");
     printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     const int quick_n[] = {10000, 30000}, quick_r[] = {100, 200};
     const int full_n[] = {100000, 300000, 1000000}, full_r[] = {200, 400, 800};
@@ -346,7 +364,8 @@ int main(int argc, char **argv) {
         }
     if (!bench_reference(quick ? 500 : 2000, quick ? 64 : 128)) return 1;
     if (!quick) {
-        printf("\n| Gaussians | image | fwd 1T | bwd 1T | CPU 1T | fwd 2T | bwd 2T | total 2T | CPU 2T | fwd 1T/2T | bwd 1T/2T |\n");
+        printf("\n| Gaussians | image | fwd 1T | bwd 1T | CPU 1T | fwd 2T | bwd 2T | total 2T | CPU 2T | fwd 1T/2T | "
+               "bwd 1T/2T |\n");
         printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
         /* OpenSplat's fox settings (FACTS.md): portrait 134x239 with ~25k, 269x479 with ~28k Gaussians */
         if (!bench(25000, 134, 239) || !bench(28000, 269, 479)) return 1;

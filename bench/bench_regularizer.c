@@ -43,7 +43,8 @@ int main(int argc, char **argv) {
     const int reps = 10;
     for (int mode = 0; mode < 2; mode++) {
         double t0 = now();
-        for (int r = 0; r < reps; r++) vw_veggie_step(grad, veg, perm, mode ? &st : NULL, &g, &c, &o, pool);
+        for (int r = 0; r < reps; r++)
+            vw_veggie_step(grad, veg, perm, mode ? &st : NULL, &g, &c, &o, pool);
         printf("N %d, %d threads, %s: %.2f ms per step\n", n, threads, mode ? "with stats" : "no stats",
                1e3 * (now() - t0) / reps);
     }

@@ -46,11 +46,14 @@ static int uv_mesh(vw_mesh *m, int slices, int stacks, const float radii[3], con
         for (int j = 0; j < ring; j++, v++) {
             float ph = 2 * (float)M_PI * j / slices;
             float d[3] = {sinf(th) * cosf(ph), sinf(th) * sinf(ph), cosf(th)}, n[3], len = 0;
-            for (int a = 0; a < 3; a++) m->positions[3 * v + a] = radii[a] * d[a], n[a] = d[a] / radii[a], len += n[a] * n[a];
-            for (int a = 0; a < 3; a++) m->normals[3 * v + a] = n[a] / sqrtf(len);
+            for (int a = 0; a < 3; a++)
+                m->positions[3 * v + a] = radii[a] * d[a], n[a] = d[a] / radii[a], len += n[a] * n[a];
+            for (int a = 0; a < 3; a++)
+                m->normals[3 * v + a] = n[a] / sqrtf(len);
             /* Darker towards one pole, so the shape reads. */
             float shade = 0.75f + 0.25f * d[2];
-            for (int a = 0; a < 3; a++) m->colors[3 * v + a] = (uint8_t)(rgb[a] * shade);
+            for (int a = 0; a < 3; a++)
+                m->colors[3 * v + a] = (uint8_t)(rgb[a] * shade);
         }
     }
     uint32_t *t = m->indices;
@@ -59,7 +62,8 @@ static int uv_mesh(vw_mesh *m, int slices, int stacks, const float radii[3], con
         int j1 = (j + 1) % slices;
         *t++ = 0, *t++ = 1 + j, *t++ = 1 + j1;
         for (int i = 0; i < stacks - 2; i++) {
-            int a = 1 + i * slices + j, b = 1 + i * slices + j1, c = 1 + (i + 1) * slices + j, d = 1 + (i + 1) * slices + j1;
+            int a = 1 + i * slices + j, b = 1 + i * slices + j1, c = 1 + (i + 1) * slices + j,
+                d = 1 + (i + 1) * slices + j1;
             *t++ = a, *t++ = c, *t++ = d;
             *t++ = a, *t++ = d, *t++ = b;
         }
@@ -70,10 +74,10 @@ static int uv_mesh(vw_mesh *m, int slices, int stacks, const float radii[3], con
 
 static int bench_catalog(vw_catalog *c) {
     static const int dims[BENCH_MESHES][2] = {{4, 5}, {8, 5}, {8, 7}, {8, 9}, {12, 9}, {16, 9}};
-    static const float radii[BENCH_MESHES][3] = {{1, 1, 1}, {1, 0.6f, 0.5f}, {0.4f, 0.4f, 1}, {1, 0.8f, 0.3f},
-                                                 {0.5f, 1, 0.7f}, {0.9f, 0.9f, 0.6f}};
-    static const uint8_t rgb[BENCH_MESHES][3] = {{200, 40, 30}, {240, 150, 20}, {80, 170, 50}, {230, 210, 60},
-                                                  {120, 70, 40}, {160, 60, 140}};
+    static const float radii[BENCH_MESHES][3] = {{1, 1, 1},       {1, 0.6f, 0.5f}, {0.4f, 0.4f, 1},
+                                                 {1, 0.8f, 0.3f}, {0.5f, 1, 0.7f}, {0.9f, 0.9f, 0.6f}};
+    static const uint8_t rgb[BENCH_MESHES][3] = {{200, 40, 30},  {240, 150, 20}, {80, 170, 50},
+                                                 {230, 210, 60}, {120, 70, 40},  {160, 60, 140}};
     c->n = BENCH_MESHES;
     c->items = calloc(BENCH_MESHES, sizeof *c->items);
     if (!c->items) return -1;
@@ -81,13 +85,18 @@ static int bench_catalog(vw_catalog *c) {
         vw_vegetable *v = &c->items[k];
         snprintf(v->name, sizeof v->name, "mesh%d_%dtri", k, 2 * dims[k][0] * (dims[k][1] - 1));
         if (uv_mesh(&v->mesh, dims[k][0], dims[k][1], radii[k], rgb[k])) return -1;
-        for (int a = 0; a < 3; a++) v->extents[a] = 2 * radii[k][a], v->mean_color[a] = rgb[k][a] / 255.0f;
+        for (int a = 0; a < 3; a++)
+            v->extents[a] = 2 * radii[k][a], v->mean_color[a] = rgb[k][a] / 255.0f;
     }
     return 0;
 }
 
-static unsigned lcg(unsigned *s) { return *s = *s * 1664525u + 1013904223u; }
-static float u01(unsigned *s) { return (lcg(s) >> 8) * (1.0f / 16777216.0f); }
+static unsigned lcg(unsigned *s) {
+    return *s = *s * 1664525u + 1013904223u;
+}
+static float u01(unsigned *s) {
+    return (lcg(s) >> 8) * (1.0f / 16777216.0f);
+}
 
 /* N random poses in the unit cube, sized so the instances fill it like a splat's Gaussians. */
 static int bench_world(vw_world *w, const vw_catalog *c, int n) {
@@ -102,11 +111,13 @@ static int bench_world(vw_world *w, const vw_catalog *c, int n) {
         vw_instance *in = &w->inst[i];
         memset(in, 0, sizeof *in);
         float q[4] = {u01(&s) - 0.5f, u01(&s) - 0.5f, u01(&s) - 0.5f, u01(&s) - 0.5f}, sig[3];
-        for (int a = 0; a < 3; a++) in->pos[a] = u01(&s) - 0.5f, sig[a] = size * (0.5f + u01(&s));
+        for (int a = 0; a < 3; a++)
+            in->pos[a] = u01(&s) - 0.5f, sig[a] = size * (0.5f + u01(&s));
         in->veggie = (int)(lcg(&s) >> 8) % BENCH_MESHES;
-        vw_instance_place(in->rot, in->scale, NULL, q, sig, c->items[in->veggie].extents, (int)(lcg(&s) >> 8) % 6,
-                          0.5f, VW_SCALE_UNIFORM);
-        for (int a = 0; a < 3; a++) in->rgb[a] = 128;
+        vw_instance_place(in->rot, in->scale, NULL, q, sig, c->items[in->veggie].extents, (int)(lcg(&s) >> 8) % 6, 0.5f,
+                          VW_SCALE_UNIFORM);
+        for (int a = 0; a < 3; a++)
+            in->rgb[a] = 128;
     }
     vw_world_update_bounds(w);
     return 0;
@@ -146,8 +157,13 @@ static int bench_one(int n, const bench_opts *o) {
     /* The camera `veggie export`'s Blender script sets (orbit frame at azimuth -60, elevation 20,
      * fov 40, the bounding sphere framed), so both renderers see the same picture. */
     vw_camera cam;
-    vw_orbit_options view = {.frames = 1, .start_azimuth_deg = BENCH_AZIMUTH, .elevation_deg = 20, .fov_deg = 40,
-                             .width = o->res, .height = o->res, .up = {0, 0, 1}};
+    vw_orbit_options view = {.frames = 1,
+                             .start_azimuth_deg = BENCH_AZIMUTH,
+                             .elevation_deg = 20,
+                             .fov_deg = 40,
+                             .width = o->res,
+                             .height = o->res,
+                             .up = {0, 0, 1}};
     if (vw_orbit_cameras(&cam, &view, w.lo, w.hi, &err) != VW_OK) {
         fprintf(stderr, "bench: %s\n", err.msg);
         return 1;
@@ -188,8 +204,8 @@ static int bench_one(int n, const bench_opts *o) {
     if (o->full) {
         /* How far the smart image is from the brute-force one (every sample, every ray), against
          * the brute-force image's own noise: the same render with another sample seed. */
-        vw_render_options ro = {.spp = o->spp, .adaptive = -1, .shadow_rays = -1, .ao_rays = -1, .up = {0, 0, 1},
-                                .seed = 99};
+        vw_render_options ro = {
+            .spp = o->spp, .adaptive = -1, .shadow_rays = -1, .ao_rays = -1, .up = {0, 0, 1}, .seed = 99};
         if (vw_render_view(rgb, NULL, NULL, r, &cam, &ro, pool, NULL, &err) != VW_OK) {
             fprintf(stderr, "bench: %s\n", err.msg);
             return 1;
@@ -257,8 +273,11 @@ static int bench_one(int n, const bench_opts *o) {
         snprintf(path, sizeof path, "%s/prototypes", dir);
         if (s == VW_OK) s = vw_export_prototypes(path, &c, &err);
         snprintf(path, sizeof path, "%s/build_scene.py", dir);
-        vw_blender_options bo = {.instances = "instances.ply", .prototypes_dir = "prototypes", .samples = o->spp,
-                                 .width = o->res, .height = o->res};
+        vw_blender_options bo = {.instances = "instances.ply",
+                                 .prototypes_dir = "prototypes",
+                                 .samples = o->spp,
+                                 .width = o->res,
+                                 .height = o->res};
         memcpy(bo.lo, w.lo, sizeof bo.lo), memcpy(bo.hi, w.hi, sizeof bo.hi);
         if (s == VW_OK) s = vw_export_blender_script(path, &bo, &err);
         if (s != VW_OK) fprintf(stderr, "bench: export: %s\n", err.msg);
@@ -274,15 +293,24 @@ int main(int argc, char **argv) {
     const char *sizes = "1000,10000,100000,1000000";
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--full")) o.full = 1;
-        else if (v && !strcmp(a, "--sizes")) sizes = v, i++;
-        else if (v && !strcmp(a, "--spp")) o.spp = atoi(v), i++;
-        else if (v && !strcmp(a, "--res")) o.res = atoi(v), i++;
-        else if (v && !strcmp(a, "--threads")) o.threads = atoi(v), i++;
-        else if (v && !strcmp(a, "--turntable")) o.turntable = atoi(v), i++;
-        else if (v && !strcmp(a, "--shadow-rays")) o.shadow_rays = atoi(v), i++;
-        else if (v && !strcmp(a, "--ao-rays")) o.ao_rays = atoi(v), i++;
-        else if (v && !strcmp(a, "--export")) o.export_dir = v, i++;
+        if (!strcmp(a, "--full"))
+            o.full = 1;
+        else if (v && !strcmp(a, "--sizes"))
+            sizes = v, i++;
+        else if (v && !strcmp(a, "--spp"))
+            o.spp = atoi(v), i++;
+        else if (v && !strcmp(a, "--res"))
+            o.res = atoi(v), i++;
+        else if (v && !strcmp(a, "--threads"))
+            o.threads = atoi(v), i++;
+        else if (v && !strcmp(a, "--turntable"))
+            o.turntable = atoi(v), i++;
+        else if (v && !strcmp(a, "--shadow-rays"))
+            o.shadow_rays = atoi(v), i++;
+        else if (v && !strcmp(a, "--ao-rays"))
+            o.ao_rays = atoi(v), i++;
+        else if (v && !strcmp(a, "--export"))
+            o.export_dir = v, i++;
         else {
             fprintf(stderr, "usage: bench_render [--sizes N,N,..] [--spp 16] [--res 512] [--threads 0] [--full] "
                             "[--turntable FRAMES] [--shadow-rays N] [--ao-rays N] [--export DIR]\n");
@@ -290,7 +318,8 @@ int main(int argc, char **argv) {
         }
     }
     printf("Veggie World ray tracer: 6 base meshes (32-256 triangles), random poses in a unit cube, %dx%d, %d spp, "
-           "%d threads\n", o.res, o.res, o.spp, o.threads ? o.threads : vw_cpu_count());
+           "%d threads\n",
+           o.res, o.res, o.spp, o.threads ? o.threads : vw_cpu_count());
     printf("smart: adaptive 4/16 samples + decoupled shading (8 shadow, 4 AO samples a pixel); full: 16 samples, each "
            "with its own shadow and AO ray\n");
     printf("process start (exec, libraries, before the first size): %.3f CPU s\n", cpu_s());

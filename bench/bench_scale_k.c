@@ -31,10 +31,12 @@ int main(void) {
         printf("| %s | %.3f | %.3f |\n", c.items[v].name, ku[v], ka[v]);
     }
     double su = 0, sa = 0;
-    for (int v = 0; v < c.n; v++) su += ku[v], sa += ka[v];
+    for (int v = 0; v < c.n; v++)
+        su += ku[v], sa += ka[v];
     qsort(ku, (size_t)c.n, sizeof *ku, cmp);
     qsort(ka, (size_t)c.n, sizeof *ka, cmp);
-    printf("mean k: uniform %.3f, axis %.3f; median: uniform %.3f, axis %.3f\n", su / c.n, sa / c.n, ku[c.n / 2], ka[c.n / 2]);
+    printf("mean k: uniform %.3f, axis %.3f; median: uniform %.3f, axis %.3f\n", su / c.n, sa / c.n, ku[c.n / 2],
+           ka[c.n / 2]);
     vw_catalog_free(&c);
     return 0;
 }

@@ -70,7 +70,8 @@ static int read_cache(cache_data *c, const char *file) {
 }
 
 static void cache_free(cache_data *c) {
-    for (int i = 0; c->images && i < c->n; i++) vw_image_free(&c->images[i]);
+    for (int i = 0; c->images && i < c->n; i++)
+        vw_image_free(&c->images[i]);
     free(c->images);
     free(c->cams);
     free(c->split);
@@ -93,7 +94,8 @@ static int prepare(const char *dir, const char *root, int downscale, int warm, v
     vw_error err;
     vw_points pts;
     vw_gaussians init;
-    if (vw_points_read(&pts, file, &err) != VW_OK || vw_init_from_points(&init, pts.xyz, pts.rgb, pts.n, pts.n, &err) != VW_OK) {
+    if (vw_points_read(&pts, file, &err) != VW_OK ||
+        vw_init_from_points(&init, pts.xyz, pts.rgb, pts.n, pts.n, &err) != VW_OK) {
         fprintf(stderr, "%s\n", err.msg);
         return 1;
     }
@@ -127,7 +129,8 @@ static unsigned long long params_hash(const vw_gaussians *g) {
     unsigned long long h = 1469598103934665603ULL;
     for (int k = 0; k < VW_G_COUNT; k++) {
         const unsigned char *b = (const unsigned char *)g->group[k];
-        for (size_t i = 0; i < (size_t)g->n * vw_group_width[k] * sizeof(float); i++) h = (h ^ b[i]) * 1099511628211ULL;
+        for (size_t i = 0; i < (size_t)g->n * vw_group_width[k] * sizeof(float); i++)
+            h = (h ^ b[i]) * 1099511628211ULL;
     }
     return h;
 }
@@ -159,7 +162,8 @@ static int run(const char *dir, int steps, vw_pool *pool) {
             return 1;
         }
     double wall = vw_time_now() - w0, cpu = bench_cpu_seconds() - c0;
-    printf("steps %ld..%ld, %dx%d, %d threads, %d Gaussians: %.2f ms/step wall, %.2f ms/step CPU; last loss %.5f psnr %.3f\n",
+    printf("steps %ld..%ld, %dx%d, %d threads, %d Gaussians: %.2f ms/step wall, %.2f ms/step CPU; last loss %.5f psnr "
+           "%.3f\n",
            step0, t.step, c.cams[0].width, c.cams[0].height, vw_pool_threads(pool), t.params.n, wall * 1000 / steps,
            cpu * 1000 / steps, t.last.loss, t.last.psnr);
     printf("resident %.0f MB before the steps, peak %.0f MB; parameters' hash %016llx\n", rss0, bench_peak_rss_mb(),
@@ -178,16 +182,24 @@ int main(int argc, char **argv) {
     const char *dir = NULL, *root = "../shared/data";
     int downscale = 8, warm = 600, steps = 200, threads = 2;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--data") && i + 1 < argc) root = argv[++i];
-        else if (!strcmp(argv[i], "--downscale") && i + 1 < argc) downscale = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--warm") && i + 1 < argc) warm = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--steps") && i + 1 < argc) steps = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--threads") && i + 1 < argc) threads = atoi(argv[++i]);
-        else if (argv[i][0] != '-' && !dir) dir = argv[i];
-        else dir = NULL, i = argc;
+        if (!strcmp(argv[i], "--data") && i + 1 < argc)
+            root = argv[++i];
+        else if (!strcmp(argv[i], "--downscale") && i + 1 < argc)
+            downscale = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--warm") && i + 1 < argc)
+            warm = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--steps") && i + 1 < argc)
+            steps = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--threads") && i + 1 < argc)
+            threads = atoi(argv[++i]);
+        else if (argv[i][0] != '-' && !dir)
+            dir = argv[i];
+        else
+            dir = NULL, i = argc;
     }
     if (!dir || steps < 1) {
-        fprintf(stderr, "usage: bench_step CACHE_DIR [--data DIR] [--downscale F] [--warm N] [--steps N] [--threads N]\n");
+        fprintf(stderr,
+                "usage: bench_step CACHE_DIR [--data DIR] [--downscale F] [--warm N] [--steps N] [--threads N]\n");
         return 2;
     }
     vw_log_set(NULL, NULL);

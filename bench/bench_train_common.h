@@ -55,7 +55,8 @@ static int bench_load(bench_data *b, const char *path, int downscale, const floa
 }
 
 static void bench_free(bench_data *b) {
-    for (int i = 0; i < b->scene.n_views; i++) vw_image_free(&b->images[i]);
+    for (int i = 0; i < b->scene.n_views; i++)
+        vw_image_free(&b->images[i]);
     free(b->images);
     free(b->cams);
     free(b->split);
@@ -105,7 +106,8 @@ static int bench_reset_peak(void) {
 
 static void bench_print_phases(const vw_trainer *t) {
     double total = 0;
-    for (int k = 0; k < VW_PHASE_COUNT; k++) total += t->phase_seconds[k];
+    for (int k = 0; k < VW_PHASE_COUNT; k++)
+        total += t->phase_seconds[k];
     printf("  per step:");
     for (int k = 0; k < VW_PHASE_COUNT; k++)
         printf(" %s %.2f ms", vw_train_phase_name[k], t->phase_seconds[k] * 1000.0 / (double)(t->step ? t->step : 1));

@@ -16,29 +16,45 @@
 int main(int argc, char **argv) {
     const char *root = "../shared/data";
     double minutes = 10;
-    int iterations = 30000, eval_every = 500, eval_views = 200, downscale = 1, threads = 2, n_random = 100000, veggie = 0;
+    int iterations = 30000, eval_every = 500, eval_views = 200, downscale = 1, threads = 2, n_random = 100000,
+        veggie = 0;
     float bg[3] = {1, 1, 1};
     vw_densify_options dens = {0};
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--minutes") && i + 1 < argc) minutes = atof(argv[++i]);
-        else if (!strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--eval-every") && i + 1 < argc) eval_every = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--eval-views") && i + 1 < argc) eval_views = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--downscale") && i + 1 < argc) downscale = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--threads") && i + 1 < argc) threads = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--init-random") && i + 1 < argc) n_random = atoi(argv[++i]);
+        if (!strcmp(argv[i], "--minutes") && i + 1 < argc)
+            minutes = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--iterations") && i + 1 < argc)
+            iterations = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--eval-every") && i + 1 < argc)
+            eval_every = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--eval-views") && i + 1 < argc)
+            eval_views = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--downscale") && i + 1 < argc)
+            downscale = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--threads") && i + 1 < argc)
+            threads = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--init-random") && i + 1 < argc)
+            n_random = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--background") && i + 3 < argc) {
-            for (int k = 0; k < 3; k++) bg[k] = (float)atof(argv[++i]);
-        } else if (!strcmp(argv[i], "--veggie")) veggie = 1;
-        else if (!strcmp(argv[i], "--prune-opacity") && i + 1 < argc) dens.prune_opacity = (float)atof(argv[++i]);
-        else if (!strcmp(argv[i], "--reset-opacity") && i + 1 < argc) dens.reset_opacity = (float)atof(argv[++i]);
-        else if (!strcmp(argv[i], "--densify-grad") && i + 1 < argc) dens.grad_threshold = (float)atof(argv[++i]);
-        else if (!strcmp(argv[i], "--max-gaussians") && i + 1 < argc) dens.max_gaussians = atoi(argv[++i]);
-        else if (argv[i][0] != '-') root = argv[i];
+            for (int k = 0; k < 3; k++)
+                bg[k] = (float)atof(argv[++i]);
+        } else if (!strcmp(argv[i], "--veggie"))
+            veggie = 1;
+        else if (!strcmp(argv[i], "--prune-opacity") && i + 1 < argc)
+            dens.prune_opacity = (float)atof(argv[++i]);
+        else if (!strcmp(argv[i], "--reset-opacity") && i + 1 < argc)
+            dens.reset_opacity = (float)atof(argv[++i]);
+        else if (!strcmp(argv[i], "--densify-grad") && i + 1 < argc)
+            dens.grad_threshold = (float)atof(argv[++i]);
+        else if (!strcmp(argv[i], "--max-gaussians") && i + 1 < argc)
+            dens.max_gaussians = atoi(argv[++i]);
+        else if (argv[i][0] != '-')
+            root = argv[i];
         else {
-            fprintf(stderr, "usage: bench_train_lego [DATA_DIR] [--minutes M] [--iterations N] [--eval-every N] "
-                            "[--eval-views N] [--downscale F] [--threads N] [--init-random N] [--background R G B] [--veggie] "
-                            "[--prune-opacity A] [--reset-opacity A] [--densify-grad G] [--max-gaussians N]\n");
+            fprintf(stderr,
+                    "usage: bench_train_lego [DATA_DIR] [--minutes M] [--iterations N] [--eval-every N] "
+                    "[--eval-views N] [--downscale F] [--threads N] [--init-random N] [--background R G B] [--veggie] "
+                    "[--prune-opacity A] [--reset-opacity A] [--densify-grad G] [--max-gaussians N]\n");
             return 2;
         }
     }
@@ -58,7 +74,10 @@ int main(int argc, char **argv) {
     vw_catalog cat;
     memset(&cat, 0, sizeof cat);
     if (veggie && vw_catalog_builtin(&cat, &err) != VW_OK) return 1;
-    vw_train_options o = {.iterations = iterations, .checkpoint_every = -1, .use_veggie = veggie, .catalog = veggie ? &cat : NULL,
+    vw_train_options o = {.iterations = iterations,
+                          .checkpoint_every = -1,
+                          .use_veggie = veggie,
+                          .catalog = veggie ? &cat : NULL,
                           .densify = dens};
     memcpy(o.background, bg, sizeof o.background);
     double rss0 = bench_rss_mb();
@@ -69,11 +88,13 @@ int main(int argc, char **argv) {
         return 1;
     }
     if (eval_views < t.n_eval) t.n_eval = eval_views; /* the first N test views */
-    printf("lego %dx%d, %d train / %d test views evaluated, %d threads, %d random points, schedule %d steps, budget %.1f min\n",
-           b.cams[0].width, b.cams[0].height, t.n_train, t.n_eval, vw_pool_threads(pool), n_random, iterations, minutes);
+    printf("lego %dx%d, %d train / %d test views evaluated, %d threads, %d random points, schedule %d steps, budget "
+           "%.1f min\n",
+           b.cams[0].width, b.cams[0].height, t.n_train, t.n_eval, vw_pool_threads(pool), n_random, iterations,
+           minutes);
     printf("densify: threshold %g, prune below opacity %g, reset to %g every %d steps before %d, cap %d\n",
-           t.opt.densify.grad_threshold, t.opt.densify.prune_opacity, t.opt.densify.reset_opacity, t.opt.densify.reset_every,
-           t.opt.densify.stop_step, t.opt.densify.max_gaussians);
+           t.opt.densify.grad_threshold, t.opt.densify.prune_opacity, t.opt.densify.reset_opacity,
+           t.opt.densify.reset_every, t.opt.densify.stop_step, t.opt.densify.max_gaussians);
     printf("%8s %10s %10s %10s %9s %8s %10s\n", "step", "train_s", "cpu_s", "gaussians", "psnr_dB", "ssim", "ms/step");
     double c0 = bench_cpu_seconds();
     long last_step = 0;
@@ -87,8 +108,8 @@ int main(int argc, char **argv) {
                 fprintf(stderr, "%s\n", err.msg);
                 return 1;
             }
-            printf("%8ld %10.1f %10.1f %10d %9.2f %8.4f %10.1f\n", t.step, t.seconds, bench_cpu_seconds() - c0, t.params.n,
-                   ev.mean_psnr, ev.mean_ssim, (t.seconds - last_s) * 1000 / (double)(t.step - last_step));
+            printf("%8ld %10.1f %10.1f %10d %9.2f %8.4f %10.1f\n", t.step, t.seconds, bench_cpu_seconds() - c0,
+                   t.params.n, ev.mean_psnr, ev.mean_ssim, (t.seconds - last_s) * 1000 / (double)(t.step - last_step));
             fflush(stdout);
             last_step = t.step;
             last_s = t.seconds;

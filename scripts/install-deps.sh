@@ -3,7 +3,7 @@
 # As root it runs apt-get itself; otherwise it prints the one line to run.
 # Usage: scripts/install-deps.sh [build|test|bench]
 set -euo pipefail
-need=(build-essential cmake ninja-build pkg-config libstb-dev libcjson-dev libembree-dev libassimp-dev libgif-dev)
+need=(build-essential cmake ninja-build pkg-config clang-format git libstb-dev libcjson-dev libembree-dev libassimp-dev libgif-dev)
 case "${1:-build}" in
   test) need+=(chromium clang libclang-rt-14-dev valgrind) ;;  # chromium: the report screenshot test
   bench) need+=(clang libclang-rt-14-dev valgrind time ffmpeg blender python3-numpy) ;;

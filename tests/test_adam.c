@@ -1,14 +1,19 @@
 /* Tests of src/train/adam.c: one update against a double-precision scalar Adam, per-group rates
  * (a zero rate freezes its group), the SH-rest prefix update against the full one,
- * the consuming update (zeroes the gradient it read) against the plain one, convergence on a quadratic, and the means' rate schedule. */
+ * the consuming update (zeroes the gradient it read) against the plain one, convergence on a quadratic, and the means'
+ * rate schedule. */
 #include <stdlib.h>
 #include <string.h>
 
 #include "train/adam.h"
 #include "vw_test.h"
 
-static float value_of(int k, size_t j) { return 0.1f * (float)(k + 1) + 0.01f * (float)(j % 17); }
-static float grad_of(int k, size_t j, int step) { return 0.3f * sinf((float)(j + 7 * k + 13 * step)); }
+static float value_of(int k, size_t j) {
+    return 0.1f * (float)(k + 1) + 0.01f * (float)(j % 17);
+}
+static float grad_of(int k, size_t j, int step) {
+    return 0.3f * sinf((float)(j + 7 * k + 13 * step));
+}
 
 static void test_matches_scalar_adam(void) {
     vw_error err;
@@ -19,13 +24,15 @@ static void test_matches_scalar_adam(void) {
     VW_REQUIRE_OK(vw_gaussians_init(&g, n, n, &err), &err);
     VW_REQUIRE_OK(vw_adam_init(&a, n, n, 0, 0, 0, &err), &err);
     for (int k = 0; k < VW_G_COUNT; k++)
-        for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++) p.group[k][j] = value_of(k, j);
+        for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++)
+            p.group[k][j] = value_of(k, j);
     float lr[VW_G_COUNT] = {1e-3f, 5e-3f, 1e-3f, 0.05f, 2.5e-3f, 0.0f};
     vw_pool *pool = vw_pool_new(2);
     int steps = 4;
     for (int s = 0; s < steps; s++) {
         for (int k = 0; k < VW_G_COUNT; k++)
-            for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++) g.group[k][j] = grad_of(k, j, s);
+            for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++)
+                g.group[k][j] = grad_of(k, j, s);
         vw_adam_step(&p, &a, &g, lr, VW_SH_REST_COEFFS, pool);
     }
     VW_CHECK_INT(a.t, steps);
@@ -77,7 +84,8 @@ static void test_sh_rest_prefix_is_exact(void) {
         VW_REQUIRE_OK(vw_gaussians_init(&p[r], n, n, &err), &err);
         VW_REQUIRE_OK(vw_adam_init(&a[r], n, n, 0, 0, 0, &err), &err);
         for (int k = 0; k < VW_G_COUNT; k++)
-            for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++) p[r].group[k][j] = value_of(k, j) - 0.2f;
+            for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++)
+                p[r].group[k][j] = value_of(k, j) - 0.2f;
     }
     float lr[VW_G_COUNT] = {1e-3f, 5e-3f, 1e-3f, 0.05f, 2.5e-3f, 1.25e-4f};
     vw_pool *pool = vw_pool_new(2);
@@ -112,7 +120,8 @@ static void test_consume_zeroes_what_it_read(void) {
         VW_REQUIRE_OK(vw_gaussians_init(&g[r], n, n, &err), &err);
         VW_REQUIRE_OK(vw_adam_init(&a[r], n, n, 0, 0, 0, &err), &err);
         for (int k = 0; k < VW_G_COUNT; k++)
-            for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++) p[r].group[k][j] = value_of(k, j);
+            for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++)
+                p[r].group[k][j] = value_of(k, j);
     }
     float lr[VW_G_COUNT] = {1e-3f, 5e-3f, 0.0f, 0.05f, 2.5e-3f, 1.25e-4f}; /* quaternions frozen */
     vw_pool *pool = vw_pool_new(2);
@@ -121,14 +130,17 @@ static void test_consume_zeroes_what_it_read(void) {
     for (int s = 0; s < 3; s++) {
         for (int r = 0; r < 2; r++)
             for (int k = 0; k < VW_G_COUNT; k++)
-                for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++) g[r].group[k][j] = grad_of(k, j, s);
+                for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++)
+                    g[r].group[k][j] = grad_of(k, j, s);
         vw_adam_step(&p[0], &a[0], &g[0], lr, live, pool);
         vw_adam_step_consume(&p[1], &a[1], &g[1], lr, live, s == 1 ? NULL : pool);
         for (int k = 0; k < VW_G_COUNT; k++)
             for (size_t j = 0; j < (size_t)n * vw_group_width[k]; j++) {
                 int read = k != VW_G_SH_REST || j % w < 3 * (size_t)live;
-                if (read) zeroed &= g[1].group[k][j] == 0 && !signbit(g[1].group[k][j]);
-                else rest_kept &= g[1].group[k][j] == grad_of(k, j, s);
+                if (read)
+                    zeroed &= g[1].group[k][j] == 0 && !signbit(g[1].group[k][j]);
+                else
+                    rest_kept &= g[1].group[k][j] == grad_of(k, j, s);
             }
     }
     VW_CHECK(zeroed);
@@ -152,10 +164,12 @@ static void test_converges_on_quadratic(void) {
     float lr[VW_G_COUNT] = {0.01f, 0, 0, 0, 0, 0};
     float target[9] = {1, -2, 0.5f, 3, 0, -1, 0.25f, 0.75f, -0.5f};
     for (int s = 0; s < 3000; s++) {
-        for (int j = 0; j < 9; j++) g.group[VW_G_MEANS][j] = 2 * (p.group[VW_G_MEANS][j] - target[j]);
+        for (int j = 0; j < 9; j++)
+            g.group[VW_G_MEANS][j] = 2 * (p.group[VW_G_MEANS][j] - target[j]);
         vw_adam_step(&p, &a, &g, lr, VW_SH_REST_COEFFS, NULL);
     }
-    for (int j = 0; j < 9; j++) VW_CHECK_NEAR(p.group[VW_G_MEANS][j], target[j], 1e-2);
+    for (int j = 0; j < 9; j++)
+        VW_CHECK_NEAR(p.group[VW_G_MEANS][j], target[j], 1e-2);
     vw_adam_free(&a);
     vw_gaussians_free(&p);
     vw_gaussians_free(&g);

@@ -9,21 +9,26 @@
 #include "veggie/regularizer.h"
 #include "vw_test.h"
 
-static const char *const PAPER_SIXTEEN[16] = {"apple", "bell_pepper", "broccoli", "cabbage", "carrot", "garlic",
-                                              "gourd", "mango", "orange", "peach", "cut_peach", "pear",
-                                              "potato", "pumpkin", "russet_potato", "sweet_pepper"};
+static const char *const PAPER_SIXTEEN[16] = {
+    "apple",  "bell_pepper", "broccoli",  "cabbage", "carrot", "garlic",  "gourd",         "mango",
+    "orange", "peach",       "cut_peach", "pear",    "potato", "pumpkin", "russet_potato", "sweet_pepper"};
 
 static void check_mesh(const vw_mesh *m, const char *name, int min_tris, int max_tris) {
     vw_error err;
     vw_status s = vw_mesh_check_closed(m, &err);
-    if (s) vw_test_fail(__FILE__, __LINE__, "%s: not closed: %s", name, err.msg);
-    else vw_test_passed_checks++;
+    if (s)
+        vw_test_fail(__FILE__, __LINE__, "%s: not closed: %s", name, err.msg);
+    else
+        vw_test_passed_checks++;
     double vol = vw_mesh_signed_volume(m);
-    if (!(vol > 0)) vw_test_fail(__FILE__, __LINE__, "%s: signed volume %g <= 0", name, vol);
-    else vw_test_passed_checks++;
+    if (!(vol > 0))
+        vw_test_fail(__FILE__, __LINE__, "%s: signed volume %g <= 0", name, vol);
+    else
+        vw_test_passed_checks++;
     if (m->n_triangles < min_tris || m->n_triangles > max_tris)
         vw_test_fail(__FILE__, __LINE__, "%s: %d triangles, expected %d..%d", name, m->n_triangles, min_tris, max_tris);
-    else vw_test_passed_checks++;
+    else
+        vw_test_passed_checks++;
     /* Normals are unit and point outward on average: sum of n . (p - centroid) > 0. */
     double dot = 0;
     for (int i = 0; i < m->n_vertices; i++) {
@@ -75,11 +80,11 @@ static void test_builtin_colours_read_as_vegetables(void) {
     const float *orange = c.items[vw_catalog_find(&c, "orange")].mean_color;
     const float *pumpkin = c.items[vw_catalog_find(&c, "pumpkin")].mean_color;
     const float *garlic = c.items[vw_catalog_find(&c, "garlic")].mean_color;
-    VW_CHECK(apple[0] > 2 * apple[1] && apple[0] > 2 * apple[2]);            /* red */
-    VW_CHECK(broc[1] > broc[0] && broc[1] > broc[2]);                        /* green */
-    VW_CHECK(orange[0] > orange[1] && orange[1] > 2 * orange[2]);            /* orange */
+    VW_CHECK(apple[0] > 2 * apple[1] && apple[0] > 2 * apple[2]); /* red */
+    VW_CHECK(broc[1] > broc[0] && broc[1] > broc[2]);             /* green */
+    VW_CHECK(orange[0] > orange[1] && orange[1] > 2 * orange[2]); /* orange */
     VW_CHECK(pumpkin[0] > pumpkin[1] && pumpkin[1] > 2 * pumpkin[2]);
-    VW_CHECK(garlic[0] > 0.8f && garlic[1] > 0.8f && garlic[2] > 0.7f);      /* near white */
+    VW_CHECK(garlic[0] > 0.8f && garlic[1] > 0.8f && garlic[2] > 0.7f); /* near white */
     /* The carrot's body is orange and its top is green (the leaves). */
     const vw_vegetable *carrot = &c.items[vw_catalog_find(&c, "carrot")];
     int orange_low = 0, green_high = 0;
@@ -102,8 +107,10 @@ static void test_builtin_ratios_distinct_and_thin_ones_thinnest(void) {
         for (int j = i + 1; j < c.n; j++) {
             float d = vw_catalog_pair_distance(&c.items[i], &c.items[j]);
             if (d < VW_CATALOG_NEAR_DISTANCE)
-                vw_test_fail(__FILE__, __LINE__, "%s and %s too close in ratios: %g", c.items[i].name, c.items[j].name, d);
-            else vw_test_passed_checks++;
+                vw_test_fail(__FILE__, __LINE__, "%s and %s too close in ratios: %g", c.items[i].name, c.items[j].name,
+                             d);
+            else
+                vw_test_passed_checks++;
         }
     /* The smallest / largest extent ratio: carrot and sweet pepper are the two thinnest. */
     float thin[2] = {2, 2};
@@ -112,10 +119,13 @@ static void test_builtin_ratios_distinct_and_thin_ones_thinnest(void) {
         float s[3], r[3];
         vw_vegetable_sorted_ratios(s, r, &c.items[i]);
         if (r[1] < thin[0]) {
-            thin[1] = thin[0]; who[1] = who[0];
-            thin[0] = r[1]; who[0] = i;
+            thin[1] = thin[0];
+            who[1] = who[0];
+            thin[0] = r[1];
+            who[0] = i;
         } else if (r[1] < thin[1]) {
-            thin[1] = r[1]; who[1] = i;
+            thin[1] = r[1];
+            who[1] = i;
         }
     }
     VW_REQUIRE(who[0] >= 0 && who[1] >= 0);
@@ -207,8 +217,9 @@ static void test_assets_bad_input_names_file(void) {
     /* A material naming a texture that is not there: the error names the texture and the asset. */
     const char *dir2 = vw_test_tmpdir("test_catalog/missing_texture");
     VW_REQUIRE(dir2);
-    write_text(dir2, "tex.obj", "mtllib tex.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1\n"
-                                "f 1/1 3/3 2/2\nf 1/1 2/2 4/3\nf 1/1 4/3 3/3\nf 2/2 3/3 4/1\n");
+    write_text(dir2, "tex.obj",
+               "mtllib tex.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1\n"
+               "f 1/1 3/3 2/2\nf 1/1 2/2 4/3\nf 1/1 4/3 3/3\nf 2/2 3/3 4/1\n");
     write_text(dir2, "tex.mtl", "newmtl m\nKd 1 1 1\nmap_Kd palette_missing.png\n");
     VW_CHECK_FAILS(vw_catalog_load_assets(&c, dir2, &err), &err, VW_ERR_IO, "palette_missing.png");
     VW_CHECK(strstr(err.msg, "tex.obj") != NULL);
@@ -234,8 +245,10 @@ static void test_contact_sheet_shows_each_vegetable(void) {
                 const uint8_t *p = rgb + 3 * ((size_t)y * w + x);
                 differ += abs(p[0] - corner[0]) + abs(p[1] - corner[1]) + abs(p[2] - corner[2]) > 60;
             }
-        if (differ < 10) vw_test_fail(__FILE__, __LINE__, "%s: only %d pixels differ from the sky", c.items[i].name, differ);
-        else vw_test_passed_checks++;
+        if (differ < 10)
+            vw_test_fail(__FILE__, __LINE__, "%s: only %d pixels differ from the sky", c.items[i].name, differ);
+        else
+            vw_test_passed_checks++;
     }
     /* The apple's cell centre is red. */
     const uint8_t *p = rgb + 3 * ((size_t)(24) * w + 24);

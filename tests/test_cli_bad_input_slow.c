@@ -38,24 +38,30 @@ static void write_bytes(const char *name, const void *data, size_t n) {
     fclose(fp);
 }
 
-static void write_text(const char *name, const char *text) { write_bytes(name, text, strlen(text)); }
+static void write_text(const char *name, const char *text) {
+    write_bytes(name, text, strlen(text));
+}
 
 /* A valid minimal 3DGS PLY header + n records of 62 floats, with optional corruption. */
 static void write_splat_ply(const char *name, int declared, int actual, float poison) {
     char header[4096];
     int len = snprintf(header, sizeof header, "ply\nformat binary_little_endian 1.0\nelement vertex %d\n", declared);
     const char *props[] = {"x", "y", "z", "nx", "ny", "nz", "f_dc_0", "f_dc_1", "f_dc_2"};
-    for (int i = 0; i < 9; i++) len += snprintf(header + len, sizeof header - (size_t)len, "property float %s\n", props[i]);
-    for (int i = 0; i < 45; i++) len += snprintf(header + len, sizeof header - (size_t)len, "property float f_rest_%d\n", i);
-    len += snprintf(header + len, sizeof header - (size_t)len,
-                    "property float opacity\nproperty float scale_0\nproperty float scale_1\nproperty float scale_2\n"
-                    "property float rot_0\nproperty float rot_1\nproperty float rot_2\nproperty float rot_3\nend_header\n");
+    for (int i = 0; i < 9; i++)
+        len += snprintf(header + len, sizeof header - (size_t)len, "property float %s\n", props[i]);
+    for (int i = 0; i < 45; i++)
+        len += snprintf(header + len, sizeof header - (size_t)len, "property float f_rest_%d\n", i);
+    len += snprintf(
+        header + len, sizeof header - (size_t)len,
+        "property float opacity\nproperty float scale_0\nproperty float scale_1\nproperty float scale_2\n"
+        "property float rot_0\nproperty float rot_1\nproperty float rot_2\nproperty float rot_3\nend_header\n");
     size_t body = (size_t)actual * 62 * sizeof(float);
     uint8_t *buf = calloc(1, (size_t)len + body);
     memcpy(buf, header, (size_t)len);
     uint8_t *f = buf + len; /* floats at any byte offset after the header: stored with memcpy */
     const float one = 1.0f;
-    for (int i = 0; i < actual; i++) memcpy(f + (62 * (size_t)i + 58) * sizeof(float), &one, sizeof one); /* rot_0 = 1 */
+    for (int i = 0; i < actual; i++)
+        memcpy(f + (62 * (size_t)i + 58) * sizeof(float), &one, sizeof one); /* rot_0 = 1 */
     if (actual > 0) memcpy(f, &poison, sizeof poison);
     write_bytes(name, buf, (size_t)len + body);
     free(buf);
@@ -71,7 +77,7 @@ static const char *good_transforms =
     "[[1,0,0,0],[0,1,0,0],[0,0,1,4],[0,0,0,1]]}]}";
 
 typedef struct bad_case {
-    const char *what;   /* what is wrong */
+    const char *what; /* what is wrong */
     void (*setup)(void);
     const char *args;   /* after "veggie "; {R} is the case folder */
     const char *needle; /* must appear in stderr */
@@ -80,29 +86,56 @@ typedef struct bad_case {
 
 /* ---- setups ---- */
 static void s_none(void) {}
-static void s_empty_ply(void) { write_bytes("empty.ply", "", 0); }
-static void s_dir_ply(void) { vw_error e; vw_mkdir_p(at("dir.ply"), &e); }
-static void s_truncated_ply(void) { write_splat_ply("trunc.ply", 10, 5, 0.0f); }
-static void s_huge_count_ply(void) { write_splat_ply("huge.ply", 2000000000, 1, 0.0f); }
-static void s_nan_ply(void) { write_splat_ply("nan.ply", 2, 2, NAN); }
-static void s_inf_ply(void) { write_splat_ply("inf.ply", 2, 2, INFINITY); }
-static void s_garbage_ply(void) { write_text("garbage.ply", "plx\nthis is not a ply\n"); }
-static void s_bad_format_ply(void) { write_text("fmt.ply", "ply\nformat binary_middle_endian 1.0\nelement vertex 1\nproperty float x\nend_header\n"); }
-static void s_no_end_header(void) { write_text("noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"); }
+static void s_empty_ply(void) {
+    write_bytes("empty.ply", "", 0);
+}
+static void s_dir_ply(void) {
+    vw_error e;
+    vw_mkdir_p(at("dir.ply"), &e);
+}
+static void s_truncated_ply(void) {
+    write_splat_ply("trunc.ply", 10, 5, 0.0f);
+}
+static void s_huge_count_ply(void) {
+    write_splat_ply("huge.ply", 2000000000, 1, 0.0f);
+}
+static void s_nan_ply(void) {
+    write_splat_ply("nan.ply", 2, 2, NAN);
+}
+static void s_inf_ply(void) {
+    write_splat_ply("inf.ply", 2, 2, INFINITY);
+}
+static void s_garbage_ply(void) {
+    write_text("garbage.ply", "plx\nthis is not a ply\n");
+}
+static void s_bad_format_ply(void) {
+    write_text("fmt.ply", "ply\nformat binary_middle_endian 1.0\nelement vertex 1\nproperty float x\nend_header\n");
+}
+static void s_no_end_header(void) {
+    write_text("noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n");
+}
 static void s_frest_ply(void) {
-    write_text("frest.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
-                            "property float f_dc_0\nproperty float f_dc_1\nproperty float f_dc_2\nproperty float f_rest_0\n"
-                            "property float f_rest_1\nproperty float opacity\nproperty float scale_0\nproperty float scale_1\n"
-                            "property float scale_2\nproperty float rot_0\nproperty float rot_1\nproperty float rot_2\n"
-                            "property float rot_3\nend_header\n0 0 0 0 0 0 0 0 0 0 0 0 1 0 0 0\n");
+    write_text("frest.ply",
+               "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+               "property float f_dc_0\nproperty float f_dc_1\nproperty float f_dc_2\nproperty float f_rest_0\n"
+               "property float f_rest_1\nproperty float opacity\nproperty float scale_0\nproperty float scale_1\n"
+               "property float scale_2\nproperty float rot_0\nproperty float rot_1\nproperty float rot_2\n"
+               "property float rot_3\nend_header\n0 0 0 0 0 0 0 0 0 0 0 0 1 0 0 0\n");
 }
 static void s_ascii_short_ply(void) {
-    write_text("short.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
-                            "end_header\n1 2 3\n4 5\n");
+    write_text("short.ply",
+               "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+               "end_header\n1 2 3\n4 5\n");
 }
-static void s_bad_json(void) { write_text("badjson/transforms.json", "{\"frames\": [ {\"file_path\": \"a\", }"); }
-static void s_empty_json(void) { write_text("emptyjson/transforms.json", ""); }
-static void s_frames_not_array(void) { write_text("notarray/transforms.json", "{\"camera_angle_x\": 0.7, \"frames\": 3}"); }
+static void s_bad_json(void) {
+    write_text("badjson/transforms.json", "{\"frames\": [ {\"file_path\": \"a\", }");
+}
+static void s_empty_json(void) {
+    write_text("emptyjson/transforms.json", "");
+}
+static void s_frames_not_array(void) {
+    write_text("notarray/transforms.json", "{\"camera_angle_x\": 0.7, \"frames\": 3}");
+}
 static void s_matrix_3x4(void) {
     write_text("m34/transforms.json", "{\"camera_angle_x\": 0.7, \"frames\": [{\"file_path\": \"a.png\", "
                                       "\"transform_matrix\": [[1,0,0,0],[0,1,0,0],[0,0,1,0]]}]}");
@@ -115,7 +148,9 @@ static void s_no_intrinsics(void) {
     write_text("noK/transforms.json", "{\"frames\": [{\"file_path\": \"a.png\", "
                                       "\"transform_matrix\": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]}");
 }
-static void s_all_missing(void) { write_text("allmissing/transforms.json", good_transforms); }
+static void s_all_missing(void) {
+    write_text("allmissing/transforms.json", good_transforms);
+}
 static void s_corrupt_image(void) {
     write_text("corrupt/transforms.json", good_transforms);
     write_text("corrupt/img/a.png", "this is not a png at all");
@@ -125,9 +160,9 @@ static void s_header_only_png(void) {
     write_png_header_only("hdrpng/img/a.png");
 }
 static void s_wrong_size_image(void) {
-    write_text("wrongsize/transforms.json",
-               "{\"fl_x\": 50, \"fl_y\": 50, \"cx\": 32, \"cy\": 32, \"w\": 64, \"h\": 64, \"frames\": [{\"file_path\": \"a.png\", "
-               "\"transform_matrix\": [[1,0,0,0],[0,1,0,0],[0,0,1,4],[0,0,0,1]]}]}");
+    write_text("wrongsize/transforms.json", "{\"fl_x\": 50, \"fl_y\": 50, \"cx\": 32, \"cy\": 32, \"w\": 64, \"h\": "
+                                            "64, \"frames\": [{\"file_path\": \"a.png\", "
+                                            "\"transform_matrix\": [[1,0,0,0],[0,1,0,0],[0,0,1,4],[0,0,0,1]]}]}");
     uint8_t px[8 * 8] = {0};
     vw_error e;
     vw_png_write_u8(at("wrongsize/a.png"), px, 8, 8, 1, &e); /* 8x8, the camera says 64x64 */
@@ -164,11 +199,23 @@ static void s_colmap_nan(void) {
     write_text("colnan/sparse/0/images.txt", "");
     write_text("colnan/sparse/0/points3D.txt", "");
 }
-static void s_file_as_folder(void) { write_text("afile", "x"); }
-static void s_good_splat(void) { write_splat_ply("good.ply", 3, 3, 0.0f); }
-static void s_empty_assets(void) { vw_error e; vw_mkdir_p(at("noassets"), &e); }
-static void s_corrupt_asset(void) { write_text("badassets/x.obj", "v 1 2\nf 1 2 3 4 5\nthis is junk\n"); }
-static void s_run_without_config(void) { vw_error e; vw_mkdir_p(at("emptyrun"), &e); }
+static void s_file_as_folder(void) {
+    write_text("afile", "x");
+}
+static void s_good_splat(void) {
+    write_splat_ply("good.ply", 3, 3, 0.0f);
+}
+static void s_empty_assets(void) {
+    vw_error e;
+    vw_mkdir_p(at("noassets"), &e);
+}
+static void s_corrupt_asset(void) {
+    write_text("badassets/x.obj", "v 1 2\nf 1 2 3 4 5\nthis is junk\n");
+}
+static void s_run_without_config(void) {
+    vw_error e;
+    vw_mkdir_p(at("emptyrun"), &e);
+}
 
 static const bad_case cases[] = {
     {"unknown command", s_none, "frobnicate", "frobnicate", NULL},
@@ -203,18 +250,23 @@ static const bad_case cases[] = {
     {"train: downscale 0", s_none, "train {R}/x -o {R}/run3 --downscale 0", "--downscale", "run3"},
     {"train: background of two numbers", s_none, "train {R}/x -o {R}/run4 --background 1,1", "--background", "run4"},
     {"train: corrupt image", s_corrupt_image, "train {R}/corrupt -o {R}/run5 --iterations 10", "a.png", "run5"},
-    {"train: PNG cut after its header", s_header_only_png, "train {R}/hdrpng -o {R}/run6 --iterations 10", "a.png", "run6"},
-    {"train: image of the wrong size", s_wrong_size_image, "train {R}/wrongsize -o {R}/run7 --iterations 10", "a.png", "run7"},
+    {"train: PNG cut after its header", s_header_only_png, "train {R}/hdrpng -o {R}/run6 --iterations 10", "a.png",
+     "run6"},
+    {"train: image of the wrong size", s_wrong_size_image, "train {R}/wrongsize -o {R}/run7 --iterations 10", "a.png",
+     "run7"},
     {"train: bad init points", s_garbage_ply, "train {R}/x -o {R}/run8 --init-points {R}/garbage.ply", "", "run8"},
     {"train: output under a file", s_file_as_folder, "train {R}/x -o {R}/afile/run", "", NULL},
     {"train: resume from nothing", s_none, "train {R}/x -o {R}/run9 --resume {R}/norun", "norun", "run9"},
     {"veggify: missing splat", s_none, "veggify {R}/none.ply -o {R}/v1.ply", "none.ply", "v1.ply"},
     {"veggify: truncated splat", s_truncated_ply, "veggify {R}/trunc.ply -o {R}/v2.ply", "trunc.ply", "v2.ply"},
     {"veggify: rho out of range", s_good_splat, "veggify {R}/good.ply -o {R}/v3.ply --rho 2", "--rho", "v3.ply"},
-    {"veggify: unknown dropout", s_good_splat, "veggify {R}/good.ply -o {R}/v4.ply --dropout bogus", "--dropout", "v4.ply"},
+    {"veggify: unknown dropout", s_good_splat, "veggify {R}/good.ply -o {R}/v4.ply --dropout bogus", "--dropout",
+     "v4.ply"},
     {"veggify: output under a file", s_good_splat, "veggify {R}/good.ply -o {R}/afile/v.ply", "afile", NULL},
-    {"veggify: empty assets folder", s_empty_assets, "veggify {R}/good.ply -o {R}/v5.ply --assets {R}/noassets", "noassets", "v5.ply"},
-    {"veggify: corrupt asset", s_corrupt_asset, "veggify {R}/good.ply -o {R}/v6.ply --assets {R}/badassets", "x.obj", "v6.ply"},
+    {"veggify: empty assets folder", s_empty_assets, "veggify {R}/good.ply -o {R}/v5.ply --assets {R}/noassets",
+     "noassets", "v5.ply"},
+    {"veggify: corrupt asset", s_corrupt_asset, "veggify {R}/good.ply -o {R}/v6.ply --assets {R}/badassets", "x.obj",
+     "v6.ply"},
     {"catalog: missing assets folder", s_none, "catalog --assets {R}/nowhere", "nowhere", NULL},
     {"catalog: assets is a file", s_file_as_folder, "catalog --assets {R}/afile", "afile", NULL},
     {"render: missing input", s_none, "render {R}/none.ply -o {R}/r1", "none.ply", "r1"},
@@ -239,7 +291,8 @@ static char *slurp(const char *path) {
 
 static int count_lines(const char *s) {
     int n = 0;
-    for (const char *p = s; *p; p++) n += *p == '\n';
+    for (const char *p = s; *p; p++)
+        n += *p == '\n';
     return n;
 }
 
@@ -273,11 +326,13 @@ static void run_case(const bad_case *c) {
     char *err = slurp(err_path);
     int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     int before = vw_test_failed_checks;
-    if (code != 1 && code != 2) vw_test_fail(__FILE__, __LINE__, "%s: exit %d (signal or success), stderr: %s", c->what, code, err);
+    if (code != 1 && code != 2)
+        vw_test_fail(__FILE__, __LINE__, "%s: exit %d (signal or success), stderr: %s", c->what, code, err);
     if (c->needle[0] && !strstr(err, c->needle))
         vw_test_fail(__FILE__, __LINE__, "%s: stderr does not name \"%s\": %s", c->what, c->needle, err);
     /* one message (bad usage may add the usage line) */
-    if (count_lines(err) > (code == 2 ? 3 : 2)) vw_test_fail(__FILE__, __LINE__, "%s: more than one message: %s", c->what, err);
+    if (count_lines(err) > (code == 2 ? 3 : 2))
+        vw_test_fail(__FILE__, __LINE__, "%s: more than one message: %s", c->what, err);
     if (c->output && (vw_path_is_file(at(c->output)) || vw_path_is_dir(at(c->output))))
         vw_test_fail(__FILE__, __LINE__, "%s: left output %s behind", c->what, c->output);
     if (leftover_temporaries()) vw_test_fail(__FILE__, __LINE__, "%s: left a temporary file behind", c->what);
@@ -300,6 +355,7 @@ int main(void) {
         if (getcwd(cwd, sizeof cwd)) snprintf(root, sizeof root, "%s/%s", cwd, dir);
     }
     printf("%d bad inputs\n", N_CASES);
-    for (int i = 0; i < N_CASES; i++) run_case(&cases[i]);
+    for (int i = 0; i < N_CASES; i++)
+        run_case(&cases[i]);
     return vw_test_finish();
 }

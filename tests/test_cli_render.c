@@ -29,11 +29,14 @@ static int write_splat(const char *path, int with_veggie) {
     }
     for (int i = 0; i < n; i++) {
         float a = 6.2831853f * i / n;
-        vw_means(&s.g)[3 * i] = cosf(a), vw_means(&s.g)[3 * i + 1] = sinf(a), vw_means(&s.g)[3 * i + 2] = 0.1f * (i % 5);
+        vw_means(&s.g)[3 * i] = cosf(a), vw_means(&s.g)[3 * i + 1] = sinf(a),
+                           vw_means(&s.g)[3 * i + 2] = 0.1f * (i % 5);
         vw_quats(&s.g)[4 * i] = 1, vw_quats(&s.g)[4 * i + 3] = 0.3f * (i % 7);
-        vw_log_scales(&s.g)[3 * i] = logf(0.03f), vw_log_scales(&s.g)[3 * i + 1] = logf(0.02f), vw_log_scales(&s.g)[3 * i + 2] = logf(0.015f);
+        vw_log_scales(&s.g)[3 * i] = logf(0.03f), vw_log_scales(&s.g)[3 * i + 1] = logf(0.02f),
+                                vw_log_scales(&s.g)[3 * i + 2] = logf(0.015f);
         vw_opacity(&s.g)[i] = i % 10 == 0 ? -5.0f : 3.0f; /* every 10th nearly transparent: dropped */
-        for (int c = 0; c < 3; c++) vw_sh_dc(&s.g)[3 * i + c] = 0.5f;
+        for (int c = 0; c < 3; c++)
+            vw_sh_dc(&s.g)[3 * i + c] = 0.5f;
         if (with_veggie) s.veggie[i] = (int16_t)(i % 16), s.veggie_perm[i] = (uint8_t)(i % 6);
     }
     vw_status st = vw_splat_write(path, &s, &err);
@@ -54,20 +57,24 @@ static int write_dataset(const char *dir) {
     for (int k = 0; k < 2; k++) {
         float a = k * 1.2f, ex = 4 * cosf(a), ey = 4 * sinf(a), ez = 2;
         float cam[3], back[3] = {ex, ey, ez}, n = sqrtf(ex * ex + ey * ey + ez * ez);
-        for (int i = 0; i < 3; i++) back[i] /= n; /* camera +z (OpenGL looks down -z) */
+        for (int i = 0; i < 3; i++)
+            back[i] /= n; /* camera +z (OpenGL looks down -z) */
         float right[3] = {-back[1], back[0], 0}, rn = sqrtf(right[0] * right[0] + right[1] * right[1]);
         right[0] /= rn, right[1] /= rn;
         float up[3] = {back[1] * right[2] - back[2] * right[1], back[2] * right[0] - back[0] * right[2],
                        back[0] * right[1] - back[1] * right[0]};
         cam[0] = ex, cam[1] = ey, cam[2] = ez;
-        fprintf(f, "%s{\"file_path\": \"./train/r_%d\", \"transform_matrix\": [[%g,%g,%g,%g],[%g,%g,%g,%g],[%g,%g,%g,%g],[0,0,0,1]]}\n",
+        fprintf(f,
+                "%s{\"file_path\": \"./train/r_%d\", \"transform_matrix\": "
+                "[[%g,%g,%g,%g],[%g,%g,%g,%g],[%g,%g,%g,%g],[0,0,0,1]]}\n",
                 k ? "," : "", k, right[0], up[0], back[0], cam[0], right[1], up[1], back[1], cam[1], right[2], up[2],
                 back[2], cam[2]);
     }
     fprintf(f, "]}\n");
     fclose(f);
     uint8_t px[64 * 48 * 3];
-    for (int i = 0; i < 64 * 48 * 3; i++) px[i] = (uint8_t)(i % 251);
+    for (int i = 0; i < 64 * 48 * 3; i++)
+        px[i] = (uint8_t)(i % 251);
     for (int k = 0; k < 2; k++) {
         snprintf(path, sizeof path, "%s/train/r_%d.png", dir, k);
         if (vw_render_write_png(path, px, 64, 48, &err) != VW_OK) return -1;
@@ -117,7 +124,8 @@ static void test_render_and_export_cli(void) {
     VW_REQUIRE(write_dataset(data) == 0);
     /* A turntable of 3 frames with a GIF, from the run folder. */
     snprintf(out, sizeof out, "%s/orbit", dir);
-    snprintf(args, sizeof args, "render '%s' -o '%s' --frames 3 --width 40 --height 30 --spp 4 --gif --threads 2", dir, out);
+    snprintf(args, sizeof args, "render '%s' -o '%s' --frames 3 --width 40 --height 30 --spp 4 --gif --threads 2", dir,
+             out);
     VW_CHECK_INT(run(args, log), 0);
     VW_CHECK(file_has(log, "-> 180 instances")); /* 20 of 200 below the opacity threshold */
     int w, h;
@@ -127,7 +135,8 @@ static void test_render_and_export_cli(void) {
     VW_CHECK(vw_path_is_file(p));
     /* The dataset's views, with photo | splat | veggie beside each other; crop to half the ring. */
     snprintf(out, sizeof out, "%s/views", dir);
-    snprintf(args, sizeof args, "render '%s' --views dataset --data '%s' -o '%s' --spp 2 --crop 0,-2,-1,2,2,1", splat, data, out);
+    snprintf(args, sizeof args, "render '%s' --views dataset --data '%s' -o '%s' --spp 2 --crop 0,-2,-1,2,2,1", splat,
+             data, out);
     VW_CHECK_INT(run(args, log), 0);
     VW_CHECK(file_has(log, "-> 90 instances"));
     snprintf(p, sizeof p, "%s/views/r_1.png", out);

@@ -27,10 +27,12 @@ static int run_info(char *out, size_t size, const char *args) {
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
-#define CHECK_HAS(text, needle)                                                                            \
-    do {                                                                                                   \
-        if (strstr((text), (needle))) vw_test_passed_checks++;                                             \
-        else vw_test_fail(__FILE__, __LINE__, "output lacks \"%s\":\n%s", (needle), (text));               \
+#define CHECK_HAS(text, needle)                                                                                        \
+    do {                                                                                                               \
+        if (strstr((text), (needle)))                                                                                  \
+            vw_test_passed_checks++;                                                                                   \
+        else                                                                                                           \
+            vw_test_fail(__FILE__, __LINE__, "output lacks \"%s\":\n%s", (needle), (text));                            \
     } while (0)
 
 static void test_info_dataset(void) {
@@ -89,7 +91,8 @@ static void test_info_splat_and_run(void) {
     int16_t veg[N];
     uint8_t perm[N];
     for (int i = 0; i < N; i++) {
-        for (int k = 0; k < 3; k++) vw_means(&sp.g)[i * 3 + k] = (float)(i % 10) - 4.5f + (float)k;
+        for (int k = 0; k < 3; k++)
+            vw_means(&sp.g)[i * 3 + k] = (float)(i % 10) - 4.5f + (float)k;
         vw_quats(&sp.g)[i * 4] = 1;
         vw_opacity(&sp.g)[i] = i < 50 ? -5.0f : 2.0f;
         veg[i] = (int16_t)(i < 20 ? -1 : i % 3);
@@ -131,7 +134,8 @@ static void test_info_bad_input(void) {
     VW_CHECK_INT(run_info(out, sizeof out, args), 1);
     CHECK_HAS(out, "veggie info: ");
     CHECK_HAS(out, "/none: no such file or folder");
-    fx_write_text(g_dir, "broken.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\nend_header\n");
+    fx_write_text(g_dir, "broken.ply",
+                  "ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\nend_header\n");
     snprintf(args, sizeof args, "'%s/broken.ply'", g_dir);
     VW_CHECK_INT(run_info(out, sizeof out, args), 1);
     CHECK_HAS(out, "veggie info: ");

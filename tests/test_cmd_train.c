@@ -37,13 +37,15 @@ static int write_dataset(const char *dir, const fixture *f) {
         const vw_camera *c = &f->cams[v];
         double m[16] = {0};
         for (int r = 0; r < 3; r++) {
-            for (int k = 0; k < 3; k++) m[4 * r + k] = c->R[3 * k + r] * (k == 0 ? 1 : -1); /* R^T, y and z flipped */
+            for (int k = 0; k < 3; k++)
+                m[4 * r + k] = c->R[3 * k + r] * (k == 0 ? 1 : -1); /* R^T, y and z flipped */
             m[4 * r + 3] = -(c->R[r] * c->t[0] + c->R[3 + r] * c->t[1] + c->R[6 + r] * c->t[2]);
         }
         m[15] = 1;
         cJSON *fr = cJSON_CreateObject(), *rows = cJSON_CreateArray();
         cJSON_AddStringToObject(fr, "file_path", name);
-        for (int r = 0; r < 4; r++) cJSON_AddItemToArray(rows, cJSON_CreateDoubleArray(m + 4 * r, 4));
+        for (int r = 0; r < 4; r++)
+            cJSON_AddItemToArray(rows, cJSON_CreateDoubleArray(m + 4 * r, 4));
         cJSON_AddItemToObject(fr, "transform_matrix", rows);
         cJSON_AddItemToArray(frames, fr);
     }
@@ -92,10 +94,11 @@ static void test_run_folder(void) {
     VW_REQUIRE(run && log);
     char args[8192], errfile[4096], path[4096];
     vw_path_join(errfile, sizeof errfile, log, "stderr.txt");
-    snprintf(args, sizeof args, "train %s -o %s -n 60 -j 2 --init-random 300 --checkpoint-every 20 --eval-every 30 --seed 3",
-             g_data, run);
+    snprintf(args, sizeof args,
+             "train %s -o %s -n 60 -j 2 --init-random 300 --checkpoint-every 20 --eval-every 30 --seed 3", g_data, run);
     VW_REQUIRE(run_veggie(args, errfile) == 0);
-    const char *files[] = {"config.json", "metrics.csv", "checkpoint.bin", "splat.ply", "eval.json", "eval/000_000.png"};
+    const char *files[] = {"config.json", "metrics.csv", "checkpoint.bin",
+                           "splat.ply",   "eval.json",   "eval/000_000.png"};
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
         vw_path_join(path, sizeof path, run, files[i]);
         if (!vw_path_is_file(path)) vw_test_fail(__FILE__, __LINE__, "missing %s", path);

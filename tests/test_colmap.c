@@ -44,7 +44,8 @@ typedef struct t_model {
     int n_pts;
 } t_model;
 
-static const char *const model_names[] = {"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL", "RADIAL", "OPENCV", "OPENCV_FISHEYE"};
+static const char *const model_names[] = {"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL",
+                                          "RADIAL",         "OPENCV",  "OPENCV_FISHEYE"};
 static const int model_params[] = {3, 4, 4, 5, 8, 8};
 
 typedef struct buf {
@@ -61,9 +62,15 @@ static void put(buf *b, const void *data, size_t n) {
     b->n += n;
 }
 /* The test machine is little endian, as COLMAP's files are. */
-static void put_u64(buf *b, uint64_t v) { put(b, &v, 8); }
-static void put_u32(buf *b, uint32_t v) { put(b, &v, 4); }
-static void put_f64(buf *b, double v) { put(b, &v, 8); }
+static void put_u64(buf *b, uint64_t v) {
+    put(b, &v, 8);
+}
+static void put_u32(buf *b, uint32_t v) {
+    put(b, &v, 4);
+}
+static void put_f64(buf *b, double v) {
+    put(b, &v, 8);
+}
 
 static void join(char *out, const char *dir, const char *name) {
     VW_CHECK_INT(vw_path_join(out, 4096, dir, name), 0);
@@ -86,7 +93,8 @@ static void write_cameras_bin(const t_model *m, const char *dir) {
         put_u64(&b, (uint64_t)c->w);
         put_u64(&b, (uint64_t)c->h);
         int np = c->model < 6 ? model_params[c->model] : 0;
-        for (int k = 0; k < np; k++) put_f64(&b, c->params[k]);
+        for (int k = 0; k < np; k++)
+            put_f64(&b, c->params[k]);
     }
     save(dir, "cameras.bin", b.p, b.n);
     free(b.p);
@@ -98,8 +106,10 @@ static void write_images_bin(const t_model *m, const char *dir) {
     for (int i = 0; i < m->n_ims; i++) {
         const t_image *im = &m->ims[i];
         put_u32(&b, (uint32_t)im->id);
-        for (int k = 0; k < 4; k++) put_f64(&b, im->q[k]);
-        for (int k = 0; k < 3; k++) put_f64(&b, im->t[k]);
+        for (int k = 0; k < 4; k++)
+            put_f64(&b, im->q[k]);
+        for (int k = 0; k < 3; k++)
+            put_f64(&b, im->t[k]);
         put_u32(&b, (uint32_t)im->camera_id);
         put(&b, im->name, strlen(im->name) + 1);
         put_u64(&b, (uint64_t)im->n2d);
@@ -119,7 +129,8 @@ static void write_points_bin(const t_model *m, const char *dir) {
     for (int i = 0; i < m->n_pts; i++) {
         const t_point *p = &m->pts[i];
         put_u64(&b, (uint64_t)p->id);
-        for (int k = 0; k < 3; k++) put_f64(&b, p->xyz[k]);
+        for (int k = 0; k < 3; k++)
+            put_f64(&b, p->xyz[k]);
         put(&b, p->rgb, 3);
         put_f64(&b, 0.5);
         put_u64(&b, (uint64_t)p->track);
@@ -140,7 +151,8 @@ static void write_text(const t_model *m, const char *dir) {
     for (int i = 0; i < m->n_cams; i++) {
         const t_camera *c = &m->cams[i];
         fprintf(f, "%d %s %lld %lld", c->id, model_names[c->model], c->w, c->h);
-        for (int k = 0; k < model_params[c->model]; k++) fprintf(f, " %.17g", c->params[k]);
+        for (int k = 0; k < model_params[c->model]; k++)
+            fprintf(f, " %.17g", c->params[k]);
         fprintf(f, "\n");
     }
     fclose(f);
@@ -151,7 +163,8 @@ static void write_text(const t_model *m, const char *dir) {
         const t_image *im = &m->ims[i];
         fprintf(f, "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %d %s\r\n", im->id, im->q[0], im->q[1], im->q[2],
                 im->q[3], im->t[0], im->t[1], im->t[2], im->camera_id, im->name);
-        for (int k = 0; k < im->n2d; k++) fprintf(f, "%s%.2f 20.25 %d", k ? " " : "", 10.5 + k, k % 2 ? -1 : k);
+        for (int k = 0; k < im->n2d; k++)
+            fprintf(f, "%s%.2f 20.25 %d", k ? " " : "", 10.5 + k, k % 2 ? -1 : k);
         fprintf(f, "\n");
     }
     fclose(f);
@@ -162,7 +175,8 @@ static void write_text(const t_model *m, const char *dir) {
         const t_point *p = &m->pts[i];
         fprintf(f, "%lld %.17g %.17g %.17g %d %d %d 0.5", p->id, p->xyz[0], p->xyz[1], p->xyz[2], p->rgb[0], p->rgb[1],
                 p->rgb[2]);
-        for (int k = 0; k < p->track; k++) fprintf(f, " 1 %d", k);
+        for (int k = 0; k < p->track; k++)
+            fprintf(f, " 1 %d", k);
         fprintf(f, "\n");
     }
     fclose(f);
@@ -197,7 +211,8 @@ static const char *write_workspace(const t_model *m, const char *name, int binar
     if (vw_mkdir_p(model_dir, &err) != VW_OK || vw_mkdir_p(images, &err) != VW_OK) return NULL;
     for (int i = 0; i < m->n_ims; i++) {
         int skip = 0;
-        for (const int *k = missing; k && *k >= 0; k++) skip |= *k == i;
+        for (const int *k = missing; k && *k >= 0; k++)
+            skip |= *k == i;
         if (!skip) save(images, m->ims[i].name, "x", 1);
     }
     if (binary) {
@@ -273,7 +288,8 @@ static void check_scene(const vw_scene *s, const t_model *m, int n_missing) {
     VW_CHECK_INT(s->n_missing, n_missing);
     VW_CHECK_INT(s->n_views, m->n_ims - n_missing);
     VW_CHECK_INT(s->has_explicit_split, 0);
-    for (int i = 1; i < s->n_views; i++) VW_CHECK(strcmp(s->views[i - 1].name, s->views[i].name) < 0);
+    for (int i = 1; i < s->n_views; i++)
+        VW_CHECK(strcmp(s->views[i - 1].name, s->views[i].name) < 0);
     for (int i = 0; i < m->n_ims; i++) {
         const t_image *im = &m->ims[i];
         const vw_view *v = find_view(s, im->name);
@@ -298,11 +314,13 @@ static void check_scene(const vw_scene *s, const t_model *m, int n_missing) {
         VW_CHECK_NEAR(v->cam.dist.p2, c->model == 4 ? p[7] : 0, 1e-15);
         VW_CHECK_NEAR(v->cam.dist.k3, 0, 0);
         VW_CHECK_INT(v->cam.dist.active, c->model >= 2);
-        for (int k = 0; k < 3; k++) VW_CHECK_NEAR(v->cam.t[k], im->t[k], 1e-12);
+        for (int k = 0; k < 3; k++)
+            VW_CHECK_NEAR(v->cam.t[k], im->t[k], 1e-12);
         /* R is a rotation about z by twice the quaternion's half angle. */
         double a = 2 * atan2(im->q[3], im->q[0]);
         const double R[9] = {cos(a), -sin(a), 0, sin(a), cos(a), 0, 0, 0, 1};
-        for (int k = 0; k < 9; k++) VW_CHECK_NEAR(v->cam.R[k], R[k], 1e-12);
+        for (int k = 0; k < 9; k++)
+            VW_CHECK_NEAR(v->cam.R[k], R[k], 1e-12);
         char suffix[64];
         snprintf(suffix, sizeof suffix, "/images/%s", im->name);
         size_t lp = strlen(v->image_path), ls = strlen(suffix);
@@ -322,7 +340,8 @@ static void test_every_camera_model(void) {
     t_model m;
     make_model(&m);
     for (int binary = 0; binary < 2; binary++) {
-        const char *dir = write_workspace(&m, binary ? "test_colmap/models_bin" : "test_colmap/models_txt", binary, NULL);
+        const char *dir =
+            write_workspace(&m, binary ? "test_colmap/models_bin" : "test_colmap/models_txt", binary, NULL);
         VW_REQUIRE(dir);
         vw_scene s;
         vw_error err;
@@ -333,7 +352,8 @@ static void test_every_camera_model(void) {
         /* Default holdout: the 0th of the sorted names is test, the other 7 train. */
         VW_CHECK_STR(s.views[0].name, "img_a.png");
         VW_CHECK_INT(s.views[0].split, VW_SPLIT_TEST);
-        for (int i = 1; i < s.n_views; i++) VW_CHECK_INT(s.views[i].split, VW_SPLIT_TRAIN);
+        for (int i = 1; i < s.n_views; i++)
+            VW_CHECK_INT(s.views[i].split, VW_SPLIT_TRAIN);
         vw_scene_free(&s);
     }
 }
@@ -368,11 +388,13 @@ static void test_shared_camera_and_split(void) {
     vw_scene_free(&s);
     vw_scene_options opt = {.holdout_every = 3};
     VW_REQUIRE_OK(vw_colmap_load(&s, dir, &opt, &err), &err);
-    for (int i = 0; i < s.n_views; i++) VW_CHECK_INT(s.views[i].split, i % 3 == 0 ? VW_SPLIT_TEST : VW_SPLIT_TRAIN);
+    for (int i = 0; i < s.n_views; i++)
+        VW_CHECK_INT(s.views[i].split, i % 3 == 0 ? VW_SPLIT_TEST : VW_SPLIT_TRAIN);
     vw_scene_free(&s);
     opt.holdout_every = -1;
     VW_REQUIRE_OK(vw_colmap_load(&s, dir, &opt, &err), &err);
-    for (int i = 0; i < s.n_views; i++) VW_CHECK_INT(s.views[i].split, VW_SPLIT_TRAIN);
+    for (int i = 0; i < s.n_views; i++)
+        VW_CHECK_INT(s.views[i].split, VW_SPLIT_TRAIN);
     vw_scene_free(&s);
 }
 
@@ -419,7 +441,8 @@ static void test_layouts(void) {
     join(images, root, "images");
     VW_REQUIRE_OK(vw_mkdir_p(sparse, &err), &err);
     VW_REQUIRE_OK(vw_mkdir_p(images, &err), &err);
-    for (int i = 0; i < m.n_ims; i++) save(images, m.ims[i].name, "x", 1);
+    for (int i = 0; i < m.n_ims; i++)
+        save(images, m.ims[i].name, "x", 1);
     write_cameras_bin(&m, sparse);
     write_images_bin(&m, sparse);
     write_points_bin(&m, sparse);
@@ -490,7 +513,8 @@ static void test_truncated_binary(void) {
         VW_REQUIRE(orig);
         int failed_before = vw_test_failed_checks;
         /* Every proper prefix fails, naming the file; never a crash (ASan watches). */
-        for (size_t cut = 0; cut < n; cut++) expect_failure(dir, files[f], orig, cut, VW_ERR_FORMAT, "", __LINE__);
+        for (size_t cut = 0; cut < n; cut++)
+            expect_failure(dir, files[f], orig, cut, VW_ERR_FORMAT, "", __LINE__);
         /* A cut inside the last record says "truncated" with the byte offset. */
         expect_failure(dir, files[f], orig, n - 3, VW_ERR_FORMAT, "truncated", __LINE__);
         /* One byte too many: the counts do not add up. */
@@ -600,7 +624,8 @@ static void test_bad_values_binary(void) {
     write_cameras_bin(&m, dir);
     m.ims[4].q[2] = INFINITY;
     write_images_bin(&m, dir);
-    expect_load_fails(dir, VW_ERR_VALUE, "images.bin", "image 104 (img_b.png): quaternion component 2 is not finite", __LINE__);
+    expect_load_fails(dir, VW_ERR_VALUE, "images.bin", "image 104 (img_b.png): quaternion component 2 is not finite",
+                      __LINE__);
     make_model(&m);
     m.ims[4].q[0] = 0;
     m.ims[4].q[3] = 0;
@@ -662,19 +687,25 @@ static void test_bad_text(void) {
         vw_status code;
         const char *needle;
     } cases[] = {
-        {"cameras.txt", 3, "14 OPENCV 640 480 550 560 324 244 -0.2 0.03 0.001", VW_ERR_FORMAT, "line 3: OPENCV takes 8 parameters, got 7"},
-        {"cameras.txt", 4, "13 RADIAL 641 481 540 323 abc -0.1 0.02", VW_ERR_FORMAT, "line 4: parameter 'abc' is not a number"},
+        {"cameras.txt", 3, "14 OPENCV 640 480 550 560 324 244 -0.2 0.03 0.001", VW_ERR_FORMAT,
+         "line 3: OPENCV takes 8 parameters, got 7"},
+        {"cameras.txt", 4, "13 RADIAL 641 481 540 323 abc -0.1 0.02", VW_ERR_FORMAT,
+         "line 4: parameter 'abc' is not a number"},
         {"cameras.txt", 4, "13 RADIAL 641 481 540 323 nan -0.1 0.02", VW_ERR_VALUE, "line 4: parameter is not finite"},
-        {"cameras.txt", 5, "12 FISHEYE_X 642 482 1 2 3", VW_ERR_UNSUPPORTED, "line 5: unknown camera model 'FISHEYE_X'"},
-        {"cameras.txt", 5, "12 FOV 642 482 1 2 3 4 5", VW_ERR_UNSUPPORTED, "line 5: camera 12: camera model FOV is not supported"},
+        {"cameras.txt", 5, "12 FISHEYE_X 642 482 1 2 3", VW_ERR_UNSUPPORTED,
+         "line 5: unknown camera model 'FISHEYE_X'"},
+        {"cameras.txt", 5, "12 FOV 642 482 1 2 3 4 5", VW_ERR_UNSUPPORTED,
+         "line 5: camera 12: camera model FOV is not supported"},
         {"cameras.txt", 6, "11 PINHOLE", VW_ERR_FORMAT, "line 6: expected CAMERA_ID MODEL WIDTH HEIGHT"},
         {"cameras.txt", 6, "11 PINHOLE 1.5 2 3 4 5 6", VW_ERR_FORMAT, "line 6: width '1.5' is not an integer"},
         {"images.txt", 3, "100 1 0 0 0 0 0 0 10", VW_ERR_FORMAT, "line 3: expected IMAGE_ID QW"},
-        {"images.txt", 3, "100 1 0 0 inf 0 0 0 10 img_h.png", VW_ERR_VALUE, "line 3: quaternion component is not finite"},
+        {"images.txt", 3, "100 1 0 0 inf 0 0 0 10 img_h.png", VW_ERR_VALUE,
+         "line 3: quaternion component is not finite"},
         {"images.txt", 4, "1 2", VW_ERR_FORMAT, "line 4: 2D points of image 100"},
         {"images.txt", 5, "101 1 0 0 0 0 0 0 99 img_c.png", VW_ERR_FORMAT, "image 101 (img_c.png) refers to camera 99"},
         {"points3D.txt", 2, "1000 0 -1.5 0 0 7 255", VW_ERR_FORMAT, "line 2: expected POINT3D_ID"},
-        {"points3D.txt", 3, "1001 0.125 -1.5 1000 60 7 256 0.5 1 0", VW_ERR_VALUE, "line 3: colour 256 is outside 0..255"},
+        {"points3D.txt", 3, "1001 0.125 -1.5 1000 60 7 256 0.5 1 0", VW_ERR_VALUE,
+         "line 3: colour 256 is outside 0..255"},
         {"points3D.txt", 3, "1001 0.125 -1.5 1000 60 7 255 0.5 1", VW_ERR_FORMAT, "line 3: expected POINT3D_ID"},
         {"points3D.txt", 4, "1002 0.25 -NaN 2000 120 7 255 0.5", VW_ERR_VALUE, "line 4: coordinate is not finite"},
     };
@@ -715,7 +746,6 @@ static void test_bad_text(void) {
     VW_CHECK_INT(s.n_points, 0);
     vw_scene_free(&s);
 }
-
 
 /* Random byte changes and cuts of each file, binary and text: never a crash (ASan watches), and
  * every refusal names the file. */

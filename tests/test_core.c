@@ -67,7 +67,8 @@ typedef struct sum_ctx {
 static void sum_task(void *p, int task, int thread) {
     sum_ctx *c = p;
     long s = 0;
-    for (int i = task * 1000; i < (task + 1) * 1000; i++) s += i;
+    for (int i = task * 1000; i < (task + 1) * 1000; i++)
+        s += i;
     c->partial[task] = s;
 }
 
@@ -80,7 +81,8 @@ static void test_pool_runs_every_task_once(void) {
             sum_ctx c = {{0}};
             vw_pool_run(pool, 64, sum_task, &c);
             long total = 0;
-            for (int t = 0; t < 64; t++) total += c.partial[t];
+            for (int t = 0; t < 64; t++)
+                total += c.partial[t];
             if (total != 64000L * 63999L / 2) VW_CHECK_INT(total, 64000L * 63999L / 2);
         }
         vw_pool_free(pool);
@@ -114,7 +116,8 @@ static void test_pool_short_runs_back_to_back(void) {
             count_ctx c = {.n_threads = threads};
             int n = 2 + rep % 96;
             vw_pool_run(pool, n, count_task, &c);
-            for (int t = 0; t < 97; t++) wrong += c.runs[t] != (t < n) || c.bad_thread;
+            for (int t = 0; t < 97; t++)
+                wrong += c.runs[t] != (t < n) || c.bad_thread;
         }
         VW_CHECK_INT(wrong, 0);
         vw_pool_free(pool);
@@ -129,7 +132,8 @@ static void test_gaussians_remap_in_place(void) {
     VW_REQUIRE_OK(vw_gaussians_init(&g, 6, 10, &err), &err);
     for (int i = 0; i < 6; i++)
         for (int k = 0; k < VW_G_COUNT; k++)
-            for (int c = 0; c < vw_group_width[k]; c++) g.group[k][i * vw_group_width[k] + c] = (float)(100 * k + 10 * i + c % 10);
+            for (int c = 0; c < vw_group_width[k]; c++)
+                g.group[k][i * vw_group_width[k] + c] = (float)(100 * k + 10 * i + c % 10);
     float *block = g.block;
     int idx[7] = {0, 2, 3, 5, 1, 1, 4};
     VW_REQUIRE_OK(vw_gaussians_remap(&g, idx, 7, &err), &err);
@@ -144,7 +148,8 @@ static void test_gaussians_remap_in_place(void) {
     VW_REQUIRE_OK(vw_gaussians_remap(&g, keep, 2, &err), &err);
     VW_CHECK_NEAR(vw_means(&g)[0], 10 * idx[6], 0);
     VW_CHECK_NEAR(vw_means(&g)[3], 10 * idx[3], 0);
-    for (int i = 2; i < 7; i++) bad += vw_sh_rest(&g)[45 * i + 7] != 0.0f || vw_opacity(&g)[i] != 0.0f;
+    for (int i = 2; i < 7; i++)
+        bad += vw_sh_rest(&g)[45 * i + 7] != 0.0f || vw_opacity(&g)[i] != 0.0f;
     VW_CHECK_INT(bad, 0);
     size_t cw[VW_G_COUNT] = {3, 0, 0, 0, 0, 6};
     vw_sh_rest(&g)[45 * 1 + 20] = -1.0f;

@@ -45,10 +45,25 @@ static int train_argv(char **argv, const char *run, int resume, const char *x1, 
     argv[n++] = resume ? "--resume" : "-o";
     argv[n++] = r;
     if (!resume) {
-        const char *fixed[] = {"-n", ITERATIONS, "-j", "2", "--seed", "5", "--checkpoint-every", "3",
-                               "--densify-from", "40", "--densify-every", "40", "--eval-every", "100",
-                               "--no-eval-images", "--veggie-start", "50"};
-        for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++) argv[n++] = (char *)fixed[i];
+        const char *fixed[] = {"-n",
+                               ITERATIONS,
+                               "-j",
+                               "2",
+                               "--seed",
+                               "5",
+                               "--checkpoint-every",
+                               "3",
+                               "--densify-from",
+                               "40",
+                               "--densify-every",
+                               "40",
+                               "--eval-every",
+                               "100",
+                               "--no-eval-images",
+                               "--veggie-start",
+                               "50"};
+        for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++)
+            argv[n++] = (char *)fixed[i];
     }
     if (x1) argv[n++] = (char *)x1;
     if (x2) argv[n++] = (char *)x2;
@@ -79,7 +94,9 @@ static int wait_status(pid_t pid) {
     return WIFEXITED(st) ? WEXITSTATUS(st) : WIFSIGNALED(st) ? 128 + WTERMSIG(st) : -1;
 }
 
-static int run_to_end(char **argv, const char *log) { return wait_status(spawn(argv, log)); }
+static int run_to_end(char **argv, const char *log) {
+    return wait_status(spawn(argv, log));
+}
 
 /* The child has ended (left unreaped for wait_status). */
 static int exited(pid_t pid) {
@@ -99,7 +116,8 @@ static int count_temporaries(const char *dir) {
     if (!d) return 0;
     int n = 0;
     struct dirent *e;
-    while ((e = readdir(d))) n += strstr(e->d_name, ".tmp.") != NULL;
+    while ((e = readdir(d)))
+        n += strstr(e->d_name, ".tmp.") != NULL;
     closedir(d);
     return n;
 }
@@ -152,12 +170,12 @@ static int same_file(const char *a, const char *b) {
     return same;
 }
 
-
 static int count_in(const char *path, const char *needle) {
     char *text = slurp(path, NULL);
     if (!text) return 0;
     int n = 0;
-    for (const char *p = text; (p = strstr(p, needle)); p++) n++;
+    for (const char *p = text; (p = strstr(p, needle)); p++)
+        n++;
     free(text);
     return n;
 }
@@ -227,7 +245,8 @@ static void test_sigkill_and_resume(void) {
         int per = ITERATIONS_N / (N_KILLS + 1);
         long target = (long)killed * per + 1 + (long)(vw_rng_uniform(&rng) * (float)(per - 2));
         double ms = 20 * vw_rng_uniform(&rng), t0 = vw_time_now();
-        while (checkpoint_step(path) < target && vw_time_now() - t0 < 120 && !exited(pid)) sleep_ms(1);
+        while (checkpoint_step(path) < target && vw_time_now() - t0 < 120 && !exited(pid))
+            sleep_ms(1);
         sleep_ms(ms);
         kill(pid, SIGKILL);
         int st = wait_status(pid);

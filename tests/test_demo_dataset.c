@@ -35,7 +35,8 @@ static void test_dataset_loads_as_nerf_synthetic(void) {
     VW_CHECK_INT(scene.n_views, 8);
     VW_CHECK_INT(scene.n_missing, 0);
     int n_test = 0;
-    for (int i = 0; i < scene.n_views; i++) n_test += scene.views[i].split == VW_SPLIT_TEST;
+    for (int i = 0; i < scene.n_views; i++)
+        n_test += scene.views[i].split == VW_SPLIT_TEST;
     VW_CHECK_INT(n_test, 2);
     /* the surface points come with it, on the sheep (within its box around the origin) */
     VW_CHECK_INT(scene.n_points, 8000);
@@ -60,7 +61,8 @@ static void test_dataset_loads_as_nerf_synthetic(void) {
     VW_CHECK(img.alpha[24 * 48 + 24] > 0.9f);
     VW_CHECK(img.alpha[0] < 0.01f);
     double coverage = 0;
-    for (int p = 0; p < 48 * 48; p++) coverage += img.alpha[p];
+    for (int p = 0; p < 48 * 48; p++)
+        coverage += img.alpha[p];
     VW_CHECK(coverage / (48 * 48) > 0.1 && coverage / (48 * 48) < 0.7);
     vw_image_free(&img);
     vw_scene_free(&scene);

@@ -58,15 +58,18 @@ static void test_quick_demo_outputs(void) {
     int rc = system(cmd);
     VW_CHECK_INT(rc, 0);
     snprintf(run, sizeof run, "%s/run", dir);
-    const char *files[] = {"config.json", "metrics.csv", "splat.ply", "eval.json", "veggie_eval.json", "timings.json",
-                           "report.html", "render/turntable.gif"};
-    for (int i = 0; i < 8; i++) VW_CHECK(vw_path_is_file(in_run(files[i])));
+    const char *files[] = {"config.json",      "metrics.csv",  "splat.ply",   "eval.json",
+                           "veggie_eval.json", "timings.json", "report.html", "render/turntable.gif"};
+    for (int i = 0; i < 8; i++)
+        VW_CHECK(vw_path_is_file(in_run(files[i])));
     const char *images[] = {"render/compare/r_0.png", "render/frame_0000.png", "figures/loss.png",
-                            "figures/counts.png", "figures/d_hist.png", "eval_veggie/r_0.png"};
+                            "figures/counts.png",     "figures/d_hist.png",    "eval_veggie/r_0.png"};
     for (int i = 0; i < 6; i++) {
         double spread = image_spread(in_run(images[i]));
-        if (spread > 0.02) vw_test_passed_checks++;
-        else vw_test_fail(__FILE__, __LINE__, "%s is blank or unreadable (spread %.4f)", images[i], spread);
+        if (spread > 0.02)
+            vw_test_passed_checks++;
+        else
+            vw_test_fail(__FILE__, __LINE__, "%s is blank or unreadable (spread %.4f)", images[i], spread);
     }
     double psnr = json_number(in_run("eval.json"), "mean_psnr");
     double iou = json_number(in_run("veggie_eval.json"), "mean_iou");
@@ -96,7 +99,8 @@ static void test_report_in_chromium(void) {
     snprintf(cmd, sizeof cmd,
              "timeout 120 %s --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
              "--disable-background-networking --disable-component-update --disable-sync --hide-scrollbars "
-             "--user-data-dir='%s' --window-size=1200,2400 --screenshot='%s' 'file://%s/report.html' > '%s/chromium.log' 2>&1",
+             "--user-data-dir='%s' --window-size=1200,2400 --screenshot='%s' 'file://%s/report.html' > "
+             "'%s/chromium.log' 2>&1",
              chromium, profile, shot, abs_run, abs_run);
     VW_CHECK_INT(system(cmd), 0);
     vw_image img;

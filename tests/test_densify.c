@@ -11,7 +11,9 @@
 #define EXTENT 2.0f
 
 /* A value that names Gaussian i, group k, component j. */
-static float tag(int i, int k, int j) { return (float)(i * 1000 + k * 100 + j); }
+static float tag(int i, int k, int j) {
+    return (float)(i * 1000 + k * 100 + j);
+}
 
 /* Gaussians 0..7: 0 small+high grad (clone), 1 large+high grad (split), 2 low opacity (prune),
  * 3 small low grad (keep), 4 large high grad (split), 5 small highest grad (clone),
@@ -37,7 +39,10 @@ static void setup(vw_gaussians *p, vw_adam *a, vw_densify_state *st) {
         float *ls = vw_log_scales(p) + 3 * i, *q = vw_quats(p) + 4 * i;
         ls[0] = logf(max_scale[i] * EXTENT);
         ls[1] = ls[2] = ls[0] - 1.0f;
-        q[0] = 1; q[1] = 0.2f; q[2] = -0.1f; q[3] = 0.3f;
+        q[0] = 1;
+        q[1] = 0.2f;
+        q[2] = -0.1f;
+        q[3] = 0.3f;
         vw_opacity(p)[i] = vw_logitf(opacity[i]);
         st->grad_sum[i] = 2 * grad[i];
         st->vis_count[i] = i == 6 ? 0 : 2;
@@ -56,7 +61,8 @@ static int row_is(const vw_gaussians *g, int r, int i, float offset, int skip_ge
         if (skip_geometry && (k == VW_G_MEANS || k == VW_G_LOG_SCALES)) continue;
         if (k == VW_G_LOG_SCALES || k == VW_G_QUATS || k == VW_G_OPACITY) {
             if (offset != 0) { /* moments carry the tags everywhere */
-            } else continue;   /* parameters: these groups were overwritten by setup */
+            } else
+                continue; /* parameters: these groups were overwritten by setup */
         }
         for (int j = 0; j < vw_group_width[k]; j++)
             if (g->group[k][(size_t)r * vw_group_width[k] + j] != tag(i, k, j) + offset) return 0;
@@ -107,7 +113,8 @@ static void test_clone_split_prune_aligned(void) {
             VW_CHECK(row_is_zero(&a.v, r));
         }
         if (r >= 6) { /* split samples: smaller, within 5 sigma of the source */
-            for (int ax = 0; ax < 3; ax++) VW_CHECK_NEAR(vw_log_scales(&p)[3 * r + ax], old_ls[3 * i + ax] - logf(1.6f), 1e-5);
+            for (int ax = 0; ax < 3; ax++)
+                VW_CHECK_NEAR(vw_log_scales(&p)[3 * r + ax], old_ls[3 * i + ax] - logf(1.6f), 1e-5);
             float d2 = 0;
             for (int ax = 0; ax < 3; ax++) {
                 float d = vw_means(&p)[3 * r + ax] - old_means[3 * i + ax];
@@ -121,7 +128,8 @@ static void test_clone_split_prune_aligned(void) {
     /* the two samples of one split differ */
     VW_CHECK(memcmp(vw_means(&p) + 18, vw_means(&p) + 21, 12) != 0);
     /* accumulators restarted */
-    for (int i = 0; i < st.n; i++) VW_CHECK(st.grad_sum[i] == 0 && st.vis_count[i] == 0);
+    for (int i = 0; i < st.n; i++)
+        VW_CHECK(st.grad_sum[i] == 0 && st.vis_count[i] == 0);
     free_all(&p, &a, &st);
 }
 
@@ -135,7 +143,8 @@ static void test_moment_prefix_remap(void) {
     setup(&p, &a, &st);
     size_t w = (size_t)vw_group_width[VW_G_SH_REST];
     for (int i = 0; i < N; i++)
-        for (size_t j = 3; j < w; j++) vw_sh_rest(&a.m)[i * w + j] = vw_sh_rest(&a.v)[i * w + j] = 0.0f;
+        for (size_t j = 3; j < w; j++)
+            vw_sh_rest(&a.m)[i * w + j] = vw_sh_rest(&a.v)[i * w + j] = 0.0f;
     a.sh_rest_live = 1;
     vw_densify_options o = {0};
     vw_densify_options_resolve(&o);

@@ -17,7 +17,9 @@
 #include "vw_test.h"
 #include "world/world.h"
 
-static uint32_t rd32(const uint8_t *p) { return p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24; }
+static uint32_t rd32(const uint8_t *p) {
+    return p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
 
 static int make_world(vw_world *w, vw_catalog *c, int n) {
     if (tm_catalog(c)) return -1;
@@ -28,7 +30,8 @@ static int make_world(vw_world *w, vw_catalog *c, int n) {
     uint8_t *perm = malloc(n);
     unsigned s = 3;
     for (int i = 0; i < n; i++) {
-        for (int a = 0; a < 4; a++) s = s * 1664525u + 1013904223u, vw_quats(&g)[4 * i + a] = (s >> 8) / 16777216.0f - 0.5f;
+        for (int a = 0; a < 4; a++)
+            s = s * 1664525u + 1013904223u, vw_quats(&g)[4 * i + a] = (s >> 8) / 16777216.0f - 0.5f;
         for (int a = 0; a < 3; a++) {
             s = s * 1664525u + 1013904223u;
             vw_means(&g)[3 * i + a] = (s >> 8) / 16777216.0f * 4 - 2;
@@ -49,7 +52,8 @@ static int make_world(vw_world *w, vw_catalog *c, int n) {
 static void apply(float out[3], const float rot[9], const float scale[3], const float pos[3], const float p[3]) {
     for (int r = 0; r < 3; r++) {
         out[r] = pos[r];
-        for (int c = 0; c < 3; c++) out[r] += rot[3 * r + c] * scale[c] * p[c];
+        for (int c = 0; c < 3; c++)
+            out[r] += rot[3 * r + c] * scale[c] * p[c];
     }
 }
 
@@ -57,7 +61,9 @@ static const cJSON *arr_at(const cJSON *root, const char *name, int i) {
     return cJSON_GetArrayItem(cJSON_GetObjectItemCaseSensitive(root, name), i);
 }
 
-static int num(const cJSON *o, const char *name) { return (int)cJSON_GetObjectItemCaseSensitive(o, name)->valuedouble; }
+static int num(const cJSON *o, const char *name) {
+    return (int)cJSON_GetObjectItemCaseSensitive(o, name)->valuedouble;
+}
 
 /* The floats of accessor a in the BIN chunk. */
 static const float *acc_floats(const cJSON *root, const uint8_t *bin, int a, int *count) {
@@ -95,7 +101,8 @@ static void test_glb_roundtrip(void) {
     json[jlen] = 0;
     cJSON *root = cJSON_Parse(json);
     VW_REQUIRE(root != NULL);
-    VW_CHECK_STR(cJSON_GetArrayItem(cJSON_GetObjectItem(root, "extensionsUsed"), 0)->valuestring, "EXT_mesh_gpu_instancing");
+    VW_CHECK_STR(cJSON_GetArrayItem(cJSON_GetObjectItem(root, "extensionsUsed"), 0)->valuestring,
+                 "EXT_mesh_gpu_instancing");
     VW_CHECK(cJSON_GetObjectItem(root, "extensionsRequired") == NULL);
     const cJSON *nodes = cJSON_GetObjectItem(root, "nodes");
     VW_REQUIRE(cJSON_GetArraySize(nodes) == 2);
@@ -105,7 +112,8 @@ static void test_glb_roundtrip(void) {
     for (int k = 0; k < 2; k++) {
         const cJSON *node = cJSON_GetArrayItem(nodes, k);
         VW_CHECK_STR(cJSON_GetObjectItem(node, "name")->valuestring, c.items[k].name);
-        const cJSON *attr = cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(node, "extensions"), "EXT_mesh_gpu_instancing"), "attributes");
+        const cJSON *attr = cJSON_GetObjectItem(
+            cJSON_GetObjectItem(cJSON_GetObjectItem(node, "extensions"), "EXT_mesh_gpu_instancing"), "attributes");
         int nt, nr, ns;
         const float *T = acc_floats(root, bin, num(attr, "TRANSLATION"), &nt);
         const float *Q = acc_floats(root, bin, num(attr, "ROTATION"), &nr);
@@ -123,7 +131,8 @@ static void test_glb_roundtrip(void) {
                 float p[3] = {corner & 1 ? 1.f : -1.f, corner & 2 ? 1.f : -1.f, corner & 4 ? 1.f : -1.f}, a[3], b[3];
                 apply(a, w.inst[i].rot, w.inst[i].scale, w.inst[i].pos, p);
                 apply(b, R, S + 3 * j, T + 3 * j, p);
-                for (int e = 0; e < 3; e++) worst = fmax(worst, fabs(a[e] - b[e]));
+                for (int e = 0; e < 3; e++)
+                    worst = fmax(worst, fabs(a[e] - b[e]));
             }
             j++;
         }
@@ -188,7 +197,8 @@ static void test_instance_ply_roundtrip(void) {
             float p[3] = {corner & 1 ? 1.f : -1.f, corner & 2 ? 1.f : -1.f, corner & 4 ? 1.f : -1.f}, a[3], b[3];
             apply(a, w.inst[i].rot, w.inst[i].scale, w.inst[i].pos, p);
             apply(b, R, f + 7, f, p);
-            for (int e = 0; e < 3; e++) worst = fmax(worst, fabs(a[e] - b[e]));
+            for (int e = 0; e < 3; e++)
+                worst = fmax(worst, fabs(a[e] - b[e]));
         }
     }
     VW_CHECK(worst < 1e-5);
@@ -235,7 +245,7 @@ static void test_prototypes_and_blender_script(void) {
     VW_REQUIRE_OK(vw_export_blender_script(script, &bo, &err), &err);
     char cmd[2000];
     /* Debian's python3 (the one Blender uses) may not be the first on PATH. */
-    const char *py = system("python3 -c 'import numpy' >/dev/null 2>&1") == 0 ? "python3"
+    const char *py = system("python3 -c 'import numpy' >/dev/null 2>&1") == 0            ? "python3"
                      : system("/usr/bin/python3 -c 'import numpy' >/dev/null 2>&1") == 0 ? "/usr/bin/python3"
                                                                                          : NULL;
     if (py) {

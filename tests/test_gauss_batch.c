@@ -21,12 +21,14 @@ static int next_batch(vw__gbatch *b, int *pos, const int *perm) {
     if (*pos >= N) return 0;
     int size = 1 + (b->n % VW__GB);
     b->n = 0;
-    while (b->n < size && *pos < N) b->ids[b->n++] = perm[(*pos)++];
+    while (b->n < size && *pos < N)
+        b->ids[b->n++] = perm[(*pos)++];
     return 1;
 }
 
 static void make_perm(int *perm, scene_rng *r) {
-    for (int i = 0; i < N; i++) perm[i] = i;
+    for (int i = 0; i < N; i++)
+        perm[i] = i;
     for (int i = N - 1; i > 0; i--) {
         int j = (int)(rng_uniform(r) * (i + 1)) % (i + 1), x = perm[i];
         perm[i] = perm[j], perm[j] = x;
@@ -62,7 +64,8 @@ static void test_projection_lanes(void) {
     for (int i = 0; i < N; i++) {
         vw__project(one + i, vw_means(&g) + 3 * i, vw_log_scales(&g) + 3 * i, vw_quats(&g) + 4 * i, &c);
         kept += one[i].radius > 0;
-        for (int k = 0; k < 5; k++) d_2d[i][k] = (float)rng_range(&r, -1, 1);
+        for (int k = 0; k < 5; k++)
+            d_2d[i][k] = (float)rng_range(&r, -1, 1);
     }
     VW_CHECK(kept > N / 3 && kept < N);
     vw__gbatch b = {0, {0}};
@@ -90,11 +93,13 @@ static void test_projection_lanes(void) {
     for (int i = 0; i < N; i++)
         if (one[i].radius > 0)
             vw__project_backward(vw_means(&d1) + 3 * i, vw_log_scales(&d1) + 3 * i, vw_quats(&d1) + 4 * i, d_2d[i],
-                                 d_2d[i] + 2, vw_means(&g) + 3 * i, vw_log_scales(&g) + 3 * i, vw_quats(&g) + 4 * i, &c);
+                                 d_2d[i] + 2, vw_means(&g) + 3 * i, vw_log_scales(&g) + 3 * i, vw_quats(&g) + 4 * i,
+                                 &c);
     size_t bytes = (size_t)N * vw_gaussians_stride() * sizeof(float);
     VW_CHECK(memcmp(d1.block, d2.block, bytes) == 0);
     double norm = 0;
-    for (int i = 0; i < 3 * N; i++) norm += fabs(vw_means(&d1)[i]);
+    for (int i = 0; i < 3 * N; i++)
+        norm += fabs(vw_means(&d1)[i]);
     VW_CHECK(norm > 0);
     vw_gaussians_free(&g), vw_gaussians_free(&d1), vw_gaussians_free(&d2);
 }
@@ -118,7 +123,8 @@ static void test_sh_lanes(void) {
             size_t ro = (size_t)3 * VW_SH_REST_COEFFS * i;
             vw__sh_color(one[i], cl1 + i, degree, dir, vw_sh_dc(&g) + 3 * i, vw_sh_rest(&g) + ro);
             clamped += cl1[i] != 0;
-            for (int k = 0; k < 3; k++) d_rgb[i][k] = (float)rng_range(&r, -1, 1);
+            for (int k = 0; k < 3; k++)
+                d_rgb[i][k] = (float)rng_range(&r, -1, 1);
             vw__sh_color_backward(vw_sh_dc(&d1) + 3 * i, vw_sh_rest(&d1) + ro, vw_means(&d1) + 3 * i, d_rgb[i], cl1[i],
                                   degree, dir, vw_sh_rest(&g) + ro);
         }

@@ -29,7 +29,8 @@ static uint32_t crc32_update(uint32_t crc, const uint8_t *p, size_t n) {
     crc = ~crc;
     for (size_t i = 0; i < n; i++) {
         crc ^= p[i];
-        for (int k = 0; k < 8; k++) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+        for (int k = 0; k < 8; k++)
+            crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
     }
     return ~crc;
 }
@@ -74,7 +75,8 @@ static int write_png16(const char *path, const uint16_t *samples, int w, int h, 
         *q++ = (uint8_t)len, *q++ = (uint8_t)(len >> 8), *q++ = (uint8_t)~len, *q++ = (uint8_t)(~len >> 8);
         memcpy(q, raw + off, len);
         q += len;
-        for (size_t i = 0; i < len; i++) a = (a + raw[off + i]) % 65521, b = (b + a) % 65521;
+        for (size_t i = 0; i < len; i++)
+            a = (a + raw[off + i]) % 65521, b = (b + a) % 65521;
     }
     put32(q, (b << 16) | a);
     q += 4;
@@ -95,7 +97,9 @@ static int write_png16(const char *path, const uint16_t *samples, int w, int h, 
     return 0;
 }
 
-static uint16_t sample16(int x, int y, int c) { return (uint16_t)((x * 4099 + y * 257 + c * 9001 + 1) % 65536); }
+static uint16_t sample16(int x, int y, int c) {
+    return (uint16_t)((x * 4099 + y * 257 + c * 9001 + 1) % 65536);
+}
 
 static void test_png16_all_color_types(void) {
     const char *dir = fresh_dir("test_image/png16");
@@ -106,7 +110,8 @@ static void test_png16_all_color_types(void) {
         uint16_t *s = malloc(sizeof *s * w * h * ch);
         for (int y = 0; y < h; y++)
             for (int x = 0; x < w; x++)
-                for (int c = 0; c < ch; c++) s[(y * w + x) * ch + c] = sample16(x, y, c);
+                for (int c = 0; c < ch; c++)
+                    s[(y * w + x) * ch + c] = sample16(x, y, c);
         char name[32];
         snprintf(name, sizeof name, "t%d.png", types[t]);
         VW_REQUIRE(write_png16(in_dir(dir, name), s, w, h, types[t]) == 0);
@@ -141,7 +146,8 @@ static void test_png8_channels_roundtrip(void) {
             uint8_t px[9 * 6 * 2];
             for (int y = 0; y < h; y++)
                 for (int x = 0; x < w; x++)
-                    for (int c = 0; c < 2; c++) px[(y * w + x) * 2 + c] = (uint8_t)fx_png_value(x, y, c, 3);
+                    for (int c = 0; c < 2; c++)
+                        px[(y * w + x) * 2 + c] = (uint8_t)fx_png_value(x, y, c, 3);
             VW_REQUIRE(stbi_write_png(in_dir(dir, name), w, h, 2, px, w * 2));
         } else {
             VW_REQUIRE(fx_write_png(dir, name, w, h, ch, 3) == 0);
@@ -173,7 +179,8 @@ static void test_float_png_roundtrip(void) {
     vw_error err;
     VW_REQUIRE_OK(vw_image_alloc(&img, 13, 11, 1, &err), &err);
     for (int i = 0; i < 13 * 11; i++) {
-        for (int c = 0; c < 3; c++) img.rgb[i * 3 + c] = (float)((i * 3 + c) % 97) / 96.0f;
+        for (int c = 0; c < 3; c++)
+            img.rgb[i * 3 + c] = (float)((i * 3 + c) % 97) / 96.0f;
         img.alpha[i] = (float)(i % 50) / 49.0f;
     }
     img.rgb[0] = -0.5f; /* clamped */
@@ -185,7 +192,8 @@ static void test_float_png_roundtrip(void) {
     VW_CHECK_NEAR(back.rgb[1], 1, 0);
     double worst = 0;
     for (int i = 1; i < 13 * 11; i++) {
-        for (int c = 0; c < 3; c++) worst = fmax(worst, fabs(back.rgb[i * 3 + c] - img.rgb[i * 3 + c]));
+        for (int c = 0; c < 3; c++)
+            worst = fmax(worst, fabs(back.rgb[i * 3 + c] - img.rgb[i * 3 + c]));
         worst = fmax(worst, fabs(back.alpha[i] - img.alpha[i]));
     }
     VW_CHECK(worst <= 0.5 / 255 + 1e-6);
@@ -200,7 +208,8 @@ static void test_jpeg_read(void) {
     uint8_t rgb[32 * 24 * 3], gray[32 * 24];
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {
-            for (int c = 0; c < 3; c++) rgb[(y * w + x) * 3 + c] = (uint8_t)(60 + 4 * x + 2 * y + 30 * c);
+            for (int c = 0; c < 3; c++)
+                rgb[(y * w + x) * 3 + c] = (uint8_t)(60 + 4 * x + 2 * y + 30 * c);
             gray[y * w + x] = (uint8_t)(40 + 3 * x + 3 * y);
         }
     VW_REQUIRE(stbi_write_jpg(in_dir(dir, "c.jpg"), w, h, 3, rgb, 95));
@@ -212,13 +221,15 @@ static void test_jpeg_read(void) {
     VW_CHECK_INT(img.height, h);
     VW_CHECK(img.alpha == NULL);
     double sum = 0;
-    for (int i = 0; i < w * h * 3; i++) sum += fabs(img.rgb[i] - rgb[i] / 255.0);
+    for (int i = 0; i < w * h * 3; i++)
+        sum += fabs(img.rgb[i] - rgb[i] / 255.0);
     VW_CHECK(sum / (w * h * 3) < 0.02);
     vw_image_free(&img);
     VW_REQUIRE_OK(vw_image_read(&img, in_dir(dir, "g.jpeg"), &err), &err);
     sum = 0;
     for (int i = 0; i < w * h; i++)
-        for (int c = 0; c < 3; c++) sum += fabs(img.rgb[i * 3 + c] - gray[i] / 255.0);
+        for (int c = 0; c < 3; c++)
+            sum += fabs(img.rgb[i * 3 + c] - gray[i] / 255.0);
     VW_CHECK(sum / (w * h * 3) < 0.02);
     vw_image_free(&img);
 }
@@ -228,7 +239,8 @@ static void test_downscale_area(void) {
     vw_error err;
     VW_REQUIRE_OK(vw_image_alloc(&in, 5, 3, 1, &err), &err);
     for (int i = 0; i < 15; i++) {
-        for (int c = 0; c < 3; c++) in.rgb[i * 3 + c] = (float)(i * 10 + c);
+        for (int c = 0; c < 3; c++)
+            in.rgb[i * 3 + c] = (float)(i * 10 + c);
         in.alpha[i] = (float)i;
     }
     VW_REQUIRE_OK(vw_image_downscale(&out, &in, 2, &err), &err);
@@ -250,7 +262,9 @@ static void test_downscale_area(void) {
 }
 
 /* A smooth pattern in continuous image coordinates. */
-static double pattern(double u, double v) { return 0.5 + 0.4 * sin(u * 0.21) * cos(v * 0.17 + 0.3); }
+static double pattern(double u, double v) {
+    return 0.5 + 0.4 * sin(u * 0.21) * cos(v * 0.17 + 0.3);
+}
 
 /* Pinhole normalised coordinates of a distorted one (fixed-point iteration, as OpenCV's undistortPoints). */
 static void undistort_point(double *x, double *y, const vw_distortion *d, double xd, double yd) {
@@ -304,7 +318,7 @@ static void test_undistort_recovers_pattern(void) {
             checked++;
         }
     VW_CHECK(checked > cam.width * cam.height / 2);
-    VW_CHECK(worst < 0.004);   /* bilinear error of this pattern: < 0.4 * 0.21^2 / 8 per axis */
+    VW_CHECK(worst < 0.004);    /* bilinear error of this pattern: < 0.4 * 0.21^2 / 8 per axis */
     VW_CHECK(worst_raw > 0.05); /* the distorted photo itself is far off */
     printf("  undistort: %d pixels checked, worst error %.5f (distorted photo: %.3f), max lens shift %.2f px\n",
            checked, worst, worst_raw, max_shift);
@@ -349,7 +363,8 @@ static void test_bad_images(void) {
     VW_CHECK_FAILS(vw_image_read(&img, p, &err), &err, VW_ERR_FORMAT, "truncated.png: cannot decode");
     VW_CHECK(img.rgb == NULL);
     fx_write_text(dir, "garbage.png", "this is not an image at all, just text");
-    VW_CHECK_FAILS(vw_image_read(&img, in_dir(dir, "garbage.png"), &err), &err, VW_ERR_FORMAT, "garbage.png: not a readable");
+    VW_CHECK_FAILS(vw_image_read(&img, in_dir(dir, "garbage.png"), &err), &err, VW_ERR_FORMAT,
+                   "garbage.png: not a readable");
     fx_write_text(dir, "empty.jpg", "");
     VW_CHECK_FAILS(vw_image_read(&img, in_dir(dir, "empty.jpg"), &err), &err, VW_ERR_FORMAT, "empty.jpg: is empty");
     VW_CHECK_FAILS(vw_image_read(&img, in_dir(dir, "absent.png"), &err), &err, VW_ERR_IO, "absent.png: cannot open");
@@ -397,11 +412,13 @@ static void test_images_load(void) {
     sc.views[2].cam.dist = (vw_distortion){1, 1.5, 0, 0, 0, 0}; /* moves the corners by ~1 px */
     vw_scene copy = sc;
     copy.views = calloc(N, sizeof *copy.views);
-    for (int k = 0; k < N; k++) copy.views[k] = sc.views[k]; /* cameras only: strings shared */
+    for (int k = 0; k < N; k++)
+        copy.views[k] = sc.views[k]; /* cameras only: strings shared */
     FILE *log = tmpfile();
     vw_image_load_options opt = {.downscale = 2, .background = {1.0f, 0.5f, 0.0f}, .progress = log};
     size_t bytes = vw_images_bytes(&sc, &opt);
-    VW_CHECK_INT(bytes, (size_t)(W / 2) * (H / 2) * sizeof(float) * (N * 3 + 2)); /* alpha: view 0 (RGBA), view 1 (mask) */
+    VW_CHECK_INT(bytes,
+                 (size_t)(W / 2) * (H / 2) * sizeof(float) * (N * 3 + 2)); /* alpha: view 0 (RGBA), view 1 (mask) */
     vw_image par[N], ser[N];
     vw_error err;
     vw_pool *pool = vw_pool_new(3);
@@ -452,7 +469,8 @@ static void test_images_load(void) {
     VW_REQUIRE_OK(vw_image_read(&raw, sc.views[2].image_path, &err), &err);
     VW_REQUIRE_OK(vw_image_downscale(&small, &raw, 2, &err), &err);
     double diff = 0;
-    for (int i = 0; i < (W / 2) * (H / 2) * 3; i++) diff += fabs(small.rgb[i] - par[2].rgb[i]);
+    for (int i = 0; i < (W / 2) * (H / 2) * 3; i++)
+        diff += fabs(small.rgb[i] - par[2].rgb[i]);
     VW_CHECK(diff > 0.1);
     vw_image_free(&raw);
     vw_image_free(&small);
@@ -460,11 +478,13 @@ static void test_images_load(void) {
     VW_REQUIRE_OK(vw_image_read(&raw, sc.views[3].image_path, &err), &err);
     VW_REQUIRE_OK(vw_image_downscale(&small, &raw, 2, &err), &err);
     diff = 0;
-    for (int i = 0; i < (W / 2) * (H / 2) * 3; i++) diff += fabs(small.rgb[i] - par[3].rgb[i]);
+    for (int i = 0; i < (W / 2) * (H / 2) * 3; i++)
+        diff += fabs(small.rgb[i] - par[3].rgb[i]);
     VW_CHECK_NEAR(diff, 0, 0);
     vw_image_free(&raw);
     vw_image_free(&small);
-    for (int k = 0; k < N; k++) vw_image_free(&par[k]), vw_image_free(&ser[k]);
+    for (int k = 0; k < N; k++)
+        vw_image_free(&par[k]), vw_image_free(&ser[k]);
     free(copy.views);
     vw_scene_free(&sc);
 }
@@ -487,12 +507,14 @@ static void test_images_load_size_mismatch(void) {
     VW_CHECK_FAILS(vw_images_load(imgs, &sc, NULL, NULL, &err), &err, VW_ERR_VALUE,
                    "v1.png: image is 10x8 but its camera (v1.png) says 12x8");
     VW_CHECK_INT(sc.views[0].cam.width, 12); /* cameras untouched on failure */
-    for (int k = 0; k < 3; k++) VW_CHECK(imgs[k].rgb == NULL);
+    for (int k = 0; k < 3; k++)
+        VW_CHECK(imgs[k].rgb == NULL);
     /* A mask of the wrong size, and a missing mask. */
     fx_write_png(dir, "v1.png", 12, 8, 3, 1);
     fx_write_png(dir, "m.png", 6, 8, 1, 1);
     sc.views[2].mask_path = strdup(in_dir(dir, "m.png"));
-    VW_CHECK_FAILS(vw_images_load(imgs, &sc, NULL, NULL, &err), &err, VW_ERR_VALUE, "m.png: mask is 6x8 but its image is 12x8");
+    VW_CHECK_FAILS(vw_images_load(imgs, &sc, NULL, NULL, &err), &err, VW_ERR_VALUE,
+                   "m.png: mask is 6x8 but its image is 12x8");
     vw_image_load_options opt = {.downscale = -2};
     VW_CHECK_FAILS(vw_images_load(imgs, &sc, &opt, NULL, &err), &err, VW_ERR_ARG, "downscale factor -2");
     vw_scene_free(&sc);

@@ -9,20 +9,24 @@
 static void brute_knn(float *out, const float *xyz, int n, int k) {
     for (int i = 0; i < n; i++) {
         float best[8];
-        for (int j = 0; j < k; j++) best[j] = 1e30f;
+        for (int j = 0; j < k; j++)
+            best[j] = 1e30f;
         for (int o = 0; o < n; o++) {
             if (o == i) continue;
             float d = 0;
-            for (int a = 0; a < 3; a++) d += (xyz[3 * i + a] - xyz[3 * o + a]) * (xyz[3 * i + a] - xyz[3 * o + a]);
+            for (int a = 0; a < 3; a++)
+                d += (xyz[3 * i + a] - xyz[3 * o + a]) * (xyz[3 * i + a] - xyz[3 * o + a]);
             for (int j = 0; j < k; j++)
                 if (d < best[j]) {
-                    for (int m = k - 1; m > j; m--) best[m] = best[m - 1];
+                    for (int m = k - 1; m > j; m--)
+                        best[m] = best[m - 1];
                     best[j] = d;
                     break;
                 }
         }
         double s = 0;
-        for (int j = 0; j < k; j++) s += sqrt(best[j]);
+        for (int j = 0; j < k; j++)
+            s += sqrt(best[j]);
         out[i] = (float)(s / k);
     }
 }
@@ -45,19 +49,24 @@ static void test_knn_matches_brute_force(void) {
     vw_rng_seed(&rng, 7, 1);
     int n = 1500;
     float *xyz = malloc(sizeof(float) * 3 * n);
-    for (int i = 0; i < 3 * n; i++) xyz[i] = vw_rng_uniform(&rng) * 4 - 2;
+    for (int i = 0; i < 3 * n; i++)
+        xyz[i] = vw_rng_uniform(&rng) * 4 - 2;
     check_cloud(xyz, n);
     /* clustered, with far outliers (as COLMAP clouds have) */
     for (int i = 0; i < n; i++)
-        for (int a = 0; a < 3; a++) xyz[3 * i + a] = 0.05f * vw_rng_normal(&rng) + (i % 3 == 0 ? 1.0f : 0.0f);
-    for (int a = 0; a < 3; a++) xyz[a] = 300.0f, xyz[3 + a] = -250.0f;
+        for (int a = 0; a < 3; a++)
+            xyz[3 * i + a] = 0.05f * vw_rng_normal(&rng) + (i % 3 == 0 ? 1.0f : 0.0f);
+    for (int a = 0; a < 3; a++)
+        xyz[a] = 300.0f, xyz[3 + a] = -250.0f;
     check_cloud(xyz, n);
     /* flat: every z equal */
-    for (int i = 0; i < n; i++) xyz[3 * i + 2] = 0.5f;
+    for (int i = 0; i < n; i++)
+        xyz[3 * i + 2] = 0.5f;
     check_cloud(xyz, n);
     /* duplicates */
     for (int i = 0; i < 30; i++)
-        for (int a = 0; a < 3; a++) xyz[3 * i + a] = 0.25f;
+        for (int a = 0; a < 3; a++)
+            xyz[3 * i + a] = 0.25f;
     check_cloud(xyz, 100);
     free(xyz);
 }
@@ -95,7 +104,8 @@ static void test_init_values(void) {
     VW_REQUIRE_OK(vw_init_random(&g, 500, lo, hi, 500, &rng, &err), &err);
     int inside = 1;
     for (int i = 0; i < 500; i++)
-        for (int a = 0; a < 3; a++) inside &= vw_means(&g)[3 * i + a] >= lo[a] && vw_means(&g)[3 * i + a] <= hi[a];
+        for (int a = 0; a < 3; a++)
+            inside &= vw_means(&g)[3 * i + a] >= lo[a] && vw_means(&g)[3 * i + a] <= hi[a];
     VW_CHECK(inside);
     vw_gaussians_free(&g);
 }

@@ -28,7 +28,8 @@ static void make_image(float *img, float phase) {
 
 static double l1_double(const float *x, const float *y) {
     double s = 0;
-    for (int i = 0; i < W * H * 3; i++) s += fabs((double)x[i] - y[i]);
+    for (int i = 0; i < W * H * 3; i++)
+        s += fabs((double)x[i] - y[i]);
     return s / (W * H * 3);
 }
 
@@ -36,7 +37,8 @@ static void test_window_sums_to_one(void) {
     float g[VW_SSIM_WINDOW];
     vw_ssim_window(g);
     double s = 0;
-    for (int i = 0; i < VW_SSIM_WINDOW; i++) s += g[i];
+    for (int i = 0; i < VW_SSIM_WINDOW; i++)
+        s += g[i];
     VW_CHECK_NEAR(s, 1.0, 1e-6);
     VW_CHECK(g[5] > g[4] && g[4] == g[6]);
 }
@@ -92,7 +94,8 @@ static void check_fd(float lambda) {
     vw_error err;
     VW_REQUIRE_OK(vw_loss_forward(&v, &tape, x, y, W, H, lambda, NULL, &err), &err);
     vw_loss_backward(d_x, &tape, NULL);
-    const int samples[][2] = {{0, 0}, {0, W - 1}, {H - 1, 0}, {H - 1, W - 1}, {3, 4}, {9, 14}, {H / 2, 1}, {2, W - 3}, {12, 20}};
+    const int samples[][2] = {{0, 0},  {0, W - 1}, {H - 1, 0}, {H - 1, W - 1}, {3, 4},
+                              {9, 14}, {H / 2, 1}, {2, W - 3}, {12, 20}};
     double max_rel = 0;
     for (size_t s = 0; s < sizeof samples / sizeof samples[0]; s++)
         for (int ch = 0; ch < 3; ch++) {
@@ -117,9 +120,15 @@ static void check_fd(float lambda) {
     free(d_x);
 }
 
-static void test_fd_l1_part(void) { check_fd(0.0f); }
-static void test_fd_ssim_part(void) { check_fd(1.0f); }
-static void test_fd_combined(void) { check_fd(VW_LOSS_SSIM_LAMBDA); }
+static void test_fd_l1_part(void) {
+    check_fd(0.0f);
+}
+static void test_fd_ssim_part(void) {
+    check_fd(1.0f);
+}
+static void test_fd_combined(void) {
+    check_fd(VW_LOSS_SSIM_LAMBDA);
+}
 
 static void test_threads_give_identical_bits(void) {
     float *x = malloc(sizeof(float) * W * H * 3), *y = malloc(sizeof(float) * W * H * 3);

@@ -23,8 +23,8 @@ static int train(long kb, const char *run, const char *args, const char *log) {
     char cmd[16384];
     char lim[64] = "";
     if (kb > 0) snprintf(lim, sizeof lim, "ulimit -v %ld; ", kb);
-    snprintf(cmd, sizeof cmd, "sh -c '%sexec \"%s\" train \"%s\" -o \"%s\" -j 2 --no-eval-images %s' >\"%s\" 2>&1",
-             lim, g_veggie, g_data, run, args, log);
+    snprintf(cmd, sizeof cmd, "sh -c '%sexec \"%s\" train \"%s\" -o \"%s\" -j 2 --no-eval-images %s' >\"%s\" 2>&1", lim,
+             g_veggie, g_data, run, args, log);
     int st = system(cmd);
     if (st == -1 || !WIFEXITED(st)) return -1;
     return WEXITSTATUS(st); /* sh reports a signalled child as 128 + signal */
@@ -39,7 +39,8 @@ static char *slurp(const char *path) {
 
 static int count_in(const char *text, const char *needle) {
     int n = 0;
-    for (const char *p = text; p && (p = strstr(p, needle)); p++) n++;
+    for (const char *p = text; p && (p = strstr(p, needle)); p++)
+        n++;
     return n;
 }
 
@@ -49,8 +50,10 @@ static void check_no_outputs(const char *run) {
     char path[4200];
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
         snprintf(path, sizeof path, "%s/%s", run, files[i]);
-        if (vw_path_is_file(path)) vw_test_fail(__FILE__, __LINE__, "%s was written", path);
-        else vw_test_passed_checks++;
+        if (vw_path_is_file(path))
+            vw_test_fail(__FILE__, __LINE__, "%s was written", path);
+        else
+            vw_test_passed_checks++;
     }
     char cmd[4300];
     snprintf(cmd, sizeof cmd, "ls '%s' 2>/dev/null | grep -q '\\.tmp\\.'", run);
@@ -58,7 +61,9 @@ static void check_no_outputs(const char *run) {
 }
 
 /* A message is one line of the log naming the command (the image loader's progress lines aside). */
-static int count_messages(const char *text) { return count_in(text, "veggie train:"); }
+static int count_messages(const char *text) {
+    return count_in(text, "veggie train:");
+}
 
 #define RANDOM_ARGS "-n 3 --init-random 400000 --no-veggie"
 

@@ -52,14 +52,15 @@ static int tm_box(vw_mesh *m, float sx, float sy, float sz) {
 /* A unit-radius icosphere subdivided `levels` times (20 * 4^levels triangles), one colour. */
 static int tm_icosphere(vw_mesh *m, int levels, uint8_t r, uint8_t g, uint8_t b) {
     const float t = (1.0f + sqrtf(5.0f)) / 2.0f;
-    float base[12][3] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-    static const uint32_t faces[20][3] = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11},
-                                          {1, 5, 9}, {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                          {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8}, {3, 8, 9},
-                                          {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+    float base[12][3] = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                         {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+    static const uint32_t faces[20][3] = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                          {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                          {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                          {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
     int nt = 20, nv = 12;
-    for (int l = 0; l < levels; l++) nv += nt * 3, nt *= 4;
+    for (int l = 0; l < levels; l++)
+        nv += nt * 3, nt *= 4;
     float *pos = malloc((size_t)nv * 3 * sizeof *pos);
     uint32_t *idx = malloc((size_t)nt * 3 * sizeof *idx), *tmp = malloc((size_t)nt * 3 * sizeof *tmp);
     if (!pos || !idx || !tmp) return free(pos), free(idx), free(tmp), -1;
@@ -75,10 +76,12 @@ static int tm_icosphere(vw_mesh *m, int levels, uint8_t r, uint8_t g, uint8_t b)
             uint32_t e[3][2] = {{a, bb}, {bb, c}, {c, a}};
             for (int k = 0; k < 3; k++) {
                 float *p = pos + 3 * cv;
-                for (int q = 0; q < 3; q++) p[q] = 0.5f * (pos[3 * e[k][0] + q] + pos[3 * e[k][1] + q]);
+                for (int q = 0; q < 3; q++)
+                    p[q] = 0.5f * (pos[3 * e[k][0] + q] + pos[3 * e[k][1] + q]);
                 mid[k] = (uint32_t)cv++;
             }
-            uint32_t nf[4][3] = {{a, mid[0], mid[2]}, {bb, mid[1], mid[0]}, {c, mid[2], mid[1]}, {mid[0], mid[1], mid[2]}};
+            uint32_t nf[4][3] = {
+                {a, mid[0], mid[2]}, {bb, mid[1], mid[0]}, {c, mid[2], mid[1]}, {mid[0], mid[1], mid[2]}};
             memcpy(tmp + 3 * nt2, nf, sizeof nf);
             nt2 += 4;
         }
@@ -88,7 +91,8 @@ static int tm_icosphere(vw_mesh *m, int levels, uint8_t r, uint8_t g, uint8_t b)
     if (tm_mesh_alloc(m, cv, ct)) return free(pos), free(idx), free(tmp), -1;
     for (int v = 0; v < cv; v++) {
         float *p = pos + 3 * v, n = sqrtf(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-        for (int q = 0; q < 3; q++) m->positions[3 * v + q] = m->normals[3 * v + q] = p[q] / n;
+        for (int q = 0; q < 3; q++)
+            m->positions[3 * v + q] = m->normals[3 * v + q] = p[q] / n;
         m->colors[3 * v] = r, m->colors[3 * v + 1] = g, m->colors[3 * v + 2] = b;
     }
     memcpy(m->indices, idx, (size_t)ct * 3 * sizeof *idx);
@@ -121,12 +125,14 @@ static int tm_catalog(vw_catalog *c) {
     if (tm_box(&c->items[0].mesh, 2.0f, 1.0f, 0.5f)) return -1;
     if (tm_icosphere(&c->items[1].mesh, 3, 240, 140, 30)) return -1;
     if (tm_icosphere(&c->items[1].mesh_low, 1, 240, 140, 30)) return -1;
-    for (int i = 0; i < 2; i++) tm_fill_extents(&c->items[i]);
+    for (int i = 0; i < 2; i++)
+        tm_fill_extents(&c->items[i]);
     return 0;
 }
 
 static void tm_catalog_free(vw_catalog *c) {
-    for (int i = 0; i < c->n; i++) tm_mesh_free(&c->items[i].mesh), tm_mesh_free(&c->items[i].mesh_low);
+    for (int i = 0; i < c->n; i++)
+        tm_mesh_free(&c->items[i].mesh), tm_mesh_free(&c->items[i].mesh_low);
     free(c->items);
     c->items = NULL;
     c->n = 0;

@@ -12,7 +12,8 @@
 static int count_color(const uint8_t *rgb, int w, int x0, int y0, int x1, int y1, const uint8_t col[3]) {
     int n = 0;
     for (int y = y0; y < y1; y++)
-        for (int x = x0; x < x1; x++) n += memcmp(rgb + 3 * ((size_t)y * w + x), col, 3) == 0;
+        for (int x = x0; x < x1; x++)
+            n += memcmp(rgb + 3 * ((size_t)y * w + x), col, 3) == 0;
     return n;
 }
 
@@ -33,7 +34,8 @@ static void test_series_drawn_where_they_belong(void) {
     VW_REQUIRE_OK(vw_plot_render(rgb, s, 2, &o, &err), &err);
     const uint8_t red[3] = {200, 0, 0}, blue[3] = {0, 0, 200}, black[3] = {0, 0, 0};
     /* "up" rises: red in the top right quarter and the bottom left, not the top left. */
-    int tl = count_color(rgb, w, 0, 0, w / 3, h / 3, red), br = count_color(rgb, w, w / 3, 2 * h / 3, 2 * w / 3, h, red);
+    int tl = count_color(rgb, w, 0, 0, w / 3, h / 3, red),
+        br = count_color(rgb, w, w / 3, 2 * h / 3, 2 * w / 3, h, red);
     VW_CHECK(count_color(rgb, w, w / 2, 0, w, h / 2, red) > 50);
     VW_CHECK(count_color(rgb, w, 0, h / 2, w / 2, h, red) > 50);
     VW_CHECK(tl < 5 && br < 200);
@@ -57,7 +59,8 @@ static void test_png_written_and_not_blank(void) {
     VW_CHECK_INT(w, VW_PLOT_DEFAULT_WIDTH);
     VW_CHECK_INT(h, VW_PLOT_DEFAULT_HEIGHT);
     int non_white = 0;
-    for (int i = 0; i < w * h * 3; i++) non_white += img[i] != 255;
+    for (int i = 0; i < w * h * 3; i++)
+        non_white += img[i] != 255;
     VW_CHECK(non_white > 1000);
     uint8_t c0[3];
     vw_plot_palette(c0, 0);

@@ -20,13 +20,15 @@ typedef struct diff3 {
 static diff3 compare_to_reference(const vw_raster_out *out, const vw_gaussians *g, const vw_camera *cam,
                                   const vw_raster_settings *s) {
     size_t px = (size_t)cam->width * cam->height;
-    float *rgb = malloc(3 * px * sizeof(float)), *alpha = malloc(px * sizeof(float)), *depth = malloc(px * sizeof(float));
+    float *rgb = malloc(3 * px * sizeof(float)), *alpha = malloc(px * sizeof(float)),
+          *depth = malloc(px * sizeof(float));
     diff3 d = {1e30, 1e30, 1e30};
     if (!rgb || !alpha || !depth) goto done;
     vw_raster_reference(rgb, alpha, depth, g, cam, s);
     d.rgb = d.alpha = d.depth = 0;
     for (size_t i = 0; i < px; i++) {
-        for (int c = 0; c < 3; c++) d.rgb = fmax(d.rgb, fabs((double)rgb[3 * i + c] - out->rgb[3 * i + c]));
+        for (int c = 0; c < 3; c++)
+            d.rgb = fmax(d.rgb, fabs((double)rgb[3 * i + c] - out->rgb[3 * i + c]));
         d.alpha = fmax(d.alpha, fabs((double)alpha[i] - out->alpha[i]));
         d.depth = fmax(d.depth, fabs((double)depth[i] - out->depth[i]));
         if (!(rgb[3 * i] == rgb[3 * i])) d.rgb = 1e30; /* NaN: the reference could not allocate */
@@ -57,7 +59,8 @@ static void check_scene(int seed, int n, int width, int height, int degree, scen
     VW_CHECK(d.depth <= MATCH_TOL);
     /* The scene is not trivial: something is drawn, something is culled. */
     double sum_alpha = 0;
-    for (int i = 0; i < width * height; i++) sum_alpha += out.alpha[i];
+    for (int i = 0; i < width * height; i++)
+        sum_alpha += out.alpha[i];
     VW_CHECK(sum_alpha > 0.05 * width * height);
     VW_CHECK(out.n_visible > 0 && out.n_visible <= n);
     vw_raster_tape_free(tape);
@@ -88,16 +91,17 @@ static void test_culling(void) {
     vw_error err;
     VW_REQUIRE_OK(vw_gaussians_init(&g, 6, 6, &err), &err);
     const double p[6][3] = {
-        {0, 0, 3},                     /* in view */
-        {0, 0, -3},                    /* behind */
-        {0, 0, 0.5 * VW_NEAR_PLANE},   /* before the near plane */
-        {3.0 * 32 / cam.fx * 3, 0, 3}, /* beyond twice the frustum */
-        {1.7 * 32 / cam.fx * 3, 0, 3}, /* off the image by more than its radius, inside the band */
-        {0, 1.05 * 32 / cam.fy * 3, 3},/* just off the image, its radius reaches in */
+        {0, 0, 3},                      /* in view */
+        {0, 0, -3},                     /* behind */
+        {0, 0, 0.5 * VW_NEAR_PLANE},    /* before the near plane */
+        {3.0 * 32 / cam.fx * 3, 0, 3},  /* beyond twice the frustum */
+        {1.7 * 32 / cam.fx * 3, 0, 3},  /* off the image by more than its radius, inside the band */
+        {0, 1.05 * 32 / cam.fy * 3, 3}, /* just off the image, its radius reaches in */
     };
     for (int i = 0; i < 6; i++) {
         scene_cam_to_world(vw_means(&g) + 3 * i, &cam, p[i]);
-        for (int k = 0; k < 3; k++) vw_log_scales(&g)[3 * i + k] = logf(0.05f);
+        for (int k = 0; k < 3; k++)
+            vw_log_scales(&g)[3 * i + k] = logf(0.05f);
         vw_quats(&g)[4 * i] = 1;
         vw_opacity(&g)[i] = 2;
     }
@@ -188,7 +192,8 @@ static void check_depth_order(int n, double z_lo, double z_hi) {
         double z = i % 5 ? rng_range(&r, z_lo, z_hi) : z_lo + (z_hi - z_lo) * (double)(i / 5 % 40) / 40;
         float *m = vw_means(&g) + 3 * i;
         m[0] = (float)(rng_range(&r, -0.6, 0.6) * z), m[1] = (float)(rng_range(&r, -0.6, 0.6) * z), m[2] = (float)z;
-        for (int k = 0; k < 3; k++) vw_log_scales(&g)[3 * i + k] = -3.0f;
+        for (int k = 0; k < 3; k++)
+            vw_log_scales(&g)[3 * i + k] = -3.0f;
         vw_quats(&g)[4 * i] = 1.0f;
     }
     vw_raster_settings s = {0, {0, 0, 0}, 0};

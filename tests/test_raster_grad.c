@@ -56,8 +56,10 @@ static int fd_check(const char *name, const fd_target *t, const double *analytic
         double f1 = fd_at(t, i, x0, h), f2 = fd_at(t, i, x0, 0.5 * h);
         ok[i] = fabs(f1 - f2) <= 1e-3 * (fabs(f1) + fabs(f2)) + 1e-9;
         fd[i] = f2;
-        if (ok[i]) scale = fmax(scale, fabs(f2));
-        else skipped++;
+        if (ok[i])
+            scale = fmax(scale, fabs(f2));
+        else
+            skipped++;
     }
     int failed = 0, worst = -1;
     double worst_ratio = 0;
@@ -72,8 +74,10 @@ static int fd_check(const char *name, const fd_target *t, const double *analytic
            "(%.2f of tolerance)%s\n",
            name, t->n, skipped, scale, worst, worst >= 0 ? analytic[worst] : 0.0, worst >= 0 ? fd[worst] : 0.0,
            worst_ratio, failed ? "  FAIL" : "");
-    if (failed) vw_test_fail(__FILE__, __LINE__, "%s: %d of %d entries off", name, failed, t->n);
-    else vw_test_passed_checks++;
+    if (failed)
+        vw_test_fail(__FILE__, __LINE__, "%s: %d of %d entries off", name, failed, t->n);
+    else
+        vw_test_passed_checks++;
     if (skipped > t->n / 10) vw_test_fail(__FILE__, __LINE__, "%s: %d of %d entries skipped", name, skipped, t->n);
     if (!(scale > 0)) vw_test_fail(__FILE__, __LINE__, "%s: all gradients are zero", name);
     free(fd), free(ok);
@@ -88,8 +92,12 @@ typedef struct sh_ctx {
     double w[3];
 } sh_ctx;
 
-static double sh_get(void *c, int i) { return ((sh_ctx *)c)->p[i]; }
-static double sh_set(void *c, int i, double v) { return ((sh_ctx *)c)->p[i] = v; }
+static double sh_get(void *c, int i) {
+    return ((sh_ctx *)c)->p[i];
+}
+static double sh_set(void *c, int i, double v) {
+    return ((sh_ctx *)c)->p[i] = v;
+}
 static double sh_loss(void *c) {
     sh_ctx *s = c;
     double rgb[3];
@@ -102,21 +110,26 @@ static void test_sh_backward(void) {
     for (int trial = 0; trial < 8; trial++) {
         sh_ctx s;
         s.degree = trial % 4;
-        for (int i = 0; i < 51; i++) s.p[i] = 0.4 * rng_normal(&r);
+        for (int i = 0; i < 51; i++)
+            s.p[i] = 0.4 * rng_normal(&r);
         s.p[48] = rng_normal(&r), s.p[49] = rng_normal(&r), s.p[50] = rng_normal(&r) + 2;
         if (trial >= 4) s.p[1] = -6; /* channel 1 clamped at 0 */
-        for (int c = 0; c < 3; c++) s.w[c] = rng_range(&r, -1, 1);
+        for (int c = 0; c < 3; c++)
+            s.w[c] = rng_range(&r, -1, 1);
         float f[51], d_f[51] = {0}, w[3] = {(float)s.w[0], (float)s.w[1], (float)s.w[2]}, rgb[3];
-        for (int i = 0; i < 51; i++) f[i] = (float)s.p[i];
+        for (int i = 0; i < 51; i++)
+            f[i] = (float)s.p[i];
         uint8_t clamped;
         vw__sh_color(rgb, &clamped, s.degree, f + 48, f, f + 3);
         VW_CHECK(trial >= 4 ? (clamped & 2) != 0 : clamped == 0);
         vw__sh_color_backward(d_f, d_f + 3, d_f + 48, w, clamped, s.degree, f + 48, f + 3);
         double a[51];
-        for (int i = 0; i < 51; i++) a[i] = d_f[i];
+        for (int i = 0; i < 51; i++)
+            a[i] = d_f[i];
         /* Coefficients beyond the degree get exactly nothing. */
         int nb = (s.degree + 1) * (s.degree + 1);
-        for (int i = 3 + 3 * (nb - 1); i < 48; i++) VW_CHECK(d_f[i] == 0.0f);
+        for (int i = 3 + 3 * (nb - 1); i < 48; i++)
+            VW_CHECK(d_f[i] == 0.0f);
         fd_target t = {&s, 51, sh_get, sh_set, sh_loss};
         char name[64];
         snprintf(name, sizeof name, "sh degree %d%s", s.degree, trial >= 4 ? " clamped" : "");
@@ -132,8 +145,12 @@ typedef struct proj_ctx {
     double w[5];  /* weights of mean2d x y, conic a b c */
 } proj_ctx;
 
-static double proj_get(void *c, int i) { return ((proj_ctx *)c)->p[i]; }
-static double proj_set(void *c, int i, double v) { return ((proj_ctx *)c)->p[i] = v; }
+static double proj_get(void *c, int i) {
+    return ((proj_ctx *)c)->p[i];
+}
+static double proj_set(void *c, int i, double v) {
+    return ((proj_ctx *)c)->p[i] = v;
+}
 static double proj_loss(void *c) {
     proj_ctx *s = c;
     vw__proj_d pr;
@@ -146,21 +163,27 @@ static void check_projection(const char *what, proj_ctx *s, scene_rng *r) {
     vw__cam cf;
     vw__cam_from_camera(&cf, &s->cam);
     float f[10];
-    for (int i = 0; i < 10; i++) f[i] = (float)s->p[i];
-    for (int i = 0; i < 10; i++) s->p[i] = f[i]; /* the FD starts where the float code is */
+    for (int i = 0; i < 10; i++)
+        f[i] = (float)s->p[i];
+    for (int i = 0; i < 10; i++)
+        s->p[i] = f[i]; /* the FD starts where the float code is */
     vw__proj pr;
     VW_REQUIRE(vw__project(&pr, f, f + 3, f + 6, &cf));
     for (int part = 0; part < 2; part++) {
-        for (int k = 0; k < 5; k++) s->w[k] = 0;
+        for (int k = 0; k < 5; k++)
+            s->w[k] = 0;
         /* conics are ~1/cov: scale their weights so that both losses are of order one */
-        if (part == 0) s->w[0] = rng_range(r, -1, 1), s->w[1] = rng_range(r, -1, 1);
+        if (part == 0)
+            s->w[0] = rng_range(r, -1, 1), s->w[1] = rng_range(r, -1, 1);
         else
-            for (int k = 2; k < 5; k++) s->w[k] = rng_range(r, -1, 1) / fmax(fabs(pr.conic[0]), fabs(pr.conic[2]));
+            for (int k = 2; k < 5; k++)
+                s->w[k] = rng_range(r, -1, 1) / fmax(fabs(pr.conic[0]), fabs(pr.conic[2]));
         float d[10] = {0};
         float dm2[2] = {(float)s->w[0], (float)s->w[1]}, dcon[3] = {(float)s->w[2], (float)s->w[3], (float)s->w[4]};
         vw__project_backward(d, d + 3, d + 6, dm2, dcon, f, f + 3, f + 6, &cf);
         double a[10];
-        for (int i = 0; i < 10; i++) a[i] = d[i];
+        for (int i = 0; i < 10; i++)
+            a[i] = d[i];
         fd_target t = {s, 10, proj_get, proj_set, proj_loss};
         char name[80];
         snprintf(name, sizeof name, "projection %s (%s)", what, part == 0 ? "mean2d" : "conic");
@@ -182,8 +205,10 @@ static void test_projection_backward(void) {
         double pc[3] = {u * z, v * z, z};
         float m[3];
         scene_cam_to_world(m, &s.cam, pc);
-        for (int k = 0; k < 3; k++) s.p[k] = m[k], s.p[3 + k] = rng_range(&r, log(0.03), log(0.5));
-        for (int k = 0; k < 4; k++) s.p[6 + k] = rng_normal(&r);
+        for (int k = 0; k < 3; k++)
+            s.p[k] = m[k], s.p[3 + k] = rng_range(&r, log(0.03), log(0.5));
+        for (int k = 0; k < 4; k++)
+            s.p[6 + k] = rng_normal(&r);
         check_projection(what, &s, &r);
     }
 }
@@ -207,18 +232,22 @@ static int fixture_init(fixture *f, uint64_t seed, int n, int width, int height,
     scene_fill(&f->g, &r, &f->cam, SCENE_PLAIN, 3.0);
     /* bigger splats (several pixels) and one that is huge and off to the side (clamped Jacobian) */
     for (int i = 0; i < n; i++)
-        for (int k = 0; k < 3; k++) vw_log_scales(&f->g)[3 * i + k] += 0.6f;
+        for (int k = 0; k < 3; k++)
+            vw_log_scales(&f->g)[3 * i + k] += 0.6f;
     double pc[3] = {1.5 * (width - f->cam.cx) / f->cam.fx * 3.0, 0.1, 3.0};
     scene_cam_to_world(vw_means(&f->g), &f->cam, pc);
-    for (int k = 0; k < 3; k++) vw_log_scales(&f->g)[k] = logf(1.2f);
+    for (int k = 0; k < 3; k++)
+        vw_log_scales(&f->g)[k] = logf(1.2f);
     f->s = (vw_raster_settings){degree, {0.3f, 0.6f, 0.1f}, 0};
     f->tape = vw_raster_tape_new();
     size_t px = (size_t)width * height;
     f->w = malloc(3 * px * sizeof(float));
     f->u = malloc(px * sizeof(float));
     if (!f->tape || !f->w || !f->u) return 0;
-    for (size_t i = 0; i < 3 * px; i++) f->w[i] = (float)rng_range(&r, -1, 1);
-    for (size_t i = 0; i < px; i++) f->u[i] = (float)rng_range(&r, -1, 1);
+    for (size_t i = 0; i < 3 * px; i++)
+        f->w[i] = (float)rng_range(&r, -1, 1);
+    for (size_t i = 0; i < px; i++)
+        f->u[i] = (float)rng_range(&r, -1, 1);
     return vw_raster_forward(&f->out, f->tape, &f->g, &f->cam, &f->s, NULL, &err) == VW_OK;
 }
 
@@ -246,8 +275,12 @@ static double *comp_field(comp_ctx *c, int p) {
     if (k == 5) return c->opacity + g;
     return c->color + 3 * g + (k - 6);
 }
-static double comp_get(void *c, int p) { return *comp_field(c, p); }
-static double comp_set(void *c, int p, double v) { return *comp_field(c, p) = v; }
+static double comp_get(void *c, int p) {
+    return *comp_field(c, p);
+}
+static double comp_set(void *c, int p, double v) {
+    return *comp_field(c, p) = v;
+}
 static double comp_loss(void *p) {
     comp_ctx *c = p;
     const fixture *f = c->f;
@@ -294,7 +327,8 @@ static void test_compositing_backward(void) {
         for (int k = 0; k < 9; k++) {
             int g = t->order[v];
             c.param_g[np] = g, c.param_k[np] = k;
-            a[np] = d2d[(size_t)g * VW__P_COUNT + k]; /* the slots are in the same order: mean2d, conic, opacity, colour */
+            a[np] =
+                d2d[(size_t)g * VW__P_COUNT + k]; /* the slots are in the same order: mean2d, conic, opacity, colour */
             np++;
         }
     fd_target tg = {&c, np, comp_get, comp_set, comp_loss};
@@ -307,7 +341,8 @@ static void test_compositing_backward(void) {
     vw_raster_backward(&d, dm2, f.w, f.u, t, &f.g, NULL);
     int same = 1;
     for (int i = 0; i < n; i++)
-        for (int k = 0; k < 2; k++) same &= dm2[2 * i + k] == d2d[(size_t)i * VW__P_COUNT + k];
+        for (int k = 0; k < 2; k++)
+            same &= dm2[2 * i + k] == d2d[(size_t)i * VW__P_COUNT + k];
     VW_CHECK(same);
     vw_gaussians_free(&d);
     free(dm2), free(c.mean2d), free(c.ids), free(c.param_g), free(c.param_k), free(d2d), free(a);
@@ -337,8 +372,10 @@ static double whole_loss(void *c) {
     size_t px = (size_t)f->cam.width * f->cam.height;
     if (!vw__raster_reference_d(w->img, w->img + 3 * px, w->img + 4 * px, &f->g, &f->cam, &f->s)) return NAN;
     double L = 0;
-    for (size_t i = 0; i < 3 * px; i++) L += f->w[i] * w->img[i];
-    for (size_t i = 0; i < px; i++) L += f->u[i] * w->img[3 * px + i];
+    for (size_t i = 0; i < 3 * px; i++)
+        L += f->w[i] * w->img[i];
+    for (size_t i = 0; i < px; i++)
+        L += f->u[i] * w->img[3 * px + i];
     return L;
 }
 
@@ -357,7 +394,8 @@ static void check_whole(uint64_t seed, int degree) {
         int n = f.g.n * width;
         double *a = malloc((size_t)n * sizeof(double));
         VW_REQUIRE(a);
-        for (int i = 0; i < n; i++) a[i] = d.group[grp][i];
+        for (int i = 0; i < n; i++)
+            a[i] = d.group[grp][i];
         w.group = grp;
         fd_target t = {&w, n, whole_get, whole_set, whole_loss};
         char name[64];
@@ -393,8 +431,10 @@ static void test_backward_bitwise(void) {
     float *w = malloc(3 * px * sizeof(float)), *u = malloc(px * sizeof(float));
     float *m1 = calloc(2 * (size_t)n, sizeof(float)), *m2 = calloc(2 * (size_t)n, sizeof(float));
     VW_REQUIRE(w && u && m1 && m2);
-    for (size_t i = 0; i < 3 * px; i++) w[i] = (float)rng_range(&r, -1, 1);
-    for (size_t i = 0; i < px; i++) u[i] = (float)rng_range(&r, -1, 1);
+    for (size_t i = 0; i < 3 * px; i++)
+        w[i] = (float)rng_range(&r, -1, 1);
+    for (size_t i = 0; i < px; i++)
+        u[i] = (float)rng_range(&r, -1, 1);
     vw_raster_settings s = {3, {0.5f, 0.5f, 0.5f}, 0};
     vw_pool *pool = vw_pool_new(2);
     vw_raster_tape *t1 = vw_raster_tape_new(), *t2 = vw_raster_tape_new();
@@ -410,7 +450,8 @@ static void test_backward_bitwise(void) {
     VW_CHECK(memcmp(d2.block, d3.block, bytes) == 0);
     VW_CHECK(memcmp(m1, m2, 2 * (size_t)n * sizeof(float)) == 0);
     double norm = 0;
-    for (size_t i = 0; i < (size_t)n * vw_gaussians_stride(); i++) norm += fabs(d1.block[i]);
+    for (size_t i = 0; i < (size_t)n * vw_gaussians_stride(); i++)
+        norm += fabs(d1.block[i]);
     VW_CHECK(norm > 0);
     /* Accumulation: a second backward into the same buffers doubles them (up to rounding: each
      * parameter sums several terms). */

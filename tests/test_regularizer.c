@@ -25,10 +25,13 @@ static int make_gaussians(vw_gaussians *g, int n, float thin_frac, unsigned seed
     float *ls = vw_log_scales(g), *q = vw_quats(g);
     for (int i = 0; i < n; i++) {
         float base = -3.0f + frand(&seed);
-        for (int k = 0; k < 3; k++) ls[3 * i + k] = base + 0.3f * (frand(&seed) - 0.5f);
-        if (frand(&seed) < thin_frac) ls[3 * i + (i % 3)] += logf(5.0f + 4.0f * frand(&seed));
+        for (int k = 0; k < 3; k++)
+            ls[3 * i + k] = base + 0.3f * (frand(&seed) - 0.5f);
+        if (frand(&seed) < thin_frac)
+            ls[3 * i + (i % 3)] += logf(5.0f + 4.0f * frand(&seed));
         else
-            for (int k = 0; k < 3; k++) ls[3 * i + k] = base + 2.0f * (frand(&seed) - 0.5f);
+            for (int k = 0; k < 3; k++)
+                ls[3 * i + k] = base + 2.0f * (frand(&seed) - 0.5f);
         q[4 * i] = 1.0f;
     }
     return 1;
@@ -111,7 +114,8 @@ static void test_distance_and_loss_match_naive(void) {
     VW_CHECK_NEAR(st.mean_d, sum / g.n, 1e-5);
     VW_CHECK_INT(st.n_rounds, 1);
     int total = 0;
-    for (int v = 0; v < CAT.n; v++) total += st.counts[v];
+    for (int v = 0; v < CAT.n; v++)
+        total += st.counts[v];
     VW_CHECK_INT(total, g.n);
     free(veg);
     free(perm);
@@ -125,12 +129,14 @@ static void test_vegetable_shaped_gaussian_fits_exactly(void) {
     const float *S = CAT.items[carrot].extents;
     for (int p = 0; p < VW_VEGGIE_N_PERMS; p++) {
         float s[3], r[3];
-        for (int j = 0; j < 3; j++) s[j] = 0.01f * S[vw_axis_perm[p][j]];
+        for (int j = 0; j < 3; j++)
+            s[j] = 0.01f * S[vw_axis_perm[p][j]];
         vw_veggie_ratios(r, s);
         int got;
         VW_CHECK_NEAR(vw_veggie_distance(&got, r, S), 0.0, 1e-5);
         float sp[3] = {S[vw_axis_perm[got][0]], S[vw_axis_perm[got][1]], S[vw_axis_perm[got][2]]};
-        for (int j = 0; j < 3; j++) VW_CHECK_NEAR(sp[j] * 0.01f, s[j], 1e-6);
+        for (int j = 0; j < 3; j++)
+            VW_CHECK_NEAR(sp[j] * 0.01f, s[j], 1e-6);
     }
 }
 
@@ -154,7 +160,8 @@ static void fd_check(vw_dropout dropout, float color_weight) {
     VW_REQUIRE(make_gaussians(&g, N, 0.5f, 7));
     float *dc = vw_sh_dc(&g);
     unsigned seed = 3;
-    for (int i = 0; i < 3 * N; i++) dc[i] = 2.0f * (frand(&seed) - 0.5f);
+    for (int i = 0; i < 3 * N; i++)
+        dc[i] = 2.0f * (frand(&seed) - 0.5f);
     vw_veggie_options o;
     vw_veggie_options_default(&o);
     o.dropout = dropout;
@@ -167,7 +174,8 @@ static void fd_check(vw_dropout dropout, float color_weight) {
     float loss = vw_veggie_step(grad, veg, perm, NULL, &g, &CAT, &o, NULL);
     float *ls = vw_log_scales(&g);
     double lsd[3 * N];
-    for (int i = 0; i < 3 * N; i++) lsd[i] = ls[i];
+    for (int i = 0; i < 3 * N; i++)
+        lsd[i] = ls[i];
     VW_CHECK_NEAR(loss, loss_frozen(lsd, N, veg, perm, o.lambda), 1e-5 * loss);
     const double eps = 1e-5;
     for (int i = 0; i < 3 * N; i++) {
@@ -181,17 +189,22 @@ static void fd_check(vw_dropout dropout, float color_weight) {
         VW_CHECK_NEAR(grad[i], fd, 1e-3 * fabs(fd) + 1e-7);
     }
     /* The frozen assignment is the step's: a small move of the scales keeps it (away from ties). */
-    for (int i = 0; i < 3 * N; i++) ls[i] += 1e-6f;
+    for (int i = 0; i < 3 * N; i++)
+        ls[i] += 1e-6f;
     vw_veggie_step(NULL, veg2, perm2, NULL, &g, &CAT, &o, NULL);
-    for (int i = 0; i < 3 * N; i++) ls[i] -= 1e-6f;
+    for (int i = 0; i < 3 * N; i++)
+        ls[i] -= 1e-6f;
     int same = 0;
-    for (int i = 0; i < N; i++) same += veg[i] == veg2[i] && perm[i] == perm2[i];
+    for (int i = 0; i < N; i++)
+        same += veg[i] == veg2[i] && perm[i] == perm2[i];
     VW_CHECK(same >= N - 1);
     /* Gradients accumulate into what is there. */
     float grad2[3 * N];
-    for (int i = 0; i < 3 * N; i++) grad2[i] = 1.0f;
+    for (int i = 0; i < 3 * N; i++)
+        grad2[i] = 1.0f;
     vw_veggie_step(grad2, veg, perm, NULL, &g, &CAT, &o, NULL);
-    for (int i = 0; i < 3 * N; i += 17) VW_CHECK_NEAR(grad2[i], 1.0f + grad[i], 1e-6);
+    for (int i = 0; i < 3 * N; i += 17)
+        VW_CHECK_NEAR(grad2[i], 1.0f + grad[i], 1e-6);
     vw_gaussians_free(&g);
 }
 
@@ -216,9 +229,11 @@ static void run(vw_veggie_stats *st, vw_dropout dropout, const vw_gaussians *g) 
     int counts[VW_CATALOG_MAX] = {0};
     for (int i = 0; i < g->n; i++) {
         counts[veg[i]]++;
-        if (dropout == VW_DROPOUT_SINGLE && st->dropped[veg[i]]) vw_test_fail(__FILE__, __LINE__, "Gaussian %d on dropped vegetable %d", i, veg[i]);
+        if (dropout == VW_DROPOUT_SINGLE && st->dropped[veg[i]])
+            vw_test_fail(__FILE__, __LINE__, "Gaussian %d on dropped vegetable %d", i, veg[i]);
     }
-    for (int v = 0; v < CAT.n; v++) VW_CHECK_INT(st->counts[v], counts[v]);
+    for (int v = 0; v < CAT.n; v++)
+        VW_CHECK_INT(st->counts[v], counts[v]);
     free(veg);
     free(perm);
 }
@@ -246,10 +261,11 @@ static void test_dropout_figure3(void) {
     run(&rep, VW_DROPOUT_REPEATED, &g);
     int thin = thinnest();
     float rho = VW_VEGGIE_DEFAULT_RHO;
-    printf("  thinnest %s: share none %.3f single %.3f repeated %.3f; entropy %.3f %.3f %.3f; max share %.3f %.3f %.3f\n",
-           CAT.items[thin].name, (double)none.counts[thin] / g.n, (double)single.counts[thin] / g.n,
-           (double)rep.counts[thin] / g.n, (double)none.entropy_norm, (double)single.entropy_norm,
-           (double)rep.entropy_norm, (double)none.max_share, (double)single.max_share, (double)rep.max_share);
+    printf(
+        "  thinnest %s: share none %.3f single %.3f repeated %.3f; entropy %.3f %.3f %.3f; max share %.3f %.3f %.3f\n",
+        CAT.items[thin].name, (double)none.counts[thin] / g.n, (double)single.counts[thin] / g.n,
+        (double)rep.counts[thin] / g.n, (double)none.entropy_norm, (double)single.entropy_norm,
+        (double)rep.entropy_norm, (double)none.max_share, (double)single.max_share, (double)rep.max_share);
     /* Without dropout the thinnest vegetable takes more than 1/6. */
     VW_CHECK((float)none.counts[thin] / g.n > rho);
     VW_CHECK_INT(none.n_dropped, 0);
@@ -264,7 +280,8 @@ static void test_dropout_figure3(void) {
     /* Single: exactly one round, dropping exactly those over the cap without dropout; they end
      * with no Gaussian (the paper's D = infinity for all). Others may then exceed the cap. */
     VW_CHECK_INT(single.n_rounds, 2);
-    for (int v = 0; v < CAT.n; v++) VW_CHECK_INT(single.dropped[v], none.counts[v] > rho * g.n);
+    for (int v = 0; v < CAT.n; v++)
+        VW_CHECK_INT(single.dropped[v], none.counts[v] > rho * g.n);
     VW_CHECK(single.n_dropped >= 1);
     VW_CHECK_INT(single.counts[thin], 0);
     vw_gaussians_free(&g);
@@ -353,7 +370,12 @@ static void test_threads_do_not_change_results(void) {
     VW_CHECK(!memcmp(g1, g2, (size_t)n * 3 * sizeof *g1));
     VW_CHECK(s1.median_d == s2.median_d && s1.mean_d == s2.mean_d);
     vw_pool_free(pool);
-    free(v1); free(v2); free(p1); free(p2); free(g1); free(g2);
+    free(v1);
+    free(v2);
+    free(p1);
+    free(p2);
+    free(g1);
+    free(g2);
     vw_gaussians_free(&g);
 }
 
@@ -371,12 +393,14 @@ static void test_empty_and_stats(void) {
     float *ls = vw_log_scales(&g);
     const char *names[3] = {"carrot", "pumpkin", "gourd"};
     for (int i = 0; i < 3; i++)
-        for (int k = 0; k < 3; k++) ls[3 * i + k] = logf(CAT.items[vw_catalog_find(&CAT, names[i])].extents[k]);
+        for (int k = 0; k < 3; k++)
+            ls[3 * i + k] = logf(CAT.items[vw_catalog_find(&CAT, names[i])].extents[k]);
     int16_t veg[3];
     uint8_t perm[3];
     o.dropout = VW_DROPOUT_NONE;
     vw_veggie_step(NULL, veg, perm, &st, &g, &CAT, &o, NULL);
-    for (int i = 0; i < 3; i++) VW_CHECK_STR(CAT.items[veg[i]].name, names[i]);
+    for (int i = 0; i < 3; i++)
+        VW_CHECK_STR(CAT.items[veg[i]].name, names[i]);
     VW_CHECK_NEAR(st.mean_d, 0.0, 1e-5);
     VW_CHECK_NEAR(st.frac_fit, 1.0, 0);
     VW_CHECK_NEAR(st.max_share, 1.0 / 3.0, 1e-6);

@@ -115,7 +115,8 @@ static double mean_luma(const uint8_t *rgb, int w, int cx, int cy, int rad) {
 
 static void project(int px[2], const vw_camera *cam, const float p[3]) {
     double q[3];
-    for (int r = 0; r < 3; r++) q[r] = cam->R[3 * r] * p[0] + cam->R[3 * r + 1] * p[1] + cam->R[3 * r + 2] * p[2] + cam->t[r];
+    for (int r = 0; r < 3; r++)
+        q[r] = cam->R[3 * r] * p[0] + cam->R[3 * r + 1] * p[1] + cam->R[3 * r + 2] * p[2] + cam->t[r];
     px[0] = (int)floor(cam->fx * q[0] / q[2] + cam->cx);
     px[1] = (int)floor(cam->fy * q[1] / q[2] + cam->cy);
 }
@@ -163,13 +164,17 @@ static int random_world(vw_world *w, vw_instance **inst, const vw_catalog *c, in
     if (!*inst) return -1;
     for (int i = 0; i < n; i++) {
         float q[4], sig[3];
-        for (int a = 0; a < 4; a++) seed = seed * 1664525u + 1013904223u, q[a] = (seed >> 8) / 16777216.0f - 0.5f;
-        for (int a = 0; a < 3; a++) seed = seed * 1664525u + 1013904223u, sig[a] = 0.02f + 0.03f * (seed >> 8) / 16777216.0f;
+        for (int a = 0; a < 4; a++)
+            seed = seed * 1664525u + 1013904223u, q[a] = (seed >> 8) / 16777216.0f - 0.5f;
+        for (int a = 0; a < 3; a++)
+            seed = seed * 1664525u + 1013904223u, sig[a] = 0.02f + 0.03f * (seed >> 8) / 16777216.0f;
         vw_instance *in = &(*inst)[i];
         memset(in, 0, sizeof *in);
-        for (int a = 0; a < 3; a++) seed = seed * 1664525u + 1013904223u, in->pos[a] = (seed >> 8) / 16777216.0f - 0.5f;
+        for (int a = 0; a < 3; a++)
+            seed = seed * 1664525u + 1013904223u, in->pos[a] = (seed >> 8) / 16777216.0f - 0.5f;
         in->veggie = i % 2;
-        vw_instance_place(in->rot, in->scale, NULL, q, sig, c->items[in->veggie].extents, i % 6, 1.7f, VW_SCALE_UNIFORM);
+        vw_instance_place(in->rot, in->scale, NULL, q, sig, c->items[in->veggie].extents, i % 6, 1.7f,
+                          VW_SCALE_UNIFORM);
     }
     make_world(w, c, *inst, n);
     return 0;
@@ -202,14 +207,16 @@ static void test_determinism_and_adaptive(void) {
     o.adaptive = -1, o.shadow_rays = -1, o.ao_rays = -1;
     VW_REQUIRE_OK(vw_render_view(full, NULL, &sf, r, &cam, &o, pool, NULL, &err), &err);
     double diff = 0, bias = 0, noise = 0;
-    for (size_t i = 0; i < sz; i++) diff += abs((int)a[i] - (int)full[i]), bias += (int)a[i] - (int)full[i];
+    for (size_t i = 0; i < sz; i++)
+        diff += abs((int)a[i] - (int)full[i]), bias += (int)a[i] - (int)full[i];
     diff /= sz, bias /= sz;
     /* The noise floor: the full render against itself with another seed. */
     uint8_t *full2 = malloc(sz);
     o.seed = 99;
     VW_REQUIRE_OK(vw_render_view(full2, NULL, NULL, r, &cam, &o, pool, NULL, &err), &err);
     o.seed = 0;
-    for (size_t i = 0; i < sz; i++) noise += abs((int)full2[i] - (int)full[i]);
+    for (size_t i = 0; i < sz; i++)
+        noise += abs((int)full2[i] - (int)full[i]);
     noise /= sz;
     free(full2);
     long long ra = sa.rays_primary + sa.rays_shadow + sa.rays_ao, rf = sf.rays_primary + sf.rays_shadow + sf.rays_ao;
@@ -224,7 +231,8 @@ static void test_determinism_and_adaptive(void) {
     o.adaptive = -1, o.shadow_rays = 0, o.ao_rays = 0;
     VW_REQUIRE_OK(vw_render_view(b, NULL, &sa, r, &cam, &o, pool, NULL, &err), &err);
     double diff_d = 0, bias_d = 0;
-    for (size_t i = 0; i < sz; i++) diff_d += abs((int)b[i] - (int)full[i]), bias_d += (int)b[i] - (int)full[i];
+    for (size_t i = 0; i < sz; i++)
+        diff_d += abs((int)b[i] - (int)full[i]), bias_d += (int)b[i] - (int)full[i];
     diff_d /= sz, bias_d /= sz;
     printf("decoupled shading: %lld secondary rays vs %lld, mean |diff| %.2f, bias %.2f\n", sa.rays_shadow + sa.rays_ao,
            sf.rays_shadow + sf.rays_ao, diff_d, bias_d);
@@ -261,7 +269,8 @@ static void test_level_of_detail(void) {
     vw_catalog c;
     VW_REQUIRE(tm_catalog(&c) == 0);
     vw_instance inst[9];
-    for (int i = 0; i < 9; i++) set_instance(&inst[i], 1, (float)(i % 3) - 1, (float)(i / 3) - 1, 0, 0.3f);
+    for (int i = 0; i < 9; i++)
+        set_instance(&inst[i], 1, (float)(i % 3) - 1, (float)(i / 3) - 1, 0, 0.3f);
     vw_world w;
     make_world(&w, &c, inst, 9);
     vw_renderer *r;
@@ -280,7 +289,8 @@ static void test_level_of_detail(void) {
         o.lod_pixels = k == 0 ? -1 : 1000; /* full everywhere, then low everywhere */
         VW_REQUIRE_OK(vw_render_view(rgb, cov, NULL, r, &cam, &o, NULL, NULL, &err), &err);
         sums[k] = 0;
-        for (int i = 0; i < 96 * 96; i++) sums[k] += cov[i];
+        for (int i = 0; i < 96 * 96; i++)
+            sums[k] += cov[i];
     }
     double f = cam.fx, disc = 9 * M_PI * (0.3 * f / 12) * (0.3 * f / 12); /* apparent radius f r / z */
     printf("LOD coverage: full %.1f, low %.1f, disc %.1f px\n", sums[0], sums[1], disc);
@@ -330,7 +340,8 @@ static void test_writers(void) {
     snprintf(mp4, sizeof mp4, "%s/turn.mp4", dir);
     int w = 33, h = 20;
     uint8_t *rgb = malloc((size_t)w * h * 3);
-    for (int i = 0; i < w * h; i++) rgb[3 * i] = (uint8_t)(i * 7), rgb[3 * i + 1] = (uint8_t)(i / w * 12), rgb[3 * i + 2] = 200;
+    for (int i = 0; i < w * h; i++)
+        rgb[3 * i] = (uint8_t)(i * 7), rgb[3 * i + 1] = (uint8_t)(i / w * 12), rgb[3 * i + 2] = 200;
     vw_error err;
     VW_REQUIRE_OK(vw_render_write_png(png, rgb, w, h, &err), &err);
     int rw, rh, rc;
@@ -364,7 +375,8 @@ static void test_writers(void) {
     if (vw_ffmpeg_available()) {
         vw_mp4_writer *m;
         VW_REQUIRE_OK(vw_mp4_open(&m, mp4, w, h, 10, &err), &err);
-        for (int f = 0; f < 5; f++) VW_REQUIRE_OK(vw_mp4_add(m, rgb, &err), &err);
+        for (int f = 0; f < 5; f++)
+            VW_REQUIRE_OK(vw_mp4_add(m, rgb, &err), &err);
         VW_REQUIRE_OK(vw_mp4_close(m, &err), &err);
         struct stat st;
         VW_CHECK(stat(mp4, &st) == 0 && st.st_size > 100);
@@ -391,7 +403,8 @@ static void test_auto_k(void) {
     for (int i = 0; i < n; i++) {
         float a = 6.2831853f * i / n;
         vw_means(&g)[3 * i] = cosf(a), vw_means(&g)[3 * i + 1] = sinf(a), vw_means(&g)[3 * i + 2] = 0;
-        for (int k = 0; k < 3; k++) vw_log_scales(&g)[3 * i + k] = logf(0.08f);
+        for (int k = 0; k < 3; k++)
+            vw_log_scales(&g)[3 * i + k] = logf(0.08f);
         vw_quats(&g)[4 * i] = 1;
         vw_opacity(&g)[i] = 8.0f;
         veg[i] = 1;
@@ -403,11 +416,12 @@ static void test_auto_k(void) {
     }
     float k;
     double mis;
-    VW_REQUIRE_OK(vw_auto_k(&k, &mis, &g, veg, NULL, NULL, 0, &c, VW_SCALE_UNIFORM, cams, 3, 160, 0.5f, 3.0f, NULL, &err), &err);
+    VW_REQUIRE_OK(
+        vw_auto_k(&k, &mis, &g, veg, NULL, NULL, 0, &c, VW_SCALE_UNIFORM, cams, 3, 160, 0.5f, 3.0f, NULL, &err), &err);
     printf("automatic k %.3f (expected about 1.17), mean |coverage - alpha| %.4f\n", k, mis);
     VW_CHECK(k > 1.05f && k < 1.35f);
-    VW_CHECK_FAILS(vw_auto_k(&k, NULL, &g, veg, NULL, NULL, 0, &c, VW_SCALE_UNIFORM, cams, 0, 0, 0.5f, 3, NULL, &err), &err,
-                   VW_ERR_ARG, "cameras");
+    VW_CHECK_FAILS(vw_auto_k(&k, NULL, &g, veg, NULL, NULL, 0, &c, VW_SCALE_UNIFORM, cams, 0, 0, 0.5f, 3, NULL, &err),
+                   &err, VW_ERR_ARG, "cameras");
     vw_gaussians_free(&g);
     tm_catalog_free(&c);
 }

@@ -81,9 +81,11 @@ static void test_run_report_from_a_run_folder(void) {
     write_text(run, "config.json", "{\"data\": \"scene\", \"options\": {\"iterations\": 30, \"seed\": 1}}");
     write_text(run, "metrics.csv",
                "step,seconds,loss,l1,psnr,veggie_loss,gaussians,count_apple,count_carrot\n"
-               "10,1.0,0.30,0.20,14.0,0.5,100,40,60\n20,2.0,0.20,0.12,18.0,0.3,120,60,60\n30,3.0,0.10,0.05,22.0,0.2,130,70,60\n");
-    write_text(run, "eval.json", "{\"mean_psnr\": 21.5, \"mean_ssim\": 0.81, \"views\": [{\"name\": \"r_0\", "
-                                 "\"psnr\": 21.5, \"ssim\": 0.81}]}");
+               "10,1.0,0.30,0.20,14.0,0.5,100,40,60\n20,2.0,0.20,0.12,18.0,0.3,120,60,60\n30,3.0,0.10,0.05,22.0,0.2,"
+               "130,70,60\n");
+    write_text(run, "eval.json",
+               "{\"mean_psnr\": 21.5, \"mean_ssim\": 0.81, \"views\": [{\"name\": \"r_0\", "
+               "\"psnr\": 21.5, \"ssim\": 0.81}]}");
     vw_error err;
     VW_REQUIRE_OK(vw_run_timing_add(run, "train", 3.0, &err), &err);
     VW_REQUIRE_OK(vw_run_timing_add(run, "train", 4.5, &err), &err); /* replaces */
@@ -104,23 +106,25 @@ static void test_run_report_from_a_run_folder(void) {
     VW_REQUIRE_OK(vw_splat_write(ply, &sp, &err), &err);
     vw_gaussians_free(&sp.g);
     VW_REQUIRE_OK(vw_run_report_write(run, &err), &err);
-    const char *figs[] = {"figures/loss.png", "figures/psnr.png", "figures/counts.png", "figures/d_hist.png",
-                          "report.html", "timings.json"};
+    const char *figs[] = {"figures/loss.png",   "figures/psnr.png", "figures/counts.png",
+                          "figures/d_hist.png", "report.html",      "timings.json"};
     for (int i = 0; i < 6; i++) {
         char p[4200];
         vw_path_join(p, sizeof p, run, figs[i]);
-        if (!vw_path_is_file(p)) vw_test_fail(__FILE__, __LINE__, "missing %s", p);
-        else vw_test_passed_checks++;
+        if (!vw_path_is_file(p))
+            vw_test_fail(__FILE__, __LINE__, "missing %s", p);
+        else
+            vw_test_passed_checks++;
     }
     char html_path[4200];
     vw_path_join(html_path, sizeof html_path, run, "report.html");
     char *html = read_back(html_path);
     VW_REQUIRE(html);
-    VW_CHECK(strstr(html, "21.50 dB") != NULL);             /* the evaluation table */
-    VW_CHECK(strstr(html, "<td>4.5</td>") != NULL);         /* the timing was replaced */
-    VW_CHECK(strstr(html, "<td>iterations</td>") != NULL);  /* the options */
+    VW_CHECK(strstr(html, "21.50 dB") != NULL);            /* the evaluation table */
+    VW_CHECK(strstr(html, "<td>4.5</td>") != NULL);        /* the timing was replaced */
+    VW_CHECK(strstr(html, "<td>iterations</td>") != NULL); /* the options */
     VW_CHECK(strstr(html, "50 Gaussians with a vegetable") != NULL);
-    VW_CHECK(strstr(html, "No turntable yet") != NULL);     /* missing pieces are noted */
+    VW_CHECK(strstr(html, "No turntable yet") != NULL); /* missing pieces are noted */
     free(html);
     VW_CHECK_FAILS(vw_run_report_write("tmp/no/such/run", &err), &err, VW_ERR_IO, "not a run folder");
 }

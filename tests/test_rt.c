@@ -1,8 +1,8 @@
 /* test_rt.c: the instance tracer (render/rt.h) against brute force: every ray against every
  * triangle of every instance, in the instance's frame. The tracer culls with bounding ellipsoids
  * (tight world boxes, a ray-ellipsoid test before a prototype is traced); a cull that cut a true
- * hit would show here as a miss or a farther hit; packets must give what single rays give. Meshes: a box (corners far outside its box's
- * inscribed ellipsoid), an icosphere, and a flat off-centre quad (a zero-thickness axis). */
+ * hit would show here as a miss or a farther hit; packets must give what single rays give. Meshes: a box (corners far
+ * outside its box's inscribed ellipsoid), an icosphere, and a flat off-centre quad (a zero-thickness axis). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,14 +16,19 @@
 #define N_INST 200
 #define N_RAYS 4000
 
-static unsigned lcg(unsigned *s) { return *s = *s * 1664525u + 1013904223u; }
-static float u01(unsigned *s) { return (lcg(s) >> 8) / 16777216.0f; }
+static unsigned lcg(unsigned *s) {
+    return *s = *s * 1664525u + 1013904223u;
+}
+static float u01(unsigned *s) {
+    return (lcg(s) >> 8) / 16777216.0f;
+}
 
 static int quad_mesh(vw_mesh *m) {
     if (tm_mesh_alloc(m, 4, 2)) return -1;
     static const float p[4][3] = {{0.2f, -0.3f, 0}, {1.4f, -0.3f, 0}, {1.4f, 0.5f, 0}, {0.2f, 0.5f, 0}};
     memcpy(m->positions, p, sizeof p);
-    for (int v = 0; v < 4; v++) m->normals[3 * v + 2] = 1;
+    for (int v = 0; v < 4; v++)
+        m->normals[3 * v + 2] = 1;
     static const uint32_t t[6] = {0, 1, 2, 0, 2, 3};
     memcpy(m->indices, t, sizeof t);
     return 0;
@@ -36,14 +41,16 @@ static int make_catalog(vw_catalog *c) {
     if (tm_box(&c->items[0].mesh, 2.0f, 1.0f, 0.5f) || tm_icosphere(&c->items[1].mesh, 2, 200, 100, 50) ||
         quad_mesh(&c->items[2].mesh))
         return -1;
-    for (int i = 0; i < 3; i++) tm_fill_extents(&c->items[i]);
+    for (int i = 0; i < 3; i++)
+        tm_fill_extents(&c->items[i]);
     return 0;
 }
 
 /* Moller-Trumbore, double precision, both sides. */
 static int tri_hit(double *t, const double o[3], const double d[3], const float *a, const float *b, const float *c) {
     double e1[3], e2[3], p[3], s[3], q[3];
-    for (int k = 0; k < 3; k++) e1[k] = b[k] - a[k], e2[k] = c[k] - a[k], s[k] = o[k] - a[k];
+    for (int k = 0; k < 3; k++)
+        e1[k] = b[k] - a[k], e2[k] = c[k] - a[k], s[k] = o[k] - a[k];
     p[0] = d[1] * e2[2] - d[2] * e2[1], p[1] = d[2] * e2[0] - d[0] * e2[2], p[2] = d[0] * e2[1] - d[1] * e2[0];
     double det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
     if (fabs(det) < 1e-18) return 0;
@@ -92,12 +99,12 @@ static void test_against_brute_force(void) {
         vw_instance *in = &inst[i];
         memset(in, 0, sizeof *in);
         float q[4] = {u01(&s) - 0.5f, u01(&s) - 0.5f, u01(&s) - 0.5f, u01(&s) - 0.5f}, sig[3];
-        for (int a = 0; a < 3; a++) in->pos[a] = u01(&s) - 0.5f, sig[a] = 0.02f + 0.05f * u01(&s);
+        for (int a = 0; a < 3; a++)
+            in->pos[a] = u01(&s) - 0.5f, sig[a] = 0.02f + 0.05f * u01(&s);
         in->veggie = i % 3;
         /* The flat quad is placed as if it were 0.8 thick (a zero extent has no scale to fit). */
         const float quad_ext[3] = {1.2f, 0.8f, 0.8f}, *ext = in->veggie == 2 ? quad_ext : c.items[in->veggie].extents;
-        vw_instance_place(in->rot, in->scale, NULL, q, sig, ext, i % 6, 1.5f,
-                          i % 2 ? VW_SCALE_AXIS : VW_SCALE_UNIFORM);
+        vw_instance_place(in->rot, in->scale, NULL, q, sig, ext, i % 6, 1.5f, i % 2 ? VW_SCALE_AXIS : VW_SCALE_UNIFORM);
     }
     vw_world w;
     memset(&w, 0, sizeof w);
@@ -113,18 +120,22 @@ static void test_against_brute_force(void) {
     for (int k = 0; k < N_RAYS; k++) {
         float org[3], dir[3], target[3];
         /* Half from outside (cameras), half from inside the cloud (shadow and AO rays). */
-        for (int a = 0; a < 3; a++) target[a] = 1.2f * (u01(&s) - 0.5f);
+        for (int a = 0; a < 3; a++)
+            target[a] = 1.2f * (u01(&s) - 0.5f);
         if (k % 2) {
-            for (int a = 0; a < 3; a++) org[a] = 1.2f * (u01(&s) - 0.5f);
+            for (int a = 0; a < 3; a++)
+                org[a] = 1.2f * (u01(&s) - 0.5f);
         } else {
             float z = 2 * u01(&s) - 1, ph = 6.2831853f * u01(&s), r = sqrtf(1 - z * z);
             org[0] = 3 * r * cosf(ph), org[1] = 3 * r * sinf(ph), org[2] = 3 * z;
         }
         float n = 0;
-        for (int a = 0; a < 3; a++) dir[a] = target[a] - org[a], n += dir[a] * dir[a];
+        for (int a = 0; a < 3; a++)
+            dir[a] = target[a] - org[a], n += dir[a] * dir[a];
         n = sqrtf(n);
         if (!(n > 1e-3f)) continue;
-        for (int a = 0; a < 3; a++) dir[a] /= n;
+        for (int a = 0; a < 3; a++)
+            dir[a] /= n;
         int ib;
         double tb = brute(&ib, &w, org, dir, 1e-4, INFINITY);
         vw_rt_hit h;
@@ -156,8 +167,10 @@ static void test_against_brute_force(void) {
         org[0] = 3 * rr * cosf(ph), org[1] = 3 * rr * sinf(ph), org[2] = 3 * z;
         for (int i = 0; i < n_rays; i++) {
             float len = 0;
-            for (int a = 0; a < 3; a++) dirs[i][a] = 0.8f * (u01(&s) - 0.5f) - org[a], len += dirs[i][a] * dirs[i][a];
-            for (int a = 0; a < 3; a++) dirs[i][a] /= sqrtf(len);
+            for (int a = 0; a < 3; a++)
+                dirs[i][a] = 0.8f * (u01(&s) - 0.5f) - org[a], len += dirs[i][a] * dirs[i][a];
+            for (int a = 0; a < 3; a++)
+                dirs[i][a] /= sqrtf(len);
         }
         vw_rt_hit ph_hits[VW_RT_PACKET];
         vw_rt_intersect_n(rt, ph_hits, n_rays, org, (const float(*)[3])dirs, 1e-4f, INFINITY);

@@ -36,8 +36,8 @@ static void expect_fail(const char *text, vw_status code, const char *needle, in
 #define EXPECT_FAIL(text, code, needle) expect_fail(text, code, needle, __LINE__)
 
 static void test_truncated_json(void) {
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"transform_ma", VW_ERR_FORMAT,
-                "ends early (truncated?)");
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"transform_ma",
+                VW_ERR_FORMAT, "ends early (truncated?)");
     EXPECT_FAIL("{\"frames\": [", VW_ERR_FORMAT, "line 1");
     EXPECT_FAIL("", VW_ERR_FORMAT, "is empty");
 }
@@ -52,12 +52,15 @@ static void test_garbled_json(void) {
 static void test_nan_and_inf(void) {
     EXPECT_FAIL("{\"fl_x\": NaN, \"frames\": []}", VW_ERR_VALUE, "non-finite number 'NaN' at line 1, column 10");
     EXPECT_FAIL("{\"fl_x\": -Infinity, \"frames\": []}", VW_ERR_VALUE, "non-finite number '-Infinity'");
-    EXPECT_FAIL("{\"fl_x\": 1e999, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
-                VW_ERR_VALUE, "transforms.json: \"fl_x\" is not finite");
+    EXPECT_FAIL(
+        "{\"fl_x\": 1e999, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT
+        "}]}",
+        VW_ERR_VALUE, "transforms.json: \"fl_x\" is not finite");
     EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": "
                 "[[1,0,0,0],[0,1,-1e400,0],[0,0,1,0],[0,0,0,1]]}]}",
                 VW_ERR_VALUE, "frame 0 (a.png): \"transform_matrix\"[1][2] is not finite");
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"cx\": 1e309, \"transform_matrix\": " IDENT "}]}",
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"cx\": 1e309, "
+                "\"transform_matrix\": " IDENT "}]}",
                 VW_ERR_VALUE, "frame 0 (a.png): \"cx\" is not finite");
 }
 
@@ -88,23 +91,32 @@ static void test_matrix_shape(void) {
 static void test_wrong_types(void) {
     EXPECT_FAIL("{\"fl_x\": \"abc\", \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
                 VW_ERR_FORMAT, "transforms.json: \"fl_x\" is a string, expected a number");
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": 5, \"transform_matrix\": " IDENT "}]}",
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": 5, \"transform_matrix\": " IDENT
+                "}]}",
                 VW_ERR_FORMAT, "frame 0: \"file_path\" is a number, expected a string");
     EXPECT_FAIL("{\"fl_x\": 10, \"frames\": {\"a\": 1}}", VW_ERR_FORMAT, "\"frames\" is an object, expected an array");
     EXPECT_FAIL("{\"fl_x\": 10, \"frames\": [17]}", VW_ERR_FORMAT, "frame 0: is a number, expected an object");
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"k2\": [1], \"transform_matrix\": " IDENT "}]}",
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"k2\": [1], "
+                "\"transform_matrix\": " IDENT "}]}",
                 VW_ERR_FORMAT, "frame 0 (a.png): \"k2\" is an array, expected a number");
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"mask_path\": true, \"transform_matrix\": " IDENT "}]}",
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"mask_path\": true, "
+                "\"transform_matrix\": " IDENT "}]}",
                 VW_ERR_FORMAT, "frame 0: \"mask_path\" is a boolean, expected a string");
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16.5, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
-                VW_ERR_VALUE, "image size w=16.5 h=12");
-    EXPECT_FAIL("{\"fl_x\": -10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
-                VW_ERR_VALUE, "focal length -10");
+    EXPECT_FAIL(
+        "{\"fl_x\": 10, \"w\": 16.5, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT
+        "}]}",
+        VW_ERR_VALUE, "image size w=16.5 h=12");
+    EXPECT_FAIL(
+        "{\"fl_x\": -10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT
+        "}]}",
+        VW_ERR_VALUE, "focal length -10");
     EXPECT_FAIL("{\"camera_angle_x\": 4, \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
                 VW_ERR_VALUE, "\"camera_angle_x\" is 4, expected (0, pi)");
-    EXPECT_FAIL("{\"fl_x\": 10, \"train_filenames\": \"a.png\", \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
+    EXPECT_FAIL("{\"fl_x\": 10, \"train_filenames\": \"a.png\", \"frames\": [{\"file_path\": \"a.png\", "
+                "\"transform_matrix\": " IDENT "}]}",
                 VW_ERR_FORMAT, "\"train_filenames\" is a string, expected an array of file names");
-    EXPECT_FAIL("{\"camera_model\": 3, \"frames\": []}", VW_ERR_FORMAT, "\"camera_model\" is a number, expected a string");
+    EXPECT_FAIL("{\"camera_model\": 3, \"frames\": []}", VW_ERR_FORMAT,
+                "\"camera_model\" is a number, expected a string");
 }
 
 static void test_missing_keys(void) {
@@ -119,15 +131,18 @@ static void test_missing_keys(void) {
 
 static void test_zero_frames(void) {
     EXPECT_FAIL("{\"fl_x\": 10, \"frames\": []}", VW_ERR_VALUE, "\"frames\" is empty: no views");
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"x.png\", \"transform_matrix\": " IDENT
-                "}, {\"file_path\": \"y\", \"transform_matrix\": " IDENT "}]}",
-                VW_ERR_IO, "none of the 2 listed images exists (first:");
+    EXPECT_FAIL(
+        "{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"x.png\", \"transform_matrix\": " IDENT
+        "}, {\"file_path\": \"y\", \"transform_matrix\": " IDENT "}]}",
+        VW_ERR_IO, "none of the 2 listed images exists (first:");
 }
 
 static void test_unsupported_lens(void) {
-    EXPECT_FAIL("{\"camera_model\": \"OPENCV_FISHEYE\", \"fl_x\": 10, \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
+    EXPECT_FAIL("{\"camera_model\": \"OPENCV_FISHEYE\", \"fl_x\": 10, \"frames\": [{\"file_path\": \"a.png\", "
+                "\"transform_matrix\": " IDENT "}]}",
                 VW_ERR_UNSUPPORTED, "camera_model \"OPENCV_FISHEYE\" is not supported");
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"k4\": 0.1, \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"k4\": 0.1, \"frames\": [{\"file_path\": \"a.png\", "
+                "\"transform_matrix\": " IDENT "}]}",
                 VW_ERR_UNSUPPORTED, "\"k4\" is 0.1");
 }
 
@@ -136,18 +151,27 @@ static void test_directories_and_missing_files(void) {
     vw_error err;
     vw_path_join(p, sizeof p, g_dir, "adir");
     VW_REQUIRE_OK(vw_mkdir_p(p, &err), &err);
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"adir\", \"transform_matrix\": " IDENT "}]}",
-                VW_ERR_IO, "frame 0 (adir): ");
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"mask_path\": \"adir\", \"transform_matrix\": " IDENT "}]}",
+    EXPECT_FAIL(
+        "{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"adir\", \"transform_matrix\": " IDENT
+        "}]}",
+        VW_ERR_IO, "frame 0 (adir): ");
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"mask_path\": \"adir\", "
+                "\"transform_matrix\": " IDENT "}]}",
                 VW_ERR_IO, "mask ");
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"mask_path\": \"m/none.png\", \"transform_matrix\": " IDENT "}]}",
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"a.png\", \"mask_path\": "
+                "\"m/none.png\", \"transform_matrix\": " IDENT "}]}",
                 VW_ERR_IO, "mask_path m/none.png: no such file");
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"ply_file_path\": \"pc.ply\", \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"ply_file_path\": \"pc.ply\", \"frames\": [{\"file_path\": "
+                "\"a.png\", \"transform_matrix\": " IDENT "}]}",
                 VW_ERR_IO, "ply_file_path pc.ply: no such file");
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"ply_file_path\": \"adir\", \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"ply_file_path\": \"adir\", \"frames\": [{\"file_path\": "
+                "\"a.png\", \"transform_matrix\": " IDENT "}]}",
                 VW_ERR_IO, "ply_file_path adir is a directory");
-    fx_write_text(g_dir, "bad.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n");
-    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"ply_file_path\": \"bad.ply\", \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT "}]}",
+    fx_write_text(g_dir, "bad.ply",
+                  "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float "
+                  "z\nend_header\n1 2 3\n");
+    EXPECT_FAIL("{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"ply_file_path\": \"bad.ply\", \"frames\": [{\"file_path\": "
+                "\"a.png\", \"transform_matrix\": " IDENT "}]}",
                 VW_ERR_FORMAT, "bad.ply");
     /* transforms.json itself a folder */
     const char *d2 = vw_test_tmpdir("test_scene_bad_input_dir");
@@ -164,7 +188,8 @@ static void test_directories_and_missing_files(void) {
     VW_CHECK_FAILS(vw_scene_load(&sc, p, NULL, &err), &err, VW_ERR_IO, "nothing.json: no such file");
     /* an image whose header cannot be read, when the size must come from it */
     fx_write_text(g_dir, "bad.png", "not a png");
-    EXPECT_FAIL("{\"camera_angle_x\": 0.5, \"frames\": [{\"file_path\": \"bad.png\", \"transform_matrix\": " IDENT "}]}",
+    EXPECT_FAIL("{\"camera_angle_x\": 0.5, \"frames\": [{\"file_path\": \"bad.png\", \"transform_matrix\": " IDENT
+                "}]}",
                 VW_ERR_FORMAT, "frame 0 (bad.png): ");
 }
 
@@ -185,15 +210,17 @@ static void test_unreadable_file(void) {
     chmod(p, 0);
     vw_scene sc;
     vw_error err;
-    VW_CHECK_FAILS(vw_scene_load(&sc, g_dir, NULL, &err), &err, VW_ERR_IO, "transforms.json: cannot open: Permission denied");
+    VW_CHECK_FAILS(vw_scene_load(&sc, g_dir, NULL, &err), &err, VW_ERR_IO,
+                   "transforms.json: cannot open: Permission denied");
     chmod(p, 0644);
 }
 
 /* The camera says 32x24, the photo is 16x12: loading the images names the image and both sizes. */
 static void test_image_size_differs_from_camera(void) {
-    fx_write_text(g_dir, "transforms.json",
-                  "{\"fl_x\": 10, \"w\": 32, \"h\": 24, \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT
-                  "}, {\"file_path\": \"b\", \"w\": 16, \"h\": 12, \"transform_matrix\": " IDENT "}]}");
+    fx_write_text(
+        g_dir, "transforms.json",
+        "{\"fl_x\": 10, \"w\": 32, \"h\": 24, \"frames\": [{\"file_path\": \"a.png\", \"transform_matrix\": " IDENT
+        "}, {\"file_path\": \"b\", \"w\": 16, \"h\": 12, \"transform_matrix\": " IDENT "}]}");
     vw_scene sc;
     vw_error err;
     VW_REQUIRE_OK(vw_scene_load(&sc, g_dir, NULL, &err), &err);

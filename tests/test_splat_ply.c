@@ -25,10 +25,14 @@ static uint32_t next_u32(void) {
 }
 static float any_float(void) {
     switch (next_u32() % 8) {
-    case 0: return -0.0f;
-    case 1: return 1e-42f; /* subnormal */
-    case 2: return 3.0e38f;
-    default: return ((float)next_u32() / 4294967296.0f - 0.5f) * 20.0f;
+    case 0:
+        return -0.0f;
+    case 1:
+        return 1e-42f; /* subnormal */
+    case 2:
+        return 3.0e38f;
+    default:
+        return ((float)next_u32() / 4294967296.0f - 0.5f) * 20.0f;
     }
 }
 
@@ -53,8 +57,10 @@ static void make_splat(vw_splat *s, int n, int degree, int n_extra, int veggie) 
     if (n_extra) {
         s->extra_names = calloc((size_t)n_extra, sizeof *s->extra_names);
         s->extra = calloc((size_t)(n ? n : 1) * (size_t)n_extra, sizeof *s->extra);
-        for (int j = 0; j < n_extra; j++) snprintf(s->extra_names[j], VW_PLY_NAME_MAX, "extra_%c", 'a' + j);
-        for (int i = 0; i < n * n_extra; i++) s->extra[i] = any_float();
+        for (int j = 0; j < n_extra; j++)
+            snprintf(s->extra_names[j], VW_PLY_NAME_MAX, "extra_%c", 'a' + j);
+        for (int i = 0; i < n * n_extra; i++)
+            s->extra[i] = any_float();
     }
     if (veggie) {
         s->veggie = calloc((size_t)(n ? n : 1), sizeof *s->veggie);
@@ -73,11 +79,14 @@ static void check_same_splat(const vw_splat *a, const vw_splat *b) {
     size_t n = (size_t)a->g.n;
     for (int k = 0; k < VW_G_COUNT; k++) {
         int same = memcmp(a->g.group[k], b->g.group[k], n * (size_t)vw_group_width[k] * sizeof(float)) == 0;
-        if (!same) vw_test_fail(__FILE__, __LINE__, "group %s differs", vw_group_name[k]);
-        else vw_test_passed_checks++;
+        if (!same)
+            vw_test_fail(__FILE__, __LINE__, "group %s differs", vw_group_name[k]);
+        else
+            vw_test_passed_checks++;
     }
     VW_REQUIRE(a->n_extra == b->n_extra);
-    for (int j = 0; j < a->n_extra; j++) VW_CHECK_STR(a->extra_names[j], b->extra_names[j]);
+    for (int j = 0; j < a->n_extra; j++)
+        VW_CHECK_STR(a->extra_names[j], b->extra_names[j]);
     if (a->n_extra) VW_CHECK(memcmp(a->extra, b->extra, n * (size_t)a->n_extra * sizeof(float)) == 0);
     VW_CHECK(!a->veggie == !b->veggie);
     VW_CHECK(!a->veggie_perm == !b->veggie_perm);
@@ -162,8 +171,10 @@ static int type_size(const char *t) {
 
 static void put_value(FILE *fp, const char *type, double v, int format /* 0 ascii, 1 LE, 2 BE */) {
     if (format == 0) {
-        if (!strcmp(type, "float") || !strcmp(type, "float32")) fprintf(fp, "%.9g ", v);
-        else fprintf(fp, "%.17g ", v);
+        if (!strcmp(type, "float") || !strcmp(type, "float32"))
+            fprintf(fp, "%.9g ", v);
+        else
+            fprintf(fp, "%.17g ", v);
         return;
     }
     uint8_t b[8];
@@ -195,7 +206,8 @@ static void write_generic(const char *path, int format, const t_prop *props, int
     fprintf(fp, "ply\r\nformat %s 1.0\r\ncomment made by test_splat_ply\r\nobj_info nothing\n", format_names[format]);
     if (with_others) fprintf(fp, "element camera 2\nproperty float view_px\nproperty uchar kind\n");
     fprintf(fp, "element vertex %d\n", n);
-    for (int k = 0; k < n_props; k++) fprintf(fp, "property %s %s\n", props[k].type, props[k].name);
+    for (int k = 0; k < n_props; k++)
+        fprintf(fp, "property %s %s\n", props[k].type, props[k].name);
     if (with_others) fprintf(fp, "element face 3\nproperty list uchar int vertex_indices\n");
     fprintf(fp, "end_header\n");
     if (with_others)
@@ -205,13 +217,15 @@ static void write_generic(const char *path, int format, const t_prop *props, int
             if (!format) fprintf(fp, "\n");
         }
     for (int i = 0; i < n; i++) {
-        for (int k = 0; k < n_props; k++) put_value(fp, props[k].type, values[(size_t)i * n_props + k], format);
+        for (int k = 0; k < n_props; k++)
+            put_value(fp, props[k].type, values[(size_t)i * n_props + k], format);
         if (!format) fprintf(fp, "\n");
     }
     if (with_others)
         for (int f = 0; f < 3; f++) {
             put_value(fp, "uchar", f + 1, format);
-            for (int j = 0; j <= f; j++) put_value(fp, "int", j, format);
+            for (int j = 0; j <= f; j++)
+                put_value(fp, "int", j, format);
             if (!format) fprintf(fp, "\n");
         }
     fclose(fp);
@@ -232,21 +246,25 @@ static int splat_table(t_prop *props, double *values, const vw_splat *s) {
         props[n] = (t_prop){names[n], "float"};
         n++;
     }
-    static const t_prop rest[] = {{"opacity", "float"}, {"nx", "float"},     {"x", "double"},   {"y", "float"},
-                                  {"z", "float64"},     {"scale_2", "float"}, {"scale_0", "float"}, {"scale_1", "float"},
-                                  {"f_dc_1", "float"},  {"f_dc_0", "float"},  {"f_dc_2", "float"}, {"veggie", "short"},
-                                  {"veggie_perm", "uchar"}, {"label", "int"}};
-    for (size_t k = 0; k < sizeof rest / sizeof rest[0]; k++) props[n++] = rest[k];
+    static const t_prop rest[] = {
+        {"opacity", "float"}, {"nx", "float"},      {"x", "double"},          {"y", "float"},      {"z", "float64"},
+        {"scale_2", "float"}, {"scale_0", "float"}, {"scale_1", "float"},     {"f_dc_1", "float"}, {"f_dc_0", "float"},
+        {"f_dc_2", "float"},  {"veggie", "short"},  {"veggie_perm", "uchar"}, {"label", "int"}};
+    for (size_t k = 0; k < sizeof rest / sizeof rest[0]; k++)
+        props[n++] = rest[k];
     const vw_gaussians *g = &s->g;
     for (int i = 0; i < g->n; i++) {
         double *v = values + (size_t)i * n;
         const float *q = vw_quats(g) + 4 * i, *r = vw_sh_rest(g) + 45 * i;
         int m = 0;
-        for (int k = 0; k < 4; k++) v[m++] = q[3 - k];
-        for (int j = 3 * K - 1; j >= 0; j--) v[m++] = r[3 * (j % K) + j / K];
+        for (int k = 0; k < 4; k++)
+            v[m++] = q[3 - k];
+        for (int j = 3 * K - 1; j >= 0; j--)
+            v[m++] = r[3 * (j % K) + j / K];
         v[m++] = vw_opacity(g)[i];
         v[m++] = 0.25;
-        for (int k = 0; k < 3; k++) v[m++] = vw_means(g)[3 * i + k];
+        for (int k = 0; k < 3; k++)
+            v[m++] = vw_means(g)[3 * i + k];
         v[m++] = vw_log_scales(g)[3 * i + 2];
         v[m++] = vw_log_scales(g)[3 * i + 0];
         v[m++] = vw_log_scales(g)[3 * i + 1];
@@ -282,7 +300,8 @@ static void test_ascii_and_big_endian(void) {
                 s.extra_names = calloc(1, sizeof *s.extra_names);
                 strcpy(s.extra_names[0], "label");
                 s.extra = calloc((size_t)n, sizeof(float));
-                for (int i = 0; i < n; i++) s.extra[i] = (float)(i * 1000 - 7);
+                for (int i = 0; i < n; i++)
+                    s.extra[i] = (float)(i * 1000 - 7);
                 check_same_splat(&s, &r);
                 vw_splat_free(&r);
                 vw_splat_free(&s);
@@ -326,7 +345,7 @@ static void expect_splat_fails(const char *path, vw_status code, const char *nee
 }
 
 #define HEAD_MIN                                                                                                       \
-    "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nproperty float f_dc_0\nproperty float "  \
+    "element vertex 1\nproperty float x\nproperty float y\nproperty float z\nproperty float f_dc_0\nproperty float "   \
     "f_dc_1\nproperty float f_dc_2\nproperty float opacity\nproperty float scale_0\nproperty float scale_1\nproperty " \
     "float scale_2\nproperty float rot_0\nproperty float rot_1\nproperty float rot_2\nproperty float rot_3\n"
 #define ASCII_MIN "ply\nformat ascii 1.0\n" HEAD_MIN
@@ -343,27 +362,40 @@ static void test_bad_headers(void) {
         {"", VW_ERR_FORMAT, "empty file"},
         {"\x89PNG\r\n\x1a\n garbage", VW_ERR_FORMAT, "not a PLY file"},
         {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n", VW_ERR_FORMAT, "no end_header"},
-        {"ply\nformat binary_middle_endian 1.0\nend_header\n", VW_ERR_UNSUPPORTED, "unknown format 'binary_middle_endian'"},
+        {"ply\nformat binary_middle_endian 1.0\nend_header\n", VW_ERR_UNSUPPORTED,
+         "unknown format 'binary_middle_endian'"},
         {"ply\nformat ascii 2.0\nend_header\n", VW_ERR_UNSUPPORTED, "unknown PLY version '2.0'"},
-        {"ply\nelement vertex 1\nformat ascii 1.0\nend_header\n", VW_ERR_FORMAT, "header line 2: expected the format line first"},
-        {"ply\nformat ascii 1.0\nelement vertex many\nend_header\n", VW_ERR_FORMAT, "header line 3: element count is not a number"},
-        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty half x\nend_header\n", VW_ERR_FORMAT, "unknown property type 'half'"},
-        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float x\nend_header\n", VW_ERR_FORMAT, "duplicate property 'x'"},
-        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty list float int x\nend_header\n", VW_ERR_FORMAT, "integer type"},
+        {"ply\nelement vertex 1\nformat ascii 1.0\nend_header\n", VW_ERR_FORMAT,
+         "header line 2: expected the format line first"},
+        {"ply\nformat ascii 1.0\nelement vertex many\nend_header\n", VW_ERR_FORMAT,
+         "header line 3: element count is not a number"},
+        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty half x\nend_header\n", VW_ERR_FORMAT,
+         "unknown property type 'half'"},
+        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float x\nend_header\n", VW_ERR_FORMAT,
+         "duplicate property 'x'"},
+        {"ply\nformat ascii 1.0\nelement vertex 1\nproperty list float int x\nend_header\n", VW_ERR_FORMAT,
+         "integer type"},
         {"ply\nformat ascii 1.0\nfrobnicate\nend_header\n", VW_ERR_FORMAT, "unknown keyword 'frobnicate'"},
         {"ply\nformat ascii 1.0\nproperty float x\nend_header\n", VW_ERR_FORMAT, "property before any element"},
         {"ply\nformat ascii 1.0\nelement face 0\nend_header\n", VW_ERR_FORMAT, "no 'vertex' element"},
-        {"ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nend_header\n", VW_ERR_FORMAT, "no vertex property 'y'"},
+        {"ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nend_header\n", VW_ERR_FORMAT,
+         "no vertex property 'y'"},
         {ASCII_MIN "property float f_rest_0\nend_header\n0 0 0 0 0 0 0 0 0 0 1 0 0 0 0\n", VW_ERR_FORMAT,
          "1 f_rest_* properties; expected 0, 9, 24 or 45"},
-        {ASCII_MIN "property float f_rest_x\nend_header\n0 0 0 0 0 0 0 0 0 0 1 0 0 0 0\n", VW_ERR_FORMAT, "malformed SH property name 'f_rest_x'"},
-        {ASCII_MIN "property list uchar float nx\nend_header\n0 0 0 0 0 0 0 0 0 0 1 0 0 0 0\n", VW_ERR_UNSUPPORTED, "vertex property 'nx' is a list"},
-        {ASCII_MIN "end_header\n0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5 1.0 0.5 0.5\n", VW_ERR_FORMAT, "file ends in vertex 0 of 1 (property 'rot_3')"},
+        {ASCII_MIN "property float f_rest_x\nend_header\n0 0 0 0 0 0 0 0 0 0 1 0 0 0 0\n", VW_ERR_FORMAT,
+         "malformed SH property name 'f_rest_x'"},
+        {ASCII_MIN "property list uchar float nx\nend_header\n0 0 0 0 0 0 0 0 0 0 1 0 0 0 0\n", VW_ERR_UNSUPPORTED,
+         "vertex property 'nx' is a list"},
+        {ASCII_MIN "end_header\n0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5 1.0 0.5 0.5\n", VW_ERR_FORMAT,
+         "file ends in vertex 0 of 1 (property 'rot_3')"},
         {ASCII_MIN "end_header\n0 0 0 0 0 0 0 0 0 0 1 0 0 0 7\n", VW_ERR_FORMAT, "counts do not add up"},
-        {ASCII_MIN "end_header\n0 0 0 0 0 0 abc 0 0 0 1 0 0 0\n", VW_ERR_FORMAT, "vertex 0: property 'opacity': 'abc' is not a number"},
+        {ASCII_MIN "end_header\n0 0 0 0 0 0 abc 0 0 0 1 0 0 0\n", VW_ERR_FORMAT,
+         "vertex 0: property 'opacity': 'abc' is not a number"},
         {ASCII_MIN "end_header\n0 0 0 0 0 0 nan 0 0 0 1 0 0 0\n", VW_ERR_VALUE, "vertex 0: property 'opacity' is NaN"},
-        {ASCII_MIN "end_header\n0 0 0 0 0 0 0 0 -inf 0 1 0 0 0\n", VW_ERR_VALUE, "vertex 0: property 'scale_1' is infinite"},
-        {ASCII_MIN "end_header\n0 0 1e39 0 0 0 0 0 0 0 1 0 0 0\n", VW_ERR_VALUE, "property 'z' = 1e+39 is beyond float range"},
+        {ASCII_MIN "end_header\n0 0 0 0 0 0 0 0 -inf 0 1 0 0 0\n", VW_ERR_VALUE,
+         "vertex 0: property 'scale_1' is infinite"},
+        {ASCII_MIN "end_header\n0 0 1e39 0 0 0 0 0 0 0 1 0 0 0\n", VW_ERR_VALUE,
+         "property 'z' = 1e+39 is beyond float range"},
         {ASCII_MIN "property uchar veggie_perm\nend_header\n0 0 0 0 0 0 0 0 0 0 1 0 0 0 7\n", VW_ERR_VALUE,
          "property 'veggie_perm' = 7, expected a whole number in 0..5"},
         {ASCII_MIN "property float veggie\nend_header\n0 0 0 0 0 0 0 0 0 0 1 0 0 0 1.5\n", VW_ERR_VALUE,
@@ -475,7 +507,7 @@ static void test_points(void) {
     vw_error err;
     for (int format = 0; format < 3; format++) {
         /* uchar colours, with a normal and other elements around. */
-        t_prop props[] = {{"nx", "float"}, {"x", "float"}, {"y", "double"}, {"z", "float"},
+        t_prop props[] = {{"nx", "float"},  {"x", "float"},     {"y", "double"},  {"z", "float"},
                           {"red", "uchar"}, {"green", "uchar"}, {"blue", "uint8"}};
         double v[3 * 7] = {0, 1.5, -2, 3, 255, 0, 7, 0, -0.25, 8, 1e3, 1, 2, 3, 0, 0, 0, 0, 9, 9, 9};
         write_generic(path, format, props, 7, v, 3, 1);
@@ -488,14 +520,15 @@ static void test_points(void) {
             }
         vw_points_free(&p);
         /* float colours in [0, 1], clamped outside. */
-        t_prop fprops[] = {{"x", "float"}, {"y", "float"}, {"z", "float"},
+        t_prop fprops[] = {{"x", "float"},   {"y", "float"},     {"z", "float"},
                            {"red", "float"}, {"green", "float"}, {"blue", "double"}};
         double fv[2 * 6] = {1, 2, 3, 0.5, 1.0, 0.0, 4, 5, 6, -0.5, 2.0, 0.2};
         write_generic(path, format, fprops, 6, fv, 2, 0);
         VW_REQUIRE_OK(vw_points_read(&p, path, &err), &err);
         VW_REQUIRE(p.n == 2 && p.rgb);
         static const int expect[6] = {128, 255, 0, 0, 255, 51};
-        for (int k = 0; k < 6; k++) VW_CHECK_INT(p.rgb[k], expect[k]);
+        for (int k = 0; k < 6; k++)
+            VW_CHECK_INT(p.rgb[k], expect[k]);
         vw_points_free(&p);
         /* No colours. */
         write_generic(path, format, fprops, 3, fv, 1, 0);
@@ -514,11 +547,11 @@ static void test_points(void) {
                      "end_header\n1 2 3\n4 inf 6\n");
     VW_CHECK_FAILS(vw_points_read(&p, path, &err), &err, VW_ERR_VALUE, "vertex 1: property 'y' is infinite");
     VW_CHECK(p.xyz == NULL);
-    write_text(path, "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float z\nend_header\n1 2\n3 4\n");
+    write_text(path,
+               "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float z\nend_header\n1 2\n3 4\n");
     VW_CHECK_FAILS(vw_points_read(&p, path, &err), &err, VW_ERR_FORMAT, "no vertex property 'y'");
     VW_CHECK_FAILS(vw_points_read(&p, dir, &err), &err, VW_ERR_IO, "is a directory");
 }
-
 
 /* ---- mutations: random byte changes and cuts never crash (ASan watches) and always either load
  * or fail with a message naming the file ---- */
@@ -551,8 +584,10 @@ static void mutate_and_read(const char *good, const char *bad, int rounds, int p
             st = vw_splat_read(&s, bad, &err);
             if (st == VW_OK) vw_splat_free(&s);
         }
-        if (st == VW_OK) loaded++;
-        else refused++, unnamed += strstr(err.msg, bad) == NULL;
+        if (st == VW_OK)
+            loaded++;
+        else
+            refused++, unnamed += strstr(err.msg, bad) == NULL;
     }
     printf("  %s: %d mutants loaded, %d refused\n", good, loaded, refused);
     VW_CHECK_INT(unnamed, 0);

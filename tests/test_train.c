@@ -26,9 +26,11 @@ static double whole_loss(vw_gaussians *d_g, const vw_gaussians *g, const vw_came
     if (vw_raster_forward(&out, tape, g, cam, &rs, NULL, &err) != VW_OK) return NAN;
     int w = cam->width, h = cam->height;
     double l1 = 0;
-    for (int i = 0; i < w * h * 3; i++) l1 += fabs((double)out.rgb[i] - photo->rgb[i]);
+    for (int i = 0; i < w * h * 3; i++)
+        l1 += fabs((double)out.rgb[i] - photo->rgb[i]);
     l1 /= (double)w * h * 3;
-    double loss = (1 - VW_LOSS_SSIM_LAMBDA) * l1 + VW_LOSS_SSIM_LAMBDA * (1 - vw_ssim_reference(out.rgb, photo->rgb, w, h));
+    double loss =
+        (1 - VW_LOSS_SSIM_LAMBDA) * l1 + VW_LOSS_SSIM_LAMBDA * (1 - vw_ssim_reference(out.rgb, photo->rgb, w, h));
     if (d_g) {
         vw_loss_value lv;
         if (vw_loss_forward(&lv, &lt, out.rgb, photo->rgb, w, h, VW_LOSS_SSIM_LAMBDA, NULL, &err) != VW_OK) return NAN;
@@ -53,11 +55,15 @@ static void test_whole_loss_gradient(void) {
     vw_rng rng;
     vw_rng_seed(&rng, 11, 1);
     for (int i = 0; i < g.n; i++) {
-        for (int a = 0; a < 3; a++) vw_log_scales(&g)[3 * i + a] = logf(SCALE) + 0.3f * vw_rng_normal(&rng);
-        for (int a = 0; a < 4; a++) vw_quats(&g)[4 * i + a] = vw_rng_normal(&rng);
+        for (int a = 0; a < 3; a++)
+            vw_log_scales(&g)[3 * i + a] = logf(SCALE) + 0.3f * vw_rng_normal(&rng);
+        for (int a = 0; a < 4; a++)
+            vw_quats(&g)[4 * i + a] = vw_rng_normal(&rng);
         vw_opacity(&g)[i] = vw_logitf(0.3f + 0.3f * vw_rng_uniform(&rng));
-        for (int a = 0; a < 3; a++) vw_sh_dc(&g)[3 * i + a] = 0.8f * vw_rng_normal(&rng);
-        for (int a = 0; a < 9; a++) vw_sh_rest(&g)[45 * i + a] = 0.2f * vw_rng_normal(&rng);
+        for (int a = 0; a < 3; a++)
+            vw_sh_dc(&g)[3 * i + a] = 0.8f * vw_rng_normal(&rng);
+        for (int a = 0; a < 9; a++)
+            vw_sh_rest(&g)[45 * i + a] = 0.2f * vw_rng_normal(&rng);
     }
     const vw_camera *cam = &f.cams[0];
     double l0 = whole_loss(&d_g, &g, cam, &f.images[1], 1);
@@ -92,15 +98,16 @@ static void test_whole_loss_gradient(void) {
                 if (!ok) {
                     bad++;
                     if (bad <= 10)
-                        printf("  %s[%d][%d]: analytic %.6g, fd %.6g (right %.6g, left %.6g)\n", vw_group_name[k], i, j, an,
-                               fd, fd_r, fd_l);
+                        printf("  %s[%d][%d]: analytic %.6g, fd %.6g (right %.6g, left %.6g)\n", vw_group_name[k], i, j,
+                               an, fd, fd_r, fd_l);
                 }
                 double best = fabs(fd - an) < fabs(fd_r - an) ? fd : fd_r;
                 best = fabs(best - an) < fabs(fd_l - an) ? best : fd_l;
                 double rel = fabs(best - an) / (fmax(fabs(best), fabs(an)) + 1e-6);
                 if (rel > max_rel && fabs(best) > 1e-4) max_rel = rel;
             }
-        printf("  %-10s max relative difference %.2e (best of central/one-sided, |fd| > 1e-4)\n", vw_group_name[k], max_rel);
+        printf("  %-10s max relative difference %.2e (best of central/one-sided, |fd| > 1e-4)\n", vw_group_name[k],
+               max_rel);
     }
     printf("  %d of %d entries outside tolerance, %d held one-sided only\n", bad, checked, one_sided);
     VW_CHECK_INT(bad, 0);
@@ -167,7 +174,8 @@ static void test_resume_is_exact(void) {
     VW_CHECK(same);
     VW_CHECK(a.rng.state == c.rng.state);
     VW_CHECK_INT(a.n_metrics, c.n_metrics);
-    for (int r = 0; r < a.n_metrics && r < c.n_metrics; r++) VW_CHECK(a.metrics[r].loss == c.metrics[r].loss);
+    for (int r = 0; r < a.n_metrics && r < c.n_metrics; r++)
+        VW_CHECK(a.metrics[r].loss == c.metrics[r].loss);
     printf("  %d -> %d Gaussians, last loss %.4f, PSNR %.2f dB\n", init.n, a.params.n, a.last.loss, a.last.psnr);
     vw_trainer_free(&a);
     vw_trainer_free(&c);

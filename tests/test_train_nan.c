@@ -64,7 +64,8 @@ static void test_poisoned_gradient_is_skipped(void) {
     o.densify.stop_step = -1;
     vw_trainer t;
     VW_REQUIRE_OK(vw_trainer_init(&t, &o, &f.data, &init, pool, &err), &err);
-    for (int i = 0; i < 5; i++) VW_REQUIRE_OK(vw_trainer_step(&t, &err), &err);
+    for (int i = 0; i < 5; i++)
+        VW_REQUIRE_OK(vw_trainer_step(&t, &err), &err);
     VW_CHECK(!t.last_skipped);
     snapshot s;
     VW_REQUIRE(take(&s, &t) == 0);
@@ -93,7 +94,8 @@ static void test_infinite_loss_is_skipped(void) {
     VW_REQUIRE(fixture_make(&f, 60, 6, 32, 5) == 0);
     vw_gaussians init;
     VW_REQUIRE(fixture_init(&init, &f, 60, 0.05f, 6) == 0);
-    for (int i = 0; i < f.n_views; i++) f.images[i].rgb[0] = INFINITY; /* a broken photo */
+    for (int i = 0; i < f.n_views; i++)
+        f.images[i].rgb[0] = INFINITY; /* a broken photo */
     vw_pool *pool = vw_pool_new(2);
     vw_error err;
     vw_train_options o = {.iterations = 20, .seed = 2, .checkpoint_every = -1};
@@ -103,7 +105,8 @@ static void test_infinite_loss_is_skipped(void) {
     snapshot s;
     VW_REQUIRE(take(&s, &t) == 0);
     g_warnings = 0;
-    for (int i = 0; i < 4; i++) VW_CHECK_OK(vw_trainer_step(&t, &err), &err);
+    for (int i = 0; i < 4; i++)
+        VW_CHECK_OK(vw_trainer_step(&t, &err), &err);
     VW_CHECK_INT(t.n_skipped, 4);
     VW_CHECK_INT(g_warnings, 4);
     VW_CHECK(unchanged(&s, &t)); /* the model is not poisoned */

@@ -25,9 +25,10 @@ static void test_trains_past_30_db(void) {
     vw_eval_result after;
     VW_REQUIRE_OK(vw_trainer_eval(&after, &t, NULL, &err), &err);
     double secs = vw_time_now() - t0;
-    printf("  held-out PSNR %.2f -> %.2f dB, SSIM %.4f -> %.4f, %d -> %d Gaussians, %d steps in %.1f s (%.2f ms/step)\n",
-           before.mean_psnr, after.mean_psnr, before.mean_ssim, after.mean_ssim, init.n, t.params.n, (int)t.step, secs,
-           t.seconds * 1000 / t.step);
+    printf(
+        "  held-out PSNR %.2f -> %.2f dB, SSIM %.4f -> %.4f, %d -> %d Gaussians, %d steps in %.1f s (%.2f ms/step)\n",
+        before.mean_psnr, after.mean_psnr, before.mean_ssim, after.mean_ssim, init.n, t.params.n, (int)t.step, secs,
+        t.seconds * 1000 / t.step);
     VW_CHECK_INT(after.n, 4);
     VW_CHECK(after.mean_psnr > 30.0f);
     VW_CHECK(secs < 60.0);

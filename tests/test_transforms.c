@@ -37,7 +37,8 @@ static int write_jpg(const char *dir, const char *name, int w, int h) {
     char p[4096];
     vw_path_join(p, sizeof p, dir, name);
     unsigned char *px = malloc((size_t)w * h * 3);
-    for (int i = 0; i < w * h * 3; i++) px[i] = (unsigned char)(i * 31 % 251);
+    for (int i = 0; i < w * h * 3; i++)
+        px[i] = (unsigned char)(i * 31 % 251);
     int ok = stbi_write_jpg(p, w, h, 3, px, 90);
     free(px);
     return ok ? 0 : -1;
@@ -280,7 +281,8 @@ static void test_pose_conversion(void) {
     VW_CHECK_NEAR(c->cy, 5, 0);
     double ctr[3];
     vw_camera_center(ctr, c);
-    for (int i = 0; i < 3; i++) VW_CHECK_NEAR(ctr[i], pos[i], 1e-12);
+    for (int i = 0; i < 3; i++)
+        VW_CHECK_NEAR(ctr[i], pos[i], 1e-12);
     double uv[2];
     double depth = fx_project(uv, c, target);
     double dist = sqrt(2.5 * 2.5 + 2.25 * 2.25 + 1.5 * 1.5);
@@ -294,7 +296,8 @@ static void test_pose_conversion(void) {
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < 3; b++) {
             double dot = 0;
-            for (int k = 0; k < 3; k++) dot += c->R[a * 3 + k] * c->R[b * 3 + k];
+            for (int k = 0; k < 3; k++)
+                dot += c->R[a * 3 + k] * c->R[b * 3 + k];
             VW_CHECK_NEAR(dot, a == b, 1e-12);
         }
     vw_scene_free(&sc);
@@ -311,7 +314,8 @@ static void test_extensions_tried(void) {
     cJSON_AddNumberToObject(root, "camera_angle_x", 0.8);
     cJSON *frames = cJSON_AddArrayToObject(root, "frames");
     const char *names[4] = {"a", "./b", "c", "d"};
-    for (int k = 0; k < 4; k++) cJSON_AddItemToArray(frames, fx_frame(names[k], k));
+    for (int k = 0; k < 4; k++)
+        cJSON_AddItemToArray(frames, fx_frame(names[k], k));
     fx_write_json(dir, "transforms.json", root);
     vw_scene sc;
     vw_error err;
@@ -370,7 +374,8 @@ static void test_extent_and_downscale(void) {
     for (int i = 0; i < 4; i++) {
         vw_camera *c = &views[i].cam;
         c->R[0] = c->R[4] = c->R[8] = 1;
-        for (int k = 0; k < 3; k++) c->t[k] = -centres[i][k];
+        for (int k = 0; k < 3; k++)
+            c->t[k] = -centres[i][k];
         views[i].split = i == 3 ? VW_SPLIT_TEST : VW_SPLIT_TRAIN;
     }
     vw_scene sc;
@@ -425,14 +430,15 @@ static void test_dispatch_colmap(void) {
     fx_write_png(dir, "images/a.png", 16, 12, 3, 0);
     fx_write_png(dir, "images/b.png", 16, 12, 3, 1);
     fx_write_text(dir, "sparse/0/cameras.txt", "# cameras\n1 PINHOLE 16 12 20 21 8 6\n");
-    fx_write_text(dir, "sparse/0/images.txt",
-                  "# images\n1 1 0 0 0 0 0 4 1 a.png\n\n2 1 0 0 0 1 0 4 1 b.png\n\n");
+    fx_write_text(dir, "sparse/0/images.txt", "# images\n1 1 0 0 0 0 0 4 1 a.png\n\n2 1 0 0 0 1 0 4 1 b.png\n\n");
     fx_write_text(dir, "sparse/0/points3D.txt", "# points\n1 0.5 0.25 0 255 0 0 0.1 1 0\n");
     char p[4096];
     const char *paths[3] = {dir, "sparse/0", "sparse/0/cameras.txt"};
     for (int k = 0; k < 3; k++) {
-        if (k) vw_path_join(p, sizeof p, dir, paths[k]);
-        else snprintf(p, sizeof p, "%s", dir);
+        if (k)
+            vw_path_join(p, sizeof p, dir, paths[k]);
+        else
+            snprintf(p, sizeof p, "%s", dir);
         vw_scene sc;
         vw_error err;
         vw_log_set(NULL, NULL);

@@ -20,7 +20,8 @@ static float frand(void) {
 }
 
 static void random_quat(float q[4]) {
-    for (int i = 0; i < 4; i++) q[i] = 2 * frand() - 1;
+    for (int i = 0; i < 4; i++)
+        q[i] = 2 * frand() - 1;
     q[0] += 0.1f;
 }
 
@@ -98,7 +99,8 @@ static int make_gaussians(vw_gaussians *g, int n) {
     if (vw_gaussians_init(g, n, n, &err) != VW_OK) return -1;
     for (int i = 0; i < n; i++) {
         vw_quats(g)[4 * i] = 1;
-        for (int a = 0; a < 3; a++) vw_log_scales(g)[3 * i + a] = logf(0.1f);
+        for (int a = 0; a < 3; a++)
+            vw_log_scales(g)[3 * i + a] = logf(0.1f);
     }
     return 0;
 }
@@ -191,11 +193,14 @@ static void test_select_filters(void) {
     VW_REQUIRE_OK(vw_select(keep, &nk, &st, &g, NULL, NULL, 0, &o, &err), &err);
     VW_CHECK_INT(nk, 7);
     float min_kept = 1e30f;
-    for (int t = 0; t < nk; t++) min_kept = fminf(min_kept, vw_gaussian_importance(&g, keep[t]));
+    for (int t = 0; t < nk; t++)
+        min_kept = fminf(min_kept, vw_gaussian_importance(&g, keep[t]));
     int above = 0;
-    for (int i = 0; i < n; i++) above += vw_gaussian_importance(&g, i) > min_kept;
+    for (int i = 0; i < n; i++)
+        above += vw_gaussian_importance(&g, i) > min_kept;
     VW_CHECK(above <= 6);
-    for (int t = 1; t < nk; t++) VW_CHECK(keep[t] > keep[t - 1]);
+    for (int t = 1; t < nk; t++)
+        VW_CHECK(keep[t] > keep[t - 1]);
     /* Bad options are refused. */
     memset(&o, 0, sizeof o);
     o.has_crop = 1;
@@ -207,15 +212,20 @@ static void test_select_filters(void) {
 
 static void look_at(vw_camera *cam, const double eye[3], const double target[3]) {
     double z[3], n = 0, up[3] = {0, 0, 1}, x[3], y[3];
-    for (int a = 0; a < 3; a++) z[a] = target[a] - eye[a], n += z[a] * z[a];
-    for (int a = 0; a < 3; a++) z[a] /= sqrt(n);
+    for (int a = 0; a < 3; a++)
+        z[a] = target[a] - eye[a], n += z[a] * z[a];
+    for (int a = 0; a < 3; a++)
+        z[a] /= sqrt(n);
     x[0] = z[1] * up[2] - z[2] * up[1], x[1] = z[2] * up[0] - z[0] * up[2], x[2] = z[0] * up[1] - z[1] * up[0];
     n = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-    for (int a = 0; a < 3; a++) x[a] /= n;
+    for (int a = 0; a < 3; a++)
+        x[a] /= n;
     y[0] = z[1] * x[2] - z[2] * x[1], y[1] = z[2] * x[0] - z[0] * x[2], y[2] = z[0] * x[1] - z[1] * x[0];
     memset(cam, 0, sizeof *cam);
-    for (int a = 0; a < 3; a++) cam->R[a] = x[a], cam->R[3 + a] = y[a], cam->R[6 + a] = z[a];
-    for (int r = 0; r < 3; r++) cam->t[r] = -(cam->R[3 * r] * eye[0] + cam->R[3 * r + 1] * eye[1] + cam->R[3 * r + 2] * eye[2]);
+    for (int a = 0; a < 3; a++)
+        cam->R[a] = x[a], cam->R[3 + a] = y[a], cam->R[6 + a] = z[a];
+    for (int r = 0; r < 3; r++)
+        cam->t[r] = -(cam->R[3 * r] * eye[0] + cam->R[3 * r + 1] * eye[1] + cam->R[3 * r + 2] * eye[2]);
     cam->width = cam->height = 64;
     cam->fx = cam->fy = 64;
     cam->cx = cam->cy = 32;
@@ -231,12 +241,14 @@ static void test_isolation(void) {
     for (int i = 0; i < n; i++) {
         float d[3], len;
         do {
-            for (int a = 0; a < 3; a++) d[a] = 2 * frand() - 1;
+            for (int a = 0; a < 3; a++)
+                d[a] = 2 * frand() - 1;
             len = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         } while (len > 1 || len < 1e-3f);
         float r = i < n_sub ? 0.5f * len : i < n_sub + n_float ? 1.5f + 1.5f * frand() : 20.0f;
         if (i >= n_sub) len = len > 0 ? len : 1, r /= len; /* on the shell at r */
-        for (int a = 0; a < 3; a++) vw_means(&g)[3 * i + a] = (float)target[a] + d[a] * r;
+        for (int a = 0; a < 3; a++)
+            vw_means(&g)[3 * i + a] = (float)target[a] + d[a] * r;
     }
     vw_camera cams[12];
     for (int k = 0; k < 12; k++) {
@@ -245,7 +257,8 @@ static void test_isolation(void) {
     }
     float focus[3];
     VW_REQUIRE(vw_cameras_focus(focus, cams, 12) == 0);
-    for (int a = 0; a < 3; a++) VW_CHECK_NEAR(focus[a], target[a], 1e-4);
+    for (int a = 0; a < 3; a++)
+        VW_CHECK_NEAR(focus[a], target[a], 1e-4);
     int *keep = malloc(n * sizeof *keep), nk;
     vw_select_stats st;
     vw_select_options o;
@@ -254,15 +267,17 @@ static void test_isolation(void) {
     o.isolate = 1;
     VW_REQUIRE_OK(vw_select(keep, &nk, &st, &g, NULL, cams, 12, &o, &err), &err);
     int sub_kept = 0, other_kept = 0;
-    for (int t = 0; t < nk; t++) *(keep[t] < n_sub ? &sub_kept : &other_kept) += 1;
-    printf("isolation: kept %d of %d subject, %d of %d others; radius %.2f; region dropped %d, floaters %d\n",
-           sub_kept, n_sub, other_kept, n_float + n_bg, st.radius, st.n_region, st.n_outlier);
+    for (int t = 0; t < nk; t++)
+        *(keep[t] < n_sub ? &sub_kept : &other_kept) += 1;
+    printf("isolation: kept %d of %d subject, %d of %d others; radius %.2f; region dropped %d, floaters %d\n", sub_kept,
+           n_sub, other_kept, n_float + n_bg, st.radius, st.n_region, st.n_outlier);
     VW_CHECK(sub_kept >= n_sub * 95 / 100);
     VW_CHECK_INT(other_kept, 0);
     /* Without cameras only the floater filter runs: it still drops the far background. */
     VW_REQUIRE_OK(vw_select(keep, &nk, &st, &g, NULL, NULL, 0, &o, &err), &err);
     other_kept = 0;
-    for (int t = 0; t < nk; t++) other_kept += keep[t] >= n_sub + n_float;
+    for (int t = 0; t < nk; t++)
+        other_kept += keep[t] >= n_sub + n_float;
     VW_CHECK_INT(other_kept, 0);
     free(keep);
     vw_gaussians_free(&g);
@@ -272,14 +287,16 @@ static void test_isolation(void) {
 static void ball_point(float d[3]) {
     float len;
     do {
-        for (int a = 0; a < 3; a++) d[a] = 2 * frand() - 1;
+        for (int a = 0; a < 3; a++)
+            d[a] = 2 * frand() - 1;
         len = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     } while (len > 1);
 }
 
 /* Kept counts per group: group g holds indices [start[g], start[g + 1]). */
 static void count_kept(int *kept, const int *keep, int nk, const int *start, int n_groups) {
-    for (int gi = 0; gi < n_groups; gi++) kept[gi] = 0;
+    for (int gi = 0; gi < n_groups; gi++)
+        kept[gi] = 0;
     for (int t = 0; t < nk; t++)
         for (int gi = 0; gi < n_groups; gi++)
             if (keep[t] >= start[gi] && keep[t] < start[gi + 1]) kept[gi]++;
@@ -301,7 +318,8 @@ static void test_isolation_wall(void) {
         vw_opacity(&g)[i] = 2.0f; /* opacity 0.88 */
         if (i < start[1]) {
             ball_point(d);
-            for (int a = 0; a < 3; a++) mu[3 * i + a] = 0.5f * d[a];
+            for (int a = 0; a < 3; a++)
+                mu[3 * i + a] = 0.5f * d[a];
         } else if (i < start[2]) {
             mu[3 * i] = -0.55f, mu[3 * i + 1] = 8 * frand() - 4, mu[3 * i + 2] = 8 * frand() - 4;
         } else if (i < start[3]) {
@@ -312,7 +330,8 @@ static void test_isolation_wall(void) {
             mu[3 * i] = 0.3f + 0.05f * d[0], mu[3 * i + 1] = 0.6f + 0.05f * d[1], mu[3 * i + 2] = 0.6f + 0.05f * d[2];
         }
     }
-    for (int i = 0; i < n; i++) vw_log_scales(&g)[3 * i] = vw_log_scales(&g)[3 * i + 1] = vw_log_scales(&g)[3 * i + 2] = logf(0.03f);
+    for (int i = 0; i < n; i++)
+        vw_log_scales(&g)[3 * i] = vw_log_scales(&g)[3 * i + 1] = vw_log_scales(&g)[3 * i + 2] = logf(0.03f);
     vw_camera cams[15];
     const double target[3] = {-0.55, 0, 0};
     for (int k = 0; k < 15; k++) {
@@ -359,11 +378,13 @@ static void test_isolation_keeps_flat_base(void) {
     float *mu = vw_means(&g);
     for (int i = 0; i < n; i++) {
         vw_opacity(&g)[i] = 2.0f;
-        for (int a = 0; a < 3; a++) vw_log_scales(&g)[3 * i + a] = logf(0.03f);
+        for (int a = 0; a < 3; a++)
+            vw_log_scales(&g)[3 * i + a] = logf(0.03f);
         if (i < start[1]) {
             float d[3];
             ball_point(d);
-            for (int a = 0; a < 3; a++) mu[3 * i + a] = 0.45f * d[a];
+            for (int a = 0; a < 3; a++)
+                mu[3 * i + a] = 0.45f * d[a];
         } else {
             float r = 0.6f * sqrtf(frand()), ang = 2 * (float)M_PI * frand();
             mu[3 * i] = r * cosf(ang), mu[3 * i + 1] = r * sinf(ang), mu[3 * i + 2] = -0.5f;

@@ -40,7 +40,8 @@ static int fixture_init(fixture *f, float splat_x) {
     /* one opaque round Gaussian of about the apple's size */
     if (vw_gaussians_init(&f->g, 1, 1, &err) != VW_OK) return 0;
     vw_means(&f->g)[0] = splat_x;
-    for (int k = 0; k < 3; k++) vw_log_scales(&f->g)[k] = logf(0.3f);
+    for (int k = 0; k < 3; k++)
+        vw_log_scales(&f->g)[k] = logf(0.3f);
     vw_quats(&f->g)[0] = 1;
     vw_opacity(&f->g)[0] = 6;
     /* the photo is the world's own render over a grey background */
@@ -63,8 +64,13 @@ static void fixture_free(fixture *f) {
 }
 
 static vw_world_eval_input input_of(fixture *f, const char *png_dir) {
-    vw_world_eval_input in = {.renderer = f->r, .splat = &f->g, .cams = &f->cam, .photos = &f->photo, .n = 1,
-                              .background = {0.5f, 0.5f, 0.5f}, .render = {.spp = 4, .up = {0, 1, 0}},
+    vw_world_eval_input in = {.renderer = f->r,
+                              .splat = &f->g,
+                              .cams = &f->cam,
+                              .photos = &f->photo,
+                              .n = 1,
+                              .background = {0.5f, 0.5f, 0.5f},
+                              .render = {.spp = 4, .up = {0, 1, 0}},
                               .png_dir = png_dir};
     static const char *const names[] = {"front"};
     in.names = names;
@@ -81,7 +87,7 @@ static void test_world_matches_its_own_photo(void) {
     vw_error err;
     VW_REQUIRE_OK(vw_world_eval_views(&e, &in, NULL, &err), &err);
     VW_CHECK_INT(e.n, 1);
-    VW_CHECK(e.mean_psnr > 45);        /* the same render: only the 8-bit rounding differs */
+    VW_CHECK(e.mean_psnr > 45); /* the same render: only the 8-bit rounding differs */
     VW_CHECK(e.mean_ssim > 0.99f);
     VW_CHECK(e.views[0].coverage > 0.05f && e.views[0].coverage < 0.6f);
     VW_CHECK(e.mean_iou > 0.3f && e.mean_iou <= 1.0f); /* a round Gaussian over a round apple */

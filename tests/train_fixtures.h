@@ -25,12 +25,14 @@ typedef struct fixture {
 static inline void fixture_look_at(vw_camera *cam, const double c[3], int size, double focal) {
     double z[3] = {-c[0], -c[1], -c[2]}, up[3] = {0, 0, 1}, x[3], y[3];
     double n = sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2]);
-    for (int a = 0; a < 3; a++) z[a] /= n;
+    for (int a = 0; a < 3; a++)
+        z[a] /= n;
     x[0] = z[1] * up[2] - z[2] * up[1];
     x[1] = z[2] * up[0] - z[0] * up[2];
     x[2] = z[0] * up[1] - z[1] * up[0];
     n = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-    for (int a = 0; a < 3; a++) x[a] /= n;
+    for (int a = 0; a < 3; a++)
+        x[a] /= n;
     y[0] = z[1] * x[2] - z[2] * x[1];
     y[1] = z[2] * x[0] - z[0] * x[2];
     y[2] = z[0] * x[1] - z[1] * x[0];
@@ -43,7 +45,8 @@ static inline void fixture_look_at(vw_camera *cam, const double c[3], int size, 
         cam->R[3 + a] = y[a];
         cam->R[6 + a] = z[a];
     }
-    for (int r = 0; r < 3; r++) cam->t[r] = -(cam->R[3 * r] * c[0] + cam->R[3 * r + 1] * c[1] + cam->R[3 * r + 2] * c[2]);
+    for (int r = 0; r < 3; r++)
+        cam->t[r] = -(cam->R[3 * r] * c[0] + cam->R[3 * r + 1] * c[1] + cam->R[3 * r + 2] * c[2]);
 }
 
 /* n_gauss random Gaussians in a ball of radius 0.6, n_views cameras on a tilted ring of radius 3,
@@ -57,14 +60,18 @@ static inline int fixture_make(fixture *f, int n_gauss, int n_views, int size, u
     for (int i = 0; i < n_gauss; i++) {
         float p[3], r2;
         do {
-            for (int a = 0; a < 3; a++) p[a] = 1.2f * vw_rng_uniform(&rng) - 0.6f;
+            for (int a = 0; a < 3; a++)
+                p[a] = 1.2f * vw_rng_uniform(&rng) - 0.6f;
             r2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
         } while (r2 > 0.36f);
         memcpy(vw_means(&f->truth) + 3 * i, p, sizeof p);
-        for (int a = 0; a < 3; a++) vw_log_scales(&f->truth)[3 * i + a] = logf(0.05f) + 0.4f * vw_rng_normal(&rng);
-        for (int a = 0; a < 4; a++) vw_quats(&f->truth)[4 * i + a] = vw_rng_normal(&rng);
+        for (int a = 0; a < 3; a++)
+            vw_log_scales(&f->truth)[3 * i + a] = logf(0.05f) + 0.4f * vw_rng_normal(&rng);
+        for (int a = 0; a < 4; a++)
+            vw_quats(&f->truth)[4 * i + a] = vw_rng_normal(&rng);
         vw_opacity(&f->truth)[i] = vw_logitf(0.5f + 0.45f * vw_rng_uniform(&rng));
-        for (int a = 0; a < 3; a++) vw_sh_dc(&f->truth)[3 * i + a] = (vw_rng_uniform(&rng) - 0.5f) / VW_SH_C0;
+        for (int a = 0; a < 3; a++)
+            vw_sh_dc(&f->truth)[3 * i + a] = (vw_rng_uniform(&rng) - 0.5f) / VW_SH_C0;
     }
     f->n_views = n_views;
     f->cams = calloc((size_t)n_views, sizeof *f->cams);
@@ -97,7 +104,8 @@ static inline int fixture_init(vw_gaussians *g, const fixture *f, int n, float j
     float *xyz = malloc(sizeof(float) * 3 * n);
     if (!xyz) return -1;
     for (int i = 0; i < n; i++)
-        for (int a = 0; a < 3; a++) xyz[3 * i + a] = vw_means(&f->truth)[3 * (i % f->truth.n) + a] + jitter * vw_rng_normal(&rng);
+        for (int a = 0; a < 3; a++)
+            xyz[3 * i + a] = vw_means(&f->truth)[3 * (i % f->truth.n) + a] + jitter * vw_rng_normal(&rng);
     vw_error err;
     int rc = vw_init_from_points(g, xyz, NULL, n, n, &err) == VW_OK ? 0 : -1;
     free(xyz);
@@ -105,7 +113,8 @@ static inline int fixture_init(vw_gaussians *g, const fixture *f, int n, float j
 }
 
 static inline void fixture_free(fixture *f) {
-    for (int v = 0; v < f->n_views; v++) free(f->images[v].rgb);
+    for (int v = 0; v < f->n_views; v++)
+        free(f->images[v].rgb);
     free(f->images);
     free(f->cams);
     free(f->split);

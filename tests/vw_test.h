@@ -21,75 +21,85 @@ const char *vw_test_tmpdir(const char *name);
 /* Path to a shared dataset (VW_DATA env), or NULL when it is absent. */
 const char *vw_test_data(const char *relative);
 
-#define VW_RUN(fn)                                                                                         \
-    do {                                                                                                   \
-        int before_ = vw_test_failed_checks;                                                               \
-        vw_test_current = #fn;                                                                             \
-        fn();                                                                                              \
-        printf("%s %s\n", vw_test_failed_checks == before_ ? "ok  " : "FAIL", #fn);                        \
-        fflush(stdout);                                                                                    \
+#define VW_RUN(fn)                                                                                                     \
+    do {                                                                                                               \
+        int before_ = vw_test_failed_checks;                                                                           \
+        vw_test_current = #fn;                                                                                         \
+        fn();                                                                                                          \
+        printf("%s %s\n", vw_test_failed_checks == before_ ? "ok  " : "FAIL", #fn);                                    \
+        fflush(stdout);                                                                                                \
     } while (0)
 
-#define VW_CHECK(cond)                                                                                     \
+#define VW_CHECK(cond)                                                                                                 \
     ((cond) ? (void)vw_test_passed_checks++ : vw_test_fail(__FILE__, __LINE__, "check failed: %s", #cond))
 
-#define VW_CHECK_INT(a, b)                                                                                 \
-    do {                                                                                                   \
-        long long a_ = (long long)(a), b_ = (long long)(b);                                               \
-        if (a_ == b_) vw_test_passed_checks++;                                                             \
-        else vw_test_fail(__FILE__, __LINE__, "%s == %s: %lld != %lld", #a, #b, a_, b_);                  \
+#define VW_CHECK_INT(a, b)                                                                                             \
+    do {                                                                                                               \
+        long long a_ = (long long)(a), b_ = (long long)(b);                                                            \
+        if (a_ == b_)                                                                                                  \
+            vw_test_passed_checks++;                                                                                   \
+        else                                                                                                           \
+            vw_test_fail(__FILE__, __LINE__, "%s == %s: %lld != %lld", #a, #b, a_, b_);                                \
     } while (0)
 
-#define VW_CHECK_NEAR(a, b, tol)                                                                           \
-    do {                                                                                                   \
-        double a_ = (double)(a), b_ = (double)(b), t_ = (double)(tol);                                    \
-        if (fabs(a_ - b_) <= t_) vw_test_passed_checks++;                                                 \
-        else vw_test_fail(__FILE__, __LINE__, "%s ~ %s: %.9g vs %.9g (|diff| %.3g > %.3g)", #a, #b, a_, b_, \
-                          fabs(a_ - b_), t_);                                                              \
+#define VW_CHECK_NEAR(a, b, tol)                                                                                       \
+    do {                                                                                                               \
+        double a_ = (double)(a), b_ = (double)(b), t_ = (double)(tol);                                                 \
+        if (fabs(a_ - b_) <= t_)                                                                                       \
+            vw_test_passed_checks++;                                                                                   \
+        else                                                                                                           \
+            vw_test_fail(__FILE__, __LINE__, "%s ~ %s: %.9g vs %.9g (|diff| %.3g > %.3g)", #a, #b, a_, b_,             \
+                         fabs(a_ - b_), t_);                                                                           \
     } while (0)
 
-#define VW_CHECK_STR(a, b)                                                                                 \
-    do {                                                                                                   \
-        const char *a_ = (a), *b_ = (b);                                                                   \
-        if (a_ && b_ && strcmp(a_, b_) == 0) vw_test_passed_checks++;                                      \
-        else vw_test_fail(__FILE__, __LINE__, "%s == %s: \"%s\" != \"%s\"", #a, #b, a_ ? a_ : "(null)",   \
-                          b_ ? b_ : "(null)");                                                             \
+#define VW_CHECK_STR(a, b)                                                                                             \
+    do {                                                                                                               \
+        const char *a_ = (a), *b_ = (b);                                                                               \
+        if (a_ && b_ && strcmp(a_, b_) == 0)                                                                           \
+            vw_test_passed_checks++;                                                                                   \
+        else                                                                                                           \
+            vw_test_fail(__FILE__, __LINE__, "%s == %s: \"%s\" != \"%s\"", #a, #b, a_ ? a_ : "(null)",                 \
+                         b_ ? b_ : "(null)");                                                                          \
     } while (0)
 
 /* Status checks: print the error message on failure. */
-#define VW_CHECK_OK(expr, errp)                                                                            \
-    do {                                                                                                   \
-        vw_status s_ = (expr);                                                                             \
-        if (s_ == VW_OK) vw_test_passed_checks++;                                                          \
-        else vw_test_fail(__FILE__, __LINE__, "%s: %s: %s", #expr, vw_status_string(s_), (errp)->msg);    \
+#define VW_CHECK_OK(expr, errp)                                                                                        \
+    do {                                                                                                               \
+        vw_status s_ = (expr);                                                                                         \
+        if (s_ == VW_OK)                                                                                               \
+            vw_test_passed_checks++;                                                                                   \
+        else                                                                                                           \
+            vw_test_fail(__FILE__, __LINE__, "%s: %s: %s", #expr, vw_status_string(s_), (errp)->msg);                  \
     } while (0)
 
-#define VW_REQUIRE_OK(expr, errp)                                                                          \
-    do {                                                                                                   \
-        vw_status s_ = (expr);                                                                             \
-        if (s_ != VW_OK) {                                                                                 \
-            vw_test_fail(__FILE__, __LINE__, "%s: %s: %s", #expr, vw_status_string(s_), (errp)->msg);     \
-            return;                                                                                        \
-        }                                                                                                  \
-        vw_test_passed_checks++;                                                                           \
+#define VW_REQUIRE_OK(expr, errp)                                                                                      \
+    do {                                                                                                               \
+        vw_status s_ = (expr);                                                                                         \
+        if (s_ != VW_OK) {                                                                                             \
+            vw_test_fail(__FILE__, __LINE__, "%s: %s: %s", #expr, vw_status_string(s_), (errp)->msg);                  \
+            return;                                                                                                    \
+        }                                                                                                              \
+        vw_test_passed_checks++;                                                                                       \
     } while (0)
 
-#define VW_REQUIRE(cond)                                                                                   \
-    do {                                                                                                   \
-        if (!(cond)) {                                                                                     \
-            vw_test_fail(__FILE__, __LINE__, "required: %s", #cond);                                      \
-            return;                                                                                        \
-        }                                                                                                  \
-        vw_test_passed_checks++;                                                                           \
+#define VW_REQUIRE(cond)                                                                                               \
+    do {                                                                                                               \
+        if (!(cond)) {                                                                                                 \
+            vw_test_fail(__FILE__, __LINE__, "required: %s", #cond);                                                   \
+            return;                                                                                                    \
+        }                                                                                                              \
+        vw_test_passed_checks++;                                                                                       \
     } while (0)
 
 /* A failure with a given status whose message contains `needle`. */
-#define VW_CHECK_FAILS(expr, errp, code, needle)                                                           \
-    do {                                                                                                   \
-        vw_status s_ = (expr);                                                                             \
-        if (s_ == (code) && strstr((errp)->msg, (needle))) vw_test_passed_checks++;                        \
-        else vw_test_fail(__FILE__, __LINE__, "%s: expected %s containing \"%s\", got %s: \"%s\"", #expr,   \
-                          vw_status_string(code), (needle), vw_status_string(s_), (errp)->msg);            \
+#define VW_CHECK_FAILS(expr, errp, code, needle)                                                                       \
+    do {                                                                                                               \
+        vw_status s_ = (expr);                                                                                         \
+        if (s_ == (code) && strstr((errp)->msg, (needle)))                                                             \
+            vw_test_passed_checks++;                                                                                   \
+        else                                                                                                           \
+            vw_test_fail(__FILE__, __LINE__, "%s: expected %s containing \"%s\", got %s: \"%s\"", #expr,               \
+                         vw_status_string(code), (needle), vw_status_string(s_), (errp)->msg);                         \
     } while (0)
 
 #endif

@@ -8,7 +8,8 @@
 static void print_opt(const vw_opt *o, FILE *fp) {
     char left[96];
     if (o->short_name)
-        snprintf(left, sizeof left, "-%c, --%s%s%s", o->short_name, o->name, o->metavar ? " " : "", o->metavar ? o->metavar : "");
+        snprintf(left, sizeof left, "-%c, --%s%s%s", o->short_name, o->name, o->metavar ? " " : "",
+                 o->metavar ? o->metavar : "");
     else
         snprintf(left, sizeof left, "    --%s%s%s", o->name, o->metavar ? " " : "", o->metavar ? o->metavar : "");
     fprintf(fp, "  %-34s %s", left, o->help);
@@ -18,7 +19,8 @@ static void print_opt(const vw_opt *o, FILE *fp) {
 
 void vw_args_print_help(const vw_cmd_spec *spec, FILE *fp) {
     fprintf(fp, "usage: veggie %s %s\n\n%s\n\noptions:\n", spec->name, spec->usage, spec->summary);
-    for (int i = 0; i < spec->n_opts; i++) print_opt(&spec->opts[i], fp);
+    for (int i = 0; i < spec->n_opts; i++)
+        print_opt(&spec->opts[i], fp);
     fprintf(fp, "  %-34s %s\n", "-h, --help", "show this help");
 }
 
@@ -29,7 +31,9 @@ static int fail(const vw_cmd_spec *spec, const char *fmt, const char *a, const c
     return 2;
 }
 
-static int in_range(const vw_opt *o, double v) { return o->min >= o->max || (v >= o->min && v <= o->max); }
+static int in_range(const vw_opt *o, double v) {
+    return o->min >= o->max || (v >= o->min && v <= o->max);
+}
 
 static int range_fail(const vw_cmd_spec *spec, const vw_opt *o, const char *value) {
     fprintf(stderr, "veggie %s: --%s must be between %g and %g, got %s\n", spec->name, o->name, o->min, o->max, value);
@@ -59,10 +63,15 @@ static int choice_index(const char *choices, const char *value) {
 static int set_value(const vw_cmd_spec *spec, const vw_opt *o, const char *value) {
     double v;
     switch (o->type) {
-    case VW_OPT_FLAG: *(int *)o->dest = 1; return 0;
-    case VW_OPT_STRING: *(const char **)o->dest = value; return 0;
+    case VW_OPT_FLAG:
+        *(int *)o->dest = 1;
+        return 0;
+    case VW_OPT_STRING:
+        *(const char **)o->dest = value;
+        return 0;
     case VW_OPT_INT:
-        if (!parse_number(&v, value) || v != floor(v)) return fail(spec, "--%s expects an integer, got '%s'", o->name, value);
+        if (!parse_number(&v, value) || v != floor(v))
+            return fail(spec, "--%s expects an integer, got '%s'", o->name, value);
         if (!in_range(o, v)) return range_fail(spec, o, value);
         *(int *)o->dest = (int)v;
         return 0;
@@ -78,7 +87,8 @@ static int set_value(const vw_cmd_spec *spec, const vw_opt *o, const char *value
         char *save = NULL, *tok = strtok_r(buf, ",", &save);
         int k = 0;
         for (; tok && k < 3; k++, tok = strtok_r(NULL, ",", &save)) {
-            if (!parse_number(&v, tok) || !in_range(o, v)) return fail(spec, "--%s expects one or three numbers in range, got '%s'", o->name, value);
+            if (!parse_number(&v, tok) || !in_range(o, v))
+                return fail(spec, "--%s expects one or three numbers in range, got '%s'", o->name, value);
             d[k] = (float)v;
         }
         if (tok || (k != 1 && k != 3)) return fail(spec, "--%s expects one or three numbers, got '%s'", o->name, value);

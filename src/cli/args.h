@@ -19,14 +19,14 @@ typedef enum vw_opt_type {
 } vw_opt_type;
 
 typedef struct vw_opt {
-    const char *name;  /* without the dashes */
-    char short_name;   /* 0 for none */
+    const char *name; /* without the dashes */
+    char short_name;  /* 0 for none */
     vw_opt_type type;
     void *dest;
     const char *metavar;
     const char *help;
-    double min, max;      /* numeric range; ignored when min >= max */
-    const char *choices;  /* for VW_OPT_CHOICE */
+    double min, max;     /* numeric range; ignored when min >= max */
+    const char *choices; /* for VW_OPT_CHOICE */
 } vw_opt;
 
 typedef struct vw_cmd_spec {

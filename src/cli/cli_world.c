@@ -17,12 +17,10 @@ void vw_cli_world_options_init(vw_cli_world_options *o) {
     o->opacity_min = VW_CLI_OPACITY_MIN_DEFAULT;
 }
 
-
 /* The range the automatic k searches: from well inside one standard deviation to well past the
  * 3-sigma a splat rasterizer draws. */
 #define VW_AUTO_K_LO 0.5f
 #define VW_AUTO_K_HI 3.5f
-
 
 static int fail(const char *cmd, vw_error *err, const char *where) {
     if (where) vw_error_prefix(err, where);
@@ -64,8 +62,8 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
     if (o->obox) {
         float b[9];
         if (vw_csv_parse_floats(b, 9, o->obox) != 0 || !(b[6] > 0 && b[7] > 0 && b[8] > 0)) {
-            snprintf(msg, sizeof msg, "--obox wants nine numbers cx,cy,cz,rx,ry,rz,hx,hy,hz (half sizes > 0), got \"%s\"",
-                     o->obox);
+            snprintf(msg, sizeof msg,
+                     "--obox wants nine numbers cx,cy,cz,rx,ry,rz,hx,hy,hz (half sizes > 0), got \"%s\"", o->obox);
             return vw_cli_fail(cmd, msg);
         }
         so.has_obox = 1;
@@ -74,18 +72,21 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
         memcpy(so.obox_half, b + 6, 3 * sizeof *b);
     }
     if (resolve_input(cw->input, sizeof cw->input, input) != 0) {
-        snprintf(msg, sizeof msg, "%s: no such file (expected a veggie splat .ply, or a run folder with splat.ply)", input);
+        snprintf(msg, sizeof msg, "%s: no such file (expected a veggie splat .ply, or a run folder with splat.ply)",
+                 input);
         return vw_cli_fail(cmd, msg);
     }
     if (vw_splat_read(&cw->splat, cw->input, &err) != VW_OK) return fail(cmd, &err, NULL);
-    vw_status s = o->assets ? vw_catalog_load_assets(&cw->catalog, o->assets, &err) : vw_catalog_builtin(&cw->catalog, &err);
+    vw_status s =
+        o->assets ? vw_catalog_load_assets(&cw->catalog, o->assets, &err) : vw_catalog_builtin(&cw->catalog, &err);
     if (s != VW_OK) return fail(cmd, &err, NULL);
     if (o->data) {
         if (vw_scene_load(&cw->scene, o->data, NULL, &err) != VW_OK) return fail(cmd, &err, NULL);
         cw->has_scene = 1;
         vw_camera *cams = malloc((size_t)(cw->scene.n_views > 0 ? cw->scene.n_views : 1) * sizeof *cams);
         if (!cams) return vw_cli_fail(cmd, "no memory");
-        for (int i = 0; i < cw->scene.n_views; i++) cams[i] = cw->scene.views[i].cam;
+        for (int i = 0; i < cw->scene.n_views; i++)
+            cams[i] = cw->scene.views[i].cam;
         vw_cameras_up(cw->up, cams, cw->scene.n_views);
         free(cams);
     } else if (o->isolate && log) {
@@ -94,7 +95,9 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
     vw_gaussians *g = &cw->splat.g;
     if (!cw->splat.veggie) {
         /* A plain 3DGS splat: assign vegetables by shape now, as `veggie veggify` would. */
-        if (log) fprintf(log, "note: %s has no veggie field: assigning vegetables by shape (veggie veggify does the same)\n", cw->input);
+        if (log)
+            fprintf(log, "note: %s has no veggie field: assigning vegetables by shape (veggie veggify does the same)\n",
+                    cw->input);
         cw->splat.veggie = malloc((size_t)(g->n > 0 ? g->n : 1) * sizeof *cw->splat.veggie);
         cw->splat.veggie_perm = malloc((size_t)(g->n > 0 ? g->n : 1));
         if (!cw->splat.veggie || !cw->splat.veggie_perm) return vw_cli_fail(cmd, "no memory");
@@ -108,7 +111,8 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
     if (cw->has_scene && cw->scene.n_views > 0) {
         cam_buf = malloc((size_t)cw->scene.n_views * sizeof *cam_buf);
         if (!cam_buf) return vw_cli_fail(cmd, "no memory");
-        for (int i = 0; i < cw->scene.n_views; i++) cam_buf[i] = cw->scene.views[i].cam;
+        for (int i = 0; i < cw->scene.n_views; i++)
+            cam_buf[i] = cw->scene.views[i].cam;
         cams = cam_buf;
     }
     int *keep = malloc((size_t)(g->n > 0 ? g->n : 1) * sizeof *keep), n_keep = 0;
@@ -126,14 +130,16 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
     if (o->auto_k) {
         if (!cw->has_scene || cw->scene.n_views == 0) {
             free(keep);
-            return vw_cli_fail(cmd, "--auto-k needs --data DATA (it compares with the splat's alpha on the dataset's views)");
+            return vw_cli_fail(
+                cmd, "--auto-k needs --data DATA (it compares with the splat's alpha on the dataset's views)");
         }
         vw_camera *vc = malloc((size_t)cw->scene.n_views * sizeof *vc);
         if (!vc) {
             free(keep);
             return vw_cli_fail(cmd, "no memory");
         }
-        for (int i = 0; i < cw->scene.n_views; i++) vc[i] = cw->scene.views[i].cam;
+        for (int i = 0; i < cw->scene.n_views; i++)
+            vc[i] = cw->scene.views[i].cam;
         double mis = 0;
         s = vw_auto_k(&cw->k, &mis, g, cw->splat.veggie, cw->splat.veggie_perm, keep, n_keep, &cw->catalog,
                       (vw_scale_mode)o->scale_mode, vc, cw->scene.n_views, 0, VW_AUTO_K_LO, VW_AUTO_K_HI, pool, &err);
@@ -142,31 +148,36 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
             free(keep);
             return fail(cmd, &err, NULL);
         }
-        if (log) fprintf(log, "automatic k: %.3f (mean |coverage - alpha| %.4f on the dataset's views)\n", (double)cw->k, mis);
+        if (log)
+            fprintf(log, "automatic k: %.3f (mean |coverage - alpha| %.4f on the dataset's views)\n", (double)cw->k,
+                    mis);
     }
     vw_build_options bo = {cw->k, (vw_scale_mode)o->scale_mode};
     int skipped = 0;
-    s = vw_world_build(&cw->world, &skipped, g, cw->splat.veggie, cw->splat.veggie_perm, keep, n_keep, &cw->catalog, &bo, &err);
+    s = vw_world_build(&cw->world, &skipped, g, cw->splat.veggie, cw->splat.veggie_perm, keep, n_keep, &cw->catalog,
+                       &bo, &err);
     free(keep);
     if (s != VW_OK) return fail(cmd, &err, cw->input);
     if (log) {
         const vw_select_stats *t = &cw->sel;
         fprintf(log, "%s: %d Gaussians -> %d instances of %d vegetables (k %.2f, %s scale, mean distortion %.2f)\n",
-                cw->input, t->n_in, cw->world.n, cw->catalog.n, (double)cw->k,
-                vw_scale_mode_name[o->scale_mode], cw->world.mean_distortion);
+                cw->input, t->n_in, cw->world.n, cw->catalog.n, (double)cw->k, vw_scale_mode_name[o->scale_mode],
+                cw->world.mean_distortion);
         fprintf(log, "  dropped: %d no vegetable, %d opacity < %.3g, %d crop, %d size, %d over budget, %d non-finite\n",
                 t->n_no_veggie, t->n_opacity, (double)o->opacity_min, t->n_crop, t->n_size, t->n_budget, skipped);
         if (o->isolate) {
-            fprintf(log, "  isolation dropped: %d seen by under half the views, %d outside the subject's sphere, "
-                         "%d on or behind the background plane, %d in small separate pieces, %d floaters\n",
+            fprintf(log,
+                    "  isolation dropped: %d seen by under half the views, %d outside the subject's sphere, "
+                    "%d on or behind the background plane, %d in small separate pieces, %d floaters\n",
                     t->n_unseen, t->n_region, t->n_background, t->n_pieces, t->n_outlier);
             if (t->radius > 0)
                 fprintf(log, "  isolation: centre (%.3f, %.3f, %.3f) from %d central surface hits, radius %.3f%s\n",
                         (double)t->center[0], (double)t->center[1], (double)t->center[2], t->n_hits, (double)t->radius,
                         t->has_plane ? "" : ", no background plane");
             else if (cw->has_scene)
-                fprintf(log, "  isolation: only %d surface hits in the views' centres, too few for the subject's extent: "
-                             "no sphere, no plane (--isolate-radius R sets one about the cameras' look-at point)\n",
+                fprintf(log,
+                        "  isolation: only %d surface hits in the views' centres, too few for the subject's extent: "
+                        "no sphere, no plane (--isolate-radius R sets one about the cameras' look-at point)\n",
                         t->n_hits);
             if (t->has_plane)
                 fprintf(log, "  isolation: background plane %.3f x + %.3f y + %.3f z + %.3f = 0\n", (double)t->plane[0],

@@ -30,8 +30,9 @@ static int print_near_pairs(const vw_catalog *c, FILE *fp) {
         for (int j = i + 1; j < c->n; j++) {
             float d = vw_catalog_pair_distance(&c->items[i], &c->items[j]);
             if (d < VW_CATALOG_NEAR_DISTANCE) {
-                fprintf(fp, "warning: %s and %s have nearly the same ratios (distance %.3f < %.2f): the regularizer "
-                            "can hardly tell them apart\n",
+                fprintf(fp,
+                        "warning: %s and %s have nearly the same ratios (distance %.3f < %.2f): the regularizer "
+                        "can hardly tell them apart\n",
                         c->items[i].name, c->items[j].name, (double)d, (double)VW_CATALOG_NEAR_DISTANCE);
                 n_near++;
             }
@@ -45,17 +46,25 @@ int vw_cmd_catalog(int argc, char **argv) {
     memset(&co, 0, sizeof co);
     int threads = 0;
     const vw_opt opts[] = {
-        {"assets", 0, VW_OPT_STRING, &assets, "DIR", "load every OBJ/glTF/GLB/PLY/FBX/STL in DIR instead of the built-in set", 0, 0, NULL},
-        {"output", 'o', VW_OPT_STRING, &out, "PNG", "also render a contact sheet of every vegetable to this PNG", 0, 0, NULL},
+        {"assets", 0, VW_OPT_STRING, &assets, "DIR",
+         "load every OBJ/glTF/GLB/PLY/FBX/STL in DIR instead of the built-in set", 0, 0, NULL},
+        {"output", 'o', VW_OPT_STRING, &out, "PNG", "also render a contact sheet of every vegetable to this PNG", 0, 0,
+         NULL},
         {"cell", 0, VW_OPT_INT, &co.cell, "PX", "contact sheet: pixels per vegetable (default 256)", 32, 2048, NULL},
-        {"spp", 0, VW_OPT_INT, &co.spp, "N", "contact sheet: samples per pixel (default the renderer's)", 1, 1024, NULL},
-        {"up", 0, VW_OPT_FLOAT3, co.up, "X,Y,Z", "contact sheet: the vegetables' up axis (default 0,0,1 built-in, 0,1,0 assets)", 0, 0, NULL},
+        {"spp", 0, VW_OPT_INT, &co.spp, "N", "contact sheet: samples per pixel (default the renderer's)", 1, 1024,
+         NULL},
+        {"up", 0, VW_OPT_FLOAT3, co.up, "X,Y,Z",
+         "contact sheet: the vegetables' up axis (default 0,0,1 built-in, 0,1,0 assets)", 0, 0, NULL},
         {"low", 0, VW_OPT_FLAG, &co.low_detail, NULL, "contact sheet: show the low-detail meshes", 0, 0, NULL},
         {"threads", 0, VW_OPT_INT, &threads, "N", "threads (default: all CPUs)", 0, 1024, NULL},
     };
-    const vw_cmd_spec spec = {"catalog", "[--assets DIR] [-o contact.png]",
-                              "List the vegetables: extents, ratios, triangle counts (full/low), near pairs.", opts,
-                              (int)(sizeof opts / sizeof opts[0]), 0, 0};
+    const vw_cmd_spec spec = {"catalog",
+                              "[--assets DIR] [-o contact.png]",
+                              "List the vegetables: extents, ratios, triangle counts (full/low), near pairs.",
+                              opts,
+                              (int)(sizeof opts / sizeof opts[0]),
+                              0,
+                              0};
     vw_args args;
     int rc = vw_args_parse(&args, &spec, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
@@ -66,14 +75,18 @@ int vw_cmd_catalog(int argc, char **argv) {
     printf("%d vegetables (%s)\n", c.n, assets ? assets : "built-in");
     print_table(&c, stdout);
     int n_near = print_near_pairs(&c, stdout);
-    printf("%d near pair%s (ratio distance < %.2f)\n", n_near, n_near == 1 ? "" : "s", (double)VW_CATALOG_NEAR_DISTANCE);
+    printf("%d near pair%s (ratio distance < %.2f)\n", n_near, n_near == 1 ? "" : "s",
+           (double)VW_CATALOG_NEAR_DISTANCE);
     rc = 0;
     if (out) {
         if (assets && co.up[0] == 0 && co.up[1] == 0 && co.up[2] == 0) co.up[1] = 1; /* glTF / OBJ: y up */
         vw_pool *pool = vw_pool_new(threads);
-        if (!pool) rc = vw_cli_fail("catalog", "cannot start the worker threads");
-        else if ((s = vw_catalog_sheet_write(out, &c, &co, pool, &err)) != VW_OK) rc = vw_cli_fail("catalog", err.msg);
-        else printf("wrote %s\n", out);
+        if (!pool)
+            rc = vw_cli_fail("catalog", "cannot start the worker threads");
+        else if ((s = vw_catalog_sheet_write(out, &c, &co, pool, &err)) != VW_OK)
+            rc = vw_cli_fail("catalog", err.msg);
+        else
+            printf("wrote %s\n", out);
         vw_pool_free(pool);
     }
     vw_catalog_free(&c);

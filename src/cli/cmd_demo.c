@@ -50,7 +50,8 @@ static void stage_begin(demo_run *d, const char *name, const char *what) {
 /* Runs one command with argv, times it into timings.json; returns its exit status. */
 static int stage_command(demo_run *d, const char *name, int (*cmd)(int, char **), char **argv) {
     int argc = 0;
-    while (argv[argc]) argc++;
+    while (argv[argc])
+        argc++;
     double t0 = vw_time_now();
     int rc = cmd(argc, argv);
     fflush(stdout); /* the command's summary line before the next stage's output */
@@ -63,12 +64,13 @@ static int stage_command(demo_run *d, const char *name, int (*cmd)(int, char **)
 
 static int stage_scene(demo_run *d) {
     stage_begin(d, "scene", "rendering the built-in sheep from known cameras");
-    vw_demo_dataset_options o = {.n_train = d->plan.n_train, .n_test = d->plan.n_test, .size = d->plan.size,
-                                 .progress = stderr};
+    vw_demo_dataset_options o = {
+        .n_train = d->plan.n_train, .n_test = d->plan.n_test, .size = d->plan.size, .progress = stderr};
     vw_pool *pool = vw_pool_new(0);
     vw_error err;
     double t0 = vw_time_now();
-    vw_status s = pool ? vw_demo_make_dataset(d->scene, &o, pool, &err) : vw_error_set(&err, VW_ERR_NOMEM, NULL, "threads");
+    vw_status s =
+        pool ? vw_demo_make_dataset(d->scene, &o, pool, &err) : vw_error_set(&err, VW_ERR_NOMEM, NULL, "threads");
     vw_pool_free(pool);
     if (s != VW_OK) return vw_cli_fail("demo", err.msg);
     fprintf(stderr, "wrote %s (%d training and %d test views, %dx%d) in %.1f s\n", d->scene, o.n_train, o.n_test,
@@ -87,20 +89,20 @@ static int run_demo(demo_run *d, const demo_cli *c) {
     t_scene = vw_time_now() - t_scene;
 
     stage_begin(d, "train", "a Gaussian splat with the veggie regularizer");
-    char *train[] = {"train", d->scene, "-o", d->run, "--iterations", iters, "--background", "1,1,1",
-                     "--threads", d->threads, NULL};
+    char *train[] = {"train", d->scene,    "-o",       d->run, "--iterations", iters, "--background",
+                     "1,1,1", "--threads", d->threads, NULL};
     if (stage_command(d, "train", vw_cmd_train, train)) return 1;
     vw_error err;
     if (vw_run_timing_add(d->run, "scene", t_scene, &err) != VW_OK) return vw_cli_fail("demo", err.msg);
 
     stage_begin(d, "views", "photo | splat | Veggie World from the test cameras");
-    char *views[] = {"render", d->run, "--views", "dataset", "--data", d->test_json, "--spp", spp,
-                     "--threads", d->threads, NULL};
+    char *views[] = {"render", d->run, "--views",   "dataset",  "--data", d->test_json,
+                     "--spp",  spp,    "--threads", d->threads, NULL};
     if (stage_command(d, "views", vw_cmd_render, views)) return 1;
 
     stage_begin(d, "orbit", "a turntable of the Veggie World");
-    char *orbit[MAX_ARGS] = {"render", d->run, "--data", d->scene, "--frames", frames, "--width", fsize, "--height",
-                             fsize, "--spp", spp, "--gif", "--threads", d->threads};
+    char *orbit[MAX_ARGS] = {"render",   d->run, "--data", d->scene, "--frames", frames,      "--width", fsize,
+                             "--height", fsize,  "--spp",  spp,      "--gif",    "--threads", d->threads};
     if (!c->no_mp4) orbit[15] = "--mp4";
     if (stage_command(d, "orbit", vw_cmd_render, orbit)) return 1;
 
@@ -148,10 +150,14 @@ int vw_cmd_demo(int argc, char **argv) {
         {"threads", 0, VW_OPT_INT, &c.threads, "N", "threads (default: all cores)", 0, 1024, NULL},
         {"no-mp4", 0, VW_OPT_FLAG, &c.no_mp4, NULL, "skip the MP4 even when ffmpeg is installed", 0, 0, NULL},
     };
-    const vw_cmd_spec spec = {"demo", "[-o DIR] [options]",
+    const vw_cmd_spec spec = {"demo",
+                              "[-o DIR] [options]",
                               "The whole pipeline on a built-in scene (a sheep made and rendered by our own code): "
                               "scene, training with the veggie regularizer, views, turntable, evaluation, report.",
-                              opts, (int)(sizeof opts / sizeof opts[0]), 0, 0};
+                              opts,
+                              (int)(sizeof opts / sizeof opts[0]),
+                              0,
+                              0};
     vw_args args;
     int rc = vw_args_parse(&args, &spec, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;

@@ -30,7 +30,9 @@ typedef struct run_config {
     vw_dataset_options ds;
 } run_config;
 
-static const cJSON *option(const cJSON *opts, const char *name) { return cJSON_GetObjectItemCaseSensitive(opts, name); }
+static const cJSON *option(const cJSON *opts, const char *name) {
+    return cJSON_GetObjectItemCaseSensitive(opts, name);
+}
 
 static vw_status read_config(run_config *rc, const char *run, vw_error *err) {
     memset(rc, 0, sizeof *rc);
@@ -44,14 +46,16 @@ static vw_status read_config(run_config *rc, const char *run, vw_error *err) {
     free(text);
     const cJSON *data = cJSON_GetObjectItemCaseSensitive(rc->root, "data");
     const cJSON *opts = cJSON_GetObjectItemCaseSensitive(rc->root, "options");
-    if (!cJSON_IsString(data) || !cJSON_IsObject(opts)) return vw_error_set(err, VW_ERR_FORMAT, path, "not a run's config.json (no \"data\" and \"options\")");
+    if (!cJSON_IsString(data) || !cJSON_IsObject(opts))
+        return vw_error_set(err, VW_ERR_FORMAT, path, "not a run's config.json (no \"data\" and \"options\")");
     rc->data = data->valuestring;
     const cJSON *v;
     if (cJSON_IsString(v = option(opts, "assets"))) rc->assets = v->valuestring;
     if (cJSON_IsNumber(v = option(opts, "downscale"))) rc->ds.downscale = v->valueint;
     if (cJSON_IsNumber(v = option(opts, "holdout-every"))) rc->ds.holdout_every = v->valueint;
     if (cJSON_IsArray(v = option(opts, "background")) && cJSON_GetArraySize(v) == 3)
-        for (int k = 0; k < 3; k++) rc->ds.background[k] = (float)cJSON_GetArrayItem(v, k)->valuedouble;
+        for (int k = 0; k < 3; k++)
+            rc->ds.background[k] = (float)cJSON_GetArrayItem(v, k)->valuedouble;
     rc->ds.held_out_only = 1;
     rc->ds.progress = stderr;
     return VW_OK;
@@ -87,13 +91,14 @@ static vw_status eval_splat(const char *run, const vw_cli_world *cw, const vw_da
                             const eval_cli *o, vw_pool *pool, vw_error *err) {
     int n = ds->scene.n_views, *views = malloc((size_t)n * sizeof *views);
     if (!views) return vw_error_set(err, VW_ERR_NOMEM, run, "views");
-    for (int i = 0; i < n; i++) views[i] = i;
+    for (int i = 0; i < n; i++)
+        views[i] = i;
     char png_dir[4096], path[4096];
     vw_path_join(png_dir, sizeof png_dir, run, "eval");
     vw_path_join(path, sizeof path, run, "eval.json");
     vw_eval_result r;
     vw_status s = vw_eval_views(&r, &cw->splat.g, &ds->data, views, n, cw->splat.sh_degree, rc->ds.background,
-                              o->no_images ? NULL : png_dir, pool, NULL, err);
+                                o->no_images ? NULL : png_dir, pool, NULL, err);
     free(views);
     if (s != VW_OK) return s;
     vw_eval_point *hist;
@@ -113,17 +118,23 @@ static vw_status eval_world(const char *run, const vw_cli_world *cw, const vw_da
     char png_dir[4096], path[4096];
     vw_path_join(png_dir, sizeof png_dir, run, "eval_veggie");
     vw_path_join(path, sizeof path, run, "veggie_eval.json");
-    vw_world_eval_input in = {.renderer = r, .splat = &cw->splat.g, .sh_degree = cw->splat.sh_degree,
-                              .cams = ds->cams, .photos = ds->images, .names = ds->names, .n = ds->scene.n_views,
-                              .render = {.spp = o->spp}, .png_dir = o->no_images ? NULL : png_dir};
+    vw_world_eval_input in = {.renderer = r,
+                              .splat = &cw->splat.g,
+                              .sh_degree = cw->splat.sh_degree,
+                              .cams = ds->cams,
+                              .photos = ds->images,
+                              .names = ds->names,
+                              .n = ds->scene.n_views,
+                              .render = {.spp = o->spp},
+                              .png_dir = o->no_images ? NULL : png_dir};
     memcpy(in.background, rc->ds.background, sizeof in.background);
     if (vw_cameras_up(in.render.up, ds->cams, ds->scene.n_views) != 0) in.render.up[2] = 1;
     vw_world_eval e;
     s = vw_world_eval_views(&e, &in, pool, err);
     if (s == VW_OK) {
         s = vw_world_eval_write_json(path, &e, ds->names, err);
-        fprintf(stderr, "Veggie World: silhouette IoU %.3f, SSIM %.4f, PSNR %.2f dB over %d views (%.1f s)\n", e.mean_iou,
-                e.mean_ssim, e.mean_psnr, e.n, e.seconds);
+        fprintf(stderr, "Veggie World: silhouette IoU %.3f, SSIM %.4f, PSNR %.2f dB over %d views (%.1f s)\n",
+                e.mean_iou, e.mean_ssim, e.mean_psnr, e.n, e.seconds);
     }
     vw_world_eval_free(&e);
     vw_renderer_free(r);
@@ -175,14 +186,19 @@ int vw_cmd_eval(int argc, char **argv) {
     const vw_opt opts[] = {
         {"spp", 0, VW_OPT_INT, &o.spp, "N", "Veggie World samples per pixel (default 16)", 1, 256, NULL},
         {"downscale", 0, VW_OPT_INT, &o.downscale, "F", "photos at 1/F size (default: as trained)", 1, 64, NULL},
-        {"no-images", 0, VW_OPT_FLAG, &o.no_images, NULL, "skip the eval/ and eval_veggie/ side-by-side PNGs", 0, 0, NULL},
+        {"no-images", 0, VW_OPT_FLAG, &o.no_images, NULL, "skip the eval/ and eval_veggie/ side-by-side PNGs", 0, 0,
+         NULL},
         VW_CLI_WORLD_OPTS(o.wo),
     };
-    const vw_cmd_spec spec = {"eval", "RUN [options]",
+    const vw_cmd_spec spec = {"eval",
+                              "RUN [options]",
                               "Evaluate a run on its held-out views: the splat (PSNR, SSIM) and the Veggie World "
                               "(silhouette IoU against the splat, SSIM and PSNR against the photos); rewrites "
                               "eval.json, veggie_eval.json and report.html. --data overrides the run's dataset.",
-                              opts, (int)(sizeof opts / sizeof opts[0]), 1, 1};
+                              opts,
+                              (int)(sizeof opts / sizeof opts[0]),
+                              1,
+                              1};
     vw_args args;
     int rc = vw_args_parse(&args, &spec, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;

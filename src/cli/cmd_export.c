@@ -17,15 +17,21 @@ int vw_cmd_export(int argc, char **argv) {
     float up[3] = {0, 0, 0};
     const vw_opt opts[] = {
         {"output", 'o', VW_OPT_STRING, &out, "OUTDIR", "where the files go (required)", 0, 0, NULL},
-        {"up", 0, VW_OPT_FLOAT3, up, "x,y,z", "world up for the Blender script (default: from --data, else +z)", 0, 0, NULL},
-        {"samples", 0, VW_OPT_INT, &samples, "N", "Cycles samples the Blender script renders with (default 16)", 1, 100000, NULL},
+        {"up", 0, VW_OPT_FLOAT3, up, "x,y,z", "world up for the Blender script (default: from --data, else +z)", 0, 0,
+         NULL},
+        {"samples", 0, VW_OPT_INT, &samples, "N", "Cycles samples the Blender script renders with (default 16)", 1,
+         100000, NULL},
         {"width", 0, VW_OPT_INT, &width, "W", "the Blender script's render width (default 512)", 1, 16384, NULL},
         {"height", 0, VW_OPT_INT, &height, "H", "the Blender script's render height (default 512)", 1, 16384, NULL},
         VW_CLI_WORLD_OPTS(wo),
     };
-    const vw_cmd_spec spec = {"export", "INPUT -o OUTDIR [options]   (INPUT: a veggie splat .ply or a run folder)",
+    const vw_cmd_spec spec = {"export",
+                              "INPUT -o OUTDIR [options]   (INPUT: a veggie splat .ply or a run folder)",
                               "Export the Veggie World: glTF (EXT_mesh_gpu_instancing), instance PLY, Blender script.",
-                              opts, (int)(sizeof opts / sizeof opts[0]), 1, 1};
+                              opts,
+                              (int)(sizeof opts / sizeof opts[0]),
+                              1,
+                              1};
     vw_args args;
     int rc = vw_args_parse(&args, &spec, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
@@ -47,10 +53,14 @@ int vw_cmd_export(int argc, char **argv) {
     if (s == VW_OK && vw_path_join(path, sizeof path, out, "world.glb") == 0) s = vw_export_glb(path, &cw.world, &err);
     if (s == VW_OK && vw_path_join(path, sizeof path, out, "instances.ply") == 0)
         s = vw_export_instance_ply(path, &cw.world, &err);
-    if (s == VW_OK && vw_path_join(path, sizeof path, out, "prototypes") == 0) s = vw_export_prototypes(path, &cw.catalog, &err);
+    if (s == VW_OK && vw_path_join(path, sizeof path, out, "prototypes") == 0)
+        s = vw_export_prototypes(path, &cw.catalog, &err);
     if (s == VW_OK && vw_path_join(path, sizeof path, out, "build_scene.py") == 0) {
-        vw_blender_options bo = {.instances = "instances.ply", .prototypes_dir = "prototypes", .samples = samples,
-                                 .width = width, .height = height};
+        vw_blender_options bo = {.instances = "instances.ply",
+                                 .prototypes_dir = "prototypes",
+                                 .samples = samples,
+                                 .width = width,
+                                 .height = height};
         memcpy(bo.up, up[0] == 0 && up[1] == 0 && up[2] == 0 ? cw.up : up, sizeof bo.up);
         memcpy(bo.lo, cw.world.lo, sizeof bo.lo);
         memcpy(bo.hi, cw.world.hi, sizeof bo.hi);

@@ -39,15 +39,21 @@ static void print_resolutions(const vw_scene *sc) {
     for (int i = 0; i < sc->n_views; i++) {
         const vw_camera *c = &sc->views[i].cam;
         int k = 0;
-        while (k < n && !(w[k] == c->width && h[k] == c->height)) k++;
-        if (k < n) count[k]++;
-        else if (n < INFO_MAX_SIZES) w[n] = c->width, h[n] = c->height, count[n++] = 1;
-        else more++;
+        while (k < n && !(w[k] == c->width && h[k] == c->height))
+            k++;
+        if (k < n)
+            count[k]++;
+        else if (n < INFO_MAX_SIZES)
+            w[n] = c->width, h[n] = c->height, count[n++] = 1;
+        else
+            more++;
     }
     printf("resolution:  ");
-    if (n == 1) printf("%dx%d (all views)\n", w[0], h[0]);
+    if (n == 1)
+        printf("%dx%d (all views)\n", w[0], h[0]);
     else {
-        for (int k = 0; k < n; k++) printf("%s%dx%d (%d view%s)", k ? ", " : "", w[k], h[k], count[k], count[k] == 1 ? "" : "s");
+        for (int k = 0; k < n; k++)
+            printf("%s%dx%d (%d view%s)", k ? ", " : "", w[k], h[k], count[k], count[k] == 1 ? "" : "s");
         if (more) printf(", and %d view%s of other sizes", more, more == 1 ? "" : "s");
         printf("\n");
     }
@@ -67,15 +73,19 @@ static void print_intrinsics(const vw_scene *sc) {
     static const struct {
         const char *name;
         size_t offset;
-    } keys[4] = {{"fx", offsetof(vw_camera, fx)}, {"fy", offsetof(vw_camera, fy)}, {"cx", offsetof(vw_camera, cx)},
+    } keys[4] = {{"fx", offsetof(vw_camera, fx)},
+                 {"fy", offsetof(vw_camera, fy)},
+                 {"cx", offsetof(vw_camera, cx)},
                  {"cy", offsetof(vw_camera, cy)}};
     int shared = 1;
     printf("intrinsics: ");
     for (int k = 0; k < 4; k++) {
         double lo, hi;
         value_range(&lo, &hi, sc, keys[k].offset);
-        if (hi - lo <= 1e-9 * fmax(1.0, fabs(hi))) printf(" %s %.4f", keys[k].name, lo);
-        else printf(" %s %.4f..%.4f", keys[k].name, lo, hi), shared = 0;
+        if (hi - lo <= 1e-9 * fmax(1.0, fabs(hi)))
+            printf(" %s %.4f", keys[k].name, lo);
+        else
+            printf(" %s %.4f..%.4f", keys[k].name, lo, hi), shared = 0;
     }
     printf(" px (%s)\n", shared ? "shared by all views" : "per view");
     int n_dist = 0;
@@ -84,15 +94,19 @@ static void print_intrinsics(const vw_scene *sc) {
     for (int i = 0; i < sc->n_views; i++) {
         const vw_distortion *d = &sc->views[i].cam.dist;
         if (!d->active) continue;
-        if (!d0) d0 = d;
-        else same &= memcmp(&d->k1, &d0->k1, 5 * sizeof(double)) == 0;
+        if (!d0)
+            d0 = d;
+        else
+            same &= memcmp(&d->k1, &d0->k1, 5 * sizeof(double)) == 0;
         n_dist++;
     }
-    if (!d0) printf("distortion:  none (pinhole)\n");
+    if (!d0)
+        printf("distortion:  none (pinhole)\n");
     else if (same)
         printf("distortion:  OpenCV k1 %g k2 %g k3 %g p1 %g p2 %g on %d of %d views (undistorted at load)\n", d0->k1,
                d0->k2, d0->k3, d0->p1, d0->p2, n_dist, sc->n_views);
-    else printf("distortion:  OpenCV, per view, on %d of %d views (undistorted at load)\n", n_dist, sc->n_views);
+    else
+        printf("distortion:  OpenCV, per view, on %d of %d views (undistorted at load)\n", n_dist, sc->n_views);
 }
 
 static void print_points(const vw_scene *sc) {
@@ -101,8 +115,10 @@ static void print_points(const vw_scene *sc) {
         /* A cloud lying beside the dataset that it does not reference (the fox's points3D.ply). */
         static const char *const beside[] = {"points3D.ply", "sparse_pc.ply"};
         char dir[4096], p[4200];
-        if (vw_path_is_dir(sc->path)) snprintf(dir, sizeof dir, "%s", sc->path);
-        else vw_path_dirname(dir, sizeof dir, sc->path);
+        if (vw_path_is_dir(sc->path))
+            snprintf(dir, sizeof dir, "%s", sc->path);
+        else
+            vw_path_dirname(dir, sizeof dir, sc->path);
         for (size_t i = 0; i < sizeof beside / sizeof beside[0]; i++)
             if (vw_path_join(p, sizeof p, dir, beside[i]) == 0 && vw_path_is_file(p))
                 printf("             %s lies beside it, unreferenced: pass it to training explicitly\n", p);
@@ -146,13 +162,14 @@ static int info_dataset(const char *path, const info_opts *o) {
     print_resolutions(&sc);
     print_intrinsics(&sc);
     print_points(&sc);
-    printf("extent:      %.4f (1.1 x the largest distance of a training camera from their mean)\n", vw_scene_extent(&sc));
+    printf("extent:      %.4f (1.1 x the largest distance of a training camera from their mean)\n",
+           vw_scene_extent(&sc));
     vw_status s = check_images(&sc, &err);
     if (s == VW_OK) {
         vw_image_load_options lo = {.downscale = o->downscale};
         double bytes = (double)vw_images_bytes(&sc, &lo);
-        printf("memory:      %.1f %s for the images as float at downscale %d\n", bytes >= 1e6 ? bytes / 1e6 : bytes / 1e3,
-               bytes >= 1e6 ? "MB" : "kB", o->downscale);
+        printf("memory:      %.1f %s for the images as float at downscale %d\n",
+               bytes >= 1e6 ? bytes / 1e6 : bytes / 1e3, bytes >= 1e6 ? "MB" : "kB", o->downscale);
     }
     vw_scene_free(&sc);
     return s == VW_OK ? 0 : vw_cli_fail("info", err.msg);
@@ -172,7 +189,8 @@ static void print_bounds(const char *label, const float *xyz, int n) {
     if (!axis) return;
     float lo[3], hi[3], p1[3], p99[3];
     for (int k = 0; k < 3; k++) {
-        for (int i = 0; i < n; i++) axis[i] = xyz[(size_t)i * 3 + k];
+        for (int i = 0; i < n; i++)
+            axis[i] = xyz[(size_t)i * 3 + k];
         qsort(axis, (size_t)n, sizeof *axis, cmp_float);
         lo[k] = axis[0], hi[k] = axis[n - 1];
         p1[k] = axis[(size_t)((n - 1) * 0.01)], p99[k] = axis[(size_t)((n - 1) * 0.99)];
@@ -191,19 +209,24 @@ static void print_veggies(const vw_splat *sp) {
     int counts[VW_CATALOG_MAX] = {0}, none = 0, top = -1, bad = 0;
     for (int i = 0; i < sp->g.n; i++) {
         int v = sp->veggie[i];
-        if (v < 0) none++;
-        else if (v >= VW_CATALOG_MAX) bad++;
-        else counts[v]++, top = v > top ? v : top;
+        if (v < 0)
+            none++;
+        else if (v >= VW_CATALOG_MAX)
+            bad++;
+        else
+            counts[v]++, top = v > top ? v : top;
     }
     vw_catalog cat;
     vw_error err;
     int have_names = vw_catalog_builtin(&cat, &err) == VW_OK;
     int named = have_names && top < cat.n;
     printf("vegetables:  %d assigned, %d none%s%s\n", sp->g.n - none - bad, none,
-           named ? " (names from the built-in catalog)" : " (indices into the catalog used)", bad ? ", some out of range" : "");
+           named ? " (names from the built-in catalog)" : " (indices into the catalog used)",
+           bad ? ", some out of range" : "");
     for (int v = 0; v <= top; v++)
         if (counts[v])
-            printf("  %3d %-16s %9d  %5.1f %%\n", v, named ? cat.items[v].name : "", counts[v], 100.0 * counts[v] / sp->g.n);
+            printf("  %3d %-16s %9d  %5.1f %%\n", v, named ? cat.items[v].name : "", counts[v],
+                   100.0 * counts[v] / sp->g.n);
     if (have_names) vw_catalog_free(&cat);
 }
 
@@ -213,7 +236,8 @@ static void print_splat(const vw_splat *sp) {
     printf("sh degree:   %d\n", sp->sh_degree);
     if (sp->n_extra) {
         printf("extra props: %d (", sp->n_extra);
-        for (int k = 0; k < sp->n_extra; k++) printf("%s%s", k ? " " : "", sp->extra_names[k]);
+        for (int k = 0; k < sp->n_extra; k++)
+            printf("%s%s", k ? " " : "", sp->extra_names[k]);
         printf(")\n");
     }
     print_bounds("bounds:", vw_means(g), g->n);
@@ -231,7 +255,8 @@ static void print_splat(const vw_splat *sp) {
             const float *ls = vw_log_scales(g);
             for (int i = 0; i < g->n; i++) {
                 float m = ls[(size_t)i * 3];
-                for (int k = 1; k < 3; k++) m = ls[(size_t)i * 3 + k] > m ? ls[(size_t)i * 3 + k] : m;
+                for (int k = 1; k < 3; k++)
+                    m = ls[(size_t)i * 3 + k] > m ? ls[(size_t)i * 3 + k] : m;
                 sc[i] = m;
             }
             qsort(sc, (size_t)g->n, sizeof *sc, cmp_float);
@@ -267,9 +292,12 @@ static int info_ply(const char *path) {
 /* ---- run folders ---- */
 
 static void print_scalar(const char *prefix, const cJSON *it) {
-    if (cJSON_IsString(it)) printf("  %s%s: %s\n", prefix, it->string, it->valuestring);
-    else if (cJSON_IsNumber(it)) printf("  %s%s: %g\n", prefix, it->string, it->valuedouble);
-    else if (cJSON_IsBool(it)) printf("  %s%s: %s\n", prefix, it->string, cJSON_IsTrue(it) ? "true" : "false");
+    if (cJSON_IsString(it))
+        printf("  %s%s: %s\n", prefix, it->string, it->valuestring);
+    else if (cJSON_IsNumber(it))
+        printf("  %s%s: %g\n", prefix, it->string, it->valuedouble);
+    else if (cJSON_IsBool(it))
+        printf("  %s%s: %s\n", prefix, it->string, cJSON_IsTrue(it) ? "true" : "false");
 }
 
 /* config.json's settings: the top level's and one level down (e.g. "resolved"). */
@@ -321,16 +349,22 @@ int vw_cmd_info(int argc, char **argv) {
     info_opts o = {0, 1};
     const vw_opt opts[] = {
         {"holdout-every", 0, VW_OPT_INT, &o.holdout_every, "N",
-         "for datasets without named splits: every Nth view (by name) is a test view; -1 none (default 8)", -1, 1e6, NULL},
-        {"downscale", 0, VW_OPT_INT, &o.downscale, "N", "downscale factor for the image memory estimate (default 1)", 1, 64,
+         "for datasets without named splits: every Nth view (by name) is a test view; -1 none (default 8)", -1, 1e6,
          NULL},
+        {"downscale", 0, VW_OPT_INT, &o.downscale, "N", "downscale factor for the image memory estimate (default 1)", 1,
+         64, NULL},
     };
-    const vw_cmd_spec spec = {"info", "PATH [options]",
-                              "Summarise PATH: a dataset (transforms.json in its three dialects, or a COLMAP model: views "
-                              "found, listed and missing, splits, resolutions, intrinsics, distortion, points, scene "
-                              "extent), a splat or point-cloud .ply (count, SH degree, extra properties, vegetable counts, "
-                              "bounds), or a run folder (config.json + splat.ply).",
-                              opts, (int)(sizeof opts / sizeof opts[0]), 1, 1};
+    const vw_cmd_spec spec = {
+        "info",
+        "PATH [options]",
+        "Summarise PATH: a dataset (transforms.json in its three dialects, or a COLMAP model: views "
+        "found, listed and missing, splits, resolutions, intrinsics, distortion, points, scene "
+        "extent), a splat or point-cloud .ply (count, SH degree, extra properties, vegetable counts, "
+        "bounds), or a run folder (config.json + splat.ply).",
+        opts,
+        (int)(sizeof opts / sizeof opts[0]),
+        1,
+        1};
     vw_args args;
     int rc = vw_args_parse(&args, &spec, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;

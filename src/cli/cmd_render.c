@@ -22,7 +22,8 @@
 typedef struct render_cli {
     vw_cli_world_options wo;
     const char *out;
-    int views, frames, width, height, spp, no_adaptive, ao, no_shadows, gif, mp4, downscale, no_compare, shadow_rays, ao_rays;
+    int views, frames, width, height, spp, no_adaptive, ao, no_shadows, gif, mp4, downscale, no_compare, shadow_rays,
+        ao_rays;
     float radius, elevation, fov, fps, lod, up[3];
 } render_cli;
 
@@ -65,7 +66,8 @@ static float *photo_for(const vw_view *v, const vw_camera *cam, int downscale) {
             int sx = (int)((x + 0.5) * img.width / cam->width), sy = (int)((y + 0.5) * img.height / cam->height);
             size_t i = (size_t)sy * img.width + sx, o = (size_t)y * cam->width + x;
             float a = img.alpha ? img.alpha[i] : 1.0f;
-            for (int c = 0; c < 3; c++) rgb[3 * o + c] = a * img.rgb[3 * i + c] + (1 - a);
+            for (int c = 0; c < 3; c++)
+                rgb[3 * o + c] = a * img.rgb[3 * i + c] + (1 - a);
         }
     vw_image_free(&img);
     return rgb;
@@ -112,11 +114,14 @@ static int run(render_cli *o, const char *input) {
         vw_cli_fail("render", "--views dataset needs --data DATA (the dataset whose cameras to render from)");
         goto done;
     }
-    if (o->out) snprintf(outdir, sizeof outdir, "%s", o->out);
+    if (o->out)
+        snprintf(outdir, sizeof outdir, "%s", o->out);
     else {
         char base[4096];
-        if (vw_path_is_dir(input)) snprintf(base, sizeof base, "%s", input);
-        else vw_path_dirname(base, sizeof base, cw.input);
+        if (vw_path_is_dir(input))
+            snprintf(base, sizeof base, "%s", input);
+        else
+            vw_path_dirname(base, sizeof base, cw.input);
         if (vw_path_join(outdir, sizeof outdir, base, "render") != 0) outdir[0] = 0;
     }
     if (vw_mkdir_p(outdir, &err) != VW_OK) {
@@ -154,8 +159,12 @@ static int run(render_cli *o, const char *input) {
         goto done;
     }
     if (o->views == VIEWS_ORBIT) {
-        vw_orbit_options oo = {.frames = o->frames, .radius = o->radius, .elevation_deg = o->elevation,
-                               .fov_deg = o->fov, .width = o->width, .height = o->height};
+        vw_orbit_options oo = {.frames = o->frames,
+                               .radius = o->radius,
+                               .elevation_deg = o->elevation,
+                               .fov_deg = o->fov,
+                               .width = o->width,
+                               .height = o->height};
         memcpy(oo.up, up, sizeof up);
         if (vw_orbit_cameras(cams, &oo, cw.world.lo, cw.world.hi, &err) != VW_OK) {
             vw_cli_fail("render", err.msg);
@@ -172,7 +181,8 @@ static int run(render_cli *o, const char *input) {
     for (int i = 0; i < n; i++) {
         maxw = cams[i].width > maxw ? cams[i].width : maxw;
         maxh = cams[i].height > maxh ? cams[i].height : maxh;
-        tiles += (long)((cams[i].width + VW_RENDER_TILE - 1) / VW_RENDER_TILE) * ((cams[i].height + VW_RENDER_TILE - 1) / VW_RENDER_TILE);
+        tiles += (long)((cams[i].width + VW_RENDER_TILE - 1) / VW_RENDER_TILE) *
+                 ((cams[i].height + VW_RENDER_TILE - 1) / VW_RENDER_TILE);
     }
     rgb = malloc((size_t)maxw * maxh * 3);
     if (!rgb) {
@@ -190,7 +200,8 @@ static int run(render_cli *o, const char *input) {
     }
     if (anim && o->mp4) {
         if (!vw_ffmpeg_available()) {
-            fprintf(stderr, "note: ffmpeg is not installed: no MP4 (apt-get install ffmpeg); the PNG frames are written\n");
+            fprintf(stderr,
+                    "note: ffmpeg is not installed: no MP4 (apt-get install ffmpeg); the PNG frames are written\n");
         } else {
             vw_path_join(path, sizeof path, outdir, "turntable.mp4");
             signal(SIGPIPE, SIG_IGN); /* a dying ffmpeg is reported as a write error, not a crash */
@@ -216,8 +227,12 @@ static int run(render_cli *o, const char *input) {
             tape = vw_raster_tape_new();
         }
     }
-    vw_render_options ro = {.spp = o->spp, .adaptive = o->no_adaptive ? -1 : 1, .ao_samples = o->ao,
-                            .no_shadows = o->no_shadows, .lod_pixels = o->lod, .shadow_rays = o->shadow_rays,
+    vw_render_options ro = {.spp = o->spp,
+                            .adaptive = o->no_adaptive ? -1 : 1,
+                            .ao_samples = o->ao,
+                            .no_shadows = o->no_shadows,
+                            .lod_pixels = o->lod,
+                            .shadow_rays = o->shadow_rays,
                             .ao_rays = o->ao_rays};
     memcpy(ro.up, up, sizeof up);
     vw_progress prog;
@@ -254,11 +269,14 @@ static int run(render_cli *o, const char *input) {
                 vw_camera pin = cams[f];
                 pin.dist.active = 0;
                 const float *splat = NULL;
-                if (vw_raster_forward(&ro_splat, tape, &cw.splat.g, &pin, &rs, pool, &err) == VW_OK) splat = ro_splat.rgb;
-                else vw_note("no splat render beside the Veggie World: %s", err.msg);
+                if (vw_raster_forward(&ro_splat, tape, &cw.splat.g, &pin, &rs, pool, &err) == VW_OK)
+                    splat = ro_splat.rgb;
+                else
+                    vw_note("no splat render beside the Veggie World: %s", err.msg);
                 uint8_t *cmp = three_across(photo, splat, rgb, cams[f].width, cams[f].height);
                 free(photo);
-                if (!cmp) s = vw_error_set(&err, VW_ERR_NOMEM, NULL, "no memory for the comparison");
+                if (!cmp)
+                    s = vw_error_set(&err, VW_ERR_NOMEM, NULL, "no memory for the comparison");
                 else {
                     snprintf(name, sizeof name, "compare/%s.png", stem);
                     vw_path_join(path, sizeof path, outdir, name);
@@ -315,32 +333,45 @@ int vw_cmd_render(int argc, char **argv) {
     memset(&o, 0, sizeof o);
     vw_cli_world_options_init(&o.wo);
     const vw_opt opts[] = {
-        {"output", 'o', VW_OPT_STRING, &o.out, "OUTDIR", "where frames go (default: INPUT's folder/render)", 0, 0, NULL},
-        {"views", 0, VW_OPT_CHOICE, &o.views, "KIND", "orbit (turntable, default) or dataset (the dataset's cameras)", 0, 0, "orbit|dataset"},
+        {"output", 'o', VW_OPT_STRING, &o.out, "OUTDIR", "where frames go (default: INPUT's folder/render)", 0, 0,
+         NULL},
+        {"views", 0, VW_OPT_CHOICE, &o.views, "KIND", "orbit (turntable, default) or dataset (the dataset's cameras)",
+         0, 0, "orbit|dataset"},
         {"frames", 0, VW_OPT_INT, &o.frames, "N", "orbit frames (default 60)", 1, 100000, NULL},
         {"radius", 0, VW_OPT_FLOAT, &o.radius, "R", "orbit radius (default: frame the world)", 0, 1e9, NULL},
-        {"elevation", 0, VW_OPT_FLOAT, &o.elevation, "DEG", "orbit elevation above the horizon (default 20)", -89, 89, NULL},
+        {"elevation", 0, VW_OPT_FLOAT, &o.elevation, "DEG", "orbit elevation above the horizon (default 20)", -89, 89,
+         NULL},
         {"fov", 0, VW_OPT_FLOAT, &o.fov, "DEG", "orbit vertical field of view (default 40)", 1, 170, NULL},
         {"width", 0, VW_OPT_INT, &o.width, "W", "orbit frame width (default 512)", 1, 16384, NULL},
         {"height", 0, VW_OPT_INT, &o.height, "H", "orbit frame height (default 512)", 1, 16384, NULL},
         {"downscale", 0, VW_OPT_INT, &o.downscale, "F", "dataset views at 1/F of the photos' size", 1, 64, NULL},
-        {"no-compare", 0, VW_OPT_FLAG, &o.no_compare, NULL, "dataset views: skip the photo | splat | veggie images", 0, 0, NULL},
+        {"no-compare", 0, VW_OPT_FLAG, &o.no_compare, NULL, "dataset views: skip the photo | splat | veggie images", 0,
+         0, NULL},
         {"spp", 0, VW_OPT_INT, &o.spp, "N", "samples per pixel (default 16)", 1, 256, NULL},
-        {"no-adaptive", 0, VW_OPT_FLAG, &o.no_adaptive, NULL, "every pixel takes all samples (default: 4 first, all at edges)", 0, 0, NULL},
-        {"ao", 0, VW_OPT_INT, &o.ao, "N", "ambient-occlusion rays per shaded sample (default 1; -1: none)", -1, 64, NULL},
-        {"shadow-rays", 0, VW_OPT_INT, &o.shadow_rays, "N", "samples a pixel that cast their own shadow ray (default 8; -1: all)", -1, 256, NULL},
-        {"ao-rays", 0, VW_OPT_INT, &o.ao_rays, "N", "samples a pixel that cast their own AO rays (default 4; -1: all)", -1, 256, NULL},
+        {"no-adaptive", 0, VW_OPT_FLAG, &o.no_adaptive, NULL,
+         "every pixel takes all samples (default: 4 first, all at edges)", 0, 0, NULL},
+        {"ao", 0, VW_OPT_INT, &o.ao, "N", "ambient-occlusion rays per shaded sample (default 1; -1: none)", -1, 64,
+         NULL},
+        {"shadow-rays", 0, VW_OPT_INT, &o.shadow_rays, "N",
+         "samples a pixel that cast their own shadow ray (default 8; -1: all)", -1, 256, NULL},
+        {"ao-rays", 0, VW_OPT_INT, &o.ao_rays, "N", "samples a pixel that cast their own AO rays (default 4; -1: all)",
+         -1, 256, NULL},
         {"no-shadows", 0, VW_OPT_FLAG, &o.no_shadows, NULL, "no sun shadows", 0, 0, NULL},
-        {"lod-pixels", 0, VW_OPT_FLOAT, &o.lod, "PX", "low-detail meshes below this size on screen (default 6; -1: never)", -1, 1e6, NULL},
+        {"lod-pixels", 0, VW_OPT_FLOAT, &o.lod, "PX",
+         "low-detail meshes below this size on screen (default 6; -1: never)", -1, 1e6, NULL},
         {"up", 0, VW_OPT_FLOAT3, o.up, "x,y,z", "world up (default: from the dataset's cameras, else +z)", 0, 0, NULL},
         {"gif", 0, VW_OPT_FLAG, &o.gif, NULL, "also write turntable.gif", 0, 0, NULL},
         {"mp4", 0, VW_OPT_FLAG, &o.mp4, NULL, "also write turntable.mp4 (needs ffmpeg)", 0, 0, NULL},
         {"fps", 0, VW_OPT_FLOAT, &o.fps, "FPS", "GIF/MP4 frame rate (default 25)", 1, 120, NULL},
         VW_CLI_WORLD_OPTS(o.wo),
     };
-    const vw_cmd_spec spec = {"render", "INPUT [options]   (INPUT: a veggie splat .ply or a run folder)",
-                              "Render the Veggie World: turntables (PNG, GIF, MP4) or the dataset's views.", opts,
-                              (int)(sizeof opts / sizeof opts[0]), 1, 1};
+    const vw_cmd_spec spec = {"render",
+                              "INPUT [options]   (INPUT: a veggie splat .ply or a run folder)",
+                              "Render the Veggie World: turntables (PNG, GIF, MP4) or the dataset's views.",
+                              opts,
+                              (int)(sizeof opts / sizeof opts[0]),
+                              1,
+                              1};
     vw_args args;
     int rc = vw_args_parse(&args, &spec, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;

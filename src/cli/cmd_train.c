@@ -79,7 +79,7 @@ static void cli_defaults(train_cli *c) {
     c->lr_sh_dc = o.lr[VW_G_SH_DC];
     c->lr_sh_rest = o.lr[VW_G_SH_REST];
     const vw_densify_options *d = &o.densify;
-    c->densify_from = 0; /* 0: resolved from --iterations (500, or a fifth of a shorter run) */
+    c->densify_from = 0;  /* 0: resolved from --iterations (500, or a fifth of a shorter run) */
     c->densify_until = 0; /* 0: resolved from --iterations (half the run, at most 15000) */
     c->densify_every = d->refine_every;
     c->reset_every = d->reset_every;
@@ -103,60 +103,86 @@ static void cli_defaults(train_cli *c) {
     c->metrics_every = o.metrics_every;
 }
 
-#define OPT(name, s, type, field, meta, help, lo, hi) {name, s, type, &c->field, meta, help, lo, hi, NULL}
+#define OPT(name, s, type, field, meta, help, lo, hi)                                                                  \
+    { name, s, type, &c->field, meta, help, lo, hi, NULL }
 
 static int build_table(vw_opt *t, train_cli *c) {
     const vw_opt opts[] = {
         OPT("output", 'o', VW_OPT_STRING, output, "RUN", "run folder to write (required unless --resume)", 0, 0),
-        OPT("resume", 0, VW_OPT_STRING, resume, "RUN", "go on from RUN/checkpoint.bin with RUN/config.json's options", 0, 0),
+        OPT("resume", 0, VW_OPT_STRING, resume, "RUN", "go on from RUN/checkpoint.bin with RUN/config.json's options",
+            0, 0),
         OPT("iterations", 'n', VW_OPT_INT, iterations, "N", "training steps (default 30000)", 1, 1e8),
         OPT("downscale", 0, VW_OPT_INT, downscale, "F", "divide the images' size by F (1, 2, 4, 8 ...)", 1, 64),
         OPT("threads", 'j', VW_OPT_INT, threads, "N", "threads (0: every online CPU)", 0, 256),
         OPT("seed", 0, VW_OPT_INT, seed, "N", "random seed (views, splits, random init)", 0, 2147483647),
-        {"background", 0, VW_OPT_FLOAT3, c->background, "R,G,B", "background colour in [0,1] (default 0,0,0)", 0, 1, NULL},
-        OPT("holdout-every", 0, VW_OPT_INT, holdout_every, "N", "hold out every Nth image when the data names no split (-1: none)", -1, 1e6),
-        OPT("init-points", 0, VW_OPT_STRING, init_points, "PLY", "start from this point cloud instead of the dataset's", 0, 0),
-        OPT("init-random", 0, VW_OPT_INT, init_random, "N", "random points when there is no point cloud (default 100000)", 1, 1e8),
+        {"background", 0, VW_OPT_FLOAT3, c->background, "R,G,B", "background colour in [0,1] (default 0,0,0)", 0, 1,
+         NULL},
+        OPT("holdout-every", 0, VW_OPT_INT, holdout_every, "N",
+            "hold out every Nth image when the data names no split (-1: none)", -1, 1e6),
+        OPT("init-points", 0, VW_OPT_STRING, init_points, "PLY", "start from this point cloud instead of the dataset's",
+            0, 0),
+        OPT("init-random", 0, VW_OPT_INT, init_random, "N",
+            "random points when there is no point cloud (default 100000)", 1, 1e8),
         OPT("max-gaussians", 0, VW_OPT_INT, max_gaussians, "N", "hard cap on the Gaussian count", 1, 2e8),
-        OPT("max-memory", 0, VW_OPT_STRING, max_memory, "SIZE", "memory limit (2G, 512M): caps the Gaussian count, refuses images that do not fit", 0, 0),
+        OPT("max-memory", 0, VW_OPT_STRING, max_memory, "SIZE",
+            "memory limit (2G, 512M): caps the Gaussian count, refuses images that do not fit", 0, 0),
         OPT("sh-degree", 0, VW_OPT_INT, sh_degree, "D", "largest SH degree (0..3)", 0, 3),
-        OPT("sh-degree-every", 0, VW_OPT_INT, sh_degree_every, "N", "raise the SH degree every N steps (1000, or a thirtieth of a shorter run)", 0, 1e8),
+        OPT("sh-degree-every", 0, VW_OPT_INT, sh_degree_every, "N",
+            "raise the SH degree every N steps (1000, or a thirtieth of a shorter run)", 0, 1e8),
         OPT("ssim-lambda", 0, VW_OPT_FLOAT, ssim_lambda, "W", "weight of 1-SSIM in the loss (0.2)", 0, 1),
         OPT("lr-means", 0, VW_OPT_FLOAT, lr_means, "LR", "means' initial rate, times the scene extent (1.6e-4)", 0, 10),
-        OPT("lr-means-final", 0, VW_OPT_FLOAT, lr_means_final, "LR", "means' final rate, times the extent (1.6e-6)", 0, 10),
-        OPT("lr-means-steps", 0, VW_OPT_INT, lr_means_steps, "N", "steps of the means' decay (the run's length, at least 30000)", 0, 1e8),
+        OPT("lr-means-final", 0, VW_OPT_FLOAT, lr_means_final, "LR", "means' final rate, times the extent (1.6e-6)", 0,
+            10),
+        OPT("lr-means-steps", 0, VW_OPT_INT, lr_means_steps, "N",
+            "steps of the means' decay (the run's length, at least 30000)", 0, 1e8),
         OPT("lr-scales", 0, VW_OPT_FLOAT, lr_scales, "LR", "log-scales' rate (0.005)", 0, 10),
         OPT("lr-quats", 0, VW_OPT_FLOAT, lr_quats, "LR", "quaternions' rate (0.001)", 0, 10),
         OPT("lr-opacity", 0, VW_OPT_FLOAT, lr_opacity, "LR", "opacity logits' rate (0.05)", 0, 10),
         OPT("lr-sh-dc", 0, VW_OPT_FLOAT, lr_sh_dc, "LR", "SH degree-0 rate (0.0025)", 0, 10),
         OPT("lr-sh-rest", 0, VW_OPT_FLOAT, lr_sh_rest, "LR", "higher SH rate (0.000125)", 0, 10),
-        OPT("densify-from", 0, VW_OPT_INT, densify_from, "STEP", "first refinement after this step (500, or a fifth of a shorter run)", 0, 1e8),
-        OPT("densify-until", 0, VW_OPT_INT, densify_until, "STEP", "last refinement step (half the iterations, at most 15000; -1: never densify)", -1, 1e8),
+        OPT("densify-from", 0, VW_OPT_INT, densify_from, "STEP",
+            "first refinement after this step (500, or a fifth of a shorter run)", 0, 1e8),
+        OPT("densify-until", 0, VW_OPT_INT, densify_until, "STEP",
+            "last refinement step (half the iterations, at most 15000; -1: never densify)", -1, 1e8),
         OPT("densify-every", 0, VW_OPT_INT, densify_every, "N", "steps between refinements (100)", 1, 1e8),
         OPT("densify-grad", 0, VW_OPT_FLOAT, densify_grad, "G", "mean screen-space gradient threshold (0.0002)", 0, 1),
-        OPT("densify-size", 0, VW_OPT_FLOAT, densify_size, "F", "clone at or below F x extent, split above (0.01)", 0, 10),
+        OPT("densify-size", 0, VW_OPT_FLOAT, densify_size, "F", "clone at or below F x extent, split above (0.01)", 0,
+            10),
         OPT("split-count", 0, VW_OPT_INT, split_count, "N", "samples a split Gaussian becomes (2)", 2, 16),
-        OPT("split-scale-div", 0, VW_OPT_FLOAT, split_scale_div, "F", "split samples' scales divided by F (1.6)", 1, 100),
+        OPT("split-scale-div", 0, VW_OPT_FLOAT, split_scale_div, "F", "split samples' scales divided by F (1.6)", 1,
+            100),
         OPT("prune-opacity", 0, VW_OPT_FLOAT, prune_opacity, "A", "prune below this opacity (0.1; -1: off)", -1, 1),
-        OPT("reset-opacity-every", 0, VW_OPT_INT, reset_every, "N", "reset opacities every N steps while refining (3000; -1: off)", -1, 1e8),
+        OPT("reset-opacity-every", 0, VW_OPT_INT, reset_every, "N",
+            "reset opacities every N steps while refining (3000; -1: off)", -1, 1e8),
         OPT("reset-opacity", 0, VW_OPT_FLOAT, reset_opacity, "A", "the opacity a reset clamps to (0.2)", 0.001, 0.999),
-        OPT("prune-world-scale", 0, VW_OPT_FLOAT, prune_world, "F", "prune larger than F x extent (0.5; -1: off)", -1, 100),
-        OPT("prune-screen-size", 0, VW_OPT_FLOAT, prune_screen, "F", "prune wider than F x image size (0.15; -1: off)", -1, 100),
-        OPT("prune-screen-until", 0, VW_OPT_INT, prune_screen_until, "STEP", "screen-size pruning stops here (4000)", 1, 1e8),
+        OPT("prune-world-scale", 0, VW_OPT_FLOAT, prune_world, "F", "prune larger than F x extent (0.5; -1: off)", -1,
+            100),
+        OPT("prune-screen-size", 0, VW_OPT_FLOAT, prune_screen, "F", "prune wider than F x image size (0.15; -1: off)",
+            -1, 100),
+        OPT("prune-screen-until", 0, VW_OPT_INT, prune_screen_until, "STEP", "screen-size pruning stops here (4000)", 1,
+            1e8),
         OPT("no-veggie", 0, VW_OPT_FLAG, no_veggie, NULL, "train without the veggie regularizer", 0, 0),
         OPT("veggie-weight", 0, VW_OPT_FLOAT, veggie_weight, "L", "veggie regularizer weight lambda", 0, 1e6),
-        OPT("veggie-start", 0, VW_OPT_INT, veggie_start, "STEP", "first step with the regularizer (paper: 100)", 0, 1e8),
+        OPT("veggie-start", 0, VW_OPT_INT, veggie_start, "STEP", "first step with the regularizer (paper: 100)", 0,
+            1e8),
         OPT("veggie-rho", 0, VW_OPT_FLOAT, veggie_rho, "R", "dropout cap on one vegetable's share (1/6)", 0.001, 1),
-        {"veggie-dropout", 0, VW_OPT_CHOICE, &c->veggie_dropout, "RULE", "veggie dropout rule", 0, 0, "repeated|single|none"},
-        OPT("veggie-color-weight", 0, VW_OPT_FLOAT, veggie_color_weight, "W", "colour-aware assignment weight (0: shape only)", 0, 1e6),
-        OPT("veggie-tolerance", 0, VW_OPT_FLOAT, veggie_tolerance, "D", "a Gaussian fits its vegetable when D <= this", 0, 1e6),
+        {"veggie-dropout", 0, VW_OPT_CHOICE, &c->veggie_dropout, "RULE", "veggie dropout rule", 0, 0,
+         "repeated|single|none"},
+        OPT("veggie-color-weight", 0, VW_OPT_FLOAT, veggie_color_weight, "W",
+            "colour-aware assignment weight (0: shape only)", 0, 1e6),
+        OPT("veggie-tolerance", 0, VW_OPT_FLOAT, veggie_tolerance, "D", "a Gaussian fits its vegetable when D <= this",
+            0, 1e6),
         OPT("assets", 0, VW_OPT_STRING, assets, "DIR", "vegetable assets instead of the built-in catalog", 0, 0),
-        OPT("checkpoint-every", 0, VW_OPT_INT, checkpoint_every, "N", "write RUN/checkpoint.bin every N steps (-1: only at the end)", -1, 1e8),
-        OPT("eval-every", 0, VW_OPT_INT, eval_every, "N", "evaluate on the held-out views every N steps (0: at the end)", 0, 1e8),
+        OPT("checkpoint-every", 0, VW_OPT_INT, checkpoint_every, "N",
+            "write RUN/checkpoint.bin every N steps (-1: only at the end)", -1, 1e8),
+        OPT("eval-every", 0, VW_OPT_INT, eval_every, "N",
+            "evaluate on the held-out views every N steps (0: at the end)", 0, 1e8),
         OPT("metrics-every", 0, VW_OPT_INT, metrics_every, "N", "a metrics.csv row every N steps (10)", 1, 1e8),
-        OPT("stop-after", 0, VW_OPT_INT, stop_after, "N", "stop with a checkpoint after N steps (resume later)", 0, 1e8),
+        OPT("stop-after", 0, VW_OPT_INT, stop_after, "N", "stop with a checkpoint after N steps (resume later)", 0,
+            1e8),
         OPT("no-eval-images", 0, VW_OPT_FLAG, no_eval_images, NULL, "skip the RUN/eval/*.png side-by-sides", 0, 0),
-        OPT("inject-nan-at", 0, VW_OPT_INT, inject_nan_at, "STEP", "testing aid: poison step STEP's gradient with a NaN (the step is skipped)", 0, 1e8),
+        OPT("inject-nan-at", 0, VW_OPT_INT, inject_nan_at, "STEP",
+            "testing aid: poison step STEP's gradient with a NaN (the step is skipped)", 0, 1e8),
     };
     int n = (int)(sizeof opts / sizeof opts[0]);
     memcpy(t, opts, sizeof opts);
@@ -172,16 +198,23 @@ static cJSON *options_json(const vw_opt *t, int n) {
         const vw_opt *p = &t[i];
         switch (p->type) {
         case VW_OPT_FLAG:
-        case VW_OPT_INT: cJSON_AddNumberToObject(o, p->name, *(int *)p->dest); break;
-        case VW_OPT_FLOAT: cJSON_AddNumberToObject(o, p->name, *(float *)p->dest); break;
+        case VW_OPT_INT:
+            cJSON_AddNumberToObject(o, p->name, *(int *)p->dest);
+            break;
+        case VW_OPT_FLOAT:
+            cJSON_AddNumberToObject(o, p->name, *(float *)p->dest);
+            break;
         case VW_OPT_STRING:
-            if (*(const char **)p->dest) cJSON_AddStringToObject(o, p->name, *(const char **)p->dest);
-            else cJSON_AddNullToObject(o, p->name);
+            if (*(const char **)p->dest)
+                cJSON_AddStringToObject(o, p->name, *(const char **)p->dest);
+            else
+                cJSON_AddNullToObject(o, p->name);
             break;
         case VW_OPT_FLOAT3: {
             const float *f = p->dest;
             cJSON *a = cJSON_CreateArray();
-            for (int k = 0; k < 3; k++) cJSON_AddItemToArray(a, cJSON_CreateNumber(f[k]));
+            for (int k = 0; k < 3; k++)
+                cJSON_AddItemToArray(a, cJSON_CreateNumber(f[k]));
             cJSON_AddItemToObject(o, p->name, a);
             break;
         }
@@ -213,9 +246,18 @@ static int options_from_json(const vw_opt *t, int n, const cJSON *o, const char 
         int ok = 1;
         switch (p->type) {
         case VW_OPT_FLAG:
-        case VW_OPT_INT: ok = cJSON_IsNumber(v); if (ok) *(int *)p->dest = v->valueint; break;
-        case VW_OPT_FLOAT: ok = cJSON_IsNumber(v); if (ok) *(float *)p->dest = (float)v->valuedouble; break;
-        case VW_OPT_STRING: ok = cJSON_IsString(v); if (ok) *(const char **)p->dest = v->valuestring; break;
+        case VW_OPT_INT:
+            ok = cJSON_IsNumber(v);
+            if (ok) *(int *)p->dest = v->valueint;
+            break;
+        case VW_OPT_FLOAT:
+            ok = cJSON_IsNumber(v);
+            if (ok) *(float *)p->dest = (float)v->valuedouble;
+            break;
+        case VW_OPT_STRING:
+            ok = cJSON_IsString(v);
+            if (ok) *(const char **)p->dest = v->valuestring;
+            break;
         case VW_OPT_FLOAT3:
             ok = cJSON_IsArray(v) && cJSON_GetArraySize(v) == 3;
             for (int k = 0; ok && k < 3; k++) {
@@ -300,7 +342,9 @@ static const char *find_resume(int argc, char **argv) {
     return NULL;
 }
 
-static int fail_err(const vw_error *err) { return vw_cli_fail("train", err->msg); }
+static int fail_err(const vw_error *err) {
+    return vw_cli_fail("train", err->msg);
+}
 
 static int cmp_double(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
@@ -316,19 +360,22 @@ static void random_box(float lo[3], float hi[3], const vw_scene *scene) {
     float focus[3] = {0, 0, 0};
     double half = 1.0;
     if (cams && dist && n > 0) {
-        for (int i = 0; i < n; i++) cams[i] = scene->views[i].cam;
+        for (int i = 0; i < n; i++)
+            cams[i] = scene->views[i].cam;
         if (vw_cameras_focus(focus, cams, n) != 0 || !isfinite(focus[0] + focus[1] + focus[2])) {
             memset(focus, 0, sizeof focus);
             for (int i = 0; i < n; i++) {
                 double ctr[3];
                 vw_camera_center(ctr, &cams[i]);
-                for (int a = 0; a < 3; a++) focus[a] += (float)(ctr[a] / n);
+                for (int a = 0; a < 3; a++)
+                    focus[a] += (float)(ctr[a] / n);
             }
         }
         for (int i = 0; i < n; i++) {
             double ctr[3], d = 0;
             vw_camera_center(ctr, &cams[i]);
-            for (int a = 0; a < 3; a++) d += (ctr[a] - focus[a]) * (ctr[a] - focus[a]);
+            for (int a = 0; a < 3; a++)
+                d += (ctr[a] - focus[a]) * (ctr[a] - focus[a]);
             dist[i] = sqrt(d);
         }
         qsort(dist, (size_t)n, sizeof *dist, cmp_double);
@@ -355,12 +402,15 @@ static vw_status init_from_ply(vw_gaussians *g, const char *path, vw_error *err)
 /* DATA/points3D.ply when DATA is a folder (or DATA's folder when it is a file) that has one. */
 static int points_beside(char *path, size_t size, const char *data_path) {
     char dir[4096];
-    if (vw_path_is_dir(data_path)) snprintf(dir, sizeof dir, "%s", data_path);
+    if (vw_path_is_dir(data_path))
+        snprintf(dir, sizeof dir, "%s", data_path);
     else {
         snprintf(dir, sizeof dir, "%s", data_path);
         char *slash = strrchr(dir, '/');
-        if (slash) *slash = 0;
-        else snprintf(dir, sizeof dir, ".");
+        if (slash)
+            *slash = 0;
+        else
+            snprintf(dir, sizeof dir, ".");
     }
     return vw_path_join(path, size, dir, INIT_POINTS_BESIDE) == 0 && vw_path_is_file(path);
 }
@@ -375,7 +425,8 @@ static vw_status initial_gaussians(vw_gaussians *g, const train_cli *c, const ch
         vw_note("starting from %s (the dataset names no points; --init-points overrides)", beside);
         return init_from_ply(g, beside, err);
     }
-    if (scene->n_points > 0) return vw_init_from_points(g, scene->points, scene->point_rgb, scene->n_points, scene->n_points, err);
+    if (scene->n_points > 0)
+        return vw_init_from_points(g, scene->points, scene->point_rgb, scene->n_points, scene->n_points, err);
     float lo[3], hi[3];
     random_box(lo, hi, scene);
     vw_rng rng;
@@ -491,12 +542,13 @@ static void print_peak(const vw_trainer *t) {
     char s_rss[32], s_est[32];
     vw_format_bytes(s_rss, sizeof s_rss, (double)ru.ru_maxrss * 1024.0);
     vw_format_bytes(s_est, sizeof s_est, m.total);
-    fprintf(stderr, "veggie train: peak resident memory %s; estimate %s for the most Gaussians reached (%d): ratio %.2f\n",
+    fprintf(stderr,
+            "veggie train: peak resident memory %s; estimate %s for the most Gaussians reached (%d): ratio %.2f\n",
             s_rss, s_est, n_max, (double)ru.ru_maxrss * 1024.0 / m.total);
 }
 
-static vw_status write_config(const char *run, const vw_opt *table, int n_opts, const char *data,
-                              const vw_trainer *t, int n_init, vw_error *err) {
+static vw_status write_config(const char *run, const vw_opt *table, int n_opts, const char *data, const vw_trainer *t,
+                              int n_init, vw_error *err) {
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "data", data);
     cJSON_AddItemToObject(root, "options", options_json(table, n_opts));
@@ -520,7 +572,8 @@ static vw_status write_config(const char *run, const vw_opt *table, int n_opts, 
     cJSON_Delete(root);
     char path[4096];
     vw_path_join(path, sizeof path, run, "config.json");
-    vw_status s = text ? vw_write_file(path, text, strlen(text), err) : vw_error_set(err, VW_ERR_NOMEM, path, "cannot print");
+    vw_status s =
+        text ? vw_write_file(path, text, strlen(text), err) : vw_error_set(err, VW_ERR_NOMEM, path, "cannot print");
     free(text);
     return s;
 }
@@ -565,9 +618,14 @@ int vw_cmd_train(int argc, char **argv) {
     cli_defaults(c);
     vw_opt table[MAX_OPTS];
     int n_opts = build_table(table, c);
-    const vw_cmd_spec spec = {"train", "DATA -o RUN [options]",
-                              "Train a Gaussian splat with the veggie regularizer on a posed scene (transforms.json or COLMAP).",
-                              table, n_opts, 1, 1};
+    const vw_cmd_spec spec = {
+        "train",
+        "DATA -o RUN [options]",
+        "Train a Gaussian splat with the veggie regularizer on a posed scene (transforms.json or COLMAP).",
+        table,
+        n_opts,
+        1,
+        1};
     cJSON *saved = NULL;
     const char *resume = find_resume(argc, argv);
     if (resume) {
@@ -623,8 +681,11 @@ int vw_cmd_train(int argc, char **argv) {
         goto done;
     }
     fit_check fit = {c->downscale, mem_limit};
-    vw_dataset_options dso = {.holdout_every = c->holdout_every, .downscale = c->downscale, .progress = stderr,
-                              .before_images = mem_limit > 0 ? images_fit : NULL, .user = &fit};
+    vw_dataset_options dso = {.holdout_every = c->holdout_every,
+                              .downscale = c->downscale,
+                              .progress = stderr,
+                              .before_images = mem_limit > 0 ? images_fit : NULL,
+                              .user = &fit};
     memcpy(dso.background, c->background, sizeof dso.background);
     if (vw_dataset_load(&ds, data_path, &dso, pool, &err) != VW_OK) goto fail;
     const vw_scene *scene = &ds.scene;
@@ -632,7 +693,8 @@ int vw_cmd_train(int argc, char **argv) {
     vw_train_data data = ds.data;
 
     if (!c->no_veggie) {
-        vw_status s = c->assets ? vw_catalog_load_assets(&catalog, c->assets, &err) : vw_catalog_builtin(&catalog, &err);
+        vw_status s =
+            c->assets ? vw_catalog_load_assets(&catalog, c->assets, &err) : vw_catalog_builtin(&catalog, &err);
         if (s != VW_OK) goto fail;
     }
     if (!resume && initial_gaussians(&init, c, data_path, scene, &err) != VW_OK) goto fail;
@@ -647,7 +709,8 @@ int vw_cmd_train(int argc, char **argv) {
         double n_px, max_px;
         int alpha = 0;
         count_pixels(&n_px, &max_px, scene, 1); /* the cameras are downscaled by now */
-        for (int i = 0; i < scene->n_views; i++) alpha |= ds.images[i].alpha != NULL;
+        for (int i = 0; i < scene->n_views; i++)
+            alpha |= ds.images[i].alpha != NULL;
         long cap = vw_train_memory_max_gaussians(mem_limit, n_px, alpha, max_px);
         int n0 = resume ? 0 : init.n;
         if (cap < n0 || cap < 1) {
@@ -700,7 +763,8 @@ int vw_cmd_train(int argc, char **argv) {
         goto done;
     }
     if (write_outputs(&t, c->output, !c->no_eval_images, &ev, &err) != VW_OK) goto fail;
-    if (vw_run_timing_add(c->output, "train", t.seconds, &err) != VW_OK || vw_run_report_write(c->output, &err) != VW_OK)
+    if (vw_run_timing_add(c->output, "train", t.seconds, &err) != VW_OK ||
+        vw_run_report_write(c->output, &err) != VW_OK)
         vw_warn("no report: %s", err.msg); /* the run itself is complete */
     char dur[32];
     vw_format_duration(dur, sizeof dur, t.seconds);

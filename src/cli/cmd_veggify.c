@@ -30,7 +30,8 @@ static void print_distribution(const vw_catalog *c, const vw_veggie_stats *st, i
         int len = (int)lrint(share * BAR_WIDTH / (st->max_share > 0 ? st->max_share : 1));
         memset(bar, '#', (size_t)len);
         bar[len] = 0;
-        printf("%-22s %9d %7.3f %s%s\n", c->items[v].name, st->counts[v], share, bar, st->dropped[v] ? "  (capped)" : "");
+        printf("%-22s %9d %7.3f %s%s\n", c->items[v].name, st->counts[v], share, bar,
+               st->dropped[v] ? "  (capped)" : "");
     }
 }
 
@@ -41,7 +42,9 @@ static int print_comparison(const vw_splat *s, const vw_catalog *c, const vw_veg
     uint8_t *perm = malloc((size_t)n);
     vw_veggie_stats *st = malloc(VW_DROPOUT_COUNT * sizeof *st);
     if (!veg || !perm || !st) {
-        free(veg); free(perm); free(st);
+        free(veg);
+        free(perm);
+        free(st);
         return vw_cli_fail("veggify", "out of memory for --compare");
     }
     for (int d = 0; d < VW_DROPOUT_COUNT; d++) {
@@ -50,14 +53,17 @@ static int print_comparison(const vw_splat *s, const vw_catalog *c, const vw_veg
         vw_veggie_step(NULL, veg, perm, &st[d], &s->g, c, &od, pool);
     }
     printf("\ncomparison of the dropout rules (share of the Gaussians):\n%-22s", "vegetable");
-    for (int d = VW_DROPOUT_COUNT - 1; d >= 0; d--) printf(" %9s", vw_dropout_name[d]);
+    for (int d = VW_DROPOUT_COUNT - 1; d >= 0; d--)
+        printf(" %9s", vw_dropout_name[d]);
     printf("\n");
     for (int v = 0; v < c->n; v++) {
         printf("%-22s", c->items[v].name);
-        for (int d = VW_DROPOUT_COUNT - 1; d >= 0; d--) printf(" %9.3f", (double)st[d].counts[v] / n);
+        for (int d = VW_DROPOUT_COUNT - 1; d >= 0; d--)
+            printf(" %9.3f", (double)st[d].counts[v] / n);
         printf("\n");
     }
-    for (int d = VW_DROPOUT_COUNT - 1; d >= 0; d--) print_stats_line(vw_dropout_name[d], &st[d], o->tolerance);
+    for (int d = VW_DROPOUT_COUNT - 1; d >= 0; d--)
+        print_stats_line(vw_dropout_name[d], &st[d], o->tolerance);
     free(veg);
     free(perm);
     free(st);
@@ -70,7 +76,8 @@ static int check_splat(const vw_splat *s, const char *path) {
         for (int k = 0; k < 3; k++)
             if (!isfinite(ls[3 * i + k])) {
                 char msg[4300];
-                snprintf(msg, sizeof msg, "%s: Gaussian %d: scale_%d is %g (not finite)", path, i, k, (double)ls[3 * i + k]);
+                snprintf(msg, sizeof msg, "%s: Gaussian %d: scale_%d is %g (not finite)", path, i, k,
+                         (double)ls[3 * i + k]);
                 return vw_cli_fail("veggify", msg);
             }
     if (s->g.n == 0) {
@@ -88,17 +95,28 @@ int vw_cmd_veggify(int argc, char **argv) {
     int dropout = (int)o.dropout, threads = 0, compare = 0;
     const vw_opt opts[] = {
         {"output", 'o', VW_OPT_STRING, &out, "OUT.ply", "the splat with veggie and veggie_perm (required)", 0, 0, NULL},
-        {"assets", 0, VW_OPT_STRING, &assets, "DIR", "vegetables from this folder of meshes instead of the built-in set (pass the same DIR to render/export)", 0, 0, NULL},
-        {"dropout", 0, VW_OPT_CHOICE, &dropout, "RULE", "veggie dropout (default repeated)", 0, 0, "repeated|single|none"},
+        {"assets", 0, VW_OPT_STRING, &assets, "DIR",
+         "vegetables from this folder of meshes instead of the built-in set (pass the same DIR to render/export)", 0, 0,
+         NULL},
+        {"dropout", 0, VW_OPT_CHOICE, &dropout, "RULE", "veggie dropout (default repeated)", 0, 0,
+         "repeated|single|none"},
         {"rho", 0, VW_OPT_FLOAT, &o.rho, "R", "dropout cap on a vegetable's share (default 1/6)", 0, 1, NULL},
-        {"color-weight", 0, VW_OPT_FLOAT, &o.color_weight, "W", "colour-aware assignment: weight of the colour distance (default 0: shape only)", 0, 100, NULL},
-        {"tolerance", 0, VW_OPT_FLOAT, &o.tolerance, "T", "a Gaussian fits when D <= T (statistics only; default 0.1)", 0, 100, NULL},
+        {"color-weight", 0, VW_OPT_FLOAT, &o.color_weight, "W",
+         "colour-aware assignment: weight of the colour distance (default 0: shape only)", 0, 100, NULL},
+        {"tolerance", 0, VW_OPT_FLOAT, &o.tolerance, "T", "a Gaussian fits when D <= T (statistics only; default 0.1)",
+         0, 100, NULL},
         {"threads", 0, VW_OPT_INT, &threads, "N", "threads (default: all CPUs)", 0, 1024, NULL},
-        {"compare", 0, VW_OPT_FLAG, &compare, NULL, "also print the distribution under all three dropout rules", 0, 0, NULL},
+        {"compare", 0, VW_OPT_FLAG, &compare, NULL, "also print the distribution under all three dropout rules", 0, 0,
+         NULL},
     };
-    const vw_cmd_spec spec = {"veggify", "SPLAT.ply -o OUT.ply [options]",
-                              "Assign a vegetable and an axis permutation to every Gaussian of a 3DGS splat (post hoc, no images).",
-                              opts, (int)(sizeof opts / sizeof opts[0]), 1, 1};
+    const vw_cmd_spec spec = {
+        "veggify",
+        "SPLAT.ply -o OUT.ply [options]",
+        "Assign a vegetable and an axis permutation to every Gaussian of a 3DGS splat (post hoc, no images).",
+        opts,
+        (int)(sizeof opts / sizeof opts[0]),
+        1,
+        1};
     vw_args args;
     int rc = vw_args_parse(&args, &spec, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;

@@ -49,7 +49,8 @@ static vw_status csv_parse(vw_csv *t, char *text, const char *path, vw_error *er
     if (!line || !*line) return vw_error_set(err, VW_ERR_FORMAT, path, "empty file, expected a header row");
     char *fields[VW_CSV_MAX_COLUMNS];
     int nc = split(fields, VW_CSV_MAX_COLUMNS, line);
-    if (nc > VW_CSV_MAX_COLUMNS) return vw_error_set(err, VW_ERR_FORMAT, path, "%d columns, at most %d", nc, VW_CSV_MAX_COLUMNS);
+    if (nc > VW_CSV_MAX_COLUMNS)
+        return vw_error_set(err, VW_ERR_FORMAT, path, "%d columns, at most %d", nc, VW_CSV_MAX_COLUMNS);
     t->names = malloc((size_t)nc * sizeof *t->names);
     if (!t->names) return vw_error_set(err, VW_ERR_NOMEM, path, "header");
     memcpy(t->names, fields, (size_t)nc * sizeof *t->names);
@@ -100,7 +101,8 @@ int vw_csv_column(const vw_csv *t, const char *name) {
 }
 
 void vw_csv_get_column(float *out, const vw_csv *t, int k) {
-    for (int r = 0; r < t->n_rows; r++) out[r] = t->values[(size_t)r * t->n_cols + k];
+    for (int r = 0; r < t->n_rows; r++)
+        out[r] = t->values[(size_t)r * t->n_cols + k];
 }
 
 int vw_csv_parse_floats(float *out, int n, const char *text) {

@@ -131,10 +131,12 @@ vw_status vw_mkdir_p(const char *path, vw_error *err) {
     for (char *p = buf + 1; *p; p++) {
         if (*p != '/') continue;
         *p = 0;
-        if (mkdir(buf, 0777) != 0 && errno != EEXIST) return vw_error_set(err, VW_ERR_IO, buf, "cannot create folder: %s", strerror(errno));
+        if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+            return vw_error_set(err, VW_ERR_IO, buf, "cannot create folder: %s", strerror(errno));
         *p = '/';
     }
-    if (mkdir(buf, 0777) != 0 && errno != EEXIST) return vw_error_set(err, VW_ERR_IO, path, "cannot create folder: %s", strerror(errno));
+    if (mkdir(buf, 0777) != 0 && errno != EEXIST)
+        return vw_error_set(err, VW_ERR_IO, path, "cannot create folder: %s", strerror(errno));
     if (!vw_path_is_dir(path)) return vw_error_set(err, VW_ERR_IO, path, "exists and is not a folder");
     if (access(path, W_OK) != 0) return vw_error_set(err, VW_ERR_IO, path, "folder is not writable");
     return VW_OK;
@@ -151,8 +153,10 @@ vw_status vw_path_check_creatable(const char *path, vw_error *err) {
             strcpy(buf, ".");
             break;
         }
-        if (slash == buf) slash[1] = 0;
-        else *slash = 0;
+        if (slash == buf)
+            slash[1] = 0;
+        else
+            *slash = 0;
     }
     if (stat(buf, &st) != 0 || !S_ISDIR(st.st_mode))
         return vw_error_set(err, VW_ERR_IO, path, "cannot create it: %s is not a folder", buf);

@@ -8,7 +8,8 @@ const char *const vw_group_name[VW_G_COUNT] = {"means", "log_scales", "quats", "
 
 int vw_gaussians_stride(void) {
     int s = 0;
-    for (int k = 0; k < VW_G_COUNT; k++) s += vw_group_width[k];
+    for (int k = 0; k < VW_G_COUNT; k++)
+        s += vw_group_width[k];
     return s;
 }
 
@@ -51,7 +52,8 @@ vw_status vw_gaussians_reserve(vw_gaussians *g, int capacity, vw_error *err) {
 }
 
 void vw_gaussians_zero(vw_gaussians *g) {
-    for (int k = 0; k < VW_G_COUNT; k++) memset(g->group[k], 0, (size_t)g->n * (size_t)vw_group_width[k] * sizeof(float));
+    for (int k = 0; k < VW_G_COUNT; k++)
+        memset(g->group[k], 0, (size_t)g->n * (size_t)vw_group_width[k] * sizeof(float));
 }
 
 vw_status vw_gaussians_copy(vw_gaussians *dst, const vw_gaussians *src, vw_error *err) {
@@ -87,11 +89,13 @@ static vw_status remap_grow(vw_gaussians *g, const int *src_index, int n_new, co
 /* Rows [p, n_new) of the remap, read into one buffer (group by group) before anything moves. */
 static float *gather_tail(const vw_gaussians *g, const int *src_index, int p, int n_new, const size_t *copy_width) {
     size_t floats = 0;
-    for (int k = 0; k < VW_G_COUNT; k++) floats += (size_t)(n_new - p) * remap_width(copy_width, k);
+    for (int k = 0; k < VW_G_COUNT; k++)
+        floats += (size_t)(n_new - p) * remap_width(copy_width, k);
     float *tail = malloc((floats > 0 ? floats : 1) * sizeof *tail), *t = tail;
     for (int k = 0; tail && k < VW_G_COUNT; k++) {
         size_t w = (size_t)vw_group_width[k], cw = remap_width(copy_width, k);
-        for (int i = p; cw > 0 && i < n_new; i++, t += cw) memcpy(t, g->group[k] + (size_t)src_index[i] * w, cw * sizeof(float));
+        for (int i = p; cw > 0 && i < n_new; i++, t += cw)
+            memcpy(t, g->group[k] + (size_t)src_index[i] * w, cw * sizeof(float));
     }
     return tail;
 }
@@ -111,13 +115,16 @@ vw_status vw_gaussians_remap_columns(vw_gaussians *g, const int *src_index, int 
     /* rows [0, p) read from at or after themselves: moved front to back, each source is still
      * unwritten when read; rows [p, n_new) go through a buffer read before anything moves */
     int p = 0;
-    while (p < n_new && src_index[p] >= p) p++;
+    while (p < n_new && src_index[p] >= p)
+        p++;
     float *tail = gather_tail(g, src_index, p, n_new, copy_width), *t = tail;
     if (!tail) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate %d Gaussians to remap", n_new - p);
     for (int k = 0; k < VW_G_COUNT; k++) {
         size_t w = (size_t)vw_group_width[k], cw = remap_width(copy_width, k);
-        for (int i = 0; i < p; i++) put_row(g, k, i, g->group[k] + (size_t)src_index[i] * w, cw);
-        for (int i = p; i < n_new; i++, t += cw) put_row(g, k, i, t, cw);
+        for (int i = 0; i < p; i++)
+            put_row(g, k, i, g->group[k] + (size_t)src_index[i] * w, cw);
+        for (int i = p; i < n_new; i++, t += cw)
+            put_row(g, k, i, t, cw);
         if (n_new < g->n) memset(g->group[k] + (size_t)n_new * w, 0, (size_t)(g->n - n_new) * w * sizeof(float));
     }
     free(tail);

@@ -68,11 +68,23 @@ vw_status vw_gaussians_remap(vw_gaussians *g, const int *src_index, int n_new, v
 vw_status vw_gaussians_remap_columns(vw_gaussians *g, const int *src_index, int n_new, const size_t *copy_width,
                                      vw_error *err);
 
-static inline float *vw_means(const vw_gaussians *g) { return g->group[VW_G_MEANS]; }
-static inline float *vw_log_scales(const vw_gaussians *g) { return g->group[VW_G_LOG_SCALES]; }
-static inline float *vw_quats(const vw_gaussians *g) { return g->group[VW_G_QUATS]; }
-static inline float *vw_opacity(const vw_gaussians *g) { return g->group[VW_G_OPACITY]; }
-static inline float *vw_sh_dc(const vw_gaussians *g) { return g->group[VW_G_SH_DC]; }
-static inline float *vw_sh_rest(const vw_gaussians *g) { return g->group[VW_G_SH_REST]; }
+static inline float *vw_means(const vw_gaussians *g) {
+    return g->group[VW_G_MEANS];
+}
+static inline float *vw_log_scales(const vw_gaussians *g) {
+    return g->group[VW_G_LOG_SCALES];
+}
+static inline float *vw_quats(const vw_gaussians *g) {
+    return g->group[VW_G_QUATS];
+}
+static inline float *vw_opacity(const vw_gaussians *g) {
+    return g->group[VW_G_OPACITY];
+}
+static inline float *vw_sh_dc(const vw_gaussians *g) {
+    return g->group[VW_G_SH_DC];
+}
+static inline float *vw_sh_rest(const vw_gaussians *g) {
+    return g->group[VW_G_SH_REST];
+}
 
 #endif

@@ -4,16 +4,26 @@
 
 #include <math.h>
 
-static inline float vw_sigmoidf(float x) { return 1.0f / (1.0f + expf(-x)); }
-static inline float vw_logitf(float p) { return logf(p / (1.0f - p)); }
+static inline float vw_sigmoidf(float x) {
+    return 1.0f / (1.0f + expf(-x));
+}
+static inline float vw_logitf(float p) {
+    return logf(p / (1.0f - p));
+}
 
 /* Rotation matrix (row-major) of the quaternion q = (w, x, y, z), normalised first. */
 static inline void vw_quat_to_mat3(float R[9], const float q[4]) {
     float n = sqrtf(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     float w = q[0] / n, x = q[1] / n, y = q[2] / n, z = q[3] / n;
-    R[0] = 1 - 2 * (y * y + z * z); R[1] = 2 * (x * y - w * z);     R[2] = 2 * (x * z + w * y);
-    R[3] = 2 * (x * y + w * z);     R[4] = 1 - 2 * (x * x + z * z); R[5] = 2 * (y * z - w * x);
-    R[6] = 2 * (x * z - w * y);     R[7] = 2 * (y * z + w * x);     R[8] = 1 - 2 * (x * x + y * y);
+    R[0] = 1 - 2 * (y * y + z * z);
+    R[1] = 2 * (x * y - w * z);
+    R[2] = 2 * (x * z + w * y);
+    R[3] = 2 * (x * y + w * z);
+    R[4] = 1 - 2 * (x * x + z * z);
+    R[5] = 2 * (y * z - w * x);
+    R[6] = 2 * (x * z - w * y);
+    R[7] = 2 * (y * z + w * x);
+    R[8] = 1 - 2 * (x * x + y * y);
 }
 
 /* Quaternion (w, x, y, z) of a proper rotation matrix (row-major). */
@@ -21,16 +31,28 @@ static inline void vw_mat3_to_quat(float q[4], const float R[9]) {
     float tr = R[0] + R[4] + R[8];
     if (tr > 0) {
         float s = sqrtf(tr + 1.0f) * 2;
-        q[0] = 0.25f * s; q[1] = (R[7] - R[5]) / s; q[2] = (R[2] - R[6]) / s; q[3] = (R[3] - R[1]) / s;
+        q[0] = 0.25f * s;
+        q[1] = (R[7] - R[5]) / s;
+        q[2] = (R[2] - R[6]) / s;
+        q[3] = (R[3] - R[1]) / s;
     } else if (R[0] > R[4] && R[0] > R[8]) {
         float s = sqrtf(1.0f + R[0] - R[4] - R[8]) * 2;
-        q[0] = (R[7] - R[5]) / s; q[1] = 0.25f * s; q[2] = (R[1] + R[3]) / s; q[3] = (R[2] + R[6]) / s;
+        q[0] = (R[7] - R[5]) / s;
+        q[1] = 0.25f * s;
+        q[2] = (R[1] + R[3]) / s;
+        q[3] = (R[2] + R[6]) / s;
     } else if (R[4] > R[8]) {
         float s = sqrtf(1.0f + R[4] - R[0] - R[8]) * 2;
-        q[0] = (R[2] - R[6]) / s; q[1] = (R[1] + R[3]) / s; q[2] = 0.25f * s; q[3] = (R[5] + R[7]) / s;
+        q[0] = (R[2] - R[6]) / s;
+        q[1] = (R[1] + R[3]) / s;
+        q[2] = 0.25f * s;
+        q[3] = (R[5] + R[7]) / s;
     } else {
         float s = sqrtf(1.0f + R[8] - R[0] - R[4]) * 2;
-        q[0] = (R[3] - R[1]) / s; q[1] = (R[2] + R[6]) / s; q[2] = (R[5] + R[7]) / s; q[3] = 0.25f * s;
+        q[0] = (R[3] - R[1]) / s;
+        q[1] = (R[2] + R[6]) / s;
+        q[2] = (R[5] + R[7]) / s;
+        q[3] = 0.25f * s;
     }
 }
 
@@ -38,7 +60,9 @@ static inline void vw_mat3_mul_vec(float out[3], const float M[9], const float v
     float a = M[0] * v[0] + M[1] * v[1] + M[2] * v[2];
     float b = M[3] * v[0] + M[4] * v[1] + M[5] * v[2];
     float c = M[6] * v[0] + M[7] * v[1] + M[8] * v[2];
-    out[0] = a; out[1] = b; out[2] = c;
+    out[0] = a;
+    out[1] = b;
+    out[2] = c;
 }
 
 /* Rotation (row-major) of XYZ Euler angles in degrees: R = Rz Ry Rx. */

@@ -17,16 +17,16 @@
 
 #include "core/fileio.h"
 
-#define FONT_SCALE 2       /* stb_easy_font glyphs are about 6 x 7 pixels: doubled to be legible */
-#define TICK_TARGET 6      /* about this many ticks per axis */
+#define FONT_SCALE 2  /* stb_easy_font glyphs are about 6 x 7 pixels: doubled to be legible */
+#define TICK_TARGET 6 /* about this many ticks per axis */
 #define LINE_WIDTH 2
 #define MARGIN 16
 
 static const uint8_t PALETTE[VW_PLOT_PALETTE_SIZE][3] = {
-    {0x1f, 0x77, 0xb4}, {0xff, 0x7f, 0x0e}, {0x2c, 0xa0, 0x2c}, {0xd6, 0x27, 0x28}, {0x94, 0x67, 0xbd},
-    {0x8c, 0x56, 0x4b}, {0xe3, 0x77, 0xc2}, {0x7f, 0x7f, 0x7f}, {0xbc, 0xbd, 0x22}, {0x17, 0xbe, 0xcf},
-    {0xae, 0xc7, 0xe8}, {0xff, 0xbb, 0x78}, {0x98, 0xdf, 0x8a}, {0xff, 0x98, 0x96}, {0xc5, 0xb0, 0xd5},
-    {0xc4, 0x9c, 0x94},
+    {0x1f, 0x77, 0xb4}, {0xff, 0x7f, 0x0e}, {0x2c, 0xa0, 0x2c}, {0xd6, 0x27, 0x28},
+    {0x94, 0x67, 0xbd}, {0x8c, 0x56, 0x4b}, {0xe3, 0x77, 0xc2}, {0x7f, 0x7f, 0x7f},
+    {0xbc, 0xbd, 0x22}, {0x17, 0xbe, 0xcf}, {0xae, 0xc7, 0xe8}, {0xff, 0xbb, 0x78},
+    {0x98, 0xdf, 0x8a}, {0xff, 0x98, 0x96}, {0xc5, 0xb0, 0xd5}, {0xc4, 0x9c, 0x94},
 };
 
 void vw_plot_palette(uint8_t rgb[3], int i) {
@@ -51,12 +51,17 @@ static void fill_rect(canvas *c, int x0, int y0, int x1, int y1, const uint8_t c
     if (x1 > c->w) x1 = c->w;
     if (y1 > c->h) y1 = c->h;
     for (int y = y0; y < y1; y++)
-        for (int x = x0; x < x1; x++) memcpy(c->rgb + 3 * ((size_t)y * c->w + x), col, 3);
+        for (int x = x0; x < x1; x++)
+            memcpy(c->rgb + 3 * ((size_t)y * c->w + x), col, 3);
 }
 
 /* Text: stb_easy_font emits axis-aligned quads (4 vertices of 16 bytes: x, y, z, colour). */
-static int text_width(const char *s) { return stb_easy_font_width((char *)s) * FONT_SCALE; }
-static int text_height(void) { return 7 * FONT_SCALE; }
+static int text_width(const char *s) {
+    return stb_easy_font_width((char *)s) * FONT_SCALE;
+}
+static int text_height(void) {
+    return 7 * FONT_SCALE;
+}
 
 static void draw_text(canvas *c, int x, int y, const char *s, const uint8_t col[3], int vertical) {
     char vbuf[48 * 1024]; /* about 600 bytes a glyph: room for 80 characters */
@@ -65,8 +70,10 @@ static void draw_text(canvas *c, int x, int y, const char *s, const uint8_t col[
         const float *v0 = (const float *)(vbuf + (size_t)q * 64), *v2 = (const float *)(vbuf + (size_t)q * 64 + 32);
         int qx0 = (int)v0[0] * FONT_SCALE, qy0 = (int)v0[1] * FONT_SCALE;
         int qx1 = (int)v2[0] * FONT_SCALE, qy1 = (int)v2[1] * FONT_SCALE;
-        if (!vertical) fill_rect(c, x + qx0, y + qy0, x + qx1, y + qy1, col);
-        else fill_rect(c, x + qy0, y - qx1, x + qy1, y - qx0, col); /* rotated 90 degrees, reading up */
+        if (!vertical)
+            fill_rect(c, x + qx0, y + qy0, x + qx1, y + qy1, col);
+        else
+            fill_rect(c, x + qy0, y - qx1, x + qy1, y - qx0, col); /* rotated 90 degrees, reading up */
     }
 }
 
@@ -96,8 +103,10 @@ static double nice_step(double range) {
 static void format_tick(char *out, size_t n, double v, double step) {
     if (fabs(v) < step * 1e-6) v = 0;
     int decimals = step >= 1 ? 0 : (int)ceil(-log10(step) - 1e-9);
-    if (fabs(v) >= 1e6 || (fabs(v) > 0 && fabs(v) < 1e-4)) snprintf(out, n, "%.2g", v);
-    else snprintf(out, n, "%.*f", decimals, v);
+    if (fabs(v) >= 1e6 || (fabs(v) > 0 && fabs(v) < 1e-4))
+        snprintf(out, n, "%.2g", v);
+    else
+        snprintf(out, n, "%.*f", decimals, v);
 }
 
 static void data_range(double lo[2], double hi[2], const vw_plot_series *s, int ns) {
@@ -125,15 +134,18 @@ static void data_range(double lo[2], double hi[2], const vw_plot_series *s, int 
 }
 
 static void series_color(uint8_t col[3], const vw_plot_series *s, int k) {
-    if (s->rgb[0] | s->rgb[1] | s->rgb[2]) memcpy(col, s->rgb, 3);
-    else vw_plot_palette(col, k);
+    if (s->rgb[0] | s->rgb[1] | s->rgb[2])
+        memcpy(col, s->rgb, 3);
+    else
+        vw_plot_palette(col, k);
 }
 
 vw_status vw_plot_render(uint8_t *rgb, const vw_plot_series *s, int ns, const vw_plot_options *o, vw_error *err) {
     canvas c;
     vw_plot_size(&c.w, &c.h, o);
     c.rgb = rgb;
-    if (c.w < 200 || c.h < 150) return vw_error_set(err, VW_ERR_VALUE, NULL, "plot of %d x %d pixels is too small", c.w, c.h);
+    if (c.w < 200 || c.h < 150)
+        return vw_error_set(err, VW_ERR_VALUE, NULL, "plot of %d x %d pixels is too small", c.w, c.h);
     for (int k = 0; k < ns; k++)
         if (s[k].n < 0 || (s[k].n > 0 && (!s[k].x || !s[k].y)))
             return vw_error_set(err, VW_ERR_VALUE, NULL, "plot series %d has no data arrays", k);
@@ -190,8 +202,7 @@ vw_status vw_plot_render(uint8_t *rgb, const vw_plot_series *s, int ns, const vw
     if (o && o->title) draw_text(&c, (left + right) / 2 - text_width(o->title) / 2, MARGIN, o->title, black, 0);
     if (o && o->x_label)
         draw_text(&c, (left + right) / 2 - text_width(o->x_label) / 2, c.h - MARGIN - th, o->x_label, grey, 0);
-    if (o && o->y_label)
-        draw_text(&c, MARGIN, (top + bottom) / 2 + text_width(o->y_label) / 2, o->y_label, grey, 1);
+    if (o && o->y_label) draw_text(&c, MARGIN, (top + bottom) / 2 + text_width(o->y_label) / 2, o->y_label, grey, 1);
     /* Series, clipped to the plot area. */
     int clip[4] = {left + 1, top + 1, right, bottom};
     for (int k = 0; k < ns; k++) {
@@ -206,8 +217,10 @@ vw_status vw_plot_render(uint8_t *rgb, const vw_plot_series *s, int ns, const vw
                 continue;
             }
             float X = (float)(left + (xv - lo[0]) * sx), Y = (float)(bottom - (yv - lo[1]) * sy);
-            if (have_prev) draw_line(&c, px, py, X, Y, col, clip);
-            else draw_line(&c, X, Y, X, Y, col, clip);
+            if (have_prev)
+                draw_line(&c, px, py, X, Y, col, clip);
+            else
+                draw_line(&c, X, Y, X, Y, col, clip);
             px = X;
             py = Y;
             have_prev = 1;
@@ -263,5 +276,9 @@ void vw_plot_draw_text(uint8_t *rgb, int width, int height, int x, int y, const 
     draw_text(&c, x, y, text, col, 0);
 }
 
-int vw_plot_text_width(const char *text) { return text_width(text); }
-int vw_plot_text_height(void) { return text_height(); }
+int vw_plot_text_width(const char *text) {
+    return text_width(text);
+}
+int vw_plot_text_height(void) {
+    return text_height();
+}

@@ -15,13 +15,13 @@ typedef struct vw_plot_series {
     const char *name;   /* legend label; NULL: left out of the legend */
     const float *x, *y; /* [n]; a non-finite point breaks the line */
     int n;
-    uint8_t rgb[3];     /* all zero: the palette colour of the series' index */
+    uint8_t rgb[3]; /* all zero: the palette colour of the series' index */
 } vw_plot_series;
 
 typedef struct vw_plot_options {
-    int width, height;  /* pixels; 0: 960 x 600 */
+    int width, height;                     /* pixels; 0: 960 x 600 */
     const char *title, *x_label, *y_label; /* NULL: none */
-    int y_from_zero;    /* 1: the y axis starts at 0 (counts) */
+    int y_from_zero;                       /* 1: the y axis starts at 0 (counts) */
 } vw_plot_options;
 
 #define VW_PLOT_DEFAULT_WIDTH 960

@@ -76,7 +76,8 @@ static void *worker_main(void *p) {
     unsigned seen = 0;
     pthread_mutex_lock(&pool->mutex);
     for (;;) {
-        while (!pool->quit && pool->generation == seen) pthread_cond_wait(&pool->work_cv, &pool->mutex);
+        while (!pool->quit && pool->generation == seen)
+            pthread_cond_wait(&pool->work_cv, &pool->mutex);
         if (pool->quit) break;
         seen = pool->generation;
         vw_task_fn fn = pool->fn;
@@ -130,7 +131,8 @@ void vw_pool_free(vw_pool *pool) {
     pool->quit = 1;
     pthread_cond_broadcast(&pool->work_cv);
     pthread_mutex_unlock(&pool->mutex);
-    for (int i = 1; i < pool->n_threads; i++) pthread_join(pool->threads[i], NULL);
+    for (int i = 1; i < pool->n_threads; i++)
+        pthread_join(pool->threads[i], NULL);
     pthread_mutex_destroy(&pool->mutex);
     pthread_cond_destroy(&pool->work_cv);
     pthread_cond_destroy(&pool->done_cv);
@@ -138,12 +140,15 @@ void vw_pool_free(vw_pool *pool) {
     free(pool);
 }
 
-int vw_pool_threads(const vw_pool *pool) { return pool ? pool->n_threads : 1; }
+int vw_pool_threads(const vw_pool *pool) {
+    return pool ? pool->n_threads : 1;
+}
 
 void vw_pool_run(vw_pool *pool, int n_tasks, vw_task_fn fn, void *ctx) {
     if (n_tasks <= 0) return;
     if (!pool || pool->n_threads == 1 || n_tasks == 1) {
-        for (int t = 0; t < n_tasks; t++) fn(ctx, t, 0);
+        for (int t = 0; t < n_tasks; t++)
+            fn(ctx, t, 0);
         return;
     }
     pthread_mutex_lock(&pool->mutex);
@@ -162,7 +167,8 @@ void vw_pool_run(vw_pool *pool, int n_tasks, vw_task_fn fn, void *ctx) {
     if (atomic_load_explicit(&pool->remaining, memory_order_acquire) == 0) return;
     pthread_mutex_lock(&pool->mutex);
     pool->caller_waiting = 1;
-    while (atomic_load_explicit(&pool->remaining, memory_order_acquire) > 0) pthread_cond_wait(&pool->done_cv, &pool->mutex);
+    while (atomic_load_explicit(&pool->remaining, memory_order_acquire) > 0)
+        pthread_cond_wait(&pool->done_cv, &pool->mutex);
     pool->caller_waiting = 0;
     pthread_mutex_unlock(&pool->mutex);
 }

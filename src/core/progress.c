@@ -44,11 +44,12 @@ static void draw(vw_progress *p, const char *extra, int final) {
     vw_format_duration(elapsed, sizeof elapsed, el);
     char bar[BAR_WIDTH + 1];
     int filled = p->total > 0 ? (int)((double)BAR_WIDTH * (double)p->done / (double)p->total) : 0;
-    for (int i = 0; i < BAR_WIDTH; i++) bar[i] = i < filled ? '#' : '.';
+    for (int i = 0; i < BAR_WIDTH; i++)
+        bar[i] = i < filled ? '#' : '.';
     bar[BAR_WIDTH] = 0;
     if (p->is_tty)
-        fprintf(p->out, "\r\033[K%s [%s] %ld/%ld %.2f %s/s %s %s %s", p->label, bar, p->done, p->total, rate,
-                p->unit, final ? "took" : "ETA", final ? elapsed : eta, extra ? extra : "");
+        fprintf(p->out, "\r\033[K%s [%s] %ld/%ld %.2f %s/s %s %s %s", p->label, bar, p->done, p->total, rate, p->unit,
+                final ? "took" : "ETA", final ? elapsed : eta, extra ? extra : "");
     else
         fprintf(p->out, "%s %ld/%ld %.2f %s/s %s %s %s\n", p->label, p->done, p->total, rate, p->unit,
                 final ? "took" : "ETA", final ? elapsed : eta, extra ? extra : "");

@@ -10,10 +10,10 @@
 #include <stdio.h>
 
 typedef struct vw_progress {
-    FILE *out;          /* NULL: silent */
-    const char *label;  /* e.g. "train" */
-    long total;         /* units of work; 0 if unknown */
-    const char *unit;   /* "it", "frames", "images" */
+    FILE *out;         /* NULL: silent */
+    const char *label; /* e.g. "train" */
+    long total;        /* units of work; 0 if unknown */
+    const char *unit;  /* "it", "frames", "images" */
     int is_tty;
     double plain_every_s;
     double t_start, t_last_print;

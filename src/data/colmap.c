@@ -19,11 +19,16 @@
 
 /* COLMAP's camera models (src/colmap/sensor/models.h), ids as written in cameras.bin. */
 static const vw__colmap_model_info model_table[] = {
-    {0, "SIMPLE_PINHOLE", 3, 1},        {1, "PINHOLE", 4, 1},
-    {2, "SIMPLE_RADIAL", 4, 1},         {3, "RADIAL", 5, 1},
-    {4, "OPENCV", 8, 1},                {5, "OPENCV_FISHEYE", 8, 0},
-    {6, "FULL_OPENCV", 12, 0},          {7, "FOV", 5, 0},
-    {8, "SIMPLE_RADIAL_FISHEYE", 4, 0}, {9, "RADIAL_FISHEYE", 5, 0},
+    {0, "SIMPLE_PINHOLE", 3, 1},
+    {1, "PINHOLE", 4, 1},
+    {2, "SIMPLE_RADIAL", 4, 1},
+    {3, "RADIAL", 5, 1},
+    {4, "OPENCV", 8, 1},
+    {5, "OPENCV_FISHEYE", 8, 0},
+    {6, "FULL_OPENCV", 12, 0},
+    {7, "FOV", 5, 0},
+    {8, "SIMPLE_RADIAL_FISHEYE", 4, 0},
+    {9, "RADIAL_FISHEYE", 5, 0},
     {10, "THIN_PRISM_FISHEYE", 12, 0},
 };
 #define N_MODELS ((int)(sizeof model_table / sizeof model_table[0]))
@@ -41,7 +46,8 @@ const vw__colmap_model_info *vw__colmap_model_by_name(const char *name) {
 }
 
 void vw__colmap_model_free(vw__colmap_model *m) {
-    for (int i = 0; i < m->n_images; i++) free(m->images[i].name);
+    for (int i = 0; i < m->n_images; i++)
+        free(m->images[i].name);
     free(m->images);
     free(m->cameras);
     free(m->xyz);
@@ -49,20 +55,20 @@ void vw__colmap_model_free(vw__colmap_model *m) {
     memset(m, 0, sizeof *m);
 }
 
-vw_status vw__colmap_check_camera(const vw__colmap_camera *c, long long width, long long height,
-                                  const char *where, vw_error *err) {
+vw_status vw__colmap_check_camera(const vw__colmap_camera *c, long long width, long long height, const char *where,
+                                  vw_error *err) {
     if (!c->model->supported)
         return vw_error_set(err, VW_ERR_UNSUPPORTED, where,
                             "camera model %s is not supported (supported: SIMPLE_PINHOLE, PINHOLE, "
                             "SIMPLE_RADIAL, RADIAL, OPENCV)",
                             c->model->name);
     if (width < 1 || height < 1 || width > VW__COLMAP_MAX_SIDE || height > VW__COLMAP_MAX_SIDE)
-        return vw_error_set(err, VW_ERR_VALUE, where, "image size %lldx%lld is out of range 1..%d",
-                            width, height, VW__COLMAP_MAX_SIDE);
+        return vw_error_set(err, VW_ERR_VALUE, where, "image size %lldx%lld is out of range 1..%d", width, height,
+                            VW__COLMAP_MAX_SIDE);
     for (int k = 0; k < c->model->n_params; k++)
         if (!isfinite(c->params[k]))
-            return vw_error_set(err, VW_ERR_VALUE, where, "parameter %d of %s is not finite (%g)", k,
-                                c->model->name, c->params[k]);
+            return vw_error_set(err, VW_ERR_VALUE, where, "parameter %d of %s is not finite (%g)", k, c->model->name,
+                                c->params[k]);
     /* Every supported model starts with f (or fx, fy) then cx, cy. */
     int n_focal = (c->model->id == 1 || c->model->id == 4) ? 2 : 1;
     for (int k = 0; k < n_focal; k++)
@@ -181,8 +187,8 @@ static void find_images_dir(char *out, size_t size, const char *model_dir) {
 }
 
 /* One view per image whose photo exists; counts the missing ones. */
-static vw_status build_views(vw_scene *s, const vw__colmap_model *m, const char *images_file,
-                             const char *images_dir, vw_error *err) {
+static vw_status build_views(vw_scene *s, const vw__colmap_model *m, const char *images_file, const char *images_dir,
+                             vw_error *err) {
     s->views = calloc((size_t)(m->n_images > 0 ? m->n_images : 1), sizeof *s->views);
     if (!s->views) return vw_error_set(err, VW_ERR_NOMEM, images_file, "cannot allocate %d views", m->n_images);
     s->n_listed = m->n_images;
@@ -190,8 +196,9 @@ static vw_status build_views(vw_scene *s, const vw__colmap_model *m, const char 
         const vw__colmap_image *im = &m->images[i];
         const vw__colmap_camera *c = find_camera(m, im->camera_id);
         if (!c)
-            return vw_error_set(err, VW_ERR_FORMAT, images_file, "image %lld (%s) refers to camera %lld, which the cameras file does not list",
-                                im->id, im->name, im->camera_id);
+            return vw_error_set(err, VW_ERR_FORMAT, images_file,
+                                "image %lld (%s) refers to camera %lld, which the cameras file does not list", im->id,
+                                im->name, im->camera_id);
         char path[PATH_MAX_LEN];
         if (!images_dir[0] || vw_path_join(path, sizeof path, images_dir, im->name) != 0 || !vw_path_is_file(path)) {
             s->n_missing++;
@@ -242,9 +249,11 @@ static int find_model_dir(char *out, size_t size, char files[3][PATH_MAX_LEN], c
 }
 
 static vw_status read_model(vw__colmap_model *m, char files[3][PATH_MAX_LEN], int binary, vw_error *err) {
-    vw_status s = binary ? vw__colmap_read_cameras_bin(m, files[0], err) : vw__colmap_read_cameras_txt(m, files[0], err);
+    vw_status s =
+        binary ? vw__colmap_read_cameras_bin(m, files[0], err) : vw__colmap_read_cameras_txt(m, files[0], err);
     if (s == VW_OK) s = index_cameras(m, files[0], err);
-    if (s == VW_OK) s = binary ? vw__colmap_read_images_bin(m, files[1], err) : vw__colmap_read_images_txt(m, files[1], err);
+    if (s == VW_OK)
+        s = binary ? vw__colmap_read_images_bin(m, files[1], err) : vw__colmap_read_images_txt(m, files[1], err);
     if (s != VW_OK) return s;
     if (!vw_path_is_file(files[2])) {
         vw_warn("%s: not found, the scene has no initial points", files[2]);
@@ -256,7 +265,8 @@ static vw_status read_model(vw__colmap_model *m, char files[3][PATH_MAX_LEN], in
 static vw_status load(vw_scene *s, const char *path, const vw_scene_options *opt, vw_error *err) {
     char dir[PATH_MAX_LEN], files[3][PATH_MAX_LEN];
     int binary = 0;
-    if (!vw_path_is_dir(path)) return vw_error_set(err, VW_ERR_IO, path, "is not a folder (expected a COLMAP sparse model folder)");
+    if (!vw_path_is_dir(path))
+        return vw_error_set(err, VW_ERR_IO, path, "is not a folder (expected a COLMAP sparse model folder)");
     if (!find_model_dir(dir, sizeof dir, files, path, &binary))
         return vw_error_set(err, VW_ERR_IO, path,
                             "no COLMAP model: expected cameras.bin and images.bin (or cameras.txt and "

@@ -42,7 +42,8 @@ static vw_status take(cursor *c, const uint8_t **out, size_t n, vw_error *err) {
 
 static uint64_t le_u64(const uint8_t *b) {
     uint64_t v = 0;
-    for (int i = 7; i >= 0; i--) v = (v << 8) | b[i];
+    for (int i = 7; i >= 0; i--)
+        v = (v << 8) | b[i];
     return v;
 }
 
@@ -78,9 +79,10 @@ static vw_status get_f64(cursor *c, double *v, int n, vw_error *err) {
 static vw_status skip_records(cursor *c, uint64_t count, size_t bytes, const char *kind, vw_error *err) {
     size_t left = c->size - c->pos;
     if (count > left / bytes)
-        return vw_error_set(err, VW_ERR_FORMAT, c->path,
-                            "truncated or corrupt: %s declares %llu %s (%llu bytes) but only %zu bytes are left at byte %zu", c->what,
-                            (unsigned long long)count, kind, (unsigned long long)count * bytes, left, c->pos);
+        return vw_error_set(
+            err, VW_ERR_FORMAT, c->path,
+            "truncated or corrupt: %s declares %llu %s (%llu bytes) but only %zu bytes are left at byte %zu", c->what,
+            (unsigned long long)count, kind, (unsigned long long)count * bytes, left, c->pos);
     c->pos += (size_t)count * bytes;
     return VW_OK;
 }
@@ -125,8 +127,7 @@ static vw_status read_camera(cursor *c, vw__colmap_camera *cam, vw_error *err) {
     cam->model = vw__colmap_model_by_id((int32_t)model);
     char where[4200];
     snprintf(where, sizeof where, "%s: camera %lld", c->path, cam->id);
-    if (!cam->model)
-        return vw_error_set(err, VW_ERR_UNSUPPORTED, where, "unknown camera model id %d", (int32_t)model);
+    if (!cam->model) return vw_error_set(err, VW_ERR_UNSUPPORTED, where, "unknown camera model id %d", (int32_t)model);
     s = get_f64(c, cam->params, cam->model->n_params, err);
     if (s != VW_OK) return s;
     long long w = wh[0] > (uint64_t)LLONG_MAX ? -1 : (long long)wh[0];
@@ -145,7 +146,8 @@ vw_status vw__colmap_read_cameras_bin(vw__colmap_model *m, const char *path, vw_
     vw_status s = open_file(&c, &data, path, CAMERA_MIN_BYTES, "cameras", &n, err);
     if (s == VW_OK) {
         m->cameras = calloc(n ? (size_t)n : 1, sizeof *m->cameras);
-        if (!m->cameras) s = vw_error_set(err, VW_ERR_NOMEM, path, "cannot allocate %llu cameras", (unsigned long long)n);
+        if (!m->cameras)
+            s = vw_error_set(err, VW_ERR_NOMEM, path, "cannot allocate %llu cameras", (unsigned long long)n);
     }
     for (uint64_t i = 0; s == VW_OK && i < n; i++) {
         snprintf(c.what, sizeof c.what, "camera %llu of %llu", (unsigned long long)i + 1, (unsigned long long)n);
@@ -245,7 +247,8 @@ vw_status vw__colmap_read_points_bin(vw__colmap_model *m, const char *path, vw_e
     if (s == VW_OK) {
         m->xyz = malloc((n ? (size_t)n : 1) * 3 * sizeof *m->xyz);
         m->rgb = malloc((n ? (size_t)n : 1) * 3);
-        if (!m->xyz || !m->rgb) s = vw_error_set(err, VW_ERR_NOMEM, path, "cannot allocate %llu points", (unsigned long long)n);
+        if (!m->xyz || !m->rgb)
+            s = vw_error_set(err, VW_ERR_NOMEM, path, "cannot allocate %llu points", (unsigned long long)n);
     }
     for (uint64_t i = 0; s == VW_OK && i < n; i++) {
         snprintf(c.what, sizeof c.what, "point %llu of %llu", (unsigned long long)i + 1, (unsigned long long)n);

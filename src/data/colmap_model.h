@@ -27,7 +27,7 @@ typedef struct vw__colmap_model_info {
     int id;           /* COLMAP's model_id */
     const char *name; /* COLMAP's model name */
     int n_params;
-    int supported;    /* 1: we map it to pinhole + OpenCV distortion */
+    int supported; /* 1: we map it to pinhole + OpenCV distortion */
 } vw__colmap_model_info;
 
 /* NULL when COLMAP has no model of that id / name. */
@@ -70,8 +70,8 @@ vw_status vw__colmap_read_images_txt(vw__colmap_model *m, const char *path, vw_e
 vw_status vw__colmap_read_points_txt(vw__colmap_model *m, const char *path, vw_error *err);
 
 /* Shared value checks; `where` is "<file>: camera 3" or "<file>:12". */
-vw_status vw__colmap_check_camera(const vw__colmap_camera *c, long long width, long long height,
-                                  const char *where, vw_error *err);
+vw_status vw__colmap_check_camera(const vw__colmap_camera *c, long long width, long long height, const char *where,
+                                  vw_error *err);
 vw_status vw__colmap_check_pose(const vw__colmap_image *im, const char *where, vw_error *err);
 
 #endif

@@ -41,7 +41,8 @@ static char *next_line(lines *L) {
 }
 
 static int is_comment(const char *line) {
-    while (isspace((unsigned char)*line)) line++;
+    while (isspace((unsigned char)*line))
+        line++;
     return *line == 0 || *line == '#';
 }
 
@@ -50,10 +51,12 @@ static int split(char *line, char **tok, int max) {
     int n = 0;
     char *p = line;
     for (;;) {
-        while (isspace((unsigned char)*p)) p++;
+        while (isspace((unsigned char)*p))
+            p++;
         if (!*p) return n;
         char *start = p;
-        while (*p && !isspace((unsigned char)*p)) p++;
+        while (*p && !isspace((unsigned char)*p))
+            p++;
         if (n < max) {
             tok[n] = start;
             if (*p) *p++ = 0;
@@ -113,8 +116,8 @@ static vw_status parse_camera(vw__colmap_camera *c, char *line, const lines *L, 
     char *tok[MAX_TOKENS];
     int n = split(line, tok, MAX_TOKENS);
     if (n < 4)
-        return vw_error_set(err, VW_ERR_FORMAT, L->path, "line %d: expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS, got %d fields",
-                            L->line_no, n);
+        return vw_error_set(err, VW_ERR_FORMAT, L->path,
+                            "line %d: expected CAMERA_ID MODEL WIDTH HEIGHT PARAMS, got %d fields", L->line_no, n);
     long long w, h;
     vw_status s = parse_int(&c->id, tok[0], L, "camera id", err);
     if (s == VW_OK) s = parse_int(&w, tok[2], L, "width", err);
@@ -126,7 +129,8 @@ static vw_status parse_camera(vw__colmap_camera *c, char *line, const lines *L, 
     if (n - 4 != c->model->n_params)
         return vw_error_set(err, VW_ERR_FORMAT, L->path, "line %d: %s takes %d parameters, got %d", L->line_no,
                             c->model->name, c->model->n_params, n - 4);
-    for (int k = 0; k < c->model->n_params && s == VW_OK; k++) s = parse_double(&c->params[k], tok[4 + k], L, "parameter", err);
+    for (int k = 0; k < c->model->n_params && s == VW_OK; k++)
+        s = parse_double(&c->params[k], tok[4 + k], L, "parameter", err);
     if (s != VW_OK) return s;
     char where[4200];
     snprintf(where, sizeof where, "%s: line %d: camera %lld", L->path, L->line_no, c->id);
@@ -159,10 +163,13 @@ static vw_status parse_image(vw__colmap_image *im, char *line, const lines *L, v
     int n = split(line, tok, 10);
     if (n != 10)
         return vw_error_set(err, VW_ERR_FORMAT, L->path,
-                            "line %d: expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME, got %d fields", L->line_no, n);
+                            "line %d: expected IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME, got %d fields", L->line_no,
+                            n);
     vw_status s = parse_int(&im->id, tok[0], L, "image id", err);
-    for (int k = 0; k < 4 && s == VW_OK; k++) s = parse_double(&im->q[k], tok[1 + k], L, "quaternion component", err);
-    for (int k = 0; k < 3 && s == VW_OK; k++) s = parse_double(&im->t[k], tok[5 + k], L, "translation component", err);
+    for (int k = 0; k < 4 && s == VW_OK; k++)
+        s = parse_double(&im->q[k], tok[1 + k], L, "quaternion component", err);
+    for (int k = 0; k < 3 && s == VW_OK; k++)
+        s = parse_double(&im->t[k], tok[5 + k], L, "translation component", err);
     if (s == VW_OK) s = parse_int(&im->camera_id, tok[8], L, "camera id", err);
     if (s != VW_OK) return s;
     im->name = malloc(strlen(tok[9]) + 1);
@@ -190,8 +197,8 @@ vw_status vw__colmap_read_images_txt(vw__colmap_model *m, const char *path, vw_e
         char *points = s == VW_OK ? next_line(&L) : NULL; /* may be absent after the last image */
         char *tok[1];
         if (points && split(points, tok, 0) % 3 != 0)
-            s = vw_error_set(err, VW_ERR_FORMAT, path, "line %d: 2D points of image %lld: expected X Y POINT3D_ID triples",
-                             L.line_no, im->id);
+            s = vw_error_set(err, VW_ERR_FORMAT, path,
+                             "line %d: 2D points of image %lld: expected X Y POINT3D_ID triples", L.line_no, im->id);
     }
     free(L.data);
     return s;
@@ -201,16 +208,18 @@ static vw_status parse_point(float xyz[3], uint8_t rgb[3], char *line, const lin
     char *tok[8];
     int n = split(line, tok, 8);
     if (n < 8 || (n - 8) % 2 != 0)
-        return vw_error_set(err, VW_ERR_FORMAT, L->path,
-                            "line %d: expected POINT3D_ID X Y Z R G B ERROR and (IMAGE_ID POINT2D_IDX) pairs, got %d fields",
-                            L->line_no, n);
+        return vw_error_set(
+            err, VW_ERR_FORMAT, L->path,
+            "line %d: expected POINT3D_ID X Y Z R G B ERROR and (IMAGE_ID POINT2D_IDX) pairs, got %d fields",
+            L->line_no, n);
     long long id, c;
     double p;
     vw_status s = parse_int(&id, tok[0], L, "point id", err);
     for (int k = 0; k < 3 && s == VW_OK; k++) {
         s = parse_double(&p, tok[1 + k], L, "coordinate", err);
         if (s == VW_OK && fabs(p) > 3e38)
-            s = vw_error_set(err, VW_ERR_VALUE, L->path, "line %d: coordinate %s is beyond float range", L->line_no, tok[1 + k]);
+            s = vw_error_set(err, VW_ERR_VALUE, L->path, "line %d: coordinate %s is beyond float range", L->line_no,
+                             tok[1 + k]);
         xyz[k] = (float)p;
     }
     for (int k = 0; k < 3 && s == VW_OK; k++) {

@@ -56,8 +56,10 @@ static void unpack_pixels(vw_image *img, const void *pix, int is16, int comp) {
     int color = comp >= 3;
     for (size_t i = 0; i < n; i++) {
         float v[4];
-        for (int c = 0; c < comp; c++) v[c] = (float)(is16 ? p16[i * comp + c] : p8[i * comp + c]) / maxv;
-        for (int c = 0; c < 3; c++) img->rgb[i * 3 + c] = color ? v[c] : v[0];
+        for (int c = 0; c < comp; c++)
+            v[c] = (float)(is16 ? p16[i * comp + c] : p8[i * comp + c]) / maxv;
+        for (int c = 0; c < 3; c++)
+            img->rgb[i * 3 + c] = color ? v[c] : v[0];
         if (has_alpha) img->alpha[i] = v[comp - 1];
     }
 }
@@ -110,7 +112,8 @@ vw_status vw_image_read_size(int *width, int *height, const char *path, vw_error
     int comp;
     int ok = stbi_info_from_file(fp, width, height, &comp);
     fclose(fp);
-    if (!ok) return vw_error_set(err, VW_ERR_FORMAT, path, "not a readable PNG or JPEG image (%s)", stbi_failure_reason());
+    if (!ok)
+        return vw_error_set(err, VW_ERR_FORMAT, path, "not a readable PNG or JPEG image (%s)", stbi_failure_reason());
     if (*width <= 0 || *height <= 0 || (long long)*width * *height > VW_IMAGE_MAX_PIXELS)
         return vw_error_set(err, VW_ERR_VALUE, path, "image size %dx%d out of range", *width, *height);
     return VW_OK;
@@ -150,7 +153,8 @@ vw_status vw_image_write_png(const char *path, const vw_image *img, vw_error *er
     uint8_t *px = malloc(n * (size_t)ch);
     if (!px) return vw_error_set(err, VW_ERR_NOMEM, path, "cannot allocate %zu bytes", n * (size_t)ch);
     for (size_t i = 0; i < n; i++) {
-        for (int c = 0; c < 3; c++) px[i * ch + c] = to_u8(img->rgb[i * 3 + c]);
+        for (int c = 0; c < 3; c++)
+            px[i * ch + c] = to_u8(img->rgb[i * 3 + c]);
         if (img->alpha) px[i * ch + 3] = to_u8(img->alpha[i]);
     }
     vw_status s = vw_png_write_u8(path, px, img->width, img->height, ch, err);

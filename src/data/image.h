@@ -45,9 +45,9 @@ vw_status vw_image_undistort_downscale(vw_image *out, const vw_image *in, const 
                                        vw_error *err);
 
 typedef struct vw_image_load_options {
-    int downscale;        /* 1 (default when 0), 2, 4, ... */
-    float background[3];  /* RGBA is composited over this */
-    FILE *progress;       /* where the memory estimate and progress go; NULL: silent */
+    int downscale;       /* 1 (default when 0), 2, 4, ... */
+    float background[3]; /* RGBA is composited over this */
+    FILE *progress;      /* where the memory estimate and progress go; NULL: silent */
 } vw_image_load_options;
 
 /* Bytes the scene's images will take once loaded with these options. */

@@ -40,7 +40,8 @@ static void composite(vw_image *img, const float bg[3]) {
     size_t n = (size_t)img->width * (size_t)img->height;
     for (size_t i = 0; i < n; i++) {
         float a = img->alpha[i];
-        for (int c = 0; c < 3; c++) img->rgb[i * 3 + c] = img->rgb[i * 3 + c] * a + bg[c] * (1.0f - a);
+        for (int c = 0; c < 3; c++)
+            img->rgb[i * 3 + c] = img->rgb[i * 3 + c] * a + bg[c] * (1.0f - a);
     }
 }
 
@@ -50,8 +51,8 @@ static vw_status apply_mask(vw_image *img, const char *mask_path, vw_error *err)
     vw_status s = vw_image_read(&mask, mask_path, err);
     if (s != VW_OK) return s;
     if (mask.width != img->width || mask.height != img->height) {
-        s = vw_error_set(err, VW_ERR_VALUE, mask_path, "mask is %dx%d but its image is %dx%d", mask.width,
-                         mask.height, img->width, img->height);
+        s = vw_error_set(err, VW_ERR_VALUE, mask_path, "mask is %dx%d but its image is %dx%d", mask.width, mask.height,
+                         img->width, img->height);
         vw_image_free(&mask);
         return s;
     }
@@ -62,9 +63,11 @@ static vw_status apply_mask(vw_image *img, const char *mask_path, vw_error *err)
             vw_image_free(&mask);
             return vw_error_set(err, VW_ERR_NOMEM, mask_path, "cannot allocate the mask");
         }
-        for (size_t i = 0; i < n; i++) img->alpha[i] = 1.0f;
+        for (size_t i = 0; i < n; i++)
+            img->alpha[i] = 1.0f;
     }
-    for (size_t i = 0; i < n; i++) img->alpha[i] *= mask.rgb[i * 3];
+    for (size_t i = 0; i < n; i++)
+        img->alpha[i] *= mask.rgb[i * 3];
     vw_image_free(&mask);
     return VW_OK;
 }
@@ -143,7 +146,8 @@ vw_status vw_images_load(vw_image *images, vw_scene *scene, const vw_image_load_
     memset(images, 0, (size_t)n * sizeof *images);
     if (n == 0) return VW_OK;
     print_estimate(opt ? opt->progress : NULL, scene, opt);
-    load_ctx c = {images, scene, opt, calloc((size_t)n, sizeof(vw_status)), calloc((size_t)n, sizeof(vw_error)), 0, {0}};
+    load_ctx c = {images, scene, opt, calloc((size_t)n, sizeof(vw_status)), calloc((size_t)n, sizeof(vw_error)),
+                  0,      {0}};
     if (!c.status || !c.errors) {
         free(c.status);
         free(c.errors);
@@ -167,7 +171,8 @@ vw_status vw_images_load(vw_image *images, vw_scene *scene, const vw_image_load_
         }
     } else {
         if (c.progress.out && c.progress.is_tty) fputc('\n', c.progress.out); /* end the bar's line */
-        for (int i = 0; i < n; i++) vw_image_free(&images[i]);
+        for (int i = 0; i < n; i++)
+            vw_image_free(&images[i]);
     }
     free(c.status);
     free(c.errors);

@@ -19,8 +19,8 @@ vw_status vw_image_downscale(vw_image *out, const vw_image *in, int factor, vw_e
     if (factor == 1) return copy_image(out, in, err);
     int ow = in->width / factor, oh = in->height / factor;
     if (ow < 1 || oh < 1)
-        return vw_error_set(err, VW_ERR_VALUE, NULL, "a %dx%d image is smaller than the downscale factor %d",
-                            in->width, in->height, factor);
+        return vw_error_set(err, VW_ERR_VALUE, NULL, "a %dx%d image is smaller than the downscale factor %d", in->width,
+                            in->height, factor);
     vw_status s = vw_image_alloc(out, ow, oh, in->alpha != NULL, err);
     if (s != VW_OK) return s;
     const float inv = 1.0f / (float)(factor * factor);
@@ -38,7 +38,8 @@ vw_status vw_image_downscale(vw_image *out, const vw_image *in, int factor, vw_e
                 }
             }
             size_t o = (size_t)y * (size_t)ow + (size_t)x;
-            for (int c = 0; c < 3; c++) out->rgb[o * 3 + c] = acc[c] * inv;
+            for (int c = 0; c < 3; c++)
+                out->rgb[o * 3 + c] = acc[c] * inv;
             if (out->alpha) out->alpha[o] = acc[3] * inv;
         }
     }
@@ -60,8 +61,7 @@ static void sample_bilinear(float rgb[3], float *alpha, const vw_image *in, doub
     for (int c = 0; c < 3; c++)
         rgb[c] = w00 * in->rgb[i00 * 3 + c] + w01 * in->rgb[i01 * 3 + c] + w10 * in->rgb[i10 * 3 + c] +
                  w11 * in->rgb[i11 * 3 + c];
-    if (alpha)
-        *alpha = w00 * in->alpha[i00] + w01 * in->alpha[i01] + w10 * in->alpha[i10] + w11 * in->alpha[i11];
+    if (alpha) *alpha = w00 * in->alpha[i00] + w01 * in->alpha[i01] + w10 * in->alpha[i10] + w11 * in->alpha[i11];
 }
 
 /* For each output pixel of the ideal pinhole: its ray in normalised coordinates, pushed through the
@@ -95,10 +95,12 @@ static void undistort_area(vw_image *out, const vw_image *in, const vw_camera *c
             }
             size_t o = (size_t)oy * (size_t)out->width + (size_t)ox;
             if (factor == 1) { /* no averaging: exactly the sample */
-                for (int c = 0; c < 3; c++) out->rgb[o * 3 + c] = acc[c];
+                for (int c = 0; c < 3; c++)
+                    out->rgb[o * 3 + c] = acc[c];
                 if (out->alpha) out->alpha[o] = acc[3];
             } else {
-                for (int c = 0; c < 3; c++) out->rgb[o * 3 + c] = acc[c] * inv;
+                for (int c = 0; c < 3; c++)
+                    out->rgb[o * 3 + c] = acc[c] * inv;
                 if (out->alpha) out->alpha[o] = acc[3] * inv;
             }
         }
@@ -115,8 +117,8 @@ vw_status vw_image_undistort_downscale(vw_image *out, const vw_image *in, const 
     if (factor < 1) return vw_error_set(err, VW_ERR_ARG, NULL, "downscale factor %d, expected 1 or more", factor);
     int ow = in->width / factor, oh = in->height / factor;
     if (ow < 1 || oh < 1)
-        return vw_error_set(err, VW_ERR_VALUE, NULL, "a %dx%d image is smaller than the downscale factor %d",
-                            in->width, in->height, factor);
+        return vw_error_set(err, VW_ERR_VALUE, NULL, "a %dx%d image is smaller than the downscale factor %d", in->width,
+                            in->height, factor);
     vw_status s = vw_image_alloc(out, ow, oh, in->alpha != NULL, err);
     if (s != VW_OK) return s;
     undistort_area(out, in, cam, factor);

@@ -20,12 +20,10 @@ static const struct {
     const char *name;
     vw__ply_type type;
 } type_names[] = {
-    {"char", VW__PLY_INT8},     {"int8", VW__PLY_INT8},      {"uchar", VW__PLY_UINT8},
-    {"uint8", VW__PLY_UINT8},   {"short", VW__PLY_INT16},    {"int16", VW__PLY_INT16},
-    {"ushort", VW__PLY_UINT16}, {"uint16", VW__PLY_UINT16},  {"int", VW__PLY_INT32},
-    {"int32", VW__PLY_INT32},   {"uint", VW__PLY_UINT32},    {"uint32", VW__PLY_UINT32},
-    {"float", VW__PLY_FLOAT32}, {"float32", VW__PLY_FLOAT32}, {"double", VW__PLY_FLOAT64},
-    {"float64", VW__PLY_FLOAT64},
+    {"char", VW__PLY_INT8},     {"int8", VW__PLY_INT8},       {"uchar", VW__PLY_UINT8},    {"uint8", VW__PLY_UINT8},
+    {"short", VW__PLY_INT16},   {"int16", VW__PLY_INT16},     {"ushort", VW__PLY_UINT16},  {"uint16", VW__PLY_UINT16},
+    {"int", VW__PLY_INT32},     {"int32", VW__PLY_INT32},     {"uint", VW__PLY_UINT32},    {"uint32", VW__PLY_UINT32},
+    {"float", VW__PLY_FLOAT32}, {"float32", VW__PLY_FLOAT32}, {"double", VW__PLY_FLOAT64}, {"float64", VW__PLY_FLOAT64},
 };
 
 static vw__ply_type parse_type(const char *s) {
@@ -48,7 +46,8 @@ typedef struct header_parser {
 static int header_line(header_parser *h, const char **start, size_t *len) {
     const char *data = h->f->data;
     size_t end = h->pos;
-    while (end < h->f->size && data[end] != '\n') end++;
+    while (end < h->f->size && data[end] != '\n')
+        end++;
     if (end >= h->f->size) return 0;
     *start = data + h->pos;
     *len = end - h->pos;
@@ -61,7 +60,8 @@ static int header_line(header_parser *h, const char **start, size_t *len) {
 static int split_words(char *line, char **words, int max) {
     int n = 0;
     char *save = NULL;
-    for (char *w = strtok_r(line, " \t", &save); w && n < max; w = strtok_r(NULL, " \t", &save)) words[n++] = w;
+    for (char *w = strtok_r(line, " \t", &save); w && n < max; w = strtok_r(NULL, " \t", &save))
+        words[n++] = w;
     return n;
 }
 
@@ -73,10 +73,14 @@ static vw_status header_error(const header_parser *h, vw_status code, const char
 static vw_status parse_format(header_parser *h, char **w, int n, vw_error *err) {
     if (n != 3) return header_error(h, VW_ERR_FORMAT, "expected 'format <type> 1.0'", NULL, err);
     if (h->have_format) return header_error(h, VW_ERR_FORMAT, "a second format line", NULL, err);
-    if (strcmp(w[1], "ascii") == 0) h->f->format = VW__PLY_ASCII;
-    else if (strcmp(w[1], "binary_little_endian") == 0) h->f->format = VW__PLY_BINARY_LE;
-    else if (strcmp(w[1], "binary_big_endian") == 0) h->f->format = VW__PLY_BINARY_BE;
-    else return header_error(h, VW_ERR_UNSUPPORTED, "unknown format", w[1], err);
+    if (strcmp(w[1], "ascii") == 0)
+        h->f->format = VW__PLY_ASCII;
+    else if (strcmp(w[1], "binary_little_endian") == 0)
+        h->f->format = VW__PLY_BINARY_LE;
+    else if (strcmp(w[1], "binary_big_endian") == 0)
+        h->f->format = VW__PLY_BINARY_BE;
+    else
+        return header_error(h, VW_ERR_UNSUPPORTED, "unknown format", w[1], err);
     if (strcmp(w[2], "1.0") != 0 && strcmp(w[2], "1") != 0)
         return header_error(h, VW_ERR_UNSUPPORTED, "unknown PLY version", w[2], err);
     h->have_format = 1;
@@ -88,10 +92,12 @@ static vw_status parse_element(header_parser *h, char **w, int n, vw_error *err)
     if (n != 3) return header_error(h, VW_ERR_FORMAT, "expected 'element <name> <count>'", NULL, err);
     if (strlen(w[1]) >= VW_PLY_NAME_MAX) return header_error(h, VW_ERR_FORMAT, "element name too long", w[1], err);
     char *end;
-    if (!isdigit((unsigned char)w[2][0])) return header_error(h, VW_ERR_FORMAT, "element count is not a number:", w[2], err);
+    if (!isdigit((unsigned char)w[2][0]))
+        return header_error(h, VW_ERR_FORMAT, "element count is not a number:", w[2], err);
     unsigned long long count = strtoull(w[2], &end, 10);
     if (*end || count == ULLONG_MAX) return header_error(h, VW_ERR_FORMAT, "element count is not a number:", w[2], err);
-    if (f->n_elements == VW__PLY_MAX_ELEMENTS) return header_error(h, VW_ERR_UNSUPPORTED, "too many elements", NULL, err);
+    if (f->n_elements == VW__PLY_MAX_ELEMENTS)
+        return header_error(h, VW_ERR_UNSUPPORTED, "too many elements", NULL, err);
     if (f->n_elements == h->element_cap) {
         int cap = h->element_cap ? 2 * h->element_cap : 2;
         vw__ply_element *p = realloc(f->elements, (size_t)cap * sizeof *p);
@@ -112,11 +118,12 @@ static vw_status parse_property(header_parser *h, char **w, int n, vw_error *err
     vw__ply_element *e = &f->elements[f->n_elements - 1];
     int is_list = n >= 2 && strcmp(w[1], "list") == 0;
     if (n != (is_list ? 5 : 3))
-        return header_error(h, VW_ERR_FORMAT, "expected 'property <type> <name>' or 'property list <type> <type> <name>'",
-                            NULL, err);
+        return header_error(h, VW_ERR_FORMAT,
+                            "expected 'property <type> <name>' or 'property list <type> <type> <name>'", NULL, err);
     const char *name = w[n - 1];
     if (strlen(name) >= VW_PLY_NAME_MAX) return header_error(h, VW_ERR_FORMAT, "property name too long", name, err);
-    if (e->n_props == VW__PLY_MAX_PROPERTIES) return header_error(h, VW_ERR_UNSUPPORTED, "too many properties", NULL, err);
+    if (e->n_props == VW__PLY_MAX_PROPERTIES)
+        return header_error(h, VW_ERR_UNSUPPORTED, "too many properties", NULL, err);
     if (e->n_props == e->cap_props) {
         int cap = e->cap_props ? 2 * e->cap_props : 16;
         vw__ply_property *grown = realloc(e->props, (size_t)cap * sizeof *grown);
@@ -161,10 +168,14 @@ static vw_status parse_header(vw__ply_file *f, vw_error *err) {
         vw_status s = VW_OK;
         if (n == 0) continue;
         if (strcmp(w[0], "end_header") == 0) break;
-        if (strcmp(w[0], "format") == 0) s = parse_format(&h, w, n, err);
-        else if (strcmp(w[0], "element") == 0) s = parse_element(&h, w, n, err);
-        else if (strcmp(w[0], "property") == 0) s = parse_property(&h, w, n, err);
-        else s = header_error(&h, VW_ERR_FORMAT, "unknown keyword", w[0], err);
+        if (strcmp(w[0], "format") == 0)
+            s = parse_format(&h, w, n, err);
+        else if (strcmp(w[0], "element") == 0)
+            s = parse_element(&h, w, n, err);
+        else if (strcmp(w[0], "property") == 0)
+            s = parse_property(&h, w, n, err);
+        else
+            s = header_error(&h, VW_ERR_FORMAT, "unknown keyword", w[0], err);
         if (s != VW_OK) return s;
         if (!h.have_format && strcmp(w[0], "format") != 0)
             return header_error(&h, VW_ERR_FORMAT, "expected the format line first", NULL, err);
@@ -187,17 +198,48 @@ static int host_is_big_endian(void) {
 static double decode(const uint8_t *p, vw__ply_type t, int swap) {
     uint8_t b[8];
     int n = vw__ply_type_size[t];
-    for (int i = 0; i < n; i++) b[i] = swap ? p[n - 1 - i] : p[i];
+    for (int i = 0; i < n; i++)
+        b[i] = swap ? p[n - 1 - i] : p[i];
     switch (t) {
-    case VW__PLY_INT8: { int8_t v; memcpy(&v, b, 1); return v; }
-    case VW__PLY_UINT8: return b[0];
-    case VW__PLY_INT16: { int16_t v; memcpy(&v, b, 2); return v; }
-    case VW__PLY_UINT16: { uint16_t v; memcpy(&v, b, 2); return v; }
-    case VW__PLY_INT32: { int32_t v; memcpy(&v, b, 4); return v; }
-    case VW__PLY_UINT32: { uint32_t v; memcpy(&v, b, 4); return v; }
-    case VW__PLY_FLOAT32: { float v; memcpy(&v, b, 4); return v; }
-    case VW__PLY_FLOAT64: { double v; memcpy(&v, b, 8); return v; }
-    default: return 0;
+    case VW__PLY_INT8: {
+        int8_t v;
+        memcpy(&v, b, 1);
+        return v;
+    }
+    case VW__PLY_UINT8:
+        return b[0];
+    case VW__PLY_INT16: {
+        int16_t v;
+        memcpy(&v, b, 2);
+        return v;
+    }
+    case VW__PLY_UINT16: {
+        uint16_t v;
+        memcpy(&v, b, 2);
+        return v;
+    }
+    case VW__PLY_INT32: {
+        int32_t v;
+        memcpy(&v, b, 4);
+        return v;
+    }
+    case VW__PLY_UINT32: {
+        uint32_t v;
+        memcpy(&v, b, 4);
+        return v;
+    }
+    case VW__PLY_FLOAT32: {
+        float v;
+        memcpy(&v, b, 4);
+        return v;
+    }
+    case VW__PLY_FLOAT64: {
+        double v;
+        memcpy(&v, b, 8);
+        return v;
+    }
+    default:
+        return 0;
     }
 }
 
@@ -213,12 +255,14 @@ static vw_status binary_element_end(const vw__ply_file *f, const vw__ply_element
     size_t left = f->size - pos;
     if (!e->has_lists) {
         size_t rec = 0;
-        for (int k = 0; k < e->n_props; k++) rec += (size_t)vw__ply_type_size[e->props[k].type];
+        for (int k = 0; k < e->n_props; k++)
+            rec += (size_t)vw__ply_type_size[e->props[k].type];
         if (rec && e->count > left / rec)
             return vw_error_set(err, VW_ERR_FORMAT, f->path,
                                 "truncated: element '%s' declares %llu records of %zu bytes (%llu bytes) but only %zu "
                                 "bytes follow at byte %zu",
-                                e->name, (unsigned long long)e->count, rec, (unsigned long long)e->count * rec, left, pos);
+                                e->name, (unsigned long long)e->count, rec, (unsigned long long)e->count * rec, left,
+                                pos);
         *end = pos + (size_t)e->count * rec;
         return VW_OK;
     }
@@ -233,8 +277,9 @@ static vw_status binary_element_end(const vw__ply_file *f, const vw__ply_element
                 double n = decode(data + pos, p->count_type, swap);
                 pos += need;
                 if (n < 0)
-                    return vw_error_set(err, VW_ERR_FORMAT, f->path, "element '%s' record %llu: negative list length %g",
-                                        e->name, (unsigned long long)r, n);
+                    return vw_error_set(err, VW_ERR_FORMAT, f->path,
+                                        "element '%s' record %llu: negative list length %g", e->name,
+                                        (unsigned long long)r, n);
                 size_t item = (size_t)vw__ply_type_size[p->type];
                 size_t items_left = (f->size - pos) / item;
                 if (n > (double)items_left) goto truncated;
@@ -273,11 +318,12 @@ static vw_status check_ascii_bound(const vw__ply_file *f, vw_error *err) {
         const vw__ply_element *e = &f->elements[i];
         uint64_t per = e->n_props ? (uint64_t)e->n_props : 1;
         if (e->count > tokens_left / per)
-            return vw_error_set(err, VW_ERR_FORMAT, f->path,
-                                "truncated: element '%s' declares %llu records of %d values but the %zu bytes after the "
-                                "header hold at most %llu values",
-                                e->name, (unsigned long long)e->count, e->n_props, f->size - f->body,
-                                (unsigned long long)((f->size - f->body + 1) / 2));
+            return vw_error_set(
+                err, VW_ERR_FORMAT, f->path,
+                "truncated: element '%s' declares %llu records of %d values but the %zu bytes after the "
+                "header hold at most %llu values",
+                e->name, (unsigned long long)e->count, e->n_props, f->size - f->body,
+                (unsigned long long)((f->size - f->body + 1) / 2));
         tokens_left -= e->count * per;
     }
     return VW_OK;
@@ -296,7 +342,8 @@ vw_status vw__ply_open(vw__ply_file *f, const char *path, vw_error *err) {
 }
 
 void vw__ply_close(vw__ply_file *f) {
-    for (int i = 0; i < f->n_elements; i++) free(f->elements[i].props);
+    for (int i = 0; i < f->n_elements; i++)
+        free(f->elements[i].props);
     free(f->data);
     free(f->elements);
     memset(f, 0, sizeof *f);
@@ -337,15 +384,19 @@ static vw_status store(const vw__ply_file *f, const vw__ply_element *e, int k, u
     }
     default:
         if (v != floor(v) || v < s->lo || v > s->hi)
-            return vw_error_set(err, VW_ERR_VALUE, f->path, "%s %llu: property '%s' = %g, expected a whole number in %g..%g",
-                                e->name, (unsigned long long)i, prop, v, s->lo, s->hi);
-        if (s->kind == VW__PLY_SINK_I16) ((int16_t *)s->base)[i * s->stride] = (int16_t)v;
-        else ((uint8_t *)s->base)[i * s->stride] = (uint8_t)v;
+            return vw_error_set(err, VW_ERR_VALUE, f->path,
+                                "%s %llu: property '%s' = %g, expected a whole number in %g..%g", e->name,
+                                (unsigned long long)i, prop, v, s->lo, s->hi);
+        if (s->kind == VW__PLY_SINK_I16)
+            ((int16_t *)s->base)[i * s->stride] = (int16_t)v;
+        else
+            ((uint8_t *)s->base)[i * s->stride] = (uint8_t)v;
         return VW_OK;
     }
 }
 
-static vw_status read_binary(const vw__ply_file *f, const vw__ply_element *e, const vw__ply_sink *sinks, vw_error *err) {
+static vw_status read_binary(const vw__ply_file *f, const vw__ply_element *e, const vw__ply_sink *sinks,
+                             vw_error *err) {
     const uint8_t *p = (const uint8_t *)f->data + e->offset; /* layout checked at open */
     int swap = file_swaps(f);
     for (uint64_t i = 0; i < e->count; i++)
@@ -373,10 +424,12 @@ typedef struct ascii_cursor {
 
 /* The next whitespace-separated token, NUL-terminated into out; 0 at the end of the file. */
 static int ascii_token(ascii_cursor *c, char out[ASCII_TOKEN_MAX], int *too_long) {
-    while (c->p < c->end && isspace((unsigned char)*c->p)) c->p++;
+    while (c->p < c->end && isspace((unsigned char)*c->p))
+        c->p++;
     if (c->p >= c->end) return 0;
     const char *start = c->p;
-    while (c->p < c->end && !isspace((unsigned char)*c->p)) c->p++;
+    while (c->p < c->end && !isspace((unsigned char)*c->p))
+        c->p++;
     size_t n = (size_t)(c->p - start);
     *too_long = n >= ASCII_TOKEN_MAX;
     if (*too_long) n = ASCII_TOKEN_MAX - 1;
@@ -390,8 +443,9 @@ static vw_status ascii_value(ascii_cursor *c, const vw__ply_element *e, uint64_t
     char tok[ASCII_TOKEN_MAX], *end;
     int too_long = 0;
     if (!ascii_token(c, tok, &too_long))
-        return vw_error_set(err, VW_ERR_FORMAT, c->f->path, "truncated: the file ends in %s %llu of %llu (property '%s')",
-                            e->name, (unsigned long long)i, (unsigned long long)e->count, prop);
+        return vw_error_set(err, VW_ERR_FORMAT, c->f->path,
+                            "truncated: the file ends in %s %llu of %llu (property '%s')", e->name,
+                            (unsigned long long)i, (unsigned long long)e->count, prop);
     *v = strtod(tok, &end);
     if (too_long || end == tok || *end)
         return vw_error_set(err, VW_ERR_FORMAT, c->f->path, "%s %llu: property '%s': '%s' is not a number", e->name,
@@ -411,7 +465,8 @@ static vw_status ascii_element(ascii_cursor *c, const vw__ply_element *e, const 
                 if (v < 0 || v != floor(v) || v > (double)(c->end - c->p))
                     return vw_error_set(err, VW_ERR_FORMAT, c->f->path, "%s %llu: bad list length %g for '%s'", e->name,
                                         (unsigned long long)i, v, p->name);
-                for (long n = (long)v; n > 0 && s == VW_OK; n--) s = ascii_value(c, e, i, p->name, &v, err);
+                for (long n = (long)v; n > 0 && s == VW_OK; n--)
+                    s = ascii_value(c, e, i, p->name, &v, err);
             } else if (sinks) {
                 s = store(c->f, e, k, i, v, &sinks[k], err);
             }
@@ -438,7 +493,7 @@ vw_status vw__ply_read_element(const vw__ply_file *f, int element, const vw__ply
     const vw__ply_element *e = &f->elements[element];
     for (int k = 0; k < e->n_props; k++)
         if (e->props[k].count_type != VW__PLY_NONE)
-            return vw_error_set(err, VW_ERR_UNSUPPORTED, f->path, "element '%s' property '%s' is a list; expected scalars",
-                                e->name, e->props[k].name);
+            return vw_error_set(err, VW_ERR_UNSUPPORTED, f->path,
+                                "element '%s' property '%s' is a list; expected scalars", e->name, e->props[k].name);
     return f->format == VW__PLY_ASCII ? read_ascii(f, element, sinks, err) : read_binary(f, e, sinks, err);
 }

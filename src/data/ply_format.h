@@ -19,7 +19,7 @@
 #include "data/splat_ply.h"
 
 #define VW__PLY_MAX_ELEMENTS 64
-#define VW__PLY_MAX_PROPERTIES 1024 /* per element; a 3DGS splat has 62 */
+#define VW__PLY_MAX_PROPERTIES 1024  /* per element; a 3DGS splat has 62 */
 #define VW__PLY_MAX_HEADER (1 << 20) /* bytes; a header that long is not a PLY we know */
 
 typedef enum vw__ply_type {
@@ -83,7 +83,7 @@ typedef enum vw__ply_sink_kind {
 
 typedef struct vw__ply_sink {
     vw__ply_sink_kind kind;
-    void *base;    /* value of vertex i goes to base[i * stride] (in items of the sink's type) */
+    void *base; /* value of vertex i goes to base[i * stride] (in items of the sink's type) */
     size_t stride;
     double lo, hi; /* integer sinks */
 } vw__ply_sink;

@@ -46,7 +46,8 @@ static vw_status read_points(vw_points *p, const vw__ply_file *f, vw_error *err)
     if (n_col) p->rgb = malloc((n ? n : 1) * 3);
     vw__ply_sink *sinks = calloc((size_t)e->n_props + 1, sizeof *sinks);
     vw_status s = VW_OK;
-    if (!p->xyz || (n_col && !p->rgb) || !sinks) s = vw_error_set(err, VW_ERR_NOMEM, f->path, "cannot allocate %zu points", n);
+    if (!p->xyz || (n_col && !p->rgb) || !sinks)
+        s = vw_error_set(err, VW_ERR_NOMEM, f->path, "cannot allocate %zu points", n);
     for (int k = 0; k < 3 && s == VW_OK; k++) {
         sinks[pos[k]] = (vw__ply_sink){VW__PLY_SINK_F32, p->xyz + k, 3, 0, 0};
         if (!n_col) continue;

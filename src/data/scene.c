@@ -45,12 +45,14 @@ void vw_camera_downscale(vw_camera *cam, int factor) {
 
 void vw_camera_center(double c[3], const vw_camera *cam) {
     const double *R = cam->R, *t = cam->t;
-    for (int i = 0; i < 3; i++) c[i] = -(R[0 + i] * t[0] + R[3 + i] * t[1] + R[6 + i] * t[2]);
+    for (int i = 0; i < 3; i++)
+        c[i] = -(R[0 + i] * t[0] + R[3 + i] * t[1] + R[6 + i] * t[2]);
 }
 
 int vw_scene_count_split(const vw_scene *scene, vw_split split) {
     int n = 0;
-    for (int i = 0; i < scene->n_views; i++) n += scene->views[i].split == split;
+    for (int i = 0; i < scene->n_views; i++)
+        n += scene->views[i].split == split;
     return n;
 }
 
@@ -62,11 +64,13 @@ double vw_scene_extent(const vw_scene *scene) {
         if (use_train && scene->views[i].split != VW_SPLIT_TRAIN) continue;
         double c[3];
         vw_camera_center(c, &scene->views[i].cam);
-        for (int k = 0; k < 3; k++) mean[k] += c[k];
+        for (int k = 0; k < 3; k++)
+            mean[k] += c[k];
         n++;
     }
     if (n == 0) return 0.0;
-    for (int k = 0; k < 3; k++) mean[k] /= n;
+    for (int k = 0; k < 3; k++)
+        mean[k] /= n;
     double max_d = 0.0;
     for (int i = 0; i < scene->n_views; i++) {
         if (use_train && scene->views[i].split != VW_SPLIT_TRAIN) continue;
@@ -93,16 +97,20 @@ static int cmp_named_index(const void *a, const void *b) {
 void vw_scene_apply_holdout(vw_scene *scene, const vw_scene_options *opt) {
     if (scene->has_explicit_split || scene->n_views == 0) return;
     int every = opt && opt->holdout_every ? opt->holdout_every : VW_DEFAULT_HOLDOUT_EVERY;
-    for (int i = 0; i < scene->n_views; i++) scene->views[i].split = VW_SPLIT_TRAIN;
+    for (int i = 0; i < scene->n_views; i++)
+        scene->views[i].split = VW_SPLIT_TRAIN;
     if (every < 0) return;
     named_index *order = malloc((size_t)scene->n_views * sizeof *order);
     if (!order) { /* fall back to file order rather than fail a load over a split */
-        for (int i = 0; i < scene->n_views; i += every) scene->views[i].split = VW_SPLIT_TEST;
+        for (int i = 0; i < scene->n_views; i += every)
+            scene->views[i].split = VW_SPLIT_TEST;
         return;
     }
-    for (int i = 0; i < scene->n_views; i++) order[i] = (named_index){scene->views[i].name, i};
+    for (int i = 0; i < scene->n_views; i++)
+        order[i] = (named_index){scene->views[i].name, i};
     qsort(order, (size_t)scene->n_views, sizeof *order, cmp_named_index);
-    for (int r = 0; r < scene->n_views; r += every) scene->views[order[r].index].split = VW_SPLIT_TEST;
+    for (int r = 0; r < scene->n_views; r += every)
+        scene->views[order[r].index].split = VW_SPLIT_TEST;
     free(order);
 }
 
@@ -132,8 +140,8 @@ static int has_transforms(const char *dir) {
 
 /* A COLMAP model here, in sparse/0 or in sparse (what vw_colmap_load looks for). */
 static int has_colmap(const char *dir) {
-    static const char *const names[] = {"cameras.bin", "cameras.txt", "sparse/0/cameras.bin", "sparse/0/cameras.txt",
-                                        "sparse/cameras.bin", "sparse/cameras.txt"};
+    static const char *const names[] = {"cameras.bin",          "cameras.txt",        "sparse/0/cameras.bin",
+                                        "sparse/0/cameras.txt", "sparse/cameras.bin", "sparse/cameras.txt"};
     char p[4096];
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
         if (vw_path_join(p, sizeof p, dir, names[i]) == 0 && vw_path_is_file(p)) return 1;

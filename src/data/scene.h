@@ -32,10 +32,10 @@ typedef struct vw_distortion {
 void vw_distortion_apply(double *xd, double *yd, const vw_distortion *d, double x, double y);
 
 typedef struct vw_camera {
-    int width, height;        /* pixels */
-    double fx, fy, cx, cy;    /* pixels */
-    double R[9];              /* world-to-camera rotation, row-major, OpenCV axes */
-    double t[3];              /* world-to-camera translation */
+    int width, height;     /* pixels */
+    double fx, fy, cx, cy; /* pixels */
+    double R[9];           /* world-to-camera rotation, row-major, OpenCV axes */
+    double t[3];           /* world-to-camera translation */
     vw_distortion dist;
 } vw_camera;
 
@@ -59,15 +59,15 @@ typedef enum vw_scene_format {
 extern const char *const vw_scene_format_name[VW_SCENE_FORMAT_COUNT];
 
 typedef struct vw_scene {
-    char *path;           /* what was loaded */
+    char *path; /* what was loaded */
     vw_scene_format format;
-    vw_view *views;       /* [n_views], only frames whose image exists */
+    vw_view *views; /* [n_views], only frames whose image exists */
     int n_views;
-    int n_listed;         /* frames the file listed, found or not */
-    int n_missing;        /* listed frames whose image file is missing (skipped) */
+    int n_listed;           /* frames the file listed, found or not */
+    int n_missing;          /* listed frames whose image file is missing (skipped) */
     int has_explicit_split; /* 1 when the input named its splits (transforms_*.json) */
-    float *points;        /* [n_points][3] initial points, or NULL */
-    uint8_t *point_rgb;   /* [n_points][3], or NULL */
+    float *points;          /* [n_points][3] initial points, or NULL */
+    uint8_t *point_rgb;     /* [n_points][3], or NULL */
     int n_points;
 } vw_scene;
 

@@ -21,7 +21,7 @@
 #include "core/fileio.h"
 #include "data/ply_format.h"
 
-#define VEGGIE_MAX 32767 /* int16_t catalog index */
+#define VEGGIE_MAX 32767  /* int16_t catalog index */
 #define VEGGIE_PERM_MAX 5 /* 3! - 1 axis permutations */
 #define WRITE_CHUNK 4096  /* vertices per fwrite */
 
@@ -42,11 +42,20 @@ typedef struct named_field {
 } named_field;
 
 static const named_field fixed_fields[] = {
-    {"x", VW_G_MEANS, 0},       {"y", VW_G_MEANS, 1},       {"z", VW_G_MEANS, 2},
-    {"f_dc_0", VW_G_SH_DC, 0},  {"f_dc_1", VW_G_SH_DC, 1},  {"f_dc_2", VW_G_SH_DC, 2},
-    {"opacity", VW_G_OPACITY, 0}, {"scale_0", VW_G_LOG_SCALES, 0}, {"scale_1", VW_G_LOG_SCALES, 1},
-    {"scale_2", VW_G_LOG_SCALES, 2}, {"rot_0", VW_G_QUATS, 0}, {"rot_1", VW_G_QUATS, 1},
-    {"rot_2", VW_G_QUATS, 2},   {"rot_3", VW_G_QUATS, 3},
+    {"x", VW_G_MEANS, 0},
+    {"y", VW_G_MEANS, 1},
+    {"z", VW_G_MEANS, 2},
+    {"f_dc_0", VW_G_SH_DC, 0},
+    {"f_dc_1", VW_G_SH_DC, 1},
+    {"f_dc_2", VW_G_SH_DC, 2},
+    {"opacity", VW_G_OPACITY, 0},
+    {"scale_0", VW_G_LOG_SCALES, 0},
+    {"scale_1", VW_G_LOG_SCALES, 1},
+    {"scale_2", VW_G_LOG_SCALES, 2},
+    {"rot_0", VW_G_QUATS, 0},
+    {"rot_1", VW_G_QUATS, 1},
+    {"rot_2", VW_G_QUATS, 2},
+    {"rot_3", VW_G_QUATS, 3},
 };
 #define N_FIXED ((int)(sizeof fixed_fields / sizeof fixed_fields[0]))
 static const char *const dropped_fields[] = {"nx", "ny", "nz"};
@@ -89,13 +98,18 @@ static vw_status plan_splat(vw_splat *s, const vw__ply_file *f, const vw__ply_el
     for (int k = 0; k < e->n_props; k++) {
         const char *name = e->props[k].name;
         if (e->props[k].count_type != VW__PLY_NONE)
-            return vw_error_set(err, VW_ERR_UNSUPPORTED, f->path, "vertex property '%s' is a list; a splat has only scalars", name);
+            return vw_error_set(err, VW_ERR_UNSUPPORTED, f->path,
+                                "vertex property '%s' is a list; a splat has only scalars", name);
         const named_field *nf = fixed_field(name);
         int r = rest_index(name);
-        if (nf) have_fixed[nf - fixed_fields] = 1;
-        else if (r == -1) return vw_error_set(err, VW_ERR_FORMAT, f->path, "malformed SH property name '%s'", name);
-        else if (r >= 0) n_rest++;
-        else if (!is_dropped(name) && strcmp(name, "veggie") != 0 && strcmp(name, "veggie_perm") != 0) s->n_extra++;
+        if (nf)
+            have_fixed[nf - fixed_fields] = 1;
+        else if (r == -1)
+            return vw_error_set(err, VW_ERR_FORMAT, f->path, "malformed SH property name '%s'", name);
+        else if (r >= 0)
+            n_rest++;
+        else if (!is_dropped(name) && strcmp(name, "veggie") != 0 && strcmp(name, "veggie_perm") != 0)
+            s->n_extra++;
     }
     for (int i = 0; i < N_FIXED; i++)
         if (!have_fixed[i])
@@ -218,17 +232,18 @@ static vw_status check_writable(const vw_splat *s, const char *path, vw_error *e
         if (s->veggie && (s->veggie[i] < -1))
             return vw_error_set(err, VW_ERR_ARG, path, "Gaussian %d: veggie %d is below -1", i, s->veggie[i]);
         if (s->veggie_perm && s->veggie_perm[i] > VEGGIE_PERM_MAX)
-            return vw_error_set(err, VW_ERR_ARG, path, "Gaussian %d: veggie_perm %d is outside 0..5", i, s->veggie_perm[i]);
+            return vw_error_set(err, VW_ERR_ARG, path, "Gaussian %d: veggie_perm %d is outside 0..5", i,
+                                s->veggie_perm[i]);
     }
     for (int k = 0; k < VW_G_COUNT; k++)
         for (size_t i = 0; i < (size_t)s->g.n * (size_t)vw_group_width[k]; i++)
             if (!isfinite(s->g.group[k][i]))
-                return vw_error_set(err, VW_ERR_VALUE, path, "Gaussian %zu: a %s value is not finite", i / (size_t)vw_group_width[k],
-                                    vw_group_name[k]);
+                return vw_error_set(err, VW_ERR_VALUE, path, "Gaussian %zu: a %s value is not finite",
+                                    i / (size_t)vw_group_width[k], vw_group_name[k]);
     for (size_t i = 0; i < (size_t)s->g.n * (size_t)s->n_extra; i++)
         if (!isfinite(s->extra[i]))
-            return vw_error_set(err, VW_ERR_VALUE, path, "Gaussian %zu: extra '%s' is not finite", i / (size_t)s->n_extra,
-                                s->extra_names[i % (size_t)s->n_extra]);
+            return vw_error_set(err, VW_ERR_VALUE, path, "Gaussian %zu: extra '%s' is not finite",
+                                i / (size_t)s->n_extra, s->extra_names[i % (size_t)s->n_extra]);
     return VW_OK;
 }
 
@@ -236,11 +251,15 @@ static void write_header(FILE *fp, const vw_splat *s) {
     fprintf(fp, "ply\nformat binary_little_endian 1.0\ncomment written by veggie (Veggie World)\n");
     fprintf(fp, "element vertex %d\n", s->g.n);
     static const char *const head[] = {"x", "y", "z", "nx", "ny", "nz", "f_dc_0", "f_dc_1", "f_dc_2"};
-    for (int i = 0; i < 9; i++) fprintf(fp, "property float %s\n", head[i]);
-    for (int j = 0; j < 3 * rest_per_channel[s->sh_degree]; j++) fprintf(fp, "property float f_rest_%d\n", j);
+    for (int i = 0; i < 9; i++)
+        fprintf(fp, "property float %s\n", head[i]);
+    for (int j = 0; j < 3 * rest_per_channel[s->sh_degree]; j++)
+        fprintf(fp, "property float f_rest_%d\n", j);
     static const char *const tail[] = {"opacity", "scale_0", "scale_1", "scale_2", "rot_0", "rot_1", "rot_2", "rot_3"};
-    for (int i = 0; i < 8; i++) fprintf(fp, "property float %s\n", tail[i]);
-    for (int j = 0; j < s->n_extra; j++) fprintf(fp, "property float %s\n", s->extra_names[j]);
+    for (int i = 0; i < 8; i++)
+        fprintf(fp, "property float %s\n", tail[i]);
+    for (int j = 0; j < s->n_extra; j++)
+        fprintf(fp, "property float %s\n", s->extra_names[j]);
     if (s->veggie) fprintf(fp, "property int veggie\n");
     if (s->veggie_perm) fprintf(fp, "property uchar veggie_perm\n");
     fprintf(fp, "end_header\n");
@@ -264,16 +283,23 @@ static uint8_t *put_f32le(uint8_t *p, float v) {
 static uint8_t *encode_vertex(uint8_t *p, const vw_splat *s, int i) {
     const vw_gaussians *g = &s->g;
     int K = rest_per_channel[s->sh_degree];
-    for (int k = 0; k < 3; k++) p = put_f32le(p, vw_means(g)[3 * i + k]);
-    for (int k = 0; k < 3; k++) p = put_f32le(p, 0.0f);
-    for (int k = 0; k < 3; k++) p = put_f32le(p, vw_sh_dc(g)[3 * i + k]);
+    for (int k = 0; k < 3; k++)
+        p = put_f32le(p, vw_means(g)[3 * i + k]);
+    for (int k = 0; k < 3; k++)
+        p = put_f32le(p, 0.0f);
+    for (int k = 0; k < 3; k++)
+        p = put_f32le(p, vw_sh_dc(g)[3 * i + k]);
     const float *rest = vw_sh_rest(g) + (size_t)i * vw_group_width[VW_G_SH_REST];
     for (int c = 0; c < 3; c++)
-        for (int k = 0; k < K; k++) p = put_f32le(p, rest[3 * k + c]);
+        for (int k = 0; k < K; k++)
+            p = put_f32le(p, rest[3 * k + c]);
     p = put_f32le(p, vw_opacity(g)[i]);
-    for (int k = 0; k < 3; k++) p = put_f32le(p, vw_log_scales(g)[3 * i + k]);
-    for (int k = 0; k < 4; k++) p = put_f32le(p, vw_quats(g)[4 * i + k]);
-    for (int j = 0; j < s->n_extra; j++) p = put_f32le(p, s->extra[(size_t)i * s->n_extra + j]);
+    for (int k = 0; k < 3; k++)
+        p = put_f32le(p, vw_log_scales(g)[3 * i + k]);
+    for (int k = 0; k < 4; k++)
+        p = put_f32le(p, vw_quats(g)[4 * i + k]);
+    for (int j = 0; j < s->n_extra; j++)
+        p = put_f32le(p, s->extra[(size_t)i * s->n_extra + j]);
     if (s->veggie) p = put_u32le(p, (uint32_t)(int32_t)s->veggie[i]);
     if (s->veggie_perm) *p++ = s->veggie_perm[i];
     return p;
@@ -296,7 +322,8 @@ vw_status vw_splat_write(const char *path, const vw_splat *s, vw_error *err) {
     for (int start = 0; start < s->g.n; start += WRITE_CHUNK) {
         int end = start + WRITE_CHUNK < s->g.n ? start + WRITE_CHUNK : s->g.n;
         uint8_t *p = buf;
-        for (int i = start; i < end; i++) p = encode_vertex(p, s, i);
+        for (int i = start; i < end; i++)
+            p = encode_vertex(p, s, i);
         if (fwrite(buf, 1, (size_t)(p - buf), f.fp) != (size_t)(p - buf)) break; /* ferror: commit reports it */
     }
     free(buf);

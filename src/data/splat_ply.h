@@ -19,12 +19,12 @@
 
 typedef struct vw_splat {
     vw_gaussians g;
-    int sh_degree;         /* 0..3, from the number of f_rest properties */
-    int16_t *veggie;       /* [n] or NULL */
-    uint8_t *veggie_perm;  /* [n] or NULL */
-    int n_extra;           /* unknown properties kept from the file */
+    int sh_degree;        /* 0..3, from the number of f_rest properties */
+    int16_t *veggie;      /* [n] or NULL */
+    uint8_t *veggie_perm; /* [n] or NULL */
+    int n_extra;          /* unknown properties kept from the file */
     char (*extra_names)[VW_PLY_NAME_MAX];
-    float *extra;          /* [n][n_extra] */
+    float *extra; /* [n][n_extra] */
 } vw_splat;
 
 vw_status vw_splat_read(vw_splat *s, const char *path, vw_error *err);

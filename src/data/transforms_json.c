@@ -47,8 +47,8 @@ typedef struct opt_num {
 } opt_num;
 
 enum { K_FL_X, K_FL_Y, K_CX, K_CY, K_W, K_H, K_ANGLE_X, K_ANGLE_Y, K_K1, K_K2, K_K3, K_K4, K_P1, K_P2, K_COUNT };
-static const char *const intrinsic_keys[K_COUNT] = {"fl_x", "fl_y", "cx", "cy", "w", "h", "camera_angle_x",
-                                                    "camera_angle_y", "k1", "k2", "k3", "k4", "p1", "p2"};
+static const char *const intrinsic_keys[K_COUNT] = {"fl_x",           "fl_y", "cx", "cy", "w",  "h",  "camera_angle_x",
+                                                    "camera_angle_y", "k1",   "k2", "k3", "k4", "p1", "p2"};
 
 typedef struct tj_state {
     vw_scene *scene;
@@ -92,11 +92,16 @@ static int looks_truncated(const char *data, size_t size) {
     for (size_t i = 0; i < size; i++) {
         char c = data[i];
         if (in_string) {
-            if (c == '\\') i++;
-            else if (c == '"') in_string = 0;
-        } else if (c == '"') in_string = 1;
-        else if (c == '{' || c == '[') depth++;
-        else if (c == '}' || c == ']') depth--;
+            if (c == '\\')
+                i++;
+            else if (c == '"')
+                in_string = 0;
+        } else if (c == '"')
+            in_string = 1;
+        else if (c == '{' || c == '[')
+            depth++;
+        else if (c == '}' || c == ']')
+            depth--;
     }
     return in_string ? 2 : depth > 0;
 }
@@ -105,15 +110,18 @@ static vw_status parse_error(vw_error *err, const char *path, const char *data, 
     if (!at || at < data || at > data + size) at = data + size;
     int line = 1, col = 1;
     for (const char *p = data; p < at; p++) {
-        if (*p == '\n') line++, col = 1;
-        else col++;
+        if (*p == '\n')
+            line++, col = 1;
+        else
+            col++;
     }
     int at_end = 1; /* only blanks after the error position */
-    for (const char *p = at + 1; p < data + size; p++) at_end &= *p == ' ' || *p == '\n' || *p == '\r' || *p == '\t';
+    for (const char *p = at + 1; p < data + size; p++)
+        at_end &= *p == ' ' || *p == '\n' || *p == '\r' || *p == '\t';
     int truncated = looks_truncated(data, size);
     if (truncated == 2 || (truncated && at_end))
-        return vw_error_set(err, VW_ERR_FORMAT, path, "bad JSON: the file ends early (truncated?), error at line %d, column %d",
-                            line, col);
+        return vw_error_set(err, VW_ERR_FORMAT, path,
+                            "bad JSON: the file ends early (truncated?), error at line %d, column %d", line, col);
     /* JSON has no NaN or Infinity, but Python's json module writes them: say so plainly. */
     static const char *const nonfinite[] = {"NaN", "-NaN", "Infinity", "-Infinity", "nan", "-nan", "inf", "-inf"};
     size_t left = (size_t)(data + size - at);
@@ -126,7 +134,8 @@ static vw_status parse_error(vw_error *err, const char *path, const char *data, 
     }
     char near[24];
     size_t k = 0;
-    for (const char *p = at; p < data + size && k < sizeof near - 1 && *p != '\n'; p++) near[k++] = *p;
+    for (const char *p = at; p < data + size && k < sizeof near - 1 && *p != '\n'; p++)
+        near[k++] = *p;
     near[k] = 0;
     return vw_error_set(err, VW_ERR_FORMAT, path, "bad JSON at line %d, column %d, near '%s'", line, col, near);
 }
@@ -170,12 +179,13 @@ static vw_status read_json(tj_file *f, const char *path, vw_error *err) {
 
 /* ---- values ---- */
 
-static vw_status get_num(opt_num *out, const cJSON *obj, const char *key, const tj_file *f, int frame,
-                         const char *name, vw_error *err) {
+static vw_status get_num(opt_num *out, const cJSON *obj, const char *key, const tj_file *f, int frame, const char *name,
+                         vw_error *err) {
     const cJSON *item = cJSON_GetObjectItemCaseSensitive(obj, key);
     if (!item) return VW_OK;
     if (!cJSON_IsNumber(item))
-        return frame_error(err, VW_ERR_FORMAT, f, frame, name, "\"%s\" is %s, expected a number", key, json_type_name(item));
+        return frame_error(err, VW_ERR_FORMAT, f, frame, name, "\"%s\" is %s, expected a number", key,
+                           json_type_name(item));
     if (!isfinite(item->valuedouble))
         return frame_error(err, VW_ERR_VALUE, f, frame, name, "\"%s\" is not finite", key);
     out->has = 1;
@@ -202,7 +212,8 @@ static vw_status get_string(const char **out, const cJSON *obj, const char *key,
         return frame_error(err, VW_ERR_FORMAT, f, frame, NULL, "no \"%s\"", key);
     }
     if (!cJSON_IsString(item) || !item->valuestring)
-        return frame_error(err, VW_ERR_FORMAT, f, frame, NULL, "\"%s\" is %s, expected a string", key, json_type_name(item));
+        return frame_error(err, VW_ERR_FORMAT, f, frame, NULL, "\"%s\" is %s, expected a string", key,
+                           json_type_name(item));
     if (!item->valuestring[0]) return frame_error(err, VW_ERR_VALUE, f, frame, NULL, "\"%s\" is empty", key);
     *out = item->valuestring;
     return VW_OK;
@@ -215,8 +226,8 @@ static vw_status read_pose(vw_camera *cam, const cJSON *frame_obj, const tj_file
     const cJSON *m = cJSON_GetObjectItemCaseSensitive(frame_obj, "transform_matrix");
     if (!m) return frame_error(err, VW_ERR_FORMAT, f, frame, name, "no \"transform_matrix\"");
     if (!cJSON_IsArray(m))
-        return frame_error(err, VW_ERR_FORMAT, f, frame, name, "\"transform_matrix\" is %s, expected 4 rows of 4 numbers",
-                           json_type_name(m));
+        return frame_error(err, VW_ERR_FORMAT, f, frame, name,
+                           "\"transform_matrix\" is %s, expected 4 rows of 4 numbers", json_type_name(m));
     int rows = cJSON_GetArraySize(m);
     if (rows > 0 && cJSON_IsNumber(cJSON_GetArrayItem(m, 0)))
         return frame_error(err, VW_ERR_FORMAT, f, frame, name,
@@ -227,19 +238,20 @@ static vw_status read_pose(vw_camera *cam, const cJSON *frame_obj, const tj_file
     for (int r = 0; r < 4; r++) {
         const cJSON *row = cJSON_GetArrayItem(m, r);
         if (!cJSON_IsArray(row))
-            return frame_error(err, VW_ERR_FORMAT, f, frame, name, "\"transform_matrix\" row %d is %s, expected 4 numbers", r,
-                               json_type_name(row));
+            return frame_error(err, VW_ERR_FORMAT, f, frame, name,
+                               "\"transform_matrix\" row %d is %s, expected 4 numbers", r, json_type_name(row));
         int cols = cJSON_GetArraySize(row);
         if (cols != 4)
-            return frame_error(err, VW_ERR_FORMAT, f, frame, name, "\"transform_matrix\" row %d has %d values, expected 4",
-                               r, cols);
+            return frame_error(err, VW_ERR_FORMAT, f, frame, name,
+                               "\"transform_matrix\" row %d has %d values, expected 4", r, cols);
         for (int c = 0; c < 4; c++) {
             const cJSON *v = cJSON_GetArrayItem(row, c);
             if (!cJSON_IsNumber(v))
-                return frame_error(err, VW_ERR_FORMAT, f, frame, name, "\"transform_matrix\"[%d][%d] is %s, expected a number",
-                                   r, c, json_type_name(v));
+                return frame_error(err, VW_ERR_FORMAT, f, frame, name,
+                                   "\"transform_matrix\"[%d][%d] is %s, expected a number", r, c, json_type_name(v));
             if (!isfinite(v->valuedouble))
-                return frame_error(err, VW_ERR_VALUE, f, frame, name, "\"transform_matrix\"[%d][%d] is not finite", r, c);
+                return frame_error(err, VW_ERR_VALUE, f, frame, name, "\"transform_matrix\"[%d][%d] is not finite", r,
+                                   c);
             M[r][c] = v->valuedouble;
         }
     }
@@ -264,9 +276,9 @@ static vw_status read_pose(vw_camera *cam, const cJSON *frame_obj, const tj_file
             if (e > worst) worst = e;
         }
     if (worst > VW_POSE_ORTHO_TOL)
-        return frame_error(err, VW_ERR_VALUE, f, frame, name,
-                           "\"transform_matrix\" rotation is not orthonormal (off by %.3g); scaled poses are not supported",
-                           worst);
+        return frame_error(
+            err, VW_ERR_VALUE, f, frame, name,
+            "\"transform_matrix\" rotation is not orthonormal (off by %.3g); scaled poses are not supported", worst);
     double det = C[0][0] * (C[1][1] * C[2][2] - C[1][2] * C[2][1]) - C[0][1] * (C[1][0] * C[2][2] - C[1][2] * C[2][0]) +
                  C[0][2] * (C[1][0] * C[2][1] - C[1][1] * C[2][0]);
     if (det < 0)
@@ -274,7 +286,8 @@ static vw_status read_pose(vw_camera *cam, const cJSON *frame_obj, const tj_file
                            -det);
     /* World-to-camera: R = C^T, t = -C^T p. */
     for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) cam->R[r * 3 + c] = C[c][r];
+        for (int c = 0; c < 3; c++)
+            cam->R[r * 3 + c] = C[c][r];
     for (int r = 0; r < 3; r++)
         cam->t[r] = -(cam->R[r * 3 + 0] * M[0][3] + cam->R[r * 3 + 1] * M[1][3] + cam->R[r * 3 + 2] * M[2][3]);
     return VW_OK;
@@ -282,10 +295,12 @@ static vw_status read_pose(vw_camera *cam, const cJSON *frame_obj, const tj_file
 
 /* ---- intrinsics ---- */
 
-static int is_whole_positive(double v) { return v >= 1 && v <= 1e6 && v == floor(v); }
+static int is_whole_positive(double v) {
+    return v >= 1 && v <= 1e6 && v == floor(v);
+}
 
-static vw_status resolve_intrinsics(vw_camera *cam, const opt_num k[K_COUNT], const char *image_path,
-                                    const tj_file *f, int frame, const char *name, vw_error *err) {
+static vw_status resolve_intrinsics(vw_camera *cam, const opt_num k[K_COUNT], const char *image_path, const tj_file *f,
+                                    int frame, const char *name, vw_error *err) {
     int from_angle = !k[K_FL_X].has;
     if (from_angle && !k[K_ANGLE_X].has)
         return frame_error(err, VW_ERR_FORMAT, f, frame, name, "no focal length: need \"fl_x\" or \"camera_angle_x\"");
@@ -296,8 +311,8 @@ static vw_status resolve_intrinsics(vw_camera *cam, const opt_num k[K_COUNT], co
         if (s != VW_OK) return frame_error(err, s, f, frame, name, "%s", err ? err->msg : "cannot read the image size");
     } else {
         if (!is_whole_positive(k[K_W].v) || !is_whole_positive(k[K_H].v))
-            return frame_error(err, VW_ERR_VALUE, f, frame, name, "image size w=%g h=%g, expected positive whole numbers",
-                               k[K_W].v, k[K_H].v);
+            return frame_error(err, VW_ERR_VALUE, f, frame, name,
+                               "image size w=%g h=%g, expected positive whole numbers", k[K_W].v, k[K_H].v);
         w = (int)k[K_W].v;
         h = (int)k[K_H].v;
     }
@@ -321,7 +336,8 @@ static vw_status resolve_intrinsics(vw_camera *cam, const opt_num k[K_COUNT], co
     } else
         cam->fy = cam->fx;
     if (!(cam->fx > 0) || !(cam->fy > 0))
-        return frame_error(err, VW_ERR_VALUE, f, frame, name, "focal length %g x %g, expected positive", cam->fx, cam->fy);
+        return frame_error(err, VW_ERR_VALUE, f, frame, name, "focal length %g x %g, expected positive", cam->fx,
+                           cam->fy);
     cam->cx = k[K_CX].has ? k[K_CX].v : 0.5 * w;
     cam->cy = k[K_CY].has ? k[K_CY].v : 0.5 * h;
     if (k[K_K4].has && k[K_K4].v != 0)
@@ -388,7 +404,8 @@ typedef struct split_lists {
 } split_lists;
 
 static const char *strip_dot_slash(const char *s) {
-    while (s[0] == '.' && s[1] == '/') s += 2;
+    while (s[0] == '.' && s[1] == '/')
+        s += 2;
     return s;
 }
 
@@ -426,8 +443,8 @@ static vw_split split_of(const split_lists *sl, const char *file_path) {
 }
 
 static vw_scene_format detect_dialect(const cJSON *root) {
-    static const char *const ns_keys[] = {"camera_model", "ply_file_path", "applied_transform", "train_filenames",
-                                          "val_filenames", "test_filenames"};
+    static const char *const ns_keys[] = {"camera_model",    "ply_file_path", "applied_transform",
+                                          "train_filenames", "val_filenames", "test_filenames"};
     for (size_t i = 0; i < sizeof ns_keys / sizeof ns_keys[0]; i++)
         if (cJSON_GetObjectItemCaseSensitive(root, ns_keys[i])) return VW_SCENE_NERFSTUDIO;
     if (cJSON_GetObjectItemCaseSensitive(root, "fl_x") || cJSON_GetObjectItemCaseSensitive(root, "aabb_scale") ||
@@ -444,14 +461,15 @@ static vw_status check_camera_model(const tj_file *f, vw_error *err) {
     if (s != VW_OK || !model) return s;
     for (size_t i = 0; i < sizeof ok / sizeof ok[0]; i++)
         if (strcmp(model, ok[i]) == 0) return VW_OK;
-    return vw_error_set(err, VW_ERR_UNSUPPORTED, f->path,
-                        "camera_model \"%s\" is not supported (OPENCV, PINHOLE, SIMPLE_PINHOLE, SIMPLE_RADIAL, RADIAL are)",
-                        model);
+    return vw_error_set(
+        err, VW_ERR_UNSUPPORTED, f->path,
+        "camera_model \"%s\" is not supported (OPENCV, PINHOLE, SIMPLE_PINHOLE, SIMPLE_RADIAL, RADIAL are)", model);
 }
 
 static vw_status read_frame(tj_state *st, const tj_file *f, const cJSON *fr, int i, const opt_num global[K_COUNT],
                             const split_lists *sl, vw_split file_split, vw_error *err) {
-    if (!cJSON_IsObject(fr)) return frame_error(err, VW_ERR_FORMAT, f, i, NULL, "is %s, expected an object", json_type_name(fr));
+    if (!cJSON_IsObject(fr))
+        return frame_error(err, VW_ERR_FORMAT, f, i, NULL, "is %s, expected an object", json_type_name(fr));
     const char *file_path, *mask_path;
     vw_status s = get_string(&file_path, fr, "file_path", 1, f, i, err);
     if (s == VW_OK) s = get_string(&mask_path, fr, "mask_path", 0, f, i, err);
@@ -464,7 +482,8 @@ static vw_status read_frame(tj_state *st, const tj_file *f, const cJSON *fr, int
     if ((s = read_intrinsics(k, fr, f, i, file_path, err)) != VW_OK) return s;
     char path[VW_PATH_MAX];
     int found = resolve_image(path, sizeof path, f->dir, file_path);
-    if (found < 0) return frame_error(err, VW_ERR_IO, f, i, file_path, "%s is a directory, expected an image file", path);
+    if (found < 0)
+        return frame_error(err, VW_ERR_IO, f, i, file_path, "%s is a directory, expected an image file", path);
     if (found == 0) {
         if (st->missing_total++ == 0) vw_path_join(st->first_missing, sizeof st->first_missing, f->dir, file_path);
         return VW_OK;
@@ -473,7 +492,9 @@ static vw_status read_frame(tj_state *st, const tj_file *f, const cJSON *fr, int
     char mpath[VW_PATH_MAX] = "";
     if (mask_path) {
         int m = resolve_image(mpath, sizeof mpath, f->dir, mask_path);
-        if (m < 0) return frame_error(err, VW_ERR_IO, f, i, file_path, "mask %s is a directory, expected an image file", mpath);
+        if (m < 0)
+            return frame_error(err, VW_ERR_IO, f, i, file_path, "mask %s is a directory, expected an image file",
+                               mpath);
         if (m == 0) return frame_error(err, VW_ERR_IO, f, i, file_path, "mask_path %s: no such file", mask_path);
     }
     v.split = sl->any ? split_of(sl, file_path) : file_split;
@@ -493,8 +514,10 @@ static vw_status read_points(vw_scene *sc, const tj_file *f, vw_error *err) {
     vw_status s = get_string(&rel, f->root, "ply_file_path", 0, f, -1, err);
     if (s != VW_OK || !rel || sc->points) return s; /* the first split file that names one wins */
     char path[VW_PATH_MAX];
-    if (vw_path_join(path, sizeof path, f->dir, rel) != 0) return vw_error_set(err, VW_ERR_ARG, f->path, "ply_file_path too long");
-    if (vw_path_is_dir(path)) return vw_error_set(err, VW_ERR_IO, f->path, "ply_file_path %s is a directory, expected a PLY file", rel);
+    if (vw_path_join(path, sizeof path, f->dir, rel) != 0)
+        return vw_error_set(err, VW_ERR_ARG, f->path, "ply_file_path too long");
+    if (vw_path_is_dir(path))
+        return vw_error_set(err, VW_ERR_IO, f->path, "ply_file_path %s is a directory, expected a PLY file", rel);
     if (!vw_path_is_file(path)) return vw_error_set(err, VW_ERR_IO, f->path, "ply_file_path %s: no such file", rel);
     vw_points pts;
     if ((s = vw_points_read(&pts, path, err)) != VW_OK) {
@@ -583,7 +606,8 @@ static vw_status load_files(tj_state *st, const char *path, vw_error *err) {
         loaded++;
     }
     if (!loaded)
-        return vw_error_set(err, VW_ERR_IO, path, "no transforms.json or transforms_{train,val,test}.json in this folder");
+        return vw_error_set(err, VW_ERR_IO, path,
+                            "no transforms.json or transforms_{train,val,test}.json in this folder");
     st->scene->has_explicit_split = 1;
     return VW_OK;
 }

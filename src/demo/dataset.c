@@ -17,7 +17,7 @@
 enum { DEFAULT_TRAIN = 48, DEFAULT_TEST = 8, DEFAULT_SIZE = 160, DEFAULT_SPP = 16, DEFAULT_DETAIL = 16 };
 enum { DEFAULT_POINTS = 8000 };
 static const float DEFAULT_FOV_DEG = 40.0f;
-static const float CAMERA_DISTANCE = 3.4f;  /* from the sheep's centre; it is ~1.7 long */
+static const float CAMERA_DISTANCE = 3.4f;    /* from the sheep's centre; it is ~1.7 long */
 static const float LOWEST_ELEVATION = -0.15f; /* sin of the lowest camera elevation: a little below */
 static const float TEST_ELEVATION_DEG = 25.0f;
 
@@ -79,7 +79,8 @@ static cJSON *c2w_json(const vw_camera *cam) {
     double m[16] = {0};
     for (int r = 0; r < 3; r++) {
         double centre = 0;
-        for (int k = 0; k < 3; k++) centre -= cam->R[3 * k + r] * cam->t[k];
+        for (int k = 0; k < 3; k++)
+            centre -= cam->R[3 * k + r] * cam->t[k];
         m[4 * r + 0] = cam->R[0 + r];
         m[4 * r + 1] = -cam->R[3 + r];
         m[4 * r + 2] = -cam->R[6 + r];
@@ -87,7 +88,8 @@ static cJSON *c2w_json(const vw_camera *cam) {
     }
     m[15] = 1;
     cJSON *rows = cJSON_CreateArray();
-    for (int r = 0; r < 4; r++) cJSON_AddItemToArray(rows, cJSON_CreateDoubleArray(m + 4 * r, 4));
+    for (int r = 0; r < 4; r++)
+        cJSON_AddItemToArray(rows, cJSON_CreateDoubleArray(m + 4 * r, 4));
     return rows;
 }
 
@@ -100,9 +102,11 @@ static vw_status write_points(const char *dir, const vw_mesh *m, int n, vw_error
     vw_atomic_file f;
     vw_status s = vw_atomic_open(&f, path, err);
     if (s != VW_OK) return s;
-    fprintf(f.fp, "ply\nformat binary_little_endian 1.0\ncomment the demo sheep's surface (Veggie World)\n"
-                  "element vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
-                  "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n", n);
+    fprintf(f.fp,
+            "ply\nformat binary_little_endian 1.0\ncomment the demo sheep's surface (Veggie World)\n"
+            "element vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+            "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n",
+            n);
     uint32_t state = 12345u;
     double acc = 0, next = 0;
     int written = 0;
@@ -110,7 +114,8 @@ static vw_status write_points(const char *dir, const vw_mesh *m, int n, vw_error
         const uint32_t *ix = m->indices + 3 * t;
         const float *a = m->positions + 3 * ix[0], *b = m->positions + 3 * ix[1], *c = m->positions + 3 * ix[2];
         float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-        float cx = e1[1] * e2[2] - e1[2] * e2[1], cy = e1[2] * e2[0] - e1[0] * e2[2], cz = e1[0] * e2[1] - e1[1] * e2[0];
+        float cx = e1[1] * e2[2] - e1[2] * e2[1], cy = e1[2] * e2[0] - e1[0] * e2[2],
+              cz = e1[0] * e2[1] - e1[1] * e2[0];
         acc += 0.5 * sqrt((double)cx * cx + (double)cy * cy + (double)cz * cz) / total * n;
         for (; next < acc && written < n; next += 1.0, written++) {
             /* a uniform point in the triangle from two hashed numbers */
@@ -208,7 +213,8 @@ vw_status vw_demo_make_dataset(const char *dir, const vw_demo_dataset_options *o
     long done = 0;
     const split_spec splits[2] = {{"train", o.n_train, spiral_eye}, {"test", o.n_test, ring_eye}};
     if (s == VW_OK && o.n_points > 0) s = write_points(dir, &c.items[0].mesh, o.n_points, err);
-    for (int k = 0; s == VW_OK && k < 2; k++) s = render_split(dir, &splits[k], &o, r, pool, &prog, &done, err);
+    for (int k = 0; s == VW_OK && k < 2; k++)
+        s = render_split(dir, &splits[k], &o, r, pool, &prog, &done, err);
     if (s == VW_OK) vw_progress_end(&prog, NULL);
     vw_renderer_free(r);
     vw_world_free(&w);

@@ -16,15 +16,15 @@
 #include "core/status.h"
 
 typedef struct vw_demo_dataset_options {
-    int n_train;     /* 0: 48 */
-    int n_test;      /* 0: 8 */
-    int size;        /* square image side in pixels; 0: 160 */
-    int spp;         /* ray-tracer samples per pixel; 0: 16 */
-    int detail;      /* sheep mesh rings per part; 0: 16 */
-    float fov_deg;   /* 0: 40 */
-    int n_points;    /* points on the surface written as points3D.ply (ply_file_path); 0: 8000,
-                        negative: none (training then starts from random points) */
-    FILE *progress;  /* NULL: silent */
+    int n_train;    /* 0: 48 */
+    int n_test;     /* 0: 8 */
+    int size;       /* square image side in pixels; 0: 160 */
+    int spp;        /* ray-tracer samples per pixel; 0: 16 */
+    int detail;     /* sheep mesh rings per part; 0: 16 */
+    float fov_deg;  /* 0: 40 */
+    int n_points;   /* points on the surface written as points3D.ply (ply_file_path); 0: 8000,
+                       negative: none (training then starts from random points) */
+    FILE *progress; /* NULL: silent */
 } vw_demo_dataset_options;
 
 /* Writes dir/transforms_train.json, dir/transforms_test.json, dir/train/r_*.png, dir/test/r_*.png.

@@ -10,8 +10,8 @@
 typedef struct part {
     float centre[3];
     float radii[3];
-    float tilt;         /* rotation about the x axis, radians (for the head and ears) */
-    float lump;         /* relative amplitude of the wool lumps, 0 for smooth parts */
+    float tilt; /* rotation about the x axis, radians (for the head and ears) */
+    float lump; /* relative amplitude of the wool lumps, 0 for smooth parts */
     unsigned char rgb[3];
     float shade_jitter; /* per-lump colour variation */
 } part;
@@ -84,8 +84,19 @@ static void emit_part(vw_mesh *m, int *v, int *t, const part *p, int rings) {
             uint32_t a = (uint32_t)(base + i * segs + j), b = (uint32_t)(base + i * segs + (j + 1) % segs);
             uint32_t c = a + (uint32_t)segs, d = b + (uint32_t)segs;
             uint32_t *ix = m->indices + 3 * *t;
-            if (i > 0) { ix[0] = a; ix[1] = b; ix[2] = c; ix += 3; (*t)++; }
-            if (i < rings - 1) { ix[0] = b; ix[1] = d; ix[2] = c; (*t)++; }
+            if (i > 0) {
+                ix[0] = a;
+                ix[1] = b;
+                ix[2] = c;
+                ix += 3;
+                (*t)++;
+            }
+            if (i < rings - 1) {
+                ix[0] = b;
+                ix[1] = d;
+                ix[2] = c;
+                (*t)++;
+            }
         }
     }
 }

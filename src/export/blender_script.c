@@ -109,7 +109,8 @@ static const char script_template[] =
     "\n"
     "def check():\n"
     "    pos, quat, euler, scale, veggie, protos = load()\n"
-    "    err = float(np.abs(euler_xyz_to_matrix(euler.astype(np.float64)) - quat_to_matrix(quat)).max()) if len(pos) else 0.0\n"
+    "    err = float(np.abs(euler_xyz_to_matrix(euler.astype(np.float64)) - quat_to_matrix(quat)).max()) if len(pos) "
+    "else 0.0\n"
     "    for i, name in enumerate(protos):\n"
     "        if int(name.split('_')[0]) != i:\n"
     "            raise SystemExit('prototype %s is not number %d' % (name, i))\n"
@@ -255,7 +256,8 @@ static const char script_template[] =
     "    scene.render.resolution_x, scene.render.resolution_y = o['width'], o['height']\n"
     "    scene.render.resolution_percentage = 100\n"
     "    scene.render.filepath = o['out']\n"
-    "    print('veggie: built %d instances of %d prototypes in %.2f s' % (len(pos), len(protos), __import__('time').time() - t0))\n"
+    "    print('veggie: built %d instances of %d prototypes in %.2f s' % (len(pos), len(protos), "
+    "__import__('time').time() - t0))\n"
     "    if o['save']:\n"
     "        bpy.ops.wm.save_as_mainfile(filepath=os.path.abspath(o['save']))\n"
     "    if o['render']:\n"
@@ -274,7 +276,8 @@ static const char script_template[] =
 static int append(char **buf, size_t *len, size_t *cap, const char *text, size_t n) {
     if (*len + n + 1 > *cap) {
         size_t c = (*cap ? *cap : 4096);
-        while (c < *len + n + 1) c *= 2;
+        while (c < *len + n + 1)
+            c *= 2;
         char *b = realloc(*buf, c);
         if (!b) return -1;
         *buf = b, *cap = c;
@@ -286,11 +289,14 @@ static int append(char **buf, size_t *len, size_t *cap, const char *text, size_t
 }
 
 /* A Python string literal's content: our paths must not carry quotes or backslashes. */
-static int safe_path(const char *s) { return s && !strpbrk(s, "'\\\n"); }
+static int safe_path(const char *s) {
+    return s && !strpbrk(s, "'\\\n");
+}
 
 vw_status vw_export_blender_script(const char *path, const vw_blender_options *o, vw_error *err) {
     if (!safe_path(o->instances) || !safe_path(o->prototypes_dir))
-        return vw_error_set(err, VW_ERR_ARG, path, "instance and prototype paths may not contain quotes or backslashes");
+        return vw_error_set(err, VW_ERR_ARG, path,
+                            "instance and prototype paths may not contain quotes or backslashes");
     float up[3] = {o->up[0], o->up[1], o->up[2]};
     if (up[0] == 0 && up[1] == 0 && up[2] == 0) up[2] = 1;
     char v_up[128], v_lo[128], v_hi[128], v_s[32], v_w[32], v_h[32];
@@ -314,7 +320,8 @@ vw_status vw_export_blender_script(const char *path, const vw_blender_options *o
         }
         bad = append(&buf, &len, &cap, p, (size_t)(at - p));
         int k = 0;
-        while (k < 8 && strncmp(at, keys[k], strlen(keys[k])) != 0) k++;
+        while (k < 8 && strncmp(at, keys[k], strlen(keys[k])) != 0)
+            k++;
         if (k < 8) {
             bad = bad || append(&buf, &len, &cap, vals[k], strlen(vals[k]));
             p = at + strlen(keys[k]);

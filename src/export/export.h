@@ -39,10 +39,10 @@ void vw_export_prototype_name(char *out, size_t size, const vw_catalog *c, int v
 typedef struct vw_blender_options {
     const char *instances; /* the instance PLY, relative to the script's folder */
     const char *prototypes_dir;
-    float up[3];           /* world up; zero: +z */
-    int samples;           /* Cycles samples; 0: 16 */
-    int width, height;     /* 0: 512 */
-    float lo[3], hi[3];    /* the world's bounds, to place the camera */
+    float up[3];        /* world up; zero: +z */
+    int samples;        /* Cycles samples; 0: 16 */
+    int width, height;  /* 0: 512 */
+    float lo[3], hi[3]; /* the world's bounds, to place the camera */
 } vw_blender_options;
 
 vw_status vw_export_blender_script(const char *path, const vw_blender_options *o, vw_error *err);

@@ -9,7 +9,7 @@
 #include "core/math3.h"
 #include "export/export.h"
 
-#define GLB_MAGIC 0x46546C67u      /* "glTF" */
+#define GLB_MAGIC 0x46546C67u /* "glTF" */
 #define GLB_VERSION 2u
 #define GLB_CHUNK_JSON 0x4E4F534Au /* "JSON" */
 #define GLB_CHUNK_BIN 0x004E4942u  /* "BIN\0" */
@@ -23,7 +23,9 @@ typedef struct bin {
     size_t size, cap;
 } bin;
 
-static size_t pad4(size_t n) { return (n + 3) & ~(size_t)3; }
+static size_t pad4(size_t n) {
+    return (n + 3) & ~(size_t)3;
+}
 
 /* Adds a buffer view of `bytes` (4-byte aligned) and returns its index; *out points at its data. */
 static int add_view(cJSON *views, bin *b, size_t bytes, int target, void **out) {
@@ -57,7 +59,9 @@ static int add_accessor(cJSON *accs, int view, int component, int count, const c
     return cJSON_GetArraySize(accs) - 1;
 }
 
-static float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f); }
+static float srgb_to_linear(float c) {
+    return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f);
+}
 
 /* The mesh of vegetable v as one primitive. */
 static void add_mesh(cJSON *meshes, cJSON *views, cJSON *accs, bin *b, const vw_vegetable *veg) {
@@ -111,7 +115,8 @@ static cJSON *add_instancing(cJSON *views, cJSON *accs, bin *b, const vw_world *
         float q[4];
         vw_mat3_to_quat(q, in->rot);
         float len = sqrtf(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-        for (int a = 0; a < 4; a++) q[a] /= len;
+        for (int a = 0; a < 4; a++)
+            q[a] /= len;
         memcpy(tr + 3 * k, in->pos, 12);
         ro[4 * k] = q[1], ro[4 * k + 1] = q[2], ro[4 * k + 2] = q[3], ro[4 * k + 3] = q[0];
         memcpy(sc + 3 * k, in->scale, 12);
@@ -160,8 +165,10 @@ vw_status vw_export_glb(const char *path, const vw_world *w, vw_error *err) {
         return vw_error_set(err, VW_ERR_NOMEM, path, "no memory");
     }
     /* Instances grouped by vegetable (a counting sort keeps their order within a group). */
-    for (int i = 0; i < w->n; i++) count[w->inst[i].veggie]++;
-    for (int v = 0; v < nv; v++) start[v + 1] = start[v] + count[v];
+    for (int i = 0; i < w->n; i++)
+        count[w->inst[i].veggie]++;
+    for (int v = 0; v < nv; v++)
+        start[v + 1] = start[v] + count[v];
     size_t bytes = 0;
     for (int v = 0; v < nv; v++)
         if (count[v]) {
@@ -174,7 +181,8 @@ vw_status vw_export_glb(const char *path, const vw_world *w, vw_error *err) {
             free(count), free(start), free(order);
             return vw_error_set(err, VW_ERR_NOMEM, path, "no memory");
         }
-        for (int i = 0; i < w->n; i++) order[start[w->inst[i].veggie] + fill[w->inst[i].veggie]++] = i;
+        for (int i = 0; i < w->n; i++)
+            order[start[w->inst[i].veggie] + fill[w->inst[i].veggie]++] = i;
         free(fill);
     }
     bin b = {malloc(bytes > 0 ? bytes : 4), 0, bytes};
@@ -208,7 +216,8 @@ vw_status vw_export_glb(const char *path, const vw_world *w, vw_error *err) {
         cJSON_AddStringToObject(node, "name", c->items[v].name);
         cJSON_AddNumberToObject(node, "mesh", cJSON_GetArraySize(meshes) - 1);
         cJSON *ext = cJSON_AddObjectToObject(node, "extensions");
-        cJSON_AddItemToObject(ext, "EXT_mesh_gpu_instancing", add_instancing(views, accs, &b, w, order + start[v], count[v]));
+        cJSON_AddItemToObject(ext, "EXT_mesh_gpu_instancing",
+                              add_instancing(views, accs, &b, w, order + start[v], count[v]));
         cJSON_AddItemToArray(nodes, node);
         cJSON_AddItemToArray(scene_nodes, cJSON_CreateNumber(cJSON_GetArraySize(nodes) - 1));
     }

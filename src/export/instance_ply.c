@@ -24,7 +24,8 @@ vw_status vw_export_instance_ply(const char *path, const vw_world *w, vw_error *
     fprintf(f.fp,
             "ply\nformat binary_little_endian 1.0\ncomment Veggie World instances: x = pos + R(q) * (scale * local)\n"
             "comment veggie indexes the catalog; prototypes/NN_name.ply holds vegetable NN\n");
-    for (int v = 0; v < w->catalog->n; v++) fprintf(f.fp, "comment veggie %d %s\n", v, w->catalog->items[v].name);
+    for (int v = 0; v < w->catalog->n; v++)
+        fprintf(f.fp, "comment veggie %d %s\n", v, w->catalog->items[v].name);
     fprintf(f.fp,
             "element vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
             "property float qw\nproperty float qx\nproperty float qy\nproperty float qz\n"
@@ -38,9 +39,12 @@ vw_status vw_export_instance_ply(const char *path, const vw_world *w, vw_error *
         vw_mat3_to_quat(q, in->rot);
         float len = sqrtf(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
         uint8_t *p = rec;
-        for (int a = 0; a < 3; a++) put_f32(&p, in->pos[a]);
-        for (int a = 0; a < 4; a++) put_f32(&p, q[a] / len);
-        for (int a = 0; a < 3; a++) put_f32(&p, in->scale[a]);
+        for (int a = 0; a < 3; a++)
+            put_f32(&p, in->pos[a]);
+        for (int a = 0; a < 4; a++)
+            put_f32(&p, q[a] / len);
+        for (int a = 0; a < 3; a++)
+            put_f32(&p, in->scale[a]);
         int32_t v = in->veggie;
         memcpy(p, &v, 4);
         p += 4;
@@ -71,8 +75,10 @@ static vw_status write_mesh_ply(const char *path, const vw_mesh *m, vw_error *er
     int bad = 0;
     for (int v = 0; v < m->n_vertices && !bad; v++) {
         uint8_t rec[27], *p = rec;
-        for (int a = 0; a < 3; a++) put_f32(&p, m->positions[3 * v + a]);
-        for (int a = 0; a < 3; a++) put_f32(&p, m->normals[3 * v + a]);
+        for (int a = 0; a < 3; a++)
+            put_f32(&p, m->positions[3 * v + a]);
+        for (int a = 0; a < 3; a++)
+            put_f32(&p, m->normals[3 * v + a]);
         memcpy(p, m->colors + 3 * v, 3);
         bad = fwrite(rec, 1, sizeof rec, f.fp) != sizeof rec;
     }
@@ -97,8 +103,7 @@ vw_status vw_export_prototypes(const char *dir, const vw_catalog *c, vw_error *e
     for (int v = 0; v < c->n && s == VW_OK; v++) {
         char name[VW_VEGGIE_NAME_MAX + 16], path[4096];
         vw_export_prototype_name(name, sizeof name, c, v);
-        if (vw_path_join(path, sizeof path, dir, name) != 0)
-            return vw_error_set(err, VW_ERR_ARG, dir, "path too long");
+        if (vw_path_join(path, sizeof path, dir, name) != 0) return vw_error_set(err, VW_ERR_ARG, dir, "path too long");
         s = write_mesh_ply(path, &c->items[v].mesh, err);
     }
     return s;

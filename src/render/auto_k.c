@@ -8,8 +8,8 @@
 #include "render/render.h"
 #include "splat/raster.h"
 
-#define AUTO_K_VIEWS 4     /* views compared, spread over the dataset */
-#define AUTO_K_STEPS 10    /* golden-section steps: the bracket shrinks to 0.618^10 = 0.8% */
+#define AUTO_K_VIEWS 4  /* views compared, spread over the dataset */
+#define AUTO_K_STEPS 10 /* golden-section steps: the bracket shrinks to 0.618^10 = 0.8% */
 #define AUTO_K_SPP 4
 
 typedef struct auto_ctx {
@@ -22,8 +22,8 @@ typedef struct auto_ctx {
     vw_scale_mode mode;
     const vw_camera *cams;
     int n_cams;
-    float *alpha;      /* the splat's alpha, views back to back */
-    float *coverage;   /* one view */
+    float *alpha;    /* the splat's alpha, views back to back */
+    float *coverage; /* one view */
     uint8_t *rgb;
     vw_pool *pool;
 } auto_ctx;
@@ -49,7 +49,8 @@ static double mismatch(auto_ctx *x, float k, vw_error *err) {
             break;
         }
         size_t px = (size_t)cam->width * cam->height;
-        for (size_t i = 0; i < px; i++) sum += fabs(x->coverage[i] - x->alpha[off + i]);
+        for (size_t i = 0; i < px; i++)
+            sum += fabs(x->coverage[i] - x->alpha[off + i]);
         off += px, n += (long)px;
     }
     vw_renderer_free(r);
@@ -62,7 +63,8 @@ vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g,
                     const vw_camera *cams, int n_cams, int max_px, float k_lo, float k_hi, vw_pool *pool,
                     vw_error *err) {
     if (n_cams <= 0) return vw_error_set(err, VW_ERR_ARG, NULL, "automatic k needs cameras (a dataset)");
-    if (!(k_lo > 0 && k_hi > k_lo)) return vw_error_set(err, VW_ERR_ARG, NULL, "automatic k: bad range [%g, %g]", k_lo, k_hi);
+    if (!(k_lo > 0 && k_hi > k_lo))
+        return vw_error_set(err, VW_ERR_ARG, NULL, "automatic k: bad range [%g, %g]", k_lo, k_hi);
     int nv = n_cams < AUTO_K_VIEWS ? n_cams : AUTO_K_VIEWS;
     vw_camera views[AUTO_K_VIEWS];
     size_t total = 0, most = 0;
@@ -70,7 +72,8 @@ vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g,
         views[v] = cams[(size_t)v * n_cams / nv];
         views[v].dist.active = 0;
         int f = 1;
-        while ((views[v].width > views[v].height ? views[v].width : views[v].height) / f > (max_px > 0 ? max_px : 128)) f++;
+        while ((views[v].width > views[v].height ? views[v].width : views[v].height) / f > (max_px > 0 ? max_px : 128))
+            f++;
         if (f > 1) vw_camera_downscale(&views[v], f);
         size_t px = (size_t)views[v].width * views[v].height;
         total += px;
@@ -82,8 +85,19 @@ vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g,
     vw_status s = vw_gaussians_init(&sub, g->n, g->n > 0 ? g->n : 1, err);
     if (s == VW_OK) s = vw_gaussians_copy(&sub, g, err);
     if (s == VW_OK && keep) s = vw_gaussians_remap(&sub, keep, n_keep, err);
-    auto_ctx x = {g, veggie, perm, keep, n_keep, c, mode, views, nv, malloc(total * sizeof(float)),
-                  malloc(most * sizeof(float)), malloc(most * 3), pool};
+    auto_ctx x = {g,
+                  veggie,
+                  perm,
+                  keep,
+                  n_keep,
+                  c,
+                  mode,
+                  views,
+                  nv,
+                  malloc(total * sizeof(float)),
+                  malloc(most * sizeof(float)),
+                  malloc(most * 3),
+                  pool};
     vw_raster_tape *tape = vw_raster_tape_new();
     if (s == VW_OK && (!x.alpha || !x.coverage || !x.rgb || !tape))
         s = vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for automatic k");
@@ -98,7 +112,8 @@ vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g,
     /* Golden-section search: coverage grows with k, so the mismatch has one valley. */
     const double phi = 0.6180339887498949;
     double a = k_lo, b = k_hi, c1 = b - phi * (b - a), c2 = a + phi * (b - a), f1 = 0, f2 = 0;
-    if (s == VW_OK && ((f1 = mismatch(&x, (float)c1, err)) < 0 || (f2 = mismatch(&x, (float)c2, err)) < 0)) s = err->code;
+    if (s == VW_OK && ((f1 = mismatch(&x, (float)c1, err)) < 0 || (f2 = mismatch(&x, (float)c2, err)) < 0))
+        s = err->code;
     for (int it = 0; it < AUTO_K_STEPS && s == VW_OK; it++) {
         if (f1 <= f2) {
             b = c2, c2 = c1, f2 = f1, c1 = b - phi * (b - a);

@@ -1,5 +1,6 @@
 /* auto_k.h: the automatic hull scale k, chosen by matching the Veggie World's coverage to the
- * splat's alpha over a few views (auto_k.c): it traces the world (render.h) and rasterizes the splat (splat/raster.h). */
+ * splat's alpha over a few views (auto_k.c): it traces the world (render.h) and rasterizes the splat (splat/raster.h).
+ */
 #ifndef VW_RENDER_AUTO_K_H
 #define VW_RENDER_AUTO_K_H
 

@@ -2,7 +2,9 @@
 
 #include <math.h>
 
-float vw_srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f); }
+float vw_srgb_to_linear(float c) {
+    return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f);
+}
 
 float vw_linear_to_srgb(float c) {
     if (c <= 0) return 0;

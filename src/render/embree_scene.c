@@ -11,7 +11,7 @@
 #include "render/rt.h"
 
 typedef struct proto {
-    RTCScene scene[2];   /* full, low (low == full when the vegetable has no low mesh) */
+    RTCScene scene[2]; /* full, low (low == full when the vegetable has no low mesh) */
     const vw_mesh *mesh[2];
     float lo[3], hi[3];  /* local box of both meshes */
     float radius;        /* half the box diagonal: the size used for the level of detail */
@@ -27,15 +27,19 @@ typedef struct inst_rec {
     _Alignas(16) float col[4][4];
 } inst_rec;
 
-static inline uint32_t rec_code(const inst_rec *q) { return (uint32_t)q->col[3][3]; }
-static inline void rec_set_code(inst_rec *q, uint32_t code) { q->col[3][3] = (float)code; }
+static inline uint32_t rec_code(const inst_rec *q) {
+    return (uint32_t)q->col[3][3];
+}
+static inline void rec_set_code(inst_rec *q, uint32_t code) {
+    q->col[3][3] = (float)code;
+}
 
 struct vw_rt {
     RTCDevice device;
     RTCScene top;
     const vw_world *w;
-    proto *protos;       /* [catalog n] */
-    inst_rec *rec;       /* [n], 64-byte aligned */
+    proto *protos; /* [catalog n] */
+    inst_rec *rec; /* [n], 64-byte aligned */
     float eye[3], focal_px, lod_pixels;
     atomic_llong embree_bytes;
     size_t own_bytes;
@@ -48,8 +52,12 @@ typedef struct rt_context {
 } rt_context;
 
 /* fminf / fmaxf are calls into libm (NaN rules) at our -march; the callbacks want one instruction. */
-static inline float min_f(float a, float b) { return a < b ? a : b; }
-static inline float max_f(float a, float b) { return a > b ? a : b; }
+static inline float min_f(float a, float b) {
+    return a < b ? a : b;
+}
+static inline float max_f(float a, float b) {
+    return a > b ? a : b;
+}
 
 /* An Embree ray from org along dir over [tnear, tfar], visible to every geometry. */
 static inline void ray_init(struct RTCRay *r, const float org[3], const float dir[3], float tnear, float tfar) {
@@ -153,7 +161,8 @@ static int ellipsoid_clip(float o[3], float d[3], float *t0, float *t1, const in
     *t0 = lo, *t1 = hi;
     float sov[4], sdv[4];
     _mm_storeu_ps(sov, so), _mm_storeu_ps(sdv, sd);
-    for (int r = 0; r < 3; r++) o[r] = p->cen[r] + p->ax[r] * sov[r], d[r] = p->ax[r] * sdv[r];
+    for (int r = 0; r < 3; r++)
+        o[r] = p->cen[r] + p->ax[r] * sov[r], d[r] = p->ax[r] * sdv[r];
     return 1;
 }
 
@@ -248,10 +257,12 @@ static void bounding_ellipsoid(proto *p) {
         p->ax[a] = 0.5f * (p->hi[a] - p->lo[a]);
         hmax = fmaxf(hmax, p->ax[a]);
     }
-    for (int a = 0; a < 3; a++) p->ax[a] = fmaxf(p->ax[a], 1e-3f * hmax);
+    for (int a = 0; a < 3; a++)
+        p->ax[a] = fmaxf(p->ax[a], 1e-3f * hmax);
     float f2 = fmaxf(ellipsoid_reach2(p->mesh[0], p->cen, p->ax), ellipsoid_reach2(p->mesh[1], p->cen, p->ax));
     float f = sqrtf(f2) * VW_ELLIPSOID_MARGIN;
-    for (int a = 0; a < 3; a++) p->ax[a] *= f;
+    for (int a = 0; a < 3; a++)
+        p->ax[a] *= f;
 }
 
 /* The callbacks' record of instance i: world -> unit sphere = diag(1/ax) (M^-1 x - cen) with
@@ -261,10 +272,13 @@ static int make_record(inst_rec *q, const vw_instance *in, const proto *p, int v
         if (!(in->scale[c] > 0) || !isfinite(in->scale[c])) return -1;
     float inv[12];
     for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) inv[3 * r + c] = in->rot[3 * c + r] / in->scale[r];
-    for (int r = 0; r < 3; r++) inv[9 + r] = -(inv[3 * r] * in->pos[0] + inv[3 * r + 1] * in->pos[1] + inv[3 * r + 2] * in->pos[2]);
+        for (int c = 0; c < 3; c++)
+            inv[3 * r + c] = in->rot[3 * c + r] / in->scale[r];
+    for (int r = 0; r < 3; r++)
+        inv[9 + r] = -(inv[3 * r] * in->pos[0] + inv[3 * r + 1] * in->pos[1] + inv[3 * r + 2] * in->pos[2]);
     for (int r = 0; r < 3; r++) {
-        for (int c = 0; c < 3; c++) q->col[c][r] = inv[3 * r + c] / p->ax[r];
+        for (int c = 0; c < 3; c++)
+            q->col[c][r] = inv[3 * r + c] / p->ax[r];
         q->col[3][r] = (inv[9 + r] - p->cen[r]) / p->ax[r];
     }
     q->col[0][3] = q->col[1][3] = q->col[2][3] = 0;
@@ -319,7 +333,8 @@ vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
         vw_rt_free(rt);
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory");
     }
-    for (int i = 0; i < w->n; i++) used[w->inst[i].veggie] = 1;
+    for (int i = 0; i < w->n; i++)
+        used[w->inst[i].veggie] = 1;
     for (int v = 0; v < nv; v++) {
         const vw_vegetable *veg = &w->catalog->items[v];
         proto *p = &rt->protos[v];
@@ -329,7 +344,8 @@ vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
             vw_rt_free(rt);
             return vw_error_set(err, VW_ERR_VALUE, veg->name, "vegetable %d has an empty mesh", v);
         }
-        for (int a = 0; a < 3; a++) p->lo[a] = INFINITY, p->hi[a] = -INFINITY;
+        for (int a = 0; a < 3; a++)
+            p->lo[a] = INFINITY, p->hi[a] = -INFINITY;
         p->mesh[0] = &veg->mesh;
         p->scene[0] = mesh_scene(rt->device, &veg->mesh);
         local_box(p->lo, p->hi, &veg->mesh);
@@ -432,8 +448,8 @@ int vw_rt_intersect(const vw_rt *rt, vw_rt_hit *hit, const float org[3], const f
     return 1;
 }
 
-void vw_rt_intersect_n(const vw_rt *rt, vw_rt_hit *hits, int n, const float org[3], const float (*dir)[3],
-                       float tnear, float tfar) {
+void vw_rt_intersect_n(const vw_rt *rt, vw_rt_hit *hits, int n, const float org[3], const float (*dir)[3], float tnear,
+                       float tfar) {
     if (n <= 0) return;
     if (n == 1) {
         vw_rt_intersect(rt, hits, org, dir[0], tnear, tfar);
@@ -456,9 +472,12 @@ void vw_rt_intersect_n(const vw_rt *rt, vw_rt_hit *hits, int n, const float org[
     rt_context c;
     rtcInitIntersectContext(&c.ctx);
     c.rt = rt;
-    if (N == 4) rtcIntersect4(valid, rt->top, &c.ctx, (struct RTCRayHit4 *)buf);
-    else if (N == 8) rtcIntersect8(valid, rt->top, &c.ctx, (struct RTCRayHit8 *)buf);
-    else rtcIntersect16(valid, rt->top, &c.ctx, (struct RTCRayHit16 *)buf);
+    if (N == 4)
+        rtcIntersect4(valid, rt->top, &c.ctx, (struct RTCRayHit4 *)buf);
+    else if (N == 8)
+        rtcIntersect8(valid, rt->top, &c.ctx, (struct RTCRayHit8 *)buf);
+    else
+        rtcIntersect16(valid, rt->top, &c.ctx, (struct RTCRayHit16 *)buf);
     for (int i = 0; i < n; i++) {
         vw_rt_hit *h = &hits[i];
         if (hitu[H_GEOM * N + i] == RTC_INVALID_GEOMETRY_ID) {

@@ -38,19 +38,25 @@ void vw_camera_look_at(vw_camera *cam, const float eye[3], const float target[3]
     cam->width = width, cam->height = height;
     cam->fy = cam->fx = 0.5 * height / tan(0.5 * fov_deg * M_PI / 180.0);
     cam->cx = 0.5 * width, cam->cy = 0.5 * height;
-    for (int a = 0; a < 3; a++) cam->R[a] = x[a], cam->R[3 + a] = y[a], cam->R[6 + a] = z[a];
-    for (int r = 0; r < 3; r++) cam->t[r] = -(cam->R[3 * r] * eye[0] + cam->R[3 * r + 1] * eye[1] + cam->R[3 * r + 2] * eye[2]);
+    for (int a = 0; a < 3; a++)
+        cam->R[a] = x[a], cam->R[3 + a] = y[a], cam->R[6 + a] = z[a];
+    for (int r = 0; r < 3; r++)
+        cam->t[r] = -(cam->R[3 * r] * eye[0] + cam->R[3 * r + 1] * eye[1] + cam->R[3 * r + 2] * eye[2]);
 }
 
-int vw_orbit_frames(const vw_orbit_options *o) { return o && o->frames > 0 ? o->frames : VW_ORBIT_FRAMES_DEFAULT; }
+int vw_orbit_frames(const vw_orbit_options *o) {
+    return o && o->frames > 0 ? o->frames : VW_ORBIT_FRAMES_DEFAULT;
+}
 
 int vw_cameras_up(float up[3], const vw_camera *cams, int n_cams) {
     double s[3] = {0, 0, 0};
     for (int i = 0; i < n_cams; i++)
-        for (int a = 0; a < 3; a++) s[a] -= cams[i].R[3 + a]; /* camera -y in the world */
+        for (int a = 0; a < 3; a++)
+            s[a] -= cams[i].R[3 + a]; /* camera -y in the world */
     double n = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
     if (!(n > 1e-9)) return -1;
-    for (int a = 0; a < 3; a++) up[a] = (float)(s[a] / n);
+    for (int a = 0; a < 3; a++)
+        up[a] = (float)(s[a] / n);
     return 0;
 }
 
@@ -66,9 +72,11 @@ vw_status vw_orbit_cameras(vw_camera *cams, const vw_orbit_options *o, const flo
     if (!(fabsf(elev) < 90)) return vw_error_set(err, VW_ERR_ARG, NULL, "elevation %g must be within (-90, 90)", elev);
     int empty = !(lo[0] <= hi[0] && lo[1] <= hi[1] && lo[2] <= hi[2]);
     float c[3], rad = o->radius;
-    if (o->has_center) memcpy(c, o->center, sizeof c);
+    if (o->has_center)
+        memcpy(c, o->center, sizeof c);
     else if (!empty)
-        for (int a = 0; a < 3; a++) c[a] = 0.5f * (lo[a] + hi[a]);
+        for (int a = 0; a < 3; a++)
+            c[a] = 0.5f * (lo[a] + hi[a]);
     else
         return vw_error_set(err, VW_ERR_VALUE, NULL, "orbit: the world is empty and no centre was given");
     if (!(rad > 0)) {
@@ -87,14 +95,16 @@ vw_status vw_orbit_cameras(vw_camera *cams, const vw_orbit_options *o, const flo
     float e1[3], e2[3], ref[3] = {1, 0, 0};
     if (fabsf(up[0]) > 0.9f) ref[0] = 0, ref[1] = 1;
     float d = ref[0] * up[0] + ref[1] * up[1] + ref[2] * up[2];
-    for (int a = 0; a < 3; a++) e1[a] = ref[a] - d * up[a];
+    for (int a = 0; a < 3; a++)
+        e1[a] = ref[a] - d * up[a];
     norm3(e1);
     cross(e2, up, e1);
     float ce = cosf(elev * (float)M_PI / 180), se = sinf(elev * (float)M_PI / 180);
     for (int f = 0; f < frames; f++) {
         float az = (o->start_azimuth_deg + 360.0f * f / frames) * (float)M_PI / 180;
         float eye[3];
-        for (int a = 0; a < 3; a++) eye[a] = c[a] + rad * (ce * (cosf(az) * e1[a] + sinf(az) * e2[a]) + se * up[a]);
+        for (int a = 0; a < 3; a++)
+            eye[a] = c[a] + rad * (ce * (cosf(az) * e1[a] + sinf(az) * e2[a]) + se * up[a]);
         vw_camera_look_at(&cams[f], eye, c, up, fov, w, h);
     }
     return VW_OK;

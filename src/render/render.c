@@ -14,11 +14,11 @@
 #define VW_SKY_INTENSITY_DEFAULT 0.9f
 #define VW_SUN_ELEVATION_DEFAULT 50.0f
 #define VW_SUN_AZIMUTH_DEFAULT 35.0f
-#define VW_SUN_RADIUS_DEG 2.0f       /* the sun's angular radius: soft shadow edges */
+#define VW_SUN_RADIUS_DEG 2.0f /* the sun's angular radius: soft shadow edges */
 #define VW_LOD_PIXELS_DEFAULT 6.0f
-#define VW_AO_RADIUS_SIZES 4.0f      /* AO rays reach this many median instance sizes */
+#define VW_AO_RADIUS_SIZES 4.0f /* AO rays reach this many median instance sizes */
 #define VW_SPP_DEFAULT 16
-#define VW_SIZE_SAMPLE 10000         /* instances sampled for the median size */
+#define VW_SIZE_SAMPLE 10000 /* instances sampled for the median size */
 
 static const float sun_color[3] = {1.0f, 0.95f, 0.85f};
 static const float sky_zenith[3] = {0.45f, 0.62f, 0.90f};
@@ -28,17 +28,23 @@ static const float ground_color[3] = {0.35f, 0.32f, 0.28f};
 struct vw_renderer {
     vw_rt *rt;
     const vw_world *w;
-    float lin[256];       /* sRGB byte -> linear */
-    float median_size;    /* median instance radius, world units */
-    float *veg_radius;    /* [catalog n] half the largest extent */
+    float lin[256];    /* sRGB byte -> linear */
+    float median_size; /* median instance radius, world units */
+    float *veg_radius; /* [catalog n] half the largest extent */
     double build_s;
 };
 
 /* fminf / fmaxf are libm calls (NaN rules) at our -march; these are one instruction. */
-static inline float min_f(float a, float b) { return a < b ? a : b; }
-static inline float max_f(float a, float b) { return a > b ? a : b; }
+static inline float min_f(float a, float b) {
+    return a < b ? a : b;
+}
+static inline float max_f(float a, float b) {
+    return a > b ? a : b;
+}
 
-static float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f); }
+static float srgb_to_linear(float c) {
+    return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f);
+}
 static float linear_to_srgb(float c) {
     c = c < 0 ? 0 : c > 1 ? 1 : c;
     return c <= 0.0031308f ? 12.92f * c : 1.055f * powf(c, 1.0f / 2.4f) - 0.055f;
@@ -59,7 +65,8 @@ vw_status vw_renderer_new(vw_renderer **out, const vw_world *w, vw_error *err) {
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the renderer");
     }
     r->w = w;
-    for (int i = 0; i < 256; i++) r->lin[i] = srgb_to_linear(i / 255.0f);
+    for (int i = 0; i < 256; i++)
+        r->lin[i] = srgb_to_linear(i / 255.0f);
     for (int v = 0; v < nv; v++) {
         const float *e = w->catalog->items[v].extents;
         r->veg_radius[v] = 0.5f * fmaxf(e[0], fmaxf(e[1], e[2]));
@@ -97,8 +104,12 @@ void vw_renderer_free(vw_renderer *r) {
     free(r);
 }
 
-size_t vw_renderer_bytes(const vw_renderer *r) { return vw_rt_bytes(r->rt); }
-double vw_renderer_build_seconds(const vw_renderer *r) { return r->build_s; }
+size_t vw_renderer_bytes(const vw_renderer *r) {
+    return vw_rt_bytes(r->rt);
+}
+double vw_renderer_build_seconds(const vw_renderer *r) {
+    return r->build_s;
+}
 
 /* --- per-sample random numbers: a hash of (seed, pixel, sample, dimension) --- */
 
@@ -139,7 +150,9 @@ static void cross3(float o[3], const float a[3], const float b[3]) {
     o[0] = x, o[1] = y, o[2] = z;
 }
 
-static float dot3(const float a[3], const float b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static float dot3(const float a[3], const float b[3]) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 
 static void basis(float u[3], float v[3], const float n[3]) {
     float a[3] = {fabsf(n[0]) < 0.9f ? 1.0f : 0.0f, fabsf(n[0]) < 0.9f ? 0.0f : 1.0f, 0};
@@ -153,10 +166,12 @@ static vw_status resolve(settings *s, const vw_renderer *r, const vw_render_opti
     if (!o) o = &none;
     memset(s, 0, sizeof *s);
     s->spp = o->spp > 0 ? o->spp : VW_SPP_DEFAULT;
-    if (s->spp > VW_SPP_MAX) return vw_error_set(err, VW_ERR_ARG, NULL, "samples per pixel %d > %d", s->spp, VW_SPP_MAX);
+    if (s->spp > VW_SPP_MAX)
+        return vw_error_set(err, VW_ERR_ARG, NULL, "samples per pixel %d > %d", s->spp, VW_SPP_MAX);
     s->first = o->adaptive < 0 || s->spp <= VW_ADAPTIVE_FIRST ? s->spp : VW_ADAPTIVE_FIRST;
     int m = 1;
-    while (m * m < s->spp) m++;
+    while (m * m < s->spp)
+        m++;
     s->cells_side = m;
     /* The order of the strata. For 4 x 4: four "rook" patterns (one cell per row and column, one
      * per quadrant, centred on the pixel), so the adaptive first 4 and the first 8 that cast their
@@ -165,7 +180,8 @@ static vw_status resolve(settings *s, const vw_renderer *r, const vw_render_opti
                                      {0, 0}, {2, 1}, {1, 2}, {3, 3}, {3, 0}, {1, 1}, {2, 2}, {0, 3}};
     int k = 0;
     if (m == 4)
-        for (; k < 16; k++) s->order[k] = rook4[k][1] * 4 + rook4[k][0];
+        for (; k < 16; k++)
+            s->order[k] = rook4[k][1] * 4 + rook4[k][0];
     else
         for (int cls = 0; cls < 4; cls++)
             for (int y = 0; y < m; y++)
@@ -190,12 +206,14 @@ static vw_status resolve(settings *s, const vw_renderer *r, const vw_render_opti
     float e1[3], e2[3], ref[3] = {1, 0, 0};
     if (fabsf(s->up[0]) > 0.9f) ref[0] = 0, ref[1] = 1;
     float d = dot3(ref, s->up);
-    for (int a = 0; a < 3; a++) e1[a] = ref[a] - d * s->up[a];
+    for (int a = 0; a < 3; a++)
+        e1[a] = ref[a] - d * s->up[a];
     normalize3(e1);
     cross3(e2, s->up, e1);
     float ca = cosf(az * (float)M_PI / 180), sa = sinf(az * (float)M_PI / 180);
     float ce = cosf(el * (float)M_PI / 180), se = sinf(el * (float)M_PI / 180);
-    for (int a = 0; a < 3; a++) s->sun[a] = ce * (ca * e1[a] + sa * e2[a]) + se * s->up[a];
+    for (int a = 0; a < 3; a++)
+        s->sun[a] = ce * (ca * e1[a] + sa * e2[a]) + se * s->up[a];
     normalize3(s->sun);
     basis(s->sun_u, s->sun_v, s->sun);
     s->sun_cos = cosf(VW_SUN_RADIUS_DEG * (float)M_PI / 180);
@@ -206,14 +224,18 @@ static void sky(float out[3], const settings *s, const float d[3]) {
     float h = dot3(d, s->up);
     if (h >= 0) {
         float t = sqrtf(h);
-        for (int a = 0; a < 3; a++) out[a] = sky_horizon[a] + t * (sky_zenith[a] - sky_horizon[a]);
+        for (int a = 0; a < 3; a++)
+            out[a] = sky_horizon[a] + t * (sky_zenith[a] - sky_horizon[a]);
     } else {
         float t = min_f(1.0f, -4 * h);
-        for (int a = 0; a < 3; a++) out[a] = sky_horizon[a] + t * (ground_color[a] - sky_horizon[a]);
+        for (int a = 0; a < 3; a++)
+            out[a] = sky_horizon[a] + t * (ground_color[a] - sky_horizon[a]);
     }
 }
 
-static float lum(const float c[3]) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }
+static float lum(const float c[3]) {
+    return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
+}
 
 typedef struct counts {
     long long primary, shadow, ao, refined;
@@ -221,14 +243,14 @@ typedef struct counts {
 
 /* One sample: its primary hit, and the light it gets. */
 typedef struct sample {
-    int inst;                     /* -1: sky */
-    float sx, sy;                 /* position in the pixel's stratum grid, for "nearest" */
+    int inst;     /* -1: sky */
+    float sx, sy; /* position in the pixel's stratum grid, for "nearest" */
     float p[3], n[3], ng[3], alb[3];
-    float col[3];                 /* the radiance, once shaded (the sky for a miss) */
-    float ndl;                    /* n . sun direction (the disc's centre) */
-    float vis_sun, vis_ao;        /* visibilities, own or borrowed */
-    float lum_open;               /* luminance as if nothing shadowed or occluded it (no random rays) */
-    int own_sun, own_ao;          /* 1: from this sample's own rays */
+    float col[3];          /* the radiance, once shaded (the sky for a miss) */
+    float ndl;             /* n . sun direction (the disc's centre) */
+    float vis_sun, vis_ao; /* visibilities, own or borrowed */
+    float lum_open;        /* luminance as if nothing shadowed or occluded it (no random rays) */
+    int own_sun, own_ao;   /* 1: from this sample's own rays */
     rng g;
 } sample;
 
@@ -252,11 +274,13 @@ static void primary(sample *sm, const vw_renderer *r, const settings *s, const f
     const vw_mesh *m = vw_rt_hit_mesh(r->rt, &h);
     const uint32_t *tri = m->indices + 3 * (size_t)h.prim;
     float b0 = 1 - h.u - h.v, b[3] = {b0, h.u, h.v}, nl[3] = {0, 0, 0};
-    for (int a = 0; a < 3; a++) sm->alb[a] = 0;
+    for (int a = 0; a < 3; a++)
+        sm->alb[a] = 0;
     for (int k = 0; k < 3; k++) {
         const float *n = m->normals + 3 * (size_t)tri[k];
         const uint8_t *col = m->colors + 3 * (size_t)tri[k];
-        for (int a = 0; a < 3; a++) nl[a] += b[k] * n[a], sm->alb[a] += b[k] * r->lin[col[a]];
+        for (int a = 0; a < 3; a++)
+            nl[a] += b[k] * n[a], sm->alb[a] += b[k] * r->lin[col[a]];
     }
     /* Normals go to the world by the inverse transpose of rot * diag(scale): rot * diag(1/scale). */
     float *n = sm->n, *ng = sm->ng, nls[3], ngs[3];
@@ -272,12 +296,15 @@ static void primary(sample *sm, const vw_renderer *r, const settings *s, const f
     normalize3(n);
     normalize3(ng);
     if (dot3(ng, dir) > 0)
-        for (int a = 0; a < 3; a++) ng[a] = -ng[a];
+        for (int a = 0; a < 3; a++)
+            ng[a] = -ng[a];
     if (dot3(n, ng) < 0)
-        for (int a = 0; a < 3; a++) n[a] = ng[a];
+        for (int a = 0; a < 3; a++)
+            n[a] = ng[a];
     float size = max_f(in->scale[0], max_f(in->scale[1], in->scale[2])) * r->veg_radius[in->veggie];
     float eps = 1e-3f * size + 1e-6f * h.t;
-    for (int a = 0; a < 3; a++) sm->p[a] = org[a] + h.t * dir[a] + eps * ng[a];
+    for (int a = 0; a < 3; a++)
+        sm->p[a] = org[a] + h.t * dir[a] + eps * ng[a];
     sm->ndl = dot3(n, s->sun);
 }
 
@@ -286,7 +313,8 @@ static void sun_ray(sample *sm, const vw_renderer *r, const settings *s, counts 
     sm->own_sun = 1;
     float z = 1 - rng_next(&sm->g) * (1 - s->sun_cos), ph = 2 * (float)M_PI * rng_next(&sm->g);
     float rr = sqrtf(max_f(0, 1 - z * z)), L[3];
-    for (int a = 0; a < 3; a++) L[a] = z * s->sun[a] + rr * (cosf(ph) * s->sun_u[a] + sinf(ph) * s->sun_v[a]);
+    for (int a = 0; a < 3; a++)
+        L[a] = z * s->sun[a] + rr * (cosf(ph) * s->sun_u[a] + sinf(ph) * s->sun_v[a]);
     if (!(dot3(sm->n, L) > 0 && dot3(sm->ng, L) > 0)) {
         /* Facing away: unlit, but no visibility was measured, so it lends none. */
         sm->vis_sun = 0;
@@ -310,9 +338,11 @@ static void ao_rays(sample *sm, const vw_renderer *r, const settings *s, counts 
     basis(u, v, sm->n);
     int open = 0;
     for (int k = 0; k < s->ao_n; k++) {
-        float r1 = rng_next(&sm->g), r2 = rng_next(&sm->g), rr = sqrtf(r1), ph = 2 * (float)M_PI * r2, z = sqrtf(max_f(0, 1 - r1));
+        float r1 = rng_next(&sm->g), r2 = rng_next(&sm->g), rr = sqrtf(r1), ph = 2 * (float)M_PI * r2,
+              z = sqrtf(max_f(0, 1 - r1));
         float d[3];
-        for (int a = 0; a < 3; a++) d[a] = rr * cosf(ph) * u[a] + rr * sinf(ph) * v[a] + z * sm->n[a];
+        for (int a = 0; a < 3; a++)
+            d[a] = rr * cosf(ph) * u[a] + rr * sinf(ph) * v[a] + z * sm->n[a];
         if (dot3(d, sm->ng) <= 0) continue;
         c->ao++;
         open += !vw_rt_occluded(r->rt, sm->p, d, 0.0f, s->ao_radius);
@@ -322,7 +352,8 @@ static void ao_rays(sample *sm, const vw_renderer *r, const settings *s, counts 
 
 static void finish(sample *sm, const settings *s) {
     if (sm->inst < 0) return;
-    float up_t = 0.5f + 0.5f * dot3(sm->n, s->up), sun_open = s->sun_int * max_f(0, sm->ndl), sun = sun_open * sm->vis_sun;
+    float up_t = 0.5f + 0.5f * dot3(sm->n, s->up), sun_open = s->sun_int * max_f(0, sm->ndl),
+          sun = sun_open * sm->vis_sun;
     float open[3];
     for (int a = 0; a < 3; a++) {
         float skyc = ground_color[a] + up_t * (sky_zenith[a] - ground_color[a]);
@@ -360,11 +391,15 @@ static void light_samples(sample *sm, int from, int to, const vw_renderer *r, co
         sample *x = &sm[k];
         if (x->inst < 0) continue;
         int d;
-        if (k < s->shadow_budget || (d = donor(sm, own_sun, n_sun, x)) < 0) sun_ray(x, r, s, c);
-        else x->vis_sun = sm[d].vis_sun;
+        if (k < s->shadow_budget || (d = donor(sm, own_sun, n_sun, x)) < 0)
+            sun_ray(x, r, s, c);
+        else
+            x->vis_sun = sm[d].vis_sun;
         if (x->own_sun) own_sun[n_sun++] = k;
-        if (k < s->ao_budget || (d = donor(sm, own_ao, n_ao, x)) < 0) ao_rays(x, r, s, c);
-        else x->vis_ao = sm[d].vis_ao;
+        if (k < s->ao_budget || (d = donor(sm, own_ao, n_ao, x)) < 0)
+            ao_rays(x, r, s, c);
+        else
+            x->vis_ao = sm[d].vis_ao;
         if (x->own_ao) own_ao[n_ao++] = k;
         finish(x, s);
     }
@@ -384,7 +419,6 @@ typedef struct job {
     float eye[3], Rt[9]; /* camera centre, camera-to-world rotation (row-major) */
 } job;
 
-
 static void render_pixel(job *j, int x, int y, counts *c) {
     const settings *s = j->s;
     const vw_camera *cam = j->cam;
@@ -402,14 +436,16 @@ static void render_pixel(job *j, int x, int y, counts *c) {
             q->sx = ((cell % m) + rng_next(&q->g)) / m, q->sy = ((cell / m) + rng_next(&q->g)) / m;
             float dc[3] = {(float)((x + q->sx - cam->cx) / cam->fx), (float)((y + q->sy - cam->cy) / cam->fy), 1};
             float *d = dirs[k - from];
-            for (int a = 0; a < 3; a++) d[a] = j->Rt[3 * a] * dc[0] + j->Rt[3 * a + 1] * dc[1] + j->Rt[3 * a + 2] * dc[2];
+            for (int a = 0; a < 3; a++)
+                d[a] = j->Rt[3 * a] * dc[0] + j->Rt[3 * a + 1] * dc[1] + j->Rt[3 * a + 2] * dc[2];
             normalize3(d);
         }
         /* The pass's primary rays as packets: they share the eye and nearly the direction. */
         for (int k0 = from; k0 < to; k0 += VW_RT_PACKET) {
             int nk = to - k0 < VW_RT_PACKET ? to - k0 : VW_RT_PACKET;
             vw_rt_intersect_n(j->r->rt, pk, nk, j->eye, (const float(*)[3])dirs[k0 - from], 0.0f, INFINITY);
-            for (int i = 0; i < nk; i++) primary(&sm[k0 + i], j->r, s, j->eye, dirs[k0 - from + i], &pk[i]);
+            for (int i = 0; i < nk; i++)
+                primary(&sm[k0 + i], j->r, s, j->eye, dirs[k0 - from + i], &pk[i]);
         }
         c->primary += to - from;
         light_samples(sm, from, to, j->r, s, c);
@@ -434,10 +470,12 @@ static void render_pixel(job *j, int x, int y, counts *c) {
     int hits = 0;
     for (int k = 0; k < taken; k++) {
         hits += sm[k].inst >= 0;
-        for (int a = 0; a < 3; a++) acc[a] += sm[k].col[a];
+        for (int a = 0; a < 3; a++)
+            acc[a] += sm[k].col[a];
     }
     uint8_t *o = j->rgb + 3 * ((size_t)y * cam->width + x);
-    for (int a = 0; a < 3; a++) o[a] = (uint8_t)lrintf(255.0f * linear_to_srgb(acc[a] / taken));
+    for (int a = 0; a < 3; a++)
+        o[a] = (uint8_t)lrintf(255.0f * linear_to_srgb(acc[a] / taken));
     if (j->coverage) j->coverage[(size_t)y * cam->width + x] = (float)hits / taken;
 }
 
@@ -451,15 +489,15 @@ static void render_tile(void *ctx, int task, int thread) {
     int y1 = y0 + VW_RENDER_TILE < j->cam->height ? y0 + VW_RENDER_TILE : j->cam->height;
     counts c = {0, 0, 0, 0};
     for (int y = y0; y < y1; y++)
-        for (int x = x0; x < x1; x++) render_pixel(j, x, y, &c);
+        for (int x = x0; x < x1; x++)
+            render_pixel(j, x, y, &c);
     j->per_tile[task] = c;
     int d = atomic_fetch_add(&j->done, 1) + 1;
     if (thread == 0 && j->progress) vw_progress_update(j->progress, j->progress_base + d, NULL);
 }
 
-vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, vw_renderer *r,
-                         const vw_camera *cam, const vw_render_options *o, vw_pool *pool, vw_progress *progress,
-                         vw_error *err) {
+vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, vw_renderer *r, const vw_camera *cam,
+                         const vw_render_options *o, vw_pool *pool, vw_progress *progress, vw_error *err) {
     if (cam->width <= 0 || cam->height <= 0 || !(cam->fx > 0) || !(cam->fy > 0))
         return vw_error_set(err, VW_ERR_ARG, NULL, "camera: bad size %dx%d or focal %g %g", cam->width, cam->height,
                             cam->fx, cam->fy);
@@ -479,7 +517,8 @@ vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, 
     j.progress_base = progress ? progress->done : 0;
     for (int a = 0; a < 3; a++) {
         j.eye[a] = (float)-(cam->R[a] * cam->t[0] + cam->R[3 + a] * cam->t[1] + cam->R[6 + a] * cam->t[2]);
-        for (int b = 0; b < 3; b++) j.Rt[3 * a + b] = (float)cam->R[3 * b + a];
+        for (int b = 0; b < 3; b++)
+            j.Rt[3 * a + b] = (float)cam->R[3 * b + a];
     }
     vw_rt_set_view(r->rt, j.eye, (float)fmax(cam->fx, cam->fy), s.lod);
     vw_pool_run(pool, j.n_tiles, render_tile, &j);

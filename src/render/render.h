@@ -61,7 +61,7 @@ typedef struct vw_render_options {
 
 typedef struct vw_render_stats {
     long long rays_primary, rays_shadow, rays_ao;
-    long long pixels_refined;  /* pixels that took all samples */
+    long long pixels_refined; /* pixels that took all samples */
     double seconds;
 } vw_render_stats;
 
@@ -77,22 +77,21 @@ double vw_renderer_build_seconds(const vw_renderer *r);
 /* Renders cam's view into rgb [cam->height][cam->width][3] (sRGB) and, when not NULL, coverage
  * [height][width] (share of a pixel's samples that hit a vegetable). progress may be NULL.
  * stats may be NULL. */
-vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, vw_renderer *r,
-                         const vw_camera *cam, const vw_render_options *o, vw_pool *pool, vw_progress *progress,
-                         vw_error *err);
+vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, vw_renderer *r, const vw_camera *cam,
+                         const vw_render_options *o, vw_pool *pool, vw_progress *progress, vw_error *err);
 
 /* --- camera paths (orbit.c) --- */
 
 typedef struct vw_orbit_options {
-    int frames;            /* 0: 60 */
-    float radius;          /* 0: frame the bounds' sphere */
-    float elevation_deg;   /* above the horizontal plane; default 20 (when 0, use VW_ORBIT_FLAT for 0) */
-    int flat;              /* 1: elevation exactly 0 */
-    float fov_deg;         /* vertical field of view; 0: 40 */
-    int width, height;     /* 0: 512 x 512 */
+    int frames;          /* 0: 60 */
+    float radius;        /* 0: frame the bounds' sphere */
+    float elevation_deg; /* above the horizontal plane; default 20 (when 0, use VW_ORBIT_FLAT for 0) */
+    int flat;            /* 1: elevation exactly 0 */
+    float fov_deg;       /* vertical field of view; 0: 40 */
+    int width, height;   /* 0: 512 x 512 */
     int has_center;
-    float center[3];       /* default: centre of the bounds */
-    float up[3];           /* zero: +z */
+    float center[3]; /* default: centre of the bounds */
+    float up[3];     /* zero: +z */
     float start_azimuth_deg;
 } vw_orbit_options;
 

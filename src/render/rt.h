@@ -12,9 +12,9 @@
  * cross the ellipsoid, over that chord. A pixel's primary rays go as one packet
  * (vw_rt_intersect_n): the instance BVH is walked once for all of them, and the callback takes
  * packets of any width, lane by lane. Most rays that reach a callback pass beside the vegetable
- * (bench_render: ~5 callbacks a ray, ~1 hit), so this halves the tracing time. Level of detail: an instance whose size on screen (from the camera given
- * to vw_rt_set_view) is under lod_pixels is traced with its low-detail mesh, by every ray, so a
- * surface never shadows its own other version.
+ * (bench_render: ~5 callbacks a ray, ~1 hit), so this halves the tracing time. Level of detail: an instance whose size
+ * on screen (from the camera given to vw_rt_set_view) is under lod_pixels is traced with its low-detail mesh, by every
+ * ray, so a surface never shadows its own other version.
  */
 #ifndef VW_RT_H
 #define VW_RT_H
@@ -47,8 +47,8 @@ int vw_rt_intersect(const vw_rt *rt, vw_rt_hit *hit, const float org[3], const f
  * one Embree packet (a pixel's primary rays: coherent, so the instance BVH is walked once for
  * all). hits[i].inst = -1 for a miss. Thread-safe. */
 #define VW_RT_PACKET 16
-void vw_rt_intersect_n(const vw_rt *rt, vw_rt_hit *hits, int n, const float org[3], const float (*dir)[3],
-                       float tnear, float tfar);
+void vw_rt_intersect_n(const vw_rt *rt, vw_rt_hit *hits, int n, const float org[3], const float (*dir)[3], float tnear,
+                       float tfar);
 /* 1 when anything lies along org + t dir, t in (tnear, tfar). Thread-safe. */
 int vw_rt_occluded(const vw_rt *rt, const float org[3], const float dir[3], float tnear, float tfar);
 

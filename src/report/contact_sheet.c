@@ -10,15 +10,16 @@
 #include "report/frames_out.h"
 #include "world/world.h"
 
-#define VW_SHEET_SPACING 50.0f  /* instances this far apart (each normalised to size 1): no neighbour in view */
+#define VW_SHEET_SPACING 50.0f /* instances this far apart (each normalised to size 1): no neighbour in view */
 #define VW_SHEET_FOV 30.0f
-#define VW_SHEET_AZIMUTH 0.52f  /* radians: the three-quarter view */
+#define VW_SHEET_AZIMUTH 0.52f /* radians: the three-quarter view */
 #define VW_SHEET_ELEVATION 0.44f
-#define VW_SHEET_LABEL 24       /* pixels under each image for its name */
+#define VW_SHEET_LABEL 24 /* pixels under each image for its name */
 
 static void normalise(float v[3]) {
     float n = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    for (int k = 0; k < 3; k++) v[k] /= n;
+    for (int k = 0; k < 3; k++)
+        v[k] /= n;
 }
 
 static void cross(float o[3], const float a[3], const float b[3]) {
@@ -32,7 +33,9 @@ static void cross(float o[3], const float a[3], const float b[3]) {
 static void view_dir(float dir[3], const float up[3]) {
     float front[3] = {0, -1, 0};
     if (fabsf(up[2]) < 0.9f) {
-        front[0] = 0; front[1] = 0; front[2] = 1;
+        front[0] = 0;
+        front[1] = 0;
+        front[2] = 1;
     }
     float side[3];
     cross(side, up, front);
@@ -108,10 +111,12 @@ vw_status vw_catalog_sheet_render(uint8_t **rgb, int *width, int *height, const 
         s = vw_render_view(img, NULL, NULL, r, &cam, &ro, pool, NULL, err);
         if (s) break;
         int x0 = (i % cols) * cell, y0 = (i / cols) * (cell + VW_SHEET_LABEL);
-        for (int y = 0; y < cell; y++) memcpy(sheet + 3 * ((size_t)(y0 + y) * W + x0), img + 3 * (size_t)y * cell, 3 * (size_t)cell);
+        for (int y = 0; y < cell; y++)
+            memcpy(sheet + 3 * ((size_t)(y0 + y) * W + x0), img + 3 * (size_t)y * cell, 3 * (size_t)cell);
         char label[VW_VEGGIE_NAME_MAX];
         snprintf(label, sizeof label, "%s", c->items[i].name);
-        while (strlen(label) > 1 && vw_plot_text_width(label) > cell - 8) label[strlen(label) - 1] = 0;
+        while (strlen(label) > 1 && vw_plot_text_width(label) > cell - 8)
+            label[strlen(label) - 1] = 0;
         vw_plot_draw_text(sheet, W, H, x0 + (cell - vw_plot_text_width(label)) / 2, y0 + cell + 4, label, black);
     }
     vw_renderer_free(r);

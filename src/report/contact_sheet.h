@@ -10,10 +10,10 @@
 #include "veggie/catalog.h"
 
 typedef struct vw_contact_options {
-    int cell;        /* pixels per vegetable image; 0: 256 */
-    int spp;         /* samples per pixel; 0: the renderer's default */
-    float up[3];     /* the vegetables' up axis; zero: +z (the built-in set; glTF assets are +y) */
-    int low_detail;  /* 1: show the low-detail meshes */
+    int cell;       /* pixels per vegetable image; 0: 256 */
+    int spp;        /* samples per pixel; 0: the renderer's default */
+    float up[3];    /* the vegetables' up axis; zero: +z (the built-in set; glTF assets are +y) */
+    int low_detail; /* 1: show the low-detail meshes */
 } vw_contact_options;
 
 /* Renders the sheet into *rgb (malloc'd, [*height][*width][3]). */

@@ -19,8 +19,10 @@ vw_status vw_counts_plot(const char *png_path, const char *csv_path, const char 
     }
     float *cols = NULL;
     vw_plot_series *series = NULL;
-    if (n_series == 0) s = vw_error_set(err, VW_ERR_FORMAT, csv_path, "no count_<vegetable> columns");
-    else if (t.n_rows == 0) s = vw_error_set(err, VW_ERR_FORMAT, csv_path, "no rows after the header");
+    if (n_series == 0)
+        s = vw_error_set(err, VW_ERR_FORMAT, csv_path, "no count_<vegetable> columns");
+    else if (t.n_rows == 0)
+        s = vw_error_set(err, VW_ERR_FORMAT, csv_path, "no rows after the header");
     if (!s) {
         cols = malloc((size_t)t.n_rows * (n_series + 1) * sizeof *cols);
         series = calloc((size_t)n_series, sizeof *series);
@@ -28,12 +30,14 @@ vw_status vw_counts_plot(const char *png_path, const char *csv_path, const char 
     }
     if (!s) {
         float *x = cols;
-        for (int r = 0; r < t.n_rows; r++) x[r] = t.values[(size_t)r * t.n_cols + x_col];
+        for (int r = 0; r < t.n_rows; r++)
+            x[r] = t.values[(size_t)r * t.n_cols + x_col];
         int j = 0;
         for (int k = 0; k < t.n_cols; k++) {
             if (strncmp(t.names[k], "count_", 6) != 0) continue;
             float *y = cols + (size_t)(j + 1) * t.n_rows;
-            for (int r = 0; r < t.n_rows; r++) y[r] = t.values[(size_t)r * t.n_cols + k];
+            for (int r = 0; r < t.n_rows; r++)
+                y[r] = t.values[(size_t)r * t.n_cols + k];
             series[j] = (vw_plot_series){t.names[k] + 6, x, y, t.n_rows, {0, 0, 0}};
             j++;
         }

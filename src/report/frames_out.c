@@ -87,11 +87,13 @@ fail:
 
 vw_status vw_gif_add(vw_gif_writer *w, const uint8_t *rgb, vw_error *err) {
     size_t np = (size_t)w->width * w->height;
-    for (size_t i = 0; i < np; i++) w->r[i] = rgb[3 * i], w->g[i] = rgb[3 * i + 1], w->b[i] = rgb[3 * i + 2];
+    for (size_t i = 0; i < np; i++)
+        w->r[i] = rgb[3 * i], w->g[i] = rgb[3 * i + 1], w->b[i] = rgb[3 * i + 2];
     int n_colors = 256;
     GifColorType pal[256];
     memset(pal, 0, sizeof pal);
-    if (GifQuantizeBuffer((unsigned)w->width, (unsigned)w->height, &n_colors, w->r, w->g, w->b, w->index, pal) == GIF_ERROR)
+    if (GifQuantizeBuffer((unsigned)w->width, (unsigned)w->height, &n_colors, w->r, w->g, w->b, w->index, pal) ==
+        GIF_ERROR)
         return vw_error_set(err, VW_ERR_NOMEM, w->file.path, "GIF colour quantisation failed");
     ColorMapObject *map = GifMakeMapObject(256, pal);
     if (!map) return vw_error_set(err, VW_ERR_NOMEM, w->file.path, "no memory for a GIF palette");

@@ -11,7 +11,8 @@ static void put(vw_html *h, const char *s, size_t n) {
     if (h->failed) return;
     if (h->len + n + 1 > h->cap) {
         size_t cap = h->cap ? h->cap : 4096;
-        while (cap < h->len + n + 1) cap *= 2;
+        while (cap < h->len + n + 1)
+            cap *= 2;
         char *b = realloc(h->buf, cap);
         if (!b) {
             h->failed = 1;
@@ -25,7 +26,9 @@ static void put(vw_html *h, const char *s, size_t n) {
     h->buf[h->len] = 0;
 }
 
-static void puts_raw(vw_html *h, const char *s) { put(h, s, strlen(s)); }
+static void puts_raw(vw_html *h, const char *s) {
+    put(h, s, strlen(s));
+}
 
 static void putf(vw_html *h, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 static void putf(vw_html *h, const char *fmt, ...) {
@@ -41,11 +44,20 @@ static void putf(vw_html *h, const char *fmt, ...) {
 static void put_text(vw_html *h, const char *s) {
     for (; *s; s++) {
         switch (*s) {
-        case '&': puts_raw(h, "&amp;"); break;
-        case '<': puts_raw(h, "&lt;"); break;
-        case '>': puts_raw(h, "&gt;"); break;
-        case '"': puts_raw(h, "&quot;"); break;
-        default: put(h, s, 1);
+        case '&':
+            puts_raw(h, "&amp;");
+            break;
+        case '<':
+            puts_raw(h, "&lt;");
+            break;
+        case '>':
+            puts_raw(h, "&gt;");
+            break;
+        case '"':
+            puts_raw(h, "&quot;");
+            break;
+        default:
+            put(h, s, 1);
         }
     }
 }

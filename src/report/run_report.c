@@ -25,7 +25,9 @@ typedef struct report_ctx {
     vw_html html;
 } report_ctx;
 
-static void run_path(char *out, size_t n, const report_ctx *c, const char *name) { vw_path_join(out, n, c->run, name); }
+static void run_path(char *out, size_t n, const report_ctx *c, const char *name) {
+    vw_path_join(out, n, c->run, name);
+}
 
 static cJSON *read_json(const char *path) {
     char *text;
@@ -117,10 +119,12 @@ static int cmp_float(const void *a, const void *b) {
 
 static void d_histogram(report_ctx *c, const float *d, int n) {
     float hi = 0;
-    for (int i = 0; i < n; i++) hi = d[i] > hi ? d[i] : hi;
+    for (int i = 0; i < n; i++)
+        hi = d[i] > hi ? d[i] : hi;
     if (!(hi > 0)) hi = 1;
     float x[D_HIST_BINS], y[D_HIST_BINS] = {0};
-    for (int b = 0; b < D_HIST_BINS; b++) x[b] = hi * ((float)b + 0.5f) / D_HIST_BINS;
+    for (int b = 0; b < D_HIST_BINS; b++)
+        x[b] = hi * ((float)b + 0.5f) / D_HIST_BINS;
     for (int i = 0; i < n; i++) {
         int b = (int)(d[i] / hi * D_HIST_BINS);
         y[b < D_HIST_BINS ? b : D_HIST_BINS - 1] += 1;
@@ -143,14 +147,16 @@ static void distribution_table(report_ctx *c, const vw_catalog *cat, const int *
         return;
     }
     static const char *const head[4] = {"vegetable", "Gaussians", "share", "mean D"};
-    for (int k = 0; k < 4; k++) cells[k] = head[k];
+    for (int k = 0; k < 4; k++)
+        cells[k] = head[k];
     for (int v = 0; v < cat->n; v++) {
         char *row = text[4 * (v + 1)];
         snprintf(row, 48, "%s", cat->items[v].name);
         snprintf(row + 48, 48, "%d", counts[v]);
         snprintf(row + 96, 48, "%.1f %%", n ? 100.0 * counts[v] / n : 0.0);
         snprintf(row + 144, 48, counts[v] ? "%.4f" : "-", counts[v] ? d_sum[v] / counts[v] : 0.0);
-        for (int k = 0; k < 4; k++) cells[4 * (v + 1) + k] = row + 48 * k;
+        for (int k = 0; k < 4; k++)
+            cells[4 * (v + 1) + k] = row + 48 * k;
     }
     vw_html_table(&c->html, cells, rows, 4);
     free(text);
@@ -181,7 +187,8 @@ static void section_vegetables(report_ctx *c, const cJSON *config) {
             int v = sp.veggie[i];
             if (v < 0 || v >= cat.n) continue;
             float s[3], r[3];
-            for (int k = 0; k < 3; k++) s[k] = expf(vw_log_scales(&sp.g)[3 * i + k]);
+            for (int k = 0; k < 3; k++)
+                s[k] = expf(vw_log_scales(&sp.g)[3 * i + k]);
             vw_veggie_ratios(r, s);
             d[m] = vw_veggie_distance(NULL, r, cat.items[v].extents);
             d_sum[v] += d[m];
@@ -191,7 +198,8 @@ static void section_vegetables(report_ctx *c, const cJSON *config) {
         if (counts && d_sum && d && m > 0) {
             float *sorted = malloc((size_t)m * sizeof(float));
             double mean = 0;
-            for (int i = 0; i < m; i++) mean += d[i];
+            for (int i = 0; i < m; i++)
+                mean += d[i];
             char msg[512];
             if (sorted) {
                 memcpy(sorted, d, (size_t)m * sizeof(float));
@@ -222,21 +230,26 @@ static void eval_table(report_ctx *c, const cJSON *eval, const cJSON *veg) {
     const char **cells = calloc((size_t)rows * 6, sizeof *cells);
     if (!text || !cells) goto done;
     static const char *const head[6] = {"view", "splat PSNR", "splat SSIM", "veggie IoU", "veggie SSIM", "veggie PSNR"};
-    for (int k = 0; k < 6; k++) cells[k] = head[k];
+    for (int k = 0; k < 6; k++)
+        cells[k] = head[k];
     for (int r = 1; r < rows; r++) {
         const cJSON *e = r <= n ? cJSON_GetArrayItem(views, r - 1) : eval;
         const cJSON *v = r <= n ? cJSON_GetArrayItem(vviews, r - 1) : veg;
         const cJSON *name = cJSON_GetObjectItemCaseSensitive(e, "name");
         char *row = text[6 * r];
         snprintf(row, 32, "%s", r > n ? "mean" : cJSON_IsString(name) ? name->valuestring : "?");
-        const char *keys[5][2] = {{"psnr", "mean_psnr"}, {"ssim", "mean_ssim"}, {"iou", "mean_iou"},
-                                  {"ssim", "mean_ssim"}, {"psnr", "mean_psnr"}};
+        const char *keys[5][2] = {{"psnr", "mean_psnr"},
+                                  {"ssim", "mean_ssim"},
+                                  {"iou", "mean_iou"},
+                                  {"ssim", "mean_ssim"},
+                                  {"psnr", "mean_psnr"}};
         for (int k = 0; k < 5; k++) {
             const cJSON *src = k < 2 ? e : v;
             double x = json_number(src, keys[k][r > n], NAN);
             snprintf(row + 32 * (k + 1), 32, isfinite(x) ? (k == 0 || k == 4 ? "%.2f dB" : "%.4f") : "-", x);
         }
-        for (int k = 0; k < 6; k++) cells[6 * r + k] = row + 32 * k;
+        for (int k = 0; k < 6; k++)
+            cells[6 * r + k] = row + 32 * k;
     }
     vw_html_table(&c->html, cells, rows, 6);
 done:
@@ -301,9 +314,12 @@ static void key_value_table(report_ctx *c, const cJSON *obj, const char *fmt_num
         int r = 1;
         for (const cJSON *it = obj->child; it; it = it->next, r++) {
             snprintf(text[2 * r], 160, "%s", it->string ? it->string : "");
-            if (cJSON_IsNumber(it)) snprintf(text[2 * r + 1], 160, fmt_number, it->valuedouble);
-            else if (cJSON_IsString(it)) snprintf(text[2 * r + 1], 160, "%s", it->valuestring);
-            else if (cJSON_IsBool(it)) snprintf(text[2 * r + 1], 160, "%s", cJSON_IsTrue(it) ? "true" : "false");
+            if (cJSON_IsNumber(it))
+                snprintf(text[2 * r + 1], 160, fmt_number, it->valuedouble);
+            else if (cJSON_IsString(it))
+                snprintf(text[2 * r + 1], 160, "%s", it->valuestring);
+            else if (cJSON_IsBool(it))
+                snprintf(text[2 * r + 1], 160, "%s", cJSON_IsTrue(it) ? "true" : "false");
             else {
                 char *p = cJSON_PrintUnformatted(it);
                 snprintf(text[2 * r + 1], 160, "%s", p ? p : "");
@@ -356,11 +372,15 @@ vw_status vw_run_report_write(const char *run_dir, vw_error *err) {
     section_vegetables(&c, config);
     section_evaluation(&c);
     vw_html_heading(&c.html, 2, "Timings (seconds)");
-    if (timings) key_value_table(&c, timings, "%.1f");
-    else note(&c, "No stage timings in %s.", run_dir);
+    if (timings)
+        key_value_table(&c, timings, "%.1f");
+    else
+        note(&c, "No stage timings in %s.", run_dir);
     vw_html_heading(&c.html, 2, "Options");
-    if (config) key_value_table(&c, cJSON_GetObjectItemCaseSensitive(config, "options"), "%g");
-    else note(&c, "No config.json in %s.", run_dir);
+    if (config)
+        key_value_table(&c, cJSON_GetObjectItemCaseSensitive(config, "options"), "%g");
+    else
+        note(&c, "No config.json in %s.", run_dir);
     run_path(path, sizeof path, &c, "report.html");
     s = vw_html_write(&c.html, path, err);
     vw_html_free(&c.html);

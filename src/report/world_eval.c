@@ -55,7 +55,9 @@ static float iou(const float *a, const float *b, int px, float *mean_a, float *m
     return uni ? (float)inter / (float)uni : 1.0f;
 }
 
-static uint8_t to8(float v) { return (uint8_t)lrintf(255.0f * fminf(1.0f, fmaxf(0.0f, v))); }
+static uint8_t to8(float v) {
+    return (uint8_t)lrintf(255.0f * fminf(1.0f, fmaxf(0.0f, v)));
+}
 
 static vw_status write_panel(const vw_world_eval_input *in, int i, const float *splat_rgb, work *w, vw_error *err) {
     const vw_camera *c = &in->cams[i];
@@ -65,7 +67,8 @@ static vw_status write_panel(const vw_world_eval_input *in, int i, const float *
         for (int x = 0; x < W; x++)
             for (int k = 0; k < 3; k++)
                 for (int ch = 0; ch < 3; ch++)
-                    w->panel[3 * ((size_t)y * 3 * W + (size_t)k * W + x) + ch] = to8(panels[k][3 * ((size_t)y * W + x) + ch]);
+                    w->panel[3 * ((size_t)y * 3 * W + (size_t)k * W + x) + ch] =
+                        to8(panels[k][3 * ((size_t)y * W + x) + ch]);
     /* the view's file stem: "./test/r_3.png" -> "r_3.png" */
     const char *full = in->names && in->names[i] ? in->names[i] : "view", *slash = strrchr(full, '/');
     char name[512], path[4700];
@@ -93,7 +96,8 @@ static vw_status eval_view(vw_world_eval_view *v, const vw_world_eval_input *in,
     if (s != VW_OK) return s;
     v->iou = iou(w->cov, so.alpha, px, &v->coverage, &v->splat_alpha);
     vw_loss_value lv;
-    s = vw_loss_forward(&lv, &w->loss, w->world, in->photos[i].rgb, c->width, c->height, VW_LOSS_SSIM_LAMBDA, pool, err);
+    s = vw_loss_forward(&lv, &w->loss, w->world, in->photos[i].rgb, c->width, c->height, VW_LOSS_SSIM_LAMBDA, pool,
+                        err);
     if (s != VW_OK) return s;
     v->ssim = lv.ssim;
     v->psnr = vw_psnr(lv.mse);

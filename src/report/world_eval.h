@@ -18,10 +18,10 @@
 #define VW_SILHOUETTE_ALPHA 0.5f /* a pixel belongs to a silhouette when its alpha is above one half */
 
 typedef struct vw_world_eval_view {
-    float iou;        /* silhouette IoU, world against splat */
-    float ssim, psnr; /* world over the background against the photo */
-    float coverage;   /* mean alpha of the world */
-    float splat_alpha;/* mean alpha of the splat */
+    float iou;         /* silhouette IoU, world against splat */
+    float ssim, psnr;  /* world over the background against the photo */
+    float coverage;    /* mean alpha of the world */
+    float splat_alpha; /* mean alpha of the splat */
 } vw_world_eval_view;
 
 typedef struct vw_world_eval {
@@ -32,16 +32,16 @@ typedef struct vw_world_eval {
 } vw_world_eval;
 
 typedef struct vw_world_eval_input {
-    vw_renderer *renderer;      /* the Veggie World */
+    vw_renderer *renderer; /* the Veggie World */
     const vw_gaussians *splat;
     int sh_degree;
-    const vw_camera *cams;      /* [n] pinhole (undistorted), at the photos' size */
-    const vw_image *photos;     /* [n] composited over background */
-    const char *const *names;   /* [n] view names, for the PNGs; may be NULL */
+    const vw_camera *cams;    /* [n] pinhole (undistorted), at the photos' size */
+    const vw_image *photos;   /* [n] composited over background */
+    const char *const *names; /* [n] view names, for the PNGs; may be NULL */
     int n;
     float background[3];
-    vw_render_options render;   /* transparent is forced on */
-    const char *png_dir;        /* NULL: no images */
+    vw_render_options render; /* transparent is forced on */
+    const char *png_dir;      /* NULL: no images */
 } vw_world_eval_input;
 
 vw_status vw_world_eval_views(vw_world_eval *out, const vw_world_eval_input *in, vw_pool *pool, vw_error *err);

@@ -22,37 +22,50 @@
  * differs with and without AVX, which cannot matter for functions that are always inlined. */
 #pragma GCC diagnostic ignored "-Wpsabi"
 
-
 typedef float vw__gf __attribute__((vector_size(4 * VW__GB)));
 typedef int32_t vw__gi __attribute__((vector_size(4 * VW__GB)));
 typedef double vw__gd __attribute__((vector_size(8 * VW__GB)));
 typedef int64_t vw__gl __attribute__((vector_size(8 * VW__GB)));
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) &&               \
     !defined(__SANITIZE_THREAD__)
 #define VW__GAUSS_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #else
 #define VW__GAUSS_CLONES
 #endif
 
-static inline vw__gf vw__gf_set1(float x) { return (vw__gf){0} + x; }
-static inline vw__gd vw__gd_set1(double x) { return (vw__gd){0} + x; }
+static inline vw__gf vw__gf_set1(float x) {
+    return (vw__gf){0} + x;
+}
+static inline vw__gd vw__gd_set1(double x) {
+    return (vw__gd){0} + x;
+}
 
 /* m ? a : b lane by lane, m all ones or all zeros per lane (what comparisons give). */
-static inline vw__gf vw__gf_sel(vw__gi m, vw__gf a, vw__gf b) { return (vw__gf)((m & (vw__gi)a) | (~m & (vw__gi)b)); }
-static inline vw__gd vw__gd_sel(vw__gl m, vw__gd a, vw__gd b) { return (vw__gd)((m & (vw__gl)a) | (~m & (vw__gl)b)); }
+static inline vw__gf vw__gf_sel(vw__gi m, vw__gf a, vw__gf b) {
+    return (vw__gf)((m & (vw__gi)a) | (~m & (vw__gi)b));
+}
+static inline vw__gd vw__gd_sel(vw__gl m, vw__gd a, vw__gd b) {
+    return (vw__gd)((m & (vw__gl)a) | (~m & (vw__gl)b));
+}
 
-static inline vw__gd vw__gd_from_f(vw__gf x) { return __builtin_convertvector(x, vw__gd); }
-static inline vw__gf vw__gf_from_d(vw__gd x) { return __builtin_convertvector(x, vw__gf); }
+static inline vw__gd vw__gd_from_f(vw__gf x) {
+    return __builtin_convertvector(x, vw__gd);
+}
+static inline vw__gf vw__gf_from_d(vw__gd x) {
+    return __builtin_convertvector(x, vw__gf);
+}
 
 static inline vw__gf vw__gf_sqrt(vw__gf x) {
     vw__gf r;
-    for (int l = 0; l < VW__GB; l++) r[l] = __builtin_sqrtf(x[l]);
+    for (int l = 0; l < VW__GB; l++)
+        r[l] = __builtin_sqrtf(x[l]);
     return r;
 }
 static inline vw__gd vw__gd_sqrt(vw__gd x) {
     vw__gd r;
-    for (int l = 0; l < VW__GB; l++) r[l] = __builtin_sqrt(x[l]);
+    for (int l = 0; l < VW__GB; l++)
+        r[l] = __builtin_sqrt(x[l]);
     return r;
 }
 
@@ -61,7 +74,9 @@ static inline vw__gf vw__gf_load(const float *p) {
     memcpy(&v, p, sizeof v);
     return v;
 }
-static inline void vw__gf_store(float *p, vw__gf v) { memcpy(p, &v, sizeof v); }
+static inline void vw__gf_store(float *p, vw__gf v) {
+    memcpy(p, &v, sizeof v);
+}
 
 /* exp(x) in float for any x, ~2 ulp (simd_exp.h). x is clamped to [-87, 88] first (so 2^n is a
  * normal float and the product cannot overflow); NaN stays NaN. */
@@ -105,12 +120,14 @@ static inline void vw__gf_gather_rows(vw__gf *v, const float *const rows[VW__GB]
     for (int off = 0; off < len; off += 8) {
         int o = off + 8 <= len ? off : len - 8;
         vw__gf r[8];
-        for (int l = 0; l < VW__GB; l++) r[l] = vw__gf_load(rows[l] + o);
+        for (int l = 0; l < VW__GB; l++)
+            r[l] = vw__gf_load(rows[l] + o);
         vw__gf_transpose(r);
         /* all 8, also those an overlapping last block shares with the one before (the same
          * values): a fixed count keeps GCC from turning the copy into a memcpy call */
 #pragma GCC unroll 8
-        for (int j = 0; j < 8; j++) v[o + j] = r[j];
+        for (int j = 0; j < 8; j++)
+            v[o + j] = r[j];
     }
 }
 
@@ -119,17 +136,21 @@ static inline void vw__gf_scatter_add_rows(float *const rows[VW__GB], int n, con
     for (int off = 0; off < len; off += 8) {
         int o = off + 8 <= len ? off : len - 8;
         vw__gf r[8];
-        for (int j = 0; j < 8; j++) r[j] = j < off - o ? vw__gf_set1(0.0f) : v[o + j];
+        for (int j = 0; j < 8; j++)
+            r[j] = j < off - o ? vw__gf_set1(0.0f) : v[o + j];
         vw__gf_transpose(r);
-        for (int l = 0; l < n; l++) vw__gf_store(rows[l] + o, vw__gf_load(rows[l] + o) + r[l]);
+        for (int l = 0; l < n; l++)
+            vw__gf_store(rows[l] + o, vw__gf_load(rows[l] + o) + r[l]);
     }
 }
 
 /* v[k][l] = base[stride * ids[l] + k] for k < width: a small strided gather, lane by lane. */
 static inline void vw__gf_gather(vw__gf *v, const float *base, int stride, int width, const int ids[VW__GB]) {
     const float *p[VW__GB];
-    for (int l = 0; l < VW__GB; l++) p[l] = base + (size_t)stride * ids[l];
-    for (int k = 0; k < width; k++) v[k] = (vw__gf){p[0][k], p[1][k], p[2][k], p[3][k], p[4][k], p[5][k], p[6][k], p[7][k]};
+    for (int l = 0; l < VW__GB; l++)
+        p[l] = base + (size_t)stride * ids[l];
+    for (int k = 0; k < width; k++)
+        v[k] = (vw__gf){p[0][k], p[1][k], p[2][k], p[3][k], p[4][k], p[5][k], p[6][k], p[7][k]};
 }
 
 /* base[stride * ids[l] + k] += v[k][l] for lanes l < n. */
@@ -137,7 +158,8 @@ static inline void vw__gf_scatter_add(float *base, int stride, int width, const 
                                       int n) {
     for (int l = 0; l < n; l++) {
         float *p = base + (size_t)stride * ids[l];
-        for (int k = 0; k < width; k++) p[k] += v[k][l];
+        for (int k = 0; k < width; k++)
+            p[k] += v[k][l];
     }
 }
 

@@ -25,17 +25,22 @@ static inline void quat_backward(vw__gf d_q[4], const vw__gf G[9], const vw__gf 
     vw__gf w = qn[0], x = qn[1], y = qn[2], z = qn[3];
     vw__gf dn[4];
     dn[0] = 2.0f * (-z * G[1] + y * G[2] + z * G[3] - x * G[5] - y * G[6] + x * G[7]);
-    dn[1] = 2.0f * (y * G[1] + z * G[2] + y * G[3] - 2.0f * x * G[4] - w * G[5] + z * G[6] + w * G[7] - 2.0f * x * G[8]);
-    dn[2] = 2.0f * (-2.0f * y * G[0] + x * G[1] + w * G[2] + x * G[3] + z * G[5] - w * G[6] + z * G[7] - 2.0f * y * G[8]);
-    dn[3] = 2.0f * (-2.0f * z * G[0] - w * G[1] + x * G[2] + w * G[3] - 2.0f * z * G[4] + y * G[5] + x * G[6] + y * G[7]);
+    dn[1] =
+        2.0f * (y * G[1] + z * G[2] + y * G[3] - 2.0f * x * G[4] - w * G[5] + z * G[6] + w * G[7] - 2.0f * x * G[8]);
+    dn[2] =
+        2.0f * (-2.0f * y * G[0] + x * G[1] + w * G[2] + x * G[3] + z * G[5] - w * G[6] + z * G[7] - 2.0f * y * G[8]);
+    dn[3] =
+        2.0f * (-2.0f * z * G[0] - w * G[1] + x * G[2] + w * G[3] - 2.0f * z * G[4] + y * G[5] + x * G[6] + y * G[7]);
     vw__gf dot = w * dn[0] + x * dn[1] + y * dn[2] + z * dn[3];
-    for (int i = 0; i < 4; i++) d_q[i] = (dn[i] - qn[i] * dot) / qlen;
+    for (int i = 0; i < 4; i++)
+        d_q[i] = (dn[i] - qn[i] * dot) / qlen;
 }
 
 VW__GAUSS_CLONES void vw__project_backward_batch(const vw__ggrads *d, const vw__gbatch *b, const float *d_2d,
                                                  int d_stride, const vw__gparams *g, const vw__cam *c) {
     int ids[VW__GB];
-    for (int l = 0; l < VW__GB; l++) ids[l] = b->ids[l < b->n ? l : 0];
+    for (int l = 0; l < VW__GB; l++)
+        ids[l] = b->ids[l < b->n ? l : 0];
     vw__gf mean[3], ls[3], q[4], d_mean2d[2], d_conic[3];
     vw__gf_gather(mean, g->means, 3, 3, ids);
     vw__gf_gather(ls, g->log_scales, 3, 3, ids);
@@ -48,7 +53,8 @@ VW__GAUSS_CLONES void vw__project_backward_batch(const vw__ggrads *d, const vw__
     /* Recompute the forward. */
     const float *W = c->R;
     vw__gf t[3];
-    for (int r = 0; r < 3; r++) t[r] = W[3 * r] * mean[0] + W[3 * r + 1] * mean[1] + W[3 * r + 2] * mean[2] + c->t[r];
+    for (int r = 0; r < 3; r++)
+        t[r] = W[3 * r] * mean[0] + W[3 * r + 1] * mean[1] + W[3 * r + 2] * mean[2] + c->t[r];
     vw__gf u = t[0] / t[2], v = t[1] / t[2];
     /* the clamp in comparisons; u, v are finite here */
     vw__gf uc = vw__gf_sel(u > -c->clamp_xn, u, vw__gf_set1(-c->clamp_xn));
@@ -122,7 +128,8 @@ VW__GAUSS_CLONES void vw__project_backward_batch(const vw__ggrads *d, const vw__
     d_t[2] += -c->fx * t[0] * iz2 * d_mean2d[0] - c->fy * t[1] * iz2 * d_mean2d[1];
     /* t = W mean + t_cam */
     vw__gf d_m[3];
-    for (int k = 0; k < 3; k++) d_m[k] = W[k] * d_t[0] + W[3 + k] * d_t[1] + W[6 + k] * d_t[2];
+    for (int k = 0; k < 3; k++)
+        d_m[k] = W[k] * d_t[0] + W[3 + k] * d_t[1] + W[6 + k] * d_t[2];
     vw__gf_scatter_add(d->means, 3, 3, d_m, ids, b->n);
     vw__gf_scatter_add(d->log_scales, 3, 3, d_ls, ids, b->n);
     vw__gf_scatter_add(d->quats, 4, 4, d_q, ids, b->n);

@@ -13,10 +13,14 @@
 void vw__cam_from_camera(vw__cam *c, const vw_camera *cam) {
     c->width = cam->width, c->height = cam->height;
     c->fx = (float)cam->fx, c->fy = (float)cam->fy, c->cx = (float)cam->cx, c->cy = (float)cam->cy;
-    for (int i = 0; i < 9; i++) c->R[i] = (float)cam->R[i];
-    for (int i = 0; i < 3; i++) c->t[i] = (float)cam->t[i];
-    for (int i = 0; i < 9; i++) c->Rd[i] = cam->R[i];
-    for (int i = 0; i < 3; i++) c->td[i] = cam->t[i];
+    for (int i = 0; i < 9; i++)
+        c->R[i] = (float)cam->R[i];
+    for (int i = 0; i < 3; i++)
+        c->t[i] = (float)cam->t[i];
+    for (int i = 0; i < 9; i++)
+        c->Rd[i] = cam->R[i];
+    for (int i = 0; i < 3; i++)
+        c->td[i] = cam->t[i];
     c->fxd = cam->fx, c->fyd = cam->fy, c->cxd = cam->cx, c->cyd = cam->cy;
     for (int i = 0; i < 3; i++)
         c->center[i] = (float)-(cam->R[0 + i] * cam->t[0] + cam->R[3 + i] * cam->t[1] + cam->R[6 + i] * cam->t[2]);
@@ -36,21 +40,22 @@ void vw__cam_from_camera(vw__cam *c, const vw_camera *cam) {
  * float intermediates lose the 1e-5 agreement with the reference. 8 Gaussians a vector
  * (gauss_simd.h); only exp(log_scale) is taken in float (its ~1e-7 relative error is far below
  * what the agreement needs), so that the backward's float recomputation starts from the same s. */
-VW__GAUSS_CLONES void vw__project_batch(vw__proj *p, const vw__gbatch *b, const vw__gparams *g,
-                                        const vw__cam *c) {
+VW__GAUSS_CLONES void vw__project_batch(vw__proj *p, const vw__gbatch *b, const vw__gparams *g, const vw__cam *c) {
     int ids[VW__GB];
-    for (int l = 0; l < VW__GB; l++) ids[l] = b->ids[l < b->n ? l : 0];
+    for (int l = 0; l < VW__GB; l++)
+        ids[l] = b->ids[l < b->n ? l : 0];
     vw__gf mf[3], lsf[3], qf[4];
     vw__gf_gather(mf, g->means, 3, 3, ids);
     vw__gf_gather(lsf, g->log_scales, 3, 3, ids);
     vw__gf_gather(qf, g->quats, 4, 4, ids);
     const double *W = c->Rd;
     vw__gd m[3] = {vw__gd_from_f(mf[0]), vw__gd_from_f(mf[1]), vw__gd_from_f(mf[2])}, t[3];
-    for (int r = 0; r < 3; r++) t[r] = W[3 * r] * m[0] + W[3 * r + 1] * m[1] + W[3 * r + 2] * m[2] + c->td[r];
+    for (int r = 0; r < 3; r++)
+        t[r] = W[3 * r] * m[0] + W[3 * r + 1] * m[1] + W[3 * r + 2] * m[2] + c->td[r];
     vw__gl keep = t[2] >= (double)VW_NEAR_PLANE;
     vw__gd u = t[0] / t[2], v = t[1] / t[2];
-    keep &= (u <= (double)c->cull_xp) & (u >= (double)-c->cull_xn) & (v <= (double)c->cull_yp) &
-            (v >= (double)-c->cull_yn);
+    keep &=
+        (u <= (double)c->cull_xp) & (u >= (double)-c->cull_xn) & (v <= (double)c->cull_yp) & (v >= (double)-c->cull_yn);
     /* the clamp in comparisons, as fmin(fmax(u, lo), hi) where u is finite */
     vw__gd uc = vw__gd_sel(u > (double)-c->clamp_xn, u, vw__gd_set1(-c->clamp_xn));
     uc = vw__gd_sel(uc < (double)c->clamp_xp, uc, vw__gd_set1(c->clamp_xp));
@@ -65,14 +70,16 @@ VW__GAUSS_CLONES void vw__project_batch(vw__proj *p, const vw__gbatch *b, const 
         T1[k] = j11 * W[3 + k] + j12 * W[6 + k];
     }
     vw__gd q[4];
-    for (int k = 0; k < 4; k++) q[k] = vw__gd_from_f(qf[k]);
+    for (int k = 0; k < 4; k++)
+        q[k] = vw__gd_from_f(qf[k]);
     vw__gd n = vw__gd_sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
     vw__gd w = q[0] / n, x = q[1] / n, y = q[2] / n, z = q[3] / n;
     vw__gd R[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z),     2 * (x * z + w * y),
                    2 * (x * y + w * z),     1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
                    2 * (x * z - w * y),     2 * (y * z + w * x),     1 - 2 * (x * x + y * y)};
     vw__gd s[3];
-    for (int k = 0; k < 3; k++) s[k] = vw__gd_from_f(vw__gf_exp(lsf[k]));
+    for (int k = 0; k < 3; k++)
+        s[k] = vw__gd_from_f(vw__gf_exp(lsf[k]));
     /* (T M)[r][k] = sum_i T[r][i] R[i][k] s[k] */
     vw__gd a0[3], a1[3];
     for (int k = 0; k < 3; k++) {
@@ -88,8 +95,8 @@ VW__GAUSS_CLONES void vw__project_batch(vw__proj *p, const vw__gbatch *b, const 
     vw__gf con[3] = {vw__gf_from_d(cc * idet), vw__gf_from_d(-cb * idet), vw__gf_from_d(ca * idet)};
     vw__gf cov[3] = {vw__gf_from_d(ca), vw__gf_from_d(cb), vw__gf_from_d(cc)};
     vw__gd mid = 0.5 * (ca + cc), disc = mid * mid - det;
-    vw__gd sl = vw__gd_sqrt(mid + vw__gd_sqrt(vw__gd_sel(disc > (double)VW_EIGEN_FLOOR, disc,
-                                                           vw__gd_set1(VW_EIGEN_FLOOR))));
+    vw__gd sl =
+        vw__gd_sqrt(mid + vw__gd_sqrt(vw__gd_sel(disc > (double)VW_EIGEN_FLOOR, disc, vw__gd_set1(VW_EIGEN_FLOOR))));
     vw__gf mx = vw__gf_from_d(c->fxd * u + c->cxd), my = vw__gf_from_d(c->fyd * v + c->cyd), dz = vw__gf_from_d(t[2]);
     for (int l = 0; l < b->n; l++) {
         vw__proj *o = p + l;

@@ -24,7 +24,7 @@ typedef struct bwd_ctx {
     vw_gaussians *d_g;
     float *d_mean2d;
     const vw_gaussians *g;
-    float *d2d; /* [n][VW__P_COUNT] for vw__raster_backward_2d, else NULL */
+    float *d2d;                         /* [n][VW__P_COUNT] for vw__raster_backward_2d, else NULL */
     vw__composite_backward_fn *tile_fn; /* the compositing build for this CPU */
 } bwd_ctx;
 

@@ -45,7 +45,8 @@ static inline void write_slot(float *slot, const entry_acc *a, const vw__vrow *e
 /* The forward's walk in reverse, 8 pixels a vector with the same kernels (raster_simd.h); each
  * Gaussian's gradients are summed lane by lane over its rows (a tile row's two vectors apart),
  * then across the lanes, in a fixed order. */
-void VW__ISA(vw__composite_backward_tile)(const vw_raster_tape *t, const float *d_rgb, const float *d_alpha_px, int tile) {
+void VW__ISA(vw__composite_backward_tile)(const vw_raster_tape *t, const float *d_rgb, const float *d_alpha_px,
+                                          int tile) {
     float *partial = t->work->partial;
     int x0 = (tile % t->tiles_x) * VW_TILE_SIZE, y0 = (tile / t->tiles_x) * VW_TILE_SIZE;
     int x1 = x0 + VW_TILE_SIZE < t->width ? x0 + VW_TILE_SIZE : t->width;
@@ -55,7 +56,8 @@ void VW__ISA(vw__composite_backward_tile)(const vw_raster_tape *t, const float *
     vw__vf T[NV], S[NV], Q[NV], G0[NV], G1[NV], G2[NV], pxc[VW__ROW_VECS];
     vw__vi last[NV];
     for (int v = 0; v < VW__ROW_VECS; v++)
-        for (int l = 0; l < VW__LANES; l++) pxc[v][l] = (float)(x0 + VW__LANES * v + l) + 0.5f;
+        for (int l = 0; l < VW__LANES; l++)
+            pxc[v][l] = (float)(x0 + VW__LANES * v + l) + 0.5f;
     for (int i = 0; i < NV; i++) {
         T[i] = vw__vf_set1(1.0f);
         S[i] = Q[i] = G0[i] = G1[i] = G2[i] = vw__vf_set1(0.0f);
@@ -120,4 +122,3 @@ void VW__ISA(vw__composite_backward_tile)(const vw_raster_tape *t, const float *
         write_slot(partial + (size_t)(t->slot_start[tile] + j) * VW__P_COUNT, a, e, &sp);
     }
 }
-

@@ -15,7 +15,8 @@ static inline int recount_rows(int *row_alive, const vw__vi *alive, int r0, int 
     int fewer = 0;
     for (int r = r0; r < r1; r++) {
         int n = 0;
-        for (int v = 0; v < VW__ROW_VECS; v++) n -= vw__vi_hsum(alive[r * VW__ROW_VECS + v]); /* lanes -1 or 0 */
+        for (int v = 0; v < VW__ROW_VECS; v++)
+            n -= vw__vi_hsum(alive[r * VW__ROW_VECS + v]); /* lanes -1 or 0 */
         fewer += row_alive[r] - n;
         row_alive[r] = n;
     }
@@ -35,7 +36,8 @@ void VW__ISA(vw__composite_forward_tile)(vw_raster_tape *t, int tile) {
     vw__vf T[NV], cr[NV], cg[NV], cb[NV], dep[NV], pxc[VW__ROW_VECS];
     vw__vi last[NV], alive[NV];
     for (int v = 0; v < VW__ROW_VECS; v++)
-        for (int l = 0; l < VW__LANES; l++) pxc[v][l] = (float)(x0 + VW__LANES * v + l) + 0.5f;
+        for (int l = 0; l < VW__LANES; l++)
+            pxc[v][l] = (float)(x0 + VW__LANES * v + l) + 0.5f;
     for (int i = 0; i < NV; i++) {
         T[i] = vw__vf_set1(1.0f);
         cr[i] = cg[i] = cb[i] = dep[i] = vw__vf_set1(0.0f);
@@ -47,7 +49,8 @@ void VW__ISA(vw__composite_forward_tile)(vw_raster_tape *t, int tile) {
     }
     int active = (x1 - x0) * (y1 - y0);
     int row_alive[VW_TILE_SIZE]; /* live pixels per row: dead rows are skipped */
-    for (int r = 0; r < VW_TILE_SIZE; r++) row_alive[r] = y0 + r < y1 ? x1 - x0 : 0;
+    for (int r = 0; r < VW_TILE_SIZE; r++)
+        row_alive[r] = y0 + r < y1 ? x1 - x0 : 0;
     int start = t->tile_start[tile], end = t->tile_start[tile + 1];
     for (int j = start; j < end && active > 0; j++) {
         if (j + VW__PREFETCH_AHEAD < end) __builtin_prefetch(t->splat + t->tile_ids[j + VW__PREFETCH_AHEAD]);
@@ -58,7 +61,8 @@ void VW__ISA(vw__composite_forward_tile)(vw_raster_tape *t, int tile) {
         if (v0 >= v1) continue; /* the box misses the tile's columns (a tenth of the entries on the fox) */
         vw__pixel_span(&ay, &by, sp.my, sp.ext_y, y0, y1);
         vw__vrow e[VW__ROW_VECS];
-        for (int v = v0; v < v1; v++) e[v] = vw__vrow_make(sp.mx, sp.ca, sp.cb, pxc[v]);
+        for (int v = v0; v < v1; v++)
+            e[v] = vw__vrow_make(sp.mx, sp.ca, sp.cb, pxc[v]);
         vw__vi idx = vw__vi_set1(j - start + 1), stopped = vw__vi_set1(0);
         for (int y = ay; y < by; y++) {
             int r = y - y0;
@@ -104,11 +108,12 @@ void VW__ISA(vw__composite_forward_tile)(vw_raster_tape *t, int tile) {
     t->tile_last[tile] = tile_last;
 }
 
-
 #ifndef VW__COMPOSITE_V3
 static int force_baseline; /* tests: run the baseline build on a CPU that has x86-64-v3 */
 
-void vw__composite_force_baseline(int on) { force_baseline = on; }
+void vw__composite_force_baseline(int on) {
+    force_baseline = on;
+}
 
 /* x86-64-v3 needs AVX2 and FMA (and the OS's AVX state, which __builtin_cpu_supports checks). */
 static int cpu_has_v3(void) {

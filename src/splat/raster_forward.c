@@ -19,7 +19,7 @@
 #include "splat/raster_simd.h"
 #include "splat/raster_tape.h"
 
-#define PROJECT_CHUNK 2048   /* Gaussians per projection task */
+#define PROJECT_CHUNK 2048    /* Gaussians per projection task */
 #define BIN_PREFETCH_AHEAD 16 /* binning reads each Gaussian's rect this many entries ahead */
 /* Consecutive tiles per compositing task. Neighbouring tiles share many splats, so a thread that
  * walks them one after the other finds the records in its cache; with one tile a task, two
@@ -42,7 +42,8 @@ void vw_raster_tape_free(vw_raster_tape *t) {
     if (!t) return;
     free(t->splat), free(t->clamped), free(t->radii), free(t->rect), free(t->isect_start);
     free(t->order), free(t->order_tmp), free(t->keys), free(t->keys_tmp);
-    free(t->tile_start), free(t->tile_last), free(t->slot_start), free(t->chunk_count), free(t->tile_ids), free(t->gauss_isect);
+    free(t->tile_start), free(t->tile_last), free(t->slot_start), free(t->chunk_count), free(t->tile_ids),
+        free(t->gauss_isect);
     free(t->rgb), free(t->alpha), free(t->out_depth), free(t->final_T), free(t->n_contrib);
     if (t->work) free(t->work->partial);
     free(t->work);
@@ -62,9 +63,9 @@ static int grow(void **p, size_t count, size_t size) {
 static vw_status reserve_gaussians(vw_raster_tape *t, size_t n, vw_error *err) {
     if (n + 1 <= t->cap_n) return VW_OK;
     size_t c = n + n / 4 + 16;
-    if (!(GROW(t->splat, c) && GROW(t->clamped, c) && GROW(t->radii, c) &&
-          GROW(t->rect, 4 * c) && GROW(t->isect_start, c + 1) && GROW(t->order, c) && GROW(t->order_tmp, c) &&
-          GROW(t->keys, c) && GROW(t->keys_tmp, c))) {
+    if (!(GROW(t->splat, c) && GROW(t->clamped, c) && GROW(t->radii, c) && GROW(t->rect, 4 * c) &&
+          GROW(t->isect_start, c + 1) && GROW(t->order, c) && GROW(t->order_tmp, c) && GROW(t->keys, c) &&
+          GROW(t->keys_tmp, c))) {
         t->cap_n = 0;
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "rasterizer: cannot allocate buffers for %zu Gaussians", n);
     }
@@ -97,8 +98,7 @@ static vw_status reserve_isects(vw_raster_tape *t, size_t n_isect, vw_error *err
         size_t c = n_isect + n_isect / 4 + 64;
         if (!(GROW(t->tile_ids, c) && GROW(t->gauss_isect, c))) {
             t->cap_isect = 0;
-            return vw_error_set(err, VW_ERR_NOMEM, NULL, "rasterizer: cannot allocate %zu tile intersections",
-                                n_isect);
+            return vw_error_set(err, VW_ERR_NOMEM, NULL, "rasterizer: cannot allocate %zu tile intersections", n_isect);
         }
         t->cap_isect = c;
     }
@@ -119,8 +119,8 @@ static vw_status reserve_slots(vw_raster_tape *t, vw_error *err) {
         size_t c = (size_t)total + (size_t)total / 4 + 64;
         if (!GROW(w->partial, c * VW__P_COUNT)) {
             w->cap_partial = 0;
-            return vw_error_set(err, VW_ERR_NOMEM, NULL, "rasterizer: cannot allocate gradients of %lld tile intersections",
-                                total);
+            return vw_error_set(err, VW_ERR_NOMEM, NULL,
+                                "rasterizer: cannot allocate gradients of %lld tile intersections", total);
         }
         w->cap_partial = c;
     }
@@ -161,7 +161,8 @@ static void project_task(void *p, int task, int thread) {
     vw__gparams gp = {vw_means(g), vw_log_scales(g), vw_quats(g), vw_sh_dc(g), vw_sh_rest(g)};
     for (int b0 = i0; b0 < i1; b0 += VW__GB) {
         vw__gbatch all = {b0 + VW__GB < i1 ? VW__GB : i1 - b0, {0}}, vis = {0, {0}};
-        for (int l = 0; l < all.n; l++) all.ids[l] = b0 + l;
+        for (int l = 0; l < all.n; l++)
+            all.ids[l] = b0 + l;
         vw__proj pr[VW__GB];
         vw__project_batch(pr, &all, &gp, &t->cam);
         for (int l = 0; l < all.n; l++) {
@@ -225,14 +226,19 @@ static void sort_by_depth(vw_raster_tape *t) {
     for (int d = 0; d < 4; d++) {
         int shift = 8 * d, *c = count[d];
         if (c[((k[0] >> shift) & 255u) + 1] == n) continue; /* one bucket: nothing moves */
-        for (int b = 0; b < 256; b++) c[b + 1] += c[b];
+        for (int b = 0; b < 256; b++)
+            c[b + 1] += c[b];
         for (int i = 0; i < n; i++) {
             int dst = c[(k[i] >> shift) & 255u]++;
             k_tmp[dst] = k[i];
             ids_tmp[dst] = ids[i];
         }
-        uint32_t *ks = k; k = k_tmp; k_tmp = ks;
-        int *is = ids; ids = ids_tmp; ids_tmp = is;
+        uint32_t *ks = k;
+        k = k_tmp;
+        k_tmp = ks;
+        int *is = ids;
+        ids = ids_tmp;
+        ids_tmp = is;
     }
     if (ids != t->order) memcpy(t->order, ids, (size_t)n * sizeof *ids);
 }
@@ -299,7 +305,8 @@ static void composite_tiles_task(void *p, int task, int thread) {
     const composite_ctx *c = p;
     int n_tiles = c->t->n_tiles;
     int end = (task + 1) * COMPOSITE_TILES < n_tiles ? (task + 1) * COMPOSITE_TILES : n_tiles;
-    for (int tile = task * COMPOSITE_TILES; tile < end; tile++) c->tile_fn(c->t, tile);
+    for (int tile = task * COMPOSITE_TILES; tile < end; tile++)
+        c->tile_fn(c->t, tile);
 }
 
 /* ---- the whole forward ---- */

@@ -40,10 +40,10 @@ typedef struct vw__cam {
     float fx, fy, cx, cy;
     float R[9], t[3];
     double Rd[9], td[3], fxd, fyd, cxd, cyd; /* the same in double, for the projection */
-    float center[3];          /* camera centre in world coordinates, -R^T t */
-    float clamp_xp, clamp_xn; /* Jacobian clamp: -clamp_xn <= x/z <= clamp_xp */
+    float center[3];                         /* camera centre in world coordinates, -R^T t */
+    float clamp_xp, clamp_xn;                /* Jacobian clamp: -clamp_xn <= x/z <= clamp_xp */
     float clamp_yp, clamp_yn;
-    float cull_xp, cull_xn;   /* cull when x/z is outside [-cull_xn, cull_xp] */
+    float cull_xp, cull_xn; /* cull when x/z is outside [-cull_xn, cull_xp] */
     float cull_yp, cull_yn;
 } vw__cam;
 
@@ -114,8 +114,7 @@ void vw__project_backward(float d_mean[3], float d_log_scale[3], float d_quat[4]
 /* SH colour of degree `degree` (0..3) in direction dir = mean - camera centre (not normalised),
  * + 0.5, clamped at 0 (sh_forward.c). *clamped gets bit k set when channel k was clamped.
  * rest: [15][3] coefficient-major (only the first (degree+1)^2 - 1 are read). */
-void vw__sh_color(float rgb[3], uint8_t *clamped, int degree, const float dir[3], const float dc[3],
-                  const float *rest);
+void vw__sh_color(float rgb[3], uint8_t *clamped, int degree, const float dir[3], const float dc[3], const float *rest);
 
 /* Backward of vw__sh_color (sh_backward.c): accumulates into d_dc [3], d_rest [15][3] (the first
  * (degree+1)^2 - 1 coefficients) and d_dir [3] (the unnormalised direction, so d_mean += d_dir). */

@@ -23,7 +23,8 @@ int vw__project_d(vw__proj_d *p, const double mean[3], const double log_scale[3]
     p->radius = 0;
     const double *W = cam->R;
     double t[3];
-    for (int r = 0; r < 3; r++) t[r] = W[3 * r] * mean[0] + W[3 * r + 1] * mean[1] + W[3 * r + 2] * mean[2] + cam->t[r];
+    for (int r = 0; r < 3; r++)
+        t[r] = W[3 * r] * mean[0] + W[3 * r + 1] * mean[1] + W[3 * r + 2] * mean[2] + cam->t[r];
     if (!(t[2] >= (double)VW_NEAR_PLANE)) return 0;
     double tan_x = 0.5 * cam->width / cam->fx, tan_y = 0.5 * cam->height / cam->fy;
     double xp = (cam->width - cam->cx) / cam->fx, xn = cam->cx / cam->fx;
@@ -38,22 +39,26 @@ int vw__project_d(vw__proj_d *p, const double mean[3], const double log_scale[3]
     double J[6] = {cam->fx / t[2], 0, -cam->fx * uc / t[2], 0, cam->fy / t[2], -cam->fy * vc / t[2]};
     double R[9], s[3], Sigma[9];
     quat_to_mat3_d(R, quat);
-    for (int k = 0; k < 3; k++) s[k] = exp(log_scale[k]);
+    for (int k = 0; k < 3; k++)
+        s[k] = exp(log_scale[k]);
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) {
             double acc = 0;
-            for (int k = 0; k < 3; k++) acc += R[3 * i + k] * s[k] * s[k] * R[3 * j + k];
+            for (int k = 0; k < 3; k++)
+                acc += R[3 * i + k] * s[k] * s[k] * R[3 * j + k];
             Sigma[3 * i + j] = acc;
         }
     double T[6]; /* J W */
     for (int r = 0; r < 2; r++)
-        for (int k = 0; k < 3; k++) T[3 * r + k] = J[3 * r] * W[k] + J[3 * r + 1] * W[3 + k] + J[3 * r + 2] * W[6 + k];
+        for (int k = 0; k < 3; k++)
+            T[3 * r + k] = J[3 * r] * W[k] + J[3 * r + 1] * W[3 + k] + J[3 * r + 2] * W[6 + k];
     double C[4];
     for (int r = 0; r < 2; r++)
         for (int q = 0; q < 2; q++) {
             double acc = 0;
             for (int i = 0; i < 3; i++)
-                for (int j = 0; j < 3; j++) acc += T[3 * r + i] * Sigma[3 * i + j] * T[3 * q + j];
+                for (int j = 0; j < 3; j++)
+                    acc += T[3 * r + i] * Sigma[3 * i + j] * T[3 * q + j];
             C[2 * r + q] = acc;
         }
     double a = C[0] + VW_LOWPASS_PX, b = C[1], c = C[3] + VW_LOWPASS_PX;
@@ -87,7 +92,8 @@ void vw__sh_color_d(double rgb[3], int degree, const double dir[3], const double
     int nb = (degree + 1) * (degree + 1);
     for (int ch = 0; ch < 3; ch++) {
         double v = b[0] * dc[ch];
-        for (int k = 1; k < nb; k++) v += b[k] * rest[3 * (k - 1) + ch];
+        for (int k = 1; k < nb; k++)
+            v += b[k] * rest[3 * (k - 1) + ch];
         v += 0.5;
         rgb[ch] = v < 0 ? 0 : v;
     }
@@ -110,11 +116,13 @@ void vw__composite_pixel_d(double rgb[3], double *alpha, double *depth, const vw
         double next_T = T * (1 - a);
         if (next_T < (double)VW_T_MIN) break;
         double w = a * T;
-        for (int ch = 0; ch < 3; ch++) acc[ch] += w * s->color[3 * g + ch];
+        for (int ch = 0; ch < 3; ch++)
+            acc[ch] += w * s->color[3 * g + ch];
         dep += w * s->depth[g];
         T = next_T;
     }
-    for (int ch = 0; ch < 3; ch++) rgb[ch] = acc[ch] + T * background[ch];
+    for (int ch = 0; ch < 3; ch++)
+        rgb[ch] = acc[ch] + T * background[ch];
     *alpha = 1 - T;
     *depth = dep;
 }
@@ -133,7 +141,8 @@ static int cmp_depth(const void *a, const void *b) {
 int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_gaussians *g, const vw_camera *cam,
                            const vw_raster_settings *set) {
     int n = g->n;
-    int tiles_x = (cam->width + VW_TILE_SIZE - 1) / VW_TILE_SIZE, tiles_y = (cam->height + VW_TILE_SIZE - 1) / VW_TILE_SIZE;
+    int tiles_x = (cam->width + VW_TILE_SIZE - 1) / VW_TILE_SIZE,
+        tiles_y = (cam->height + VW_TILE_SIZE - 1) / VW_TILE_SIZE;
     size_t nn = n > 0 ? (size_t)n : 1;
     double *buf = malloc(nn * 12 * sizeof(double));
     int *rect = malloc(nn * 4 * sizeof(int)), *ids = malloc(nn * sizeof(int));
@@ -144,25 +153,33 @@ int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_g
     }
     vw__splats_d s = {buf, buf + 2 * nn, buf + 5 * nn, buf + 6 * nn, buf + 9 * nn, rect};
     double c[3];
-    for (int i = 0; i < 3; i++) c[i] = -(cam->R[i] * cam->t[0] + cam->R[3 + i] * cam->t[1] + cam->R[6 + i] * cam->t[2]);
+    for (int i = 0; i < 3; i++)
+        c[i] = -(cam->R[i] * cam->t[0] + cam->R[3 + i] * cam->t[1] + cam->R[6 + i] * cam->t[2]);
     int n_vis = 0;
     for (int i = 0; i < n; i++) {
         double m[3], ls[3], q[4], dc[3], rest[3 * VW_SH_REST_COEFFS];
-        for (int k = 0; k < 3; k++) m[k] = vw_means(g)[3 * i + k], ls[k] = vw_log_scales(g)[3 * i + k];
-        for (int k = 0; k < 4; k++) q[k] = vw_quats(g)[4 * i + k];
-        for (int k = 0; k < 3; k++) dc[k] = vw_sh_dc(g)[3 * i + k];
-        for (int k = 0; k < 3 * VW_SH_REST_COEFFS; k++) rest[k] = vw_sh_rest(g)[(size_t)3 * VW_SH_REST_COEFFS * i + k];
+        for (int k = 0; k < 3; k++)
+            m[k] = vw_means(g)[3 * i + k], ls[k] = vw_log_scales(g)[3 * i + k];
+        for (int k = 0; k < 4; k++)
+            q[k] = vw_quats(g)[4 * i + k];
+        for (int k = 0; k < 3; k++)
+            dc[k] = vw_sh_dc(g)[3 * i + k];
+        for (int k = 0; k < 3 * VW_SH_REST_COEFFS; k++)
+            rest[k] = vw_sh_rest(g)[(size_t)3 * VW_SH_REST_COEFFS * i + k];
         vw__proj_d p;
         if (!vw__project_d(&p, m, ls, q, cam)) continue;
         /* The tile rect, as vw__tile_rect does it, in double. */
         double r = p.radius, ts = VW_TILE_SIZE;
-        double x0 = fmin(fmax(floor((p.mean2d[0] - r) / ts), 0), tiles_x), x1 = fmin(fmax(ceil((p.mean2d[0] + r) / ts), 0), tiles_x);
-        double y0 = fmin(fmax(floor((p.mean2d[1] - r) / ts), 0), tiles_y), y1 = fmin(fmax(ceil((p.mean2d[1] + r) / ts), 0), tiles_y);
+        double x0 = fmin(fmax(floor((p.mean2d[0] - r) / ts), 0), tiles_x),
+               x1 = fmin(fmax(ceil((p.mean2d[0] + r) / ts), 0), tiles_x);
+        double y0 = fmin(fmax(floor((p.mean2d[1] - r) / ts), 0), tiles_y),
+               y1 = fmin(fmax(ceil((p.mean2d[1] + r) / ts), 0), tiles_y);
         if (!(x1 > x0 && y1 > y0)) continue;
         int *ri = rect + 4 * i;
         ri[0] = (int)x0, ri[1] = (int)y0, ri[2] = (int)x1, ri[3] = (int)y1;
         buf[2 * i] = p.mean2d[0], buf[2 * i + 1] = p.mean2d[1];
-        for (int k = 0; k < 3; k++) buf[2 * nn + 3 * i + k] = p.conic[k];
+        for (int k = 0; k < 3; k++)
+            buf[2 * nn + 3 * i + k] = p.conic[k];
         buf[5 * nn + i] = 1.0 / (1.0 + exp(-(double)vw_opacity(g)[i]));
         double dir[3] = {m[0] - c[0], m[1] - c[1], m[2] - c[2]};
         vw__sh_color_d(buf + 6 * nn + 3 * i, set->sh_degree, dir, dc, rest);
@@ -171,7 +188,8 @@ int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_g
         n_vis++;
     }
     qsort(order, (size_t)n_vis, sizeof *order, cmp_depth);
-    for (int k = 0; k < n_vis; k++) ids[k] = order[k].id;
+    for (int k = 0; k < n_vis; k++)
+        ids[k] = order[k].id;
     for (int py = 0; py < cam->height; py++)
         for (int px = 0; px < cam->width; px++) {
             size_t o = (size_t)py * cam->width + px;
@@ -187,11 +205,14 @@ void vw_raster_reference(float *rgb, float *alpha, float *depth, const vw_gaussi
     double *d = malloc(5 * px * sizeof(double) + 1);
     if (!d || !vw__raster_reference_d(d, d + 3 * px, d + 4 * px, g, cam, set)) {
         /* The oracle of the tests has no way to report: say it loudly in the output. */
-        for (size_t i = 0; i < px; i++) rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = alpha[i] = depth[i] = NAN;
+        for (size_t i = 0; i < px; i++)
+            rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = alpha[i] = depth[i] = NAN;
         free(d);
         return;
     }
-    for (size_t i = 0; i < 3 * px; i++) rgb[i] = (float)d[i];
-    for (size_t i = 0; i < px; i++) alpha[i] = (float)d[3 * px + i], depth[i] = (float)d[4 * px + i];
+    for (size_t i = 0; i < 3 * px; i++)
+        rgb[i] = (float)d[i];
+    for (size_t i = 0; i < px; i++)
+        alpha[i] = (float)d[3 * px + i], depth[i] = (float)d[4 * px + i];
     free(d);
 }

@@ -27,21 +27,27 @@ typedef int32_t vw__vi __attribute__((vector_size(4 * VW__LANES)));
 
 /* Row passes elsewhere (loss.c, adam.c) get an AVX2 clone on x86-64 (GCC's function
  * multi-versioning). */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) &&               \
     !defined(__SANITIZE_THREAD__)
 #define VW__SIMD_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define VW__SIMD_CLONES
 #endif
 
-static inline vw__vf vw__vf_set1(float x) { return (vw__vf){0} + x; }
-static inline vw__vi vw__vi_set1(int32_t x) { return (vw__vi){0} + x; }
+static inline vw__vf vw__vf_set1(float x) {
+    return (vw__vf){0} + x;
+}
+static inline vw__vi vw__vi_set1(int32_t x) {
+    return (vw__vi){0} + x;
+}
 
 /* m ? a : b lane by lane, m all ones or all zeros per lane (what comparisons give). */
 static inline vw__vf vw__vf_select(vw__vi m, vw__vf a, vw__vf b) {
     return (vw__vf)((m & (vw__vi)a) | (~m & (vw__vi)b));
 }
-static inline vw__vi vw__vi_select(vw__vi m, vw__vi a, vw__vi b) { return (m & a) | (~m & b); }
+static inline vw__vi vw__vi_select(vw__vi m, vw__vi a, vw__vi b) {
+    return (m & a) | (~m & b);
+}
 
 /* exp(x) for x <= 0 with ~2 ulp error (simd_exp.h); exactly 0 for x <= -87. |x| < ~10^3 here
  * (the power is bounded by the alpha box and the low-pass), so the int conversion cannot
@@ -79,7 +85,9 @@ static inline vw__vsplat vw__vpower(const vw__vrow *e, float dy, float c_dy2) {
     return s;
 }
 
-static inline float vw__row_c_dy2(float cc, float dy) { return (-0.5f * cc) * dy * dy; }
+static inline float vw__row_c_dy2(float cc, float dy) {
+    return (-0.5f * cc) * dy * dy;
+}
 
 /* The second half: vis, raw and alpha from the power. */
 static inline void vw__valpha(vw__vsplat *s, float opacity) {
@@ -96,7 +104,9 @@ static inline void vw__valpha(vw__vsplat *s, float opacity) {
  * opacity exp(power) < VW_ALPHA_MIN e^-margin. A vector whose lanes all lie below it takes no
  * part, so the compositing loops skip it before the exp; a skip changes no bit, since such lanes
  * add only zeros (to sums that start at +0 and so are never -0). NaN opacity gives NaN: no skip. */
-static inline float vw__power_cutoff(float opacity) { return logf(VW_ALPHA_MIN / opacity) - VW__CUTOFF_MARGIN; }
+static inline float vw__power_cutoff(float opacity) {
+    return logf(VW_ALPHA_MIN / opacity) - VW__CUTOFF_MARGIN;
+}
 
 /* Halves of a vector, for the reductions below (GCC 12's __builtin_shufflevector). */
 typedef float vw__vf4 __attribute__((vector_size(16)));
@@ -106,7 +116,9 @@ typedef int32_t vw__vi4 __attribute__((vector_size(16)));
 typedef long long vw__v4di __attribute__((vector_size(32)));
 
 /* 1 when any lane of m is non-zero: vptest. */
-static inline int vw__vi_any(vw__vi m) { return !__builtin_ia32_ptestz256((vw__v4di)m, (vw__v4di)m); }
+static inline int vw__vi_any(vw__vi m) {
+    return !__builtin_ia32_ptestz256((vw__v4di)m, (vw__v4di)m);
+}
 
 /* 1 when every lane of the power lies below the cutoff (a NaN lane is not below): vmovmskps. */
 static inline int vw__vall_below(vw__vf power, float cutoff) {
@@ -122,11 +134,15 @@ static inline int vw__vi_any(vw__vi m) {
 }
 
 /* 1 when every lane of the power lies below the cutoff (a NaN lane is not below). */
-static inline int vw__vall_below(vw__vf power, float cutoff) { return !vw__vi_any(~(power < cutoff)); }
+static inline int vw__vall_below(vw__vf power, float cutoff) {
+    return !vw__vi_any(~(power < cutoff));
+}
 #endif
 
 /* Lanes where the splat takes part: power <= 0 and alpha >= 1/255. */
-static inline vw__vi vw__vpasses(const vw__vsplat *s) { return (s->power <= 0.0f) & (s->alpha >= VW_ALPHA_MIN); }
+static inline vw__vi vw__vpasses(const vw__vsplat *s) {
+    return (s->power <= 0.0f) & (s->alpha >= VW_ALPHA_MIN);
+}
 
 /* Sums of the 8 lanes, folded in halves (a fixed order: the same bits on every call). */
 static inline float vw__vf_hsum(vw__vf v) {

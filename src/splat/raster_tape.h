@@ -84,9 +84,9 @@ struct vw_raster_tape {
 
     /* tiles */
     int n_isect;
-    int *tile_start;  /* [n_tiles + 1] */
-    int *tile_last;   /* [n_tiles] the largest n_contrib in the tile: later list entries never count */
-    int *slot_start;  /* [n_tiles + 1] prefix sums of tile_last: the backward's slots */
+    int *tile_start; /* [n_tiles + 1] */
+    int *tile_last;  /* [n_tiles] the largest n_contrib in the tile: later list entries never count */
+    int *slot_start; /* [n_tiles + 1] prefix sums of tile_last: the backward's slots */
     int n_slots;
     int *chunk_count; /* [VW__BIN_CHUNKS][n_tiles]: counts, then cursors */
     size_t cap_tiles;

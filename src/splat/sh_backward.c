@@ -9,18 +9,22 @@ VW__GAUSS_CLONES void vw__sh_color_backward_batch(const vw__ggrads *d, const vw_
                                                   int d_stride, const uint8_t *clamped, int degree,
                                                   const float center[3], const vw__gparams *g) {
     int ids[VW__GB];
-    for (int l = 0; l < VW__GB; l++) ids[l] = b->ids[l < b->n ? l : 0];
+    for (int l = 0; l < VW__GB; l++)
+        ids[l] = b->ids[l < b->n ? l : 0];
     vw__gf gr[3];
     vw__gi cl;
     for (int l = 0; l < VW__GB; l++) {
         int lane = l < b->n ? l : 0;
-        for (int ch = 0; ch < 3; ch++) gr[ch][l] = d_rgb[lane * d_stride + ch];
+        for (int ch = 0; ch < 3; ch++)
+            gr[ch][l] = d_rgb[lane * d_stride + ch];
         cl[l] = clamped[ids[l]];
     }
-    for (int ch = 0; ch < 3; ch++) gr[ch] = vw__gf_sel(((cl >> ch) & 1) != 0, vw__gf_set1(0.0f), gr[ch]);
+    for (int ch = 0; ch < 3; ch++)
+        gr[ch] = vw__gf_sel(((cl >> ch) & 1) != 0, vw__gf_set1(0.0f), gr[ch]);
     vw__gf d_dc[3];
     if (degree == 0) { /* no direction term: the same as below with nb = 1 */
-        for (int ch = 0; ch < 3; ch++) d_dc[ch] = VW_SH_C0 * gr[ch];
+        for (int ch = 0; ch < 3; ch++)
+            d_dc[ch] = VW_SH_C0 * gr[ch];
         vw__gf_scatter_add(d->dc, 3, 3, d_dc, ids, b->n);
         return;
     }
@@ -37,10 +41,12 @@ VW__GAUSS_CLONES void vw__sh_color_backward_batch(const vw__ggrads *d, const vw_
         rows[l] = g->rest + o, d_rows[l] = d->rest + o;
     }
     vw__gf_gather_rows(rest, rows, n_rest);
-    for (int ch = 0; ch < 3; ch++) d_dc[ch] = bs[0] * gr[ch];
+    for (int ch = 0; ch < 3; ch++)
+        d_dc[ch] = bs[0] * gr[ch];
     for (int k = 1; k < nb; k++) {
         const vw__gf *c = rest + 3 * (k - 1);
-        for (int ch = 0; ch < 3; ch++) d_rest[3 * (k - 1) + ch] = bs[k] * gr[ch];
+        for (int ch = 0; ch < 3; ch++)
+            d_rest[3 * (k - 1) + ch] = bs[k] * gr[ch];
         w[k] = c[0] * gr[0] + c[1] * gr[1] + c[2] * gr[2];
     }
     vw__gf dd[3];
@@ -49,7 +55,8 @@ VW__GAUSS_CLONES void vw__sh_color_backward_batch(const vw__ggrads *d, const vw_
      * (so that infinite coefficients there give no NaN) */
     vw__gi any = (gr[0] != 0.0f) | (gr[1] != 0.0f) | (gr[2] != 0.0f);
     vw__gf dot = dir[0] * dd[0] + dir[1] * dd[1] + dir[2] * dd[2], d_m[3];
-    for (int i = 0; i < 3; i++) d_m[i] = vw__gf_sel(any, (dd[i] - dir[i] * dot) * il, vw__gf_set1(0.0f));
+    for (int i = 0; i < 3; i++)
+        d_m[i] = vw__gf_sel(any, (dd[i] - dir[i] * dot) * il, vw__gf_set1(0.0f));
     vw__gf_scatter_add(d->dc, 3, 3, d_dc, ids, b->n);
     vw__gf_scatter_add_rows(d_rows, b->n, d_rest, n_rest);
     vw__gf_scatter_add(d->means, 3, 3, d_m, ids, b->n);

@@ -86,7 +86,8 @@ static inline void vw__sh_dirs(vw__gf d[3], vw__gf *il, const vw__gf m[3], const
     vw__gf v[3] = {m[0] - center[0], m[1] - center[1], m[2] - center[2]};
     vw__gf len = vw__gf_sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     *il = vw__gf_sel(len > 0.0f, 1.0f / len, vw__gf_set1(0.0f));
-    for (int k = 0; k < 3; k++) d[k] = v[k] * *il;
+    for (int k = 0; k < 3; k++)
+        d[k] = v[k] * *il;
 }
 
 #endif

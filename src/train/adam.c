@@ -5,7 +5,9 @@
 
 #include "splat/raster_simd.h" /* VW__SIMD_CLONES: the update's AVX2 clone (no FMA: the same bits) */
 
-#define GAUSSIANS_PER_TASK 2048 /* the fox's 28k make 14 tasks, so two threads end within a small task of each other; each still streams ~1.9 MB */
+#define GAUSSIANS_PER_TASK                                                                                             \
+    2048 /* the fox's 28k make 14 tasks, so two threads end within a small task of each other; each still streams ~1.9 \
+            MB */
 
 vw_status vw_adam_init(vw_adam *a, int n, int capacity, float beta1, float beta2, float eps, vw_error *err) {
     a->t = 0;
@@ -55,8 +57,10 @@ static inline void update_range(float *restrict x, float *restrict m, float *res
  * const gradient it was given). */
 static inline void update(const step_ctx *c, float *x, float *m, float *v, int k, size_t j0, size_t j1, float b1,
                           float b2, float eps, float ss, float ib) {
-    if (c->consume) update_range(x, m, v, c->consume->group[k], j0, j1, b1, b2, eps, ss, ib, 1);
-    else update_range(x, m, v, (float *)c->g->group[k], j0, j1, b1, b2, eps, ss, ib, 0);
+    if (c->consume)
+        update_range(x, m, v, c->consume->group[k], j0, j1, b1, b2, eps, ss, ib, 1);
+    else
+        update_range(x, m, v, (float *)c->g->group[k], j0, j1, b1, b2, eps, ss, ib, 0);
 }
 
 VW__SIMD_CLONES static void step_task(void *p, int task, int thread) {
@@ -91,7 +95,8 @@ static void adam_step(vw_gaussians *params, vw_adam *a, const vw_gaussians *grad
     if (sh_rest_coeffs > a->sh_rest_live) a->sh_rest_live = sh_rest_coeffs;
     step_ctx c = {.p = params, .a = a, .g = grad, .consume = consume, .rest_floats = 3 * sh_rest_coeffs};
     double bc1 = 1.0 - pow((double)a->beta1, (double)a->t), bc2 = 1.0 - pow((double)a->beta2, (double)a->t);
-    for (int k = 0; k < VW_G_COUNT; k++) c.step_size[k] = (float)(lr[k] / bc1);
+    for (int k = 0; k < VW_G_COUNT; k++)
+        c.step_size[k] = (float)(lr[k] / bc1);
     c.inv_sqrt_bc2 = (float)(1.0 / sqrt(bc2));
     int tasks = (params->n + GAUSSIANS_PER_TASK - 1) / GAUSSIANS_PER_TASK;
     vw_pool_run(pool, tasks, step_task, &c);
@@ -111,5 +116,5 @@ float vw_means_lr(float init, float final, float extent, long step, long max_ste
     double f = max_steps > 0 ? (double)step / (double)max_steps : 1.0;
     if (f < 0) f = 0;
     if (f > 1) f = 1;
-    return (float)((double)extent * exp(log((double)init) * (1 - f) + log((double)final) * f));
+    return (float)((double)extent * exp(log((double)init) * (1 - f) + log((double) final) * f));
 }

@@ -28,7 +28,8 @@ typedef struct hashed_file {
 static void hash_bytes(uint64_t *h, const void *data, size_t n) {
     const unsigned char *p = data;
     uint64_t x = *h;
-    for (size_t i = 0; i < n; i++) x = (x ^ p[i]) * FNV_PRIME;
+    for (size_t i = 0; i < n; i++)
+        x = (x ^ p[i]) * FNV_PRIME;
     *h = x;
 }
 
@@ -59,8 +60,10 @@ typedef struct header {
 } header;
 
 static void io(hashed_file *f, void *data, size_t n, int writing) {
-    if (writing) put(f, data, n);
-    else get(f, data, n);
+    if (writing)
+        put(f, data, n);
+    else
+        get(f, data, n);
 }
 
 static void io_header(hashed_file *f, header *h, int w) {
@@ -81,11 +84,13 @@ static void io_header(hashed_file *f, header *h, int w) {
 }
 
 static void put_gaussians(hashed_file *f, const vw_gaussians *g) {
-    for (int k = 0; k < VW_G_COUNT; k++) put(f, g->group[k], (size_t)g->n * vw_group_width[k] * sizeof(float));
+    for (int k = 0; k < VW_G_COUNT; k++)
+        put(f, g->group[k], (size_t)g->n * vw_group_width[k] * sizeof(float));
 }
 
 static void get_gaussians(hashed_file *f, vw_gaussians *g) {
-    for (int k = 0; k < VW_G_COUNT; k++) get(f, g->group[k], (size_t)g->n * vw_group_width[k] * sizeof(float));
+    for (int k = 0; k < VW_G_COUNT; k++)
+        get(f, g->group[k], (size_t)g->n * vw_group_width[k] * sizeof(float));
 }
 
 vw_status vw_checkpoint_write(const char *path, const vw_trainer *t, vw_error *err) {
@@ -185,11 +190,13 @@ vw_status vw_checkpoint_read(vw_trainer *t, const char *path, vw_error *err) {
     if (f.failed || memcmp(h.magic, MAGIC, 8) != 0) {
         s = vw_error_set(err, VW_ERR_FORMAT, path, "not a veggie checkpoint");
     } else if (h.version != VERSION) {
-        s = vw_error_set(err, VW_ERR_UNSUPPORTED, path, "checkpoint version %u, this build reads %u", h.version, VERSION);
+        s = vw_error_set(err, VW_ERR_UNSUPPORTED, path, "checkpoint version %u, this build reads %u", h.version,
+                         VERSION);
     } else if (h.stride != (uint32_t)vw_gaussians_stride()) {
-        s = vw_error_set(err, VW_ERR_FORMAT, path, "%u floats per Gaussian, expected %d", h.stride, vw_gaussians_stride());
-    } else if (h.n < 0 || h.n > MAX_GAUSSIANS || h.step < 0 || h.n_metrics < 0 || h.n_evals < 0 || h.n_metrics > h.step + 1 ||
-               h.n_evals > h.step + 1 || !(h.rng_inc & 1)) {
+        s = vw_error_set(err, VW_ERR_FORMAT, path, "%u floats per Gaussian, expected %d", h.stride,
+                         vw_gaussians_stride());
+    } else if (h.n < 0 || h.n > MAX_GAUSSIANS || h.step < 0 || h.n_metrics < 0 || h.n_evals < 0 ||
+               h.n_metrics > h.step + 1 || h.n_evals > h.step + 1 || !(h.rng_inc & 1)) {
         s = vw_error_set(err, VW_ERR_FORMAT, path, "corrupt header (n %d, step %lld)", h.n, (long long)h.step);
     }
     if (s == VW_OK) s = resize_state(t, h.n, h.n_metrics, h.n_evals, err);
@@ -203,9 +210,12 @@ vw_status vw_checkpoint_read(vw_trainer *t, const char *path, vw_error *err) {
         get(&f, t->metrics, (size_t)h.n_metrics * sizeof *t->metrics);
         get(&f, t->evals, (size_t)h.n_evals * sizeof *t->evals);
         uint64_t sum = 0, expect = f.hash;
-        if (f.failed || fread(&sum, 8, 1, fp) != 1) s = vw_error_set(err, VW_ERR_FORMAT, path, "truncated checkpoint");
-        else if (sum != expect) s = vw_error_set(err, VW_ERR_FORMAT, path, "checksum mismatch: the checkpoint is corrupt");
-        else if (fgetc(fp) != EOF) s = vw_error_set(err, VW_ERR_FORMAT, path, "trailing bytes after the checksum");
+        if (f.failed || fread(&sum, 8, 1, fp) != 1)
+            s = vw_error_set(err, VW_ERR_FORMAT, path, "truncated checkpoint");
+        else if (sum != expect)
+            s = vw_error_set(err, VW_ERR_FORMAT, path, "checksum mismatch: the checkpoint is corrupt");
+        else if (fgetc(fp) != EOF)
+            s = vw_error_set(err, VW_ERR_FORMAT, path, "trailing bytes after the checksum");
     }
     fclose(fp);
     if (s != VW_OK) {

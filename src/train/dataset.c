@@ -56,7 +56,8 @@ vw_status vw_dataset_load(vw_dataset *d, const char *path, const vw_dataset_opti
         d->split[i] = d->scene.views[i].split;
         d->names[i] = d->scene.views[i].name;
     }
-    d->data = (vw_train_data){d->scene.n_views, d->cams, d->images, d->split, d->names, (float)vw_scene_extent(&d->scene)};
+    d->data =
+        (vw_train_data){d->scene.n_views, d->cams, d->images, d->split, d->names, (float)vw_scene_extent(&d->scene)};
     return VW_OK;
 fail:
     vw_dataset_free(d);
@@ -65,7 +66,8 @@ fail:
 
 void vw_dataset_free(vw_dataset *d) {
     if (d->images)
-        for (int i = 0; i < d->scene.n_views; i++) vw_image_free(&d->images[i]);
+        for (int i = 0; i < d->scene.n_views; i++)
+            vw_image_free(&d->images[i]);
     free(d->images);
     free(d->cams);
     free(d->split);

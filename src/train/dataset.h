@@ -13,11 +13,11 @@
 #include "train/train.h"
 
 typedef struct vw_dataset_options {
-    int holdout_every;    /* as vw_scene_options */
-    int downscale;        /* as vw_image_load_options; 0: 1 */
+    int holdout_every; /* as vw_scene_options */
+    int downscale;     /* as vw_image_load_options; 0: 1 */
     float background[3];
-    int held_out_only;    /* 1: keep only the views that are not VW_SPLIT_TRAIN (evaluation) */
-    FILE *progress;       /* the memory estimate and loading progress; NULL: silent */
+    int held_out_only; /* 1: keep only the views that are not VW_SPLIT_TRAIN (evaluation) */
+    FILE *progress;    /* the memory estimate and loading progress; NULL: silent */
     /* Called once the scene is read, before any photo is loaded (a memory check); NULL: none. */
     vw_status (*before_images)(const vw_scene *scene, void *user, vw_error *err);
     void *user;

@@ -39,7 +39,8 @@ vw_status vw_densify_state_reset(vw_densify_state *st, int n, vw_error *err) {
         if (v) st->vis_count = v;
         float *m = realloc(st->max_screen, (size_t)cap * sizeof *m);
         if (m) st->max_screen = m;
-        if (!g || !v || !m) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate densification state for %d", n);
+        if (!g || !v || !m)
+            return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate densification state for %d", n);
         st->capacity = cap;
     }
     st->n = n;
@@ -101,7 +102,8 @@ static vw_status classify(unsigned char *what, vw_densify_report *rep, const vw_
         int prune = o->prune_opacity > 0 && opacity < o->prune_opacity;
         if (size_rules) {
             prune |= max_log_scale(p, i) > log_world_max;
-            prune |= o->prune_screen_size > 0 && step < o->stop_screen_size_at && st->max_screen[i] > o->prune_screen_size;
+            prune |=
+                o->prune_screen_size > 0 && step < o->stop_screen_size_at && st->max_screen[i] > o->prune_screen_size;
         }
         what[i] = prune ? PRUNE : KEEP;
         if (prune) continue;
@@ -120,8 +122,10 @@ static vw_status classify(unsigned char *what, vw_densify_report *rep, const vw_
         }
         budget -= cost;
         what[i] = split ? SPLIT : CLONE;
-        if (split) rep->n_split++;
-        else rep->n_cloned++;
+        if (split)
+            rep->n_split++;
+        else
+            rep->n_cloned++;
     }
     rep->n_pruned = n - n_keep;
     free(cand);
@@ -139,7 +143,8 @@ static int build_index(int *index, int *n_base, const unsigned char *what, int n
         if (what[i] == CLONE) index[k++] = i;
     for (int i = 0; i < n; i++)
         if (what[i] == SPLIT)
-            for (int s = 0; s < n_split; s++) index[k++] = i;
+            for (int s = 0; s < n_split; s++)
+                index[k++] = i;
     return k;
 }
 
@@ -153,7 +158,8 @@ static size_t moment_width(int k, int rest_live) {
  * every row, so only the live ones are copied (the rows they land in hold +0 there already). */
 static vw_status remap_moments(vw_gaussians *g, const int *src_index, int n_new, int rest_live, vw_error *err) {
     size_t cw[VW_G_COUNT];
-    for (int k = 0; k < VW_G_COUNT; k++) cw[k] = moment_width(k, rest_live);
+    for (int k = 0; k < VW_G_COUNT; k++)
+        cw[k] = moment_width(k, rest_live);
     return vw_gaussians_remap_columns(g, src_index, n_new, cw, err);
 }
 
@@ -165,7 +171,8 @@ static void zero_rows(vw_gaussians *g, int from, int to, int rest_live) {
             memset(g->group[k] + (size_t)from * w, 0, (size_t)(to - from) * w * sizeof(float));
             continue;
         }
-        for (int i = from; cw > 0 && i < to; i++) memset(g->group[k] + (size_t)i * w, 0, cw * sizeof(float));
+        for (int i = from; cw > 0 && i < to; i++)
+            memset(g->group[k] + (size_t)i * w, 0, cw * sizeof(float));
     }
 }
 
@@ -175,7 +182,8 @@ static void place_split_samples(vw_gaussians *p, int from, int to, float scale_d
     for (int i = from; i < to; i++) {
         float *mu = vw_means(p) + 3 * (size_t)i, *ls = vw_log_scales(p) + 3 * (size_t)i, R[9], z[3], d[3];
         vw_quat_to_mat3(R, vw_quats(p) + 4 * (size_t)i);
-        for (int a = 0; a < 3; a++) z[a] = vw_rng_normal(rng) * expf(ls[a]);
+        for (int a = 0; a < 3; a++)
+            z[a] = vw_rng_normal(rng) * expf(ls[a]);
         vw_mat3_mul_vec(d, R, z);
         for (int a = 0; a < 3; a++) {
             mu[a] += d[a];

@@ -31,16 +31,16 @@
 #define VW_DENSIFY_START 500
 #define VW_DENSIFY_STOP 15000
 #define VW_DENSIFY_GRAD_THRESHOLD 2e-4f
-#define VW_DENSIFY_SIZE_THRESHOLD 0.01f  /* of the extent: clone at or below, split above */
+#define VW_DENSIFY_SIZE_THRESHOLD 0.01f /* of the extent: clone at or below, split above */
 #define VW_DENSIFY_N_SPLIT 2
-#define VW_DENSIFY_SPLIT_SCALE_DIV 1.6f  /* 3DGS: scales / (0.8 * N) with N = 2 */
-#define VW_DENSIFY_PRUNE_OPACITY 0.1f    /* splatfacto cull_alpha_thresh (3DGS: 0.005) */
+#define VW_DENSIFY_SPLIT_SCALE_DIV 1.6f /* 3DGS: scales / (0.8 * N) with N = 2 */
+#define VW_DENSIFY_PRUNE_OPACITY 0.1f   /* splatfacto cull_alpha_thresh (3DGS: 0.005) */
 #define VW_DENSIFY_RESET_EVERY 3000
-#define VW_DENSIFY_RESET_OPACITY 0.2f    /* splatfacto: 2 * cull_alpha_thresh (3DGS: 0.01) */
+#define VW_DENSIFY_RESET_OPACITY 0.2f     /* splatfacto: 2 * cull_alpha_thresh (3DGS: 0.01) */
 #define VW_DENSIFY_PRUNE_WORLD_SCALE 0.5f /* of the extent: splatfacto cull_scale_thresh */
-#define VW_DENSIFY_PRUNE_SCREEN 0.15f    /* of max(W, H): splatfacto cull_screen_size */
-#define VW_DENSIFY_STOP_SCREEN 4000      /* splatfacto stop_screen_size_at */
-#define VW_DENSIFY_MAX_GAUSSIANS 2000000 /* default hard cap (memory on a 2-core box) */
+#define VW_DENSIFY_PRUNE_SCREEN 0.15f     /* of max(W, H): splatfacto cull_screen_size */
+#define VW_DENSIFY_STOP_SCREEN 4000       /* splatfacto stop_screen_size_at */
+#define VW_DENSIFY_MAX_GAUSSIANS 2000000  /* default hard cap (memory on a 2-core box) */
 
 /* Zero in a field means its default; a negative value switches the rule off where that makes
  * sense (prune_opacity, prune_world_scale, prune_screen_size, reset_every, stop_step). */
@@ -77,10 +77,10 @@ vw_status vw_densify_state_reset(vw_densify_state *st, int n, vw_error *err);
 void vw_densify_accumulate(vw_densify_state *st, const float *d_mean2d, const int *radii, int width, int height);
 
 typedef struct vw_densify_report {
-    int refined;   /* 1 when this step refined */
-    int reset;     /* 1 when opacities were reset */
+    int refined; /* 1 when this step refined */
+    int reset;   /* 1 when opacities were reset */
     int n_before, n_cloned, n_split, n_pruned, n_after;
-    int n_capped;  /* candidates left out by max_gaussians */
+    int n_capped; /* candidates left out by max_gaussians */
 } vw_densify_report;
 
 /* To be called after step `step` (steps done, 1-based) has updated the parameters. Does nothing

@@ -88,7 +88,8 @@ vw_status vw_eval_views(vw_eval_result *r, const vw_gaussians *g, const vw_train
                 goto done;
             }
         }
-        for (size_t j = 0; j < px * 3; j++) clamped[j] = out.rgb[j] < 0 ? 0 : (out.rgb[j] > 1 ? 1 : out.rgb[j]);
+        for (size_t j = 0; j < px * 3; j++)
+            clamped[j] = out.rgb[j] < 0 ? 0 : (out.rgb[j] > 1 ? 1 : out.rgb[j]);
         vw_loss_value lv;
         if ((s = vw_loss_forward(&lv, lt, clamped, d->images[v].rgb, cam->width, cam->height, VW_LOSS_SSIM_LAMBDA, pool,
                                  err)) != VW_OK)

@@ -70,15 +70,18 @@ static int grid_build(grid *gr, const float *xyz, int n) {
         return -1;
     }
     int c[3];
-    for (int i = 0; i < n; i++) gr->start[(of[i] = cell_of(gr, xyz + 3 * i, c)) + 1]++;
-    for (long j = 0; j < cells; j++) gr->start[j + 1] += gr->start[j];
+    for (int i = 0; i < n; i++)
+        gr->start[(of[i] = cell_of(gr, xyz + 3 * i, c)) + 1]++;
+    for (long j = 0; j < cells; j++)
+        gr->start[j + 1] += gr->start[j];
     int *fill = malloc((size_t)cells * sizeof *fill);
     if (!fill) {
         free(of);
         return -1;
     }
     memcpy(fill, gr->start, (size_t)cells * sizeof *fill);
-    for (int i = 0; i < n; i++) gr->order[fill[of[i]]++] = i;
+    for (int i = 0; i < n; i++)
+        gr->order[fill[of[i]]++] = i;
     free(fill);
     free(of);
     return 0;
@@ -120,14 +123,16 @@ vw_status vw_knn_mean_distance(float *out, const float *xyz, int n, int k, vw_er
     }
     int max_r = gr.dim[0] > gr.dim[1] ? gr.dim[0] : gr.dim[1];
     if (gr.dim[2] > max_r) max_r = gr.dim[2];
-    float lone = VW_INIT_LONE_DIST * gr.cell * sqrtf((float)(gr.dim[0] * gr.dim[0] + gr.dim[1] * gr.dim[1] + gr.dim[2] * gr.dim[2]));
+    float lone = VW_INIT_LONE_DIST * gr.cell *
+                 sqrtf((float)(gr.dim[0] * gr.dim[0] + gr.dim[1] * gr.dim[1] + gr.dim[2] * gr.dim[2]));
     for (int i = 0; i < n; i++) {
         if (k == 0) {
             out[i] = lone;
             continue;
         }
         float best[KNN_MAX];
-        for (int j = 0; j < k; j++) best[j] = FLT_MAX;
+        for (int j = 0; j < k; j++)
+            best[j] = FLT_MAX;
         int c[3];
         cell_of(&gr, xyz + 3 * i, c);
         for (int r = 0; r <= max_r; r++) {
@@ -141,7 +146,8 @@ vw_status vw_knn_mean_distance(float *out, const float *xyz, int n, int k, vw_er
             if (best[k - 1] <= reach * reach) break;
         }
         double sum = 0;
-        for (int j = 0; j < k; j++) sum += sqrt((double)best[j]);
+        for (int j = 0; j < k; j++)
+            sum += sqrt((double)best[j]);
         float d = (float)(sum / k);
         out[i] = d > VW_INIT_MIN_DIST ? d : VW_INIT_MIN_DIST;
     }
@@ -158,7 +164,8 @@ static void set_common(vw_gaussians *g, int i) {
 }
 
 static void set_color(vw_gaussians *g, int i, const float rgb[3]) {
-    for (int c = 0; c < 3; c++) vw_sh_dc(g)[3 * (size_t)i + c] = (rgb[c] - 0.5f) / VW_SH_C0;
+    for (int c = 0; c < 3; c++)
+        vw_sh_dc(g)[3 * (size_t)i + c] = (rgb[c] - 0.5f) / VW_SH_C0;
 }
 
 vw_status vw_init_from_points(vw_gaussians *g, const float *xyz, const uint8_t *rgb, int n, int capacity,
@@ -180,11 +187,13 @@ vw_status vw_init_from_points(vw_gaussians *g, const float *xyz, const uint8_t *
     }
     for (int i = 0; i < n; i++) {
         memcpy(vw_means(g) + 3 * (size_t)i, xyz + 3 * (size_t)i, 3 * sizeof(float));
-        for (int a = 0; a < 3; a++) vw_log_scales(g)[3 * (size_t)i + a] = logf(dist[i]);
+        for (int a = 0; a < 3; a++)
+            vw_log_scales(g)[3 * (size_t)i + a] = logf(dist[i]);
         set_common(g, i);
         float c[3] = {0.5f, 0.5f, 0.5f};
         if (rgb)
-            for (int a = 0; a < 3; a++) c[a] = rgb[3 * (size_t)i + a] / 255.0f;
+            for (int a = 0; a < 3; a++)
+                c[a] = rgb[3 * (size_t)i + a] / 255.0f;
         set_color(g, i, c);
     }
     free(dist);

@@ -14,10 +14,10 @@
 #include "core/status.h"
 #include "train/rng.h"
 
-#define VW_INIT_KNN 3             /* splatfacto: mean distance to 3 nearest neighbours */
-#define VW_INIT_OPACITY 0.1f      /* 3DGS / splatfacto: initial opacity */
-#define VW_INIT_MIN_DIST 1e-7f    /* duplicate points: keeps log(scale) finite */
-#define VW_INIT_LONE_DIST 0.01f   /* of the bounding box diagonal, for a cloud of one point */
+#define VW_INIT_KNN 3           /* splatfacto: mean distance to 3 nearest neighbours */
+#define VW_INIT_OPACITY 0.1f    /* 3DGS / splatfacto: initial opacity */
+#define VW_INIT_MIN_DIST 1e-7f  /* duplicate points: keeps log(scale) finite */
+#define VW_INIT_LONE_DIST 0.01f /* of the bounding box diagonal, for a cloud of one point */
 
 /* out [n]: mean distance from each point to its k nearest others (fewer when n <= k). */
 vw_status vw_knn_mean_distance(float *out, const float *xyz, int n, int k, vw_error *err);

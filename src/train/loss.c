@@ -35,7 +35,7 @@
  * the taps in the same order, so one machine always gives one result. Measured on the Zen 4 here
  * (bench_loss, 1 thread, back to back): the FMA clone 5-12% under the AVX2 one; an x86-64-v4
  * (AVX-512) clone was no faster than AVX2 (512-bit operations run as two halves on Zen 4). */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && \
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) &&               \
     !defined(__SANITIZE_THREAD__)
 #define LOSS_CLONES __attribute__((target_clones("arch=x86-64-v3", "avx2", "default")))
 #else
@@ -49,10 +49,13 @@ void vw_ssim_window(float w[VW_SSIM_WINDOW]) {
         g[i] = exp(-d * d / (2.0 * (double)VW_SSIM_SIGMA * (double)VW_SSIM_SIGMA));
         sum += g[i];
     }
-    for (int i = 0; i < VW_SSIM_WINDOW; i++) w[i] = (float)(g[i] / sum);
+    for (int i = 0; i < VW_SSIM_WINDOW; i++)
+        w[i] = (float)(g[i] / sum);
 }
 
-void vw_loss_tape_init(vw_loss_tape *tape) { memset(tape, 0, sizeof *tape); }
+void vw_loss_tape_init(vw_loss_tape *tape) {
+    memset(tape, 0, sizeof *tape);
+}
 
 void vw_loss_tape_free(vw_loss_tape *tape) {
     free(tape->scratch);
@@ -62,10 +65,14 @@ void vw_loss_tape_free(vw_loss_tape *tape) {
     memset(tape, 0, sizeof *tape);
 }
 
-static int n_row_tasks(int height) { return (height + ROWS_PER_TASK - 1) / ROWS_PER_TASK; }
+static int n_row_tasks(int height) {
+    return (height + ROWS_PER_TASK - 1) / ROWS_PER_TASK;
+}
 
 /* Floats of one task's scratch: N_STATS padded rows and N_STATS row accumulators. */
-static size_t scratch_floats(int width) { return (size_t)N_STATS * ((size_t)width + 2 * HALF) + (size_t)N_STATS * width; }
+static size_t scratch_floats(int width) {
+    return (size_t)N_STATS * ((size_t)width + 2 * HALF) + (size_t)N_STATS * width;
+}
 
 static vw_status tape_reserve(vw_loss_tape *tape, int width, int height, vw_error *err) {
     size_t px = (size_t)width * (size_t)height;
@@ -114,7 +121,8 @@ static void row_range(int *r0, int *r1, int task, int height) {
 static inline void blur_row_h(float *restrict out, const float *restrict padded, const float *restrict g, int w) {
     for (int c = 0; c < w; c++) {
         float a = 0;
-        for (int k = 0; k < VW_SSIM_WINDOW; k++) a += g[k] * padded[c + k];
+        for (int k = 0; k < VW_SSIM_WINDOW; k++)
+            a += g[k] * padded[c + k];
         out[c] = a;
     }
 }
@@ -128,14 +136,16 @@ static inline void blur_row_v(float *restrict out, const float *restrict plane, 
         const float *src = plane + (size_t)(r - HALF) * w;
         for (int c = 0; c < w; c++) {
             float a = 0;
-            for (int k = 0; k < VW_SSIM_WINDOW; k++) a += g[k] * src[(size_t)k * w + c];
+            for (int k = 0; k < VW_SSIM_WINDOW; k++)
+                a += g[k] * src[(size_t)k * w + c];
             out[c] = a;
         }
         return;
     }
     for (int c = 0; c < w; c++) {
         float a = 0;
-        for (int k = k0; k <= k1; k++) a += g[k] * plane[(size_t)(r + k - HALF) * w + c];
+        for (int k = k0; k <= k1; k++)
+            a += g[k] * plane[(size_t)(r + k - HALF) * w + c];
         out[c] = a;
     }
 }
@@ -149,10 +159,13 @@ static inline float sum_lanes(const float *restrict x, int n) {
     float acc[SUM_LANES] = {0};
     int c = 0;
     for (; c + SUM_LANES <= n; c += SUM_LANES)
-        for (int j = 0; j < SUM_LANES; j++) acc[j] += x[c + j];
-    for (int j = 0; c < n; c++, j++) acc[j] += x[c];
+        for (int j = 0; j < SUM_LANES; j++)
+            acc[j] += x[c + j];
+    for (int j = 0; c < n; c++, j++)
+        acc[j] += x[c];
     float s = 0;
-    for (int j = 0; j < SUM_LANES; j++) s += acc[j];
+    for (int j = 0; j < SUM_LANES; j++)
+        s += acc[j];
     return s;
 }
 
@@ -186,7 +199,9 @@ static inline void abs_sq_lanes(float *l1, float *se, const float *restrict x, c
     *se = sq;
 }
 
-static float *task_scratch(const vw_loss_tape *t, int task) { return t->scratch + (size_t)task * scratch_floats(t->width); }
+static float *task_scratch(const vw_loss_tape *t, int task) {
+    return t->scratch + (size_t)task * scratch_floats(t->width);
+}
 
 /* Horizontal pass of x, y, x^2 + y^2, xy per channel into the planes stats[ch * N_Q + q]. SSIM
  * needs E[x^2] and E[y^2] only in their sum (B2 = s_xx + s_yy + C2), and the blur is linear, so
@@ -198,7 +213,8 @@ LOSS_CLONES static void stats_h_task(void *p, int task, int thread) {
     row_range(&r0, &r1, task, h);
     float *pad = task_scratch(t, task);
     for (int q = 0; q < N_STATS; q++)
-        for (int k = 0; k < HALF; k++) pad[(size_t)q * pw + k] = pad[(size_t)q * pw + HALF + w + k] = 0;
+        for (int k = 0; k < HALF; k++)
+            pad[(size_t)q * pw + k] = pad[(size_t)q * pw + HALF + w + k] = 0;
     for (int r = r0; r < r1; r++) {
         const float *xr = t->x + (size_t)r * w * 3, *yr = t->y + (size_t)r * w * 3;
         /* the rows lie apart and apart from the images: without ivdep the alias checks kept this
@@ -231,14 +247,17 @@ LOSS_CLONES static void ssim_v_task(void *p, int task, int thread) {
     float *acc = pad + (size_t)N_STATS * pw;
     float *s_row = pad + (size_t)N_DMAP * pw;
     for (int q = 0; q < N_DMAP; q++)
-        for (int k = 0; k < HALF; k++) pad[(size_t)q * pw + k] = pad[(size_t)q * pw + HALF + w + k] = 0;
+        for (int k = 0; k < HALF; k++)
+            pad[(size_t)q * pw + k] = pad[(size_t)q * pw + HALF + w + k] = 0;
     float inv_n = (float)(1.0 / ((double)w * h * 3));
     double s_sum = 0, l1_sum = 0, se_sum = 0;
     for (int r = r0; r < r1; r++) {
-        for (int q = 0; q < N_STATS; q++) blur_row_v(acc + (size_t)q * w, t->stats + q * plane, ctx->g, r, w, h);
+        for (int q = 0; q < N_STATS; q++)
+            blur_row_v(acc + (size_t)q * w, t->stats + q * plane, ctx->g, r, w, h);
         for (int ch = 0; ch < 3; ch++) {
             const float *mxr = acc + (size_t)(ch * N_Q) * w, *myr = mxr + w, *esq = myr + w, *exy = esq + w;
-            float *restrict dmu = pad + (size_t)(ch * 3) * pw + HALF, *restrict dxx = dmu + pw, *restrict dxy = dxx + pw;
+            float *restrict dmu = pad + (size_t)(ch * 3) * pw + HALF, *restrict dxx = dmu + pw,
+                            *restrict dxy = dxx + pw;
             float *restrict srow = s_row;
             /* 4 rows read, 4 written, all apart: more alias checks than GCC versions a loop for,
              * so without ivdep this loop stayed scalar (40 instructions a pixel and channel) */
@@ -273,8 +292,8 @@ LOSS_CLONES static void ssim_v_task(void *p, int task, int thread) {
     out[3] = 0;
 }
 
-vw_status vw_loss_forward(vw_loss_value *out, vw_loss_tape *tape, const float *x, const float *y, int width,
-                          int height, float lambda, vw_pool *pool, vw_error *err) {
+vw_status vw_loss_forward(vw_loss_value *out, vw_loss_tape *tape, const float *x, const float *y, int width, int height,
+                          float lambda, vw_pool *pool, vw_error *err) {
     vw_status s = tape_reserve(tape, width, height, err);
     if (s != VW_OK) return s;
     tape->width = width;
@@ -312,7 +331,8 @@ LOSS_CLONES static void grad_v_task(void *p, int task, int thread) {
     float l1_scale = (float)((1 - t->lambda) / ((double)w * h * 3));
     float lam = t->lambda;
     for (int r = r0; r < r1; r++) {
-        for (int q = 0; q < N_DMAP; q++) blur_row_v(acc + (size_t)q * w, t->dmap_h + q * plane, ctx->g, r, w, h);
+        for (int q = 0; q < N_DMAP; q++)
+            blur_row_v(acc + (size_t)q * w, t->dmap_h + q * plane, ctx->g, r, w, h);
         const float *xr = t->x + (size_t)r * w * 3, *yr = t->y + (size_t)r * w * 3;
         float *dr = ctx->d_x + (size_t)r * w * 3;
         /* the three channels of a pixel in one iteration: whole groups of 3 loads and stores,

@@ -30,8 +30,8 @@
 #include "core/pool.h"
 #include "core/status.h"
 
-#define VW_SSIM_WINDOW 11      /* 3DGS / splatfacto: 11x11 window */
-#define VW_SSIM_SIGMA 1.5f     /* 3DGS / splatfacto: Gaussian window sigma */
+#define VW_SSIM_WINDOW 11          /* 3DGS / splatfacto: 11x11 window */
+#define VW_SSIM_SIGMA 1.5f         /* 3DGS / splatfacto: Gaussian window sigma */
 #define VW_SSIM_C1 (0.01f * 0.01f) /* Wang et al. 2004: (K1 L)^2, K1 = 0.01, L = 1 */
 #define VW_SSIM_C2 (0.03f * 0.03f) /* Wang et al. 2004: (K2 L)^2, K2 = 0.03, L = 1 */
 #define VW_LOSS_SSIM_LAMBDA 0.2f   /* 3DGS / splatfacto: weight of (1 - SSIM) */
@@ -62,8 +62,8 @@ void vw_loss_tape_free(vw_loss_tape *tape);
 /* Computes the loss of render x against photo y and fills the tape for vw_loss_backward.
  * x, y: [height][width][3]; they must stay unchanged until the backward. lambda in [0, 1].
  * Fails only when the work buffers cannot be allocated. */
-vw_status vw_loss_forward(vw_loss_value *out, vw_loss_tape *tape, const float *x, const float *y, int width,
-                          int height, float lambda, vw_pool *pool, vw_error *err);
+vw_status vw_loss_forward(vw_loss_value *out, vw_loss_tape *tape, const float *x, const float *y, int width, int height,
+                          float lambda, vw_pool *pool, vw_error *err);
 
 /* Writes (does not accumulate) d_x [height][width][3] = dL/dx of the last forward. */
 void vw_loss_backward(float *d_x, const vw_loss_tape *tape, vw_pool *pool);

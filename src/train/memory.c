@@ -18,10 +18,11 @@
  * as wide as the image covers every tile); the measured peak against this estimate is in the
  * README (Reliability). */
 #define ISECTS_PER_GAUSSIAN 10.0
-#define TAPE_BYTES_PER_GAUSSIAN (64.0 + 1 + 4 + 16 + 4 + 4 * 4) /* splat record, clamped, radii, rect, isect_start, sort */
-#define ISECT_BYTES (2 * 4.0 + VW__P_COUNT * FLOAT_BYTES)      /* tile_ids, gauss_isect, partial */
-#define DENSIFY_BYTES (4.0 + 4 + 4 + 1 + 4 * 2)               /* accumulators; what/index during refinement */
-#define TRAIN_WORK_BYTES (2 * 4.0 + 2 + 1)                     /* d_mean2d, veggie id, permutation */
+#define TAPE_BYTES_PER_GAUSSIAN                                                                                        \
+    (64.0 + 1 + 4 + 16 + 4 + 4 * 4)                       /* splat record, clamped, radii, rect, isect_start, sort */
+#define ISECT_BYTES (2 * 4.0 + VW__P_COUNT * FLOAT_BYTES) /* tile_ids, gauss_isect, partial */
+#define DENSIFY_BYTES (4.0 + 4 + 4 + 1 + 4 * 2)           /* accumulators; what/index during refinement */
+#define TRAIN_WORK_BYTES (2 * 4.0 + 2 + 1)                /* d_mean2d, veggie id, permutation */
 /* Per pixel: tape rgb+alpha+depth+T+n_contrib (7 floats), loss statistics (12) and the blurred
  * derivative maps (9), the image gradient (3), the evaluation's render and its PNG (4). */
 #define PIXEL_BYTES ((7.0 + 12 + 9 + 3 + 4) * FLOAT_BYTES)
@@ -63,11 +64,24 @@ int vw_parse_size(double *bytes, const char *s) {
     if (end == s || !isfinite(v) || v <= 0) return -1;
     double unit = 1;
     switch (toupper((unsigned char)*end)) {
-    case 'K': unit = 1024.0; end++; break;
-    case 'M': unit = 1024.0 * 1024; end++; break;
-    case 'G': unit = 1024.0 * 1024 * 1024; end++; break;
-    case 'T': unit = 1024.0 * 1024 * 1024 * 1024; end++; break;
-    default: break;
+    case 'K':
+        unit = 1024.0;
+        end++;
+        break;
+    case 'M':
+        unit = 1024.0 * 1024;
+        end++;
+        break;
+    case 'G':
+        unit = 1024.0 * 1024 * 1024;
+        end++;
+        break;
+    case 'T':
+        unit = 1024.0 * 1024 * 1024 * 1024;
+        end++;
+        break;
+    default:
+        break;
     }
     if (unit > 1 && (*end == 'i' || *end == 'I')) end++;
     if (unit > 1 && (*end == 'b' || *end == 'B')) end++;
@@ -77,7 +91,10 @@ int vw_parse_size(double *bytes, const char *s) {
 }
 
 void vw_format_bytes(char *out, size_t size, double bytes) {
-    if (bytes >= 1024.0 * 1024 * 1024) snprintf(out, size, "%.2f GiB", bytes / (1024.0 * 1024 * 1024));
-    else if (bytes >= 1024.0 * 1024) snprintf(out, size, "%.0f MiB", bytes / (1024.0 * 1024));
-    else snprintf(out, size, "%.0f KiB", bytes / 1024.0);
+    if (bytes >= 1024.0 * 1024 * 1024)
+        snprintf(out, size, "%.2f GiB", bytes / (1024.0 * 1024 * 1024));
+    else if (bytes >= 1024.0 * 1024)
+        snprintf(out, size, "%.0f MiB", bytes / (1024.0 * 1024));
+    else
+        snprintf(out, size, "%.0f KiB", bytes / 1024.0);
 }

@@ -34,7 +34,9 @@ static inline void vw_rng_seed(vw_rng *r, uint64_t seed, uint64_t stream) {
 }
 
 /* Uniform in [0, 1). */
-static inline float vw_rng_uniform(vw_rng *r) { return (float)(vw_rng_u32(r) >> 8) * (1.0f / 16777216.0f); }
+static inline float vw_rng_uniform(vw_rng *r) {
+    return (float)(vw_rng_u32(r) >> 8) * (1.0f / 16777216.0f);
+}
 
 /* Uniform integer in [0, n), n > 0, without modulo bias (rejection). */
 static inline int vw_rng_below(vw_rng *r, int n) {

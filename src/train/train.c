@@ -32,7 +32,8 @@ void vw_train_options_resolve(vw_train_options *o) {
     for (int k = 0; k < VW_G_COUNT; k++)
         if (o->lr[k] == 0) o->lr[k] = lr_default[k];
     if (o->lr_means_final == 0) o->lr_means_final = VW_LR_MEANS_FINAL;
-    if (o->lr_means_steps <= 0) o->lr_means_steps = o->iterations > VW_LR_MEANS_STEPS ? o->iterations : VW_LR_MEANS_STEPS;
+    if (o->lr_means_steps <= 0)
+        o->lr_means_steps = o->iterations > VW_LR_MEANS_STEPS ? o->iterations : VW_LR_MEANS_STEPS;
     /* 3DGS refines (and resets opacities) during the first half of its 30000 steps: a shorter run
      * keeps that proportion, or a reset on its last step would leave every opacity at the reset
      * value (a 3000-step demo lost 8 dB to that). */
@@ -84,13 +85,17 @@ static vw_status pick_views(vw_trainer *t, vw_error *err) {
     t->eval_views = malloc((size_t)(d->n_views > 0 ? d->n_views : 1) * sizeof(int));
     if (!t->train_views || !t->eval_views) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate view lists");
     int n_test = 0;
-    for (int i = 0; i < d->n_views; i++) n_test += d->split[i] == VW_SPLIT_TEST;
+    for (int i = 0; i < d->n_views; i++)
+        n_test += d->split[i] == VW_SPLIT_TEST;
     vw_split held_out = n_test > 0 ? VW_SPLIT_TEST : VW_SPLIT_VAL;
     for (int i = 0; i < d->n_views; i++) {
-        if (d->split[i] == VW_SPLIT_TRAIN) t->train_views[t->n_train++] = i;
-        else if (d->split[i] == held_out) t->eval_views[t->n_eval++] = i;
+        if (d->split[i] == VW_SPLIT_TRAIN)
+            t->train_views[t->n_train++] = i;
+        else if (d->split[i] == held_out)
+            t->eval_views[t->n_eval++] = i;
     }
-    if (t->n_train == 0) return vw_error_set(err, VW_ERR_VALUE, NULL, "no training views (all %d are held out)", d->n_views);
+    if (t->n_train == 0)
+        return vw_error_set(err, VW_ERR_VALUE, NULL, "no training views (all %d are held out)", d->n_views);
     size_t max_px = 0;
     for (int i = 0; i < d->n_views; i++) {
         const vw_camera *c = &d->cams[i];
@@ -107,8 +112,8 @@ static vw_status pick_views(vw_trainer *t, vw_error *err) {
     return VW_OK;
 }
 
-vw_status vw_trainer_init(vw_trainer *t, const vw_train_options *o, const vw_train_data *data,
-                          const vw_gaussians *init, vw_pool *pool, vw_error *err) {
+vw_status vw_trainer_init(vw_trainer *t, const vw_train_options *o, const vw_train_data *data, const vw_gaussians *init,
+                          vw_pool *pool, vw_error *err) {
     memset(t, 0, sizeof *t);
     t->opt = *o;
     vw_train_options_resolve(&t->opt);
@@ -162,11 +167,12 @@ void vw_trainer_free(vw_trainer *t) {
 static float veggie_term(vw_trainer *t, vw_metrics_row *row) {
     if (!t->opt.use_veggie || t->step < t->opt.veggie.start_step || t->params.n == 0) return 0;
     vw_veggie_stats stats;
-    float loss = vw_veggie_step(vw_log_scales(&t->grads), t->veggie, t->veggie_perm, &stats, &t->params,
-                                t->opt.catalog, &t->opt.veggie, t->pool);
+    float loss = vw_veggie_step(vw_log_scales(&t->grads), t->veggie, t->veggie_perm, &stats, &t->params, t->opt.catalog,
+                                &t->opt.veggie, t->pool);
     int nv = t->opt.catalog->n < VW_TRAIN_METRICS_MAX_VEGGIES ? t->opt.catalog->n : VW_TRAIN_METRICS_MAX_VEGGIES;
     row->n_veggies = nv;
-    for (int i = 0; i < nv; i++) row->veggie_counts[i] = stats.counts[i];
+    for (int i = 0; i < nv; i++)
+        row->veggie_counts[i] = stats.counts[i];
     row->max_share = stats.max_share;
     row->mean_d = stats.mean_d;
     row->median_d = stats.median_d;
@@ -176,7 +182,9 @@ static float veggie_term(vw_trainer *t, vw_metrics_row *row) {
 }
 
 /* SH-rest coefficients of degree d: (d + 1)^2 - 1. */
-static int sh_rest_coeffs(int degree) { return (degree + 1) * (degree + 1) - 1; }
+static int sh_rest_coeffs(int degree) {
+    return (degree + 1) * (degree + 1) - 1;
+}
 
 /* Zeroes the gradients of every group, of the SH rest only its first sh_rest_live coefficients
  * (the others are zero already: nothing writes them). */
@@ -189,11 +197,12 @@ static void zero_grads(vw_trainer *t) {
     if (t->sh_rest_live > 0 && t->sh_rest_live < VW_SH_REST_COEFFS) {
         size_t w = (size_t)vw_group_width[VW_G_SH_REST], live = 3 * (size_t)t->sh_rest_live;
         float *rest = g->group[VW_G_SH_REST];
-        for (int i = 0; i < g->n; i++) memset(rest + (size_t)i * w, 0, live * sizeof(float));
+        for (int i = 0; i < g->n; i++)
+            memset(rest + (size_t)i * w, 0, live * sizeof(float));
     }
 }
 
-#define FINITE_PER_TASK 2048 /* Gaussians per task of the finite check (as Adam's) */
+#define FINITE_PER_TASK 2048           /* Gaussians per task of the finite check (as Adam's) */
 #define FLOAT_EXP_ALL_ONES 0x7f800000u /* IEEE 754 binary32: an exponent of all ones is inf or NaN */
 
 /* 1 when every float of x[0..n) is finite: |x| as an integer is below the all-ones exponent
@@ -218,14 +227,17 @@ typedef struct finite_ctx {
 VW__SIMD_CLONES static void finite_task(void *p, int task, int thread) {
     const finite_ctx *c = p;
     const vw_trainer *t = c->t;
-    size_t i0 = (size_t)task * FINITE_PER_TASK, i1 = i0 + FINITE_PER_TASK < (size_t)t->grads.n ? i0 + FINITE_PER_TASK : (size_t)t->grads.n;
+    size_t i0 = (size_t)task * FINITE_PER_TASK,
+           i1 = i0 + FINITE_PER_TASK < (size_t)t->grads.n ? i0 + FINITE_PER_TASK : (size_t)t->grads.n;
     int ok = all_finite(t->d_mean2d + 2 * i0, 2 * (i1 - i0));
     for (int k = 0; k < VW_G_COUNT; k++) {
         size_t w = (size_t)vw_group_width[k];
         const float *g = t->grads.group[k];
-        if (k != VW_G_SH_REST || t->sh_rest_live >= VW_SH_REST_COEFFS) ok &= all_finite(g + i0 * w, (i1 - i0) * w);
+        if (k != VW_G_SH_REST || t->sh_rest_live >= VW_SH_REST_COEFFS)
+            ok &= all_finite(g + i0 * w, (i1 - i0) * w);
         else
-            for (size_t i = i0; t->sh_rest_live > 0 && i < i1; i++) ok &= all_finite(g + i * w, 3 * (size_t)t->sh_rest_live);
+            for (size_t i = i0; t->sh_rest_live > 0 && i < i1; i++)
+                ok &= all_finite(g + i * w, 3 * (size_t)t->sh_rest_live);
     }
     c->ok[task] = (unsigned char)ok;
 }
@@ -251,18 +263,19 @@ static int step_is_finite(vw_trainer *t, float loss) {
     finite_ctx c = {t, t->finite_ok};
     vw_pool_run(t->pool, tasks, finite_task, &c);
     int all = 1;
-    for (int k = 0; k < tasks; k++) all &= t->finite_ok[k];
+    for (int k = 0; k < tasks; k++)
+        all &= t->finite_ok[k];
     return all;
 }
 
 vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     double t0 = vw_time_now(), tp = t0;
     double *ph = t->phase_seconds;
-#define PHASE_END(k)                                                                                               \
-    do {                                                                                                           \
-        double now_ = vw_time_now();                                                                               \
-        ph[k] += now_ - tp;                                                                                        \
-        tp = now_;                                                                                                 \
+#define PHASE_END(k)                                                                                                   \
+    do {                                                                                                               \
+        double now_ = vw_time_now();                                                                                   \
+        ph[k] += now_ - tp;                                                                                            \
+        tp = now_;                                                                                                     \
     } while (0)
     int v = t->train_views[vw_rng_below(&t->rng, t->n_train)];
     const vw_camera *cam = &t->data.cams[v];
@@ -275,7 +288,8 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     if (s != VW_OK) return s;
     PHASE_END(VW_PHASE_FORWARD);
     vw_loss_value lv;
-    s = vw_loss_forward(&lv, &t->loss_tape, out.rgb, img->rgb, cam->width, cam->height, t->opt.ssim_lambda, t->pool, err);
+    s = vw_loss_forward(&lv, &t->loss_tape, out.rgb, img->rgb, cam->width, cam->height, t->opt.ssim_lambda, t->pool,
+                        err);
     if (s != VW_OK) return s;
     vw_loss_backward(t->d_rgb, &t->loss_tape, t->pool);
     PHASE_END(VW_PHASE_LOSS);
@@ -290,8 +304,7 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     memset(&row, 0, sizeof row);
     row.veggie_loss = veggie_term(t, &row);
     PHASE_END(VW_PHASE_VEGGIE);
-    if (t->opt.inject_nan_at > 0 && t->step + 1 == t->opt.inject_nan_at && t->grads.n > 0)
-        vw_sh_dc(&t->grads)[0] = NAN;
+    if (t->opt.inject_nan_at > 0 && t->step + 1 == t->opt.inject_nan_at && t->grads.n > 0) vw_sh_dc(&t->grads)[0] = NAN;
     t->last_skipped = !step_is_finite(t, lv.loss + row.veggie_loss);
     if (t->last_skipped) {
         t->n_skipped++;
@@ -300,11 +313,13 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
         zero_grads(t); /* now, at the count the backward wrote, before densification changes it */
         t->grads_clean = 1;
     }
-    if (!t->last_skipped && t->step < t->opt.densify.stop_step) vw_densify_accumulate(&t->dens, t->d_mean2d, out.radii, cam->width, cam->height);
+    if (!t->last_skipped && t->step < t->opt.densify.stop_step)
+        vw_densify_accumulate(&t->dens, t->d_mean2d, out.radii, cam->width, cam->height);
 
     float lr[VW_G_COUNT];
     memcpy(lr, t->opt.lr, sizeof lr);
-    lr[VW_G_MEANS] = vw_means_lr(t->opt.lr[VW_G_MEANS], t->opt.lr_means_final, t->data.extent, t->step, t->opt.lr_means_steps);
+    lr[VW_G_MEANS] =
+        vw_means_lr(t->opt.lr[VW_G_MEANS], t->opt.lr_means_final, t->data.extent, t->step, t->opt.lr_means_steps);
     double ta = vw_time_now();
     ph[VW_PHASE_DENSIFY] += ta - tp;
     tp = ta;
@@ -339,7 +354,8 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
 static int grow_array(void **a, int *cap, int need, size_t size) {
     if (need <= *cap) return 0;
     int c = *cap ? *cap * 2 : 256;
-    while (c < need) c *= 2;
+    while (c < need)
+        c *= 2;
     void *p = realloc(*a, (size_t)c * size);
     if (!p) return -1;
     *a = p;
@@ -425,7 +441,8 @@ vw_status vw_metrics_write_csv(const char *path, const vw_trainer *t, vw_error *
     if (t->opt.use_veggie && t->opt.catalog) {
         nv = t->opt.catalog->n < VW_TRAIN_METRICS_MAX_VEGGIES ? t->opt.catalog->n : VW_TRAIN_METRICS_MAX_VEGGIES;
         fprintf(f.fp, ",max_share,mean_d,median_d,frac_fit,entropy_norm");
-        for (int i = 0; i < nv; i++) fprintf(f.fp, ",count_%s", t->opt.catalog->items[i].name);
+        for (int i = 0; i < nv; i++)
+            fprintf(f.fp, ",count_%s", t->opt.catalog->items[i].name);
     }
     fputc('\n', f.fp);
     for (int r = 0; r < t->n_metrics; r++) {
@@ -433,8 +450,10 @@ vw_status vw_metrics_write_csv(const char *path, const vw_trainer *t, vw_error *
         fprintf(f.fp, "%ld,%.3f,%.6g,%.6g,%.6g,%.4f,%.6g,%d,%d,%.6g", m->step, m->seconds, m->loss, m->l1, m->ssim,
                 m->psnr, m->veggie_loss, m->n_gaussians, m->sh_degree, m->lr_means);
         if (nv > 0)
-            fprintf(f.fp, ",%.4f,%.6g,%.6g,%.4f,%.4f", m->max_share, m->mean_d, m->median_d, m->frac_fit, m->entropy_norm);
-        for (int i = 0; i < nv; i++) fprintf(f.fp, ",%d", i < m->n_veggies ? m->veggie_counts[i] : 0);
+            fprintf(f.fp, ",%.4f,%.6g,%.6g,%.4f,%.4f", m->max_share, m->mean_d, m->median_d, m->frac_fit,
+                    m->entropy_norm);
+        for (int i = 0; i < nv; i++)
+            fprintf(f.fp, ",%d", i < m->n_veggies ? m->veggie_counts[i] : 0);
         fputc('\n', f.fp);
     }
     if (ferror(f.fp)) {

@@ -34,10 +34,10 @@
 #include "veggie/catalog.h"
 #include "veggie/regularizer.h"
 
-#define VW_TRAIN_ITERATIONS 30000   /* splatfacto / 3DGS */
-#define VW_TRAIN_SH_DEGREE 3        /* splatfacto / 3DGS */
-#define VW_TRAIN_SH_EVERY 1000      /* splatfacto / 3DGS: one SH degree more every 1000 steps of 30000 */
-#define VW_TRAIN_SH_RUN_SHARE 30    /* a shorter run keeps the proportion: every iterations / 30 steps */
+#define VW_TRAIN_ITERATIONS 30000 /* splatfacto / 3DGS */
+#define VW_TRAIN_SH_DEGREE 3      /* splatfacto / 3DGS */
+#define VW_TRAIN_SH_EVERY 1000    /* splatfacto / 3DGS: one SH degree more every 1000 steps of 30000 */
+#define VW_TRAIN_SH_RUN_SHARE 30  /* a shorter run keeps the proportion: every iterations / 30 steps */
 #define VW_TRAIN_CHECKPOINT_EVERY 2000
 #define VW_TRAIN_METRICS_EVERY 10
 #define VW_TRAIN_RANDOM_POINTS 100000 /* 3DGS's random init for NeRF-synthetic scenes */
@@ -48,15 +48,15 @@ typedef struct vw_train_options {
     int iterations;
     uint64_t seed;
     float background[3];
-    int sh_degree;       /* the largest; negative: 0 */
+    int sh_degree; /* the largest; negative: 0 */
     int sh_degree_every;
-    float ssim_lambda;   /* weight of (1 - SSIM); negative: 0 (L1 only) */
+    float ssim_lambda;    /* weight of (1 - SSIM); negative: 0 (L1 only) */
     float lr[VW_G_COUNT]; /* per group; lr[VW_G_MEANS] is the initial means' rate before the extent */
     float lr_means_final;
-    int lr_means_steps;  /* the means' rate reaches lr_means_final here; 0: the run's length, at least
-                            VW_LR_MEANS_STEPS (3DGS: a 1000-step run keeps 86% of the initial rate) */
+    int lr_means_steps; /* the means' rate reaches lr_means_final here; 0: the run's length, at least
+                           VW_LR_MEANS_STEPS (3DGS: a 1000-step run keeps 86% of the initial rate) */
     vw_densify_options densify;
-    int use_veggie;      /* 1: add the veggie regularizer (needs catalog) */
+    int use_veggie; /* 1: add the veggie regularizer (needs catalog) */
     vw_veggie_options veggie;
     const vw_catalog *catalog;
     int checkpoint_every; /* steps between checkpoints when run_dir is set; negative: only at the end */
@@ -66,8 +66,8 @@ typedef struct vw_train_options {
     const char *run_dir;  /* checkpoint.bin and metrics.csv go here; NULL: nowhere */
     FILE *progress;       /* NULL: silent */
     const volatile sig_atomic_t *interrupt; /* set by a signal handler: checkpoint and stop */
-    long inject_nan_at;   /* testing aid: > 0 poisons step inject_nan_at's gradient with a NaN (it
-                             must be skipped, see vw_trainer_step); 0 in real runs */
+    long inject_nan_at;                     /* testing aid: > 0 poisons step inject_nan_at's gradient with a NaN (it
+                                               must be skipped, see vw_trainer_step); 0 in real runs */
 } vw_train_options;
 
 /* Fills the zeros of o with the defaults. */
@@ -157,8 +157,8 @@ typedef struct vw_trainer {
 } vw_trainer;
 
 /* Sets up a run from initial Gaussians (copied). o is resolved into t->opt. data must outlive t. */
-vw_status vw_trainer_init(vw_trainer *t, const vw_train_options *o, const vw_train_data *data,
-                          const vw_gaussians *init, vw_pool *pool, vw_error *err);
+vw_status vw_trainer_init(vw_trainer *t, const vw_train_options *o, const vw_train_data *data, const vw_gaussians *init,
+                          vw_pool *pool, vw_error *err);
 void vw_trainer_free(vw_trainer *t);
 
 /* One training step (t->step advances by one). When the loss or any gradient is NaN or infinite

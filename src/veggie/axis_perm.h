@@ -18,6 +18,8 @@ static const unsigned char vw_axis_perm[VW_AXIS_PERM_COUNT][3] = {
 };
 
 /* 1 for the odd permutations (1, 2 and 5: one swap), 0 for the even ones. */
-static inline int vw_axis_perm_is_odd(int p) { return p == 1 || p == 2 || p == 5; }
+static inline int vw_axis_perm_is_odd(int p) {
+    return p == 1 || p == 2 || p == 5;
+}
 
 #endif

@@ -15,8 +15,8 @@ vw_status vw_vegetable_finish(vw_vegetable *v, int has_low, vw_error *err) {
     for (int k = 0; k < 3; k++) {
         v->extents[k] = hi[k] - lo[k];
         if (!(v->extents[k] > 0) || !isfinite(v->extents[k]))
-            return vw_error_set(err, VW_ERR_VALUE, v->name, "mesh is flat or not finite along %c (extent %g)",
-                                "xyz"[k], (double)v->extents[k]);
+            return vw_error_set(err, VW_ERR_VALUE, v->name, "mesh is flat or not finite along %c (extent %g)", "xyz"[k],
+                                (double)v -> extents[k]);
     }
     const float R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     const float t[3] = {-0.5f * (lo[0] + hi[0]), -0.5f * (lo[1] + hi[1]), -0.5f * (lo[2] + hi[2])};

@@ -24,8 +24,8 @@
 
 static const char *const ASSET_EXTS[] = {"obj", "gltf", "glb", "ply", "fbx", "stl"};
 
-#define VW_ASSET_FLAGS                                                                                         \
-    (aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |                     \
+#define VW_ASSET_FLAGS                                                                                                 \
+    (aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |                            \
      aiProcess_PreTransformVertices | aiProcess_SortByPType)
 
 typedef struct texture {
@@ -46,17 +46,20 @@ static void material_color(float rgb[3], const struct aiMaterial *mat) {
     rgb[0] = rgb[1] = rgb[2] = 1.0f;
     if (aiGetMaterialColor(mat, AI_MATKEY_BASE_COLOR, &c) == AI_SUCCESS ||
         aiGetMaterialColor(mat, AI_MATKEY_COLOR_DIFFUSE, &c) == AI_SUCCESS) {
-        rgb[0] = c.r; rgb[1] = c.g; rgb[2] = c.b;
+        rgb[0] = c.r;
+        rgb[1] = c.g;
+        rgb[2] = c.b;
     }
 }
 
 /* Loads the material's base-colour (or diffuse) texture: "*N" embedded, or a path relative to the
  * asset's folder. A texture that is named but cannot be read is an error naming it. */
-static vw_status material_texture(texture *t, const struct aiScene *sc, const struct aiMaterial *mat,
-                                  const char *asset, vw_error *err) {
+static vw_status material_texture(texture *t, const struct aiScene *sc, const struct aiMaterial *mat, const char *asset,
+                                  vw_error *err) {
     memset(t, 0, sizeof *t);
     struct aiString path;
-    if (aiGetMaterialTexture(mat, aiTextureType_BASE_COLOR, 0, &path, NULL, NULL, NULL, NULL, NULL, NULL) != AI_SUCCESS &&
+    if (aiGetMaterialTexture(mat, aiTextureType_BASE_COLOR, 0, &path, NULL, NULL, NULL, NULL, NULL, NULL) !=
+            AI_SUCCESS &&
         aiGetMaterialTexture(mat, aiTextureType_DIFFUSE, 0, &path, NULL, NULL, NULL, NULL, NULL, NULL) != AI_SUCCESS)
         return VW_OK;
     int n;
@@ -66,9 +69,11 @@ static vw_status material_texture(texture *t, const struct aiScene *sc, const st
             return vw_error_set(err, VW_ERR_FORMAT, asset, "embedded texture %s does not exist", path.data);
         const struct aiTexture *tex = sc->mTextures[k];
         if (tex->mHeight == 0) {
-            t->rgba = stbi_load_from_memory((const stbi_uc *)tex->pcData, (int)tex->mWidth, &t->width, &t->height, &n, 4);
+            t->rgba =
+                stbi_load_from_memory((const stbi_uc *)tex->pcData, (int)tex->mWidth, &t->width, &t->height, &n, 4);
             if (!t->rgba)
-                return vw_error_set(err, VW_ERR_FORMAT, asset, "embedded texture %s: %s", path.data, stbi_failure_reason());
+                return vw_error_set(err, VW_ERR_FORMAT, asset, "embedded texture %s: %s", path.data,
+                                    stbi_failure_reason());
         } else {
             t->width = (int)tex->mWidth;
             t->height = (int)tex->mHeight;
@@ -85,8 +90,10 @@ static vw_status material_texture(texture *t, const struct aiScene *sc, const st
     }
     char dir[4096], full[8192];
     vw_path_dirname(dir, sizeof dir, asset);
-    if (path.data[0] == '/') snprintf(full, sizeof full, "%s", path.data);
-    else if (vw_path_join(full, sizeof full, dir, path.data)) return vw_error_set(err, VW_ERR_VALUE, asset, "texture path too long");
+    if (path.data[0] == '/')
+        snprintf(full, sizeof full, "%s", path.data);
+    else if (vw_path_join(full, sizeof full, dir, path.data))
+        return vw_error_set(err, VW_ERR_VALUE, asset, "texture path too long");
     t->rgba = stbi_load(full, &t->width, &t->height, &n, 4);
     if (!t->rgba)
         return vw_error_set(err, VW_ERR_IO, asset, "texture %s (%s): %s", path.data, full, stbi_failure_reason());
@@ -101,17 +108,21 @@ static void sample(float rgb[3], const texture *t, float u, float v) {
     x = x < 0 ? 0 : x >= t->width ? t->width - 1 : x;
     y = y < 0 ? 0 : y >= t->height ? t->height - 1 : y;
     const uint8_t *p = t->rgba + 4 * ((size_t)y * t->width + x);
-    for (int k = 0; k < 3; k++) rgb[k] = p[k] / 255.0f;
+    for (int k = 0; k < 3; k++)
+        rgb[k] = p[k] / 255.0f;
 }
 
-static uint8_t to_u8(float x) { return x <= 0 ? 0 : x >= 1 ? 255 : (uint8_t)lrintf(x * 255.0f); }
+static uint8_t to_u8(float x) {
+    return x <= 0 ? 0 : x >= 1 ? 255 : (uint8_t)lrintf(x * 255.0f);
+}
 
 /* Appends one assimp mesh (triangles only) to m with its colours. */
 static vw_status append_ai_mesh(vw_mesh *m, const struct aiScene *sc, const struct aiMesh *am, const char *asset,
                                 vw_error *err) {
     if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) || am->mNumVertices == 0) return VW_OK;
     int nt = 0;
-    for (unsigned f = 0; f < am->mNumFaces; f++) nt += am->mFaces[f].mNumIndices == 3;
+    for (unsigned f = 0; f < am->mNumFaces; f++)
+        nt += am->mFaces[f].mNumIndices == 3;
     vw_mesh part;
     vw_status s = vw_mesh_alloc(&part, (int)am->mNumVertices, nt, err);
     if (s) return s;
@@ -133,11 +144,14 @@ static vw_status append_ai_mesh(vw_mesh *m, const struct aiScene *sc, const stru
         part.positions[3 * i + 2] = p->z;
         float c[3] = {1, 1, 1};
         if (am->mColors[0]) {
-            c[0] = am->mColors[0][i].r; c[1] = am->mColors[0][i].g; c[2] = am->mColors[0][i].b;
+            c[0] = am->mColors[0][i].r;
+            c[1] = am->mColors[0][i].g;
+            c[2] = am->mColors[0][i].b;
         } else if (tex.rgba) {
             sample(c, &tex, am->mTextureCoords[0][i].x, am->mTextureCoords[0][i].y);
         }
-        for (int k = 0; k < 3; k++) part.colors[3 * i + k] = to_u8(c[k] * base[k]);
+        for (int k = 0; k < 3; k++)
+            part.colors[3 * i + k] = to_u8(c[k] * base[k]);
     }
     free(tex.rgba);
     int t = 0;
@@ -173,9 +187,13 @@ static vw_status check_glb(const char *path, vw_error *err) {
     fseek(fp, 0, SEEK_END);
     long size = ftell(fp);
     fclose(fp);
-    if (got < 5 || memcmp(h, "glTF", 4) != 0) return vw_error_set(err, VW_ERR_FORMAT, path, "not a GLB file (no glTF header)");
-    if (h[2] > (uint64_t)size) return vw_error_set(err, VW_ERR_FORMAT, path, "GLB header declares %u bytes, the file has %ld", h[2], size);
-    if ((uint64_t)h[3] + 20 > h[2]) return vw_error_set(err, VW_ERR_FORMAT, path, "GLB first chunk of %u bytes runs past the %u-byte file", h[3], h[2]);
+    if (got < 5 || memcmp(h, "glTF", 4) != 0)
+        return vw_error_set(err, VW_ERR_FORMAT, path, "not a GLB file (no glTF header)");
+    if (h[2] > (uint64_t)size)
+        return vw_error_set(err, VW_ERR_FORMAT, path, "GLB header declares %u bytes, the file has %ld", h[2], size);
+    if ((uint64_t)h[3] + 20 > h[2])
+        return vw_error_set(err, VW_ERR_FORMAT, path, "GLB first chunk of %u bytes runs past the %u-byte file", h[3],
+                            h[2]);
     return VW_OK;
 }
 
@@ -191,7 +209,8 @@ static vw_status load_asset(vw_vegetable *v, const char *path, const char *name,
     const struct aiScene *sc = aiImportFile(path, VW_ASSET_FLAGS);
     if (!sc) return vw_error_set(err, VW_ERR_FORMAT, path, "cannot read the asset: %s", aiGetErrorString());
     vw_status s = VW_OK;
-    for (unsigned i = 0; i < sc->mNumMeshes && !s; i++) s = append_ai_mesh(&v->mesh, sc, sc->mMeshes[i], path, err);
+    for (unsigned i = 0; i < sc->mNumMeshes && !s; i++)
+        s = append_ai_mesh(&v->mesh, sc, sc->mMeshes[i], path, err);
     aiReleaseImport(sc);
     if (!s && v->mesh.n_triangles == 0) s = vw_error_set(err, VW_ERR_FORMAT, path, "the asset has no triangles");
     if (!s) {
@@ -205,10 +224,13 @@ static vw_status load_asset(vw_vegetable *v, const char *path, const char *name,
     return s;
 }
 
-static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
+static int cmp_str(const void *a, const void *b) {
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
 
 static void free_names(char **names, int n) {
-    for (int i = 0; i < n; i++) free(names[i]);
+    for (int i = 0; i < n; i++)
+        free(names[i]);
     free(names);
 }
 
@@ -236,8 +258,10 @@ static vw_status list_assets(char ***out, int *n_out, const char *dir, vw_error 
             names = grown;
         }
         names[n] = strdup(e->d_name);
-        if (!names[n]) s = vw_error_set(err, VW_ERR_NOMEM, dir, "listing assets");
-        else n++;
+        if (!names[n])
+            s = vw_error_set(err, VW_ERR_NOMEM, dir, "listing assets");
+        else
+            n++;
     }
     closedir(d);
     if (s) {

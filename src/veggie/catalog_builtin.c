@@ -28,7 +28,9 @@ typedef struct detail {
 
 static const float ID3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
 
-static float gauss(float x, float w) { return expf(-(x / w) * (x / w)); }
+static float gauss(float x, float w) {
+    return expf(-(x / w) * (x / w));
+}
 
 /* ---- apple: a lathe with dimples at both poles, red with yellow streaks, stem and a leaf ---- */
 static void apple_fn(float pos[3], float rgb[3], float u, float v, const void *ctx) {
@@ -41,7 +43,8 @@ static void apple_fn(float pos[3], float rgb[3], float u, float v, const void *c
     pos[2] = 0.44f * d[2] - 0.13f * gauss(1.0f - u, 0.14f) + 0.06f * gauss(u, 0.12f);
     const float red[3] = {0.72f, 0.06f, 0.07f}, yellow[3] = {0.93f, 0.72f, 0.22f};
     float streak = 0.5f + 0.5f * sinf(2 * VW_PI * v * 23 + 3 * vw_veg_noise3(3 * d[0], 3 * d[1], 3 * d[2], 1));
-    float t = 0.35f * streak * vw_veg_smoothstep(0.2f, -0.9f, d[2]) + 0.15f * (0.5f + 0.5f * vw_veg_noise3(5 * d[0], 5 * d[1], 5 * d[2], 2));
+    float t = 0.35f * streak * vw_veg_smoothstep(0.2f, -0.9f, d[2]) +
+              0.15f * (0.5f + 0.5f * vw_veg_noise3(5 * d[0], 5 * d[1], 5 * d[2], 2));
     vw_veg_mix(rgb, red, yellow, t);
 }
 
@@ -69,7 +72,8 @@ static void bell_pepper_fn(float pos[3], float rgb[3], float u, float v, const v
     float box = 1.0f + 0.12f * (1.0f - d[2] * d[2]); /* straighter sides */
     pos[0] = 0.45f * d[0] * lobe * box;
     pos[1] = 0.45f * d[1] * lobe * box;
-    pos[2] = 0.6f * d[2] - 0.12f * gauss(1.0f - u, 0.2f) + 0.06f * cosf(4 * phi) * vw_veg_smoothstep(-0.5f, -1.0f, d[2]);
+    pos[2] =
+        0.6f * d[2] - 0.12f * gauss(1.0f - u, 0.2f) + 0.06f * cosf(4 * phi) * vw_veg_smoothstep(-0.5f, -1.0f, d[2]);
     const float red[3] = {0.82f, 0.05f, 0.03f}, hi[3] = {1.0f, 0.4f, 0.35f};
     float gloss = vw_veg_smoothstep(0.75f, 1.0f, 0.5f * d[0] + 0.3f * d[1] + 0.8f * d[2]);
     const float dark[3] = {0.5f, 0.02f, 0.02f};
@@ -95,10 +99,10 @@ static vw_status build_broccoli(vw_mesh *m, const detail *dt, vw_error *err) {
     enum { N_FLORETS = 11 };
     static const float fl[N_FLORETS][4] = {
         /* azimuth, elevation (rad), distance from the branching point, radius */
-        {0.0f, 1.57f, 0.40f, 0.27f},  {0.0f, 0.9f, 0.42f, 0.25f},   {1.05f, 0.9f, 0.40f, 0.24f},
-        {2.09f, 0.9f, 0.42f, 0.25f},  {3.14f, 0.9f, 0.40f, 0.24f},  {4.19f, 0.9f, 0.42f, 0.25f},
-        {5.24f, 0.9f, 0.40f, 0.24f},  {0.52f, 0.35f, 0.40f, 0.2f},  {2.1f, 0.35f, 0.38f, 0.19f},
-        {3.66f, 0.35f, 0.40f, 0.2f},  {5.2f, 0.35f, 0.38f, 0.19f},
+        {0.0f, 1.57f, 0.40f, 0.27f}, {0.0f, 0.9f, 0.42f, 0.25f},  {1.05f, 0.9f, 0.40f, 0.24f},
+        {2.09f, 0.9f, 0.42f, 0.25f}, {3.14f, 0.9f, 0.40f, 0.24f}, {4.19f, 0.9f, 0.42f, 0.25f},
+        {5.24f, 0.9f, 0.40f, 0.24f}, {0.52f, 0.35f, 0.40f, 0.2f}, {2.1f, 0.35f, 0.38f, 0.19f},
+        {3.66f, 0.35f, 0.40f, 0.2f}, {5.2f, 0.35f, 0.38f, 0.19f},
     };
     for (int i = 0; i < N_FLORETS && !s; i++) {
         float az = fl[i][0], el = fl[i][1], dist = fl[i][2], r = fl[i][3];
@@ -114,8 +118,11 @@ static vw_status build_broccoli(vw_mesh *m, const detail *dt, vw_error *err) {
         vw_veg_rot_y(Ry, 1.57f - el);
         vw_veg_mat_mul(R, Rz, Ry);
         float col[3];
-        for (int k = 0; k < 3; k++) col[k] = floret[k] * (0.85f + 0.05f * (float)(i % 4));
-        if (!s) s = vw_veg_add_ellipsoid(m, dt->part_rings + dt->part_rings / 4, dt->part_segs + dt->part_segs / 4, radii, R, c, col, 0.12f, err);
+        for (int k = 0; k < 3; k++)
+            col[k] = floret[k] * (0.85f + 0.05f * (float)(i % 4));
+        if (!s)
+            s = vw_veg_add_ellipsoid(m, dt->part_rings + dt->part_rings / 4, dt->part_segs + dt->part_segs / 4, radii,
+                                     R, c, col, 0.12f, err);
     }
     return s;
 }
@@ -280,7 +287,8 @@ static void peach_point(float pos[3], float rgb[3], float u, float v) {
     pos[1] = 0.86f * r * d[1];
     pos[2] = 0.56f * d[2] - 0.06f * gauss(1.0f - u, 0.12f);
     const float red[3] = {0.86f, 0.25f, 0.2f}, yellow[3] = {0.98f, 0.7f, 0.36f};
-    float t = vw_veg_smoothstep(-0.6f, 0.8f, 0.6f * d[1] - 0.5f * d[2] + 0.4f * vw_veg_noise3(3 * d[0], 3 * d[1], 3 * d[2], 10));
+    float t = vw_veg_smoothstep(-0.6f, 0.8f,
+                                0.6f * d[1] - 0.5f * d[2] + 0.4f * vw_veg_noise3(3 * d[0], 3 * d[1], 3 * d[2], 10));
     vw_veg_mix(rgb, red, yellow, t);
 }
 
@@ -363,7 +371,8 @@ static void potato_fn(float pos[3], float rgb[3], float u, float v, const void *
     float n = vw_veg_noise3(2 * d[0], 2 * d[1], 2 * d[2], p->seed);
     float eyes = vw_veg_smoothstep(0.6f, 0.85f, vw_veg_noise3(7 * d[0], 7 * d[1], 7 * d[2], p->seed + 1));
     float r = 1.0f + p->lump * n - 0.03f * eyes;
-    for (int k = 0; k < 3; k++) pos[k] = p->radii[k] * d[k] * r;
+    for (int k = 0; k < 3; k++)
+        pos[k] = p->radii[k] * d[k] * r;
     float net = vw_veg_noise3(18 * d[0], 18 * d[1], 18 * d[2], p->seed + 2);
     float tmp[3];
     const float dark[3] = {p->base[0] * 0.8f, p->base[1] * 0.8f, p->base[2] * 0.8f};
@@ -435,11 +444,21 @@ static const struct {
     const char *name;
     builder_fn build;
 } BUILTIN[] = {
-    {"apple", build_apple},     {"bell_pepper", build_bell_pepper},     {"broccoli", build_broccoli},
-    {"cabbage", build_cabbage}, {"carrot", build_carrot},               {"garlic", build_garlic},
-    {"gourd", build_gourd},     {"mango", build_mango},                 {"orange", build_orange},
-    {"peach", build_peach},     {"cut_peach", build_cut_peach},         {"pear", build_pear},
-    {"potato", build_potato},   {"pumpkin", build_pumpkin},             {"russet_potato", build_russet_potato},
+    {"apple", build_apple},
+    {"bell_pepper", build_bell_pepper},
+    {"broccoli", build_broccoli},
+    {"cabbage", build_cabbage},
+    {"carrot", build_carrot},
+    {"garlic", build_garlic},
+    {"gourd", build_gourd},
+    {"mango", build_mango},
+    {"orange", build_orange},
+    {"peach", build_peach},
+    {"cut_peach", build_cut_peach},
+    {"pear", build_pear},
+    {"potato", build_potato},
+    {"pumpkin", build_pumpkin},
+    {"russet_potato", build_russet_potato},
     {"sweet_pepper", build_sweet_pepper},
 };
 enum { N_BUILTIN = sizeof BUILTIN / sizeof BUILTIN[0] };

@@ -33,7 +33,8 @@ void vw_mesh_free(vw_mesh *m) {
 }
 
 void vw_mesh_bounds(float lo[3], float hi[3], const vw_mesh *m) {
-    for (int k = 0; k < 3; k++) lo[k] = hi[k] = 0.0f;
+    for (int k = 0; k < 3; k++)
+        lo[k] = hi[k] = 0.0f;
     for (int i = 0; i < m->n_vertices; i++) {
         const float *p = m->positions + 3 * i;
         for (int k = 0; k < 3; k++) {
@@ -60,7 +61,8 @@ vw_status vw_mesh_append(vw_mesh *dst, const vw_mesh *src, vw_error *err) {
         memcpy(out.normals + nv0 * 3, src->normals, nv1 * 3 * sizeof(float));
         memcpy(out.colors + nv0 * 3, src->colors, nv1 * 3);
     }
-    for (size_t i = 0; i < nt1 * 3; i++) out.indices[nt0 * 3 + i] = src->indices[i] + (uint32_t)nv0;
+    for (size_t i = 0; i < nt1 * 3; i++)
+        out.indices[nt0 * 3 + i] = src->indices[i] + (uint32_t)nv0;
     vw_mesh_free(dst);
     *dst = out;
     return VW_OK;
@@ -75,7 +77,8 @@ void vw_mesh_transform(vw_mesh *m, const float R[9], const float t[3]) {
     for (int i = 0; i < m->n_vertices; i++) {
         float *p = m->positions + 3 * i;
         float x = p[0], y = p[1], z = p[2];
-        for (int k = 0; k < 3; k++) p[k] = R[3 * k] * x + R[3 * k + 1] * y + R[3 * k + 2] * z + t[k];
+        for (int k = 0; k < 3; k++)
+            p[k] = R[3 * k] * x + R[3 * k + 1] * y + R[3 * k + 2] * z + t[k];
     }
     vw_mesh_compute_normals(m);
 }
@@ -98,15 +101,20 @@ void vw_mesh_compute_normals(vw_mesh *m) {
         double n[3];
         tri_cross(n, m->positions + 3 * ix[0], m->positions + 3 * ix[1], m->positions + 3 * ix[2]);
         for (int j = 0; j < 3; j++)
-            for (int k = 0; k < 3; k++) m->normals[3 * ix[j] + k] += (float)n[k];
+            for (int k = 0; k < 3; k++)
+                m->normals[3 * ix[j] + k] += (float)n[k];
     }
     for (int i = 0; i < m->n_vertices; i++) {
         float *n = m->normals + 3 * i;
         float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
         if (len > 0) {
-            n[0] /= len; n[1] /= len; n[2] /= len;
+            n[0] /= len;
+            n[1] /= len;
+            n[2] /= len;
         } else {
-            n[0] = 0; n[1] = 0; n[2] = 1;
+            n[0] = 0;
+            n[1] = 0;
+            n[2] = 1;
         }
     }
 }
@@ -115,7 +123,8 @@ void vw_mesh_recentre(vw_mesh *m) {
     float lo[3], hi[3];
     vw_mesh_bounds(lo, hi, m);
     for (int i = 0; i < m->n_vertices; i++)
-        for (int k = 0; k < 3; k++) m->positions[3 * i + k] -= 0.5f * (lo[k] + hi[k]);
+        for (int k = 0; k < 3; k++)
+            m->positions[3 * i + k] -= 0.5f * (lo[k] + hi[k]);
 }
 
 void vw_mesh_flip(vw_mesh *m) {
@@ -124,7 +133,8 @@ void vw_mesh_flip(vw_mesh *m) {
         m->indices[3 * t + 1] = m->indices[3 * t + 2];
         m->indices[3 * t + 2] = tmp;
     }
-    for (int i = 0; i < m->n_vertices * 3; i++) m->normals[i] = -m->normals[i];
+    for (int i = 0; i < m->n_vertices * 3; i++)
+        m->normals[i] = -m->normals[i];
 }
 
 double vw_mesh_signed_volume(const vw_mesh *m) {
@@ -148,7 +158,8 @@ static double tri_area(const vw_mesh *m, int t) {
 
 double vw_mesh_area(const vw_mesh *m) {
     double a = 0;
-    for (int t = 0; t < m->n_triangles; t++) a += tri_area(m, t);
+    for (int t = 0; t < m->n_triangles; t++)
+        a += tri_area(m, t);
     return a;
 }
 
@@ -157,10 +168,12 @@ void vw_mesh_mean_color(float rgb[3], const vw_mesh *m) {
     for (int t = 0; t < m->n_triangles; t++) {
         double a = tri_area(m, t);
         for (int j = 0; j < 3; j++)
-            for (int k = 0; k < 3; k++) sum[k] += a * m->colors[3 * m->indices[3 * t + j] + k] / 3.0;
+            for (int k = 0; k < 3; k++)
+                sum[k] += a * m->colors[3 * m->indices[3 * t + j] + k] / 3.0;
         total += a;
     }
-    for (int k = 0; k < 3; k++) rgb[k] = total > 0 ? (float)(sum[k] / total / 255.0) : 0.0f;
+    for (int k = 0; k < 3; k++)
+        rgb[k] = total > 0 ? (float)(sum[k] / total / 255.0) : 0.0f;
 }
 
 static int cmp_u64(const void *a, const void *b) {
@@ -172,8 +185,10 @@ static int has_edge(const uint64_t *edges, size_t n, uint64_t e) {
     size_t lo = 0, hi = n;
     while (lo < hi) {
         size_t mid = lo + (hi - lo) / 2;
-        if (edges[mid] < e) lo = mid + 1;
-        else hi = mid;
+        if (edges[mid] < e)
+            lo = mid + 1;
+        else
+            hi = mid;
     }
     return lo < n && edges[lo] == e;
 }

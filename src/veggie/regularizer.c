@@ -60,7 +60,7 @@ typedef struct step_ctx {
     const vw_catalog *c;
     const vw_veggie_options *o;
     const float (*table)[VW_VEGGIE_N_PERMS][3]; /* [n_veggies][6][3] */
-    const uint8_t *dropped;                      /* [n_veggies] */
+    const uint8_t *dropped;                     /* [n_veggies] */
     int16_t *veggie;
     uint8_t *perm;
     float *d_log_scales;
@@ -180,7 +180,8 @@ static void run_phase(step_ctx *x, phase ph, int n_chunks, vw_pool *pool, int *t
     int V = x->c->n;
     memset(total_counts, 0, (size_t)V * sizeof *total_counts);
     for (int t = 0; t < n_chunks; t++)
-        for (int v = 0; v < V; v++) total_counts[v] += x->counts[(size_t)t * V + v];
+        for (int v = 0; v < V; v++)
+            total_counts[v] += x->counts[(size_t)t * V + v];
 }
 
 static int most_used(const int *counts, const uint8_t *dropped, int V) {
@@ -212,7 +213,8 @@ static int dropout_single(step_ctx *x, uint8_t *dropped, int *counts, int n_chun
             any = 1;
         }
     if (!any) return 0;
-    for (int i = 0; i < n; i++) x->pending[i] = dropped[x->veggie[i]];
+    for (int i = 0; i < n; i++)
+        x->pending[i] = dropped[x->veggie[i]];
     run_phase(x, PHASE_REASSIGN, n_chunks, pool, counts);
     return 1;
 }
@@ -231,7 +233,8 @@ static int dropout_repeated(step_ctx *x, uint8_t *closed, int *counts, int n_chu
         for (int i = 0; i < n; i++)
             if (x->veggie[i] == v) buf[m++] = (scored){x->score[i], i};
         qsort(buf, (size_t)m, sizeof *buf, cmp_scored);
-        for (int j = keep; j < m; j++) x->pending[buf[j].index] = 1;
+        for (int j = keep; j < m; j++)
+            x->pending[buf[j].index] = 1;
         closed[v] = 1;
         n_open--;
         run_phase(x, PHASE_REASSIGN, n_chunks, pool, counts);
@@ -248,8 +251,10 @@ static void select_kth(float *d, int n, int k) {
         float pivot = d[lo + (hi - lo) / 2];
         int i = lo, j = hi;
         while (i <= j) {
-            while (d[i] < pivot) i++;
-            while (d[j] > pivot) j--;
+            while (d[i] < pivot)
+                i++;
+            while (d[j] > pivot)
+                j--;
             if (i <= j) {
                 float t = d[i];
                 d[i] = d[j];
@@ -258,9 +263,12 @@ static void select_kth(float *d, int n, int k) {
                 j--;
             }
         }
-        if (k <= j) hi = j;
-        else if (k >= i) lo = i;
-        else return;
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            return;
     }
 }
 
@@ -297,8 +305,8 @@ static void fill_stats(vw_veggie_stats *st, const int *counts, const uint8_t *dr
     st->median_d = median(d, n);
 }
 
-float vw_veggie_step(float *d_log_scales, int16_t *veggie, uint8_t *perm, vw_veggie_stats *stats,
-                     const vw_gaussians *g, const vw_catalog *c, const vw_veggie_options *o, vw_pool *pool) {
+float vw_veggie_step(float *d_log_scales, int16_t *veggie, uint8_t *perm, vw_veggie_stats *stats, const vw_gaussians *g,
+                     const vw_catalog *c, const vw_veggie_options *o, vw_pool *pool) {
     assert(c->n >= 1 && c->n <= VW_CATALOG_MAX);
     int n = g->n, V = c->n;
     if (stats) memset(stats, 0, sizeof *stats);
@@ -317,15 +325,34 @@ float vw_veggie_step(float *d_log_scales, int16_t *veggie, uint8_t *perm, vw_veg
     if (!table || !chunk_counts || !sums || !n_fit || (stats && !d) || !score || !pending ||
         (o->dropout == VW_DROPOUT_REPEATED && !buf))
         goto done;
-    for (int v = 0; v < V; v++) perm_ratios(table[v], c->items[v].extents);
+    for (int v = 0; v < V; v++)
+        perm_ratios(table[v], c->items[v].extents);
     uint8_t dropped[VW_CATALOG_MAX] = {0};
     int counts[VW_CATALOG_MAX];
-    step_ctx x = {g, c, o, (const float(*)[VW_VEGGIE_N_PERMS][3])table, dropped, veggie, perm, d_log_scales, d,
-                  score, pending, chunk_counts, sums, sums + n_chunks, sums + 2 * (size_t)n_chunks, n_fit, PHASE_ASSIGN, 0.0f};
+    step_ctx x = {g,
+                  c,
+                  o,
+                  (const float(*)[VW_VEGGIE_N_PERMS][3])table,
+                  dropped,
+                  veggie,
+                  perm,
+                  d_log_scales,
+                  d,
+                  score,
+                  pending,
+                  chunk_counts,
+                  sums,
+                  sums + n_chunks,
+                  sums + 2 * (size_t)n_chunks,
+                  n_fit,
+                  PHASE_ASSIGN,
+                  0.0f};
     run_phase(&x, PHASE_ASSIGN, n_chunks, pool, counts);
     int rounds = 0;
-    if (o->dropout == VW_DROPOUT_SINGLE) rounds = dropout_single(&x, dropped, counts, n_chunks, pool);
-    else if (o->dropout == VW_DROPOUT_REPEATED) rounds = dropout_repeated(&x, dropped, counts, n_chunks, pool, buf);
+    if (o->dropout == VW_DROPOUT_SINGLE)
+        rounds = dropout_single(&x, dropped, counts, n_chunks, pool);
+    else if (o->dropout == VW_DROPOUT_REPEATED)
+        rounds = dropout_repeated(&x, dropped, counts, n_chunks, pool, buf);
     run_phase(&x, PHASE_MEASURE, n_chunks, pool, NULL);
     double s2 = 0, s1 = 0, sc = 0;
     int fit = 0;

@@ -62,17 +62,17 @@ extern const char *const vw_dropout_name[VW_DROPOUT_COUNT];
  * weight tried (0.01, 0.03, 0.1, 1, 10) whose held-out PSNR cost is <= 1 dB while mean D drops >= 5x.
  * 0.01: -0.42 dB, median D 0.67 -> 0.015; 0.03: -1.17 dB; 0.1: -2.06 dB. */
 #define VW_VEGGIE_DEFAULT_LAMBDA 0.01f
-#define VW_VEGGIE_DEFAULT_START 100     /* paper 3.1.1 */
+#define VW_VEGGIE_DEFAULT_START 100         /* paper 3.1.1 */
 #define VW_VEGGIE_DEFAULT_RHO (1.0f / 6.0f) /* paper 3.1.3 */
-#define VW_VEGGIE_DEFAULT_TOLERANCE 0.1f /* "fits": ratios within 0.1 (about 10 %) of the vegetable's */
+#define VW_VEGGIE_DEFAULT_TOLERANCE 0.1f    /* "fits": ratios within 0.1 (about 10 %) of the vegetable's */
 
 typedef struct vw_veggie_options {
-    float lambda;        /* loss weight */
-    int start_step;      /* first step with the loss on (paper: 100); applied by the caller */
-    float rho;           /* dropout cap on any vegetable's share (paper: 1/6) */
+    float lambda;   /* loss weight */
+    int start_step; /* first step with the loss on (paper: 100); applied by the caller */
+    float rho;      /* dropout cap on any vegetable's share (paper: 1/6) */
     vw_dropout dropout;
-    float color_weight;  /* > 0: add colour distance to D for assignment (colour-aware option) */
-    float tolerance;     /* a Gaussian "fits" when D <= tolerance (for the statistics) */
+    float color_weight; /* > 0: add colour distance to D for assignment (colour-aware option) */
+    float tolerance;    /* a Gaussian "fits" when D <= tolerance (for the statistics) */
 } vw_veggie_options;
 
 /* Filled by the defaults (the chosen lambda etc.). */
@@ -80,15 +80,15 @@ void vw_veggie_options_default(vw_veggie_options *o);
 
 typedef struct vw_veggie_stats {
     int n_veggies;
-    int counts[VW_CATALOG_MAX];   /* per vegetable */
-    float max_share;     /* share of the most used vegetable */
+    int counts[VW_CATALOG_MAX]; /* per vegetable */
+    float max_share;            /* share of the most used vegetable */
     float mean_d, median_d;
-    float frac_fit;      /* share with D <= tolerance */
-    float entropy_norm;  /* entropy of the distribution / log(n_veggies) */
-    float mean_color_d;  /* mean |base colour - the vegetable's mean colour| (sRGB, 0..sqrt 3) */
-    float loss;          /* the value vw_veggie_step returned */
-    int n_rounds;        /* assignment rounds (1 + dropout rounds) */
-    int n_dropped;       /* vegetables dropped this step */
+    float frac_fit;                  /* share with D <= tolerance */
+    float entropy_norm;              /* entropy of the distribution / log(n_veggies) */
+    float mean_color_d;              /* mean |base colour - the vegetable's mean colour| (sRGB, 0..sqrt 3) */
+    float loss;                      /* the value vw_veggie_step returned */
+    int n_rounds;                    /* assignment rounds (1 + dropout rounds) */
+    int n_dropped;                   /* vegetables dropped this step */
     uint8_t dropped[VW_CATALOG_MAX]; /* 1 where dropped */
 } vw_veggie_stats;
 
@@ -102,7 +102,7 @@ float vw_veggie_distance(int *perm, const float r[3], const float extents[3]);
  * stats may be NULL. c->n in [1, VW_CATALOG_MAX]. Allocates its work buffers per call (about
  * 13 bytes per Gaussian, 4 more with stats for the median); returns NAN, outputs unspecified,
  * if they cannot be allocated. */
-float vw_veggie_step(float *d_log_scales, int16_t *veggie, uint8_t *perm, vw_veggie_stats *stats,
-                     const vw_gaussians *g, const vw_catalog *c, const vw_veggie_options *o, vw_pool *pool);
+float vw_veggie_step(float *d_log_scales, int16_t *veggie, uint8_t *perm, vw_veggie_stats *stats, const vw_gaussians *g,
+                     const vw_catalog *c, const vw_veggie_options *o, vw_pool *pool);
 
 #endif

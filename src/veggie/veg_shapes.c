@@ -12,16 +12,18 @@ static uint8_t to_u8(float x) {
 
 static void put_vertex(vw_mesh *m, int i, const float p[3], const float rgb[3]) {
     memcpy(m->positions + 3 * i, p, 3 * sizeof(float));
-    for (int k = 0; k < 3; k++) m->colors[3 * i + k] = to_u8(rgb[k]);
+    for (int k = 0; k < 3; k++)
+        m->colors[3 * i + k] = to_u8(rgb[k]);
 }
 
 static void put_tri(vw_mesh *m, int *t, uint32_t a, uint32_t b, uint32_t c) {
     uint32_t *ix = m->indices + 3 * (*t)++;
-    ix[0] = a; ix[1] = b; ix[2] = c;
+    ix[0] = a;
+    ix[1] = b;
+    ix[2] = c;
 }
 
-vw_status vw_veg_surface(vw_mesh *out, int n_rings, int n_segs, vw_veg_surface_fn fn, const void *ctx,
-                         vw_error *err) {
+vw_status vw_veg_surface(vw_mesh *out, int n_rings, int n_segs, vw_veg_surface_fn fn, const void *ctx, vw_error *err) {
     if (n_rings < 2 || n_segs < 3)
         return vw_error_set(err, VW_ERR_VALUE, NULL, "surface with %d rings, %d segments", n_rings, n_segs);
     int nv = 2 + (n_rings - 1) * n_segs, nt = 2 * n_segs * (n_rings - 1);
@@ -37,15 +39,17 @@ vw_status vw_veg_surface(vw_mesh *out, int n_rings, int n_segs, vw_veg_surface_f
         }
     fn(p, c, 1.0f, 0.0f, ctx);
     put_vertex(out, nv - 1, p, c);
-#define RING(i, j) (uint32_t)(1 + ((i) - 1) * n_segs + ((j) % n_segs))
+#define RING(i, j) (uint32_t)(1 + ((i)-1) * n_segs + ((j) % n_segs))
     int t = 0;
-    for (int j = 0; j < n_segs; j++) put_tri(out, &t, 0, RING(1, j + 1), RING(1, j));
+    for (int j = 0; j < n_segs; j++)
+        put_tri(out, &t, 0, RING(1, j + 1), RING(1, j));
     for (int i = 1; i < n_rings - 1; i++)
         for (int j = 0; j < n_segs; j++) {
             put_tri(out, &t, RING(i, j), RING(i, j + 1), RING(i + 1, j + 1));
             put_tri(out, &t, RING(i, j), RING(i + 1, j + 1), RING(i + 1, j));
         }
-    for (int j = 0; j < n_segs; j++) put_tri(out, &t, (uint32_t)(nv - 1), RING(n_rings - 1, j), RING(n_rings - 1, j + 1));
+    for (int j = 0; j < n_segs; j++)
+        put_tri(out, &t, (uint32_t)(nv - 1), RING(n_rings - 1, j), RING(n_rings - 1, j + 1));
 #undef RING
     if (vw_mesh_signed_volume(out) < 0) vw_mesh_flip(out);
     vw_mesh_compute_normals(out);
@@ -70,9 +74,11 @@ static void ellipsoid_fn(float pos[3], float rgb[3], float u, float v, const voi
     float d[3];
     vw_veg_sphere_dir(d, u, v);
     float n = 1.0f + e->noise_amp * vw_veg_noise3(4 * d[0], 4 * d[1], 4 * d[2], 7);
-    for (int k = 0; k < 3; k++) pos[k] = e->radii[k] * d[k] * n;
+    for (int k = 0; k < 3; k++)
+        pos[k] = e->radii[k] * d[k] * n;
     float shade = 1.0f + 0.6f * e->noise_amp * vw_veg_noise3(9 * d[0], 9 * d[1], 9 * d[2], 11);
-    for (int k = 0; k < 3; k++) rgb[k] = e->rgb[k] * shade;
+    for (int k = 0; k < 3; k++)
+        rgb[k] = e->rgb[k] * shade;
 }
 
 static vw_status append_part(vw_mesh *m, vw_mesh *part, const float R[9], const float t[3], vw_error *err) {
@@ -117,11 +123,12 @@ static void stalk_fn(float pos[3], float rgb[3], float u, float v, const void *c
     pos[1] = r * sinf(p);
     pos[2] = z;
     float shade = 0.85f + 0.15f * u;
-    for (int k = 0; k < 3; k++) rgb[k] = s->rgb[k] * shade;
+    for (int k = 0; k < 3; k++)
+        rgb[k] = s->rgb[k] * shade;
 }
 
-vw_status vw_veg_add_stalk(vw_mesh *m, int n_rings, int n_segs, const float a[3], const float b[3], float r0,
-                           float r1, const float rgb[3], vw_error *err) {
+vw_status vw_veg_add_stalk(vw_mesh *m, int n_rings, int n_segs, const float a[3], const float b[3], float r0, float r1,
+                           const float rgb[3], vw_error *err) {
     float d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     float len = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (!(len > r0 + r1)) return vw_error_set(err, VW_ERR_VALUE, NULL, "stalk of length %g, radii %g %g", len, r0, r1);
@@ -135,7 +142,8 @@ vw_status vw_veg_add_stalk(vw_mesh *m, int n_rings, int n_segs, const float a[3]
     float h[3] = {fabsf(z[0]) < 0.9f ? 1.0f : 0.0f, fabsf(z[0]) < 0.9f ? 0.0f : 1.0f, 0.0f};
     float x[3] = {h[1] * z[2] - h[2] * z[1], h[2] * z[0] - h[0] * z[2], h[0] * z[1] - h[1] * z[0]};
     float xl = sqrtf(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-    for (int k = 0; k < 3; k++) x[k] /= xl;
+    for (int k = 0; k < 3; k++)
+        x[k] /= xl;
     float y[3] = {z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0]};
     float R[9] = {x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]};
     return append_part(m, &part, R, a, err);
@@ -162,12 +170,14 @@ void vw_veg_rot_z(float R[9], float a) {
 void vw_veg_mat_mul(float out[9], const float A[9], const float B[9]) {
     float M[9];
     for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) M[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
+        for (int j = 0; j < 3; j++)
+            M[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
     memcpy(out, M, sizeof M);
 }
 
 static float hash3(int x, int y, int z, int seed) {
-    uint32_t h = (uint32_t)x * 73856093u ^ (uint32_t)y * 19349663u ^ (uint32_t)z * 83492791u ^ (uint32_t)seed * 2654435761u;
+    uint32_t h =
+        (uint32_t)x * 73856093u ^ (uint32_t)y * 19349663u ^ (uint32_t)z * 83492791u ^ (uint32_t)seed * 2654435761u;
     h ^= h >> 13;
     h *= 0x5bd1e995u;
     h ^= h >> 15;
@@ -184,7 +194,8 @@ float vw_veg_noise3(float x, float y, float z, int seed) {
     float c[2][2][2];
     for (int a = 0; a < 2; a++)
         for (int b = 0; b < 2; b++)
-            for (int d = 0; d < 2; d++) c[a][b][d] = hash3(ix + a, iy + b, iz + d, seed);
+            for (int d = 0; d < 2; d++)
+                c[a][b][d] = hash3(ix + a, iy + b, iz + d, seed);
     float x00 = c[0][0][0] + (c[1][0][0] - c[0][0][0]) * tx, x10 = c[0][1][0] + (c[1][1][0] - c[0][1][0]) * tx;
     float x01 = c[0][0][1] + (c[1][0][1] - c[0][0][1]) * tx, x11 = c[0][1][1] + (c[1][1][1] - c[0][1][1]) * tx;
     float y0 = x00 + (x10 - x00) * ty, y1 = x01 + (x11 - x01) * ty;
@@ -198,5 +209,6 @@ float vw_veg_smoothstep(float e0, float e1, float x) {
 }
 
 void vw_veg_mix(float out[3], const float a[3], const float b[3], float t) {
-    for (int k = 0; k < 3; k++) out[k] = a[k] + (b[k] - a[k]) * t;
+    for (int k = 0; k < 3; k++)
+        out[k] = a[k] + (b[k] - a[k]) * t;
 }

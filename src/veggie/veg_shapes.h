@@ -20,8 +20,7 @@ typedef void (*vw_veg_surface_fn)(float pos[3], float rgb[3], float u, float v, 
 /* Builds the closed surface on n_rings (>= 2) bands and n_segs (>= 3) segments:
  * 2 + (n_rings - 1) * n_segs vertices and 2 * n_segs * (n_rings - 1) triangles. The winding is
  * chosen so that the signed volume is positive (outward faces), whatever the callback's handedness. */
-vw_status vw_veg_surface(vw_mesh *out, int n_rings, int n_segs, vw_veg_surface_fn fn, const void *ctx,
-                         vw_error *err);
+vw_status vw_veg_surface(vw_mesh *out, int n_rings, int n_segs, vw_veg_surface_fn fn, const void *ctx, vw_error *err);
 
 /* The unit-sphere direction at (u, v): (sin t cos p, sin t sin p, -cos t), t = pi u, p = 2 pi v. */
 void vw_veg_sphere_dir(float d[3], float u, float v);
@@ -31,8 +30,8 @@ void vw_veg_sphere_dir(float d[3], float u, float v);
 vw_status vw_veg_add_ellipsoid(vw_mesh *m, int n_rings, int n_segs, const float radii[3], const float R[9],
                                const float centre[3], const float rgb[3], float noise_amp, vw_error *err);
 /* A capped cylinder (rounded ends) of radius r0 at the bottom and r1 at the top, from a to b. */
-vw_status vw_veg_add_stalk(vw_mesh *m, int n_rings, int n_segs, const float a[3], const float b[3], float r0,
-                           float r1, const float rgb[3], vw_error *err);
+vw_status vw_veg_add_stalk(vw_mesh *m, int n_rings, int n_segs, const float a[3], const float b[3], float r0, float r1,
+                           const float rgb[3], vw_error *err);
 
 /* Rotation matrices (row-major). */
 void vw_veg_rot_x(float R[9], float angle);

@@ -17,10 +17,12 @@ void vw_instance_place(float rot[9], float scale[3], double *distortion, const f
     vw_quat_to_mat3(rg, quat);
     /* Column p_j of the instance rotation is column j of the Gaussian's: local axis p_j -> axis j. */
     for (int j = 0; j < 3; j++)
-        for (int r = 0; r < 3; r++) rot[r * 3 + p[j]] = rg[r * 3 + j];
+        for (int r = 0; r < 3; r++)
+            rot[r * 3 + p[j]] = rg[r * 3 + j];
     /* An odd permutation matrix has det -1: negate one column to make a rotation, not a mirror. */
     if (vw_axis_perm_is_odd(perm))
-        for (int r = 0; r < 3; r++) rot[r * 3 + p[2]] = -rot[r * 3 + p[2]];
+        for (int r = 0; r < 3; r++)
+            rot[r * 3 + p[2]] = -rot[r * 3 + p[2]];
     /* The factor that makes local axis p_j span k standard deviations either side of the mean. */
     float fit[3], fmin = FLT_MAX, fmax = 0;
     double log_sum = 0;
@@ -43,7 +45,9 @@ void vw_instance_place(float rot[9], float scale[3], double *distortion, const f
     }
 }
 
-static int finite3(const float *v) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }
+static int finite3(const float *v) {
+    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
+}
 
 static void srgb_of_dc(uint8_t rgb[3], const float dc[3]) {
     for (int c = 0; c < 3; c++) {
@@ -53,9 +57,8 @@ static void srgb_of_dc(uint8_t rgb[3], const float dc[3]) {
     }
 }
 
-vw_status vw_world_build(vw_world *w, int *n_skipped, const vw_gaussians *g, const int16_t *veggie,
-                         const uint8_t *perm, const int *keep, int n_keep, const vw_catalog *c,
-                         const vw_build_options *o, vw_error *err) {
+vw_status vw_world_build(vw_world *w, int *n_skipped, const vw_gaussians *g, const int16_t *veggie, const uint8_t *perm,
+                         const int *keep, int n_keep, const vw_catalog *c, const vw_build_options *o, vw_error *err) {
     memset(w, 0, sizeof *w);
     w->catalog = c;
     if (n_skipped) *n_skipped = 0;
@@ -74,8 +77,8 @@ vw_status vw_world_build(vw_world *w, int *n_skipped, const vw_gaussians *g, con
         if (v < 0) continue;
         if (v >= c->n) {
             vw_world_free(w);
-            return vw_error_set(err, VW_ERR_VALUE, NULL, "Gaussian %d: vegetable %d outside the catalog (%d vegetables)",
-                                i, v, c->n);
+            return vw_error_set(err, VW_ERR_VALUE, NULL,
+                                "Gaussian %d: vegetable %d outside the catalog (%d vegetables)", i, v, c->n);
         }
         if (pm >= VW_AXIS_PERM_COUNT) {
             vw_world_free(w);
@@ -104,22 +107,26 @@ vw_status vw_world_build(vw_world *w, int *n_skipped, const vw_gaussians *g, con
 
 /* Our own bounds loop, so the world does not depend on mesh.c's (landing separately). */
 static void mesh_box(float lo[3], float hi[3], const vw_mesh *m) {
-    for (int a = 0; a < 3; a++) lo[a] = FLT_MAX, hi[a] = -FLT_MAX;
+    for (int a = 0; a < 3; a++)
+        lo[a] = FLT_MAX, hi[a] = -FLT_MAX;
     for (int v = 0; v < m->n_vertices; v++)
         for (int a = 0; a < 3; a++) {
             lo[a] = fminf(lo[a], m->positions[3 * v + a]);
             hi[a] = fmaxf(hi[a], m->positions[3 * v + a]);
         }
     if (m->n_vertices == 0)
-        for (int a = 0; a < 3; a++) lo[a] = hi[a] = 0;
+        for (int a = 0; a < 3; a++)
+            lo[a] = hi[a] = 0;
 }
 
 void vw_world_update_bounds(vw_world *w) {
-    for (int a = 0; a < 3; a++) w->lo[a] = FLT_MAX, w->hi[a] = -FLT_MAX;
+    for (int a = 0; a < 3; a++)
+        w->lo[a] = FLT_MAX, w->hi[a] = -FLT_MAX;
     int nv = w->catalog ? w->catalog->n : 0;
     float *box = malloc((size_t)(nv > 0 ? nv : 1) * 6 * sizeof *box);
     if (!box) return; /* bounds stay empty; callers treat that as "nothing to frame" */
-    for (int v = 0; v < nv; v++) mesh_box(box + 6 * v, box + 6 * v + 3, &w->catalog->items[v].mesh);
+    for (int v = 0; v < nv; v++)
+        mesh_box(box + 6 * v, box + 6 * v + 3, &w->catalog->items[v].mesh);
     for (int i = 0; i < w->n; i++) {
         const vw_instance *in = &w->inst[i];
         const float *mlo = box + 6 * in->veggie, *mhi = mlo + 3;

@@ -27,7 +27,8 @@ static int cmp_key(const void *a, const void *b) {
 }
 
 static int find_root(int *parent, int a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    while (parent[a] != a)
+        a = parent[a] = parent[parent[a]];
     return a;
 }
 
@@ -37,8 +38,10 @@ static int cell_index(const int64_t *keys, int n_cells, int64_t key) {
     while (lo <= hi) {
         int mid = (lo + hi) / 2;
         if (keys[mid] == key) return mid;
-        if (keys[mid] < key) lo = mid + 1;
-        else hi = mid - 1;
+        if (keys[mid] < key)
+            lo = mid + 1;
+        else
+            hi = mid - 1;
     }
     return -1;
 }
@@ -56,7 +59,8 @@ int vw_components(int *label, int *n_labels, int *sizes, const float *pts, int m
     }
     for (int i = 0; i < m; i++) {
         int c[3];
-        for (int a = 0; a < 3; a++) c[a] = (int)floorf((pts[3 * i + a] - pts[a]) / cell);
+        for (int a = 0; a < 3; a++)
+            c[a] = (int)floorf((pts[3 * i + a] - pts[a]) / cell);
         kv[i].key = pack(c[0], c[1], c[2]);
         kv[i].idx = i;
     }
@@ -66,18 +70,21 @@ int vw_components(int *label, int *n_labels, int *sizes, const float *pts, int m
         if (t == 0 || kv[t].key != kv[t - 1].key) {
             keys[n_cells] = kv[t].key;
             int i = kv[t].idx;
-            for (int a = 0; a < 3; a++) cxyz[3 * n_cells + a] = (int)floorf((pts[3 * i + a] - pts[a]) / cell);
+            for (int a = 0; a < 3; a++)
+                cxyz[3 * n_cells + a] = (int)floorf((pts[3 * i + a] - pts[a]) / cell);
             n_cells++;
         }
         cell_of[kv[t].idx] = n_cells - 1;
     }
-    for (int c = 0; c < n_cells; c++) parent[c] = c;
+    for (int c = 0; c < n_cells; c++)
+        parent[c] = c;
     for (int c = 0; c < n_cells; c++)
         for (int dz = -1; dz <= 1; dz++)
             for (int dy = -1; dy <= 1; dy++)
                 for (int dx = -1; dx <= 1; dx++) {
                     if (!dx && !dy && !dz) continue;
-                    int o = cell_index(keys, n_cells, pack(cxyz[3 * c] + dx, cxyz[3 * c + 1] + dy, cxyz[3 * c + 2] + dz));
+                    int o =
+                        cell_index(keys, n_cells, pack(cxyz[3 * c] + dx, cxyz[3 * c + 1] + dy, cxyz[3 * c + 2] + dz));
                     if (o < 0) continue;
                     int a = find_root(parent, c), b = find_root(parent, o);
                     if (a != b) parent[a > b ? a : b] = a < b ? a : b;
@@ -88,7 +95,8 @@ int vw_components(int *label, int *n_labels, int *sizes, const float *pts, int m
         free(kv), free(keys), free(parent), free(cell_of), free(cxyz);
         return -1;
     }
-    for (int c = 0; c < n_cells; c++) lab[c] = -1;
+    for (int c = 0; c < n_cells; c++)
+        lab[c] = -1;
     for (int c = 0; c < n_cells; c++) {
         int r = find_root(parent, c);
         if (lab[r] < 0) lab[r] = (*n_labels)++;

@@ -24,9 +24,9 @@
  *                  lies on it or behind it goes;
  *   5. floaters:   statistical outlier removal on what is left (PCL's SOR, world.h);
  *   6. pieces:     connected components on a grid whose cell follows the points' spacing, and
- *                  is at least 1/VW_ISOLATE_CC_CELLS of the radius (components.c); pieces under VW_ISOLATE_CC_KEEP of the biggest go (floaters
- *                  that hold together, which SOR keeps).
- * Without cameras only steps 5 and 6 run. Deterministic: RANSAC draws from a fixed-seed generator.
+ *                  is at least 1/VW_ISOLATE_CC_CELLS of the radius (components.c); pieces under VW_ISOLATE_CC_KEEP of
+ * the biggest go (floaters that hold together, which SOR keeps). Without cameras only steps 5 and 6 run. Deterministic:
+ * RANSAC draws from a fixed-seed generator.
  */
 #include <float.h>
 #include <math.h>
@@ -91,13 +91,15 @@ static int cmp_float(const void *a, const void *b) {
 }
 
 static void cam_center(double c[3], const vw_camera *cam) {
-    for (int a = 0; a < 3; a++) c[a] = -(cam->R[a] * cam->t[0] + cam->R[3 + a] * cam->t[1] + cam->R[6 + a] * cam->t[2]);
+    for (int a = 0; a < 3; a++)
+        c[a] = -(cam->R[a] * cam->t[0] + cam->R[3 + a] * cam->t[1] + cam->R[6 + a] * cam->t[2]);
 }
 
 /* Projects p into cam: returns 0 when behind the camera, else 1 with pixel (u, v) and depth z. */
 static int project(double *u, double *v, double *z, const vw_camera *c, const float *p) {
     double q[3];
-    for (int a = 0; a < 3; a++) q[a] = c->R[3 * a] * p[0] + c->R[3 * a + 1] * p[1] + c->R[3 * a + 2] * p[2] + c->t[a];
+    for (int a = 0; a < 3; a++)
+        q[a] = c->R[3 * a] * p[0] + c->R[3 * a + 1] * p[1] + c->R[3 * a + 2] * p[2] + c->t[a];
     if (!(q[2] > 0)) return 0;
     *u = c->fx * q[0] / q[2] + c->cx, *v = c->fy * q[1] / q[2] + c->cy, *z = q[2];
     return 1;
@@ -127,10 +129,14 @@ typedef struct hit_cell {
 
 static void cell_insert(hit_cell *c, float z, int idx) {
     int s;
-    if (c->n < VW_ISOLATE_HIT_RANK) s = c->n++;
-    else if (z < c->z[VW_ISOLATE_HIT_RANK - 1]) s = VW_ISOLATE_HIT_RANK - 1;
-    else return;
-    while (s > 0 && c->z[s - 1] > z) c->z[s] = c->z[s - 1], c->idx[s] = c->idx[s - 1], s--;
+    if (c->n < VW_ISOLATE_HIT_RANK)
+        s = c->n++;
+    else if (z < c->z[VW_ISOLATE_HIT_RANK - 1])
+        s = VW_ISOLATE_HIT_RANK - 1;
+    else
+        return;
+    while (s > 0 && c->z[s - 1] > z)
+        c->z[s] = c->z[s - 1], c->idx[s] = c->idx[s - 1], s--;
     c->z[s] = z, c->idx[s] = idx;
 }
 
@@ -175,7 +181,8 @@ static int central_hits(float **hits_out, const int *keep, int m, const float *m
             free(hits), free(cells);
             return -1;
         }
-        for (int k = 0; k < n_cell; k++) zs[k] = cells[k].z[VW_ISOLATE_HIT_RANK - 1];
+        for (int k = 0; k < n_cell; k++)
+            zs[k] = cells[k].z[VW_ISOLATE_HIT_RANK - 1];
         qsort(zs, (size_t)n_cell, sizeof *zs, cmp_float);
         float z_cut = zs[(int)(VW_ISOLATE_NEAR_SHARE * (n_cell - 1))];
         free(zs);
@@ -201,13 +208,15 @@ static int central_hits(float **hits_out, const int *keep, int m, const float *m
 /* Coordinate-wise median of hits [n][3] into centre; returns the q-quantile distance to it. */
 static float hits_centre(float centre[3], const float *hits, int n, float *tmp) {
     for (int a = 0; a < 3; a++) {
-        for (int k = 0; k < n; k++) tmp[k] = hits[3 * k + a];
+        for (int k = 0; k < n; k++)
+            tmp[k] = hits[3 * k + a];
         qsort(tmp, (size_t)n, sizeof *tmp, cmp_float);
         centre[a] = tmp[n / 2];
     }
     for (int k = 0; k < n; k++) {
         float e2 = 0;
-        for (int a = 0; a < 3; a++) e2 += (hits[3 * k + a] - centre[a]) * (hits[3 * k + a] - centre[a]);
+        for (int a = 0; a < 3; a++)
+            e2 += (hits[3 * k + a] - centre[a]) * (hits[3 * k + a] - centre[a]);
         tmp[k] = sqrtf(e2);
     }
     qsort(tmp, (size_t)n, sizeof *tmp, cmp_float);
@@ -216,7 +225,8 @@ static float hits_centre(float centre[3], const float *hits, int n, float *tmp) 
 
 static float dist2(const float *a, const float *b) {
     float e2 = 0;
-    for (int k = 0; k < 3; k++) e2 += (a[k] - b[k]) * (a[k] - b[k]);
+    for (int k = 0; k < 3; k++)
+        e2 += (a[k] - b[k]) * (a[k] - b[k]);
     return e2;
 }
 
@@ -228,21 +238,25 @@ static uint32_t lcg(uint32_t *s) {
 /* Plane n.x + d = 0 through three points; returns 0 when they are (nearly) collinear. */
 static int plane_of(float pl[4], const float *a, const float *b, const float *c) {
     float e[3], f[3], n[3];
-    for (int k = 0; k < 3; k++) e[k] = b[k] - a[k], f[k] = c[k] - a[k];
+    for (int k = 0; k < 3; k++)
+        e[k] = b[k] - a[k], f[k] = c[k] - a[k];
     n[0] = e[1] * f[2] - e[2] * f[1], n[1] = e[2] * f[0] - e[0] * f[2], n[2] = e[0] * f[1] - e[1] * f[0];
     float len = sqrtf(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     if (!(len > 1e-12f)) return 0;
-    for (int k = 0; k < 3; k++) pl[k] = n[k] / len;
+    for (int k = 0; k < 3; k++)
+        pl[k] = n[k] / len;
     pl[3] = -(pl[0] * a[0] + pl[1] * a[1] + pl[2] * a[2]);
     return 1;
 }
 
-static float plane_dist(const float pl[4], const float *p) { return pl[0] * p[0] + pl[1] * p[1] + pl[2] * p[2] + pl[3]; }
+static float plane_dist(const float pl[4], const float *p) {
+    return pl[0] * p[0] + pl[1] * p[1] + pl[2] * p[2] + pl[3];
+}
 
 /* Step 4: finds the background plane among pts [n][3] (opaque Gaussians near the subject);
  * returns 1 with pl oriented so the centre is on its positive side, else 0. */
-static int background_plane(float pl[4], const float *pts, int n, const float centre[3], float radius,
-                            float extent, const vw_camera *cams, int n_cams) {
+static int background_plane(float pl[4], const float *pts, int n, const float centre[3], float radius, float extent,
+                            const vw_camera *cams, int n_cams) {
     if (n < 3) return 0;
     float tol = VW_ISOLATE_PLANE_TOL * radius, best[4] = {0};
     /* Candidates are scored on an evenly strided sample: the cost does not grow with the splat. */
@@ -250,20 +264,24 @@ static int background_plane(float pl[4], const float *pts, int n, const float ce
     int best_in = 0;
     uint32_t seed = VW_ISOLATE_SEED;
     for (int it = 0; it < VW_ISOLATE_PLANE_ITERS; it++) {
-        int a = (int)(lcg(&seed) % (uint32_t)n), b = (int)(lcg(&seed) % (uint32_t)n), c = (int)(lcg(&seed) % (uint32_t)n);
+        int a = (int)(lcg(&seed) % (uint32_t)n), b = (int)(lcg(&seed) % (uint32_t)n),
+            c = (int)(lcg(&seed) % (uint32_t)n);
         float p[4];
         if (a == b || b == c || a == c || !plane_of(p, pts + 3 * a, pts + 3 * b, pts + 3 * c)) continue;
         int in = 0;
-        for (int k = 0; k < n; k += stride) in += fabsf(plane_dist(p, pts + 3 * k)) <= tol;
+        for (int k = 0; k < n; k += stride)
+            in += fabsf(plane_dist(p, pts + 3 * k)) <= tol;
         if (in > best_in) best_in = in, memcpy(best, p, sizeof best);
     }
     best_in = 0;
-    for (int k = 0; k < n; k++) best_in += fabsf(plane_dist(best, pts + 3 * k)) <= tol;
+    for (int k = 0; k < n; k++)
+        best_in += fabsf(plane_dist(best, pts + 3 * k)) <= tol;
     if (best_in < VW_ISOLATE_PLANE_MIN_SHARE * n) return 0;
     float side = plane_dist(best, centre);
     if (!(fabsf(side) > tol)) return 0; /* the centre is on the plane: a subject's own face */
     if (side < 0)
-        for (int k = 0; k < 4; k++) best[k] = -best[k];
+        for (int k = 0; k < 4; k++)
+            best[k] = -best[k];
     int front = 0;
     for (int i = 0; i < n_cams; i++) {
         double cc[3];
@@ -349,13 +367,15 @@ static int drop_pieces(int *keep, int *m, vw_select_stats *st, const float *mu, 
         free(lab), free(sizes), free(cp);
         return -1;
     }
-    for (int t = 0; t < n; t++) memcpy(cp + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
+    for (int t = 0; t < n; t++)
+        memcpy(cp + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
     if (vw_components(lab, &n_lab, sizes, cp, n, cell) != 0) {
         free(lab), free(sizes), free(cp);
         return -1;
     }
     int biggest = 0, w = 0;
-    for (int l = 0; l < n_lab; l++) biggest = sizes[l] > biggest ? sizes[l] : biggest;
+    for (int l = 0; l < n_lab; l++)
+        biggest = sizes[l] > biggest ? sizes[l] : biggest;
     for (int t = 0; t < n; t++)
         if (sizes[lab[t]] >= VW_ISOLATE_CC_KEEP * biggest) keep[w++] = keep[t];
     st->n_pieces += n - w;
@@ -365,8 +385,8 @@ static int drop_pieces(int *keep, int *m, vw_select_stats *st, const float *mu, 
     return 0;
 }
 
-vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians *g, const vw_camera *cams,
-                     int n_cams, float radius, float outlier_std, vw_error *err) {
+vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians *g, const vw_camera *cams, int n_cams,
+                     float radius, float outlier_std, vw_error *err) {
     const float *mu = vw_means(g), *op = vw_opacity(g);
     int m = *n;
     if (m == 0) return VW_OK;
@@ -384,7 +404,8 @@ vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians 
         free(pts), free(drop);
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the outlier filter");
     }
-    for (int t = 0; t < m; t++) memcpy(pts + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
+    for (int t = 0; t < m; t++)
+        memcpy(pts + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
     if (vw_outliers(drop, &knn, pts, m, outlier_std > 0 ? outlier_std : VW_OUTLIER_STD_DEFAULT) != 0) {
         free(pts), free(drop);
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the outlier filter");

@@ -34,7 +34,9 @@ static int64_t cell_key(int x, int y, int z) {
     return (((int64_t)x + o) & m) | ((((int64_t)y + o) & m) << GRID_BITS) | ((((int64_t)z + o) & m) << (2 * GRID_BITS));
 }
 
-static size_t key_hash(int64_t k) { return (size_t)(((uint64_t)k * 0x9E3779B97F4A7C15ull) >> 17); }
+static size_t key_hash(int64_t k) {
+    return (size_t)(((uint64_t)k * 0x9E3779B97F4A7C15ull) >> 17);
+}
 
 static const grid_cell *grid_find(const grid *gr, int64_t key) {
     for (size_t s = key_hash(key) & gr->mask;; s = (s + 1) & gr->mask) {
@@ -55,7 +57,8 @@ static int cmp_keyed(const void *a, const void *b) {
 }
 
 static void cell_of(int c[3], const grid *gr, const float *p) {
-    for (int a = 0; a < 3; a++) c[a] = (int)floorf((p[a] - gr->origin[a]) / gr->h);
+    for (int a = 0; a < 3; a++)
+        c[a] = (int)floorf((p[a] - gr->origin[a]) / gr->h);
 }
 
 static int grid_build(grid *gr, const float *pts, int m, float h) {
@@ -64,7 +67,8 @@ static int grid_build(grid *gr, const float *pts, int m, float h) {
     memcpy(gr->origin, pts, 3 * sizeof(float));
     keyed *kv = malloc((size_t)m * sizeof *kv);
     size_t cap = 16;
-    while (cap < (size_t)m * 2) cap <<= 1;
+    while (cap < (size_t)m * 2)
+        cap <<= 1;
     gr->slots = malloc(cap * sizeof *gr->slots);
     gr->order = malloc((size_t)m * sizeof *gr->order);
     if (!kv || !gr->slots || !gr->order) {
@@ -72,7 +76,8 @@ static int grid_build(grid *gr, const float *pts, int m, float h) {
         return -1;
     }
     gr->mask = cap - 1;
-    for (size_t s = 0; s < cap; s++) gr->slots[s].key = INT64_MIN;
+    for (size_t s = 0; s < cap; s++)
+        gr->slots[s].key = INT64_MIN;
     for (int i = 0; i < m; i++) {
         int c[3];
         cell_of(c, gr, pts + 3 * i);
@@ -82,13 +87,16 @@ static int grid_build(grid *gr, const float *pts, int m, float h) {
     qsort(kv, (size_t)m, sizeof *kv, cmp_keyed);
     for (int i = 0; i < m;) {
         int j = i;
-        while (j < m && kv[j].key == kv[i].key) j++;
+        while (j < m && kv[j].key == kv[i].key)
+            j++;
         size_t s = key_hash(kv[i].key) & gr->mask;
-        while (gr->slots[s].key != INT64_MIN) s = (s + 1) & gr->mask;
+        while (gr->slots[s].key != INT64_MIN)
+            s = (s + 1) & gr->mask;
         gr->slots[s] = (grid_cell){kv[i].key, i, j - i};
         i = j;
     }
-    for (int i = 0; i < m; i++) gr->order[i] = kv[i].idx;
+    for (int i = 0; i < m; i++)
+        gr->order[i] = kv[i].idx;
     free(kv);
     return 0;
 }
@@ -123,11 +131,13 @@ static float mean_knn(const grid *gr, const float *pts, int q) {
                         }
                         if (nb < K) {
                             int s = nb++;
-                            while (s > 0 && best[s - 1] > d2) best[s] = best[s - 1], s--;
+                            while (s > 0 && best[s - 1] > d2)
+                                best[s] = best[s - 1], s--;
                             best[s] = d2;
                         } else if (d2 < best[K - 1]) {
                             int s = K - 1;
-                            while (s > 0 && best[s - 1] > d2) best[s] = best[s - 1], s--;
+                            while (s > 0 && best[s - 1] > d2)
+                                best[s] = best[s - 1], s--;
                             best[s] = d2;
                         }
                     }
@@ -138,7 +148,8 @@ static float mean_knn(const grid *gr, const float *pts, int q) {
     }
     double sum = 0;
     float far = (SOR_MAX_RINGS + 1) * gr->h;
-    for (int s = 0; s < K; s++) sum += s < nb ? sqrtf(best[s]) : far;
+    for (int s = 0; s < K; s++)
+        sum += s < nb ? sqrtf(best[s]) : far;
     return (float)(sum / K);
 }
 
@@ -155,7 +166,8 @@ int vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float 
     }
     double vol = 1;
     for (int a = 0; a < 3; a++) {
-        for (int i = 0; i < m; i++) tmp[i] = pts[3 * i + a];
+        for (int i = 0; i < m; i++)
+            tmp[i] = pts[3 * i + a];
         qsort(tmp, (size_t)m, sizeof *tmp, cmp_float);
         float ext = tmp[(int)(0.9 * (m - 1))] - tmp[(int)(0.1 * (m - 1))];
         vol *= ext > 1e-9f ? ext / 0.8 : 1e-9;
@@ -174,7 +186,8 @@ int vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float 
         s2 += (double)mk[i] * mk[i];
     }
     double mean = s / m, sd = sqrt(fmax(0.0, s2 / m - mean * mean));
-    for (int i = 0; i < m; i++) out[i] = mk[i] > mean + n_std * sd;
+    for (int i = 0; i < m; i++)
+        out[i] = mk[i] > mean + n_std * sd;
     if (median_knn) {
         qsort(mk, (size_t)m, sizeof *mk, cmp_float);
         *median_knn = mk[m / 2];
@@ -184,4 +197,3 @@ int vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float 
     free(mk);
     return 0;
 }
-

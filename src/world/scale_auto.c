@@ -15,13 +15,16 @@ static unsigned next_rand(unsigned *s) {
     return *s;
 }
 
-static float uniform01(unsigned *s) { return (next_rand(s) >> 8) * (1.0f / 16777216.0f); }
+static float uniform01(unsigned *s) {
+    return (next_rand(s) >> 8) * (1.0f / 16777216.0f);
+}
 
 static void basis_of(float u[3], float w[3], const float d[3]) {
     float a[3] = {fabsf(d[0]) < 0.9f ? 1.0f : 0.0f, fabsf(d[0]) < 0.9f ? 0.0f : 1.0f, 0};
     u[0] = a[1] * d[2] - a[2] * d[1], u[1] = a[2] * d[0] - a[0] * d[2], u[2] = a[0] * d[1] - a[1] * d[0];
     float n = sqrtf(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-    for (int i = 0; i < 3; i++) u[i] /= n;
+    for (int i = 0; i < 3; i++)
+        u[i] /= n;
     w[0] = d[1] * u[2] - d[2] * u[1], w[1] = d[2] * u[0] - d[0] * u[2], w[2] = d[0] * u[1] - d[1] * u[0];
 }
 
@@ -29,17 +32,21 @@ static void basis_of(float u[3], float w[3], const float d[3]) {
 static double silhouette_area(const float *xy, const vw_mesh *m, int grid, uint8_t *cov) {
     float lo[2] = {xy[0], xy[1]}, hi[2] = {xy[0], xy[1]};
     for (int v = 1; v < m->n_vertices; v++)
-        for (int a = 0; a < 2; a++) lo[a] = fminf(lo[a], xy[2 * v + a]), hi[a] = fmaxf(hi[a], xy[2 * v + a]);
+        for (int a = 0; a < 2; a++)
+            lo[a] = fminf(lo[a], xy[2 * v + a]), hi[a] = fmaxf(hi[a], xy[2 * v + a]);
     float cw = (hi[0] - lo[0]) / grid, ch = (hi[1] - lo[1]) / grid;
     if (!(cw > 0) || !(ch > 0)) return 0;
     memset(cov, 0, (size_t)grid * grid);
     for (int t = 0; t < m->n_triangles; t++) {
-        const float *p0 = xy + 2 * m->indices[3 * t], *p1 = xy + 2 * m->indices[3 * t + 1], *p2 = xy + 2 * m->indices[3 * t + 2];
+        const float *p0 = xy + 2 * m->indices[3 * t], *p1 = xy + 2 * m->indices[3 * t + 1],
+                    *p2 = xy + 2 * m->indices[3 * t + 2];
         float area = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p1[1] - p0[1]) * (p2[0] - p0[0]);
         if (area == 0) continue;
         float sg = area > 0 ? 1.0f : -1.0f;
-        int x0 = (int)((fminf(p0[0], fminf(p1[0], p2[0])) - lo[0]) / cw), x1 = (int)((fmaxf(p0[0], fmaxf(p1[0], p2[0])) - lo[0]) / cw);
-        int y0 = (int)((fminf(p0[1], fminf(p1[1], p2[1])) - lo[1]) / ch), y1 = (int)((fmaxf(p0[1], fmaxf(p1[1], p2[1])) - lo[1]) / ch);
+        int x0 = (int)((fminf(p0[0], fminf(p1[0], p2[0])) - lo[0]) / cw),
+            x1 = (int)((fmaxf(p0[0], fmaxf(p1[0], p2[0])) - lo[0]) / cw);
+        int y0 = (int)((fminf(p0[1], fminf(p1[1], p2[1])) - lo[1]) / ch),
+            y1 = (int)((fmaxf(p0[1], fmaxf(p1[1], p2[1])) - lo[1]) / ch);
         if (x1 >= grid) x1 = grid - 1;
         if (y1 >= grid) y1 = grid - 1;
         for (int y = y0; y <= y1; y++)
@@ -52,7 +59,8 @@ static double silhouette_area(const float *xy, const vw_mesh *m, int grid, uint8
             }
     }
     long n = 0;
-    for (int i = 0; i < grid * grid; i++) n += cov[i];
+    for (int i = 0; i < grid * grid; i++)
+        n += cov[i];
     return (double)n * cw * ch;
 }
 
@@ -71,7 +79,8 @@ float vw_k_area_match(const vw_mesh *mesh, const float extents[3], const float s
     for (int v = 0; v < mesh->n_vertices; v++)
         for (int r = 0; r < 3; r++) {
             float acc = 0;
-            for (int c = 0; c < 3; c++) acc += rot[3 * r + c] * scale[c] * mesh->positions[3 * v + c];
+            for (int c = 0; c < 3; c++)
+                acc += rot[3 * r + c] * scale[c] * mesh->positions[3 * v + c];
             world[3 * v + r] = acc;
         }
     double sum_area = 0, sum_mass = 0;

@@ -18,7 +18,8 @@ float vw_gaussian_importance(const vw_gaussians *g, int i) {
 
 /* Camera centre -R^T t (our own, so selection does not wait for scene.c). */
 static void cam_center(double c[3], const vw_camera *cam) {
-    for (int a = 0; a < 3; a++) c[a] = -(cam->R[a] * cam->t[0] + cam->R[3 + a] * cam->t[1] + cam->R[6 + a] * cam->t[2]);
+    for (int a = 0; a < 3; a++)
+        c[a] = -(cam->R[a] * cam->t[0] + cam->R[3 + a] * cam->t[1] + cam->R[6 + a] * cam->t[2]);
 }
 
 int vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams) {
@@ -29,9 +30,11 @@ int vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams) {
         double c[3], d[3];
         cam_center(c, &cams[i]);
         /* The optical axis (camera +z) in the world is row 2 of the world-to-camera rotation. */
-        for (int a = 0; a < 3; a++) d[a] = cams[i].R[6 + a];
+        for (int a = 0; a < 3; a++)
+            d[a] = cams[i].R[6 + a];
         double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        for (int a = 0; a < 3; a++) d[a] /= n;
+        for (int a = 0; a < 3; a++)
+            d[a] /= n;
         for (int r = 0; r < 3; r++)
             for (int s = 0; s < 3; s++) {
                 double a = (r == s) - d[r] * d[s];
@@ -39,8 +42,8 @@ int vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams) {
                 b[r] += a * c[s];
             }
     }
-    double det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) +
-                 A[2] * (A[3] * A[7] - A[4] * A[6]);
+    double det =
+        A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
     double tr = A[0] + A[4] + A[8];
     if (!(fabs(det) > 1e-9 * tr * tr * tr)) return -1;
     double inv[9] = {
@@ -48,10 +51,10 @@ int vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams) {
         A[5] * A[6] - A[3] * A[8], A[0] * A[8] - A[2] * A[6], A[2] * A[3] - A[0] * A[5],
         A[3] * A[7] - A[4] * A[6], A[1] * A[6] - A[0] * A[7], A[0] * A[4] - A[1] * A[3],
     };
-    for (int r = 0; r < 3; r++) focus[r] = (float)((inv[3 * r] * b[0] + inv[3 * r + 1] * b[1] + inv[3 * r + 2] * b[2]) / det);
+    for (int r = 0; r < 3; r++)
+        focus[r] = (float)((inv[3 * r] * b[0] + inv[3 * r + 1] * b[1] + inv[3 * r + 2] * b[2]) / det);
     return 0;
 }
-
 
 /* --- the selection --- */
 
@@ -74,7 +77,8 @@ static int cmp_int(const void *a, const void *b) {
 static int in_obox(const vw_select_options *o, const float *p) {
     for (int c = 0; c < 3; c++) {
         float d = 0;
-        for (int r = 0; r < 3; r++) d += (p[r] - o->obox_center[r]) * o->obox_rot[3 * r + c];
+        for (int r = 0; r < 3; r++)
+            d += (p[r] - o->obox_center[r]) * o->obox_rot[3 * r + c];
         if (fabsf(d) > o->obox_half[c]) return 0;
     }
     return 1;
@@ -100,18 +104,30 @@ vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gau
     const float *mu = vw_means(g), *ls = vw_log_scales(g), *op = vw_opacity(g);
     int n = 0;
     for (int i = 0; i < g->n; i++) {
-        if (veggie && veggie[i] < 0) { st.n_no_veggie++; continue; }
-        if (o->opacity_min > 0 && !(vw_sigmoidf(op[i]) >= o->opacity_min)) { st.n_opacity++; continue; }
+        if (veggie && veggie[i] < 0) {
+            st.n_no_veggie++;
+            continue;
+        }
+        if (o->opacity_min > 0 && !(vw_sigmoidf(op[i]) >= o->opacity_min)) {
+            st.n_opacity++;
+            continue;
+        }
         const float *p = mu + 3 * i;
         if (o->has_crop && !(p[0] >= o->crop_lo[0] && p[0] <= o->crop_hi[0] && p[1] >= o->crop_lo[1] &&
                              p[1] <= o->crop_hi[1] && p[2] >= o->crop_lo[2] && p[2] <= o->crop_hi[2])) {
             st.n_crop++;
             continue;
         }
-        if (o->has_obox && !in_obox(o, p)) { st.n_crop++; continue; }
+        if (o->has_obox && !in_obox(o, p)) {
+            st.n_crop++;
+            continue;
+        }
         if (o->size_min > 0 || o->size_max > 0) {
             float s = expf(fmaxf(ls[3 * i], fmaxf(ls[3 * i + 1], ls[3 * i + 2])));
-            if (s < o->size_min || (o->size_max > 0 && s > o->size_max)) { st.n_size++; continue; }
+            if (s < o->size_min || (o->size_max > 0 && s > o->size_max)) {
+                st.n_size++;
+                continue;
+            }
         }
         keep[n++] = i;
     }
@@ -122,9 +138,11 @@ vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gau
     if (o->max_instances > 0 && n > o->max_instances) {
         ranked *r = malloc((size_t)n * sizeof *r);
         if (!r) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory to rank %d Gaussians", n);
-        for (int t = 0; t < n; t++) r[t] = (ranked){vw_gaussian_importance(g, keep[t]), keep[t]};
+        for (int t = 0; t < n; t++)
+            r[t] = (ranked){vw_gaussian_importance(g, keep[t]), keep[t]};
         qsort(r, (size_t)n, sizeof *r, cmp_ranked);
-        for (int t = 0; t < o->max_instances; t++) keep[t] = r[t].idx;
+        for (int t = 0; t < o->max_instances; t++)
+            keep[t] = r[t].idx;
         free(r);
         st.n_budget = n - o->max_instances;
         n = o->max_instances;

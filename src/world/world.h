@@ -49,16 +49,16 @@ typedef struct vw_instance {
 
 typedef struct vw_world {
     int n;
-    vw_instance *inst;          /* [n] */
-    const vw_catalog *catalog;  /* not owned: must outlive the world */
-    float lo[3], hi[3];         /* bounds of the instances' world boxes (empty world: lo > hi) */
-    double mean_distortion;     /* mean over instances of max(scale)/min(scale) - 1 that per-axis
-                                   scaling applies (0 for uniform), or that uniform scaling leaves
-                                   between the Gaussian's and the vegetable's box (see build.c) */
+    vw_instance *inst;         /* [n] */
+    const vw_catalog *catalog; /* not owned: must outlive the world */
+    float lo[3], hi[3];        /* bounds of the instances' world boxes (empty world: lo > hi) */
+    double mean_distortion;    /* mean over instances of max(scale)/min(scale) - 1 that per-axis
+                                  scaling applies (0 for uniform), or that uniform scaling leaves
+                                  between the Gaussian's and the vegetable's box (see build.c) */
 } vw_world;
 
 typedef struct vw_build_options {
-    float k;                /* half-extent in standard deviations; 0: VW_K_DEFAULT */
+    float k; /* half-extent in standard deviations; 0: VW_K_DEFAULT */
     vw_scale_mode scale;
 } vw_build_options;
 
@@ -66,9 +66,8 @@ typedef struct vw_build_options {
  * negative: no vegetable, skipped) and perm [g->n] (0..5; NULL: identity). keep may be NULL for
  * all Gaussians. Fails on a vegetable index outside the catalog or a permutation > 5, naming the
  * Gaussian. Non-finite means or scales are skipped (counted in *n_skipped when not NULL). */
-vw_status vw_world_build(vw_world *w, int *n_skipped, const vw_gaussians *g, const int16_t *veggie,
-                         const uint8_t *perm, const int *keep, int n_keep, const vw_catalog *c,
-                         const vw_build_options *o, vw_error *err);
+vw_status vw_world_build(vw_world *w, int *n_skipped, const vw_gaussians *g, const int16_t *veggie, const uint8_t *perm,
+                         const int *keep, int n_keep, const vw_catalog *c, const vw_build_options *o, vw_error *err);
 void vw_world_free(vw_world *w);
 
 /* The instance transform of one Gaussian (the core of vw_world_build, exposed for tests):
@@ -82,11 +81,11 @@ void vw_world_update_bounds(vw_world *w);
 /* --- selection (select.c) --- */
 
 typedef struct vw_select_options {
-    float opacity_min;       /* keep sigmoid(opacity logit) >= this; 0: keep all */
-    int has_crop;            /* axis-aligned crop box on the means */
+    float opacity_min; /* keep sigmoid(opacity logit) >= this; 0: keep all */
+    int has_crop;      /* axis-aligned crop box on the means */
     float crop_lo[3], crop_hi[3];
-    int has_obox;            /* oriented crop box: centre, rotation (row-major, columns = box axes),
-                                half sizes */
+    int has_obox; /* oriented crop box: centre, rotation (row-major, columns = box axes),
+                     half sizes */
     float obox_center[3], obox_rot[9], obox_half[3];
     float size_min, size_max; /* limits on the largest standard deviation; 0: none */
     int max_instances;        /* > 0: keep the most important this many (opacity * volume^(2/3)) */
@@ -105,24 +104,24 @@ typedef struct vw_select_options {
 
 typedef struct vw_select_stats {
     int n_in;
-    int n_no_veggie;   /* veggie < 0 */
-    int n_opacity;     /* removed by the opacity threshold */
-    int n_crop;        /* removed by a crop box */
-    int n_size;        /* removed by size limits */
-    int n_unseen;      /* isolation: removed as seen by too few views */
-    int n_region;      /* isolation: removed as outside the subject's sphere */
-    int n_background;  /* isolation: removed as on or behind the background plane */
-    int n_pieces;      /* isolation: removed as small separate pieces */
-    float piece_cell;  /* isolation: the grid cell the pieces were found on */
-    int n_outlier;     /* isolation: removed as floaters */
-    int n_budget;      /* removed by max_instances */
+    int n_no_veggie;  /* veggie < 0 */
+    int n_opacity;    /* removed by the opacity threshold */
+    int n_crop;       /* removed by a crop box */
+    int n_size;       /* removed by size limits */
+    int n_unseen;     /* isolation: removed as seen by too few views */
+    int n_region;     /* isolation: removed as outside the subject's sphere */
+    int n_background; /* isolation: removed as on or behind the background plane */
+    int n_pieces;     /* isolation: removed as small separate pieces */
+    float piece_cell; /* isolation: the grid cell the pieces were found on */
+    int n_outlier;    /* isolation: removed as floaters */
+    int n_budget;     /* removed by max_instances */
     int n_kept;
-    int n_hits;        /* isolation: surface hits in the views' central cells */
-    float center[3];   /* isolation: the subject's centre (median of the hits) */
-    float extent;      /* isolation: the hits' quantile distance to the centre */
-    float radius;      /* isolation: the kept sphere's radius (0: no cameras, no sphere) */
-    int has_plane;     /* isolation: a background plane was found and cut */
-    float plane[4];    /* its n.x + d = 0, the subject on the positive side */
+    int n_hits;      /* isolation: surface hits in the views' central cells */
+    float center[3]; /* isolation: the subject's centre (median of the hits) */
+    float extent;    /* isolation: the hits' quantile distance to the centre */
+    float radius;    /* isolation: the kept sphere's radius (0: no cameras, no sphere) */
+    int has_plane;   /* isolation: a background plane was found and cut */
+    float plane[4];  /* its n.x + d = 0, the subject on the positive side */
 } vw_select_stats;
 
 /* Fills keep [g->n] (caller-allocated) with the kept indices in increasing order, *n_keep their
@@ -135,8 +134,8 @@ vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gau
  * (indices into g) in place, in increasing order, to the subject the cameras [n_cams] look at,
  * and adds to st's isolation counts and fields. Without cameras (NULL or n_cams < 2) only the
  * floaters go. radius > 0 sets the sphere's radius; outlier_std 0: VW_OUTLIER_STD_DEFAULT. */
-vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians *g, const vw_camera *cams,
-                     int n_cams, float radius, float outlier_std, vw_error *err);
+vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians *g, const vw_camera *cams, int n_cams,
+                     float radius, float outlier_std, vw_error *err);
 
 /* Statistical outlier removal (outliers.c) over pts [m][3]: out[i] = 1 marks a floater;
  * median_knn (NULL: not wanted) gets the median over the points of their mean distance to their

@@ -13,7 +13,8 @@ static void visible_fractions(double *in_front, double *inside, const vw_scene *
     for (int i = 0; i < s->n_points; i++) {
         const float *p = s->points + 3 * i;
         double x[3];
-        for (int r = 0; r < 3; r++) x[r] = c->R[3 * r] * p[0] + c->R[3 * r + 1] * p[1] + c->R[3 * r + 2] * p[2] + c->t[r];
+        for (int r = 0; r < 3; r++)
+            x[r] = c->R[3 * r] * p[0] + c->R[3 * r + 1] * p[1] + c->R[3 * r + 2] * p[2] + c->t[r];
         if (x[2] <= 0) continue;
         front++;
         double u = c->fx * x[0] / x[2] + c->cx, v = c->fy * x[1] / x[2] + c->cy;
@@ -59,7 +60,8 @@ static void test_undistorted_model(void) {
         for (int a = 0; a < 3; a++)
             for (int b = 0; b < 3; b++) {
                 double d = 0;
-                for (int k = 0; k < 3; k++) d += c->R[3 * a + k] * c->R[3 * b + k];
+                for (int k = 0; k < 3; k++)
+                    d += c->R[3 * a + k] * c->R[3 * b + k];
                 VW_CHECK_NEAR(d, a == b, 1e-12);
             }
         n_test += s.views[i].split == VW_SPLIT_TEST;

@@ -50,7 +50,8 @@ static void test_fox_scene(void) {
         int inside = 0;
         for (int i = 0; i < pts.n; i++) {
             double X[3] = {pts.xyz[i * 3], pts.xyz[i * 3 + 1], pts.xyz[i * 3 + 2]}, x[3];
-            for (int r = 0; r < 3; r++) x[r] = c->R[r * 3] * X[0] + c->R[r * 3 + 1] * X[1] + c->R[r * 3 + 2] * X[2] + c->t[r];
+            for (int r = 0; r < 3; r++)
+                x[r] = c->R[r * 3] * X[0] + c->R[r * 3 + 1] * X[1] + c->R[r * 3 + 2] * X[2] + c->t[r];
             if (x[2] <= 0) continue;
             double xd, yd;
             vw_distortion_apply(&xd, &yd, &c->dist, x[0] / x[2], x[1] / x[2]);
@@ -91,8 +92,10 @@ static void test_fox_scene(void) {
             size_t o = ((size_t)y * 270 + x) * 3;
             double d = fabs(small.rgb[o] - imgs[0].rgb[o]);
             double r = hypot((x + 0.5) - c->cx, (y + 0.5) - c->cy);
-            if (r > 200) edge += d, n_edge++;
-            else if (r < 40) centre += d, n_centre++;
+            if (r > 200)
+                edge += d, n_edge++;
+            else if (r < 40)
+                centre += d, n_centre++;
         }
     edge /= n_edge, centre /= n_centre;
     printf("  fox: mean |undistorted - plain| red: %.4f at radius > 200 px, %.4f within 40 px of the centre\n", edge,
@@ -112,7 +115,8 @@ static void test_fox_scene(void) {
         const vw_camera *cv = &sc.views[v].cam;
         for (int i = 0; i < pts.n; i++) {
             double X[3] = {pts.xyz[i * 3], pts.xyz[i * 3 + 1], pts.xyz[i * 3 + 2]}, x[3];
-            for (int r = 0; r < 3; r++) x[r] = cv->R[r * 3] * X[0] + cv->R[r * 3 + 1] * X[1] + cv->R[r * 3 + 2] * X[2] + cv->t[r];
+            for (int r = 0; r < 3; r++)
+                x[r] = cv->R[r * 3] * X[0] + cv->R[r * 3 + 1] * X[1] + cv->R[r * 3 + 2] * X[2] + cv->t[r];
             if (x[2] <= 0) continue;
             int u = (int)floor(cv->fx * x[0] / x[2] + cv->cx), w = (int)floor(cv->fy * x[1] / x[2] + cv->cy);
             if (u < 0 || u >= cv->width || w < 0 || w >= cv->height) continue;
@@ -129,7 +133,8 @@ static void test_fox_scene(void) {
     VW_REQUIRE(n_px > 100000);
     qsort(d_match, n_px, sizeof *d_match, cmp_double);
     qsort(d_other, n_px, sizeof *d_other, cmp_double);
-    printf("  fox: point colour vs photo at its projection: median |diff| %.4f (another point's colour: %.4f) over %zu projections\n",
+    printf("  fox: point colour vs photo at its projection: median |diff| %.4f (another point's colour: %.4f) over %zu "
+           "projections\n",
            d_match[n_px / 2], d_other[n_px / 2], n_px);
     VW_CHECK(d_match[n_px / 2] < 0.5 * d_other[n_px / 2]);
     free(d_match);
@@ -137,7 +142,8 @@ static void test_fox_scene(void) {
     vw_points_free(&pts);
     vw_image_free(&raw);
     vw_image_free(&small);
-    for (int i = 0; i < sc.n_views; i++) vw_image_free(&imgs[i]);
+    for (int i = 0; i < sc.n_views; i++)
+        vw_image_free(&imgs[i]);
     free(imgs);
     vw_pool_free(pool);
     vw_scene_free(&sc);

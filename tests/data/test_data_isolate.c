@@ -36,11 +36,13 @@ static void test_fox_isolate(const char *fox_dir) {
     VW_REQUIRE_OK(vw_points_read(&pts, pts_path, &err), &err);
     vw_gaussians g;
     VW_REQUIRE_OK(vw_init_from_points(&g, pts.xyz, pts.rgb, pts.n, pts.n, &err), &err);
-    for (int i = 0; i < g.n; i++) vw_opacity(&g)[i] = 2.0f; /* 0.88: every point a surface */
+    for (int i = 0; i < g.n; i++)
+        vw_opacity(&g)[i] = 2.0f; /* 0.88: every point a surface */
     vw_camera *cams = malloc((size_t)sc.n_views * sizeof *cams);
     int *iso = malloc((size_t)g.n * sizeof *iso), *box = malloc((size_t)g.n * sizeof *box), n_iso, n_box;
     VW_REQUIRE(cams && iso && box);
-    for (int i = 0; i < sc.n_views; i++) cams[i] = sc.views[i].cam;
+    for (int i = 0; i < sc.n_views; i++)
+        cams[i] = sc.views[i].cam;
     vw_select_options o;
     vw_select_stats st;
     memset(&o, 0, sizeof o);
@@ -53,9 +55,12 @@ static void test_fox_isolate(const char *fox_dir) {
     VW_REQUIRE_OK(vw_select(box, &n_box, NULL, &g, NULL, NULL, 0, &o, &err), &err);
     int both = 0;
     for (int a = 0, b = 0; a < n_iso && b < n_box;) {
-        if (iso[a] == box[b]) both++, a++, b++;
-        else if (iso[a] < box[b]) a++;
-        else b++;
+        if (iso[a] == box[b])
+            both++, a++, b++;
+        else if (iso[a] < box[b])
+            a++;
+        else
+            b++;
     }
     double iou = (double)both / (n_iso + n_box - both);
     printf("fox points: %d; isolated %d in %.2f s (dropped %d unseen, %d outside the sphere r %.2f, %d background, "

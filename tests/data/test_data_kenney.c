@@ -13,7 +13,8 @@ static int count_glb(const char *dir) {
     if (!d) return -1;
     int n = 0;
     struct dirent *e;
-    while ((e = readdir(d)) != NULL) n += vw_path_has_ext(e->d_name, "glb");
+    while ((e = readdir(d)) != NULL)
+        n += vw_path_has_ext(e->d_name, "glb");
     closedir(d);
     return n;
 }

@@ -39,7 +39,8 @@ static void test_lego_scene(void) {
     vw_camera_center(c, &sc.views[0].cam);
     VW_CHECK_NEAR(sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]), 4.03, 0.05);
     double extent = vw_scene_extent(&sc);
-    VW_CHECK_NEAR(extent, 5.20215, 1e-4); /* 1.1 x max distance from the mean of the 100 training centres, computed with Python from transforms_train.json */
+    VW_CHECK_NEAR(extent, 5.20215, 1e-4); /* 1.1 x max distance from the mean of the 100 training centres, computed with
+                                             Python from transforms_train.json */
     printf("  lego: fx %.4f, extent %.4f\n", sc.views[0].cam.fx, extent);
 
     /* The training split's photos at full size, two threads. */
@@ -61,7 +62,8 @@ static void test_lego_scene(void) {
     for (int i = 0; i < 100; i++) {
         bad += imgs[i].width != 400 || imgs[i].height != 400 || !imgs[i].alpha;
         if (!imgs[i].alpha) continue;
-        for (int p = 0; p < 400 * 400; p++) mean_alpha += imgs[i].alpha[p];
+        for (int p = 0; p < 400 * 400; p++)
+            mean_alpha += imgs[i].alpha[p];
     }
     mean_alpha /= 100.0 * 400 * 400;
     VW_CHECK_INT(bad, 0);
@@ -69,7 +71,8 @@ static void test_lego_scene(void) {
     /* A transparent corner is the background (white). */
     VW_CHECK_NEAR(imgs[0].alpha[0], 0, 0);
     VW_CHECK_NEAR(imgs[0].rgb[0], 1, 1e-6);
-    for (int i = 0; i < 100; i++) vw_image_free(&imgs[i]);
+    for (int i = 0; i < 100; i++)
+        vw_image_free(&imgs[i]);
     free(imgs);
     vw_pool_free(pool);
     free(train.views);
@@ -94,8 +97,6 @@ static void test_lego_info(void) {
     VW_CHECK(strstr(text, "fx 555.5555 fy 555.5555 cx 200.0000 cy 200.0000") != NULL);
     free(text);
 }
-
-
 
 int main(void) {
     const char *lego = vw_test_data("nerf_synthetic_lego_400");

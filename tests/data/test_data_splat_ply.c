@@ -42,7 +42,8 @@ static void test_train_1000(void) {
             mismatches += memcmp(&raw[k], &vw_means(g)[3 * i + k], 4) != 0;
             mismatches += memcmp(&raw[6 + k], &vw_sh_dc(g)[3 * i + k], 4) != 0;
             mismatches += memcmp(&raw[55 + k], &vw_log_scales(g)[3 * i + k], 4) != 0;
-            for (int c = 0; c < 15; c++) mismatches += memcmp(&raw[9 + 15 * k + c], &vw_sh_rest(g)[45 * i + 3 * c + k], 4) != 0;
+            for (int c = 0; c < 15; c++)
+                mismatches += memcmp(&raw[9 + 15 * k + c], &vw_sh_rest(g)[45 * i + 3 * c + k], 4) != 0;
         }
         mismatches += memcmp(&raw[54], &vw_opacity(g)[i], 4) != 0;
         double n2 = 0;

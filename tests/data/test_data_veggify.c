@@ -51,7 +51,8 @@ static void test_veggify_train1000(void) {
         VW_REQUIRE(b.veggie[i] >= 0 && b.veggie[i] < c.n && b.veggie_perm[i] < 6);
         counts[b.veggie[i]]++;
     }
-    for (int v = 0; v < c.n; v++) VW_CHECK(counts[v] <= (int)(o.rho * b.g.n));
+    for (int v = 0; v < c.n; v++)
+        VW_CHECK(counts[v] <= (int)(o.rho * b.g.n));
     printf("  mean D %.3f, median D %.3f, max share %.3f, entropy %.3f\n", (double)st.mean_d, (double)st.median_d,
            (double)st.max_share, (double)st.entropy_norm);
     /* Bad input: a missing file fails with its name, exit 1, and no output. */
