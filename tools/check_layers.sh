@@ -4,7 +4,7 @@
 # printed with its file and line, and the script exits 1.
 set -euo pipefail
 src=${1:-src}
-LAYERS=(core data splat veggie train world render export report demo pipeline cli)
+LAYERS=(core data capture splat veggie train world render export report demo pipeline view cli)
 declare -A rank
 for i in "${!LAYERS[@]}"; do rank[${LAYERS[$i]}]=$i; done
 bad=0
