@@ -239,13 +239,14 @@ int main(int argc, char **argv) {
         vw_catalog cat;
         if (vw_catalog_builtin(&cat, &err) != VW_OK) return fprintf(stderr, "bench_isolate: %s\n", err.msg), 1;
         if (!s.veggie) { /* a plain 3DGS splat: assign by shape, as `veggie render` does */
-            s.veggie = malloc((size_t)s.g.n * sizeof *s.veggie);
-            s.veggie_perm = malloc((size_t)s.g.n);
             vw_veggie_options vo;
             vw_veggie_options_default(&vo);
-            if (!s.veggie || !s.veggie_perm ||
-                isnan(vw_veggie_step(NULL, s.veggie, s.veggie_perm, NULL, &s.g, &cat, &vo, NULL)))
-                return fprintf(stderr, "bench_isolate: no memory\n"), 1;
+            vw_assignment a = {0};
+            if (vw_veggie_assign_once(&a, NULL, NULL, &s.g, &cat, &vo, NULL, &err) != VW_OK)
+                return fprintf(stderr, "bench_isolate: %s\n", err.msg), 1;
+            free(s.veggie_perm);
+            s.veggie = a.veggie;
+            s.veggie_perm = a.perm;
         }
         if (n_views == 0) views[n_views++] = 0, views[n_views++] = sc.n_views / 2, views[n_views++] = sc.n_views - 1;
         vw_pool *pool = vw_pool_new(threads);

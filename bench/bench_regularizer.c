@@ -1,6 +1,6 @@
-/* bench_regularizer: time of one vw_veggie_step (assignment, repeated dropout, loss, gradient,
- * statistics) against the Gaussian count and the thread count, on random thin-biased Gaussians.
- * Usage: bench_regularizer [N] [threads]  (defaults 100000, 2). Prints ms per step. */
+/* bench_regularizer: time of one regularizer step (vw_veggie_assign with repeated dropout, the loss,
+ * vw_veggie_backward, with vw_veggie_stats_get or without) against the Gaussian count and the thread count, on random
+ * thin-biased Gaussians. Usage: bench_regularizer [N] [threads]  (defaults 100000, 2). Prints ms per step. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,25 +33,33 @@ int main(int argc, char **argv) {
         s = s * 1664525u + 1013904223u;
         ls[i] = -3.0f + 2.0f * (float)(s >> 8) / (float)(1u << 24);
     }
-    int16_t *veg = malloc((size_t)n * sizeof *veg);
-    uint8_t *perm = malloc((size_t)n);
+    vw_assignment a = {0};
     float *grad = calloc((size_t)n * 3, sizeof *grad);
     vw_pool *pool = vw_pool_new(threads);
     vw_veggie_options o;
     vw_veggie_options_default(&o);
     vw_veggie_stats st;
+    vw_veggie_ctx *x;
+    if (vw_assignment_reserve(&a, n, &err) || vw_veggie_ctx_new(&x, &c, &o, n, NULL, &err)) {
+        fprintf(stderr, "%s\n", err.msg);
+        return 1;
+    }
     const int reps = 10;
     for (int mode = 0; mode < 2; mode++) {
         double t0 = now();
-        for (int r = 0; r < reps; r++)
-            vw_veggie_step(grad, veg, perm, mode ? &st : NULL, &g, &c, &o, pool);
+        float loss;
+        for (int r = 0; r < reps; r++) {
+            vw_veggie_assign(&a, &loss, x, &g, pool, NULL);
+            vw_veggie_backward(grad, x, &a, &g, pool, NULL);
+            if (mode) vw_veggie_stats_get(&st, x);
+        }
         printf("N %d, %d threads, %s: %.2f ms per step\n", n, threads, mode ? "with stats" : "no stats",
                1e3 * (now() - t0) / reps);
     }
     printf("(dropout rounds %d, max share %.3f)\n", st.n_rounds, (double)st.max_share);
     vw_pool_free(pool);
-    free(veg);
-    free(perm);
+    vw_veggie_ctx_free(x);
+    vw_assignment_free(&a);
     free(grad);
     vw_gaussians_free(&g);
     vw_catalog_free(&c);

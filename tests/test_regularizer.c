@@ -37,6 +37,26 @@ static int make_gaussians(vw_gaussians *g, int n, float thin_frac, unsigned seed
     return 1;
 }
 
+/* One regularizer step on the caller's arrays veg, perm [g->n]: assign (and the backward into grad
+ * when not NULL, the statistics into st when not NULL) with a context made for it. Returns the loss. */
+static float step(float *grad, int16_t *veg, uint8_t *perm, vw_veggie_stats *st, const vw_gaussians *g,
+                  const vw_veggie_options *o, vw_pool *pool) {
+    vw_error err;
+    vw_veggie_ctx *x;
+    vw_assignment a = {0, g->n, veg, perm};
+    float loss = NAN;
+    if (vw_veggie_ctx_new(&x, &CAT, o, g->n, NULL, &err) != VW_OK) {
+        vw_test_fail(__FILE__, __LINE__, "%s", err.msg);
+        return NAN;
+    }
+    vw_status s = vw_veggie_assign(&a, &loss, x, g, pool, &err);
+    if (s == VW_OK && grad) s = vw_veggie_backward(grad, x, &a, g, pool, &err);
+    if (s != VW_OK) vw_test_fail(__FILE__, __LINE__, "%s", err.msg);
+    if (st) vw_veggie_stats_get(st, x);
+    vw_veggie_ctx_free(x);
+    return loss;
+}
+
 /* The naive twin: D by brute force over the 6 permutations written out, in double. */
 static double naive_d(int *best_p, const float *ls, const float S[3]) {
     static const int P[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
@@ -68,7 +88,7 @@ static void test_distance_and_loss_match_naive(void) {
     o.dropout = VW_DROPOUT_NONE;
     o.lambda = 0.7f;
     vw_veggie_stats st;
-    float loss = vw_veggie_step(NULL, veg, perm, &st, &g, &CAT, &o, NULL);
+    float loss = step(NULL, veg, perm, &st, &g, &o, NULL);
     double sum2 = 0, sum = 0;
     float all_d[300];
     for (int i = 0; i < g.n; i++) {
@@ -94,7 +114,7 @@ static void test_distance_and_loss_match_naive(void) {
     VW_CHECK_NEAR(st.median_d, 0.5 * (all_d[149] + all_d[150]), 1e-5);
     g.n = 299; /* odd count */
     vw_veggie_stats st_odd;
-    vw_veggie_step(NULL, veg, perm, &st_odd, &g, &CAT, &o, NULL);
+    step(NULL, veg, perm, &st_odd, &g, &o, NULL);
     float odd[299];
     for (int i = 0; i < 299; i++) {
         int p;
@@ -108,7 +128,7 @@ static void test_distance_and_loss_match_naive(void) {
     qsort(odd, 299, sizeof odd[0], cmp_f);
     VW_CHECK_NEAR(st_odd.median_d, odd[149], 1e-5);
     g.n = 300;
-    vw_veggie_step(NULL, veg, perm, NULL, &g, &CAT, &o, NULL); /* veg, perm of all 300 again */
+    step(NULL, veg, perm, NULL, &g, &o, NULL); /* veg, perm of all 300 again */
     VW_CHECK_NEAR(loss, 0.7 * sqrt(sum2 / g.n), 1e-5 * loss + 1e-7);
     VW_CHECK_NEAR(st.loss, loss, 0);
     VW_CHECK_NEAR(st.mean_d, sum / g.n, 1e-5);
@@ -171,7 +191,7 @@ static void fd_check(vw_dropout dropout, float color_weight) {
     memset(grad, 0, sizeof grad);
     int16_t veg[N], veg2[N];
     uint8_t perm[N], perm2[N];
-    float loss = vw_veggie_step(grad, veg, perm, NULL, &g, &CAT, &o, NULL);
+    float loss = step(grad, veg, perm, NULL, &g, &o, NULL);
     float *ls = vw_log_scales(&g);
     double lsd[3 * N];
     for (int i = 0; i < 3 * N; i++)
@@ -191,7 +211,7 @@ static void fd_check(vw_dropout dropout, float color_weight) {
     /* The frozen assignment is the step's: a small move of the scales keeps it (away from ties). */
     for (int i = 0; i < 3 * N; i++)
         ls[i] += 1e-6f;
-    vw_veggie_step(NULL, veg2, perm2, NULL, &g, &CAT, &o, NULL);
+    step(NULL, veg2, perm2, NULL, &g, &o, NULL);
     for (int i = 0; i < 3 * N; i++)
         ls[i] -= 1e-6f;
     int same = 0;
@@ -202,7 +222,7 @@ static void fd_check(vw_dropout dropout, float color_weight) {
     float grad2[3 * N];
     for (int i = 0; i < 3 * N; i++)
         grad2[i] = 1.0f;
-    vw_veggie_step(grad2, veg, perm, NULL, &g, &CAT, &o, NULL);
+    step(grad2, veg, perm, NULL, &g, &o, NULL);
     for (int i = 0; i < 3 * N; i += 17)
         VW_CHECK_NEAR(grad2[i], 1.0f + grad[i], 1e-6);
     vw_gaussians_free(&g);
@@ -224,7 +244,7 @@ static void run(vw_veggie_stats *st, vw_dropout dropout, const vw_gaussians *g) 
     vw_veggie_options o;
     vw_veggie_options_default(&o);
     o.dropout = dropout;
-    vw_veggie_step(NULL, veg, perm, st, g, &CAT, &o, NULL);
+    step(NULL, veg, perm, st, g, &o, NULL);
     /* The counts are those of the returned assignment, and no Gaussian is on a dropped vegetable. */
     int counts[VW_CATALOG_MAX] = {0};
     for (int i = 0; i < g->n; i++) {
@@ -298,7 +318,7 @@ static void test_repeated_when_cap_impossible(void) {
     vw_veggie_options_default(&o);
     o.rho = 0.05f;
     vw_veggie_stats st;
-    vw_veggie_step(NULL, veg, perm, &st, &g, &CAT, &o, NULL);
+    step(NULL, veg, perm, &st, &g, &o, NULL);
     VW_CHECK(st.n_dropped <= CAT.n - 1);
     int over = 0;
     for (int v = 0; v < CAT.n; v++) {
@@ -307,7 +327,7 @@ static void test_repeated_when_cap_impossible(void) {
     }
     VW_CHECK(over <= 1);
     o.rho = 0.1f;
-    vw_veggie_step(NULL, veg, perm, &st, &g, &CAT, &o, NULL);
+    step(NULL, veg, perm, &st, &g, &o, NULL);
     VW_CHECK(st.max_share <= 0.1f + 1e-6f);
     free(veg);
     free(perm);
@@ -335,11 +355,11 @@ static void test_colour_aware_moves_red_to_red_vegetable(void) {
     vw_veggie_options_default(&o);
     o.dropout = VW_DROPOUT_NONE;
     vw_veggie_stats st0, st1;
-    vw_veggie_step(NULL, veg, perm, &st0, &g, &CAT, &o, NULL);
+    step(NULL, veg, perm, &st0, &g, &o, NULL);
     const char *shape_red = CAT.items[veg[0]].name;
     VW_CHECK(CAT.items[veg[0]].mean_color[1] > 0.3f); /* by shape: not a red vegetable */
     o.color_weight = 1.0f;
-    vw_veggie_step(NULL, veg, perm, &st1, &g, &CAT, &o, NULL);
+    step(NULL, veg, perm, &st1, &g, &o, NULL);
     VW_CHECK(st1.mean_color_d < 0.5f * st0.mean_color_d);
     VW_CHECK(st1.mean_d >= st0.mean_d); /* colour costs shape fit */
     const float *m0 = CAT.items[veg[0]].mean_color, *m1 = CAT.items[veg[1]].mean_color;
@@ -362,8 +382,8 @@ static void test_threads_do_not_change_results(void) {
     vw_veggie_stats s1, s2;
     vw_pool *pool = vw_pool_new(3);
     VW_REQUIRE(pool);
-    float l1 = vw_veggie_step(g1, v1, p1, &s1, &g, &CAT, &o, NULL);
-    float l2 = vw_veggie_step(g2, v2, p2, &s2, &g, &CAT, &o, pool);
+    float l1 = step(g1, v1, p1, &s1, &g, &o, NULL);
+    float l2 = step(g2, v2, p2, &s2, &g, &o, pool);
     VW_CHECK(l1 == l2);
     VW_CHECK(!memcmp(v1, v2, (size_t)n * sizeof *v1));
     VW_CHECK(!memcmp(p1, p2, (size_t)n));
@@ -386,7 +406,7 @@ static void test_empty_and_stats(void) {
     vw_veggie_options o;
     vw_veggie_options_default(&o);
     vw_veggie_stats st;
-    VW_CHECK_NEAR(vw_veggie_step(NULL, NULL, NULL, &st, &g, &CAT, &o, NULL), 0.0, 0);
+    VW_CHECK_NEAR(step(NULL, NULL, NULL, &st, &g, &o, NULL), 0.0, 0);
     VW_CHECK_INT(st.n_veggies, CAT.n);
     /* Three Gaussians exactly shaped like three vegetables: D = 0, all fit, median 0. */
     g.n = 3;
@@ -398,13 +418,118 @@ static void test_empty_and_stats(void) {
     int16_t veg[3];
     uint8_t perm[3];
     o.dropout = VW_DROPOUT_NONE;
-    vw_veggie_step(NULL, veg, perm, &st, &g, &CAT, &o, NULL);
+    step(NULL, veg, perm, &st, &g, &o, NULL);
     for (int i = 0; i < 3; i++)
         VW_CHECK_STR(CAT.items[veg[i]].name, names[i]);
     VW_CHECK_NEAR(st.mean_d, 0.0, 1e-5);
     VW_CHECK_NEAR(st.frac_fit, 1.0, 0);
     VW_CHECK_NEAR(st.max_share, 1.0 / 3.0, 1e-6);
     VW_CHECK_NEAR(st.entropy_norm, log(3.0) / log((double)CAT.n), 1e-5);
+    vw_gaussians_free(&g);
+}
+
+/* An allocator that counts blocks and bytes, and fails from the fail_at-th call on (0: never). */
+typedef struct counting {
+    long calls, live;
+    long fail_at;
+} counting;
+
+static void *counting_alloc(void *user, size_t bytes) {
+    counting *c = user;
+    c->calls++;
+    if (c->fail_at > 0 && c->calls >= c->fail_at) return NULL;
+    void *p = malloc(bytes);
+    if (p) c->live++;
+    return p;
+}
+
+static void counting_free(void *user, void *p) {
+    counting *c = user;
+    if (p) c->live--;
+    free(p);
+}
+
+/* The context allocates when made and when grown, never in a step: assign, backward and the
+ * statistics ask for nothing, at any count up to the capacity, under every dropout rule; past the
+ * capacity assign refuses (VW_ERR_ARG) instead of allocating. Results equal a fresh context's. */
+static void test_no_allocation_per_step(void) {
+    enum { N = 3 * VW_VEGGIE_CHUNK / 2 };
+    vw_gaussians g;
+    VW_REQUIRE(make_gaussians(&g, 3 * N, 0.6f, 13));
+    vw_pool *pool = vw_pool_new(2);
+    VW_REQUIRE(pool);
+    vw_error err;
+    int16_t *veg = malloc(3 * N * sizeof *veg);
+    uint8_t *perm = malloc(3 * N);
+    float *grad = calloc(3 * 3 * N, sizeof *grad), *grad_ref = calloc(3 * 3 * N, sizeof *grad_ref);
+    VW_REQUIRE(veg && perm && grad && grad_ref);
+    for (int d = 0; d < VW_DROPOUT_COUNT; d++) {
+        memset(grad, 0, 3 * 3 * N * sizeof *grad);
+        memset(grad_ref, 0, 3 * 3 * N * sizeof *grad_ref);
+        counting cnt = {0, 0, 0};
+        vw_allocator alloc = {counting_alloc, counting_free, &cnt};
+        vw_veggie_options o;
+        vw_veggie_options_default(&o);
+        o.dropout = (vw_dropout)d;
+        vw_assignment a = {0};
+        vw_veggie_ctx *x;
+        VW_REQUIRE_OK(vw_assignment_reserve(&a, 3 * N, &err), &err);
+        VW_REQUIRE_OK(vw_veggie_ctx_new(&x, &CAT, &o, N, &alloc, &err), &err);
+        long made = cnt.calls;
+        VW_CHECK(made > 0);
+        vw_veggie_stats st, st_ref;
+        const int counts[4] = {N, N / 3, 1, N};
+        for (int k = 0; k < 4; k++) {
+            g.n = counts[k];
+            float loss;
+            VW_CHECK_INT(vw_veggie_assign(&a, &loss, x, &g, pool, &err), VW_OK);
+            VW_CHECK_INT(vw_veggie_backward(grad, x, &a, &g, pool, &err), VW_OK);
+            vw_veggie_stats_get(&st, x);
+            VW_CHECK_INT(cnt.calls, made);
+            float ref = step(grad_ref, veg, perm, &st_ref, &g, &o, pool);
+            VW_CHECK(loss == ref && st.median_d == st_ref.median_d && st.n_rounds == st_ref.n_rounds);
+            VW_CHECK(!memcmp(a.veggie, veg, (size_t)g.n * sizeof *veg) && !memcmp(a.perm, perm, (size_t)g.n));
+            VW_CHECK(!memcmp(grad, grad_ref, (size_t)g.n * 3 * sizeof *grad));
+        }
+        g.n = 3 * N;
+        float loss;
+        VW_CHECK_INT(vw_veggie_assign(&a, &loss, x, &g, pool, &err), VW_ERR_ARG);
+        VW_CHECK_INT(cnt.calls, made);
+        VW_CHECK_INT(vw_veggie_ctx_reserve(x, 3 * N, &err), VW_OK);
+        VW_CHECK(cnt.calls > made);
+        made = cnt.calls;
+        VW_CHECK_INT(vw_veggie_ctx_capacity(x), 3 * N);
+        for (int k = 0; k < 2; k++) {
+            VW_CHECK_INT(vw_veggie_assign(&a, &loss, x, &g, pool, &err), VW_OK);
+            VW_CHECK_INT(vw_veggie_backward(grad, x, &a, &g, pool, &err), VW_OK);
+            vw_veggie_stats_get(&st, x);
+        }
+        VW_CHECK_INT(cnt.calls, made);
+        /* the backward wants the assignment it follows */
+        g.n = N;
+        VW_CHECK_INT(vw_veggie_backward(grad, x, &a, &g, pool, &err), VW_ERR_ARG);
+        vw_veggie_ctx_free(x);
+        VW_CHECK_INT(cnt.live, 0);
+        vw_assignment_free(&a);
+    }
+    /* Without memory: a clear status at every block, nothing left allocated. */
+    vw_veggie_options o;
+    vw_veggie_options_default(&o);
+    for (long f = 1; f <= 9; f++) {
+        counting cnt = {0, 0, f};
+        vw_allocator alloc = {counting_alloc, counting_free, &cnt};
+        vw_veggie_ctx *x = NULL;
+        vw_status s = vw_veggie_ctx_new(&x, &CAT, &o, N, &alloc, &err);
+        VW_CHECK_INT(s, VW_ERR_NOMEM);
+        VW_CHECK(x == NULL);
+        VW_CHECK_INT(cnt.live, 0);
+    }
+    g.n = 3 * N;
+    vw_pool_free(pool);
+    free(veg);
+    free(perm);
+    free(grad);
+    free(grad_ref);
     vw_gaussians_free(&g);
 }
 
@@ -422,6 +547,7 @@ int main(void) {
     VW_RUN(test_colour_aware_moves_red_to_red_vegetable);
     VW_RUN(test_threads_do_not_change_results);
     VW_RUN(test_empty_and_stats);
+    VW_RUN(test_no_allocation_per_step);
     vw_catalog_free(&CAT);
     return vw_test_finish();
 }

@@ -98,13 +98,18 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
         if (log)
             fprintf(log, "note: %s has no veggie field: assigning vegetables by shape (veggie veggify does the same)\n",
                     cw->input);
-        cw->splat.veggie = malloc((size_t)(g->n > 0 ? g->n : 1) * sizeof *cw->splat.veggie);
-        cw->splat.veggie_perm = malloc((size_t)(g->n > 0 ? g->n : 1));
-        if (!cw->splat.veggie || !cw->splat.veggie_perm) return vw_cli_fail(cmd, "no memory");
         vw_veggie_options vo;
         vw_veggie_options_default(&vo);
-        if (isnan(vw_veggie_step(NULL, cw->splat.veggie, cw->splat.veggie_perm, NULL, g, &cw->catalog, &vo, pool)))
-            return vw_cli_fail(cmd, "no memory to assign vegetables");
+        vw_assignment a = {0};
+        vw_error aerr;
+        if (vw_assignment_reserve(&a, 1, &aerr) != VW_OK ||
+            vw_veggie_assign_once(&a, NULL, NULL, g, &cw->catalog, &vo, pool, &aerr) != VW_OK) {
+            vw_assignment_free(&a);
+            return vw_cli_fail(cmd, aerr.msg);
+        }
+        free(cw->splat.veggie_perm); /* a splat may carry a permutation without a vegetable */
+        cw->splat.veggie = a.veggie;
+        cw->splat.veggie_perm = a.perm;
     }
     const vw_camera *cams = NULL;
     vw_camera *cam_buf = NULL;

@@ -605,9 +605,9 @@ static vw_status write_outputs(vw_trainer *t, const char *run, int with_images, 
     sp.g = t->params;
     sp.sh_degree = vw_trainer_sh_degree(t);
     if (t->opt.use_veggie && t->params.n > 0) {
-        vw_veggie_step(NULL, t->veggie, t->veggie_perm, NULL, &t->params, t->opt.catalog, &t->opt.veggie, t->pool);
-        sp.veggie = t->veggie;
-        sp.veggie_perm = t->veggie_perm;
+        if ((s = vw_trainer_assign_veggies(t, err)) != VW_OK) return s;
+        sp.veggie = t->veggie.veggie;
+        sp.veggie_perm = t->veggie.perm;
     }
     vw_path_join(path, sizeof path, run, "splat.ply");
     return vw_splat_write(path, &sp, err);

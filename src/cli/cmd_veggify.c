@@ -38,19 +38,19 @@ static void print_distribution(const vw_catalog *c, const vw_veggie_stats *st, i
 /* All three dropout rules side by side (the Figure 3 comparison, for one splat). */
 static int print_comparison(const vw_splat *s, const vw_catalog *c, const vw_veggie_options *o, vw_pool *pool) {
     int n = s->g.n;
-    int16_t *veg = malloc((size_t)n * sizeof *veg);
-    uint8_t *perm = malloc((size_t)n);
+    vw_assignment a = {0};
     vw_veggie_stats *st = malloc(VW_DROPOUT_COUNT * sizeof *st);
-    if (!veg || !perm || !st) {
-        free(veg);
-        free(perm);
-        free(st);
-        return vw_cli_fail("veggify", "out of memory for --compare");
-    }
-    for (int d = 0; d < VW_DROPOUT_COUNT; d++) {
+    vw_error err;
+    vw_status status = st ? VW_OK : vw_error_set(&err, VW_ERR_NOMEM, NULL, "out of memory");
+    for (int d = 0; d < VW_DROPOUT_COUNT && status == VW_OK; d++) {
         vw_veggie_options od = *o;
         od.dropout = (vw_dropout)d;
-        vw_veggie_step(NULL, veg, perm, &st[d], &s->g, c, &od, pool);
+        status = vw_veggie_assign_once(&a, NULL, &st[d], &s->g, c, &od, pool, &err);
+    }
+    vw_assignment_free(&a);
+    if (status != VW_OK) {
+        free(st);
+        return vw_cli_fail("veggify", err.msg);
     }
     printf("\ncomparison of the dropout rules (share of the Gaussians):\n%-22s", "vegetable");
     for (int d = VW_DROPOUT_COUNT - 1; d >= 0; d--)
@@ -64,8 +64,6 @@ static int print_comparison(const vw_splat *s, const vw_catalog *c, const vw_veg
     }
     for (int d = VW_DROPOUT_COUNT - 1; d >= 0; d--)
         print_stats_line(vw_dropout_name[d], &st[d], o->tolerance);
-    free(veg);
-    free(perm);
     free(st);
     return 0;
 }
@@ -146,15 +144,18 @@ int vw_cmd_veggify(int argc, char **argv) {
     vw_pool *pool = rc ? NULL : vw_pool_new(threads);
     if (!rc && !pool) rc = vw_cli_fail("veggify", "cannot start the worker threads");
     if (!rc) {
-        free(sp.veggie);
-        free(sp.veggie_perm);
-        sp.veggie = malloc((size_t)sp.g.n * sizeof *sp.veggie);
-        sp.veggie_perm = malloc((size_t)sp.g.n);
+        vw_assignment a = {0};
         vw_veggie_stats *st = malloc(sizeof *st);
-        if (!sp.veggie || !sp.veggie_perm || !st) rc = vw_cli_fail("veggify", "out of memory");
+        if (!st) rc = vw_cli_fail("veggify", "out of memory");
+        if (!rc && (s = vw_veggie_assign_once(&a, NULL, st, &sp.g, &c, &o, pool, &err)) != VW_OK)
+            rc = vw_cli_fail("veggify", err.msg);
         if (!rc) {
-            float loss = vw_veggie_step(NULL, sp.veggie, sp.veggie_perm, st, &sp.g, &c, &o, pool);
-            if (isnan(loss)) rc = vw_cli_fail("veggify", "out of memory for the assignment");
+            free(sp.veggie);
+            free(sp.veggie_perm);
+            sp.veggie = a.veggie;
+            sp.veggie_perm = a.perm;
+        } else {
+            vw_assignment_free(&a);
         }
         if (!rc && (s = vw_splat_write(out, &sp, &err)) != VW_OK) rc = vw_cli_fail("veggify", err.msg);
         if (!rc) {

@@ -68,11 +68,9 @@ static vw_status grow_work(vw_trainer *t, vw_error *err) {
         t->grads_clean = 1;
         float *d = realloc(t->d_mean2d, (size_t)cap * 2 * sizeof *d);
         if (d) t->d_mean2d = d;
-        int16_t *v = realloc(t->veggie, (size_t)cap * sizeof *v);
-        if (v) t->veggie = v;
-        uint8_t *p = realloc(t->veggie_perm, (size_t)cap);
-        if (p) t->veggie_perm = p;
-        if (!d || !v || !p) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate work for %d Gaussians", cap);
+        if (!d) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate work for %d Gaussians", cap);
+        if ((s = vw_assignment_reserve(&t->veggie, cap, err)) != VW_OK) return s;
+        if (t->veggie_ctx && (s = vw_veggie_ctx_reserve(t->veggie_ctx, cap, err)) != VW_OK) return s;
         t->work_capacity = cap;
     }
     t->grads.n = n;
@@ -127,6 +125,9 @@ vw_status vw_trainer_init(vw_trainer *t, const vw_train_options *o, const vw_tra
         goto fail;
     }
     if ((s = pick_views(t, err)) != VW_OK) goto fail;
+    if (t->opt.use_veggie &&
+        (s = vw_veggie_ctx_new(&t->veggie_ctx, t->opt.catalog, &t->opt.veggie, 0, NULL, err)) != VW_OK)
+        goto fail;
     int cap = init->n + init->n / 2 + 16;
     if ((s = vw_gaussians_init(&t->params, 0, cap, err)) != VW_OK) goto fail;
     if ((s = vw_gaussians_copy(&t->params, init, err)) != VW_OK) goto fail;
@@ -158,17 +159,22 @@ void vw_trainer_free(vw_trainer *t) {
     free(t->evals);
     free(t->d_mean2d);
     free(t->d_rgb);
-    free(t->veggie);
-    free(t->veggie_perm);
+    vw_assignment_free(&t->veggie);
+    vw_veggie_ctx_free(t->veggie_ctx);
     free(t->finite_ok);
     memset(t, 0, sizeof *t);
 }
 
-static float veggie_term(vw_trainer *t, vw_metrics_row *row) {
-    if (!t->opt.use_veggie || t->step < t->opt.veggie.start_step || t->params.n == 0) return 0;
+/* The regularizer's loss into row->veggie_loss (0 before its start step), its gradient into
+ * t->grads, its statistics into row. */
+static vw_status veggie_term(vw_trainer *t, vw_metrics_row *row, vw_error *err) {
+    if (!t->opt.use_veggie || t->step < t->opt.veggie.start_step || t->params.n == 0) return VW_OK;
+    vw_status s = vw_veggie_assign(&t->veggie, &row->veggie_loss, t->veggie_ctx, &t->params, t->pool, err);
+    if (s == VW_OK)
+        s = vw_veggie_backward(vw_log_scales(&t->grads), t->veggie_ctx, &t->veggie, &t->params, t->pool, err);
+    if (s != VW_OK) return s;
     vw_veggie_stats stats;
-    float loss = vw_veggie_step(vw_log_scales(&t->grads), t->veggie, t->veggie_perm, &stats, &t->params, t->opt.catalog,
-                                &t->opt.veggie, t->pool);
+    vw_veggie_stats_get(&stats, t->veggie_ctx);
     int nv = t->opt.catalog->n < VW_TRAIN_METRICS_MAX_VEGGIES ? t->opt.catalog->n : VW_TRAIN_METRICS_MAX_VEGGIES;
     row->n_veggies = nv;
     for (int i = 0; i < nv; i++)
@@ -178,7 +184,15 @@ static float veggie_term(vw_trainer *t, vw_metrics_row *row) {
     row->median_d = stats.median_d;
     row->frac_fit = stats.frac_fit;
     row->entropy_norm = stats.entropy_norm;
-    return loss;
+    return VW_OK;
+}
+
+vw_status vw_trainer_assign_veggies(vw_trainer *t, vw_error *err) {
+    if (!t->veggie_ctx) return vw_error_set(err, VW_ERR_ARG, NULL, "the run has no veggie regularizer");
+    vw_status s = grow_work(t, err);
+    float loss;
+    if (s == VW_OK) s = vw_veggie_assign(&t->veggie, &loss, t->veggie_ctx, &t->params, t->pool, err);
+    return s;
 }
 
 /* SH-rest coefficients of degree d: (d + 1)^2 - 1. */
@@ -302,7 +316,7 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
 
     vw_metrics_row row;
     memset(&row, 0, sizeof row);
-    row.veggie_loss = veggie_term(t, &row);
+    if ((s = veggie_term(t, &row, err)) != VW_OK) return s;
     PHASE_END(VW_PHASE_VEGGIE);
     if (t->opt.inject_nan_at > 0 && t->step + 1 == t->opt.inject_nan_at && t->grads.n > 0) vw_sh_dc(&t->grads)[0] = NAN;
     t->last_skipped = !step_is_finite(t, lv.loss + row.veggie_loss);
@@ -406,7 +420,7 @@ vw_status vw_trainer_run(vw_trainer *t, vw_error *err) {
     char extra[160] = ""; /* a run resumed at its last step never fills it */
     vw_progress_begin(&p, t->opt.progress, "train", t->opt.iterations, "it");
     /* work for the current count: after a checkpoint read it may exceed what init sized, and a run
-     * resumed at its last step takes no step (the caller's vw_veggie_step on t->veggie needs it) */
+     * resumed at its last step takes no step (vw_trainer_assign_veggies needs it) */
     vw_status s = grow_work(t, err);
     if (s != VW_OK) return s;
     while (t->step < t->opt.iterations) {

@@ -134,10 +134,10 @@ typedef struct vw_trainer {
     double seconds; /* training wall time so far */
     /* work */
     vw_gaussians grads;
-    float *d_mean2d; /* [capacity][2] */
-    float *d_rgb;    /* [h][w][3] of the largest view */
-    int16_t *veggie;
-    uint8_t *veggie_perm;
+    float *d_mean2d;           /* [capacity][2] */
+    float *d_rgb;              /* [h][w][3] of the largest view */
+    vw_assignment veggie;      /* the regularizer's latest assignment */
+    vw_veggie_ctx *veggie_ctx; /* the regularizer's work (NULL without use_veggie) */
     int work_capacity;
     unsigned char *finite_ok; /* [cap_finite] per-task results of the finite check */
     int cap_finite;
@@ -171,6 +171,10 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err);
  * checkpoint), with progress, metrics rows, evaluations every eval_every steps and checkpoints in
  * run_dir every checkpoint_every steps and at the end. */
 vw_status vw_trainer_run(vw_trainer *t, vw_error *err);
+
+/* The regularizer's assignment of the current parameters into t->veggie (with use_veggie; else
+ * VW_ERR_ARG): what the splat is written with at the end of a run. */
+vw_status vw_trainer_assign_veggies(vw_trainer *t, vw_error *err);
 
 /* The active SH degree at the current step. */
 int vw_trainer_sh_degree(const vw_trainer *t);

@@ -51,27 +51,129 @@ float vw_veggie_distance(int *perm, const float r[3], const float extents[3]) {
     return sqrtf(best);
 }
 
+/* ---- the context ---- */
+
+typedef struct scored {
+    float score;
+    int index;
+} scored;
+
+struct vw_veggie_ctx {
+    const vw_catalog *c;
+    vw_veggie_options o;
+    vw_allocator alloc;
+    int capacity;
+    float table[VW_CATALOG_MAX][VW_VEGGIE_N_PERMS][3]; /* [n_veggies][6][3] permuted ratio vectors */
+    /* work, [capacity] each (order only with the repeated dropout) */
+    float *d;           /* shape D per Gaussian */
+    float *score;       /* assignment score (D, plus colour term) of the current choice */
+    uint8_t *pending;   /* 1: to be reassigned in the next PHASE_REASSIGN */
+    float *median_work; /* a copy of d the median reorders */
+    scored *order;      /* the Gaussians of one vegetable, ranked by score */
+    /* [n_chunks(capacity)] per chunk, reduced in chunk order */
+    int *chunk_counts;  /* [n_chunks][n_veggies] */
+    double *chunk_sums; /* [3][n_chunks]: D^2, D, colour distance */
+    int *chunk_fit;     /* [n_chunks] */
+    /* the last assignment */
+    int n, n_rounds, n_fit;
+    int counts[VW_CATALOG_MAX];
+    uint8_t dropped[VW_CATALOG_MAX];
+    double sum_d2, sum_d, sum_col;
+    float loss;
+};
+
+static int n_chunks_of(int n) {
+    return (n + VW_VEGGIE_CHUNK - 1) / VW_VEGGIE_CHUNK;
+}
+
+static void free_work(vw_veggie_ctx *x) {
+    void *blocks[] = {x->d,     x->score,        x->pending,    x->median_work,
+                      x->order, x->chunk_counts, x->chunk_sums, x->chunk_fit};
+    for (size_t k = 0; k < sizeof blocks / sizeof blocks[0]; k++)
+        vw_dealloc(&x->alloc, blocks[k]);
+    x->d = x->score = x->median_work = NULL;
+    x->pending = NULL;
+    x->order = NULL;
+    x->chunk_counts = x->chunk_fit = NULL;
+    x->chunk_sums = NULL;
+    x->capacity = 0;
+}
+
+/* Fresh work buffers for cap Gaussians (at least one chunk, so that none is a zero-size block). */
+static vw_status alloc_work(vw_veggie_ctx *x, int cap, vw_error *err) {
+    size_t n = (size_t)(cap > 0 ? cap : 1), chunks = (size_t)n_chunks_of((int)n), V = (size_t)x->c->n;
+    vw_allocator *a = &x->alloc;
+    x->d = vw_alloc(a, n * sizeof *x->d);
+    x->score = vw_alloc(a, n * sizeof *x->score);
+    x->pending = vw_alloc(a, n);
+    x->median_work = vw_alloc(a, n * sizeof *x->median_work);
+    x->order = x->o.dropout == VW_DROPOUT_REPEATED ? vw_alloc(a, n * sizeof *x->order) : NULL;
+    x->chunk_counts = vw_alloc(a, chunks * V * sizeof *x->chunk_counts);
+    x->chunk_sums = vw_alloc(a, chunks * 3 * sizeof *x->chunk_sums);
+    x->chunk_fit = vw_alloc(a, chunks * sizeof *x->chunk_fit);
+    if (!x->d || !x->score || !x->pending || !x->median_work || (x->o.dropout == VW_DROPOUT_REPEATED && !x->order) ||
+        !x->chunk_counts || !x->chunk_sums || !x->chunk_fit) {
+        free_work(x);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the regularizer's work for %d Gaussians", cap);
+    }
+    x->capacity = cap;
+    return VW_OK;
+}
+
+vw_status vw_veggie_ctx_new(vw_veggie_ctx **out, const vw_catalog *c, const vw_veggie_options *o, int capacity,
+                            const vw_allocator *alloc, vw_error *err) {
+    assert(c->n >= 1 && c->n <= VW_CATALOG_MAX && capacity >= 0);
+    *out = NULL;
+    vw_veggie_ctx *x = vw_alloc(alloc, sizeof *x);
+    if (!x) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the regularizer's context");
+    memset(x, 0, sizeof *x);
+    x->c = c;
+    x->o = *o;
+    if (alloc) x->alloc = *alloc;
+    for (int v = 0; v < c->n; v++)
+        perm_ratios(x->table[v], c->items[v].extents);
+    vw_status s = alloc_work(x, capacity, err);
+    if (s != VW_OK) {
+        vw_veggie_ctx_free(x);
+        return s;
+    }
+    *out = x;
+    return VW_OK;
+}
+
+void vw_veggie_ctx_free(vw_veggie_ctx *x) {
+    if (!x) return;
+    free_work(x);
+    vw_allocator a = x->alloc;
+    vw_dealloc(&a, x);
+}
+
+vw_status vw_veggie_ctx_reserve(vw_veggie_ctx *x, int capacity, vw_error *err) {
+    if (capacity <= x->capacity) return VW_OK;
+    free_work(x);
+    x->n = 0;
+    return alloc_work(x, capacity, err);
+}
+
+int vw_veggie_ctx_capacity(const vw_veggie_ctx *x) {
+    return x->capacity;
+}
+
+const float *vw_veggie_distances(const vw_veggie_ctx *x) {
+    return x->d;
+}
+
 /* ---- the per-step work, split in chunks ---- */
 
 typedef enum phase { PHASE_ASSIGN, PHASE_REASSIGN, PHASE_MEASURE, PHASE_GRAD } phase;
 
+/* One phase's view of the step: the context, the Gaussians and the assignment it works on. */
 typedef struct step_ctx {
+    vw_veggie_ctx *x;
     const vw_gaussians *g;
-    const vw_catalog *c;
-    const vw_veggie_options *o;
-    const float (*table)[VW_VEGGIE_N_PERMS][3]; /* [n_veggies][6][3] */
-    const uint8_t *dropped;                     /* [n_veggies] */
     int16_t *veggie;
     uint8_t *perm;
     float *d_log_scales;
-    float *d_out;     /* [n] shape D per Gaussian, or NULL */
-    float *score;     /* [n] assignment score (D, plus colour term) of the current choice */
-    uint8_t *pending; /* [n] 1: to be reassigned in the next PHASE_REASSIGN */
-    int *counts;      /* [n_chunks][n_veggies] */
-    double *sum_d2;   /* [n_chunks] */
-    double *sum_d;    /* [n_chunks] */
-    double *sum_col;  /* [n_chunks] */
-    int *n_fit;       /* [n_chunks] */
     phase ph;
     float grad_scale; /* lambda / (sqrt(N) |D|) */
 } step_ctx;
@@ -90,11 +192,12 @@ static void base_color(float rgb[3], const float *dc) {
 }
 
 /* The best allowed vegetable and permutation for Gaussian i. */
-static void assign_one(step_ctx *x, int i) {
+static void assign_one(step_ctx *s, int i) {
+    const vw_veggie_ctx *x = s->x;
     float r[3], col[3] = {0, 0, 0};
-    gaussian_ratios(r, vw_log_scales(x->g) + 3 * (size_t)i);
-    float cw = x->o->color_weight;
-    if (cw > 0) base_color(col, vw_sh_dc(x->g) + 3 * (size_t)i);
+    gaussian_ratios(r, vw_log_scales(s->g) + 3 * (size_t)i);
+    float cw = x->o.color_weight;
+    if (cw > 0) base_color(col, vw_sh_dc(s->g) + 3 * (size_t)i);
     int best_v = -1, best_p = 0;
     float best = INFINITY;
     for (int v = 0; v < x->c->n; v++) {
@@ -117,71 +220,91 @@ static void assign_one(step_ctx *x, int i) {
             best_p = pv;
         }
     }
-    x->veggie[i] = (int16_t)best_v;
-    x->perm[i] = (uint8_t)best_p;
+    s->veggie[i] = (int16_t)best_v;
+    s->perm[i] = (uint8_t)best_p;
     x->score[i] = best;
 }
 
-static void step_task(void *ctx, int task, int thread) {
-    (void)thread;
-    step_ctx *x = ctx;
-    int n = x->g->n, V = x->c->n;
-    int lo = task * VW_VEGGIE_CHUNK, hi = lo + VW_VEGGIE_CHUNK < n ? lo + VW_VEGGIE_CHUNK : n;
-    int *counts = x->counts + (size_t)task * V;
-    if (x->ph == PHASE_ASSIGN || x->ph == PHASE_REASSIGN) {
-        memset(counts, 0, (size_t)V * sizeof *counts);
-        for (int i = lo; i < hi; i++) {
-            if (x->ph == PHASE_ASSIGN || x->pending[i]) {
-                assign_one(x, i);
-                x->pending[i] = 0;
-            }
-            counts[x->veggie[i]]++;
+static void assign_chunk(step_ctx *s, int task, int lo, int hi) {
+    vw_veggie_ctx *x = s->x;
+    int V = x->c->n;
+    int *counts = x->chunk_counts + (size_t)task * V;
+    memset(counts, 0, (size_t)V * sizeof *counts);
+    for (int i = lo; i < hi; i++) {
+        if (s->ph == PHASE_ASSIGN || x->pending[i]) {
+            assign_one(s, i);
+            x->pending[i] = 0;
         }
-        return;
+        counts[s->veggie[i]]++;
     }
-    const float *ls = vw_log_scales(x->g);
+}
+
+static void measure_chunk(step_ctx *s, int task, int lo, int hi) {
+    vw_veggie_ctx *x = s->x;
+    const float *ls = vw_log_scales(s->g);
     double s2 = 0, s1 = 0, sc = 0;
     int fit = 0;
     for (int i = lo; i < hi; i++) {
         float r[3];
         gaussian_ratios(r, ls + 3 * (size_t)i);
-        const float *t = x->table[x->veggie[i]][x->perm[i]];
+        const float *t = x->table[s->veggie[i]][s->perm[i]];
         float d0 = r[0] - t[0], d1 = r[1] - t[1], d2 = r[2] - t[2];
-        if (x->ph == PHASE_MEASURE) {
-            float dd = d0 * d0 + d1 * d1 + d2 * d2, d = sqrtf(dd);
-            s2 += dd;
-            s1 += d;
-            fit += d <= x->o->tolerance;
-            if (x->d_out) x->d_out[i] = d;
-            float col[3];
-            base_color(col, vw_sh_dc(x->g) + 3 * (size_t)i);
-            sc += sqrtf(dist2(col, x->c->items[x->veggie[i]].mean_color));
-        } else {
-            /* dL/d(diff) = grad_scale * diff; diff_k = R_k - T_k, dR_k/dlog as in the header. */
-            float c = x->grad_scale, g0 = c * d0 * r[0], g1 = c * d1 * r[1], g2 = c * d2 * r[2];
-            float *dl = x->d_log_scales + 3 * (size_t)i;
-            dl[0] += g0 + g1;
-            dl[1] += -g0 + g2;
-            dl[2] += -g1 - g2;
-        }
+        float dd = d0 * d0 + d1 * d1 + d2 * d2, d = sqrtf(dd);
+        s2 += dd;
+        s1 += d;
+        fit += d <= x->o.tolerance;
+        x->d[i] = d;
+        float col[3];
+        base_color(col, vw_sh_dc(s->g) + 3 * (size_t)i);
+        sc += sqrtf(dist2(col, x->c->items[s->veggie[i]].mean_color));
     }
-    if (x->ph == PHASE_MEASURE) {
-        x->sum_d2[task] = s2;
-        x->sum_d[task] = s1;
-        x->sum_col[task] = sc;
-        x->n_fit[task] = fit;
+    int n_chunks = n_chunks_of(s->g->n);
+    x->chunk_sums[task] = s2;
+    x->chunk_sums[n_chunks + task] = s1;
+    x->chunk_sums[2 * (size_t)n_chunks + task] = sc;
+    x->chunk_fit[task] = fit;
+}
+
+static void grad_chunk(const step_ctx *s, int lo, int hi) {
+    const float *ls = vw_log_scales(s->g);
+    for (int i = lo; i < hi; i++) {
+        float r[3];
+        gaussian_ratios(r, ls + 3 * (size_t)i);
+        const float *t = s->x->table[s->veggie[i]][s->perm[i]];
+        float d0 = r[0] - t[0], d1 = r[1] - t[1], d2 = r[2] - t[2];
+        /* dL/d(diff) = grad_scale * diff; diff_k = R_k - T_k, dR_k/dlog as in the header. */
+        float c = s->grad_scale, g0 = c * d0 * r[0], g1 = c * d1 * r[1], g2 = c * d2 * r[2];
+        float *dl = s->d_log_scales + 3 * (size_t)i;
+        dl[0] += g0 + g1;
+        dl[1] += -g0 + g2;
+        dl[2] += -g1 - g2;
     }
 }
 
-static void run_phase(step_ctx *x, phase ph, int n_chunks, vw_pool *pool, int *total_counts) {
-    x->ph = ph;
-    vw_pool_run(pool, n_chunks, step_task, x);
-    if (!total_counts) return;
-    int V = x->c->n;
-    memset(total_counts, 0, (size_t)V * sizeof *total_counts);
+static void step_task(void *ctx, int task, int thread) {
+    (void)thread;
+    step_ctx *s = ctx;
+    int n = s->g->n;
+    int lo = task * VW_VEGGIE_CHUNK, hi = lo + VW_VEGGIE_CHUNK < n ? lo + VW_VEGGIE_CHUNK : n;
+    if (s->ph == PHASE_ASSIGN || s->ph == PHASE_REASSIGN)
+        assign_chunk(s, task, lo, hi);
+    else if (s->ph == PHASE_MEASURE)
+        measure_chunk(s, task, lo, hi);
+    else
+        grad_chunk(s, lo, hi);
+}
+
+/* Runs phase ph over the chunks; after an assignment phase, the per-vegetable totals into x->counts. */
+static void run_phase(step_ctx *s, phase ph, vw_pool *pool) {
+    vw_veggie_ctx *x = s->x;
+    int n_chunks = n_chunks_of(s->g->n), V = x->c->n;
+    s->ph = ph;
+    vw_pool_run(pool, n_chunks, step_task, s);
+    if (ph != PHASE_ASSIGN && ph != PHASE_REASSIGN) return;
+    memset(x->counts, 0, (size_t)V * sizeof x->counts[0]);
     for (int t = 0; t < n_chunks; t++)
         for (int v = 0; v < V; v++)
-            total_counts[v] += x->counts[(size_t)t * V + v];
+            x->counts[v] += x->chunk_counts[(size_t)t * V + v];
 }
 
 static int most_used(const int *counts, const uint8_t *dropped, int V) {
@@ -191,57 +314,133 @@ static int most_used(const int *counts, const uint8_t *dropped, int V) {
     return best;
 }
 
-typedef struct scored {
-    float score;
-    int index;
-} scored;
+/* Lower score first, ties by index: a strict total order (scores are never NaN: assign_one keeps
+ * a score only when it compares below the last). */
+static int scored_less(scored a, scored b) {
+    return a.score < b.score || (a.score == b.score && a.index < b.index);
+}
 
-static int cmp_scored(const void *a, const void *b) {
-    const scored *x = a, *y = b;
-    if (x->score != y->score) return x->score < y->score ? -1 : 1;
-    return (x->index > y->index) - (x->index < y->index);
+/* Quickselect: afterwards b[0..k) are the k smallest of b [m] (in some order). With a strict total
+ * order that is the set a full sort would put first, found without the C library's qsort, which
+ * may allocate. */
+static void select_smallest(scored *b, int m, int k) {
+    int lo = 0, hi = m - 1;
+    while (lo < hi) {
+        scored pivot = b[lo + (hi - lo) / 2];
+        int i = lo, j = hi;
+        while (i <= j) {
+            while (scored_less(b[i], pivot))
+                i++;
+            while (scored_less(pivot, b[j]))
+                j--;
+            if (i <= j) {
+                scored t = b[i];
+                b[i] = b[j];
+                b[j] = t;
+                i++;
+                j--;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            return;
+    }
 }
 
 /* SINGLE: every vegetable over the cap is dropped for all Gaussians, one reassignment. */
-static int dropout_single(step_ctx *x, uint8_t *dropped, int *counts, int n_chunks, vw_pool *pool) {
-    int V = x->c->n, n = x->g->n, n_allowed = V, any = 0;
-    double cap = (double)x->o->rho * n;
+static int dropout_single(step_ctx *s, vw_pool *pool) {
+    vw_veggie_ctx *x = s->x;
+    int V = x->c->n, n = s->g->n, n_allowed = V, any = 0;
+    double cap = (double)x->o.rho * n;
     for (int v = 0; v < V; v++)
-        if (counts[v] > cap && n_allowed > 1) {
-            dropped[v] = 1;
+        if (x->counts[v] > cap && n_allowed > 1) {
+            x->dropped[v] = 1;
             n_allowed--;
             any = 1;
         }
     if (!any) return 0;
     for (int i = 0; i < n; i++)
-        x->pending[i] = dropped[x->veggie[i]];
-    run_phase(x, PHASE_REASSIGN, n_chunks, pool, counts);
+        x->pending[i] = x->dropped[s->veggie[i]];
+    run_phase(s, PHASE_REASSIGN, pool);
     return 1;
 }
 
 /* REPEATED: while the most used open vegetable exceeds the cap, it keeps its floor(rho N)
  * best-fitting Gaussians (lowest score, ties by index), is closed (dropped for everyone else) and
  * the rest fall to their next open choice. Closes at most V - 1 vegetables. */
-static int dropout_repeated(step_ctx *x, uint8_t *closed, int *counts, int n_chunks, vw_pool *pool, scored *buf) {
-    int V = x->c->n, n = x->g->n, n_open = V, rounds = 0;
-    double cap = (double)x->o->rho * n;
+static int dropout_repeated(step_ctx *s, vw_pool *pool) {
+    vw_veggie_ctx *x = s->x;
+    int V = x->c->n, n = s->g->n, n_open = V, rounds = 0;
+    double cap = (double)x->o.rho * n;
     int keep = (int)floor(cap);
     for (;;) {
-        int v = most_used(counts, closed, V);
-        if (v < 0 || counts[v] <= cap || n_open <= 1) break;
+        int v = most_used(x->counts, x->dropped, V);
+        if (v < 0 || x->counts[v] <= cap || n_open <= 1) break;
         int m = 0;
         for (int i = 0; i < n; i++)
-            if (x->veggie[i] == v) buf[m++] = (scored){x->score[i], i};
-        qsort(buf, (size_t)m, sizeof *buf, cmp_scored);
+            if (s->veggie[i] == v) x->order[m++] = (scored){x->score[i], i};
+        select_smallest(x->order, m, keep);
         for (int j = keep; j < m; j++)
-            x->pending[buf[j].index] = 1;
-        closed[v] = 1;
+            x->pending[x->order[j].index] = 1;
+        x->dropped[v] = 1;
         n_open--;
-        run_phase(x, PHASE_REASSIGN, n_chunks, pool, counts);
+        run_phase(s, PHASE_REASSIGN, pool);
         rounds++;
     }
     return rounds;
 }
+
+vw_status vw_veggie_assign(vw_assignment *a, float *loss, vw_veggie_ctx *x, const vw_gaussians *g, vw_pool *pool,
+                           vw_error *err) {
+    int n = g->n;
+    if (n > x->capacity || n > a->capacity)
+        return vw_error_set(err, VW_ERR_ARG, NULL,
+                            "veggie assignment of %d Gaussians: room for %d (context), %d (assignment)", n, x->capacity,
+                            a->capacity);
+    memset(x->dropped, 0, sizeof x->dropped);
+    memset(x->counts, 0, sizeof x->counts);
+    x->n = a->n = n;
+    x->n_rounds = 1;
+    x->sum_d2 = x->sum_d = x->sum_col = 0;
+    x->n_fit = 0;
+    x->loss = *loss = 0.0f;
+    if (n <= 0) return VW_OK;
+    step_ctx s = {x, g, a->veggie, a->perm, NULL, PHASE_ASSIGN, 0.0f};
+    run_phase(&s, PHASE_ASSIGN, pool); /* clears pending */
+    if (x->o.dropout == VW_DROPOUT_SINGLE)
+        x->n_rounds += dropout_single(&s, pool);
+    else if (x->o.dropout == VW_DROPOUT_REPEATED)
+        x->n_rounds += dropout_repeated(&s, pool);
+    run_phase(&s, PHASE_MEASURE, pool);
+    int n_chunks = n_chunks_of(n);
+    for (int t = 0; t < n_chunks; t++) {
+        x->sum_d2 += x->chunk_sums[t];
+        x->sum_d += x->chunk_sums[n_chunks + t];
+        x->sum_col += x->chunk_sums[2 * (size_t)n_chunks + t];
+        x->n_fit += x->chunk_fit[t];
+    }
+    x->loss = *loss = (float)(x->o.lambda * sqrt(x->sum_d2) / sqrt((double)n));
+    return VW_OK;
+}
+
+vw_status vw_veggie_backward(float *d_log_scales, const vw_veggie_ctx *x, const vw_assignment *a, const vw_gaussians *g,
+                             vw_pool *pool, vw_error *err) {
+    if (g->n != x->n || a->n != x->n)
+        return vw_error_set(err, VW_ERR_ARG, NULL,
+                            "veggie backward: %d Gaussians, assignment of %d, the last assign had %d", g->n, a->n,
+                            x->n);
+    double norm = sqrt(x->sum_d2);
+    if (x->n <= 0 || !(norm > 0)) return VW_OK;
+    step_ctx s = {(vw_veggie_ctx *)x, g, a->veggie, a->perm, d_log_scales, PHASE_GRAD, 0.0f};
+    s.grad_scale = (float)(x->o.lambda / (sqrt((double)x->n) * norm));
+    vw_pool_run(pool, n_chunks_of(x->n), step_task, &s);
+    return VW_OK;
+}
+
+/* ---- statistics ---- */
 
 /* Hoare-style quickselect: after it, d[k] is the k-th smallest and d[0..k) <= d[k] <= d(k..n).
  * O(n) on average (the median every logging step need not sort the whole array). */
@@ -282,106 +481,44 @@ static float median(float *d, int n) {
     return 0.5f * (lo + hi);
 }
 
-static void fill_stats(vw_veggie_stats *st, const int *counts, const uint8_t *dropped, float *d, int n, int V,
-                       double sum_d, int n_fit) {
+void vw_veggie_stats_get(vw_veggie_stats *st, vw_veggie_ctx *x) {
+    int n = x->n, V = x->c->n;
+    memset(st, 0, sizeof *st);
     st->n_veggies = V;
+    if (n <= 0) return;
     int maxc = 0;
     double h = 0;
-    st->n_dropped = 0;
     for (int v = 0; v < V; v++) {
-        st->counts[v] = counts[v];
-        st->dropped[v] = dropped[v];
-        st->n_dropped += dropped[v];
-        if (counts[v] > maxc) maxc = counts[v];
-        if (counts[v] > 0) {
-            double p = (double)counts[v] / n;
+        st->counts[v] = x->counts[v];
+        st->dropped[v] = x->dropped[v];
+        st->n_dropped += x->dropped[v];
+        if (x->counts[v] > maxc) maxc = x->counts[v];
+        if (x->counts[v] > 0) {
+            double p = (double)x->counts[v] / n;
             h -= p * log(p);
         }
     }
     st->max_share = (float)maxc / n;
     st->entropy_norm = V > 1 ? (float)(h / log((double)V)) : 0.0f;
-    st->mean_d = (float)(sum_d / n);
-    st->frac_fit = (float)n_fit / n;
-    st->median_d = median(d, n);
+    st->mean_d = (float)(x->sum_d / n);
+    st->frac_fit = (float)x->n_fit / n;
+    memcpy(x->median_work, x->d, (size_t)n * sizeof *x->d);
+    st->median_d = median(x->median_work, n);
+    st->n_rounds = x->n_rounds;
+    st->mean_color_d = (float)(x->sum_col / n);
+    st->loss = x->loss;
 }
 
-float vw_veggie_step(float *d_log_scales, int16_t *veggie, uint8_t *perm, vw_veggie_stats *stats, const vw_gaussians *g,
-                     const vw_catalog *c, const vw_veggie_options *o, vw_pool *pool) {
-    assert(c->n >= 1 && c->n <= VW_CATALOG_MAX);
-    int n = g->n, V = c->n;
-    if (stats) memset(stats, 0, sizeof *stats);
-    if (stats) stats->n_veggies = V;
-    if (n <= 0) return 0.0f;
-    int n_chunks = (n + VW_VEGGIE_CHUNK - 1) / VW_VEGGIE_CHUNK;
-    float(*table)[VW_VEGGIE_N_PERMS][3] = malloc((size_t)V * sizeof *table);
-    int *chunk_counts = malloc((size_t)n_chunks * V * sizeof *chunk_counts);
-    double *sums = malloc((size_t)n_chunks * 3 * sizeof *sums);
-    int *n_fit = malloc((size_t)n_chunks * sizeof *n_fit);
-    float *d = stats ? malloc((size_t)n * sizeof *d) : NULL;
-    float *score = malloc((size_t)n * sizeof *score);
-    uint8_t *pending = calloc((size_t)n, 1);
-    scored *buf = o->dropout == VW_DROPOUT_REPEATED ? malloc((size_t)n * sizeof *buf) : NULL;
-    float loss = NAN;
-    if (!table || !chunk_counts || !sums || !n_fit || (stats && !d) || !score || !pending ||
-        (o->dropout == VW_DROPOUT_REPEATED && !buf))
-        goto done;
-    for (int v = 0; v < V; v++)
-        perm_ratios(table[v], c->items[v].extents);
-    uint8_t dropped[VW_CATALOG_MAX] = {0};
-    int counts[VW_CATALOG_MAX];
-    step_ctx x = {g,
-                  c,
-                  o,
-                  (const float(*)[VW_VEGGIE_N_PERMS][3])table,
-                  dropped,
-                  veggie,
-                  perm,
-                  d_log_scales,
-                  d,
-                  score,
-                  pending,
-                  chunk_counts,
-                  sums,
-                  sums + n_chunks,
-                  sums + 2 * (size_t)n_chunks,
-                  n_fit,
-                  PHASE_ASSIGN,
-                  0.0f};
-    run_phase(&x, PHASE_ASSIGN, n_chunks, pool, counts);
-    int rounds = 0;
-    if (o->dropout == VW_DROPOUT_SINGLE)
-        rounds = dropout_single(&x, dropped, counts, n_chunks, pool);
-    else if (o->dropout == VW_DROPOUT_REPEATED)
-        rounds = dropout_repeated(&x, dropped, counts, n_chunks, pool, buf);
-    run_phase(&x, PHASE_MEASURE, n_chunks, pool, NULL);
-    double s2 = 0, s1 = 0, sc = 0;
-    int fit = 0;
-    for (int t = 0; t < n_chunks; t++) {
-        s2 += sums[t];
-        s1 += sums[n_chunks + t];
-        sc += sums[2 * (size_t)n_chunks + t];
-        fit += n_fit[t];
-    }
-    double norm = sqrt(s2);
-    loss = (float)(o->lambda * norm / sqrt((double)n));
-    if (d_log_scales && norm > 0) {
-        x.grad_scale = (float)(o->lambda / (sqrt((double)n) * norm));
-        run_phase(&x, PHASE_GRAD, n_chunks, pool, NULL);
-    }
-    if (stats) {
-        fill_stats(stats, counts, dropped, d, n, V, s1, fit);
-        stats->n_rounds = 1 + rounds;
-        stats->mean_color_d = (float)(sc / n);
-        stats->loss = loss;
-    }
-done:
-    free(table);
-    free(chunk_counts);
-    free(sums);
-    free(n_fit);
-    free(d);
-    free(score);
-    free(pending);
-    free(buf);
-    return loss;
+vw_status vw_veggie_assign_once(vw_assignment *a, float *loss, vw_veggie_stats *st, const vw_gaussians *g,
+                                const vw_catalog *c, const vw_veggie_options *o, vw_pool *pool, vw_error *err) {
+    vw_veggie_ctx *x;
+    float l;
+    vw_status s = vw_assignment_reserve(a, g->n, err);
+    if (s == VW_OK) s = vw_veggie_ctx_new(&x, c, o, g->n, NULL, err);
+    if (s != VW_OK) return s;
+    s = vw_veggie_assign(a, &l, x, g, pool, err);
+    if (s == VW_OK && st) vw_veggie_stats_get(st, x);
+    if (s == VW_OK && loss) *loss = l;
+    vw_veggie_ctx_free(x);
+    return s;
 }

@@ -30,14 +30,18 @@
  *
  * Threads: work is split in fixed chunks of Gaussians (VW_VEGGIE_CHUNK), per-chunk sums reduced in
  * chunk order, so results do not depend on the thread count.
- * Owned by the veggie stage (regularizer.c); called by the trainer each step and by `veggify`.
+ * Owned by the veggie stage (regularizer.c); the trainer runs it each step, `veggify` and the world
+ * commands once.
  */
 #ifndef VW_REGULARIZER_H
 #define VW_REGULARIZER_H
 
 #include <stdint.h>
 
+#include "core/alloc.h"
+#include "core/assignment.h"
 #include "core/gaussians.h"
+#include "core/status.h"
 #include "core/pool.h"
 #include "veggie/axis_perm.h"
 #include "veggie/catalog.h"
@@ -86,7 +90,7 @@ typedef struct vw_veggie_stats {
     float frac_fit;                  /* share with D <= tolerance */
     float entropy_norm;              /* entropy of the distribution / log(n_veggies) */
     float mean_color_d;              /* mean |base colour - the vegetable's mean colour| (sRGB, 0..sqrt 3) */
-    float loss;                      /* the value vw_veggie_step returned */
+    float loss;                      /* the loss vw_veggie_assign returned */
     int n_rounds;                    /* assignment rounds (1 + dropout rounds) */
     int n_dropped;                   /* vegetables dropped this step */
     uint8_t dropped[VW_CATALOG_MAX]; /* 1 where dropped */
@@ -97,12 +101,49 @@ void vw_veggie_ratios(float r[3], const float s[3]);
 /* min over the 6 permutations p of |r - R(S_p)|, and that p in *perm (may be NULL). */
 float vw_veggie_distance(int *perm, const float r[3], const float extents[3]);
 
-/* Assigns every Gaussian its vegetable and permutation (with dropout), returns the loss, and
- * accumulates its gradient into d_log_scales [n][3] when not NULL. veggie [n], perm [n] outputs.
- * stats may be NULL. c->n in [1, VW_CATALOG_MAX]. Allocates its work buffers per call (about
- * 13 bytes per Gaussian, 4 more with stats for the median); returns NAN, outputs unspecified,
- * if they cannot be allocated. */
-float vw_veggie_step(float *d_log_scales, int16_t *veggie, uint8_t *perm, vw_veggie_stats *stats, const vw_gaussians *g,
-                     const vw_catalog *c, const vw_veggie_options *o, vw_pool *pool);
+/* ---- the regularizer's context ----
+ *
+ * Plan, then compute: the context holds the catalog's permuted ratio vectors and every work buffer
+ * for up to `capacity` Gaussians, allocated by vw_veggie_ctx_new and vw_veggie_ctx_reserve (when the
+ * Gaussian count grows) and never by a step. Per step: vw_veggie_assign (forward: v*, p*, D and the
+ * loss), vw_veggie_backward (the gradient to the log-scales), vw_veggie_stats_get when wanted.
+ * Nothing in a step allocates, the C library's included (the dropout ranks by quickselect, no qsort).
+ * One context serves one caller at a time. */
+typedef struct vw_veggie_ctx vw_veggie_ctx;
+
+/* Work bytes per Gaussian a context holds (with the repeated dropout, 8 fewer without). */
+#define VW_VEGGIE_BYTES_PER_GAUSSIAN 21
+
+/* A context for catalog c (c->n in [1, VW_CATALOG_MAX]; not copied: it must outlive the context)
+ * and options o (copied), with room for capacity >= 0 Gaussians. alloc: NULL for malloc/free, else
+ * every block of the context comes from it. Fails only without memory. */
+vw_status vw_veggie_ctx_new(vw_veggie_ctx **out, const vw_catalog *c, const vw_veggie_options *o, int capacity,
+                            const vw_allocator *alloc, vw_error *err);
+void vw_veggie_ctx_free(vw_veggie_ctx *x); /* x may be NULL */
+/* Room for at least capacity Gaussians (it only grows). Forgets the last assignment. */
+vw_status vw_veggie_ctx_reserve(vw_veggie_ctx *x, int capacity, vw_error *err);
+int vw_veggie_ctx_capacity(const vw_veggie_ctx *x);
+
+/* Forward: assigns every Gaussian of g its vegetable and permutation (with dropout) into a
+ * (a->n = g->n) and returns the loss in *loss. Needs g->n <= the context's capacity and a's
+ * capacity (else VW_ERR_ARG: reserve first). The context keeps D per Gaussian and what the backward
+ * and the statistics need. */
+vw_status vw_veggie_assign(vw_assignment *a, float *loss, vw_veggie_ctx *x, const vw_gaussians *g, vw_pool *pool,
+                           vw_error *err);
+/* D(g, v*(g)) per Gaussian [n] of the last vw_veggie_assign. */
+const float *vw_veggie_distances(const vw_veggie_ctx *x);
+/* Backward: accumulates the gradient of the last assignment's loss into d_log_scales [g->n][3].
+ * a and g as given to that vw_veggie_assign (log-scales unchanged since); VW_ERR_ARG when their
+ * counts are not the assignment's. */
+vw_status vw_veggie_backward(float *d_log_scales, const vw_veggie_ctx *x, const vw_assignment *a, const vw_gaussians *g,
+                             vw_pool *pool, vw_error *err);
+/* The statistics of the last vw_veggie_assign (a zero-Gaussian one: n_veggies set, the rest 0). */
+void vw_veggie_stats_get(vw_veggie_stats *st, vw_veggie_ctx *x);
+
+/* One assignment, for a caller that assigns once (veggify, a splat without vegetables): grows a to
+ * g->n, assigns with a context made and freed here, fills st when not NULL, the loss in *loss when
+ * not NULL. Fails only without memory. */
+vw_status vw_veggie_assign_once(vw_assignment *a, float *loss, vw_veggie_stats *st, const vw_gaussians *g,
+                                const vw_catalog *c, const vw_veggie_options *o, vw_pool *pool, vw_error *err);
 
 #endif

@@ -37,12 +37,13 @@ static void test_veggify_train1000(void) {
     VW_CHECK(memcmp(la, lb, (size_t)a.g.n * 3 * sizeof *la) == 0);
     vw_catalog c;
     VW_REQUIRE_OK(vw_catalog_builtin(&c, &err), &err);
-    int16_t *veg = malloc((size_t)a.g.n * sizeof *veg);
-    uint8_t *perm = malloc((size_t)a.g.n);
+    vw_assignment as = {0};
     vw_veggie_options o;
     vw_veggie_options_default(&o);
     vw_veggie_stats st;
-    vw_veggie_step(NULL, veg, perm, &st, &a.g, &c, &o, NULL);
+    VW_REQUIRE_OK(vw_veggie_assign_once(&as, NULL, &st, &a.g, &c, &o, NULL, &err), &err);
+    const int16_t *veg = as.veggie;
+    const uint8_t *perm = as.perm;
     VW_CHECK(memcmp(veg, b.veggie, (size_t)a.g.n * sizeof *veg) == 0);
     VW_CHECK(memcmp(perm, b.veggie_perm, (size_t)a.g.n) == 0);
     VW_CHECK(st.max_share <= o.rho + 1e-6f);
@@ -68,8 +69,7 @@ static void test_veggify_train1000(void) {
     VW_REQUIRE_OK(vw_read_file(&text, &size, log, 0, &err), &err);
     VW_CHECK(strstr(text, "missing.ply") != NULL);
     free(text);
-    free(veg);
-    free(perm);
+    vw_assignment_free(&as);
     vw_catalog_free(&c);
     vw_splat_free(&a);
     vw_splat_free(&b);
