@@ -38,6 +38,23 @@ static int resolve_input(char *out, size_t size, const char *input) {
     return vw_path_is_file(out) ? 0 : -1;
 }
 
+/* Vegetables for a splat without them, by shape with the default options (as `veggie veggify`). */
+static vw_status assign_by_shape(vw_splat *sp, const vw_catalog *c, vw_pool *pool, vw_error *err) {
+    vw_veggie_options vo;
+    vw_veggie_options_default(&vo);
+    vw_assignment a = {0};
+    vw_status s = vw_assignment_reserve(&a, 1, err);
+    if (s == VW_OK) s = vw_veggie_assign_once(&a, NULL, NULL, &sp->g, c, &vo, pool, err);
+    if (s != VW_OK) {
+        vw_assignment_free(&a);
+        return s;
+    }
+    free(sp->veggie_perm); /* a splat may carry a permutation without a vegetable */
+    sp->veggie = a.veggie;
+    sp->veggie_perm = a.perm;
+    return VW_OK;
+}
+
 int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, const vw_cli_world_options *o,
                       vw_pool *pool, FILE *log) {
     memset(cw, 0, sizeof *cw);
@@ -98,18 +115,7 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
         if (log)
             fprintf(log, "note: %s has no veggie field: assigning vegetables by shape (veggie veggify does the same)\n",
                     cw->input);
-        vw_veggie_options vo;
-        vw_veggie_options_default(&vo);
-        vw_assignment a = {0};
-        vw_error aerr;
-        if (vw_assignment_reserve(&a, 1, &aerr) != VW_OK ||
-            vw_veggie_assign_once(&a, NULL, NULL, g, &cw->catalog, &vo, pool, &aerr) != VW_OK) {
-            vw_assignment_free(&a);
-            return vw_cli_fail(cmd, aerr.msg);
-        }
-        free(cw->splat.veggie_perm); /* a splat may carry a permutation without a vegetable */
-        cw->splat.veggie = a.veggie;
-        cw->splat.veggie_perm = a.perm;
+        if (assign_by_shape(&cw->splat, &cw->catalog, pool, &err) != VW_OK) return vw_cli_fail(cmd, err.msg);
     }
     const vw_camera *cams = NULL;
     vw_camera *cam_buf = NULL;
