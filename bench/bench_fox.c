@@ -1,4 +1,4 @@
-/* bench_fox: the fox at OpenSplat's two settings (issue 3, FACTS.md): downscale 8 (135x240 here;
+/* bench_fox: the fox at OpenSplat's two settings (docs/benchmarks.md): downscale 8 (135x240 here;
  * OpenSplat reports 134x239, ~25k Gaussians) and downscale 4 (270x480; 269x479, ~28k), starting
  * from fox/points3D.ply, 1000 steps, 2 threads. Prints ms/step (wall and process CPU), the
  * Gaussian count, held-out PSNR and SSIM (every 8th image), peak memory and memory per Gaussian
@@ -7,7 +7,7 @@
  * The same Gaussian count as OpenSplat: --max-gaussians is its count at each setting, and
  * refinement goes on to step 900 (OpenSplat refines every 100 steps through such a run), so once the
  * cap binds a refinement prunes and spends what it freed on the largest gradients. The held-out
- * PSNR of a 1000-step run moves by tenths of a dB with any last-bit change (README), so each
+ * PSNR of a 1000-step run moves by tenths of a dB with any last-bit change (docs/benchmarks.md), so each
  * setting runs with --seeds K seeds (0..K-1: the training views' order) and the summary gives the
  * mean and the range. Each run is its own process, so that peak memory is its own.
  *
@@ -187,7 +187,7 @@ int main(int argc, char **argv) {
         return 2;
     }
     vw_log_set(NULL, NULL);
-    /* OpenSplat's settings (FACTS.md): downscale 8 with ~25k Gaussians, downscale 4 with ~28k */
+    /* OpenSplat's settings (docs/benchmarks.md): downscale 8 with ~25k Gaussians, downscale 4 with ~28k */
     const int settings[2] = {8, 4}, opensplat_count[2] = {25000, 28000};
     for (int k = 0; k < 2; k++) {
         int ds = downscale ? downscale : settings[k];

@@ -367,7 +367,7 @@ int main(int argc, char **argv) {
         printf("\n| Gaussians | image | fwd 1T | bwd 1T | CPU 1T | fwd 2T | bwd 2T | total 2T | CPU 2T | fwd 1T/2T | "
                "bwd 1T/2T |\n");
         printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-        /* OpenSplat's fox settings (FACTS.md): portrait 134x239 with ~25k, 269x479 with ~28k Gaussians */
+        /* OpenSplat's fox settings (docs/benchmarks.md): portrait 134x239 with ~25k, 269x479 with ~28k Gaussians */
         if (!bench(25000, 134, 239) || !bench(28000, 269, 479)) return 1;
     }
     return 0;

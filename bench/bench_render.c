@@ -3,8 +3,8 @@
  * rays, and the process's peak memory, one child process per size (so each peak is its own).
  * "process CPU s" is everything a size costs in its child (world generation, build, render, PNG),
  * the fair figure against Blender's whole run; "refined %" the pixels that took all samples.
- * The scene is FACTS.md's / issue 5's, which Blender 3.4 Cycles (Geometry Nodes) renders in 19-29 s
- * at 1M and 12 s at 100k on this 2-core machine.
+ * The scene is the one of the Blender measurement (docs/benchmarks.md), which Blender 3.4 Cycles (Geometry Nodes)
+ * renders in 19-29 s at 1M and 12 s at 100k on this 2-core machine.
  *
  *   bench_render [--sizes 1000,10000,100000,1000000] [--spp 16] [--res 512] [--threads 0]
  *                [--full] (also every pixel at all samples) [--turntable FRAMES] (1080p frames of 1M)

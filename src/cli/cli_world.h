@@ -13,7 +13,7 @@
 #include "veggie/catalog.h"
 #include "world/world.h"
 
-/* Default opacity threshold: the trainer's prune threshold (SPEC.md: prune opacity < 0.1). */
+/* Default opacity threshold: the trainer's prune threshold (docs/method.md: prune opacity < 0.1). */
 #define VW_CLI_OPACITY_MIN_DEFAULT 0.1f
 
 typedef struct vw_cli_world_options {

@@ -1,7 +1,7 @@
 /* pool.h: a fixed pool of worker threads that sleep when idle (no spinning).
  *
  * Why not OpenMP: libgomp's default wait policy spins, and on a shared 2-core machine a spinning
- * trainer slowed 10x whenever another process held a core (FACTS.md); its policy is read from the
+ * trainer slowed 10x whenever another process held a core (docs/benchmarks.md); its policy is read from the
  * environment before main() runs, so a program cannot reliably set it for itself.
  *
  * vw_pool_run(pool, n_tasks, fn, ctx) calls fn(ctx, task, thread) once for each task in

@@ -1,4 +1,4 @@
-/* export.h: the Veggie World for other tools (SPEC.md, `veggie export`).
+/* export.h: the Veggie World for other tools (docs/formats.md, `veggie export`).
  *
  * Owner: render-export.
  *   gltf.c           glTF 2.0 binary (.glb): one mesh per vegetable used (POSITION, NORMAL,
@@ -17,7 +17,7 @@
  *   blender_script.c a Blender 3.4 Python script (build_scene.py) that reads both with numpy,
  *                    builds the prototypes, a Geometry Nodes "Instance on Points" tree (Euler
  *                    rotations, prototypes named with index prefixes: Collection Info orders by
- *                    name; FACTS.md), a sun and a sky, a camera, and renders with Cycles.
+ *                    name; docs/formats.md), a sun and a sky, a camera, and renders with Cycles.
  * The world frame is the input's (no axis change); the Blender script takes --up.
  */
 #ifndef VW_EXPORT_H

@@ -377,7 +377,7 @@ vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
         }
     }
     rt->top = rtcNewScene(rt->device);
-    /* FACTS.md: a compact top-level scene saves 10-20 B an instance at no cost. */
+    /* docs/benchmarks.md (Embree): a compact top-level scene saves 10-20 B an instance at no cost. */
     rtcSetSceneFlags(rt->top, RTC_SCENE_FLAG_COMPACT);
     rtcSetSceneBuildQuality(rt->top, RTC_BUILD_QUALITY_MEDIUM);
     if (w->n > 0) {

@@ -481,7 +481,7 @@ static void render_pixel(job *j, int x, int y, counts *c) {
 
 static void render_tile(void *ctx, int task, int thread) {
     job *j = ctx;
-    /* FACTS.md: denormals slow Embree's traversal; set FTZ and DAZ in every render thread. */
+    /* docs/benchmarks.md (Embree): denormals slow its traversal; set FTZ and DAZ in every render thread. */
     _mm_setcsr(_mm_getcsr() | 0x8040);
     int tx = task % j->tiles_x, ty = task / j->tiles_x;
     int x0 = tx * VW_RENDER_TILE, y0 = ty * VW_RENDER_TILE;

@@ -1,10 +1,10 @@
-/* render.h: the Veggie World ray tracer (SPEC.md "Rendering the Veggie World").
+/* render.h: the Veggie World ray tracer (docs/method.md "Rendering the Veggie World").
  *
  * Owner: render-export. A vw_renderer holds the traced world (rt.h: Embree prototypes and the
  * instance scene); vw_render_view shades one camera's image: per-vertex colours interpolated,
  * a sun with shadow rays, a sky with ambient occlusion, several stratified samples per pixel.
  *
- * "Fewer, smarter rays" (FACTS.md: the ray count, not the instance count, sets the time):
+ * "Fewer, smarter rays" (docs/benchmarks.md, Embree: the ray count, not the instance count, sets the time):
  * with `adaptive` on (the default), a pixel first takes 4 of its samples, one in each quadrant
  * (VW_ADAPTIVE_FIRST); when they all see the sky, or all hit the same instance and agree in
  * brightness as lit without shadows and occlusion within VW_ADAPTIVE_CONTRAST, the pixel is done;
@@ -15,7 +15,7 @@
  * shading is linear, the output is sRGB 8-bit.
  *
  * Threads: tiles of VW_RENDER_TILE pixels over vw_pool, flush-to-zero and denormals-are-zero set
- * in each task (FACTS.md). A pixel's samples depend only on (seed, pixel), so the image does not
+ * in each task (docs/benchmarks.md, Embree). A pixel's samples depend only on (seed, pixel), so the image does not
  * depend on the thread count or timing.
  */
 #ifndef VW_RENDER_H

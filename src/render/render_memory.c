@@ -1,7 +1,7 @@
 /* render_memory.c: see render_memory.h. */
 #include "render/render_memory.h"
 
-/* Measured by bench_render (README, Rendering): 241 MB peak at 1M instances, i.e. ~241 bytes an
+/* Measured by bench_render (docs/benchmarks.md, Rendering): 241 MB peak at 1M instances, i.e. ~241 bytes an
  * instance in all (68-byte instance, the tracer's 64-byte record, Embree's 8-wide BVH over them). */
 #define INSTANCE_BYTES 241.0
 /* The same bench peaked at 8.9 MB with 1k instances at 512x512 (program, libraries, meshes); the

@@ -1,10 +1,10 @@
 /* rt.h: the ray-tracing core the renderer uses, behind which embree_scene.c holds EVERY rtc* call
- * (STYLE.md: the Embree 3 -> 4 move touches one file).
+ * (docs/style.md: the Embree 3 -> 4 move touches one file).
  *
  * Owner: render-export. One prototype scene per vegetable mesh (full and low detail), and one top
  * scene holding all instances as ONE user geometry of instance boxes whose intersect callback
  * transforms the ray into the instance's frame and traces the prototype. Chosen over native
- * RTC_GEOMETRY_TYPE_INSTANCE by FACTS.md's measurement at 1M instances: ~123 B and 0.54 s to build
+ * RTC_GEOMETRY_TYPE_INSTANCE by the Embree probe (docs/benchmarks.md) at 1M instances: ~123 B and 0.54 s to build
  * per million against ~415 B and 2.0 s, for ~15% slower tracing, which our sampling (render.c)
  * makes the smaller cost. Culling: each prototype has a bounding ellipsoid (centred on its box,
  * proportional to it, grown to hold every vertex); an instance's box is the tighter of its rotated

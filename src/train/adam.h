@@ -6,7 +6,7 @@
  *   m = b1 m + (1 - b1) g;  v = b2 v + (1 - b2) g^2
  *   p -= lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)
  * The means' rate decays exponentially over the run and is scaled by the scene extent
- * (vw_means_lr); the defaults are splatfacto's at the time of the paper (SPEC.md).
+ * (vw_means_lr); the defaults are splatfacto's at the time of the paper (docs/method.md).
  */
 #ifndef VW_ADAM_H
 #define VW_ADAM_H

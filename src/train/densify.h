@@ -17,7 +17,7 @@
  * Parameters and both Adam moments are rebuilt with ONE index list (vw_gaussians_remap on each);
  * the moments of new Gaussians (clones and split samples) start at zero, as in 3DGS and gsplat, and
  * so do the opacity moments after a reset. The accumulators restart after every refinement.
- * Defaults: splatfacto at the time of the paper (SPEC.md), named below.
+ * Defaults: splatfacto at the time of the paper (docs/method.md), named below.
  */
 #ifndef VW_DENSIFY_H
 #define VW_DENSIFY_H

@@ -16,7 +16,7 @@
 #define WORK_SLACK 1.25
 /* Tile intersections per Gaussian on average (16x16 tiles): an allowance, not a bound (a Gaussian
  * as wide as the image covers every tile); the measured peak against this estimate is in the
- * README (Reliability). */
+ * docs/reliability.md (Memory). */
 #define ISECTS_PER_GAUSSIAN 10.0
 #define TAPE_BYTES_PER_GAUSSIAN                                                                                        \
     (64.0 + 1 + 4 + 16 + 4 + 4 * 4)                       /* splat record, clamped, radii, rect, isect_start, sort */

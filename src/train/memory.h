@@ -9,7 +9,7 @@
  * (projected splat records, rects, sort keys) and its tile intersections (an average number per
  * Gaussian) with the backward's partial gradients. Bytes per pixel: the rasterizer's output
  * buffers, the loss's SSIM statistics and derivative maps, the image gradient.
- * The real peak was measured against this estimate (README, Reliability).
+ * The real peak was measured against this estimate (docs/reliability.md, Memory).
  */
 #ifndef VW_TRAIN_MEMORY_H
 #define VW_TRAIN_MEMORY_H

@@ -1,5 +1,5 @@
 /* axis_perm.h: the six axis permutations shared by the regularizer (which picks p*) and the world
- * builder (which honours it), so that `veggie_perm` means one thing everywhere (SPEC.md).
+ * builder (which honours it), so that `veggie_perm` means one thing everywhere (docs/method.md).
  *
  * Permutation p (0..5) is the triple vw_axis_perm[p] = (p0, p1, p2): vegetable axis p_j goes onto
  * the Gaussian's axis j. The regularizer compares R_g = (sx/sy, sx/sz, sy/sz) with the ratios of

@@ -1,4 +1,4 @@
-/* regularizer.h: the veggie regularizer and veggie dropout (paper 3.1.1-3.1.3; SPEC.md).
+/* regularizer.h: the veggie regularizer and veggie dropout (paper 3.1.1-3.1.3; docs/method.md).
  *
  * For a Gaussian with s = exp(log_scale): R_g = (sx/sy, sx/sz, sy/sz). For vegetable v and each of
  * the 6 axis permutations p, R_{v,p} is the same ratio vector of the permuted extents
@@ -62,7 +62,7 @@ typedef enum vw_dropout {
 extern const char *const vw_dropout_name[VW_DROPOUT_COUNT];
 
 /* Defaults, and where they come from. */
-/* Chosen by measurement (README "veggie veggify", lego 100x100, 1500 steps, two seeds): the largest
+/* Chosen by measurement (docs/benchmarks.md "Regularizer weight": lego 100x100, 1500 steps): the largest
  * weight tried (0.01, 0.03, 0.1, 1, 10) whose held-out PSNR cost is <= 1 dB while mean D drops >= 5x.
  * 0.01: -0.42 dB, median D 0.67 -> 0.015; 0.03: -1.17 dB; 0.1: -2.06 dB. */
 #define VW_VEGGIE_DEFAULT_LAMBDA 0.01f

@@ -1,4 +1,4 @@
-/* world.h: from Gaussians to vegetable instances (SPEC.md "From Gaussian to vegetable").
+/* world.h: from Gaussians to vegetable instances (docs/method.md "From Gaussian to vegetable").
  *
  * Owner: render-export. Three steps, one file each:
  *   select.c     which Gaussians become vegetables: opacity threshold, axis-aligned and oriented

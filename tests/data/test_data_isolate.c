@@ -1,7 +1,7 @@
 /* Tier 2: automatic subject isolation (world.h vw_isolate) on the fox (../shared/data/fox), fast:
  * the 15,829 COLMAP points of fox/points3D.ply made into opaque Gaussians (the trainer's initial
  * splat, opacity raised), the 50 cameras. Checked against the hand-set oriented box that holds the
- * fox's head in front of the mount and the wall (README "veggie render", found by looking at
+ * fox's head in front of the mount and the wall (docs/benchmarks.md "Subject isolation", found by looking at
  * renders of a trained fox splat): the wall is found as the background plane, nearly everything
  * isolated lies in the box, and the two kept sets overlap. */
 #include <math.h>
@@ -72,7 +72,7 @@ static void test_fox_isolate(const char *fox_dir) {
     /* The wall: on the trained splat the plane is (0.890, -0.441, -0.117); within 10 degrees. */
     VW_CHECK(st.has_plane);
     VW_CHECK(st.plane[0] * 0.890f - st.plane[1] * 0.441f - st.plane[2] * 0.117f > cosf(10 * (float)M_PI / 180));
-    /* Measured on these points: IoU 0.891, 0.921 of the isolated set in the box (README). */
+    /* Measured on these points: IoU 0.891, 0.921 of the isolated set in the box (docs/benchmarks.md). */
     VW_CHECK(iou > 0.85);
     VW_CHECK(both > 0.9 * n_iso);
     free(cams), free(iso), free(box);
