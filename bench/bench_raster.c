@@ -37,6 +37,16 @@
 #include "splat/raster.h"
 #include "splat/raster_tape.h" /* the tape's intersection count */
 
+/* A rasterizer of the given backend on pool (NULL: this thread); NULL when it cannot be made. */
+static vw_raster *raster_on(vw_raster_backend backend, vw_pool *pool) {
+    vw_raster_desc d = vw_raster_desc_defaults();
+    d.backend = backend, d.pool = pool;
+    vw_raster *r = NULL;
+    vw_error err;
+    if (vw_raster_new(&r, &d, &err) != VW_OK) fprintf(stderr, "bench_raster: %s\n", err.msg);
+    return r;
+}
+
 static uint64_t rng_state = 12345;
 static double uniform(void) {
     rng_state = rng_state * 6364136223846793005ULL + 1442695040888963407ULL;
@@ -128,11 +138,12 @@ static int run_case(timing out[2], vw_gaussians *g, vw_gaussians *d, int width, 
     vw_camera cam;
     make_camera(&cam, width, height);
     vw_pool *pools[2] = {vw_pool_new(1), vw_pool_new(2)};
-    vw_raster_tape *tape = vw_raster_tape_new();
+    vw_raster *rs[2] = {raster_on(VW_RASTER_CPU, pools[0]), raster_on(VW_RASTER_CPU, pools[1])};
+    vw_raster_tape *tape = rs[0] ? vw_raster_tape_new(rs[0]) : NULL; /* one tape for both handles */
     size_t px = (size_t)width * height;
     float *d_rgb = malloc(3 * px * sizeof(float)), *d_mean2d = malloc((size_t)g->n * 2 * sizeof(float));
     double *tm = malloc((size_t)6 * iters * sizeof(double)); /* [pool][fwd, bwd, cpu][iters] */
-    int ok = pools[0] && pools[1] && tape && d_rgb && d_mean2d && tm;
+    int ok = pools[0] && pools[1] && rs[1] && tape && d_rgb && d_mean2d && tm;
     if (!ok) fprintf(stderr, "bench_raster: out of memory\n");
     for (size_t i = 0; ok && i < 3 * px; i++)
         d_rgb[i] = (float)(uniform() - 0.5) * 1e-3f;
@@ -145,7 +156,7 @@ static int run_case(timing out[2], vw_gaussians *g, vw_gaussians *d, int width, 
         for (int k = 0; k < 2 && ok; k++) {
             if (n_cpus > 1) pin(k == 0 ? nth_cpu(&all, (it + 1) % n_cpus) : -1, &all);
             double c0 = cpu_ms(), t0 = now_ms();
-            if (vw_raster_forward(&o, tape, g, &cam, &s, pools[k], &err) != VW_OK) {
+            if (vw_raster_forward(rs[k], &o, tape, g, &cam, &s, &err) != VW_OK) {
                 fprintf(stderr, "bench_raster: %s\n", err.msg);
                 ok = 0;
                 break;
@@ -154,7 +165,11 @@ static int run_case(timing out[2], vw_gaussians *g, vw_gaussians *d, int width, 
             vw_gaussians_zero(d);
             memset(d_mean2d, 0, (size_t)g->n * 2 * sizeof(float));
             double c2 = cpu_ms(), t2 = now_ms();
-            vw_raster_backward(d, d_mean2d, d_rgb, NULL, tape, g, pools[k]);
+            if (vw_raster_backward(rs[k], d, d_mean2d, d_rgb, NULL, tape, g, &err) != VW_OK) {
+                fprintf(stderr, "bench_raster: %s\n", err.msg);
+                ok = 0;
+                break;
+            }
             double t3 = now_ms(), c3 = cpu_ms();
             double *m = tm + (size_t)3 * iters * k;
             if (it >= 0) m[it] = t1 - t0, m[iters + it] = t3 - t2, m[2 * iters + it] = (c1 - c0) + (c3 - c2);
@@ -169,6 +184,7 @@ static int run_case(timing out[2], vw_gaussians *g, vw_gaussians *d, int width, 
     }
     free(d_rgb), free(d_mean2d), free(tm);
     vw_raster_tape_free(tape);
+    vw_raster_free(rs[0]), vw_raster_free(rs[1]);
     vw_pool_free(pools[0]), vw_pool_free(pools[1]);
     return ok;
 }
@@ -205,19 +221,17 @@ static int bench_reference(int n, int size) {
     make_scene(&g);
     vw_camera cam;
     make_camera(&cam, size, size);
-    size_t px = (size_t)size * size;
-    float *rgb = malloc(3 * px * sizeof(float)), *alpha = malloc(px * sizeof(float)),
-          *depth = malloc(px * sizeof(float));
-    vw_raster_tape *tape = vw_raster_tape_new();
-    if (!rgb || !alpha || !depth || !tape) return 0;
+    vw_raster *tiled = raster_on(VW_RASTER_CPU, NULL), *ref = raster_on(VW_RASTER_REFERENCE, NULL);
+    vw_raster_tape *tape = tiled ? vw_raster_tape_new(tiled) : NULL, *ref_tape = ref ? vw_raster_tape_new(ref) : NULL;
+    if (!tape || !ref_tape) return 0;
     vw_raster_settings s = {3, {0, 0, 0}, 0};
     vw_raster_out o;
     double best_tiled = 1e30, best_ref = 1e30;
     for (int it = 0; it < 3; it++) {
         double t0 = now_ms();
-        if (vw_raster_forward(&o, tape, &g, &cam, &s, NULL, &err) != VW_OK) return 0;
+        if (vw_raster_forward(tiled, &o, tape, &g, &cam, &s, &err) != VW_OK) return 0;
         double t1 = now_ms();
-        vw_raster_reference(rgb, alpha, depth, &g, &cam, &s);
+        if (vw_raster_forward(ref, &o, ref_tape, &g, &cam, &s, &err) != VW_OK) return 0;
         double t2 = now_ms();
         if (t1 - t0 < best_tiled) best_tiled = t1 - t0;
         if (t2 - t1 < best_ref) best_ref = t2 - t1;
@@ -225,8 +239,8 @@ static int bench_reference(int n, int size) {
     printf("\nPlain twin, %d Gaussians at %dx%d, 1 thread (best of 3): tiled forward %.2f ms, double reference "
            "%.1f ms: %.0fx\n",
            n, size, size, best_tiled, best_ref, best_ref / best_tiled);
-    free(rgb), free(alpha), free(depth);
-    vw_raster_tape_free(tape);
+    vw_raster_tape_free(tape), vw_raster_tape_free(ref_tape);
+    vw_raster_free(tiled), vw_raster_free(ref);
     vw_gaussians_free(&g);
     return 1;
 }
@@ -234,14 +248,14 @@ static int bench_reference(int n, int size) {
 /* One view: forward and backward, best of `repeat` passes each (wall ms), on the same tape. */
 static int trained_view(double *fwd, double *bwd, long long *isect, const vw_gaussians *g, vw_gaussians *d,
                         const vw_camera *cam, int sh_degree, float *d_rgb, float *d_mean2d, vw_raster_tape *tape,
-                        vw_pool *pool, int repeat) {
+                        vw_raster *ras, int repeat) {
     vw_raster_settings s = {sh_degree, {0, 0, 0}, 0};
     vw_raster_out o;
     vw_error err;
     *fwd = *bwd = 1e30;
     for (int r = 0; r < repeat; r++) {
         double t0 = now_ms();
-        if (vw_raster_forward(&o, tape, g, cam, &s, pool, &err) != VW_OK) {
+        if (vw_raster_forward(ras, &o, tape, g, cam, &s, &err) != VW_OK) {
             fprintf(stderr, "bench_raster: %s\n", err.msg);
             return 0;
         }
@@ -249,7 +263,10 @@ static int trained_view(double *fwd, double *bwd, long long *isect, const vw_gau
         vw_gaussians_zero(d);
         memset(d_mean2d, 0, (size_t)g->n * 2 * sizeof(float));
         double t2 = now_ms();
-        vw_raster_backward(d, d_mean2d, d_rgb, NULL, tape, g, pool);
+        if (vw_raster_backward(ras, d, d_mean2d, d_rgb, NULL, tape, g, &err) != VW_OK) {
+            fprintf(stderr, "bench_raster: %s\n", err.msg);
+            return 0;
+        }
         double t3 = now_ms();
         if (t1 - t0 < *fwd) *fwd = t1 - t0;
         if (t3 - t2 < *bwd) *bwd = t3 - t2;
@@ -270,7 +287,8 @@ static int bench_trained(const char *ply, const char *data, int downscale, int m
     vw_gaussians d;
     if (vw_gaussians_init(&d, n, n, &err) != VW_OK) return 0;
     vw_pool *pool = vw_pool_new(threads);
-    vw_raster_tape *tape = vw_raster_tape_new();
+    vw_raster *ras = pool ? raster_on(VW_RASTER_CPU, pool) : NULL;
+    vw_raster_tape *tape = ras ? vw_raster_tape_new(ras) : NULL;
     double *tf = malloc((size_t)n_views * sizeof *tf), *tb = malloc((size_t)n_views * sizeof *tb);
     float *d_mean2d = malloc((size_t)n * 2 * sizeof(float)), *d_rgb = NULL;
     if (!pool || !tape || !tf || !tb || !d_mean2d) return 0;
@@ -290,7 +308,7 @@ static int bench_trained(const char *ply, const char *data, int downscale, int m
         }
         w = cam.width, h = cam.height;
         long long isect;
-        if (!trained_view(&tf[v], &tb[v], &isect, &sp.g, &d, &cam, sp.sh_degree, d_rgb, d_mean2d, tape, pool, repeat))
+        if (!trained_view(&tf[v], &tb[v], &isect, &sp.g, &d, &cam, sp.sh_degree, d_rgb, d_mean2d, tape, ras, repeat))
             return 0;
         isect_sum += isect;
     }
@@ -305,6 +323,7 @@ static int bench_trained(const char *ply, const char *data, int downscale, int m
         (double)isect_sum / n_views, cpu / ((double)repeat * n_views));
     free(tf), free(tb), free(d_mean2d), free(d_rgb);
     vw_raster_tape_free(tape);
+    vw_raster_free(ras);
     vw_pool_free(pool);
     vw_gaussians_free(&d);
     vw_splat_free(&sp);

@@ -9,6 +9,16 @@
 #include "core/gaussians.h"
 #include "core/math3.h"
 #include "data/scene.h"
+#include "splat/raster.h"
+
+/* A rasterizer of the given backend on pool (NULL: the caller's thread); NULL when it cannot be made. */
+static inline vw_raster *scene_raster(vw_raster_backend backend, vw_pool *pool) {
+    vw_raster_desc d = vw_raster_desc_defaults();
+    d.backend = backend, d.pool = pool;
+    vw_raster *r = NULL;
+    vw_error err;
+    return vw_raster_new(&r, &d, &err) == VW_OK ? r : NULL;
+}
 
 typedef struct scene_rng {
     uint64_t s;

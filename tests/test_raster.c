@@ -20,21 +20,22 @@ typedef struct diff3 {
 static diff3 compare_to_reference(const vw_raster_out *out, const vw_gaussians *g, const vw_camera *cam,
                                   const vw_raster_settings *s) {
     size_t px = (size_t)cam->width * cam->height;
-    float *rgb = malloc(3 * px * sizeof(float)), *alpha = malloc(px * sizeof(float)),
-          *depth = malloc(px * sizeof(float));
     diff3 d = {1e30, 1e30, 1e30};
-    if (!rgb || !alpha || !depth) goto done;
-    vw_raster_reference(rgb, alpha, depth, g, cam, s);
+    vw_raster *ref = scene_raster(VW_RASTER_REFERENCE, NULL);
+    vw_raster_tape *tape = ref ? vw_raster_tape_new(ref) : NULL;
+    vw_raster_out o;
+    vw_error err;
+    if (!tape || vw_raster_forward(ref, &o, tape, g, cam, s, &err) != VW_OK) goto done;
     d.rgb = d.alpha = d.depth = 0;
     for (size_t i = 0; i < px; i++) {
         for (int c = 0; c < 3; c++)
-            d.rgb = fmax(d.rgb, fabs((double)rgb[3 * i + c] - out->rgb[3 * i + c]));
-        d.alpha = fmax(d.alpha, fabs((double)alpha[i] - out->alpha[i]));
-        d.depth = fmax(d.depth, fabs((double)depth[i] - out->depth[i]));
-        if (!(rgb[3 * i] == rgb[3 * i])) d.rgb = 1e30; /* NaN: the reference could not allocate */
+            d.rgb = fmax(d.rgb, fabs((double)o.rgb[3 * i + c] - out->rgb[3 * i + c]));
+        d.alpha = fmax(d.alpha, fabs((double)o.alpha[i] - out->alpha[i]));
+        d.depth = fmax(d.depth, fabs((double)o.depth[i] - out->depth[i]));
     }
 done:
-    free(rgb), free(alpha), free(depth);
+    vw_raster_tape_free(tape);
+    vw_raster_free(ref);
     return d;
 }
 
@@ -47,10 +48,12 @@ static void check_scene(int seed, int n, int width, int height, int degree, scen
     VW_REQUIRE_OK(vw_gaussians_init(&g, n, n, &err), &err);
     scene_fill(&g, &r, &cam, kind, 4.0);
     vw_raster_settings s = {degree, {0.2f, 0.5f, 0.9f}, 0};
-    vw_raster_tape *tape = vw_raster_tape_new();
+    vw_raster *ras = scene_raster(VW_RASTER_CPU, pool);
+    VW_REQUIRE(ras);
+    vw_raster_tape *tape = vw_raster_tape_new(ras);
     VW_REQUIRE(tape);
     vw_raster_out out;
-    VW_CHECK_OK(vw_raster_forward(&out, tape, &g, &cam, &s, pool, &err), &err);
+    VW_CHECK_OK(vw_raster_forward(ras, &out, tape, &g, &cam, &s, &err), &err);
     diff3 d = compare_to_reference(&out, &g, &cam, &s);
     printf("  seed %d n %d %dx%d deg %d kind %d: visible %d, max |diff| rgb %.2g alpha %.2g depth %.2g\n", seed, n,
            width, height, degree, (int)kind, out.n_visible, d.rgb, d.alpha, d.depth);
@@ -64,6 +67,7 @@ static void check_scene(int seed, int n, int width, int height, int degree, scen
     VW_CHECK(sum_alpha > 0.05 * width * height);
     VW_CHECK(out.n_visible > 0 && out.n_visible <= n);
     vw_raster_tape_free(tape);
+    vw_raster_free(ras);
     vw_gaussians_free(&g);
 }
 
@@ -106,9 +110,11 @@ static void test_culling(void) {
         vw_opacity(&g)[i] = 2;
     }
     vw_raster_settings s = {0, {0, 0, 0}, 0};
-    vw_raster_tape *tape = vw_raster_tape_new();
+    vw_raster *ras = scene_raster(VW_RASTER_CPU, NULL);
+    VW_REQUIRE(ras);
+    vw_raster_tape *tape = vw_raster_tape_new(ras);
     vw_raster_out out;
-    VW_REQUIRE_OK(vw_raster_forward(&out, tape, &g, &cam, &s, NULL, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(ras, &out, tape, &g, &cam, &s, &err), &err);
     VW_CHECK(out.radii[0] > 0);
     VW_CHECK_INT(out.radii[1], 0);
     VW_CHECK_INT(out.radii[2], 0);
@@ -119,6 +125,7 @@ static void test_culling(void) {
     /* The centre pixel sees Gaussian 0 over the black background. */
     VW_CHECK(out.alpha[32 * 64 + 32] > 0.5f);
     vw_raster_tape_free(tape);
+    vw_raster_free(ras);
     vw_gaussians_free(&g);
 }
 
@@ -126,6 +133,7 @@ static void test_culling(void) {
  * something failed. */
 typedef struct two_renders {
     vw_pool *pool;
+    vw_raster *r1, *r2;
     vw_raster_tape *t1, *t2;
     vw_raster_out o1, o2;
 } two_renders;
@@ -134,14 +142,17 @@ static int render_on_1_and_2_threads(two_renders *r, const vw_gaussians *g, cons
                                      const vw_raster_settings *s) {
     vw_error err;
     r->pool = vw_pool_new(2);
-    r->t1 = vw_raster_tape_new(), r->t2 = vw_raster_tape_new();
-    return r->pool && r->t1 && r->t2 && vw_raster_forward(&r->o1, r->t1, g, cam, s, NULL, &err) == VW_OK &&
-           vw_raster_forward(&r->o2, r->t2, g, cam, s, r->pool, &err) == VW_OK;
+    r->r1 = scene_raster(VW_RASTER_CPU, NULL), r->r2 = r->pool ? scene_raster(VW_RASTER_CPU, r->pool) : NULL;
+    r->t1 = r->r1 ? vw_raster_tape_new(r->r1) : NULL, r->t2 = r->r2 ? vw_raster_tape_new(r->r2) : NULL;
+    return r->t1 && r->t2 && vw_raster_forward(r->r1, &r->o1, r->t1, g, cam, s, &err) == VW_OK &&
+           vw_raster_forward(r->r2, &r->o2, r->t2, g, cam, s, &err) == VW_OK;
 }
 
 static void two_renders_free(two_renders *r) {
     vw_raster_tape_free(r->t1);
     vw_raster_tape_free(r->t2);
+    vw_raster_free(r->r1);
+    vw_raster_free(r->r2);
     vw_pool_free(r->pool);
 }
 
@@ -168,8 +179,8 @@ static void test_threads_bitwise(void) {
     small.n = 100;
     vw_camera cam2 = cam;
     cam2.width = 33, cam2.height = 20;
-    VW_REQUIRE_OK(vw_raster_forward(&o2, tr.t2, &small, &cam2, &s, tr.pool, &err), &err);
-    VW_REQUIRE_OK(vw_raster_forward(&o2, tr.t2, &g, &cam, &s, tr.pool, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(tr.r2, &o2, tr.t2, &small, &cam2, &s, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(tr.r2, &o2, tr.t2, &g, &cam, &s, &err), &err);
     VW_CHECK(memcmp(o1.rgb, o2.rgb, 3 * px * sizeof(float)) == 0);
     two_renders_free(&tr);
     vw_gaussians_free(&g);
@@ -233,18 +244,74 @@ static void test_empty_and_bad_input(void) {
     vw_error err;
     VW_REQUIRE_OK(vw_gaussians_init(&g, 0, 4, &err), &err);
     vw_raster_settings s = {0, {0.25f, 0.5f, 0.75f}, 0};
-    vw_raster_tape *tape = vw_raster_tape_new();
+    vw_raster *ras = scene_raster(VW_RASTER_CPU, NULL);
+    VW_REQUIRE(ras);
+    vw_raster_tape *tape = vw_raster_tape_new(ras);
     vw_raster_out out;
-    VW_REQUIRE_OK(vw_raster_forward(&out, tape, &g, &cam, &s, NULL, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(ras, &out, tape, &g, &cam, &s, &err), &err);
     VW_CHECK_INT(out.n_visible, 0);
     VW_CHECK(out.rgb[0] == 0.25f && out.rgb[3 * 199 + 2] == 0.75f && out.alpha[57] == 0.0f);
     s.sh_degree = 4;
-    VW_CHECK_FAILS(vw_raster_forward(&out, tape, &g, &cam, &s, NULL, &err), &err, VW_ERR_ARG, "SH degree 4");
+    VW_CHECK_FAILS(vw_raster_forward(ras, &out, tape, &g, &cam, &s, &err), &err, VW_ERR_ARG, "SH degree 4");
     s.sh_degree = 0;
     cam.width = 0;
-    VW_CHECK_FAILS(vw_raster_forward(&out, tape, &g, &cam, &s, NULL, &err), &err, VW_ERR_VALUE, "image size");
+    VW_CHECK_FAILS(vw_raster_forward(ras, &out, tape, &g, &cam, &s, &err), &err, VW_ERR_VALUE, "image size");
     vw_raster_tape_free(tape);
+    vw_raster_free(ras);
     vw_gaussians_free(&g);
+}
+
+/* The handle: descriptors it refuses, the reference backend (forward only), tapes kept to their
+ * backend, a backward after a render-only forward, and a handle's own threads giving the same bits. */
+static void test_handle(void) {
+    vw_error err;
+    vw_raster *r = NULL;
+    vw_raster_desc d = vw_raster_desc_defaults();
+    d.backend = VW_RASTER_BACKEND_COUNT;
+    VW_CHECK_FAILS(vw_raster_new(&r, &d, &err), &err, VW_ERR_ARG, "unknown backend");
+    VW_CHECK(r == NULL);
+    d = vw_raster_desc_defaults();
+    d.threads = -1;
+    VW_CHECK_FAILS(vw_raster_new(&r, &d, &err), &err, VW_ERR_ARG, "thread count");
+
+    scene_rng rng = {5};
+    vw_camera cam;
+    scene_camera(&cam, &rng, 40, 30);
+    vw_gaussians g, dg;
+    VW_REQUIRE_OK(vw_gaussians_init(&g, 200, 200, &err), &err);
+    VW_REQUIRE_OK(vw_gaussians_init(&dg, 200, 200, &err), &err);
+    scene_fill(&g, &rng, &cam, SCENE_MIXED, 3.0);
+    vw_raster_settings s = {1, {0, 0, 0}, 0};
+    size_t px = (size_t)cam.width * cam.height;
+    float *d_rgb = calloc(3 * px, sizeof(float));
+    vw_raster *cpu = scene_raster(VW_RASTER_CPU, NULL), *ref = scene_raster(VW_RASTER_REFERENCE, NULL);
+    d = vw_raster_desc_defaults();
+    d.threads = 2;
+    VW_REQUIRE_OK(vw_raster_new(&r, &d, &err), &err);
+    VW_REQUIRE(cpu && ref && d_rgb);
+    VW_CHECK(strcmp(vw_raster_name(cpu), "cpu") == 0 && strcmp(vw_raster_name(ref), "reference") == 0);
+    VW_CHECK(vw_raster_has_backward(cpu) && !vw_raster_has_backward(ref));
+    vw_raster_tape *tc = vw_raster_tape_new(cpu), *tr = vw_raster_tape_new(ref), *t2 = vw_raster_tape_new(r);
+    VW_REQUIRE(tc && tr && t2);
+    vw_raster_out oc, orf, o2;
+    VW_REQUIRE_OK(vw_raster_forward(ref, &orf, tr, &g, &cam, &s, &err), &err);
+    VW_CHECK(orf.n_visible > 0 && orf.width == cam.width && orf.height == cam.height);
+    VW_CHECK_FAILS(vw_raster_backward(ref, &dg, NULL, d_rgb, NULL, tr, &g, &err), &err, VW_ERR_UNSUPPORTED,
+                   "no backward");
+    VW_CHECK_FAILS(vw_raster_forward(cpu, &oc, tr, &g, &cam, &s, &err), &err, VW_ERR_ARG, "a reference tape");
+    VW_CHECK_FAILS(vw_raster_backward(cpu, &dg, NULL, d_rgb, NULL, tr, &g, &err), &err, VW_ERR_ARG, "reference tape");
+    s.no_backward = 1;
+    VW_REQUIRE_OK(vw_raster_forward(cpu, &oc, tc, &g, &cam, &s, &err), &err);
+    VW_CHECK_FAILS(vw_raster_backward(cpu, &dg, NULL, d_rgb, NULL, tc, &g, &err), &err, VW_ERR_ARG, "no_backward");
+    s.no_backward = 0;
+    VW_REQUIRE_OK(vw_raster_forward(cpu, &oc, tc, &g, &cam, &s, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(r, &o2, t2, &g, &cam, &s, &err), &err);
+    VW_CHECK(memcmp(oc.rgb, o2.rgb, 3 * px * sizeof(float)) == 0);
+    VW_CHECK(memcmp(oc.radii, o2.radii, (size_t)g.n * sizeof(int)) == 0);
+    vw_raster_tape_free(tc), vw_raster_tape_free(tr), vw_raster_tape_free(t2);
+    vw_raster_free(cpu), vw_raster_free(ref), vw_raster_free(r);
+    vw_gaussians_free(&g), vw_gaussians_free(&dg);
+    free(d_rgb);
 }
 
 /* The tiled forward on the compositing's baseline (SSE) build, which this CPU would not pick. */
@@ -257,6 +324,7 @@ static void test_baseline_build(void) {
 
 int main(void) {
     VW_RUN(test_tiled_matches_reference);
+    VW_RUN(test_handle);
     VW_RUN(test_baseline_build);
     VW_RUN(test_culling);
     VW_RUN(test_threads_bitwise);

@@ -219,6 +219,7 @@ typedef struct fixture {
     vw_camera cam;
     vw_gaussians g;
     vw_raster_settings s;
+    vw_raster *raster; /* the CPU backend on the caller's thread */
     vw_raster_tape *tape;
     vw_raster_out out;
     float *w, *u; /* loss weights [h][w][3], [h][w] */
@@ -239,7 +240,8 @@ static int fixture_init(fixture *f, uint64_t seed, int n, int width, int height,
     for (int k = 0; k < 3; k++)
         vw_log_scales(&f->g)[k] = logf(1.2f);
     f->s = (vw_raster_settings){degree, {0.3f, 0.6f, 0.1f}, 0};
-    f->tape = vw_raster_tape_new();
+    f->raster = scene_raster(VW_RASTER_CPU, NULL);
+    f->tape = f->raster ? vw_raster_tape_new(f->raster) : NULL;
     size_t px = (size_t)width * height;
     f->w = malloc(3 * px * sizeof(float));
     f->u = malloc(px * sizeof(float));
@@ -248,11 +250,12 @@ static int fixture_init(fixture *f, uint64_t seed, int n, int width, int height,
         f->w[i] = (float)rng_range(&r, -1, 1);
     for (size_t i = 0; i < px; i++)
         f->u[i] = (float)rng_range(&r, -1, 1);
-    return vw_raster_forward(&f->out, f->tape, &f->g, &f->cam, &f->s, NULL, &err) == VW_OK;
+    return vw_raster_forward(f->raster, &f->out, f->tape, &f->g, &f->cam, &f->s, &err) == VW_OK;
 }
 
 static void fixture_free(fixture *f) {
     vw_raster_tape_free(f->tape);
+    vw_raster_free(f->raster);
     vw_gaussians_free(&f->g);
     free(f->w), free(f->u);
 }
@@ -338,7 +341,7 @@ static void test_compositing_backward(void) {
     vw_error err;
     float *dm2 = calloc((size_t)n * 2, sizeof(float));
     VW_REQUIRE_OK(vw_gaussians_init(&d, n, n, &err), &err);
-    vw_raster_backward(&d, dm2, f.w, f.u, t, &f.g, NULL);
+    VW_REQUIRE_OK(vw_raster_backward(f.raster, &d, dm2, f.w, f.u, t, &f.g, &err), &err);
     int same = 1;
     for (int i = 0; i < n; i++)
         for (int k = 0; k < 2; k++)
@@ -385,7 +388,7 @@ static void check_whole(uint64_t seed, int degree) {
     vw_gaussians d;
     vw_error err;
     VW_REQUIRE_OK(vw_gaussians_init(&d, f.g.n, f.g.n, &err), &err);
-    vw_raster_backward(&d, NULL, f.w, f.u, f.tape, &f.g, NULL);
+    VW_REQUIRE_OK(vw_raster_backward(f.raster, &d, NULL, f.w, f.u, f.tape, &f.g, &err), &err);
     whole_ctx w = {&f, 0, malloc((size_t)f.cam.width * f.cam.height * 5 * sizeof(double))};
     VW_REQUIRE(w.img);
     for (int grp = 0; grp < VW_G_COUNT; grp++) {
@@ -437,14 +440,17 @@ static void test_backward_bitwise(void) {
         u[i] = (float)rng_range(&r, -1, 1);
     vw_raster_settings s = {3, {0.5f, 0.5f, 0.5f}, 0};
     vw_pool *pool = vw_pool_new(2);
-    vw_raster_tape *t1 = vw_raster_tape_new(), *t2 = vw_raster_tape_new();
-    VW_REQUIRE(pool && t1 && t2);
+    VW_REQUIRE(pool);
+    vw_raster *r1 = scene_raster(VW_RASTER_CPU, NULL), *r2 = scene_raster(VW_RASTER_CPU, pool);
+    VW_REQUIRE(r1 && r2);
+    vw_raster_tape *t1 = vw_raster_tape_new(r1), *t2 = vw_raster_tape_new(r2);
+    VW_REQUIRE(t1 && t2);
     vw_raster_out o;
-    VW_REQUIRE_OK(vw_raster_forward(&o, t1, &g, &cam, &s, NULL, &err), &err);
-    vw_raster_backward(&d1, m1, w, u, t1, &g, NULL);
-    VW_REQUIRE_OK(vw_raster_forward(&o, t2, &g, &cam, &s, pool, &err), &err);
-    vw_raster_backward(&d2, m2, w, u, t2, &g, pool);
-    vw_raster_backward(&d3, NULL, w, u, t2, &g, pool);
+    VW_REQUIRE_OK(vw_raster_forward(r1, &o, t1, &g, &cam, &s, &err), &err);
+    VW_REQUIRE_OK(vw_raster_backward(r1, &d1, m1, w, u, t1, &g, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(r2, &o, t2, &g, &cam, &s, &err), &err);
+    VW_REQUIRE_OK(vw_raster_backward(r2, &d2, m2, w, u, t2, &g, &err), &err);
+    VW_REQUIRE_OK(vw_raster_backward(r2, &d3, NULL, w, u, t2, &g, &err), &err);
     size_t bytes = (size_t)n * vw_gaussians_stride() * sizeof(float);
     VW_CHECK(memcmp(d1.block, d2.block, bytes) == 0);
     VW_CHECK(memcmp(d2.block, d3.block, bytes) == 0);
@@ -455,12 +461,12 @@ static void test_backward_bitwise(void) {
     VW_CHECK(norm > 0);
     /* Accumulation: a second backward into the same buffers doubles them (up to rounding: each
      * parameter sums several terms). */
-    vw_raster_backward(&d3, NULL, w, u, t2, &g, pool);
+    VW_REQUIRE_OK(vw_raster_backward(r2, &d3, NULL, w, u, t2, &g, &err), &err);
     double worst = 0;
     for (size_t i = 0; i < (size_t)n * vw_gaussians_stride(); i++)
         worst = fmax(worst, fabs(d3.block[i] - 2.0 * d2.block[i]) / (fabs(d2.block[i]) + 1e-6));
     VW_CHECK(worst < 1e-4);
-    vw_raster_tape_free(t1), vw_raster_tape_free(t2), vw_pool_free(pool);
+    vw_raster_tape_free(t1), vw_raster_tape_free(t2), vw_raster_free(r1), vw_raster_free(r2), vw_pool_free(pool);
     vw_gaussians_free(&g), vw_gaussians_free(&d1), vw_gaussians_free(&d2), vw_gaussians_free(&d3);
     free(w), free(u), free(m1), free(m2);
 }

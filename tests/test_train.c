@@ -14,16 +14,18 @@
  * (the trainer's float loss backward, then the rasterizer's backward). */
 static double whole_loss(vw_gaussians *d_g, const vw_gaussians *g, const vw_camera *cam, const vw_image *photo,
                          int sh_degree) {
+    static vw_raster *raster;
     static vw_raster_tape *tape;
     static vw_loss_tape lt;
+    vw_error err;
     if (!tape) {
-        tape = vw_raster_tape_new();
+        vw_raster_desc rd = vw_raster_desc_defaults();
+        if (vw_raster_new(&raster, &rd, &err) != VW_OK || !(tape = vw_raster_tape_new(raster))) return NAN;
         vw_loss_tape_init(&lt);
     }
     vw_raster_settings rs = {.sh_degree = sh_degree, .background = {0.1f, 0.2f, 0.3f}};
     vw_raster_out out;
-    vw_error err;
-    if (vw_raster_forward(&out, tape, g, cam, &rs, NULL, &err) != VW_OK) return NAN;
+    if (vw_raster_forward(raster, &out, tape, g, cam, &rs, &err) != VW_OK) return NAN;
     int w = cam->width, h = cam->height;
     double l1 = 0;
     for (int i = 0; i < w * h * 3; i++)
@@ -37,7 +39,7 @@ static double whole_loss(vw_gaussians *d_g, const vw_gaussians *g, const vw_came
         float *d_rgb = malloc(sizeof(float) * 3 * w * h);
         vw_loss_backward(d_rgb, &lt, NULL);
         vw_gaussians_zero(d_g);
-        vw_raster_backward(d_g, NULL, d_rgb, NULL, tape, g, NULL);
+        if (vw_raster_backward(raster, d_g, NULL, d_rgb, NULL, tape, g, &err) != VW_OK) vw_gaussians_zero(d_g);
         free(d_rgb);
     }
     return loss;

@@ -78,7 +78,11 @@ static inline int fixture_make(fixture *f, int n_gauss, int n_views, int size, u
     f->images = calloc((size_t)n_views, sizeof *f->images);
     f->split = calloc((size_t)n_views, sizeof *f->split);
     if (!f->cams || !f->images || !f->split) return -1;
-    vw_raster_tape *tape = vw_raster_tape_new();
+    vw_raster *raster = NULL;
+    vw_raster_desc rd = vw_raster_desc_defaults();
+    if (vw_raster_new(&raster, &rd, &err) != VW_OK) return -1;
+    vw_raster_tape *tape = vw_raster_tape_new(raster);
+    if (!tape) return -1;
     vw_raster_settings rs = {0};
     for (int v = 0; v < n_views; v++) {
         double a = 2 * 3.14159265358979 * v / n_views, elev = 0.5 * sin(3 * a) + 0.3;
@@ -86,13 +90,14 @@ static inline int fixture_make(fixture *f, int n_gauss, int n_views, int size, u
         fixture_look_at(&f->cams[v], c, size, 1.1 * size);
         f->split[v] = v % 8 == 0 ? VW_SPLIT_TEST : VW_SPLIT_TRAIN;
         vw_raster_out out;
-        if (vw_raster_forward(&out, tape, &f->truth, &f->cams[v], &rs, NULL, &err) != VW_OK) return -1;
+        if (vw_raster_forward(raster, &out, tape, &f->truth, &f->cams[v], &rs, &err) != VW_OK) return -1;
         f->images[v].width = f->images[v].height = size;
         f->images[v].rgb = malloc(sizeof(float) * 3 * size * size);
         if (!f->images[v].rgb) return -1;
         memcpy(f->images[v].rgb, out.rgb, sizeof(float) * 3 * size * size);
     }
     vw_raster_tape_free(tape);
+    vw_raster_free(raster);
     f->data = (vw_train_data){n_views, f->cams, f->images, f->split, NULL, 3.3f};
     return 0;
 }

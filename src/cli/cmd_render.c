@@ -105,6 +105,7 @@ static int run(render_cli *o, const char *input) {
     uint8_t *rgb = NULL;
     vw_gif_writer *gif = NULL;
     vw_mp4_writer *mp4 = NULL;
+    vw_raster *raster = NULL;
     vw_raster_tape *tape = NULL;
     vw_error err;
     char msg[VW_ERROR_MSG_SIZE + 256], outdir[4096], path[4600];
@@ -224,7 +225,9 @@ static int run(render_cli *o, const char *input) {
                 vw_cli_fail("render", err.msg);
                 goto done;
             }
-            tape = vw_raster_tape_new();
+            vw_raster_desc rd = vw_raster_desc_defaults();
+            rd.pool = pool;
+            if (vw_raster_new(&raster, &rd, &err) == VW_OK) tape = vw_raster_tape_new(raster);
         }
     }
     vw_render_options ro = {.spp = o->spp,
@@ -269,7 +272,7 @@ static int run(render_cli *o, const char *input) {
                 vw_camera pin = cams[f];
                 pin.dist.active = 0;
                 const float *splat = NULL;
-                if (vw_raster_forward(&ro_splat, tape, &cw.splat.g, &pin, &rs, pool, &err) == VW_OK)
+                if (vw_raster_forward(raster, &ro_splat, tape, &cw.splat.g, &pin, &rs, &err) == VW_OK)
                     splat = ro_splat.rgb;
                 else
                     vw_note("no splat render beside the Veggie World: %s", err.msg);
@@ -319,7 +322,8 @@ static int run(render_cli *o, const char *input) {
 done:
     vw_gif_abort(gif);
     vw_mp4_abort(mp4);
-    if (tape) vw_raster_tape_free(tape);
+    vw_raster_tape_free(tape);
+    vw_raster_free(raster);
     free(rgb);
     free(cams);
     vw_renderer_free(r);

@@ -98,14 +98,18 @@ vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g,
                   malloc(most * sizeof(float)),
                   malloc(most * 3),
                   pool};
-    vw_raster_tape *tape = vw_raster_tape_new();
+    vw_raster *raster = NULL;
+    vw_raster_desc rd = vw_raster_desc_defaults();
+    rd.pool = pool;
+    if (s == VW_OK) s = vw_raster_new(&raster, &rd, err);
+    vw_raster_tape *tape = raster ? vw_raster_tape_new(raster) : NULL;
     if (s == VW_OK && (!x.alpha || !x.coverage || !x.rgb || !tape))
         s = vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for automatic k");
     size_t off = 0;
     for (int v = 0; v < nv && s == VW_OK; v++) {
         vw_raster_out ro;
         vw_raster_settings rs = {.sh_degree = 0, .background = {0, 0, 0}, .no_backward = 1};
-        s = vw_raster_forward(&ro, tape, &sub, &views[v], &rs, pool, err);
+        s = vw_raster_forward(raster, &ro, tape, &sub, &views[v], &rs, err);
         if (s == VW_OK) memcpy(x.alpha + off, ro.alpha, (size_t)views[v].width * views[v].height * sizeof(float));
         off += (size_t)views[v].width * views[v].height;
     }
@@ -128,6 +132,7 @@ vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g,
         if (mismatch_best) *mismatch_best = f1 <= f2 ? f1 : f2;
     }
     vw_raster_tape_free(tape);
+    vw_raster_free(raster);
     free(x.alpha), free(x.coverage), free(x.rgb);
     vw_gaussians_free(&sub);
     return s;

@@ -14,18 +14,23 @@
 typedef struct work {
     uint8_t *rgb, *panel;
     float *cov, *world;
+    vw_raster *raster;
     vw_raster_tape *tape;
     vw_loss_tape loss;
 } work;
 
-static vw_status work_init(work *w, int px, vw_error *err) {
+static vw_status work_init(work *w, int px, vw_pool *pool, vw_error *err) {
     memset(w, 0, sizeof *w);
     vw_loss_tape_init(&w->loss);
     w->rgb = malloc((size_t)px * 3);
     w->panel = malloc((size_t)px * 9);
     w->cov = malloc((size_t)px * sizeof(float));
     w->world = malloc((size_t)px * 3 * sizeof(float));
-    w->tape = vw_raster_tape_new();
+    vw_raster_desc rd = vw_raster_desc_defaults();
+    rd.pool = pool;
+    vw_status s = vw_raster_new(&w->raster, &rd, err);
+    if (s != VW_OK) return s;
+    w->tape = vw_raster_tape_new(w->raster);
     if (!w->rgb || !w->panel || !w->cov || !w->world || !w->tape)
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the evaluation buffers");
     return VW_OK;
@@ -36,7 +41,8 @@ static void work_free(work *w) {
     free(w->panel);
     free(w->cov);
     free(w->world);
-    if (w->tape) vw_raster_tape_free(w->tape);
+    vw_raster_tape_free(w->tape);
+    vw_raster_free(w->raster);
     vw_loss_tape_free(&w->loss);
 }
 
@@ -92,7 +98,7 @@ static vw_status eval_view(vw_world_eval_view *v, const vw_world_eval_input *in,
     vw_raster_settings rs = {.sh_degree = in->sh_degree, .no_backward = 1};
     memcpy(rs.background, in->background, sizeof rs.background);
     vw_raster_out so;
-    s = vw_raster_forward(&so, w->tape, in->splat, c, &rs, pool, err);
+    s = vw_raster_forward(w->raster, &so, w->tape, in->splat, c, &rs, err);
     if (s != VW_OK) return s;
     v->iou = iou(w->cov, so.alpha, px, &v->coverage, &v->splat_alpha);
     vw_loss_value lv;
@@ -120,7 +126,7 @@ vw_status vw_world_eval_views(vw_world_eval *out, const vw_world_eval_input *in,
     }
     out->views = calloc((size_t)(in->n ? in->n : 1), sizeof *out->views);
     work w;
-    vw_status s = work_init(&w, max_px, err);
+    vw_status s = work_init(&w, max_px, pool, err);
     if (!out->views && s == VW_OK) s = vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the results");
     double t0 = vw_time_now(), sum[3] = {0, 0, 0};
     for (int i = 0; s == VW_OK && i < in->n; i++) {

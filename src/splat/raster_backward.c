@@ -10,6 +10,7 @@
 #include <assert.h>
 #include <string.h>
 
+#include "splat/raster_backend.h"
 #include "splat/raster_composite.h"
 #include "splat/raster_simd.h"
 #include "splat/raster_tape.h"
@@ -110,11 +111,13 @@ static void run_backward(bwd_ctx *ctx, vw_pool *pool) {
     vw_pool_run(pool, (t->n + GAUSS_CHUNK - 1) / GAUSS_CHUNK, gaussian_backward_task, ctx);
 }
 
-void vw_raster_backward(vw_gaussians *d_g, float *d_mean2d, const float *d_rgb, const float *d_alpha,
-                        const vw_raster_tape *tape, const vw_gaussians *g, vw_pool *pool) {
+vw_status vw__raster_cpu_backward(vw_raster *r, vw_gaussians *d_g, float *d_mean2d, const float *d_rgb,
+                                  const float *d_alpha, const vw_raster_tape *tape, const vw_gaussians *g,
+                                  vw_error *err) {
     assert(d_g->n == g->n && g->n == tape->n);
     bwd_ctx ctx = {tape, d_rgb, d_alpha, d_g, d_mean2d, g, NULL, vw__composite_backward_pick()};
-    run_backward(&ctx, pool);
+    run_backward(&ctx, r->pool);
+    return VW_OK;
 }
 
 void vw__raster_backward_2d(float *d2d, const float *d_rgb, const float *d_alpha, const vw_raster_tape *tape,

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "core/math3.h"
+#include "splat/raster_backend.h"
 #include "splat/raster_composite.h"
 #include "splat/raster_simd.h"
 #include "splat/raster_tape.h"
@@ -26,29 +27,6 @@
  * threads take alternate tiles and each loses that (bench_raster's 28k Gaussians at 269x479: the
  * 2-thread forward's median 6.6-7.1 -> 5.8-6.4 ms over five back-to-back pairs of runs). */
 #define COMPOSITE_TILES 4
-
-vw_raster_tape *vw_raster_tape_new(void) {
-    vw_raster_tape *t = calloc(1, sizeof *t);
-    if (!t) return NULL;
-    t->work = calloc(1, sizeof *t->work);
-    if (!t->work) {
-        free(t);
-        return NULL;
-    }
-    return t;
-}
-
-void vw_raster_tape_free(vw_raster_tape *t) {
-    if (!t) return;
-    free(t->splat), free(t->clamped), free(t->radii), free(t->rect), free(t->isect_start);
-    free(t->order), free(t->order_tmp), free(t->keys), free(t->keys_tmp);
-    free(t->tile_start), free(t->tile_last), free(t->slot_start), free(t->chunk_count), free(t->tile_ids),
-        free(t->gauss_isect);
-    free(t->rgb), free(t->alpha), free(t->out_depth), free(t->final_T), free(t->n_contrib);
-    if (t->work) free(t->work->partial);
-    free(t->work);
-    free(t);
-}
 
 /* Grows *p to hold `count` elements of `size` bytes; contents are not kept. */
 static int grow(void **p, size_t count, size_t size) {
@@ -311,24 +289,10 @@ static void composite_tiles_task(void *p, int task, int thread) {
 
 /* ---- the whole forward ---- */
 
-static vw_status check_inputs(const vw_gaussians *g, const vw_camera *cam, const vw_raster_settings *s, vw_error *err) {
-    if (s->sh_degree < 0 || s->sh_degree > VW_SH_MAX_DEGREE)
-        return vw_error_set(err, VW_ERR_ARG, NULL, "rasterizer: SH degree %d is outside 0..%d", s->sh_degree,
-                            VW_SH_MAX_DEGREE);
-    if (cam->width <= 0 || cam->height <= 0 || cam->width > 65536 || cam->height > 65536)
-        return vw_error_set(err, VW_ERR_VALUE, NULL, "rasterizer: image size %dx%d is out of range", cam->width,
-                            cam->height);
-    if (!(cam->fx > 0 && cam->fy > 0 && isfinite(cam->cx) && isfinite(cam->cy)))
-        return vw_error_set(err, VW_ERR_VALUE, NULL, "rasterizer: bad intrinsics fx %g fy %g cx %g cy %g", cam->fx,
-                            cam->fy, cam->cx, cam->cy);
-    if (g->n < 0) return vw_error_set(err, VW_ERR_VALUE, NULL, "rasterizer: negative Gaussian count %d", g->n);
-    return VW_OK;
-}
-
-vw_status vw_raster_forward(vw_raster_out *out, vw_raster_tape *t, const vw_gaussians *g, const vw_camera *cam,
-                            const vw_raster_settings *s, vw_pool *pool, vw_error *err) {
-    vw_status st = check_inputs(g, cam, s, err);
-    if (st != VW_OK) return st;
+vw_status vw__raster_cpu_forward(vw_raster *r, vw_raster_out *out, vw_raster_tape *t, const vw_gaussians *g,
+                                 const vw_camera *cam, const vw_raster_settings *s, vw_error *err) {
+    vw_pool *pool = r->pool;
+    vw_status st;
     t->n = g->n;
     t->settings = *s;
     vw__cam_from_camera(&t->cam, cam);

@@ -179,7 +179,8 @@ typedef struct vw__splats_d {
     const int *rect;       /* [n][4] */
 } vw__splats_d;
 
-/* vw_raster_reference with double outputs; 0 when out of memory. */
+/* The reference backend's image (VW_RASTER_REFERENCE) in double: rgb [h][w][3], alpha [h][w],
+ * depth [h][w]; 0 when out of memory. */
 int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_gaussians *g, const vw_camera *cam,
                            const vw_raster_settings *s);
 

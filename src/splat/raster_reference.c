@@ -8,7 +8,9 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "splat/raster_backend.h"
 #include "splat/raster_internal.h"
+#include "splat/raster_tape.h"
 
 static void quat_to_mat3_d(double R[9], const double q[4]) {
     double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
@@ -138,8 +140,10 @@ static int cmp_depth(const void *a, const void *b) {
     return (x->id > y->id) - (x->id < y->id);
 }
 
-int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_gaussians *g, const vw_camera *cam,
-                           const vw_raster_settings *set) {
+/* vw__raster_reference_d, and radii [n] (may be NULL) gets each Gaussian's radius, 0 where culled or
+ * off the tile grid. */
+static int reference_d(double *rgb, double *alpha, double *depth, int *radii, const vw_gaussians *g,
+                       const vw_camera *cam, const vw_raster_settings *set) {
     int n = g->n;
     int tiles_x = (cam->width + VW_TILE_SIZE - 1) / VW_TILE_SIZE,
         tiles_y = (cam->height + VW_TILE_SIZE - 1) / VW_TILE_SIZE;
@@ -157,6 +161,7 @@ int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_g
         c[i] = -(cam->R[i] * cam->t[0] + cam->R[3 + i] * cam->t[1] + cam->R[6 + i] * cam->t[2]);
     int n_vis = 0;
     for (int i = 0; i < n; i++) {
+        if (radii) radii[i] = 0;
         double m[3], ls[3], q[4], dc[3], rest[3 * VW_SH_REST_COEFFS];
         for (int k = 0; k < 3; k++)
             m[k] = vw_means(g)[3 * i + k], ls[k] = vw_log_scales(g)[3 * i + k];
@@ -175,6 +180,7 @@ int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_g
         double y0 = fmin(fmax(floor((p.mean2d[1] - r) / ts), 0), tiles_y),
                y1 = fmin(fmax(ceil((p.mean2d[1] + r) / ts), 0), tiles_y);
         if (!(x1 > x0 && y1 > y0)) continue;
+        if (radii) radii[i] = p.radius;
         int *ri = rect + 4 * i;
         ri[0] = (int)x0, ri[1] = (int)y0, ri[2] = (int)x1, ri[3] = (int)y1;
         buf[2 * i] = p.mean2d[0], buf[2 * i + 1] = p.mean2d[1];
@@ -199,20 +205,55 @@ int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_g
     return 1;
 }
 
-void vw_raster_reference(float *rgb, float *alpha, float *depth, const vw_gaussians *g, const vw_camera *cam,
-                         const vw_raster_settings *set) {
+int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_gaussians *g, const vw_camera *cam,
+                           const vw_raster_settings *set) {
+    return reference_d(rgb, alpha, depth, NULL, g, cam, set);
+}
+
+/* Grows the reference's outputs in the tape: rgb, alpha, out_depth for px pixels, radii for n. */
+static int reserve_outputs(vw_raster_tape *t, size_t px, size_t n) {
+    if (px > t->cap_px) {
+        float *rgb = realloc(t->rgb, 3 * px * sizeof *rgb);
+        if (rgb) t->rgb = rgb;
+        float *alpha = realloc(t->alpha, px * sizeof *alpha);
+        if (alpha) t->alpha = alpha;
+        float *depth = realloc(t->out_depth, px * sizeof *depth);
+        if (depth) t->out_depth = depth;
+        if (!rgb || !alpha || !depth) return 0;
+        t->cap_px = px;
+    }
+    if (n + 1 > t->cap_n) {
+        int *radii = realloc(t->radii, (n + 1) * sizeof *radii);
+        if (!radii) return 0;
+        t->radii = radii;
+        t->cap_n = n + 1;
+    }
+    return 1;
+}
+
+vw_status vw__raster_reference_forward(vw_raster *r, vw_raster_out *out, vw_raster_tape *t, const vw_gaussians *g,
+                                       const vw_camera *cam, const vw_raster_settings *s, vw_error *err) {
     size_t px = (size_t)cam->width * cam->height;
-    double *d = malloc(5 * px * sizeof(double) + 1);
-    if (!d || !vw__raster_reference_d(d, d + 3 * px, d + 4 * px, g, cam, set)) {
-        /* The oracle of the tests has no way to report: say it loudly in the output. */
-        for (size_t i = 0; i < px; i++)
-            rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = alpha[i] = depth[i] = NAN;
+    double *d = malloc(5 * px * sizeof(double));
+    if (!d || !reserve_outputs(t, px, (size_t)g->n) || !reference_d(d, d + 3 * px, d + 4 * px, t->radii, g, cam, s)) {
         free(d);
-        return;
+        t->cap_px = t->cap_n = 0;
+        return vw_error_set(err, VW_ERR_NOMEM, NULL,
+                            "reference rasterizer: cannot allocate a %dx%d image of %d Gaussians", cam->width,
+                            cam->height, g->n);
     }
     for (size_t i = 0; i < 3 * px; i++)
-        rgb[i] = (float)d[i];
+        t->rgb[i] = (float)d[i];
     for (size_t i = 0; i < px; i++)
-        alpha[i] = (float)d[3 * px + i], depth[i] = (float)d[4 * px + i];
+        t->alpha[i] = (float)d[3 * px + i], t->out_depth[i] = (float)d[4 * px + i];
     free(d);
+    t->n = g->n, t->settings = *s, t->width = cam->width, t->height = cam->height;
+    t->n_visible = 0;
+    for (int i = 0; i < g->n; i++)
+        t->n_visible += t->radii[i] > 0;
+    out->width = t->width, out->height = t->height;
+    out->rgb = t->rgb, out->alpha = t->alpha, out->depth = t->out_depth;
+    out->radii = t->radii;
+    out->n_visible = t->n_visible;
+    return VW_OK;
 }

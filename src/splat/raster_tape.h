@@ -1,4 +1,5 @@
-/* raster_tape.h: what vw_raster_forward leaves for vw_raster_backward (and the tests).
+/* raster_tape.h: what vw_raster_forward leaves for vw_raster_backward (and the tests), laid out
+ * for the CPU backend; the reference backend fills only the outputs.
  *
  * The forward fills every field; the backward reads the tape through a const pointer and writes
  * only into `work`, a buffer the forward already sized (so the backward never allocates and
@@ -61,7 +62,10 @@ typedef struct vw__splat {
 #define VW__BIN_CHUNKS 16
 
 struct vw_raster_tape {
-    /* what the last forward was given */
+    vw_raster_backend backend; /* whose forwards fill it (vw_raster_tape_new) */
+
+    /* what the last forward was given (every backend fills these and the outputs: radii, rgb,
+     * alpha, out_depth, n_visible; the rest is the CPU backend's) */
     int n; /* Gaussians */
     vw__cam cam;
     vw_raster_settings settings;

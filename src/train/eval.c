@@ -54,17 +54,21 @@ vw_status vw_eval_views(vw_eval_result *r, const vw_gaussians *g, const vw_train
     memset(r, 0, sizeof *r);
     r->n_gaussians = g->n;
     r->views = calloc((size_t)(n > 0 ? n : 1), sizeof *r->views);
+    vw_raster *own_raster = NULL, *raster;
     vw_raster_tape *own_tape = NULL, *tape;
     vw_loss_tape own_lt, *lt;
     vw_loss_tape_init(&own_lt);
-    if (scratch) {
-        tape = scratch->tape, lt = scratch->loss;
-    } else {
-        tape = own_tape = vw_raster_tape_new(), lt = &own_lt;
-    }
     float *clamped = NULL;
     size_t clamped_px = 0;
     vw_status s = VW_OK;
+    if (scratch) {
+        raster = scratch->raster, tape = scratch->tape, lt = scratch->loss;
+    } else {
+        vw_raster_desc rd = vw_raster_desc_defaults();
+        rd.pool = pool;
+        if ((s = vw_raster_new(&own_raster, &rd, err)) != VW_OK) goto done;
+        raster = own_raster, tape = own_tape = vw_raster_tape_new(raster), lt = &own_lt;
+    }
     if (!r->views || !tape) {
         s = vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the evaluation");
         goto done;
@@ -77,7 +81,7 @@ vw_status vw_eval_views(vw_eval_result *r, const vw_gaussians *g, const vw_train
         int v = views[i];
         const vw_camera *cam = &d->cams[v];
         vw_raster_out out;
-        if ((s = vw_raster_forward(&out, tape, g, cam, &rs, pool, err)) != VW_OK) goto done;
+        if ((s = vw_raster_forward(raster, &out, tape, g, cam, &rs, err)) != VW_OK) goto done;
         size_t px = (size_t)cam->width * cam->height;
         if (px > clamped_px) {
             free(clamped);
@@ -108,6 +112,7 @@ done:
     free(clamped);
     vw_loss_tape_free(&own_lt);
     vw_raster_tape_free(own_tape);
+    vw_raster_free(own_raster);
     if (s != VW_OK) vw_eval_result_free(r);
     return s;
 }
@@ -118,7 +123,7 @@ void vw_eval_result_free(vw_eval_result *r) {
 }
 
 vw_status vw_trainer_eval(vw_eval_result *r, vw_trainer *t, const char *png_dir, vw_error *err) {
-    vw_eval_scratch scratch = {t->tape, &t->loss_tape};
+    vw_eval_scratch scratch = {t->raster, t->tape, &t->loss_tape};
     vw_status s = vw_eval_views(r, &t->params, &t->data, t->eval_views, t->n_eval, vw_trainer_sh_degree(t),
                                 t->opt.background, png_dir, t->pool, &scratch, err);
     r->step = t->step;

@@ -29,6 +29,7 @@ typedef struct vw_eval_result {
 /* Work buffers an evaluation may borrow (a trainer's, between steps) instead of allocating its
  * own second set beside them. */
 typedef struct vw_eval_scratch {
+    vw_raster *raster; /* replaces pool for the rasterizer */
     vw_raster_tape *tape;
     vw_loss_tape *loss;
 } vw_eval_scratch;

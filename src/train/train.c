@@ -135,7 +135,10 @@ vw_status vw_trainer_init(vw_trainer *t, const vw_train_options *o, const vw_tra
     if ((s = vw_densify_state_init(&t->dens, init->n, err)) != VW_OK) goto fail;
     if ((s = vw_gaussians_init(&t->grads, 0, cap, err)) != VW_OK) goto fail;
     if ((s = grow_work(t, err)) != VW_OK) goto fail;
-    t->tape = vw_raster_tape_new();
+    vw_raster_desc rd = vw_raster_desc_defaults();
+    rd.pool = pool;
+    if ((s = vw_raster_new(&t->raster, &rd, err)) != VW_OK) goto fail;
+    t->tape = vw_raster_tape_new(t->raster);
     if (!t->tape) {
         s = vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the rasterizer's tape");
         goto fail;
@@ -152,7 +155,8 @@ void vw_trainer_free(vw_trainer *t) {
     vw_adam_free(&t->adam);
     vw_densify_state_free(&t->dens);
     vw_loss_tape_free(&t->loss_tape);
-    if (t->tape) vw_raster_tape_free(t->tape);
+    vw_raster_tape_free(t->tape);
+    vw_raster_free(t->raster);
     free(t->train_views);
     free(t->eval_views);
     free(t->metrics);
@@ -298,7 +302,7 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     if (sh_rest_coeffs(rs.sh_degree) > t->sh_rest_live) t->sh_rest_live = sh_rest_coeffs(rs.sh_degree);
     memcpy(rs.background, t->opt.background, sizeof rs.background);
     vw_raster_out out;
-    vw_status s = vw_raster_forward(&out, t->tape, &t->params, cam, &rs, t->pool, err);
+    vw_status s = vw_raster_forward(t->raster, &out, t->tape, &t->params, cam, &rs, err);
     if (s != VW_OK) return s;
     PHASE_END(VW_PHASE_FORWARD);
     vw_loss_value lv;
@@ -311,7 +315,8 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     if (!t->grads_clean) zero_grads(t);
     t->grads_clean = 0;
     memset(t->d_mean2d, 0, (size_t)t->params.n * 2 * sizeof(float));
-    vw_raster_backward(&t->grads, t->d_mean2d, t->d_rgb, NULL, t->tape, &t->params, t->pool);
+    if ((s = vw_raster_backward(t->raster, &t->grads, t->d_mean2d, t->d_rgb, NULL, t->tape, &t->params, err)) != VW_OK)
+        return s;
     PHASE_END(VW_PHASE_BACKWARD);
 
     vw_metrics_row row;

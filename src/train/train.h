@@ -141,6 +141,7 @@ typedef struct vw_trainer {
     int work_capacity;
     unsigned char *finite_ok; /* [cap_finite] per-task results of the finite check */
     int cap_finite;
+    vw_raster *raster; /* on pool */
     vw_raster_tape *tape;
     vw_loss_tape loss_tape;
     /* SH-rest coefficients (a prefix of the 15) that may have a non-zero gradient or Adam moment:
