@@ -18,7 +18,7 @@ int main(int argc, char **argv) {
     int n = argc > 1 ? atoi(argv[1]) : 500000;
     const char *dir = argc > 2 ? argv[2] : ".";
     char path[4096];
-    vw_path_join(path, sizeof path, dir, "bench_splat.ply");
+    vw_path_join(path, sizeof path, dir, "bench_splat.ply", NULL);
     vw_splat s, r;
     vw_error err;
     memset(&s, 0, sizeof s);

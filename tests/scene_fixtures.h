@@ -15,7 +15,7 @@
 
 static inline int fx_write_text(const char *dir, const char *name, const char *text) {
     char p[4096];
-    vw_path_join(p, sizeof p, dir, name);
+    vw_path_join(p, sizeof p, dir, name, NULL);
     vw_error err;
     return vw_write_file(p, text, strlen(text), &err) == VW_OK ? 0 : -1;
 }
@@ -24,7 +24,7 @@ static inline int fx_write_text(const char *dir, const char *name, const char *t
  */
 static inline int fx_write_png(const char *dir, const char *name, int w, int h, int channels, int seed) {
     char p[4096];
-    vw_path_join(p, sizeof p, dir, name);
+    vw_path_join(p, sizeof p, dir, name, NULL);
     uint8_t *px = malloc((size_t)w * h * channels);
     if (!px) return -1;
     for (int y = 0; y < h; y++)

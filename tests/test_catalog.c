@@ -165,7 +165,7 @@ static void test_closed_check_catches_holes_and_flips(void) {
 
 static void write_text(const char *dir, const char *name, const char *text) {
     char path[4096];
-    vw_path_join(path, sizeof path, dir, name);
+    vw_path_join(path, sizeof path, dir, name, NULL);
     vw_error err;
     VW_CHECK_OK(vw_write_file(path, text, strlen(text), &err), &err);
 }
@@ -210,7 +210,7 @@ static void test_assets_bad_input_names_file(void) {
     vw_error err;
     VW_CHECK_FAILS(vw_catalog_load_assets(&c, dir, &err), &err, VW_ERR_VALUE, "no OBJ");
     char missing[4096];
-    vw_path_join(missing, sizeof missing, dir, "nope");
+    vw_path_join(missing, sizeof missing, dir, "nope", NULL);
     VW_CHECK_FAILS(vw_catalog_load_assets(&c, missing, &err), &err, VW_ERR_IO, "nope");
     write_text(dir, "broken.glb", "glTF this is not a real binary glTF file at all");
     VW_CHECK_FAILS(vw_catalog_load_assets(&c, dir, &err), &err, VW_ERR_FORMAT, "broken.glb");

@@ -29,7 +29,7 @@ static const char *at(const char *name) {
 
 static void write_bytes(const char *name, const void *data, size_t n) {
     char dir[4096];
-    vw_path_dirname(dir, sizeof dir, at(name));
+    vw_path_dirname(dir, sizeof dir, at(name), NULL);
     vw_error err;
     vw_mkdir_p(dir, &err);
     FILE *fp = fopen(at(name), "wb");

@@ -19,7 +19,7 @@ static char g_data[4096];
 static int write_dataset(const char *dir, const fixture *f) {
     vw_error err;
     char path[4096], images[4096];
-    vw_path_join(images, sizeof images, dir, "images");
+    vw_path_join(images, sizeof images, dir, "images", NULL);
     if (vw_mkdir_p(images, &err) != VW_OK) return -1;
     cJSON *root = cJSON_CreateObject(), *frames = cJSON_CreateArray();
     const vw_camera *c0 = &f->cams[0];
@@ -32,7 +32,7 @@ static int write_dataset(const char *dir, const fixture *f) {
     for (int v = 0; v < f->n_views; v++) {
         char name[64];
         snprintf(name, sizeof name, "images/%03d.png", v);
-        vw_path_join(path, sizeof path, dir, name);
+        vw_path_join(path, sizeof path, dir, name, NULL);
         if (vw_image_write_png(path, &f->images[v], &err) != VW_OK) return -1;
         const vw_camera *c = &f->cams[v];
         double m[16] = {0};
@@ -52,7 +52,7 @@ static int write_dataset(const char *dir, const fixture *f) {
     cJSON_AddItemToObject(root, "frames", frames);
     char *text = cJSON_Print(root);
     cJSON_Delete(root);
-    vw_path_join(path, sizeof path, dir, "transforms.json");
+    vw_path_join(path, sizeof path, dir, "transforms.json", NULL);
     int rc = vw_write_file(path, text, strlen(text), &err) == VW_OK ? 0 : -1;
     free(text);
     return rc;
@@ -93,27 +93,27 @@ static void test_run_folder(void) {
     const char *log = tmpdir_copy(log_buf, sizeof log_buf, "test_cmd_train/log");
     VW_REQUIRE(run && log);
     char args[8192], errfile[4096], path[4096];
-    vw_path_join(errfile, sizeof errfile, log, "stderr.txt");
+    vw_path_join(errfile, sizeof errfile, log, "stderr.txt", NULL);
     snprintf(args, sizeof args,
              "train %s -o %s -n 60 -j 2 --init-random 300 --checkpoint-every 20 --eval-every 30 --seed 3", g_data, run);
     VW_REQUIRE(run_veggie(args, errfile) == 0);
     const char *files[] = {"config.json", "metrics.csv", "checkpoint.bin",
                            "splat.ply",   "eval.json",   "eval/000_000.png"};
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
-        vw_path_join(path, sizeof path, run, files[i]);
+        vw_path_join(path, sizeof path, run, files[i], NULL);
         if (!vw_path_is_file(path)) vw_test_fail(__FILE__, __LINE__, "missing %s", path);
     }
-    vw_path_join(path, sizeof path, run, "config.json");
+    vw_path_join(path, sizeof path, run, "config.json", NULL);
     VW_CHECK(file_has(path, "\"iterations\":\t60"));
     VW_CHECK(file_has(path, "\"densify-grad\""));
     VW_CHECK(file_has(path, "\"veggie-dropout\":\t\"repeated\""));
-    vw_path_join(path, sizeof path, run, "eval.json");
+    vw_path_join(path, sizeof path, run, "eval.json", NULL);
     VW_CHECK(file_has(path, "\"mean_psnr\""));
     VW_CHECK(file_has(path, "\"history\""));
-    vw_path_join(path, sizeof path, run, "metrics.csv");
+    vw_path_join(path, sizeof path, run, "metrics.csv", NULL);
     VW_CHECK(file_has(path, "step,seconds,loss"));
     VW_CHECK(file_has(path, "count_carrot"));
-    vw_path_join(path, sizeof path, run, "splat.ply");
+    vw_path_join(path, sizeof path, run, "splat.ply", NULL);
     VW_CHECK(file_has(path, "property short veggie") || file_has(path, "veggie"));
 }
 
@@ -124,20 +124,20 @@ static void test_stop_and_resume(void) {
     const char *log = tmpdir_copy(log_buf, sizeof log_buf, "test_cmd_train/log2");
     VW_REQUIRE(run && log);
     char args[8192], errfile[4096], path[4096];
-    vw_path_join(errfile, sizeof errfile, log, "stderr.txt");
+    vw_path_join(errfile, sizeof errfile, log, "stderr.txt", NULL);
     snprintf(args, sizeof args, "train %s -o %s -n 40 --init-random 200 --no-veggie --stop-after 25", g_data, run);
     VW_REQUIRE(run_veggie(args, errfile) == 0);
-    vw_path_join(path, sizeof path, run, "splat.ply");
+    vw_path_join(path, sizeof path, run, "splat.ply", NULL);
     VW_CHECK(!vw_path_is_file(path)); /* not finished: no splat yet */
     snprintf(args, sizeof args, "train %s --resume %s", g_data, run);
     VW_REQUIRE(run_veggie(args, errfile) == 0);
     VW_CHECK(file_has(errfile, "resuming"));
     VW_CHECK(file_has(errfile, "at step 25"));
     VW_CHECK(vw_path_is_file(path));
-    vw_path_join(path, sizeof path, run, "metrics.csv");
+    vw_path_join(path, sizeof path, run, "metrics.csv", NULL);
     VW_CHECK(file_has(path, "\n40,"));
     /* a damaged checkpoint is refused, naming it */
-    vw_path_join(path, sizeof path, run, "checkpoint.bin");
+    vw_path_join(path, sizeof path, run, "checkpoint.bin", NULL);
     vw_error err;
     VW_REQUIRE_OK(vw_write_file(path, "junk", 4, &err), &err);
     VW_CHECK(run_veggie(args, errfile) == 1);
@@ -149,7 +149,7 @@ static void test_bad_input(void) {
     const char *log = tmpdir_copy(log_buf, sizeof log_buf, "test_cmd_train/log3");
     VW_REQUIRE(log);
     char errfile[4096];
-    vw_path_join(errfile, sizeof errfile, log, "stderr.txt");
+    vw_path_join(errfile, sizeof errfile, log, "stderr.txt", NULL);
     VW_CHECK(run_veggie("train /nonexistent/scene -o /tmp/vw_never", errfile) == 1);
     VW_CHECK(file_has(errfile, "/nonexistent/scene"));
     VW_CHECK(!vw_path_is_dir("/tmp/vw_never"));

@@ -73,7 +73,7 @@ static void put_f64(buf *b, double v) {
 }
 
 static void join(char *out, const char *dir, const char *name) {
-    VW_CHECK_INT(vw_path_join(out, 4096, dir, name), 0);
+    VW_CHECK_INT(vw_path_join(out, 4096, dir, name, NULL), 0);
 }
 
 static void save(const char *dir, const char *name, const void *data, size_t n) {

@@ -20,7 +20,7 @@ static void test_atomic_write_and_read(void) {
     const char *dir = vw_test_tmpdir("test_core/atomic");
     VW_REQUIRE(dir);
     char path[4096];
-    vw_path_join(path, sizeof path, dir, "x.txt");
+    vw_path_join(path, sizeof path, dir, "x.txt", NULL);
     vw_error err;
     VW_REQUIRE_OK(vw_write_file(path, "hello", 5, &err), &err);
     char *data;
@@ -45,19 +45,32 @@ static void test_atomic_write_and_read(void) {
 
 static void test_paths(void) {
     char out[64];
-    vw_path_join(out, sizeof out, "a", "b.png");
+    vw_path_join(out, sizeof out, "a", "b.png", NULL);
     VW_CHECK_STR(out, "a/b.png");
-    vw_path_join(out, sizeof out, "a/", "b.png");
+    vw_path_join(out, sizeof out, "a/", "b.png", NULL);
     VW_CHECK_STR(out, "a/b.png");
-    vw_path_join(out, sizeof out, "a", "/abs");
+    vw_path_join(out, sizeof out, "a", "/abs", NULL);
     VW_CHECK_STR(out, "/abs");
-    vw_path_dirname(out, sizeof out, "x/y/z.json");
+    vw_path_dirname(out, sizeof out, "x/y/z.json", NULL);
     VW_CHECK_STR(out, "x/y");
-    vw_path_dirname(out, sizeof out, "z.json");
+    vw_path_dirname(out, sizeof out, "z.json", NULL);
     VW_CHECK_STR(out, ".");
     VW_CHECK(vw_path_has_ext("a/b.PNG", "png"));
     VW_CHECK(!vw_path_has_ext("a.d/b", "d/b"));
-    VW_CHECK_INT(vw_path_join(out, 4, "abc", "def"), -1);
+    vw_path_dirname(out, sizeof out, "/z.json", NULL);
+    VW_CHECK_STR(out, "/");
+    /* Too long: a clear error naming the path, and no half path left in out. */
+    vw_error err;
+    VW_CHECK_FAILS(vw_path_join(out, 8, "abc", "defghij", &err), &err, VW_ERR_ARG,
+                   "abc: path to defghij is 11 bytes, more than the 7 allowed");
+    VW_CHECK_STR(out, "");
+    VW_CHECK_INT(vw_path_join(out, 8, "abc", "def", NULL), VW_OK); /* "abc/def" fits exactly */
+    VW_CHECK_STR(out, "abc/def");
+    VW_CHECK_FAILS(vw_path_dirname(out, 4, "abcd/e.json", &err), &err, VW_ERR_ARG,
+                   "abcd/e.json: folder part is 4 bytes, more than the 3 allowed");
+    VW_CHECK_STR(out, "");
+    VW_CHECK_INT(vw_path_dirname(out, 4, "abc/e.json", NULL), VW_OK);
+    VW_CHECK_STR(out, "abc");
 }
 
 typedef struct sum_ctx {

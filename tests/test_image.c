@@ -19,7 +19,7 @@ static const char *fresh_dir(const char *name) {
 
 static const char *in_dir(const char *dir, const char *name) {
     static char p[4096];
-    vw_path_join(p, sizeof p, dir, name);
+    vw_path_join(p, sizeof p, dir, name, NULL);
     return p;
 }
 
@@ -385,7 +385,7 @@ static void test_bad_images(void) {
 static void make_view(vw_view *v, const char *dir, const char *name, int w, int h) {
     memset(v, 0, sizeof *v);
     char p[4096];
-    vw_path_join(p, sizeof p, dir, name);
+    vw_path_join(p, sizeof p, dir, name, NULL);
     v->name = strdup(name);
     v->image_path = strdup(p);
     v->cam = (vw_camera){.width = w, .height = h, .fx = 50, .fy = 50, .cx = w / 2.0, .cy = h / 2.0};

@@ -48,7 +48,7 @@ static void test_png_written_and_not_blank(void) {
     const char *dir = vw_test_tmpdir("test_plot/png");
     VW_REQUIRE(dir);
     char path[4096];
-    vw_path_join(path, sizeof path, dir, "p.png");
+    vw_path_join(path, sizeof path, dir, "p.png", NULL);
     float x[3] = {0, 1, 2}, y[3] = {0.5f, NAN, 0.25f};
     const vw_plot_series s[1] = {{"with a gap", x, y, 3, {0, 0, 0}}};
     vw_error err;
@@ -68,7 +68,7 @@ static void test_png_written_and_not_blank(void) {
     stbi_image_free(img);
     /* A bad path fails with the path in the message and leaves nothing. */
     char bad[4200];
-    vw_path_join(bad, sizeof bad, dir, "no/such/dir/p.png");
+    vw_path_join(bad, sizeof bad, dir, "no/such/dir/p.png", NULL);
     VW_CHECK_FAILS(vw_plot_write_png(bad, s, 1, NULL, &err), &err, VW_ERR_IO, "no/such/dir");
     const vw_plot_options tiny = {50, 50, NULL, NULL, NULL, 0};
     VW_CHECK_FAILS(vw_plot_write_png(path, s, 1, &tiny, &err), &err, VW_ERR_VALUE, "too small");
@@ -78,8 +78,8 @@ static void test_counts_plot_from_metrics_csv(void) {
     const char *dir = vw_test_tmpdir("test_plot/counts");
     VW_REQUIRE(dir);
     char csv[4096], png[4096];
-    vw_path_join(csv, sizeof csv, dir, "metrics.csv");
-    vw_path_join(png, sizeof png, dir, "counts.png");
+    vw_path_join(csv, sizeof csv, dir, "metrics.csv", NULL);
+    vw_path_join(png, sizeof png, dir, "counts.png", NULL);
     const char text[] = "step,loss,count_carrot,count_apple,max_share\n"
                         "0,0.5,100,900,0.9\n100,0.4,600,400,0.6\n200,0.3,800,200,0.8\n";
     vw_error err;

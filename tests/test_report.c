@@ -19,8 +19,8 @@ static void test_report_embeds_and_escapes(void) {
     const char *dir = vw_test_tmpdir("test_report/basic");
     VW_REQUIRE(dir);
     char img[4096], out[4096];
-    vw_path_join(img, sizeof img, dir, "x.png");
-    vw_path_join(out, sizeof out, dir, "report.html");
+    vw_path_join(img, sizeof img, dir, "x.png", NULL);
+    vw_path_join(out, sizeof out, dir, "report.html", NULL);
     vw_error err;
     VW_REQUIRE_OK(vw_write_file(img, "Ma", 2, &err), &err);
     vw_html h;
@@ -48,8 +48,8 @@ static void test_base64_lengths(void) {
     const char *cases[][2] = {{"Man", "TWFu"}, {"M", "TQ=="}, {"Many", "TWFueQ=="}};
     for (int i = 0; i < 3; i++) {
         char img[4096], out[4096], want[64];
-        vw_path_join(img, sizeof img, dir, "y.png");
-        vw_path_join(out, sizeof out, dir, "r.html");
+        vw_path_join(img, sizeof img, dir, "y.png", NULL);
+        vw_path_join(out, sizeof out, dir, "r.html", NULL);
         vw_error err;
         VW_REQUIRE_OK(vw_write_file(img, cases[i][0], strlen(cases[i][0]), &err), &err);
         vw_html h;
@@ -67,7 +67,7 @@ static void test_base64_lengths(void) {
 
 static void write_text(const char *dir, const char *name, const char *text) {
     char path[4096];
-    vw_path_join(path, sizeof path, dir, name);
+    vw_path_join(path, sizeof path, dir, name, NULL);
     vw_error err;
     vw_write_file(path, text, strlen(text), &err);
 }
@@ -102,7 +102,7 @@ static void test_run_report_from_a_run_folder(void) {
     sp.veggie = veg;
     sp.veggie_perm = perm;
     char ply[4096];
-    vw_path_join(ply, sizeof ply, run, "splat.ply");
+    vw_path_join(ply, sizeof ply, run, "splat.ply", NULL);
     VW_REQUIRE_OK(vw_splat_write(ply, &sp, &err), &err);
     vw_gaussians_free(&sp.g);
     VW_REQUIRE_OK(vw_run_report_write(run, &err), &err);
@@ -110,14 +110,14 @@ static void test_run_report_from_a_run_folder(void) {
                           "figures/d_hist.png", "report.html",      "timings.json"};
     for (int i = 0; i < 6; i++) {
         char p[4200];
-        vw_path_join(p, sizeof p, run, figs[i]);
+        vw_path_join(p, sizeof p, run, figs[i], NULL);
         if (!vw_path_is_file(p))
             vw_test_fail(__FILE__, __LINE__, "missing %s", p);
         else
             vw_test_passed_checks++;
     }
     char html_path[4200];
-    vw_path_join(html_path, sizeof html_path, run, "report.html");
+    vw_path_join(html_path, sizeof html_path, run, "report.html", NULL);
     char *html = read_back(html_path);
     VW_REQUIRE(html);
     VW_CHECK(strstr(html, "21.50 dB") != NULL);            /* the evaluation table */

@@ -149,7 +149,7 @@ static void test_unsupported_lens(void) {
 static void test_directories_and_missing_files(void) {
     char p[4096];
     vw_error err;
-    vw_path_join(p, sizeof p, g_dir, "adir");
+    vw_path_join(p, sizeof p, g_dir, "adir", NULL);
     VW_REQUIRE_OK(vw_mkdir_p(p, &err), &err);
     EXPECT_FAIL(
         "{\"fl_x\": 10, \"w\": 16, \"h\": 12, \"frames\": [{\"file_path\": \"adir\", \"transform_matrix\": " IDENT
@@ -178,13 +178,13 @@ static void test_directories_and_missing_files(void) {
     VW_REQUIRE(d2);
     char dir2[4096];
     snprintf(dir2, sizeof dir2, "%s", d2);
-    vw_path_join(p, sizeof p, dir2, "transforms.json");
+    vw_path_join(p, sizeof p, dir2, "transforms.json", NULL);
     VW_REQUIRE_OK(vw_mkdir_p(p, &err), &err);
     vw_scene sc;
     VW_CHECK_FAILS(vw_scene_load(&sc, dir2, NULL, &err), &err, VW_ERR_IO, "transforms.json: is a directory");
     VW_CHECK_FAILS(vw_scene_load(&sc, p, NULL, &err), &err, VW_ERR_IO, "transforms.json: is a directory");
     /* a missing .json */
-    vw_path_join(p, sizeof p, dir2, "nothing.json");
+    vw_path_join(p, sizeof p, dir2, "nothing.json", NULL);
     VW_CHECK_FAILS(vw_scene_load(&sc, p, NULL, &err), &err, VW_ERR_IO, "nothing.json: no such file");
     /* an image whose header cannot be read, when the size must come from it */
     fx_write_text(g_dir, "bad.png", "not a png");
@@ -196,7 +196,7 @@ static void test_directories_and_missing_files(void) {
 static void test_unreadable_file(void) {
     /* A path through a file: unreadable even for root. */
     char p0[4096];
-    vw_path_join(p0, sizeof p0, g_dir, "a.png/transforms.json");
+    vw_path_join(p0, sizeof p0, g_dir, "a.png/transforms.json", NULL);
     vw_scene sc0;
     vw_error err0;
     VW_CHECK_FAILS(vw_scene_load(&sc0, p0, NULL, &err0), &err0, VW_ERR_IO, "a.png/transforms.json: no such file");
@@ -206,7 +206,7 @@ static void test_unreadable_file(void) {
     }
     fx_write_text(g_dir, "transforms.json", "{\"frames\": []}");
     char p[4096];
-    vw_path_join(p, sizeof p, g_dir, "transforms.json");
+    vw_path_join(p, sizeof p, g_dir, "transforms.json", NULL);
     chmod(p, 0);
     vw_scene sc;
     vw_error err;

@@ -98,7 +98,7 @@ static char *tmp_path(const char *dir, const char *name) {
     static char path[4][4096];
     static int slot;
     slot = (slot + 1) % 4;
-    vw_path_join(path[slot], sizeof path[slot], dir, name);
+    vw_path_join(path[slot], sizeof path[slot], dir, name, NULL);
     return path[slot];
 }
 

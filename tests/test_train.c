@@ -155,7 +155,7 @@ static void test_resume_is_exact(void) {
     vw_trainer_free(&b);
 
     char path[4096];
-    vw_path_join(path, sizeof path, dir, "checkpoint.bin");
+    vw_path_join(path, sizeof path, dir, "checkpoint.bin", NULL);
     o.stop_after = 0;
     vw_gaussians empty;
     VW_REQUIRE_OK(vw_gaussians_init(&empty, 0, 1, &err), &err);
@@ -201,8 +201,8 @@ static void test_damaged_checkpoints(void) {
     VW_REQUIRE_OK(vw_trainer_init(&t, &o, &f.data, &init, NULL, &err), &err);
     VW_REQUIRE_OK(vw_trainer_run(&t, &err), &err);
     char path[4096], bad[4096];
-    vw_path_join(path, sizeof path, dir, "checkpoint.bin");
-    vw_path_join(bad, sizeof bad, dir, "bad.bin");
+    vw_path_join(path, sizeof path, dir, "checkpoint.bin", NULL);
+    vw_path_join(bad, sizeof bad, dir, "bad.bin", NULL);
     char *data;
     size_t size;
     VW_REQUIRE_OK(vw_read_file(&data, &size, path, 0, &err), &err);
@@ -217,7 +217,7 @@ static void test_damaged_checkpoints(void) {
     VW_CHECK_FAILS(vw_checkpoint_read(&t, "/nonexistent/ckpt.bin", &err), &err, VW_ERR_IO, "/nonexistent/ckpt.bin");
     VW_REQUIRE_OK(vw_checkpoint_read(&t, path, &err), &err);
     VW_CHECK_INT(t.step, 5);
-    vw_path_join(path, sizeof path, dir, "metrics.csv");
+    vw_path_join(path, sizeof path, dir, "metrics.csv", NULL);
     VW_CHECK(vw_path_is_file(path));
     free(data);
     vw_trainer_free(&t);

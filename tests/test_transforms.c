@@ -28,14 +28,14 @@ static const char *fresh_dir(const char *name) {
 
 static int mkdir_in(const char *dir, const char *sub) {
     char p[4096];
-    vw_path_join(p, sizeof p, dir, sub);
+    vw_path_join(p, sizeof p, dir, sub, NULL);
     vw_error err;
     return vw_mkdir_p(p, &err) == VW_OK ? 0 : -1;
 }
 
 static int write_jpg(const char *dir, const char *name, int w, int h) {
     char p[4096];
-    vw_path_join(p, sizeof p, dir, name);
+    vw_path_join(p, sizeof p, dir, name, NULL);
     unsigned char *px = malloc((size_t)w * h * 3);
     for (int i = 0; i < w * h * 3; i++)
         px[i] = (unsigned char)(i * 31 % 251);
@@ -105,7 +105,7 @@ static void test_nerf_synthetic_splits(void) {
     vw_scene_free(&sc);
     /* One split file on its own. */
     char p[4096];
-    vw_path_join(p, sizeof p, dir, "transforms_val.json");
+    vw_path_join(p, sizeof p, dir, "transforms_val.json", NULL);
     VW_REQUIRE_OK(vw_scene_load(&sc, p, NULL, &err), &err);
     VW_CHECK_INT(sc.n_views, 2);
     VW_CHECK_INT(vw_scene_count_split(&sc, VW_SPLIT_VAL), 2);
@@ -230,7 +230,7 @@ static void test_nerfstudio_per_frame(void) {
     vw_scene sc;
     vw_error err;
     char p[4096];
-    vw_path_join(p, sizeof p, dir, "transforms.json");
+    vw_path_join(p, sizeof p, dir, "transforms.json", NULL);
     VW_REQUIRE_OK(vw_scene_load(&sc, p, NULL, &err), &err);
     VW_CHECK_INT(sc.format, VW_SCENE_NERFSTUDIO);
     VW_REQUIRE(sc.n_views == 4);
@@ -414,9 +414,9 @@ static void test_dispatch(void) {
     VW_CHECK_INT(sc.n_views, 0);
     fx_write_text(dir, "notes.txt", "hello");
     char p[4096];
-    vw_path_join(p, sizeof p, dir, "notes.txt");
+    vw_path_join(p, sizeof p, dir, "notes.txt", NULL);
     VW_CHECK_FAILS(vw_scene_load(&sc, p, NULL, &err), &err, VW_ERR_UNSUPPORTED, "notes.txt");
-    vw_path_join(p, sizeof p, dir, "absent");
+    vw_path_join(p, sizeof p, dir, "absent", NULL);
     VW_CHECK_FAILS(vw_scene_load(&sc, p, NULL, &err), &err, VW_ERR_IO, "no such file or folder");
 }
 
@@ -436,7 +436,7 @@ static void test_dispatch_colmap(void) {
     const char *paths[3] = {dir, "sparse/0", "sparse/0/cameras.txt"};
     for (int k = 0; k < 3; k++) {
         if (k)
-            vw_path_join(p, sizeof p, dir, paths[k]);
+            vw_path_join(p, sizeof p, dir, paths[k], NULL);
         else
             snprintf(p, sizeof p, "%s", dir);
         vw_scene sc;

@@ -31,7 +31,7 @@ static int resolve_input(char *out, size_t size, const char *input) {
     if (vw_path_is_dir(input)) {
         static const char *const names[] = {"splat.ply", "veggie.ply"};
         for (int i = 0; i < 2; i++)
-            if (vw_path_join(out, size, input, names[i]) == 0 && vw_path_is_file(out)) return 0;
+            if (vw_path_join(out, size, input, names[i], NULL) == 0 && vw_path_is_file(out)) return 0;
         return -1;
     }
     snprintf(out, size, "%s", input);

@@ -129,9 +129,9 @@ static int plan_demo(demo_run *d, const demo_cli *c) {
     if (c->frames) d->plan.frames = c->frames;
     snprintf(d->threads, sizeof d->threads, "%d", c->threads);
     snprintf(d->dir, sizeof d->dir, "%s", c->out);
-    vw_path_join(d->scene, sizeof d->scene, d->dir, "scene");
-    vw_path_join(d->test_json, sizeof d->test_json, d->scene, "transforms_test.json");
-    vw_path_join(d->run, sizeof d->run, d->dir, "run");
+    vw_path_join(d->scene, sizeof d->scene, d->dir, "scene", NULL);
+    vw_path_join(d->test_json, sizeof d->test_json, d->scene, "transforms_test.json", NULL);
+    vw_path_join(d->run, sizeof d->run, d->dir, "run", NULL);
     vw_error err;
     if (vw_mkdir_p(d->dir, &err) != VW_OK) return vw_cli_fail("demo", err.msg);
     d->t_start = vw_time_now();

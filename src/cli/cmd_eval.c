@@ -38,7 +38,7 @@ static vw_status read_config(run_config *rc, const char *run, vw_error *err) {
     memset(rc, 0, sizeof *rc);
     char path[4096], *text;
     size_t size;
-    vw_path_join(path, sizeof path, run, "config.json");
+    vw_path_join(path, sizeof path, run, "config.json", NULL);
     if (!vw_path_is_dir(run)) return vw_error_set(err, VW_ERR_IO, run, "not a run folder");
     vw_status s = vw_read_file(&text, &size, path, 16u << 20, err);
     if (s != VW_OK) return s;
@@ -94,8 +94,8 @@ static vw_status eval_splat(const char *run, const vw_cli_world *cw, const vw_da
     for (int i = 0; i < n; i++)
         views[i] = i;
     char png_dir[4096], path[4096];
-    vw_path_join(png_dir, sizeof png_dir, run, "eval");
-    vw_path_join(path, sizeof path, run, "eval.json");
+    vw_path_join(png_dir, sizeof png_dir, run, "eval", NULL);
+    vw_path_join(path, sizeof path, run, "eval.json", NULL);
     vw_eval_result r;
     vw_status s = vw_eval_views(&r, &cw->splat.g, &ds->data, views, n, cw->splat.sh_degree, rc->ds.background,
                                 o->no_images ? NULL : png_dir, pool, NULL, err);
@@ -116,8 +116,8 @@ static vw_status eval_world(const char *run, const vw_cli_world *cw, const vw_da
     vw_status s = vw_renderer_new(&r, &cw->world, err);
     if (s != VW_OK) return s;
     char png_dir[4096], path[4096];
-    vw_path_join(png_dir, sizeof png_dir, run, "eval_veggie");
-    vw_path_join(path, sizeof path, run, "veggie_eval.json");
+    vw_path_join(png_dir, sizeof png_dir, run, "eval_veggie", NULL);
+    vw_path_join(path, sizeof path, run, "veggie_eval.json", NULL);
     vw_world_eval_input in = {.renderer = r,
                               .splat = &cw->splat.g,
                               .sh_degree = cw->splat.sh_degree,

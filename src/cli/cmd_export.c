@@ -50,12 +50,13 @@ int vw_cmd_export(int argc, char **argv) {
     vw_status s = VW_OK;
     if (rc) goto done;
     s = vw_mkdir_p(out, &err);
-    if (s == VW_OK && vw_path_join(path, sizeof path, out, "world.glb") == 0) s = vw_export_glb(path, &cw.world, &err);
-    if (s == VW_OK && vw_path_join(path, sizeof path, out, "instances.ply") == 0)
+    if (s == VW_OK && vw_path_join(path, sizeof path, out, "world.glb", NULL) == 0)
+        s = vw_export_glb(path, &cw.world, &err);
+    if (s == VW_OK && vw_path_join(path, sizeof path, out, "instances.ply", NULL) == 0)
         s = vw_export_instance_ply(path, &cw.world, &err);
-    if (s == VW_OK && vw_path_join(path, sizeof path, out, "prototypes") == 0)
+    if (s == VW_OK && vw_path_join(path, sizeof path, out, "prototypes", NULL) == 0)
         s = vw_export_prototypes(path, &cw.catalog, &err);
-    if (s == VW_OK && vw_path_join(path, sizeof path, out, "build_scene.py") == 0) {
+    if (s == VW_OK && vw_path_join(path, sizeof path, out, "build_scene.py", NULL) == 0) {
         vw_blender_options bo = {.instances = "instances.ply",
                                  .prototypes_dir = "prototypes",
                                  .samples = samples,

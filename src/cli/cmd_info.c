@@ -118,9 +118,9 @@ static void print_points(const vw_scene *sc) {
         if (vw_path_is_dir(sc->path))
             snprintf(dir, sizeof dir, "%s", sc->path);
         else
-            vw_path_dirname(dir, sizeof dir, sc->path);
+            vw_path_dirname(dir, sizeof dir, sc->path, NULL);
         for (size_t i = 0; i < sizeof beside / sizeof beside[0]; i++)
-            if (vw_path_join(p, sizeof p, dir, beside[i]) == 0 && vw_path_is_file(p))
+            if (vw_path_join(p, sizeof p, dir, beside[i], NULL) == 0 && vw_path_is_file(p))
                 printf("             %s lies beside it, unreferenced: pass it to training explicitly\n", p);
         return;
     }
@@ -330,8 +330,8 @@ static int print_config(const char *path) {
 
 static int info_run(const char *dir) {
     char cfg[4096], splat[4096];
-    vw_path_join(cfg, sizeof cfg, dir, "config.json");
-    vw_path_join(splat, sizeof splat, dir, "splat.ply");
+    vw_path_join(cfg, sizeof cfg, dir, "config.json", NULL);
+    vw_path_join(splat, sizeof splat, dir, "splat.ply", NULL);
     printf("run:         %s\n", dir);
     if (vw_path_is_file(cfg)) {
         int rc = print_config(cfg);
@@ -342,7 +342,7 @@ static int info_run(const char *dir) {
 
 static int is_run(const char *dir) {
     char p[4096];
-    return vw_path_join(p, sizeof p, dir, "splat.ply") == 0 && vw_path_is_file(p);
+    return vw_path_join(p, sizeof p, dir, "splat.ply", NULL) == 0 && vw_path_is_file(p);
 }
 
 int vw_cmd_info(int argc, char **argv) {

@@ -122,8 +122,8 @@ static int run(render_cli *o, const char *input) {
         if (vw_path_is_dir(input))
             snprintf(base, sizeof base, "%s", input);
         else
-            vw_path_dirname(base, sizeof base, cw.input);
-        if (vw_path_join(outdir, sizeof outdir, base, "render") != 0) outdir[0] = 0;
+            vw_path_dirname(base, sizeof base, cw.input, NULL);
+        if (vw_path_join(outdir, sizeof outdir, base, "render", NULL) != 0) outdir[0] = 0;
     }
     if (vw_mkdir_p(outdir, &err) != VW_OK) {
         vw_cli_fail("render", err.msg);
@@ -193,7 +193,7 @@ static int run(render_cli *o, const char *input) {
     int anim = o->views == VIEWS_ORBIT && n > 1;
     float fps = o->fps > 0 ? o->fps : 25;
     if (anim && o->gif) {
-        vw_path_join(path, sizeof path, outdir, "turntable.gif");
+        vw_path_join(path, sizeof path, outdir, "turntable.gif", NULL);
         if (vw_gif_open(&gif, path, cams[0].width, cams[0].height, fps, &err) != VW_OK) {
             vw_cli_fail("render", err.msg);
             goto done;
@@ -204,7 +204,7 @@ static int run(render_cli *o, const char *input) {
             fprintf(stderr,
                     "note: ffmpeg is not installed: no MP4 (apt-get install ffmpeg); the PNG frames are written\n");
         } else {
-            vw_path_join(path, sizeof path, outdir, "turntable.mp4");
+            vw_path_join(path, sizeof path, outdir, "turntable.mp4", NULL);
             signal(SIGPIPE, SIG_IGN); /* a dying ffmpeg is reported as a write error, not a crash */
             if (vw_mp4_open(&mp4, path, cams[0].width, cams[0].height, fps, &err) != VW_OK) {
                 vw_cli_fail("render", err.msg);
@@ -214,13 +214,13 @@ static int run(render_cli *o, const char *input) {
     }
     if (o->views == VIEWS_DATASET) {
         char views_dir[4200];
-        vw_path_join(views_dir, sizeof views_dir, outdir, "views");
+        vw_path_join(views_dir, sizeof views_dir, outdir, "views", NULL);
         if (vw_mkdir_p(views_dir, &err) != VW_OK) {
             vw_cli_fail("render", err.msg);
             goto done;
         }
         if (!o->no_compare) {
-            vw_path_join(views_dir, sizeof views_dir, outdir, "compare");
+            vw_path_join(views_dir, sizeof views_dir, outdir, "compare", NULL);
             if (vw_mkdir_p(views_dir, &err) != VW_OK) {
                 vw_cli_fail("render", err.msg);
                 goto done;
@@ -255,7 +255,7 @@ static int run(render_cli *o, const char *input) {
         if (o->views == VIEWS_ORBIT) {
             char name[64];
             snprintf(name, sizeof name, "frame_%04d.png", f);
-            vw_path_join(path, sizeof path, outdir, name);
+            vw_path_join(path, sizeof path, outdir, name, NULL);
             s = vw_render_write_png(path, rgb, cams[f].width, cams[f].height, &err);
             if (s == VW_OK && gif) s = vw_gif_add(gif, rgb, &err);
             if (s == VW_OK && mp4) s = vw_mp4_add(mp4, rgb, &err);
@@ -263,7 +263,7 @@ static int run(render_cli *o, const char *input) {
             char stem[512], name[600];
             stem_of(stem, sizeof stem, cw.scene.views[f].name);
             snprintf(name, sizeof name, "views/%s.png", stem);
-            vw_path_join(path, sizeof path, outdir, name);
+            vw_path_join(path, sizeof path, outdir, name, NULL);
             s = vw_render_write_png(path, rgb, cams[f].width, cams[f].height, &err);
             if (s == VW_OK && tape) {
                 float *photo = photo_for(&cw.scene.views[f], &cams[f], o->downscale);
@@ -282,7 +282,7 @@ static int run(render_cli *o, const char *input) {
                     s = vw_error_set(&err, VW_ERR_NOMEM, NULL, "no memory for the comparison");
                 else {
                     snprintf(name, sizeof name, "compare/%s.png", stem);
-                    vw_path_join(path, sizeof path, outdir, name);
+                    vw_path_join(path, sizeof path, outdir, name, NULL);
                     s = vw_render_write_png(path, cmp, 3 * cams[f].width, cams[f].height, &err);
                     free(cmp);
                 }

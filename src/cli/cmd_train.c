@@ -412,7 +412,7 @@ static int points_beside(char *path, size_t size, const char *data_path) {
         else
             snprintf(dir, sizeof dir, ".");
     }
-    return vw_path_join(path, size, dir, INIT_POINTS_BESIDE) == 0 && vw_path_is_file(path);
+    return vw_path_join(path, size, dir, INIT_POINTS_BESIDE, NULL) == 0 && vw_path_is_file(path);
 }
 
 /* Initial Gaussians: --init-points, else the dataset's points, else a points3D.ply beside the
@@ -447,7 +447,7 @@ static void remove_stale_temporaries(const char *run) {
         long pid = strtol(tmp + 5, &end, 10);
         if (*end || pid <= 0 || pid == (long)getpid() || kill((pid_t)pid, 0) == 0 || errno != ESRCH) continue;
         char path[4096];
-        if (vw_path_join(path, sizeof path, run, e->d_name) == 0 && unlink(path) == 0)
+        if (vw_path_join(path, sizeof path, run, e->d_name, NULL) == 0 && unlink(path) == 0)
             fprintf(stderr, "veggie train: removed %s, left by an interrupted write\n", path);
     }
     closedir(d);
@@ -571,7 +571,7 @@ static vw_status write_config(const char *run, const vw_opt *table, int n_opts, 
     char *text = cJSON_Print(root);
     cJSON_Delete(root);
     char path[4096];
-    vw_path_join(path, sizeof path, run, "config.json");
+    vw_path_join(path, sizeof path, run, "config.json", NULL);
     vw_status s =
         text ? vw_write_file(path, text, strlen(text), err) : vw_error_set(err, VW_ERR_NOMEM, path, "cannot print");
     free(text);
@@ -580,7 +580,7 @@ static vw_status write_config(const char *run, const vw_opt *table, int n_opts, 
 
 static vw_status write_outputs(vw_trainer *t, const char *run, int with_images, vw_eval_result *ev, vw_error *err) {
     char path[4096], dir[4096];
-    vw_path_join(dir, sizeof dir, run, "eval");
+    vw_path_join(dir, sizeof dir, run, "eval", NULL);
     vw_status s = vw_trainer_eval(ev, t, with_images && t->n_eval > 0 ? dir : NULL, err);
     if (s != VW_OK) return s;
     vw_eval_point p;
@@ -595,7 +595,7 @@ static vw_status write_outputs(vw_trainer *t, const char *run, int with_images, 
     if (t->n_evals) memcpy(hist, t->evals, (size_t)t->n_evals * sizeof *hist);
     int n_hist = t->n_evals;
     if (t->n_eval > 0 && (n_hist == 0 || hist[n_hist - 1].step != t->step)) hist[n_hist++] = p;
-    vw_path_join(path, sizeof path, run, "eval.json");
+    vw_path_join(path, sizeof path, run, "eval.json", NULL);
     s = vw_eval_write_json(path, ev, &t->data, hist, n_hist, err);
     free(hist);
     if (s != VW_OK) return s;
@@ -609,7 +609,7 @@ static vw_status write_outputs(vw_trainer *t, const char *run, int with_images, 
         sp.veggie = t->veggie.veggie;
         sp.veggie_perm = t->veggie.perm;
     }
-    vw_path_join(path, sizeof path, run, "splat.ply");
+    vw_path_join(path, sizeof path, run, "splat.ply", NULL);
     return vw_splat_write(path, &sp, err);
 }
 
@@ -632,7 +632,7 @@ int vw_cmd_train(int argc, char **argv) {
         char path[4096], *text;
         size_t size;
         vw_error err;
-        vw_path_join(path, sizeof path, resume, "config.json");
+        vw_path_join(path, sizeof path, resume, "config.json", NULL);
         if (vw_read_file(&text, &size, path, 0, &err) != VW_OK) return fail_err(&err);
         saved = cJSON_Parse(text);
         free(text);
@@ -731,7 +731,7 @@ int vw_cmd_train(int argc, char **argv) {
     if (vw_trainer_init(&t, &o, &data, &init, pool, &err) != VW_OK) goto fail;
     if (resume) {
         char path[4096];
-        vw_path_join(path, sizeof path, resume, "checkpoint.bin");
+        vw_path_join(path, sizeof path, resume, "checkpoint.bin", NULL);
         remove_stale_temporaries(resume);
         if (vw_checkpoint_read(&t, path, &err) != VW_OK) goto fail;
         fprintf(stderr, "veggie train: resuming %s at step %ld with %d Gaussians\n", resume, t.step, t.params.n);

@@ -1,5 +1,6 @@
 #include "core/fileio.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
@@ -46,9 +47,13 @@ vw_status vw_read_file(char **data, size_t *size, const char *path, size_t max_b
 
 vw_status vw_atomic_open(vw_atomic_file *f, const char *path, vw_error *err) {
     memset(f, 0, sizeof *f);
-    if (strlen(path) >= sizeof f->path) return vw_error_set(err, VW_ERR_ARG, path, "path too long");
+    if (strlen(path) >= sizeof f->path)
+        return vw_error_set(err, VW_ERR_ARG, path, "path is %zu bytes, more than the %zu allowed", strlen(path),
+                            sizeof f->path - 1);
     strcpy(f->path, path);
-    snprintf(f->tmp_path, sizeof f->tmp_path, "%s.tmp.%ld", path, (long)getpid());
+    int n = snprintf(f->tmp_path, sizeof f->tmp_path, "%s.tmp.%ld", path, (long)getpid());
+    assert(n > 0 && (size_t)n < sizeof f->tmp_path); /* room for ".tmp." and any pid is reserved */
+    (void)n;
     if (vw_path_is_dir(path)) return vw_error_set(err, VW_ERR_IO, path, "is a directory, cannot write a file there");
     f->fp = fopen(f->tmp_path, "wb");
     if (!f->fp) return vw_error_set(err, VW_ERR_IO, path, "cannot write: %s", strerror(errno));
@@ -90,7 +95,8 @@ vw_status vw_write_file(const char *path, const void *data, size_t size, vw_erro
     return vw_atomic_commit(&f, err);
 }
 
-int vw_path_join(char *out, size_t out_size, const char *dir, const char *name) {
+vw_status vw_path_join(char *out, size_t out_size, const char *dir, const char *name, vw_error *err) {
+    assert(out && out_size > 0 && name && out != name && out != dir);
     int n;
     if (!dir || !dir[0] || name[0] == '/')
         n = snprintf(out, out_size, "%s", name);
@@ -98,20 +104,25 @@ int vw_path_join(char *out, size_t out_size, const char *dir, const char *name) 
         n = snprintf(out, out_size, "%s%s", dir, name);
     else
         n = snprintf(out, out_size, "%s/%s", dir, name);
-    return (n < 0 || (size_t)n >= out_size) ? -1 : 0;
+    if (n >= 0 && (size_t)n < out_size) return VW_OK;
+    out[0] = 0;
+    return vw_error_set(err, VW_ERR_ARG, dir && dir[0] ? dir : name,
+                        "path to %s is %d bytes, more than the %zu allowed", name, n, out_size - 1);
 }
 
-void vw_path_dirname(char *out, size_t out_size, const char *path) {
+vw_status vw_path_dirname(char *out, size_t out_size, const char *path, vw_error *err) {
+    assert(out && out_size > 0 && path && out != path);
     const char *slash = strrchr(path, '/');
-    if (!slash) {
-        snprintf(out, out_size, ".");
-        return;
+    const char *src = slash ? path : ".";
+    size_t len = !slash || slash == path ? 1 : (size_t)(slash - path); /* "." for "file", "/" for "/file" */
+    if (len >= out_size) {
+        out[0] = 0;
+        return vw_error_set(err, VW_ERR_ARG, path, "folder part is %zu bytes, more than the %zu allowed", len,
+                            out_size - 1);
     }
-    size_t len = (size_t)(slash - path);
-    if (len == 0) len = 1; /* "/file" */
-    if (len >= out_size) len = out_size - 1;
-    memcpy(out, path, len);
+    memcpy(out, src, len);
     out[len] = 0;
+    return VW_OK;
 }
 
 int vw_path_is_file(const char *path) {
@@ -125,8 +136,10 @@ int vw_path_is_dir(const char *path) {
 }
 
 vw_status vw_mkdir_p(const char *path, vw_error *err) {
-    char buf[4096];
-    if (strlen(path) >= sizeof buf) return vw_error_set(err, VW_ERR_ARG, path, "path too long");
+    char buf[VW_PATH_MAX];
+    if (strlen(path) >= sizeof buf)
+        return vw_error_set(err, VW_ERR_ARG, path, "path is %zu bytes, more than the %zu allowed", strlen(path),
+                            sizeof buf - 1);
     strcpy(buf, path);
     for (char *p = buf + 1; *p; p++) {
         if (*p != '/') continue;
@@ -143,8 +156,10 @@ vw_status vw_mkdir_p(const char *path, vw_error *err) {
 }
 
 vw_status vw_path_check_creatable(const char *path, vw_error *err) {
-    char buf[4096];
-    if (strlen(path) >= sizeof buf) return vw_error_set(err, VW_ERR_ARG, path, "path too long");
+    char buf[VW_PATH_MAX];
+    if (strlen(path) >= sizeof buf)
+        return vw_error_set(err, VW_ERR_ARG, path, "path is %zu bytes, more than the %zu allowed", strlen(path),
+                            sizeof buf - 1);
     strcpy(buf, path);
     struct stat st;
     while (stat(buf, &st) != 0) {

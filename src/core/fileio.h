@@ -15,11 +15,15 @@
  * Refuses directories and files over max_bytes (0: no limit). */
 vw_status vw_read_file(char **data, size_t *size, const char *path, size_t max_bytes, vw_error *err);
 
+/* The size of every path buffer in the program (Linux's PATH_MAX): declare paths as
+ * char p[VW_PATH_MAX] and build them with vw_path_join / vw_path_dirname, which refuse to truncate. */
+enum { VW_PATH_MAX = 4096 };
+
 /* An atomic writer: open, write through ->fp, then commit (rename into place) or abort (remove). */
 typedef struct vw_atomic_file {
     FILE *fp;
-    char path[4096];
-    char tmp_path[4200];
+    char path[VW_PATH_MAX];
+    char tmp_path[VW_PATH_MAX + 32]; /* path + ".tmp.<pid>" */
 } vw_atomic_file;
 
 vw_status vw_atomic_open(vw_atomic_file *f, const char *path, vw_error *err);
@@ -30,10 +34,19 @@ void vw_atomic_abort(vw_atomic_file *f);
 /* Writes a buffer to path atomically. */
 vw_status vw_write_file(const char *path, const void *data, size_t size, vw_error *err);
 
-/* Path helpers. out has room for out_size bytes; returns 0 on success, -1 if it would not fit. */
-int vw_path_join(char *out, size_t out_size, const char *dir, const char *name);
-/* The folder part of path ("." when there is none). */
-void vw_path_dirname(char *out, size_t out_size, const char *path);
+/* Path building, the one checked way. Both write a NUL-terminated path into out (out_size bytes,
+ * normally VW_PATH_MAX) or, when it would not fit, leave out empty and fail with VW_ERR_ARG and a
+ * message naming the path ("<dir>: path to <name> is 5000 bytes, more than the 4095 allowed").
+ * A caller that only probes for a file may pass err NULL and treat failure as "not there": a path
+ * that long cannot name a file on Linux anyway.
+ *
+ * vw_path_join: "<dir>/<name>"; name alone when dir is NULL or "" or name is absolute; no
+ *   second slash when dir ends in one.
+ *   out: not dir or name (no aliasing). */
+vw_status vw_path_join(char *out, size_t out_size, const char *dir, const char *name, vw_error *err);
+/* vw_path_dirname: the folder part of path ("." when there is none, "/" for "/file").
+ *   out: may not alias path. */
+vw_status vw_path_dirname(char *out, size_t out_size, const char *path, vw_error *err);
 int vw_path_is_file(const char *path);
 int vw_path_is_dir(const char *path);
 /* Creates a folder and its parents; succeeds when it already exists. */

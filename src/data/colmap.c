@@ -15,8 +15,6 @@
 #include "data/colmap_model.h"
 #include "data/scene.h"
 
-#define PATH_MAX_LEN 4096
-
 /* COLMAP's camera models (src/colmap/sensor/models.h), ids as written in cameras.bin. */
 static const vw__colmap_model_info model_table[] = {
     {0, "SIMPLE_PINHOLE", 3, 1},
@@ -173,17 +171,13 @@ static char *dup_string(const char *s) {
 }
 
 /* The workspace's images/ folder: beside sparse/ (model in sparse/0 or in sparse), or beside the
- * model itself (dense/0 keeps images/ and sparse/ side by side). Empty when none exists. */
+ * model itself (dense/0 keeps images/ and sparse/ side by side). Empty when none exists.
+ * (This and the other lookups below are probes: a path too long to build cannot exist.) */
 static void find_images_dir(char *out, size_t size, const char *model_dir) {
     static const char *const candidates[] = {"../images", "../../images", "images"};
+    for (size_t i = 0; i < sizeof candidates / sizeof candidates[0]; i++)
+        if (vw_path_join(out, size, model_dir, candidates[i], NULL) == VW_OK && vw_path_is_dir(out)) return;
     out[0] = 0;
-    for (size_t i = 0; i < sizeof candidates / sizeof candidates[0]; i++) {
-        char p[PATH_MAX_LEN];
-        if (vw_path_join(p, sizeof p, model_dir, candidates[i]) == 0 && vw_path_is_dir(p)) {
-            snprintf(out, size, "%s", p);
-            return;
-        }
-    }
 }
 
 /* One view per image whose photo exists; counts the missing ones. */
@@ -199,8 +193,9 @@ static vw_status build_views(vw_scene *s, const vw__colmap_model *m, const char 
             return vw_error_set(err, VW_ERR_FORMAT, images_file,
                                 "image %lld (%s) refers to camera %lld, which the cameras file does not list", im->id,
                                 im->name, im->camera_id);
-        char path[PATH_MAX_LEN];
-        if (!images_dir[0] || vw_path_join(path, sizeof path, images_dir, im->name) != 0 || !vw_path_is_file(path)) {
+        char path[VW_PATH_MAX];
+        if (!images_dir[0] || vw_path_join(path, sizeof path, images_dir, im->name, NULL) != VW_OK ||
+            !vw_path_is_file(path)) {
             s->n_missing++;
             continue;
         }
@@ -223,12 +218,12 @@ static void assign_split(vw_scene *s, const vw_scene_options *opt) {
 }
 
 /* Which files hold the model: "<dir>/cameras.bin" etc., binary preferred. Returns 0 if neither. */
-static int find_model_files(char files[3][PATH_MAX_LEN], const char *dir, int *binary) {
+static int find_model_files(char files[3][VW_PATH_MAX], const char *dir, int *binary) {
     static const char *const names[2][3] = {{"cameras.bin", "images.bin", "points3D.bin"},
                                             {"cameras.txt", "images.txt", "points3D.txt"}};
     for (int kind = 0; kind < 2; kind++) {
         for (int k = 0; k < 3; k++)
-            if (vw_path_join(files[k], PATH_MAX_LEN, dir, names[kind][k]) != 0) return 0;
+            if (vw_path_join(files[k], VW_PATH_MAX, dir, names[kind][k], NULL) != VW_OK) return 0;
         if (vw_path_is_file(files[0]) && vw_path_is_file(files[1])) {
             *binary = kind == 0;
             return 1;
@@ -238,17 +233,17 @@ static int find_model_files(char files[3][PATH_MAX_LEN], const char *dir, int *b
 }
 
 /* The model folder: path itself, or path/sparse/0 or path/sparse when given the workspace. */
-static int find_model_dir(char *out, size_t size, char files[3][PATH_MAX_LEN], const char *path, int *binary) {
+static int find_model_dir(char *out, size_t size, char files[3][VW_PATH_MAX], const char *path, int *binary) {
     static const char *const subdirs[] = {"", "sparse/0", "sparse"};
     for (size_t i = 0; i < sizeof subdirs / sizeof subdirs[0]; i++) {
-        if (vw_path_join(out, size, path, subdirs[i]) != 0) return 0;
-        if (!subdirs[i][0]) snprintf(out, size, "%s", path);
+        const char *dir = subdirs[i][0] ? path : NULL, *name = subdirs[i][0] ? subdirs[i] : path; /* "": path */
+        if (vw_path_join(out, size, dir, name, NULL) != VW_OK) return 0;
         if (find_model_files(files, out, binary)) return 1;
     }
     return 0;
 }
 
-static vw_status read_model(vw__colmap_model *m, char files[3][PATH_MAX_LEN], int binary, vw_error *err) {
+static vw_status read_model(vw__colmap_model *m, char files[3][VW_PATH_MAX], int binary, vw_error *err) {
     vw_status s =
         binary ? vw__colmap_read_cameras_bin(m, files[0], err) : vw__colmap_read_cameras_txt(m, files[0], err);
     if (s == VW_OK) s = index_cameras(m, files[0], err);
@@ -263,7 +258,7 @@ static vw_status read_model(vw__colmap_model *m, char files[3][PATH_MAX_LEN], in
 }
 
 static vw_status load(vw_scene *s, const char *path, const vw_scene_options *opt, vw_error *err) {
-    char dir[PATH_MAX_LEN], files[3][PATH_MAX_LEN];
+    char dir[VW_PATH_MAX], files[3][VW_PATH_MAX];
     int binary = 0;
     if (!vw_path_is_dir(path))
         return vw_error_set(err, VW_ERR_IO, path, "is not a folder (expected a COLMAP sparse model folder)");
@@ -274,7 +269,7 @@ static vw_status load(vw_scene *s, const char *path, const vw_scene_options *opt
     vw__colmap_model m;
     memset(&m, 0, sizeof m);
     vw_status st = read_model(&m, files, binary, err);
-    char images_dir[PATH_MAX_LEN];
+    char images_dir[VW_PATH_MAX];
     find_images_dir(images_dir, sizeof images_dir, dir);
     s->path = dup_string(path);
     s->format = binary ? VW_SCENE_COLMAP_BINARY : VW_SCENE_COLMAP_TEXT;

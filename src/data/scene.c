@@ -131,9 +131,9 @@ void vw_scene_free(vw_scene *scene) {
 static int has_transforms(const char *dir) {
     static const char *const names[] = {"transforms.json", "transforms_train.json", "transforms_val.json",
                                         "transforms_test.json"};
-    char p[4096];
+    char p[VW_PATH_MAX];
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
-        if (vw_path_join(p, sizeof p, dir, names[i]) == 0 && (vw_path_is_file(p) || vw_path_is_dir(p)))
+        if (vw_path_join(p, sizeof p, dir, names[i], NULL) == VW_OK && (vw_path_is_file(p) || vw_path_is_dir(p)))
             return 1; /* a folder in its place is reported by the reader */
     return 0;
 }
@@ -142,9 +142,9 @@ static int has_transforms(const char *dir) {
 static int has_colmap(const char *dir) {
     static const char *const names[] = {"cameras.bin",          "cameras.txt",        "sparse/0/cameras.bin",
                                         "sparse/0/cameras.txt", "sparse/cameras.bin", "sparse/cameras.txt"};
-    char p[4096];
+    char p[VW_PATH_MAX];
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
-        if (vw_path_join(p, sizeof p, dir, names[i]) == 0 && vw_path_is_file(p)) return 1;
+        if (vw_path_join(p, sizeof p, dir, names[i], NULL) == VW_OK && vw_path_is_file(p)) return 1;
     return 0;
 }
 
@@ -160,9 +160,9 @@ vw_status vw_scene_load(vw_scene *scene, const char *path, const vw_scene_option
     if (vw_path_is_file(path) || (vw_path_is_dir(path) && vw_path_has_ext(path, "json"))) {
         if (vw_path_has_ext(path, "json")) return vw_transforms_load(scene, path, opt, err);
         if (is_colmap_file(path)) { /* a file of the model: load its folder */
-            char dir[4096];
-            vw_path_dirname(dir, sizeof dir, path);
-            return vw_colmap_load(scene, dir, opt, err);
+            char dir[VW_PATH_MAX];
+            vw_status s = vw_path_dirname(dir, sizeof dir, path, err);
+            return s != VW_OK ? s : vw_colmap_load(scene, dir, opt, err);
         }
         return vw_error_set(err, VW_ERR_UNSUPPORTED, path,
                             "not a dataset: expected a transforms.json file, a COLMAP model or a dataset folder");

@@ -23,7 +23,6 @@
 #include "data/scene.h"
 #include "data/splat_ply.h"
 
-enum { VW_PATH_MAX = 4096 };
 /* A transforms.json over 256 MB is not one: refuse before parsing. */
 static const size_t VW_TRANSFORMS_MAX_BYTES = (size_t)256 << 20;
 /* Tolerances for a camera-to-world matrix: the bottom row must be (0 0 0 1) and the rotation
@@ -143,10 +142,11 @@ static vw_status parse_error(vw_error *err, const char *path, const char *data, 
 static vw_status read_json(tj_file *f, const char *path, vw_error *err) {
     memset(f, 0, sizeof *f);
     f->path = path;
-    vw_path_dirname(f->dir, sizeof f->dir, path);
+    vw_status s = vw_path_dirname(f->dir, sizeof f->dir, path, err);
+    if (s != VW_OK) return s;
     char *data;
     size_t size;
-    vw_status s = vw_read_file(&data, &size, path, VW_TRANSFORMS_MAX_BYTES, err);
+    s = vw_read_file(&data, &size, path, VW_TRANSFORMS_MAX_BYTES, err);
     if (s != VW_OK) return s;
     if (size == 0) {
         free(data);
@@ -365,7 +365,7 @@ static char *dup_string(const char *s) {
 /* Resolves a listed path against the json's folder, trying image extensions when it names no
  * file. Returns 1 when found (out set), 0 when missing, -1 when it is a folder. */
 static int resolve_image(char *out, size_t out_size, const char *dir, const char *listed) {
-    if (vw_path_join(out, out_size, dir, listed) != 0) return 0;
+    if (vw_path_join(out, out_size, dir, listed, NULL) != VW_OK) return 0; /* too long to exist */
     if (vw_path_is_file(out)) return 1;
     if (vw_path_is_dir(out)) return -1;
     size_t len = strlen(out);
@@ -485,7 +485,9 @@ static vw_status read_frame(tj_state *st, const tj_file *f, const cJSON *fr, int
     if (found < 0)
         return frame_error(err, VW_ERR_IO, f, i, file_path, "%s is a directory, expected an image file", path);
     if (found == 0) {
-        if (st->missing_total++ == 0) vw_path_join(st->first_missing, sizeof st->first_missing, f->dir, file_path);
+        if (st->missing_total++ == 0 &&
+            vw_path_join(st->first_missing, sizeof st->first_missing, f->dir, file_path, NULL) != VW_OK)
+            snprintf(st->first_missing, sizeof st->first_missing, "%s", file_path); /* only named in a message */
         return VW_OK;
     }
     if ((s = resolve_intrinsics(&v.cam, k, path, f, i, file_path, err)) != VW_OK) return s;
@@ -514,8 +516,10 @@ static vw_status read_points(vw_scene *sc, const tj_file *f, vw_error *err) {
     vw_status s = get_string(&rel, f->root, "ply_file_path", 0, f, -1, err);
     if (s != VW_OK || !rel || sc->points) return s; /* the first split file that names one wins */
     char path[VW_PATH_MAX];
-    if (vw_path_join(path, sizeof path, f->dir, rel) != 0)
-        return vw_error_set(err, VW_ERR_ARG, f->path, "ply_file_path too long");
+    if ((s = vw_path_join(path, sizeof path, f->dir, rel, err)) != VW_OK) {
+        vw_error_prefix(err, f->path);
+        return s;
+    }
     if (vw_path_is_dir(path))
         return vw_error_set(err, VW_ERR_IO, f->path, "ply_file_path %s is a directory, expected a PLY file", rel);
     if (!vw_path_is_file(path)) return vw_error_set(err, VW_ERR_IO, f->path, "ply_file_path %s: no such file", rel);
@@ -592,16 +596,16 @@ static vw_status load_files(tj_state *st, const char *path, vw_error *err) {
         if (split_from_name(&split, path)) st->scene->has_explicit_split = 1;
         return load_file(st, path, split, 1, err);
     }
-    if (vw_path_join(p, sizeof p, path, "transforms.json") != 0)
-        return vw_error_set(err, VW_ERR_ARG, path, "path too long");
+    vw_status s = vw_path_join(p, sizeof p, path, "transforms.json", err);
+    if (s != VW_OK) return s;
     if (vw_path_is_file(p) || vw_path_is_dir(p)) return load_file(st, p, VW_SPLIT_TRAIN, 1, err);
     int loaded = 0;
     for (int k = 0; k < VW_SPLIT_COUNT; k++) {
         char name[64];
         snprintf(name, sizeof name, "transforms_%s.json", vw_split_name[k]);
-        if (vw_path_join(p, sizeof p, path, name) != 0) return vw_error_set(err, VW_ERR_ARG, path, "path too long");
+        if ((s = vw_path_join(p, sizeof p, path, name, err)) != VW_OK) return s;
         if (!vw_path_is_file(p) && !vw_path_is_dir(p)) continue;
-        vw_status s = load_file(st, p, (vw_split)k, loaded == 0, err);
+        s = load_file(st, p, (vw_split)k, loaded == 0, err);
         if (s != VW_OK) return s;
         loaded++;
     }

@@ -96,11 +96,12 @@ static cJSON *c2w_json(const vw_camera *cam) {
 /* The "structure from motion" points a real capture would come with: n points spread over the
  * sheep's surface by area, with the colour under each, so training starts on the subject. */
 static vw_status write_points(const char *dir, const vw_mesh *m, int n, vw_error *err) {
-    char path[4096];
-    snprintf(path, sizeof path, "%s/points3D.ply", dir);
+    char path[VW_PATH_MAX];
+    vw_status s = vw_path_join(path, sizeof path, dir, "points3D.ply", err);
+    if (s != VW_OK) return s;
     double total = vw_mesh_area(m);
     vw_atomic_file f;
-    vw_status s = vw_atomic_open(&f, path, err);
+    s = vw_atomic_open(&f, path, err);
     if (s != VW_OK) return s;
     fprintf(f.fp,
             "ply\nformat binary_little_endian 1.0\ncomment the demo sheep's surface (Veggie World)\n"
@@ -153,9 +154,11 @@ typedef struct split_spec {
 
 static vw_status render_split(const char *dir, const split_spec *sp, const vw_demo_dataset_options *o, vw_renderer *r,
                               vw_pool *pool, vw_progress *prog, long *done, vw_error *err) {
-    char sub[4096], json_path[4096];
-    snprintf(sub, sizeof sub, "%s/%s", dir, sp->name);
-    vw_status s = vw_mkdir_p(sub, err);
+    char sub[VW_PATH_MAX], json_path[VW_PATH_MAX], json_name[64];
+    snprintf(json_name, sizeof json_name, "transforms_%s.json", sp->name);
+    vw_status s = vw_path_join(sub, sizeof sub, dir, sp->name, err);
+    if (s == VW_OK) s = vw_path_join(json_path, sizeof json_path, dir, json_name, err);
+    if (s == VW_OK) s = vw_mkdir_p(sub, err);
     if (s != VW_OK) return s;
     int px = o->size * o->size;
     uint8_t *rgb = malloc((size_t)px * 3), *rgba = malloc((size_t)px * 4);
@@ -175,10 +178,11 @@ static vw_status render_split(const char *dir, const split_spec *sp, const vw_de
         s = vw_render_view(rgb, cov, NULL, r, &cam, &ro, pool, NULL, err);
         if (s != VW_OK) break;
         vw_render_to_rgba(rgba, rgb, cov, px);
-        char name[64], path[4200];
+        char name[64], png[64], path[VW_PATH_MAX];
         snprintf(name, sizeof name, "./%s/r_%d", sp->name, i);
-        snprintf(path, sizeof path, "%s/r_%d.png", sub, i);
-        s = vw_png_write_u8(path, rgba, o->size, o->size, 4, err);
+        snprintf(png, sizeof png, "r_%d.png", i);
+        s = vw_path_join(path, sizeof path, sub, png, err);
+        if (s == VW_OK) s = vw_png_write_u8(path, rgba, o->size, o->size, 4, err);
         cJSON *f = cJSON_CreateObject();
         cJSON_AddStringToObject(f, "file_path", name);
         cJSON_AddItemToObject(f, "transform_matrix", c2w_json(&cam));
@@ -187,7 +191,6 @@ static vw_status render_split(const char *dir, const split_spec *sp, const vw_de
     }
     if (s == VW_OK) {
         char *text = cJSON_Print(root);
-        snprintf(json_path, sizeof json_path, "%s/transforms_%s.json", dir, sp->name);
         s = text ? vw_write_file(json_path, text, strlen(text), err) : vw_error_set(err, VW_ERR_NOMEM, dir, "json");
         free(text);
     }

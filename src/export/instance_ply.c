@@ -101,10 +101,10 @@ static vw_status write_mesh_ply(const char *path, const vw_mesh *m, vw_error *er
 vw_status vw_export_prototypes(const char *dir, const vw_catalog *c, vw_error *err) {
     vw_status s = vw_mkdir_p(dir, err);
     for (int v = 0; v < c->n && s == VW_OK; v++) {
-        char name[VW_VEGGIE_NAME_MAX + 16], path[4096];
+        char name[VW_VEGGIE_NAME_MAX + 16], path[VW_PATH_MAX];
         vw_export_prototype_name(name, sizeof name, c, v);
-        if (vw_path_join(path, sizeof path, dir, name) != 0) return vw_error_set(err, VW_ERR_ARG, dir, "path too long");
-        s = write_mesh_ply(path, &c->items[v].mesh, err);
+        s = vw_path_join(path, sizeof path, dir, name, err);
+        if (s == VW_OK) s = write_mesh_ply(path, &c->items[v].mesh, err);
     }
     return s;
 }

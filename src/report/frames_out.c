@@ -138,7 +138,7 @@ void vw_gif_abort(vw_gif_writer *w) {
 int vw_ffmpeg_available(void) {
     const char *path = getenv("PATH");
     if (!path) return 0;
-    char buf[4096];
+    char buf[VW_PATH_MAX];
     while (*path) {
         size_t n = strcspn(path, ":");
         if (n > 0 && n + 8 < sizeof buf) {
@@ -153,7 +153,7 @@ int vw_ffmpeg_available(void) {
 
 struct vw_mp4_writer {
     FILE *pipe;
-    char path[4096], tmp[4200];
+    char path[VW_PATH_MAX], tmp[VW_PATH_MAX + 32]; /* path + ".tmp.<pid>.mp4" */
     int width, height;
 };
 
@@ -161,12 +161,15 @@ vw_status vw_mp4_open(vw_mp4_writer **out, const char *path, int width, int heig
     *out = NULL;
     if (!vw_ffmpeg_available()) return vw_error_set(err, VW_ERR_UNSUPPORTED, path, "ffmpeg is not installed");
     if (strchr(path, '\'')) return vw_error_set(err, VW_ERR_ARG, path, "an MP4 path may not contain a quote");
+    if (strlen(path) >= VW_PATH_MAX)
+        return vw_error_set(err, VW_ERR_ARG, path, "path is %zu bytes, more than the %d allowed", strlen(path),
+                            VW_PATH_MAX - 1);
     vw_mp4_writer *m = calloc(1, sizeof *m);
     if (!m) return vw_error_set(err, VW_ERR_NOMEM, path, "no memory");
     snprintf(m->path, sizeof m->path, "%s", path);
     snprintf(m->tmp, sizeof m->tmp, "%s.tmp.%d.mp4", path, (int)getpid());
     m->width = width, m->height = height;
-    char cmd[9000];
+    char cmd[VW_PATH_MAX + 512];
     /* yuv420p wants even sizes: pad by a pixel where needed. */
     snprintf(cmd, sizeof cmd,
              "ffmpeg -nostdin -y -loglevel error -f rawvideo -pix_fmt rgb24 -s %dx%d -r %g -i - "

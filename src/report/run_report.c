@@ -1,5 +1,6 @@
 #include "report/run_report.h"
 
+#include <assert.h>
 #include <cjson/cJSON.h>
 #include <dirent.h>
 #include <math.h>
@@ -17,16 +18,27 @@
 #include "veggie/regularizer.h"
 
 enum { MAX_VIEWS_SHOWN = 8, MAX_EVAL_SHOWN = 4, D_HIST_BINS = 40 };
+/* Every file the report reads or writes lies at most this many bytes below the run folder (the
+ * longest: "render/compare/" and a 255-byte file name), so one check of the run folder's length in
+ * vw_run_report_write covers every path the sections build. */
+enum { RUN_SUBPATH_MAX = 300 };
 static const size_t JSON_MAX_BYTES = 64u << 20;
 
 typedef struct report_ctx {
     const char *run;
-    char fig_dir[4096];
+    char fig_dir[VW_PATH_MAX];
     vw_html html;
 } report_ctx;
 
-static void run_path(char *out, size_t n, const report_ctx *c, const char *name) {
-    vw_path_join(out, n, c->run, name);
+/* dir/name for a name below the run folder; fits by the length check in vw_run_report_write. */
+static void join_below_run(char out[VW_PATH_MAX], const char *dir, const char *name) {
+    vw_status s = vw_path_join(out, VW_PATH_MAX, dir, name, NULL);
+    assert(s == VW_OK && strlen(name) < RUN_SUBPATH_MAX);
+    (void)s;
+}
+
+static void run_path(char out[VW_PATH_MAX], const report_ctx *c, const char *name) {
+    join_below_run(out, c->run, name);
 }
 
 static cJSON *read_json(const char *path) {
@@ -71,8 +83,8 @@ static void plot_columns(report_ctx *c, const vw_csv *t, const char *png, const 
         s[n] = (vw_plot_series){cols[i], buf, y, t->n_rows, {0, 0, 0}};
         n++;
     }
-    char path[4200];
-    vw_path_join(path, sizeof path, c->fig_dir, png);
+    char path[VW_PATH_MAX];
+    join_below_run(path, c->fig_dir, png);
     vw_error err;
     const vw_plot_options o = {0, 0, title, "step", y_label, 0};
     if (n > 0 && vw_plot_write_png(path, s, n, &o, &err) == VW_OK) vw_html_image(&c->html, path, title, 960);
@@ -80,8 +92,8 @@ static void plot_columns(report_ctx *c, const vw_csv *t, const char *png, const 
 }
 
 static void section_curves(report_ctx *c) {
-    char csv[4096];
-    run_path(csv, sizeof csv, c, "metrics.csv");
+    char csv[VW_PATH_MAX];
+    run_path(csv, c, "metrics.csv");
     vw_html_heading(&c->html, 2, "Training");
     vw_csv t;
     vw_error err;
@@ -96,8 +108,8 @@ static void section_curves(report_ctx *c) {
                  loss_cols, 3);
     plot_columns(c, &t, "psnr.png", "PSNR of the training view (dB)", "dB", psnr_cols, 1);
     plot_columns(c, &t, "gaussians.png", "Gaussians during training", "Gaussians", count_cols, 1);
-    char png[4200];
-    vw_path_join(png, sizeof png, c->fig_dir, "counts.png");
+    char png[VW_PATH_MAX];
+    join_below_run(png, c->fig_dir, "counts.png");
     if (vw_counts_plot(png, csv, "Gaussians per vegetable during training (paper Figure 3)", &err) == VW_OK)
         vw_html_image(&c->html, png, "Gaussians per vegetable against the step (the paper's Figure 3)", 960);
     vw_csv_free(&t);
@@ -131,8 +143,8 @@ static void d_histogram(report_ctx *c, const float *d, int n) {
     }
     vw_plot_series s = {"Gaussians", x, y, D_HIST_BINS, {0, 0, 0}};
     const vw_plot_options o = {0, 0, "Histogram of D, each Gaussian's distance to its vegetable", "D", "Gaussians", 1};
-    char path[4200];
-    vw_path_join(path, sizeof path, c->fig_dir, "d_hist.png");
+    char path[VW_PATH_MAX];
+    join_below_run(path, c->fig_dir, "d_hist.png");
     vw_error err;
     if (vw_plot_write_png(path, &s, 1, &o, &err) == VW_OK) vw_html_image(&c->html, path, "Histogram of D", 960);
 }
@@ -165,8 +177,8 @@ static void distribution_table(report_ctx *c, const vw_catalog *cat, const int *
 
 static void section_vegetables(report_ctx *c, const cJSON *config) {
     vw_html_heading(&c->html, 2, "Vegetables");
-    char path[4096];
-    run_path(path, sizeof path, c, "splat.ply");
+    char path[VW_PATH_MAX];
+    run_path(path, c, "splat.ply");
     vw_splat sp;
     vw_error err;
     if (vw_splat_read(&sp, path, &err) != VW_OK) {
@@ -270,23 +282,23 @@ static int list_pngs(char names[][256], int max, const char *dir, const char *ex
 }
 
 static void images_from(report_ctx *c, const char *sub, int max, const char *caption) {
-    char dir[4096], names[16][256];
-    run_path(dir, sizeof dir, c, sub);
+    char dir[VW_PATH_MAX], names[16][256];
+    run_path(dir, c, sub);
     int n = list_pngs(names, max < 16 ? max : 16, dir, "png");
     if (n == 0) note(c, "No images in %s yet.", dir);
     for (int i = 0; i < n; i++) {
-        char path[4400], cap[512];
-        snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+        char path[VW_PATH_MAX], cap[512];
+        join_below_run(path, dir, names[i]);
         snprintf(cap, sizeof cap, "%s: %s", names[i], caption);
         vw_html_image(&c->html, path, cap, 1000);
     }
 }
 
 static void section_evaluation(report_ctx *c) {
-    char path[4096];
-    run_path(path, sizeof path, c, "eval.json");
+    char path[VW_PATH_MAX];
+    run_path(path, c, "eval.json");
     cJSON *eval = read_json(path);
-    run_path(path, sizeof path, c, "veggie_eval.json");
+    run_path(path, c, "veggie_eval.json");
     cJSON *veg = read_json(path);
     vw_html_heading(&c->html, 2, "Evaluation on the held-out views");
     if (!eval && !veg)
@@ -345,8 +357,8 @@ static void section_summary(report_ctx *c, const cJSON *config) {
 static void section_render(report_ctx *c) {
     vw_html_heading(&c->html, 2, "The dataset's views: photo | splat | Veggie World");
     images_from(c, "render/compare", MAX_VIEWS_SHOWN, "photo | splat | Veggie World");
-    char gif[4096];
-    run_path(gif, sizeof gif, c, "render/turntable.gif");
+    char gif[VW_PATH_MAX];
+    run_path(gif, c, "render/turntable.gif");
     vw_html_heading(&c->html, 2, "Turntable");
     if (vw_path_is_file(gif))
         vw_html_gif(&c->html, gif, "The Veggie World turning", 640);
@@ -356,14 +368,17 @@ static void section_render(report_ctx *c) {
 
 vw_status vw_run_report_write(const char *run_dir, vw_error *err) {
     if (!vw_path_is_dir(run_dir)) return vw_error_set(err, VW_ERR_IO, run_dir, "not a run folder");
+    if (strlen(run_dir) + 1 + RUN_SUBPATH_MAX >= VW_PATH_MAX)
+        return vw_error_set(err, VW_ERR_ARG, run_dir, "run folder path is %zu bytes, more than the %d a report allows",
+                            strlen(run_dir), VW_PATH_MAX - 2 - RUN_SUBPATH_MAX);
     report_ctx c = {.run = run_dir};
-    vw_path_join(c.fig_dir, sizeof c.fig_dir, run_dir, "figures");
+    run_path(c.fig_dir, &c, "figures");
     vw_status s = vw_mkdir_p(c.fig_dir, err);
     if (s != VW_OK) return s;
-    char path[4096];
-    run_path(path, sizeof path, &c, "config.json");
+    char path[VW_PATH_MAX];
+    run_path(path, &c, "config.json");
     cJSON *config = read_json(path);
-    run_path(path, sizeof path, &c, "timings.json");
+    run_path(path, &c, "timings.json");
     cJSON *timings = read_json(path);
     vw_html_begin(&c.html, "Veggie World run report");
     section_summary(&c, config);
@@ -381,7 +396,7 @@ vw_status vw_run_report_write(const char *run_dir, vw_error *err) {
         key_value_table(&c, cJSON_GetObjectItemCaseSensitive(config, "options"), "%g");
     else
         note(&c, "No config.json in %s.", run_dir);
-    run_path(path, sizeof path, &c, "report.html");
+    run_path(path, &c, "report.html");
     s = vw_html_write(&c.html, path, err);
     vw_html_free(&c.html);
     cJSON_Delete(config);
@@ -390,15 +405,16 @@ vw_status vw_run_report_write(const char *run_dir, vw_error *err) {
 }
 
 vw_status vw_run_timing_add(const char *run_dir, const char *stage, double seconds, vw_error *err) {
-    char path[4096];
-    vw_path_join(path, sizeof path, run_dir, "timings.json");
+    char path[VW_PATH_MAX];
+    vw_status s = vw_path_join(path, sizeof path, run_dir, "timings.json", err);
+    if (s != VW_OK) return s;
     cJSON *t = read_json(path);
     if (!t) t = cJSON_CreateObject();
     cJSON_DeleteItemFromObjectCaseSensitive(t, stage);
     cJSON_AddNumberToObject(t, stage, seconds);
     char *text = cJSON_Print(t);
     cJSON_Delete(t);
-    vw_status s = text ? vw_write_file(path, text, strlen(text), err) : vw_error_set(err, VW_ERR_NOMEM, path, "json");
+    s = text ? vw_write_file(path, text, strlen(text), err) : vw_error_set(err, VW_ERR_NOMEM, path, "json");
     free(text);
     return s;
 }

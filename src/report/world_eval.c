@@ -77,13 +77,13 @@ static vw_status write_panel(const vw_world_eval_input *in, int i, const float *
                         to8(panels[k][3 * ((size_t)y * W + x) + ch]);
     /* the view's file stem: "./test/r_3.png" -> "r_3.png" */
     const char *full = in->names && in->names[i] ? in->names[i] : "view", *slash = strrchr(full, '/');
-    char name[512], path[4700];
+    char name[512], path[VW_PATH_MAX];
     snprintf(name, sizeof name, "%s", slash ? slash + 1 : full);
     char *dot = strrchr(name, '.');
     if (dot && dot != name) *dot = 0;
     strncat(name, ".png", sizeof name - strlen(name) - 1);
-    vw_path_join(path, sizeof path, in->png_dir, name);
-    return vw_png_write_u8(path, w->panel, 3 * W, H, 3, err);
+    vw_status s = vw_path_join(path, sizeof path, in->png_dir, name, err);
+    return s != VW_OK ? s : vw_png_write_u8(path, w->panel, 3 * W, H, 3, err);
 }
 
 static vw_status eval_view(vw_world_eval_view *v, const vw_world_eval_input *in, int i, work *w, vw_pool *pool,

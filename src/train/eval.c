@@ -29,7 +29,7 @@ static vw_status write_side_by_side(const char *dir, const char *name, int view,
                 row[(size_t)(2 * w + c) * 3 + ch] = to_u8(e);
             }
         }
-    char file[512], path[4096];
+    char file[512], path[VW_PATH_MAX];
     /* name may be a path ("test/r_0"): keep its last component */
     const char *base = name ? strrchr(name, '/') : NULL;
     base = base ? base + 1 : name;
@@ -42,8 +42,8 @@ static vw_status write_side_by_side(const char *dir, const char *name, int view,
     }
     for (char *p = file; *p; p++)
         if (*p == ' ' || *p == '\\') *p = '_';
-    vw_path_join(path, sizeof path, dir, file);
-    vw_status s = vw_png_write_u8(path, px, 3 * w, h, 3, err);
+    vw_status s = vw_path_join(path, sizeof path, dir, file, err);
+    if (s == VW_OK) s = vw_png_write_u8(path, px, 3 * w, h, 3, err);
     free(px);
     return s;
 }

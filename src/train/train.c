@@ -411,13 +411,11 @@ static vw_status add_eval_point(vw_trainer *t, vw_error *err) {
 
 static vw_status save(const vw_trainer *t, vw_error *err) {
     if (!t->opt.run_dir) return VW_OK;
-    char path[4096];
-    if (vw_path_join(path, sizeof path, t->opt.run_dir, "checkpoint.bin"))
-        return vw_error_set(err, VW_ERR_ARG, t->opt.run_dir, "path too long");
-    vw_status s = vw_checkpoint_write(path, t, err);
-    if (s != VW_OK) return s;
-    vw_path_join(path, sizeof path, t->opt.run_dir, "metrics.csv");
-    return vw_metrics_write_csv(path, t, err);
+    char path[VW_PATH_MAX];
+    vw_status s = vw_path_join(path, sizeof path, t->opt.run_dir, "checkpoint.bin", err);
+    if (s == VW_OK) s = vw_checkpoint_write(path, t, err);
+    if (s == VW_OK) s = vw_path_join(path, sizeof path, t->opt.run_dir, "metrics.csv", err);
+    return s != VW_OK ? s : vw_metrics_write_csv(path, t, err);
 }
 
 vw_status vw_trainer_run(vw_trainer *t, vw_error *err) {

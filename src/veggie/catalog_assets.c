@@ -88,12 +88,13 @@ static vw_status material_texture(texture *t, const struct aiScene *sc, const st
         }
         return VW_OK;
     }
-    char dir[4096], full[8192];
-    vw_path_dirname(dir, sizeof dir, asset);
-    if (path.data[0] == '/')
-        snprintf(full, sizeof full, "%s", path.data);
-    else if (vw_path_join(full, sizeof full, dir, path.data))
-        return vw_error_set(err, VW_ERR_VALUE, asset, "texture path too long");
+    char dir[VW_PATH_MAX], full[VW_PATH_MAX];
+    vw_status s = vw_path_dirname(dir, sizeof dir, asset, err);
+    if (!s) s = vw_path_join(full, sizeof full, dir, path.data, err); /* an absolute texture path stays as it is */
+    if (s) {
+        vw_error_prefix(err, asset);
+        return s;
+    }
     t->rgba = stbi_load(full, &t->width, &t->height, &n, 4);
     if (!t->rgba)
         return vw_error_set(err, VW_ERR_IO, asset, "texture %s (%s): %s", path.data, full, stbi_failure_reason());
@@ -246,8 +247,10 @@ static vw_status list_assets(char ***out, int *n_out, const char *dir, vw_error 
     struct dirent *e;
     while ((e = readdir(d)) != NULL && !s) {
         if (!is_asset(e->d_name)) continue;
-        char full[8192];
-        if (vw_path_join(full, sizeof full, dir, e->d_name) || !vw_path_is_file(full)) continue;
+        char full[VW_PATH_MAX];
+        s = vw_path_join(full, sizeof full, dir, e->d_name, err);
+        if (s) break;
+        if (!vw_path_is_file(full)) continue;
         if (n == cap) {
             cap = cap ? 2 * cap : 64;
             char **grown = realloc(names, (size_t)cap * sizeof *names);
@@ -288,9 +291,9 @@ vw_status vw_catalog_load_assets(vw_catalog *c, const char *dir, vw_error *err) 
     c->items = calloc((size_t)n, sizeof *c->items);
     if (!c->items) s = vw_error_set(err, VW_ERR_NOMEM, dir, "catalog of %d assets", n);
     for (int i = 0; i < n && !s; i++) {
-        char full[8192];
-        vw_path_join(full, sizeof full, dir, names[i]);
-        s = load_asset(&c->items[i], full, names[i], err);
+        char full[VW_PATH_MAX];
+        s = vw_path_join(full, sizeof full, dir, names[i], err);
+        if (!s) s = load_asset(&c->items[i], full, names[i], err);
         if (!s) {
             c->n = i + 1;
             /* Two files with the same stem (apple.obj, apple.glb): keep the extension in the name. */

@@ -174,7 +174,7 @@ int main(void) {
         printf("skipped: VW_DATA/fox not found\n");
         return 0;
     }
-    vw_path_dirname(g_fox, sizeof g_fox, fox);
+    vw_path_dirname(g_fox, sizeof g_fox, fox, NULL);
     vw_error err;
     vw_mkdir_p("tmp", &err);
     VW_RUN(test_fox_scene);

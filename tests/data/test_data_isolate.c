@@ -88,7 +88,7 @@ int main(void) {
         return 0;
     }
     char dir[4096];
-    vw_path_dirname(dir, sizeof dir, fox);
+    vw_path_dirname(dir, sizeof dir, fox, NULL);
     test_fox_isolate(dir);
     printf("%s test_fox_isolate\n", vw_test_failed_checks ? "FAIL" : "ok  ");
     return vw_test_finish();

@@ -62,7 +62,7 @@ static void test_train_1000(void) {
     const char *dir = vw_test_tmpdir("test_data_splat_ply");
     VW_REQUIRE(dir);
     char out[4096];
-    vw_path_join(out, sizeof out, dir, "train-1000.ply");
+    vw_path_join(out, sizeof out, dir, "train-1000.ply", NULL);
     VW_REQUIRE_OK(vw_splat_write(out, &s, &err), &err);
     VW_REQUIRE_OK(vw_splat_read(&r, out, &err), &err);
     VW_REQUIRE(r.g.n == 1000 && r.sh_degree == 3);

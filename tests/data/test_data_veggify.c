@@ -19,8 +19,8 @@ static void test_veggify_train1000(void) {
     const char *dir = vw_test_tmpdir("test_data_veggify/run");
     VW_REQUIRE(dir);
     char out[4096], cmd[16384], log[4096];
-    vw_path_join(out, sizeof out, dir, "veg.ply");
-    vw_path_join(log, sizeof log, dir, "log.txt");
+    vw_path_join(out, sizeof out, dir, "veg.ply", NULL);
+    vw_path_join(log, sizeof log, dir, "log.txt", NULL);
     snprintf(cmd, sizeof cmd, "'%s' veggify '%s' -o '%s' --compare > '%s' 2>&1", exe, in, out, log);
     VW_CHECK_INT(system(cmd), 0);
     vw_splat a, b;
@@ -58,8 +58,8 @@ static void test_veggify_train1000(void) {
            (double)st.max_share, (double)st.entropy_norm);
     /* Bad input: a missing file fails with its name, exit 1, and no output. */
     char missing[4096], out2[4096];
-    vw_path_join(missing, sizeof missing, dir, "missing.ply");
-    vw_path_join(out2, sizeof out2, dir, "never.ply");
+    vw_path_join(missing, sizeof missing, dir, "missing.ply", NULL);
+    vw_path_join(out2, sizeof out2, dir, "never.ply", NULL);
     snprintf(cmd, sizeof cmd, "'%s' veggify '%s' -o '%s' > '%s' 2>&1", exe, missing, out2, log);
     int rc = system(cmd);
     VW_CHECK(rc != 0);
