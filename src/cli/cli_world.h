@@ -1,6 +1,6 @@
 /* cli_world.h: what `veggie render` and `veggie export` share: reading INPUT (a veggie splat .ply
  * or a run folder), the catalog, an optional dataset, and turning them into a world with the
- * selection and placement options. Owner: render-export. */
+ * selection and placement options. */
 #ifndef VW_CLI_WORLD_H
 #define VW_CLI_WORLD_H
 

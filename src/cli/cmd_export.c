@@ -1,5 +1,5 @@
 /* cmd_export.c: `veggie export INPUT -o OUTDIR`: world.glb, instances.ply, prototypes/ and
- * build_scene.py (export.h). Owner: render-export. */
+ * build_scene.py (export.h). */
 #include <stdio.h>
 #include <string.h>
 

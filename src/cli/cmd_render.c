@@ -1,5 +1,5 @@
 /* cmd_render.c: `veggie render INPUT`: the Veggie World from orbit paths or the dataset's cameras,
- * to PNG frames, a GIF and an MP4 (render.h). Owner: render-export. */
+ * to PNG frames, a GIF and an MP4 (render.h). */
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>

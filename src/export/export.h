@@ -1,6 +1,5 @@
 /* export.h: the Veggie World for other tools (docs/formats.md, `veggie export`).
  *
- * Owner: render-export.
  *   gltf.c           glTF 2.0 binary (.glb): one mesh per vegetable used (POSITION, NORMAL,
  *                    COLOR_0 linear, indices) and one node per vegetable carrying
  *                    EXT_mesh_gpu_instancing (TRANSLATION, ROTATION, SCALE accessors). The

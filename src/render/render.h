@@ -1,6 +1,6 @@
 /* render.h: the Veggie World ray tracer (docs/method.md "Rendering the Veggie World").
  *
- * Owner: render-export. A vw_renderer holds the traced world (rt.h: Embree prototypes and the
+ * A vw_renderer holds the traced world (rt.h: Embree prototypes and the
  * instance scene); vw_render_view shades one camera's image: per-vertex colours interpolated,
  * a sun with shadow rays, a sky with ambient occlusion, several stratified samples per pixel.
  *

@@ -1,7 +1,7 @@
 /* rt.h: the ray-tracing core the renderer uses, behind which embree_scene.c holds EVERY rtc* call
  * (docs/style.md: the Embree 3 -> 4 move touches one file).
  *
- * Owner: render-export. One prototype scene per vegetable mesh (full and low detail), and one top
+ * One prototype scene per vegetable mesh (full and low detail), and one top
  * scene holding all instances as ONE user geometry of instance boxes whose intersect callback
  * transforms the ray into the instance's frame and traces the prototype. Chosen over native
  * RTC_GEOMETRY_TYPE_INSTANCE by the Embree probe (docs/benchmarks.md) at 1M instances: ~123 B and 0.54 s to build

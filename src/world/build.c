@@ -6,6 +6,7 @@
 
 #include "core/math3.h"
 #include "veggie/axis_perm.h"
+#include "veggie/mesh.h"
 #include "world/world.h"
 
 const char *const vw_scale_mode_name[VW_SCALE_MODE_COUNT] = {"uniform", "axis"};
@@ -105,20 +106,6 @@ vw_status vw_world_build(vw_world *w, int *n_skipped, const vw_gaussians *g, con
     return VW_OK;
 }
 
-/* Our own bounds loop, so the world does not depend on mesh.c's (landing separately). */
-static void mesh_box(float lo[3], float hi[3], const vw_mesh *m) {
-    for (int a = 0; a < 3; a++)
-        lo[a] = FLT_MAX, hi[a] = -FLT_MAX;
-    for (int v = 0; v < m->n_vertices; v++)
-        for (int a = 0; a < 3; a++) {
-            lo[a] = fminf(lo[a], m->positions[3 * v + a]);
-            hi[a] = fmaxf(hi[a], m->positions[3 * v + a]);
-        }
-    if (m->n_vertices == 0)
-        for (int a = 0; a < 3; a++)
-            lo[a] = hi[a] = 0;
-}
-
 void vw_world_update_bounds(vw_world *w) {
     for (int a = 0; a < 3; a++)
         w->lo[a] = FLT_MAX, w->hi[a] = -FLT_MAX;
@@ -126,7 +113,7 @@ void vw_world_update_bounds(vw_world *w) {
     float *box = malloc((size_t)(nv > 0 ? nv : 1) * 6 * sizeof *box);
     if (!box) return; /* bounds stay empty; callers treat that as "nothing to frame" */
     for (int v = 0; v < nv; v++)
-        mesh_box(box + 6 * v, box + 6 * v + 3, &w->catalog->items[v].mesh);
+        vw_mesh_bounds(box + 6 * v, box + 6 * v + 3, &w->catalog->items[v].mesh);
     for (int i = 0; i < w->n; i++) {
         const vw_instance *in = &w->inst[i];
         const float *mlo = box + 6 * in->veggie, *mhi = mlo + 3;

@@ -1,6 +1,6 @@
 /* world.h: from Gaussians to vegetable instances (docs/method.md "From Gaussian to vegetable").
  *
- * Owner: render-export. Three steps, one file each:
+ * Three steps, one file each:
  *   select.c     which Gaussians become vegetables: opacity threshold, axis-aligned and oriented
  *                crop boxes, size limits, automatic subject isolation, an optional target count
  *                that keeps the most important Gaussians (never "every n-th");
