@@ -30,6 +30,7 @@
 #include "veggie/catalog.h"
 #include "veggie/regularizer.h"
 #include "world/world.h"
+#include "world/select.h"
 
 #define BENCH_OPACITY_MIN 0.1f /* the CLI's default (cli_world.h: the trainer's prune threshold) */
 #define BENCH_MAX_VIEWS 16
@@ -58,7 +59,8 @@ static int render_set(uint8_t *rgb, const vw_splat *s, const int *keep, int n_ke
     vw_world w;
     vw_error err;
     vw_build_options bo = {0, VW_SCALE_UNIFORM};
-    if (vw_world_build(&w, NULL, &s->g, s->veggie, s->veggie_perm, keep, n_keep, cat, &bo, &err) != VW_OK) {
+    vw_world_source src = {&s->g, &s->assign, keep, n_keep, cat};
+    if (vw_world_build(&w, NULL, &src, &bo, &err) != VW_OK) {
         fprintf(stderr, "bench_isolate: %s\n", err.msg);
         return -1;
     }
@@ -207,14 +209,14 @@ int main(int argc, char **argv) {
            sc.n_views, (double)focus[0], (double)focus[1], (double)focus[2]);
     printf("isolation in %.2f s: %d opacity < %.1f, %d seen by under half the views, %d outside the sphere, "
            "%d on or behind the background plane, %d in small pieces, %d floaters; kept %d\n",
-           secs, st.n_opacity, (double)BENCH_OPACITY_MIN, st.n_unseen, st.n_region, st.n_background, st.n_pieces,
-           st.n_outlier, n_iso);
+           secs, st.n_opacity, (double)BENCH_OPACITY_MIN, st.iso.n_unseen, st.iso.n_region, st.iso.n_background,
+           st.iso.n_pieces, st.iso.n_outlier, n_iso);
     printf("  centre (%.3f, %.3f, %.3f) from %d hits, extent %.3f, radius %.3f, piece cell %.3f\n",
-           (double)st.center[0], (double)st.center[1], (double)st.center[2], st.n_hits, (double)st.extent,
-           (double)st.radius, (double)st.piece_cell);
-    if (st.has_plane)
-        printf("  background plane %.3f x + %.3f y + %.3f z + %.3f = 0\n", (double)st.plane[0], (double)st.plane[1],
-               (double)st.plane[2], (double)st.plane[3]);
+           (double)st.iso.center[0], (double)st.iso.center[1], (double)st.iso.center[2], st.iso.n_hits,
+           (double)st.iso.extent, (double)st.iso.radius, (double)st.iso.piece_cell);
+    if (st.iso.has_plane)
+        printf("  background plane %.3f x + %.3f y + %.3f z + %.3f = 0\n", (double)st.iso.plane[0],
+               (double)st.iso.plane[1], (double)st.iso.plane[2], (double)st.iso.plane[3]);
     if (has_box) {
         if (vw_select(box, &n_box, NULL, &s.g, NULL, NULL, 0, &box_o, &err) != VW_OK) {
             fprintf(stderr, "bench_isolate: %s\n", err.msg);
@@ -238,15 +240,12 @@ int main(int argc, char **argv) {
     if (out) {
         vw_catalog cat;
         if (vw_catalog_builtin(&cat, &err) != VW_OK) return fprintf(stderr, "bench_isolate: %s\n", err.msg), 1;
-        if (!s.veggie) { /* a plain 3DGS splat: assign by shape, as `veggie render` does */
+        if (!s.assign.veggie) { /* a plain 3DGS splat: assign by shape, as `veggie render` does */
             vw_veggie_options vo;
             vw_veggie_options_default(&vo);
-            vw_assignment a = {0};
-            if (vw_veggie_assign_once(&a, NULL, NULL, &s.g, &cat, &vo, NULL, &err) != VW_OK)
+            vw_assignment_free(&s.assign);
+            if (vw_veggie_assign_once(&s.assign, NULL, NULL, &s.g, &cat, &vo, NULL, &err) != VW_OK)
                 return fprintf(stderr, "bench_isolate: %s\n", err.msg), 1;
-            free(s.veggie_perm);
-            s.veggie = a.veggie;
-            s.veggie_perm = a.perm;
         }
         if (n_views == 0) views[n_views++] = 0, views[n_views++] = sc.n_views / 2, views[n_views++] = sc.n_views - 1;
         vw_pool *pool = vw_pool_new(threads);

@@ -8,6 +8,7 @@
 
 #include "veggie/catalog.h"
 #include "world/world.h"
+#include "world/scale_auto.h"
 
 static int cmp(const void *a, const void *b) {
     float x = *(const float *)a, y = *(const float *)b;

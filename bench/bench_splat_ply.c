@@ -29,8 +29,8 @@ int main(int argc, char **argv) {
         x = x * 1664525u + 1013904223u;
         s.g.block[i] = (float)(x >> 8) / 16777216.0f - 0.5f;
     }
-    s.veggie = calloc((size_t)n, sizeof *s.veggie);
-    s.veggie_perm = calloc((size_t)n, 1);
+    s.assign.veggie = calloc((size_t)n, sizeof *s.assign.veggie);
+    s.assign.perm = calloc((size_t)n, 1);
     double t0 = vw_time_now();
     if (vw_splat_write(path, &s, &err) != VW_OK) return fprintf(stderr, "%s\n", err.msg), 1;
     double t1 = vw_time_now();

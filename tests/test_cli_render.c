@@ -24,8 +24,8 @@ static int write_splat(const char *path, int with_veggie) {
     int n = 200;
     if (vw_gaussians_init(&s.g, n, n, &err) != VW_OK) return -1;
     if (with_veggie) {
-        s.veggie = malloc(n * sizeof *s.veggie);
-        s.veggie_perm = malloc(n);
+        s.assign.veggie = malloc(n * sizeof *s.assign.veggie);
+        s.assign.perm = malloc(n);
     }
     for (int i = 0; i < n; i++) {
         float a = 6.2831853f * i / n;
@@ -37,7 +37,7 @@ static int write_splat(const char *path, int with_veggie) {
         vw_opacity(&s.g)[i] = i % 10 == 0 ? -5.0f : 3.0f; /* every 10th nearly transparent: dropped */
         for (int c = 0; c < 3; c++)
             vw_sh_dc(&s.g)[3 * i + c] = 0.5f;
-        if (with_veggie) s.veggie[i] = (int16_t)(i % 16), s.veggie_perm[i] = (uint8_t)(i % 6);
+        if (with_veggie) s.assign.veggie[i] = (int16_t)(i % 16), s.assign.perm[i] = (uint8_t)(i % 6);
     }
     vw_status st = vw_splat_write(path, &s, &err);
     vw_splat_free(&s);

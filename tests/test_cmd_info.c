@@ -98,8 +98,8 @@ static void test_info_splat_and_run(void) {
         veg[i] = (int16_t)(i < 20 ? -1 : i % 3);
         perm[i] = (uint8_t)(i % 6);
     }
-    sp.veggie = veg;
-    sp.veggie_perm = perm;
+    sp.assign.veggie = veg;
+    sp.assign.perm = perm;
     snprintf(path, sizeof path, "%s/splat.ply", run);
     VW_REQUIRE_OK(vw_splat_write(path, &sp, &err), &err);
     vw_gaussians_free(&sp.g);

@@ -42,7 +42,9 @@ static int make_world(vw_world *w, vw_catalog *c, int n) {
         perm[i] = (uint8_t)(i % 6);
     }
     vw_build_options bo = {1.5f, VW_SCALE_AXIS};
-    vw_status st = vw_world_build(w, NULL, &g, veg, perm, NULL, 0, c, &bo, &err);
+    vw_assignment a = {n, n, veg, perm};
+    vw_world_source src = {&g, &a, NULL, 0, c};
+    vw_status st = vw_world_build(w, NULL, &src, &bo, &err);
     vw_gaussians_free(&g);
     free(veg), free(perm);
     return st == VW_OK ? 0 : -1;

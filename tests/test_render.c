@@ -416,12 +416,15 @@ static void test_auto_k(void) {
     }
     float k;
     double mis;
-    VW_REQUIRE_OK(
-        vw_auto_k(&k, &mis, &g, veg, NULL, NULL, 0, &c, VW_SCALE_UNIFORM, cams, 3, 160, 0.5f, 3.0f, NULL, &err), &err);
+    vw_assignment a = {g.n, g.n, veg, NULL};
+    vw_world_source src = {&g, &a, NULL, 0, &c};
+    vw_auto_k_options ko = {VW_SCALE_UNIFORM, 160, 0.5f, 3.0f};
+    VW_REQUIRE_OK(vw_auto_k(&k, &mis, &src, cams, 3, &ko, NULL, &err), &err);
     printf("automatic k %.3f (expected about 1.17), mean |coverage - alpha| %.4f\n", k, mis);
     VW_CHECK(k > 1.05f && k < 1.35f);
-    VW_CHECK_FAILS(vw_auto_k(&k, NULL, &g, veg, NULL, NULL, 0, &c, VW_SCALE_UNIFORM, cams, 0, 0, 0.5f, 3, NULL, &err),
-                   &err, VW_ERR_ARG, "cameras");
+    ko.max_px = 0;
+    ko.k_hi = 3;
+    VW_CHECK_FAILS(vw_auto_k(&k, NULL, &src, cams, 0, &ko, NULL, &err), &err, VW_ERR_ARG, "cameras");
     vw_gaussians_free(&g);
     tm_catalog_free(&c);
 }

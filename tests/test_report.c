@@ -99,8 +99,8 @@ static void test_run_report_from_a_run_folder(void) {
         vw_log_scales(&sp.g)[3 * i] = -2.0f - 0.02f * (float)i;
         vw_quats(&sp.g)[4 * i] = 1;
     }
-    sp.veggie = veg;
-    sp.veggie_perm = perm;
+    sp.assign.veggie = veg;
+    sp.assign.perm = perm;
     char ply[4096];
     vw_path_join(ply, sizeof ply, run, "splat.ply", NULL);
     VW_REQUIRE_OK(vw_splat_write(ply, &sp, &err), &err);

@@ -63,13 +63,13 @@ static void make_splat(vw_splat *s, int n, int degree, int n_extra, int veggie) 
             s->extra[i] = any_float();
     }
     if (veggie) {
-        s->veggie = calloc((size_t)(n ? n : 1), sizeof *s->veggie);
-        s->veggie_perm = calloc((size_t)(n ? n : 1), 1);
+        s->assign.veggie = calloc((size_t)(n ? n : 1), sizeof *s->assign.veggie);
+        s->assign.perm = calloc((size_t)(n ? n : 1), 1);
         for (int i = 0; i < n; i++) {
-            s->veggie[i] = (int16_t)(i % 5 == 0 ? -1 : (int)(next_u32() % 32768));
-            s->veggie_perm[i] = (uint8_t)(next_u32() % 6);
+            s->assign.veggie[i] = (int16_t)(i % 5 == 0 ? -1 : (int)(next_u32() % 32768));
+            s->assign.perm[i] = (uint8_t)(next_u32() % 6);
         }
-        if (n > 1) s->veggie[1] = 32767;
+        if (n > 1) s->assign.veggie[1] = 32767;
     }
 }
 
@@ -88,10 +88,11 @@ static void check_same_splat(const vw_splat *a, const vw_splat *b) {
     for (int j = 0; j < a->n_extra; j++)
         VW_CHECK_STR(a->extra_names[j], b->extra_names[j]);
     if (a->n_extra) VW_CHECK(memcmp(a->extra, b->extra, n * (size_t)a->n_extra * sizeof(float)) == 0);
-    VW_CHECK(!a->veggie == !b->veggie);
-    VW_CHECK(!a->veggie_perm == !b->veggie_perm);
-    if (a->veggie && b->veggie) VW_CHECK(memcmp(a->veggie, b->veggie, n * sizeof *a->veggie) == 0);
-    if (a->veggie_perm && b->veggie_perm) VW_CHECK(memcmp(a->veggie_perm, b->veggie_perm, n) == 0);
+    VW_CHECK(!a->assign.veggie == !b->assign.veggie);
+    VW_CHECK(!a->assign.perm == !b->assign.perm);
+    if (a->assign.veggie && b->assign.veggie)
+        VW_CHECK(memcmp(a->assign.veggie, b->assign.veggie, n * sizeof *a->assign.veggie) == 0);
+    if (a->assign.perm && b->assign.perm) VW_CHECK(memcmp(a->assign.perm, b->assign.perm, n) == 0);
 }
 
 static char *tmp_path(const char *dir, const char *name) {
@@ -127,12 +128,12 @@ static void test_round_trip_every_degree(void) {
             size_t size;
             VW_REQUIRE_OK(vw_read_file(&data, &size, path, 0, &err), &err);
             int K = rest_k[degree];
-            size_t rec = 4 * (size_t)(17 + 3 * K + s.n_extra) + (s.veggie ? 5 : 0);
+            size_t rec = 4 * (size_t)(17 + 3 * K + s.n_extra) + (s.assign.veggie ? 5 : 0);
             size_t body = body_offset(data);
             VW_CHECK_INT(size, body + rec * (size_t)n);
             VW_CHECK(strstr(data, "property float x\nproperty float y\nproperty float z\nproperty float nx\n") != NULL);
             VW_CHECK(strstr(data, "property float opacity\nproperty float scale_0\n") != NULL);
-            VW_CHECK(!s.veggie || strstr(data, "property int veggie\nproperty uchar veggie_perm\nend_header\n"));
+            VW_CHECK(!s.assign.veggie || strstr(data, "property int veggie\nproperty uchar veggie_perm\nend_header\n"));
             if (K) {
                 /* Vertex 1, blue channel, last coefficient: f_rest_{2K + K-1} at float 9 + 3K - 1. */
                 float in_file;
@@ -271,8 +272,8 @@ static int splat_table(t_prop *props, double *values, const vw_splat *s) {
         v[m++] = vw_sh_dc(g)[3 * i + 1];
         v[m++] = vw_sh_dc(g)[3 * i + 0];
         v[m++] = vw_sh_dc(g)[3 * i + 2];
-        v[m++] = s->veggie[i];
-        v[m++] = s->veggie_perm[i];
+        v[m++] = s->assign.veggie[i];
+        v[m++] = s->assign.perm[i];
         v[m++] = i * 1000 - 7;
     }
     return n;
@@ -485,9 +486,9 @@ static void test_writer_refuses(void) {
     strcpy(s.extra_names[1], "extra_a");
     VW_CHECK_FAILS(vw_splat_write(path, &s, &err), &err, VW_ERR_ARG, "appears twice");
     strcpy(s.extra_names[1], "extra_b");
-    s.veggie_perm[3] = 6;
+    s.assign.perm[3] = 6;
     VW_CHECK_FAILS(vw_splat_write(path, &s, &err), &err, VW_ERR_ARG, "Gaussian 3: veggie_perm 6");
-    s.veggie_perm[3] = 5;
+    s.assign.perm[3] = 5;
     s.sh_degree = 4;
     VW_CHECK_FAILS(vw_splat_write(path, &s, &err), &err, VW_ERR_ARG, "SH degree 4");
     s.sh_degree = 3;

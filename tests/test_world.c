@@ -8,6 +8,8 @@
 #include "veggie/axis_perm.h"
 #include "vw_test.h"
 #include "world/world.h"
+#include "world/scale_auto.h"
+#include "world/select.h"
 
 static float det3(const float m[9]) {
     return m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) + m[2] * (m[3] * m[7] - m[4] * m[6]);
@@ -119,7 +121,9 @@ static void test_build_world(void) {
     vw_error err;
     int skipped;
     vw_build_options bo = {1.0f, VW_SCALE_AXIS};
-    VW_REQUIRE_OK(vw_world_build(&w, &skipped, &g, veg, perm, NULL, 0, &c, &bo, &err), &err);
+    vw_assignment a = {4, 4, veg, perm};
+    vw_world_source src = {&g, &a, NULL, 0, &c};
+    VW_REQUIRE_OK(vw_world_build(&w, &skipped, &src, &bo, &err), &err);
     VW_CHECK_INT(w.n, 2);
     VW_CHECK_INT(skipped, 1);
     VW_CHECK_INT(w.inst[0].veggie, 0);
@@ -136,9 +140,9 @@ static void test_build_world(void) {
     vw_world_free(&w);
     /* A vegetable outside the catalog is an error naming the Gaussian. */
     veg[1] = 7;
-    VW_CHECK_FAILS(vw_world_build(&w, NULL, &g, veg, perm, NULL, 0, &c, &bo, &err), &err, VW_ERR_VALUE, "Gaussian 1");
+    VW_CHECK_FAILS(vw_world_build(&w, NULL, &src, &bo, &err), &err, VW_ERR_VALUE, "Gaussian 1");
     veg[1] = 1, perm[0] = 6;
-    VW_CHECK_FAILS(vw_world_build(&w, NULL, &g, veg, perm, NULL, 0, &c, &bo, &err), &err, VW_ERR_VALUE, "veggie_perm");
+    VW_CHECK_FAILS(vw_world_build(&w, NULL, &src, &bo, &err), &err, VW_ERR_VALUE, "veggie_perm");
     vw_gaussians_free(&g);
     tm_catalog_free(&c);
 }
@@ -270,7 +274,7 @@ static void test_isolation(void) {
     for (int t = 0; t < nk; t++)
         *(keep[t] < n_sub ? &sub_kept : &other_kept) += 1;
     printf("isolation: kept %d of %d subject, %d of %d others; radius %.2f; region dropped %d, floaters %d\n", sub_kept,
-           n_sub, other_kept, n_float + n_bg, st.radius, st.n_region, st.n_outlier);
+           n_sub, other_kept, n_float + n_bg, st.iso.radius, st.iso.n_region, st.iso.n_outlier);
     VW_CHECK(sub_kept >= n_sub * 95 / 100);
     VW_CHECK_INT(other_kept, 0);
     /* Without cameras only the floater filter runs: it still drops the far background. */
@@ -350,20 +354,21 @@ static void test_isolation_wall(void) {
     printf("isolation, wall: kept %d of %d subject, %d of %d wall, %d of %d floaters; centre (%.2f, %.2f, %.2f), "
            "radius %.2f, plane %d (%.2f %.2f %.2f %.2f); dropped %d unseen, %d region, %d background, %d pieces, "
            "%d floaters; clump kept %d of %d\n",
-           kept[0], start[1], kept[1], start[2] - start[1], kept[2], start[3] - start[2], (double)st.center[0],
-           (double)st.center[1], (double)st.center[2], (double)st.radius, st.has_plane, (double)st.plane[0],
-           (double)st.plane[1], (double)st.plane[2], (double)st.plane[3], st.n_unseen, st.n_region, st.n_background,
-           st.n_pieces, st.n_outlier, kept[3], start[4] - start[3]);
+           kept[0], start[1], kept[1], start[2] - start[1], kept[2], start[3] - start[2], (double)st.iso.center[0],
+           (double)st.iso.center[1], (double)st.iso.center[2], (double)st.iso.radius, st.iso.has_plane,
+           (double)st.iso.plane[0], (double)st.iso.plane[1], (double)st.iso.plane[2], (double)st.iso.plane[3],
+           st.iso.n_unseen, st.iso.n_region, st.iso.n_background, st.iso.n_pieces, st.iso.n_outlier, kept[3],
+           start[4] - start[3]);
     VW_CHECK(kept[0] >= start[1] * 95 / 100);
     VW_CHECK(kept[1] <= 3);
     VW_CHECK_INT(kept[2], 0);
     VW_CHECK_INT(kept[3], 0);
-    VW_CHECK(st.n_pieces >= start[4] - start[3]);
-    VW_CHECK(st.has_plane);
-    VW_CHECK(st.plane[0] > 0.99f); /* the wall's normal, towards the cameras */
+    VW_CHECK(st.iso.n_pieces >= start[4] - start[3]);
+    VW_CHECK(st.iso.has_plane);
+    VW_CHECK(st.iso.plane[0] > 0.99f); /* the wall's normal, towards the cameras */
     /* The least-squares look-at point is on the wall, behind the subject; the centre of the
      * central surface hits is on the subject. */
-    VW_CHECK(st.center[0] > -0.5f && st.center[0] < 0.5f);
+    VW_CHECK(st.iso.center[0] > -0.5f && st.iso.center[0] < 0.5f);
     free(keep);
     vw_gaussians_free(&g);
 }
@@ -405,7 +410,7 @@ static void test_isolation_keeps_flat_base(void) {
     VW_REQUIRE_OK(vw_select(keep, &nk, &st, &g, NULL, cams, 12, &o, &err), &err);
     count_kept(kept, keep, nk, start, 2);
     printf("isolation, flat base: kept %d of %d subject, %d of %d base; radius %.2f, plane %d\n", kept[0], start[1],
-           kept[1], start[2] - start[1], (double)st.radius, st.has_plane);
+           kept[1], start[2] - start[1], (double)st.iso.radius, st.iso.has_plane);
     VW_CHECK(kept[0] >= start[1] * 95 / 100);
     VW_CHECK(kept[1] >= (start[2] - start[1]) * 95 / 100);
     free(keep);

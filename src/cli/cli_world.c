@@ -17,11 +17,6 @@ void vw_cli_world_options_init(vw_cli_world_options *o) {
     o->opacity_min = VW_CLI_OPACITY_MIN_DEFAULT;
 }
 
-/* The range the automatic k searches: from well inside one standard deviation to well past the
- * 3-sigma a splat rasterizer draws. */
-#define VW_AUTO_K_LO 0.5f
-#define VW_AUTO_K_HI 3.5f
-
 static int fail(const char *cmd, vw_error *err, const char *where) {
     if (where) vw_error_prefix(err, where);
     return vw_cli_fail(cmd, err->msg);
@@ -42,17 +37,9 @@ static int resolve_input(char *out, size_t size, const char *input) {
 static vw_status assign_by_shape(vw_splat *sp, const vw_catalog *c, vw_pool *pool, vw_error *err) {
     vw_veggie_options vo;
     vw_veggie_options_default(&vo);
-    vw_assignment a = {0};
-    vw_status s = vw_assignment_reserve(&a, 1, err);
-    if (s == VW_OK) s = vw_veggie_assign_once(&a, NULL, NULL, &sp->g, c, &vo, pool, err);
-    if (s != VW_OK) {
-        vw_assignment_free(&a);
-        return s;
-    }
-    free(sp->veggie_perm); /* a splat may carry a permutation without a vegetable */
-    sp->veggie = a.veggie;
-    sp->veggie_perm = a.perm;
-    return VW_OK;
+    vw_assignment_free(&sp->assign); /* a splat may carry a permutation without a vegetable */
+    vw_status s = vw_assignment_reserve(&sp->assign, 1, err);
+    return s == VW_OK ? vw_veggie_assign_once(&sp->assign, NULL, NULL, &sp->g, c, &vo, pool, err) : s;
 }
 
 int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, const vw_cli_world_options *o,
@@ -110,7 +97,7 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
         fprintf(log, "note: --isolate without --data: no cameras, so only floaters are removed\n");
     }
     vw_gaussians *g = &cw->splat.g;
-    if (!cw->splat.veggie) {
+    if (!cw->splat.assign.veggie) {
         /* A plain 3DGS splat: assign vegetables by shape now, as `veggie veggify` would. */
         if (log)
             fprintf(log, "note: %s has no veggie field: assigning vegetables by shape (veggie veggify does the same)\n",
@@ -131,13 +118,14 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
         free(cam_buf);
         return vw_cli_fail(cmd, "no memory");
     }
-    s = vw_select(keep, &n_keep, &cw->sel, g, cw->splat.veggie, cams, cams ? cw->scene.n_views : 0, &so, &err);
+    s = vw_select(keep, &n_keep, &cw->sel, g, &cw->splat.assign, cams, cams ? cw->scene.n_views : 0, &so, &err);
     free(cam_buf);
     if (s != VW_OK) {
         free(keep);
         return fail(cmd, &err, NULL);
     }
     cw->k = o->k > 0 ? o->k : VW_K_DEFAULT;
+    const vw_world_source src = {g, &cw->splat.assign, keep, n_keep, &cw->catalog};
     if (o->auto_k) {
         if (!cw->has_scene || cw->scene.n_views == 0) {
             free(keep);
@@ -152,8 +140,10 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
         for (int i = 0; i < cw->scene.n_views; i++)
             vc[i] = cw->scene.views[i].cam;
         double mis = 0;
-        s = vw_auto_k(&cw->k, &mis, g, cw->splat.veggie, cw->splat.veggie_perm, keep, n_keep, &cw->catalog,
-                      (vw_scale_mode)o->scale_mode, vc, cw->scene.n_views, 0, VW_AUTO_K_LO, VW_AUTO_K_HI, pool, &err);
+        vw_auto_k_options ko;
+        vw_auto_k_defaults(&ko);
+        ko.mode = (vw_scale_mode)o->scale_mode;
+        s = vw_auto_k(&cw->k, &mis, &src, vc, cw->scene.n_views, &ko, pool, &err);
         free(vc);
         if (s != VW_OK) {
             free(keep);
@@ -165,8 +155,7 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
     }
     vw_build_options bo = {cw->k, (vw_scale_mode)o->scale_mode};
     int skipped = 0;
-    s = vw_world_build(&cw->world, &skipped, g, cw->splat.veggie, cw->splat.veggie_perm, keep, n_keep, &cw->catalog,
-                       &bo, &err);
+    s = vw_world_build(&cw->world, &skipped, &src, &bo, &err);
     free(keep);
     if (s != VW_OK) return fail(cmd, &err, cw->input);
     if (log) {
@@ -180,19 +169,20 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
             fprintf(log,
                     "  isolation dropped: %d seen by under half the views, %d outside the subject's sphere, "
                     "%d on or behind the background plane, %d in small separate pieces, %d floaters\n",
-                    t->n_unseen, t->n_region, t->n_background, t->n_pieces, t->n_outlier);
-            if (t->radius > 0)
+                    t->iso.n_unseen, t->iso.n_region, t->iso.n_background, t->iso.n_pieces, t->iso.n_outlier);
+            if (t->iso.radius > 0)
                 fprintf(log, "  isolation: centre (%.3f, %.3f, %.3f) from %d central surface hits, radius %.3f%s\n",
-                        (double)t->center[0], (double)t->center[1], (double)t->center[2], t->n_hits, (double)t->radius,
-                        t->has_plane ? "" : ", no background plane");
+                        (double)t->iso.center[0], (double)t->iso.center[1], (double)t->iso.center[2], t->iso.n_hits,
+                        (double)t->iso.radius, t->iso.has_plane ? "" : ", no background plane");
             else if (cw->has_scene)
                 fprintf(log,
                         "  isolation: only %d surface hits in the views' centres, too few for the subject's extent: "
                         "no sphere, no plane (--isolate-radius R sets one about the cameras' look-at point)\n",
-                        t->n_hits);
-            if (t->has_plane)
-                fprintf(log, "  isolation: background plane %.3f x + %.3f y + %.3f z + %.3f = 0\n", (double)t->plane[0],
-                        (double)t->plane[1], (double)t->plane[2], (double)t->plane[3]);
+                        t->iso.n_hits);
+            if (t->iso.has_plane)
+                fprintf(log, "  isolation: background plane %.3f x + %.3f y + %.3f z + %.3f = 0\n",
+                        (double)t->iso.plane[0], (double)t->iso.plane[1], (double)t->iso.plane[2],
+                        (double)t->iso.plane[3]);
         }
     }
     if (cw->world.n == 0) {

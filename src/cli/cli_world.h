@@ -12,6 +12,7 @@
 #include "data/splat_ply.h"
 #include "veggie/catalog.h"
 #include "world/world.h"
+#include "world/select.h"
 
 /* Default opacity threshold: the trainer's prune threshold (docs/method.md: prune opacity < 0.1). */
 #define VW_CLI_OPACITY_MIN_DEFAULT 0.1f

@@ -202,13 +202,13 @@ static void print_bounds(const char *label, const float *xyz, int n) {
 }
 
 static void print_veggies(const vw_splat *sp) {
-    if (!sp->veggie) {
+    if (!sp->assign.veggie) {
         printf("vegetables:  none assigned (no 'veggie' property)\n");
         return;
     }
     int counts[VW_CATALOG_MAX] = {0}, none = 0, top = -1, bad = 0;
     for (int i = 0; i < sp->g.n; i++) {
-        int v = sp->veggie[i];
+        int v = sp->assign.veggie[i];
         if (v < 0)
             none++;
         else if (v >= VW_CATALOG_MAX)

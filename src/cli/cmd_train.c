@@ -31,6 +31,7 @@
 #include "veggie/catalog.h"
 #include "veggie/regularizer.h"
 #include "world/world.h"
+#include "world/isolate.h"
 
 /* Random init: a cube around the point the cameras look at, of half-side this times their median
  * distance to it (3DGS's cube of half-side 1.3 for NeRF-synthetic cameras 4.03 away). A cube around
@@ -606,8 +607,7 @@ static vw_status write_outputs(vw_trainer *t, const char *run, int with_images, 
     sp.sh_degree = vw_trainer_sh_degree(t);
     if (t->opt.use_veggie && t->params.n > 0) {
         if ((s = vw_trainer_assign_veggies(t, err)) != VW_OK) return s;
-        sp.veggie = t->veggie.veggie;
-        sp.veggie_perm = t->veggie.perm;
+        sp.assign = t->veggie;
     }
     vw_path_join(path, sizeof path, run, "splat.ply", NULL);
     return vw_splat_write(path, &sp, err);

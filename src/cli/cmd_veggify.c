@@ -144,19 +144,11 @@ int vw_cmd_veggify(int argc, char **argv) {
     vw_pool *pool = rc ? NULL : vw_pool_new(threads);
     if (!rc && !pool) rc = vw_cli_fail("veggify", "cannot start the worker threads");
     if (!rc) {
-        vw_assignment a = {0};
         vw_veggie_stats *st = malloc(sizeof *st);
         if (!st) rc = vw_cli_fail("veggify", "out of memory");
-        if (!rc && (s = vw_veggie_assign_once(&a, NULL, st, &sp.g, &c, &o, pool, &err)) != VW_OK)
+        vw_assignment_free(&sp.assign); /* a file's own assignment is replaced */
+        if (!rc && (s = vw_veggie_assign_once(&sp.assign, NULL, st, &sp.g, &c, &o, pool, &err)) != VW_OK)
             rc = vw_cli_fail("veggify", err.msg);
-        if (!rc) {
-            free(sp.veggie);
-            free(sp.veggie_perm);
-            sp.veggie = a.veggie;
-            sp.veggie_perm = a.perm;
-        } else {
-            vw_assignment_free(&a);
-        }
         if (!rc && (s = vw_splat_write(out, &sp, &err)) != VW_OK) rc = vw_cli_fail("veggify", err.msg);
         if (!rc) {
             printf("%s: %d Gaussians, %d vegetables (%s), dropout %s, rho %.4g, colour weight %g\n", in, sp.g.n, c.n,

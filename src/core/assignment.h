@@ -2,7 +2,9 @@
  *
  * For Gaussian i: veggie[i] is its catalog index (-1: none) and perm[i] the axis permutation
  * (0..5, veggie/axis_perm.h) that lays the vegetable's axes onto the Gaussian's. The regularizer
- * writes it, the splat PLY carries it (`veggie`, `veggie_perm`), selection and the world builder read it.
+ * writes it, the splat PLY carries it (`veggie`, `veggie_perm`), selection and the world builder
+ * read it. A splat file may hold `veggie` without `veggie_perm`: then perm is NULL, which the world
+ * builder reads as the identity.
  */
 #ifndef VW_ASSIGNMENT_H
 #define VW_ASSIGNMENT_H

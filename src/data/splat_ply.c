@@ -85,8 +85,7 @@ static int rest_index(const char *name) {
 
 void vw_splat_free(vw_splat *s) {
     vw_gaussians_free(&s->g);
-    free(s->veggie);
-    free(s->veggie_perm);
+    vw_assignment_free(&s->assign);
     free(s->extra_names);
     free(s->extra);
     memset(s, 0, sizeof *s);
@@ -139,8 +138,10 @@ static vw_status alloc_splat(vw_splat *s, const vw__ply_element *e, const char *
         return st;
     }
     size_t nn = n ? (size_t)n : 1;
-    if (vw__ply_find_property(e, "veggie") >= 0 && !(s->veggie = calloc(nn, sizeof *s->veggie))) goto nomem;
-    if (vw__ply_find_property(e, "veggie_perm") >= 0 && !(s->veggie_perm = calloc(nn, 1))) goto nomem;
+    vw_assignment *a = &s->assign;
+    if (vw__ply_find_property(e, "veggie") >= 0 && !(a->veggie = calloc(nn, sizeof *a->veggie))) goto nomem;
+    if (vw__ply_find_property(e, "veggie_perm") >= 0 && !(a->perm = calloc(nn, 1))) goto nomem;
+    if (a->veggie) a->n = n, a->capacity = (int)nn;
     if (s->n_extra) {
         s->extra_names = calloc((size_t)s->n_extra, sizeof *s->extra_names);
         s->extra = calloc(nn * (size_t)s->n_extra, sizeof *s->extra);
@@ -168,9 +169,9 @@ static void make_sinks(vw__ply_sink *sinks, vw_splat *s, const vw__ply_element *
             *sk = (vw__ply_sink){VW__PLY_SINK_F32, s->g.group[VW_G_SH_REST] + (size_t)coeff * 3 + (size_t)c,
                                  (size_t)vw_group_width[VW_G_SH_REST], 0, 0};
         } else if (strcmp(name, "veggie") == 0) {
-            *sk = (vw__ply_sink){VW__PLY_SINK_I16, s->veggie, 1, -1, VEGGIE_MAX};
+            *sk = (vw__ply_sink){VW__PLY_SINK_I16, s->assign.veggie, 1, -1, VEGGIE_MAX};
         } else if (strcmp(name, "veggie_perm") == 0) {
-            *sk = (vw__ply_sink){VW__PLY_SINK_U8, s->veggie_perm, 1, 0, VEGGIE_PERM_MAX};
+            *sk = (vw__ply_sink){VW__PLY_SINK_U8, s->assign.perm, 1, 0, VEGGIE_PERM_MAX};
         } else if (!is_dropped(name)) {
             strcpy(s->extra_names[n_extra], name);
             *sk = (vw__ply_sink){VW__PLY_SINK_F32, s->extra + n_extra, (size_t)s->n_extra, 0, 0};
@@ -229,11 +230,11 @@ static vw_status check_writable(const vw_splat *s, const char *path, vw_error *e
                 return vw_error_set(err, VW_ERR_ARG, path, "extra property '%s' appears twice", s->extra_names[j]);
     }
     for (int i = 0; i < s->g.n; i++) {
-        if (s->veggie && (s->veggie[i] < -1))
-            return vw_error_set(err, VW_ERR_ARG, path, "Gaussian %d: veggie %d is below -1", i, s->veggie[i]);
-        if (s->veggie_perm && s->veggie_perm[i] > VEGGIE_PERM_MAX)
+        if (s->assign.veggie && (s->assign.veggie[i] < -1))
+            return vw_error_set(err, VW_ERR_ARG, path, "Gaussian %d: veggie %d is below -1", i, s->assign.veggie[i]);
+        if (s->assign.perm && s->assign.perm[i] > VEGGIE_PERM_MAX)
             return vw_error_set(err, VW_ERR_ARG, path, "Gaussian %d: veggie_perm %d is outside 0..5", i,
-                                s->veggie_perm[i]);
+                                s->assign.perm[i]);
     }
     for (int k = 0; k < VW_G_COUNT; k++)
         for (size_t i = 0; i < (size_t)s->g.n * (size_t)vw_group_width[k]; i++)
@@ -260,8 +261,8 @@ static void write_header(FILE *fp, const vw_splat *s) {
         fprintf(fp, "property float %s\n", tail[i]);
     for (int j = 0; j < s->n_extra; j++)
         fprintf(fp, "property float %s\n", s->extra_names[j]);
-    if (s->veggie) fprintf(fp, "property int veggie\n");
-    if (s->veggie_perm) fprintf(fp, "property uchar veggie_perm\n");
+    if (s->assign.veggie) fprintf(fp, "property int veggie\n");
+    if (s->assign.perm) fprintf(fp, "property uchar veggie_perm\n");
     fprintf(fp, "end_header\n");
 }
 
@@ -300,16 +301,16 @@ static uint8_t *encode_vertex(uint8_t *p, const vw_splat *s, int i) {
         p = put_f32le(p, vw_quats(g)[4 * i + k]);
     for (int j = 0; j < s->n_extra; j++)
         p = put_f32le(p, s->extra[(size_t)i * s->n_extra + j]);
-    if (s->veggie) p = put_u32le(p, (uint32_t)(int32_t)s->veggie[i]);
-    if (s->veggie_perm) *p++ = s->veggie_perm[i];
+    if (s->assign.veggie) p = put_u32le(p, (uint32_t)(int32_t)s->assign.veggie[i]);
+    if (s->assign.perm) *p++ = s->assign.perm[i];
     return p;
 }
 
 vw_status vw_splat_write(const char *path, const vw_splat *s, vw_error *err) {
     vw_status st = check_writable(s, path, err);
     if (st != VW_OK) return st;
-    size_t record = 4 * (size_t)(17 + 3 * rest_per_channel[s->sh_degree] + s->n_extra) + (s->veggie ? 4 : 0) +
-                    (s->veggie_perm ? 1 : 0);
+    size_t record = 4 * (size_t)(17 + 3 * rest_per_channel[s->sh_degree] + s->n_extra) + (s->assign.veggie ? 4 : 0) +
+                    (s->assign.perm ? 1 : 0);
     uint8_t *buf = malloc(record * WRITE_CHUNK);
     if (!buf) return vw_error_set(err, VW_ERR_NOMEM, path, "out of memory");
     vw_atomic_file f;

@@ -12,6 +12,7 @@
 
 #include <stdint.h>
 
+#include "core/assignment.h"
 #include "core/gaussians.h"
 #include "core/status.h"
 
@@ -20,8 +21,8 @@
 typedef struct vw_splat {
     vw_gaussians g;
     int sh_degree;        /* 0..3, from the number of f_rest properties */
-    int16_t *veggie;      /* [n] or NULL */
-    uint8_t *veggie_perm; /* [n] or NULL */
+    vw_assignment assign; /* `veggie` and `veggie_perm`: assign.veggie NULL when the file has no
+                             `veggie` (then assign.n = 0), assign.perm NULL without `veggie_perm` */
     int n_extra;          /* unknown properties kept from the file */
     char (*extra_names)[VW_PLY_NAME_MAX];
     float *extra; /* [n][n_extra] */

@@ -1,5 +1,5 @@
 /* auto_k.c: the hull scale k whose Veggie World silhouette best matches the splat's alpha on the
- * dataset's views (render.h, vw_auto_k). */
+ * dataset's views (auto_k.h). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,12 +13,7 @@
 #define AUTO_K_SPP 4
 
 typedef struct auto_ctx {
-    const vw_gaussians *g;
-    const int16_t *veggie;
-    const uint8_t *perm;
-    const int *keep;
-    int n_keep;
-    const vw_catalog *c;
+    const vw_world_source *src;
     vw_scale_mode mode;
     const vw_camera *cams;
     int n_cams;
@@ -32,7 +27,7 @@ typedef struct auto_ctx {
 static double mismatch(auto_ctx *x, float k, vw_error *err) {
     vw_world w;
     vw_build_options bo = {k, x->mode};
-    if (vw_world_build(&w, NULL, x->g, x->veggie, x->perm, x->keep, x->n_keep, x->c, &bo, err) != VW_OK) return -1;
+    if (vw_world_build(&w, NULL, x->src, &bo, err) != VW_OK) return -1;
     vw_renderer *r;
     if (vw_renderer_new(&r, &w, err) != VW_OK) {
         vw_world_free(&w);
@@ -58,10 +53,19 @@ static double mismatch(auto_ctx *x, float k, vw_error *err) {
     return sum < 0 ? -1 : sum / (n > 0 ? n : 1);
 }
 
-vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g, const int16_t *veggie,
-                    const uint8_t *perm, const int *keep, int n_keep, const vw_catalog *c, vw_scale_mode mode,
-                    const vw_camera *cams, int n_cams, int max_px, float k_lo, float k_hi, vw_pool *pool,
-                    vw_error *err) {
+void vw_auto_k_defaults(vw_auto_k_options *o) {
+    o->mode = VW_SCALE_UNIFORM;
+    o->max_px = VW_AUTO_K_MAX_PX;
+    o->k_lo = VW_AUTO_K_LO;
+    o->k_hi = VW_AUTO_K_HI;
+}
+
+vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_world_source *src, const vw_camera *cams, int n_cams,
+                    const vw_auto_k_options *o, vw_pool *pool, vw_error *err) {
+    const vw_gaussians *g = src->g;
+    const int *keep = src->keep;
+    int n_keep = src->n_keep, max_px = o->max_px;
+    float k_lo = o->k_lo, k_hi = o->k_hi;
     if (n_cams <= 0) return vw_error_set(err, VW_ERR_ARG, NULL, "automatic k needs cameras (a dataset)");
     if (!(k_lo > 0 && k_hi > k_lo))
         return vw_error_set(err, VW_ERR_ARG, NULL, "automatic k: bad range [%g, %g]", k_lo, k_hi);
@@ -72,7 +76,8 @@ vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g,
         views[v] = cams[(size_t)v * n_cams / nv];
         views[v].dist.active = 0;
         int f = 1;
-        while ((views[v].width > views[v].height ? views[v].width : views[v].height) / f > (max_px > 0 ? max_px : 128))
+        while ((views[v].width > views[v].height ? views[v].width : views[v].height) / f >
+               (max_px > 0 ? max_px : VW_AUTO_K_MAX_PX))
             f++;
         if (f > 1) vw_camera_downscale(&views[v], f);
         size_t px = (size_t)views[v].width * views[v].height;
@@ -85,19 +90,8 @@ vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_gaussians *g,
     vw_status s = vw_gaussians_init(&sub, g->n, g->n > 0 ? g->n : 1, err);
     if (s == VW_OK) s = vw_gaussians_copy(&sub, g, err);
     if (s == VW_OK && keep) s = vw_gaussians_remap(&sub, keep, n_keep, err);
-    auto_ctx x = {g,
-                  veggie,
-                  perm,
-                  keep,
-                  n_keep,
-                  c,
-                  mode,
-                  views,
-                  nv,
-                  malloc(total * sizeof(float)),
-                  malloc(most * sizeof(float)),
-                  malloc(most * 3),
-                  pool};
+    auto_ctx x = {
+        src, o->mode, views, nv, malloc(total * sizeof(float)), malloc(most * sizeof(float)), malloc(most * 3), pool};
     vw_raster *raster = NULL;
     vw_raster_desc rd = vw_raster_desc_defaults();
     rd.pool = pool;

@@ -186,7 +186,7 @@ static void section_vegetables(report_ctx *c, const cJSON *config) {
         return;
     }
     vw_catalog cat;
-    if (!sp.veggie) {
+    if (!sp.assign.veggie) {
         note(c, "%s carries no vegetables (trained without the regularizer; run veggie veggify).", path);
     } else if (load_catalog(&cat, config, &err) != VW_OK) {
         note(c, "Cannot load the catalog: %s", err.msg);
@@ -196,7 +196,7 @@ static void section_vegetables(report_ctx *c, const cJSON *config) {
         float *d = malloc((size_t)(n ? n : 1) * sizeof(float));
         int m = 0;
         for (int i = 0; counts && d_sum && d && i < n; i++) {
-            int v = sp.veggie[i];
+            int v = sp.assign.veggie[i];
             if (v < 0 || v >= cat.n) continue;
             float s[3], r[3];
             for (int k = 0; k < 3; k++)

@@ -58,8 +58,14 @@ static void srgb_of_dc(uint8_t rgb[3], const float dc[3]) {
     }
 }
 
-vw_status vw_world_build(vw_world *w, int *n_skipped, const vw_gaussians *g, const int16_t *veggie, const uint8_t *perm,
-                         const int *keep, int n_keep, const vw_catalog *c, const vw_build_options *o, vw_error *err) {
+vw_status vw_world_build(vw_world *w, int *n_skipped, const vw_world_source *src, const vw_build_options *o,
+                         vw_error *err) {
+    const vw_gaussians *g = src->g;
+    const vw_catalog *c = src->catalog;
+    const int *keep = src->keep;
+    int n_keep = src->n_keep;
+    const int16_t *veggie = src->assign ? src->assign->veggie : NULL;
+    const uint8_t *perm = src->assign ? src->assign->perm : NULL;
     memset(w, 0, sizeof *w);
     w->catalog = c;
     if (n_skipped) *n_skipped = 0;

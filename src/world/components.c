@@ -1,4 +1,4 @@
-/* components.c: connected components of points on a voxel grid (world.h vw_components): two
+/* components.c: connected components of points on a voxel grid (components.h): two
  * points are connected when their cells touch (26-neighbourhood). Cells are sorted by key and
  * joined by union-find; a neighbour is found by binary search among the sorted keys. */
 #include <math.h>
@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "world/world.h"
+#include "world/components.h"
 
 #define CC_BITS 21 /* cell coordinates packed into 3 x 21 bits */
 

@@ -1,4 +1,4 @@
-/* isolate.c: automatic subject isolation (world.h, vw_isolate): keep the object the cameras look
+/* isolate.c: automatic subject isolation (isolate.h, vw_isolate): keep the object the cameras look
  * at, drop floaters and the far background, with no hand-drawn crop box (the paper's limitation,
  * section 4.4). Six steps, each on what the previous left:
  *
@@ -22,7 +22,7 @@
  *                  when it is behind the centre for nearly every camera and reaches well past the
  *                  subject's surface hits (a subject's own flat base stays within them); then what
  *                  lies on it or behind it goes;
- *   5. floaters:   statistical outlier removal on what is left (PCL's SOR, world.h);
+ *   5. floaters:   statistical outlier removal on what is left (PCL's SOR, outliers.h);
  *   6. pieces:     connected components on a grid whose cell follows the points' spacing, and
  *                  is at least 1/VW_ISOLATE_CC_CELLS of the radius (components.c); pieces under VW_ISOLATE_CC_KEEP of
  * the biggest go (floaters that hold together, which SOR keeps). Without cameras only steps 5 and 6 run. Deterministic:
@@ -35,7 +35,9 @@
 #include <string.h>
 
 #include "core/math3.h"
-#include "world/world.h"
+#include "world/components.h"
+#include "world/isolate.h"
+#include "world/outliers.h"
 
 /* Step 1: share of the views that must see a Gaussian. Half: of the hand-set fox box's 4,559
  * Gaussians none is in the frame of fewer than 40 % of the 50 views, 2 % of 40-50 % (close-ups cut
@@ -299,7 +301,7 @@ static int background_plane(float pl[4], const float *pts, int n, const float ce
 }
 
 /* Steps 1-4 with cameras; returns the new count or -1 without memory. */
-static int isolate_region(int *keep, int m, vw_select_stats *st, const float *mu, const float *op,
+static int isolate_region(int *keep, int m, vw_isolate_stats *st, const float *mu, const float *op,
                           const vw_camera *cams, int n_cams, float radius_set) {
     int m0 = m;
     m = filter_seen(keep, m, mu, cams, n_cams);
@@ -359,7 +361,7 @@ static int isolate_region(int *keep, int m, vw_select_stats *st, const float *mu
 }
 
 /* Step 6: keeps the pieces of keep [*m] holding at least VW_ISOLATE_CC_KEEP of the biggest. */
-static int drop_pieces(int *keep, int *m, vw_select_stats *st, const float *mu, float cell) {
+static int drop_pieces(int *keep, int *m, vw_isolate_stats *st, const float *mu, float cell) {
     int n = *m;
     int *lab = malloc((size_t)n * sizeof *lab), *sizes = malloc((size_t)n * sizeof *sizes), n_lab = 0;
     float *cp = malloc((size_t)n * 3 * sizeof *cp);
@@ -385,7 +387,41 @@ static int drop_pieces(int *keep, int *m, vw_select_stats *st, const float *mu, 
     return 0;
 }
 
-vw_status vw_isolate(int *keep, int *n, vw_select_stats *st, const vw_gaussians *g, const vw_camera *cams, int n_cams,
+int vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams) {
+    /* Minimise sum_i |(I - d_i d_i^T)(x - c_i)|^2: (sum A_i) x = sum A_i c_i, A_i = I - d_i d_i^T. */
+    double A[9] = {0}, b[3] = {0};
+    if (n_cams < 2) return -1;
+    for (int i = 0; i < n_cams; i++) {
+        double c[3], d[3];
+        cam_center(c, &cams[i]);
+        /* The optical axis (camera +z) in the world is row 2 of the world-to-camera rotation. */
+        for (int a = 0; a < 3; a++)
+            d[a] = cams[i].R[6 + a];
+        double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        for (int a = 0; a < 3; a++)
+            d[a] /= n;
+        for (int r = 0; r < 3; r++)
+            for (int s = 0; s < 3; s++) {
+                double a = (r == s) - d[r] * d[s];
+                A[3 * r + s] += a;
+                b[r] += a * c[s];
+            }
+    }
+    double det =
+        A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
+    double tr = A[0] + A[4] + A[8];
+    if (!(fabs(det) > 1e-9 * tr * tr * tr)) return -1;
+    double inv[9] = {
+        A[4] * A[8] - A[5] * A[7], A[2] * A[7] - A[1] * A[8], A[1] * A[5] - A[2] * A[4],
+        A[5] * A[6] - A[3] * A[8], A[0] * A[8] - A[2] * A[6], A[2] * A[3] - A[0] * A[5],
+        A[3] * A[7] - A[4] * A[6], A[1] * A[6] - A[0] * A[7], A[0] * A[4] - A[1] * A[3],
+    };
+    for (int r = 0; r < 3; r++)
+        focus[r] = (float)((inv[3 * r] * b[0] + inv[3 * r + 1] * b[1] + inv[3 * r + 2] * b[2]) / det);
+    return 0;
+}
+
+vw_status vw_isolate(int *keep, int *n, vw_isolate_stats *st, const vw_gaussians *g, const vw_camera *cams, int n_cams,
                      float radius, float outlier_std, vw_error *err) {
     const float *mu = vw_means(g), *op = vw_opacity(g);
     int m = *n;

@@ -1,4 +1,4 @@
-/* scale_auto.c: the hull scale k from coverage matching (world.h).
+/* scale_auto.c: the hull scale k from coverage matching (scale_auto.h).
  *
  * An opaque Gaussian seen along direction d leaves an alpha image whose integral (its "alpha mass")
  * is 2*pi*sqrt(det Sigma_2D), Sigma_2D the covariance projected on the view plane. A vegetable
@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "world/world.h"
+#include "world/scale_auto.h"
 
 static unsigned next_rand(unsigned *s) {
     *s = *s * 1664525u + 1013904223u;

@@ -1,4 +1,4 @@
-/* select.c: which Gaussians become vegetables (world.h). Filters run in a fixed order: vegetable,
+/* select.c: which Gaussians become vegetables (select.h). Filters run in a fixed order: vegetable,
  * opacity, crop boxes, size, isolation (isolate.c), then the budget. */
 #include <float.h>
 #include <math.h>
@@ -7,53 +7,13 @@
 #include <string.h>
 
 #include "core/math3.h"
-#include "world/world.h"
+#include "world/select.h"
 
 float vw_gaussian_importance(const vw_gaussians *g, int i) {
     const float *ls = vw_log_scales(g) + 3 * i;
     float op = vw_sigmoidf(vw_opacity(g)[i]);
     /* volume^(2/3) = exp(2/3 * sum of log sigmas): the area the Gaussian shows. */
     return op * expf((2.0f / 3.0f) * (ls[0] + ls[1] + ls[2]));
-}
-
-/* Camera centre -R^T t (our own, so selection does not wait for scene.c). */
-static void cam_center(double c[3], const vw_camera *cam) {
-    for (int a = 0; a < 3; a++)
-        c[a] = -(cam->R[a] * cam->t[0] + cam->R[3 + a] * cam->t[1] + cam->R[6 + a] * cam->t[2]);
-}
-
-int vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams) {
-    /* Minimise sum_i |(I - d_i d_i^T)(x - c_i)|^2: (sum A_i) x = sum A_i c_i, A_i = I - d_i d_i^T. */
-    double A[9] = {0}, b[3] = {0};
-    if (n_cams < 2) return -1;
-    for (int i = 0; i < n_cams; i++) {
-        double c[3], d[3];
-        cam_center(c, &cams[i]);
-        /* The optical axis (camera +z) in the world is row 2 of the world-to-camera rotation. */
-        for (int a = 0; a < 3; a++)
-            d[a] = cams[i].R[6 + a];
-        double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        for (int a = 0; a < 3; a++)
-            d[a] /= n;
-        for (int r = 0; r < 3; r++)
-            for (int s = 0; s < 3; s++) {
-                double a = (r == s) - d[r] * d[s];
-                A[3 * r + s] += a;
-                b[r] += a * c[s];
-            }
-    }
-    double det =
-        A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
-    double tr = A[0] + A[4] + A[8];
-    if (!(fabs(det) > 1e-9 * tr * tr * tr)) return -1;
-    double inv[9] = {
-        A[4] * A[8] - A[5] * A[7], A[2] * A[7] - A[1] * A[8], A[1] * A[5] - A[2] * A[4],
-        A[5] * A[6] - A[3] * A[8], A[0] * A[8] - A[2] * A[6], A[2] * A[3] - A[0] * A[5],
-        A[3] * A[7] - A[4] * A[6], A[1] * A[6] - A[0] * A[7], A[0] * A[4] - A[1] * A[3],
-    };
-    for (int r = 0; r < 3; r++)
-        focus[r] = (float)((inv[3 * r] * b[0] + inv[3 * r + 1] * b[1] + inv[3 * r + 2] * b[2]) / det);
-    return 0;
 }
 
 /* --- the selection --- */
@@ -84,8 +44,9 @@ static int in_obox(const vw_select_options *o, const float *p) {
     return 1;
 }
 
-vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gaussians *g, const int16_t *veggie,
+vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gaussians *g, const vw_assignment *assign,
                     const vw_camera *cams, int n_cams, const vw_select_options *o, vw_error *err) {
+    const int16_t *veggie = assign ? assign->veggie : NULL;
     vw_select_stats st;
     memset(&st, 0, sizeof st);
     static const vw_select_options none;
@@ -132,7 +93,7 @@ vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gau
         keep[n++] = i;
     }
     if (o->isolate) {
-        vw_status s = vw_isolate(keep, &n, &st, g, cams, n_cams, o->isolate_radius, o->outlier_std, err);
+        vw_status s = vw_isolate(keep, &n, &st.iso, g, cams, n_cams, o->isolate_radius, o->outlier_std, err);
         if (s != VW_OK) return s;
     }
     if (o->max_instances > 0 && n > o->max_instances) {

@@ -15,6 +15,7 @@
 #include "train/init.h"
 #include "vw_test.h"
 #include "world/world.h"
+#include "world/select.h"
 
 /* The hand-set box (`--obox 1.476,-0.855,-0.073,0,0,-27.9,1.25,1.05,1.7`): the rotation is
  * 27.9 degrees about -z, so the box's x axis is the wall's normal in the horizontal plane. */
@@ -66,12 +67,13 @@ static void test_fox_isolate(const char *fox_dir) {
     printf("fox points: %d; isolated %d in %.2f s (dropped %d unseen, %d outside the sphere r %.2f, %d background, "
            "%d floaters, %d pieces); box %d; both %d, IoU %.3f, %.3f of the isolated in the box; plane %d "
            "(%.3f %.3f %.3f %.3f)\n",
-           g.n, n_iso, secs, st.n_unseen, st.n_region, (double)st.radius, st.n_background, st.n_outlier, st.n_pieces,
-           n_box, both, iou, (double)both / n_iso, st.has_plane, (double)st.plane[0], (double)st.plane[1],
-           (double)st.plane[2], (double)st.plane[3]);
+           g.n, n_iso, secs, st.iso.n_unseen, st.iso.n_region, (double)st.iso.radius, st.iso.n_background,
+           st.iso.n_outlier, st.iso.n_pieces, n_box, both, iou, (double)both / n_iso, st.iso.has_plane,
+           (double)st.iso.plane[0], (double)st.iso.plane[1], (double)st.iso.plane[2], (double)st.iso.plane[3]);
     /* The wall: on the trained splat the plane is (0.890, -0.441, -0.117); within 10 degrees. */
-    VW_CHECK(st.has_plane);
-    VW_CHECK(st.plane[0] * 0.890f - st.plane[1] * 0.441f - st.plane[2] * 0.117f > cosf(10 * (float)M_PI / 180));
+    VW_CHECK(st.iso.has_plane);
+    VW_CHECK(st.iso.plane[0] * 0.890f - st.iso.plane[1] * 0.441f - st.iso.plane[2] * 0.117f >
+             cosf(10 * (float)M_PI / 180));
     /* Measured on these points: IoU 0.891, 0.921 of the isolated set in the box (docs/benchmarks.md). */
     VW_CHECK(iou > 0.85);
     VW_CHECK(both > 0.9 * n_iso);

@@ -25,7 +25,7 @@ static void test_train_1000(void) {
     VW_CHECK_INT(s.g.n, 1000);
     VW_CHECK_INT(s.sh_degree, 3);
     VW_CHECK_INT(s.n_extra, 0); /* nx ny nz are dropped */
-    VW_CHECK(s.veggie == NULL && s.veggie_perm == NULL);
+    VW_CHECK(s.assign.veggie == NULL && s.assign.perm == NULL);
     /* Against the raw file: 62 little-endian floats a vertex in the standard order. */
     char *data;
     size_t size;
@@ -76,18 +76,18 @@ static void test_train_1000(void) {
     VW_CHECK(memcmp(ours + our_body, data + body, size - body) == 0);
     /* With veggie fields and an extra it still reads, and the standard part is unchanged. */
     vw_splat_free(&r);
-    s.veggie = calloc(1000, sizeof *s.veggie);
-    s.veggie_perm = calloc(1000, 1);
+    s.assign.veggie = calloc(1000, sizeof *s.assign.veggie);
+    s.assign.perm = calloc(1000, 1);
     for (int i = 0; i < 1000; i++) {
-        s.veggie[i] = (int16_t)(i % 7 - 1);
-        s.veggie_perm[i] = (uint8_t)(i % 6);
+        s.assign.veggie[i] = (int16_t)(i % 7 - 1);
+        s.assign.perm[i] = (uint8_t)(i % 6);
     }
     VW_REQUIRE_OK(vw_splat_write(out, &s, &err), &err);
     VW_REQUIRE_OK(vw_splat_read(&r, out, &err), &err);
     for (int k = 0; k < VW_G_COUNT; k++)
         VW_CHECK(memcmp(s.g.group[k], r.g.group[k], 1000 * sizeof(float) * (size_t)vw_group_width[k]) == 0);
-    VW_CHECK(r.veggie && memcmp(r.veggie, s.veggie, 1000 * sizeof *s.veggie) == 0);
-    VW_CHECK(r.veggie_perm && memcmp(r.veggie_perm, s.veggie_perm, 1000) == 0);
+    VW_CHECK(r.assign.veggie && memcmp(r.assign.veggie, s.assign.veggie, 1000 * sizeof *s.assign.veggie) == 0);
+    VW_CHECK(r.assign.perm && memcmp(r.assign.perm, s.assign.perm, 1000) == 0);
     free(ours);
     free(data);
     vw_splat_free(&r);

@@ -29,7 +29,7 @@ static void test_veggify_train1000(void) {
     memset(&b, 0, sizeof b);
     VW_REQUIRE_OK(vw_splat_read(&a, in, &err), &err);
     VW_REQUIRE_OK(vw_splat_read(&b, out, &err), &err);
-    VW_REQUIRE(b.veggie && b.veggie_perm);
+    VW_REQUIRE(b.assign.veggie && b.assign.perm);
     VW_CHECK_INT(b.g.n, a.g.n);
     VW_CHECK_INT(b.sh_degree, a.sh_degree);
     /* Same Gaussians, bit for bit. */
@@ -44,13 +44,13 @@ static void test_veggify_train1000(void) {
     VW_REQUIRE_OK(vw_veggie_assign_once(&as, NULL, &st, &a.g, &c, &o, NULL, &err), &err);
     const int16_t *veg = as.veggie;
     const uint8_t *perm = as.perm;
-    VW_CHECK(memcmp(veg, b.veggie, (size_t)a.g.n * sizeof *veg) == 0);
-    VW_CHECK(memcmp(perm, b.veggie_perm, (size_t)a.g.n) == 0);
+    VW_CHECK(memcmp(veg, b.assign.veggie, (size_t)a.g.n * sizeof *veg) == 0);
+    VW_CHECK(memcmp(perm, b.assign.perm, (size_t)a.g.n) == 0);
     VW_CHECK(st.max_share <= o.rho + 1e-6f);
     int counts[VW_CATALOG_MAX] = {0};
     for (int i = 0; i < b.g.n; i++) {
-        VW_REQUIRE(b.veggie[i] >= 0 && b.veggie[i] < c.n && b.veggie_perm[i] < 6);
-        counts[b.veggie[i]]++;
+        VW_REQUIRE(b.assign.veggie[i] >= 0 && b.assign.veggie[i] < c.n && b.assign.perm[i] < 6);
+        counts[b.assign.veggie[i]]++;
     }
     for (int v = 0; v < c.n; v++)
         VW_CHECK(counts[v] <= (int)(o.rho * b.g.n));
