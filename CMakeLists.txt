@@ -20,7 +20,7 @@ endif()
 set(CMAKE_C_FLAGS_RELEASE "-O3 -DNDEBUG")
 set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g")
 
-add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter -Wvla -Wno-format-truncation -march=x86-64-v2)
+add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter -Wvla -march=x86-64-v2)
 add_compile_definitions(_POSIX_C_SOURCE=200809L _DEFAULT_SOURCE)
 if(VW_WERROR)
   add_compile_options(-Werror)

@@ -23,7 +23,7 @@ static const char *at(const char *name) {
     static char paths[4][4096];
     static int next;
     char *p = paths[next++ % 4];
-    snprintf(p, 4096, "%s/%s", root, name);
+    VW_CHECK_INT(vw_path_join(p, 4096, root, name, NULL), VW_OK);
     return p;
 }
 

@@ -73,6 +73,26 @@ static void test_paths(void) {
     VW_CHECK_STR(out, "abc");
 }
 
+/* A path longer than VW_PATH_MAX: every file helper refuses it with its length, none truncates. */
+static void test_long_paths(void) {
+    static char long_path[5001];
+    memset(long_path, 'a', 5000);
+    long_path[0] = '/';
+    vw_error err;
+    VW_CHECK_FAILS(vw_write_file(long_path, "x", 1, &err), &err, VW_ERR_ARG,
+                   "path is 5000 bytes, more than the 4095 allowed");
+    VW_CHECK_FAILS(vw_mkdir_p(long_path, &err), &err, VW_ERR_ARG, "path is 5000 bytes, more than the 4095 allowed");
+    VW_CHECK_FAILS(vw_path_check_creatable(long_path, &err), &err, VW_ERR_ARG,
+                   "path is 5000 bytes, more than the 4095 allowed");
+    char out[VW_PATH_MAX];
+    VW_CHECK_FAILS(vw_path_join(out, sizeof out, "dir", long_path + 1, &err), &err, VW_ERR_ARG, "dir: path to aaaa");
+    /* A prefix that does not fit cuts the message at the buffer's end. */
+    vw_error_set(&err, VW_ERR_IO, NULL, "tail");
+    vw_error_prefix(&err, long_path);
+    VW_CHECK_INT(strlen(err.msg), VW_ERROR_MSG_SIZE - 1);
+    VW_CHECK(strncmp(err.msg, long_path, VW_ERROR_MSG_SIZE - 1) == 0);
+}
+
 typedef struct sum_ctx {
     long partial[64];
 } sum_ctx;
@@ -217,6 +237,7 @@ int main(void) {
     VW_RUN(test_error_message_names_file);
     VW_RUN(test_atomic_write_and_read);
     VW_RUN(test_paths);
+    VW_RUN(test_long_paths);
     VW_RUN(test_pool_runs_every_task_once);
     VW_RUN(test_pool_short_runs_back_to_back);
     VW_RUN(test_gaussians_remap);

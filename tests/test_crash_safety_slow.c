@@ -30,7 +30,7 @@
 #define N_KILLS 4
 
 static const char *g_veggie;
-static char g_data[4096], g_root[4096];
+static char g_data[4096], g_root[1024]; /* g_root: a temporary folder; room for the names below it */
 
 /* The training command's arguments (NULL-terminated) for run folder `run`; extra may add two. */
 static int train_argv(char **argv, const char *run, int resume, const char *x1, const char *x2) {
@@ -335,7 +335,10 @@ int main(void) {
     }
     const char *root = vw_test_tmpdir("test_crash_safety");
     if (!root) return 1;
-    snprintf(g_root, sizeof g_root, "%s", root);
+    if (snprintf(g_root, sizeof g_root, "%s", root) >= (int)sizeof g_root) {
+        printf("%s: temporary folder path too long\n", root);
+        return 1;
+    }
     snprintf(g_data, sizeof g_data, "%s/sheep", g_root);
     vw_demo_dataset_options o = {.n_train = 16, .n_test = 2, .size = 64, .spp = 2, .detail = 8, .n_points = 2000};
     vw_pool *pool = vw_pool_new(2);

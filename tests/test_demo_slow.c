@@ -90,18 +90,19 @@ static void test_report_in_chromium(void) {
     if (run[0] != '/') {
         char cwd[2048];
         VW_REQUIRE(getcwd(cwd, sizeof cwd) != NULL);
-        snprintf(abs_run, sizeof abs_run, "%s/%s", cwd, run);
+        VW_REQUIRE(vw_path_join(abs_run, sizeof abs_run, cwd, run, NULL) == VW_OK);
     } else {
-        snprintf(abs_run, sizeof abs_run, "%s", run);
+        VW_REQUIRE(vw_path_join(abs_run, sizeof abs_run, NULL, run, NULL) == VW_OK);
     }
     snprintf(shot, sizeof shot, "%s/report_screenshot.png", abs_run);
     snprintf(profile, sizeof profile, "%s/chromium-profile", abs_run);
-    snprintf(cmd, sizeof cmd,
-             "timeout 120 %s --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-             "--disable-background-networking --disable-component-update --disable-sync --hide-scrollbars "
-             "--user-data-dir='%s' --window-size=1200,2400 --screenshot='%s' 'file://%s/report.html' > "
-             "'%s/chromium.log' 2>&1",
-             chromium, profile, shot, abs_run, abs_run);
+    int len = snprintf(cmd, sizeof cmd,
+                       "timeout 120 %s --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+                       "--disable-background-networking --disable-component-update --disable-sync --hide-scrollbars "
+                       "--user-data-dir='%s' --window-size=1200,2400 --screenshot='%s' 'file://%s/report.html' > "
+                       "'%s/chromium.log' 2>&1",
+                       chromium, profile, shot, abs_run, abs_run);
+    VW_REQUIRE(len < (int)sizeof cmd);
     VW_CHECK_INT(system(cmd), 0);
     vw_image img;
     vw_error err;

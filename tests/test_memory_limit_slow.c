@@ -15,7 +15,7 @@
 #include "vw_test.h"
 
 static const char *g_veggie;
-static char g_data[4096], g_root[4096];
+static char g_data[4096], g_root[1024]; /* g_root: a temporary folder; room for the names below it */
 
 /* Runs `sh -c "ulimit -v KB; exec veggie train DATA -o RUN ARGS"` (kb 0: no ulimit), stdout and
  * stderr to log. Returns the exit status, or 128 + signal. */
@@ -152,7 +152,10 @@ int main(void) {
     }
     const char *root = vw_test_tmpdir("test_memory_limit");
     if (!root) return 1;
-    snprintf(g_root, sizeof g_root, "%s", root);
+    if (snprintf(g_root, sizeof g_root, "%s", root) >= (int)sizeof g_root) {
+        printf("%s: temporary folder path too long\n", root);
+        return 1;
+    }
     snprintf(g_data, sizeof g_data, "%s/sheep", g_root);
     vw_demo_dataset_options o = {.n_train = 8, .n_test = 2, .size = 64, .spp = 2, .detail = 8, .n_points = -1};
     vw_pool *pool = vw_pool_new(2);

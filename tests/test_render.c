@@ -372,6 +372,11 @@ static void test_writers(void) {
     VW_CHECK_NEAR(col.Red, rgb[3 * (5 * w + 5)], 24);
     VW_CHECK_NEAR(col.Blue, 200, 24);
     DGifCloseFile(rd, &ge);
+    static char long_mp4[5001];
+    memset(long_mp4, 'm', 5000);
+    vw_mp4_writer *none;
+    VW_CHECK_FAILS(vw_mp4_open(&none, long_mp4, w, h, 10, &err), &err, VW_ERR_ARG,
+                   "path is 5000 bytes, more than the 4095 allowed");
     if (vw_ffmpeg_available()) {
         vw_mp4_writer *m;
         VW_REQUIRE_OK(vw_mp4_open(&m, mp4, w, h, 10, &err), &err);

@@ -129,8 +129,28 @@ static void test_run_report_from_a_run_folder(void) {
     VW_CHECK_FAILS(vw_run_report_write("tmp/no/such/run", &err), &err, VW_ERR_IO, "not a run folder");
 }
 
+/* A run folder so deep that the report's files below it would pass VW_PATH_MAX: refused up front. */
+static void test_run_report_refuses_a_too_deep_run(void) {
+    const char *dir = vw_test_tmpdir("test_report/deep");
+    VW_REQUIRE(dir);
+    char deep[VW_PATH_MAX], part[201];
+    memset(part, 'd', 200);
+    part[200] = 0;
+    VW_REQUIRE(strlen(dir) < 3000);
+    snprintf(deep, sizeof deep, "%s", dir);
+    while (strlen(deep) < 3900) {
+        char next[VW_PATH_MAX];
+        VW_REQUIRE(vw_path_join(next, sizeof next, deep, part, NULL) == VW_OK);
+        memcpy(deep, next, sizeof deep);
+    }
+    vw_error err;
+    VW_REQUIRE_OK(vw_mkdir_p(deep, &err), &err);
+    VW_CHECK_FAILS(vw_run_report_write(deep, &err), &err, VW_ERR_ARG, "more than the 3794 a report allows");
+}
+
 int main(void) {
     VW_RUN(test_run_report_from_a_run_folder);
+    VW_RUN(test_run_report_refuses_a_too_deep_run);
     VW_RUN(test_report_embeds_and_escapes);
     VW_RUN(test_base64_lengths);
     return vw_test_finish();

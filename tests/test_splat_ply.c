@@ -235,15 +235,15 @@ static void write_generic(const char *path, int format, const t_prop *props, int
 /* The splat as a shuffled property table: rot first, f_rest backwards, x as double, veggie as
  * short, veggie_perm as uchar, an extra as int. Returns the property count. */
 static int splat_table(t_prop *props, double *values, const vw_splat *s) {
-    static char names[64][16];
+    static char names[64][24];
     int K = rest_k[s->sh_degree], n = 0;
     for (int k = 0; k < 4; k++) {
-        snprintf(names[n], 16, "rot_%d", 3 - k);
+        snprintf(names[n], sizeof names[n], "rot_%d", 3 - k);
         props[n] = (t_prop){names[n], "float32"};
         n++;
     }
     for (int j = 3 * K - 1; j >= 0; j--) {
-        snprintf(names[n], 16, "f_rest_%d", j);
+        snprintf(names[n], sizeof names[n], "f_rest_%d", j);
         props[n] = (t_prop){names[n], "float"};
         n++;
     }

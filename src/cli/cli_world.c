@@ -47,7 +47,7 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
     memset(cw, 0, sizeof *cw);
     cw->up[2] = 1;
     vw_error err;
-    char msg[VW_ERROR_MSG_SIZE + 64];
+    char msg[VW_PATH_MAX + VW_ERROR_MSG_SIZE]; /* a path and a message about it */
     vw_select_options so;
     memset(&so, 0, sizeof so);
     so.opacity_min = o->opacity_min;

@@ -108,7 +108,7 @@ static int run(render_cli *o, const char *input) {
     vw_raster *raster = NULL;
     vw_raster_tape *tape = NULL;
     vw_error err;
-    char msg[VW_ERROR_MSG_SIZE + 256], outdir[4096], path[4600];
+    char msg[VW_PATH_MAX + VW_ERROR_MSG_SIZE], outdir[4096], path[4600];
     if (rc) goto done;
     rc = 1;
     if (o->views == VIEWS_DATASET && !cw.has_scene) {

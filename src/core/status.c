@@ -35,6 +35,6 @@ vw_status vw_error_set(vw_error *err, vw_status code, const char *where, const c
 void vw_error_prefix(vw_error *err, const char *where) {
     if (!err || !where) return;
     char tmp[VW_ERROR_MSG_SIZE];
-    snprintf(tmp, sizeof tmp, "%s: %s", where, err->msg);
+    if (snprintf(tmp, sizeof tmp, "%s: %s", where, err->msg) < 0) return; /* a longer one is cut at its end */
     memcpy(err->msg, tmp, sizeof tmp);
 }

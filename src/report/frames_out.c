@@ -159,11 +159,11 @@ struct vw_mp4_writer {
 
 vw_status vw_mp4_open(vw_mp4_writer **out, const char *path, int width, int height, float fps, vw_error *err) {
     *out = NULL;
-    if (!vw_ffmpeg_available()) return vw_error_set(err, VW_ERR_UNSUPPORTED, path, "ffmpeg is not installed");
-    if (strchr(path, '\'')) return vw_error_set(err, VW_ERR_ARG, path, "an MP4 path may not contain a quote");
     if (strlen(path) >= VW_PATH_MAX)
         return vw_error_set(err, VW_ERR_ARG, path, "path is %zu bytes, more than the %d allowed", strlen(path),
                             VW_PATH_MAX - 1);
+    if (!vw_ffmpeg_available()) return vw_error_set(err, VW_ERR_UNSUPPORTED, path, "ffmpeg is not installed");
+    if (strchr(path, '\'')) return vw_error_set(err, VW_ERR_ARG, path, "an MP4 path may not contain a quote");
     vw_mp4_writer *m = calloc(1, sizeof *m);
     if (!m) return vw_error_set(err, VW_ERR_NOMEM, path, "no memory");
     snprintf(m->path, sizeof m->path, "%s", path);

@@ -150,8 +150,9 @@ static void d_histogram(report_ctx *c, const float *d, int n) {
 }
 
 static void distribution_table(report_ctx *c, const vw_catalog *cat, const int *counts, const double *d_sum, int n) {
+    enum { CELL = VW_VEGGIE_NAME_MAX }; /* a cell holds a vegetable's name or a number */
     int rows = cat->n + 1;
-    char(*text)[48] = calloc((size_t)rows * 4, sizeof *text);
+    char(*text)[CELL] = calloc((size_t)rows * 4, sizeof *text);
     const char **cells = calloc((size_t)rows * 4, sizeof *cells);
     if (!text || !cells) {
         free(text);
@@ -163,12 +164,12 @@ static void distribution_table(report_ctx *c, const vw_catalog *cat, const int *
         cells[k] = head[k];
     for (int v = 0; v < cat->n; v++) {
         char *row = text[4 * (v + 1)];
-        snprintf(row, 48, "%s", cat->items[v].name);
-        snprintf(row + 48, 48, "%d", counts[v]);
-        snprintf(row + 96, 48, "%.1f %%", n ? 100.0 * counts[v] / n : 0.0);
-        snprintf(row + 144, 48, counts[v] ? "%.4f" : "-", counts[v] ? d_sum[v] / counts[v] : 0.0);
+        snprintf(row, CELL, "%s", cat->items[v].name);
+        snprintf(row + CELL, CELL, "%d", counts[v]);
+        snprintf(row + 2 * CELL, CELL, "%.1f %%", n ? 100.0 * counts[v] / n : 0.0);
+        snprintf(row + 3 * CELL, CELL, counts[v] ? "%.4f" : "-", counts[v] ? d_sum[v] / counts[v] : 0.0);
         for (int k = 0; k < 4; k++)
-            cells[4 * (v + 1) + k] = row + 48 * k;
+            cells[4 * (v + 1) + k] = row + CELL * k;
     }
     vw_html_table(&c->html, cells, rows, 4);
     free(text);
@@ -289,7 +290,7 @@ static void images_from(report_ctx *c, const char *sub, int max, const char *cap
     for (int i = 0; i < n; i++) {
         char path[VW_PATH_MAX], cap[512];
         join_below_run(path, dir, names[i]);
-        snprintf(cap, sizeof cap, "%s: %s", names[i], caption);
+        if (snprintf(cap, sizeof cap, "%s: %s", names[i], caption) < 0) continue; /* a longer one is cut */
         vw_html_image(&c->html, path, cap, 1000);
     }
 }

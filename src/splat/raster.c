@@ -105,8 +105,8 @@ vw_status vw_raster_forward(vw_raster *r, vw_raster_out *out, vw_raster_tape *ta
     return r->iface->forward(r, out, tape, g, cam, s, err);
 }
 
-vw_status vw_raster_backward(vw_raster *r, vw_gaussians *d_g, float *d_mean2d, const float *d_rgb,
-                             const float *d_alpha, const vw_raster_tape *tape, const vw_gaussians *g, vw_error *err) {
+vw_status vw_raster_backward(vw_raster *r, vw_gaussians *d_g, float *d_mean2d, const float *d_rgb, const float *d_alpha,
+                             const vw_raster_tape *tape, const vw_gaussians *g, vw_error *err) {
     if (!r->iface->backward)
         return vw_error_set(err, VW_ERR_UNSUPPORTED, NULL, "rasterizer: the %s backend has no backward",
                             r->iface->name);
