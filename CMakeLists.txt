@@ -46,11 +46,12 @@ pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 find_package(embree 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(GIF REQUIRED)
+pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 
 # The core library: every stage of the pipeline. The CLI, tests and benchmarks link it.
 # Every src/<stage>/*.c but the CLI's.
 file(GLOB_RECURSE VW_CORE_SOURCES CONFIGURE_DEPENDS src/*.c)
-list(FILTER VW_CORE_SOURCES EXCLUDE REGEX "/src/cli/")
+list(FILTER VW_CORE_SOURCES EXCLUDE REGEX "/src/(cli|view)/")
 add_library(vwcore STATIC ${VW_CORE_SOURCES})
 # Adam's update loop vectorises only without errno on sqrtf (the same bits: sqrt is exact-rounded).
 set_source_files_properties(src/train/adam.c PROPERTIES COMPILE_OPTIONS -fno-math-errno)
@@ -67,9 +68,46 @@ set_source_files_properties(src/splat/raster_composite_forward_v3.c src/splat/ra
 target_include_directories(vwcore PUBLIC src)
 target_link_libraries(vwcore PUBLIC PkgConfig::CJSON PkgConfig::STB PkgConfig::ASSIMP embree GIF::GIF Threads::Threads m)
 
+# The web viewer's server (libmicrohttpd), apart so that only the CLI and its tests link it.
+file(GLOB VW_VIEW_SOURCES CONFIGURE_DEPENDS src/view/*.c)
+add_library(vwview STATIC ${VW_VIEW_SOURCES})
+target_link_libraries(vwview PUBLIC vwcore PkgConfig::MHD)
+
+# The viewer's page: web/*.{html,js,css} and the few files it uses from web/node_modules (npm ci,
+# which `make` runs), copied into the build's web/ folder that `veggie view` serves.
+set(VW_WEB_DIR ${CMAKE_BINARY_DIR}/web)
+file(GLOB VW_WEB_PAGE CONFIGURE_DEPENDS web/*.html web/*.js web/*.css)
+set(VW_WEB_LIBS
+  three/build/three.module.js three/build/three.core.js three/LICENSE
+  three/examples/jsm/controls/OrbitControls.js three/examples/jsm/loaders/GLTFLoader.js
+  three/examples/jsm/utils/BufferGeometryUtils.js three/examples/jsm/utils/SkeletonUtils.js
+  @mkkellogg/gaussian-splats-3d/build/gaussian-splats-3d.module.js @mkkellogg/gaussian-splats-3d/LICENSE)
+set(VW_WEB_OUT "")
+foreach(f ${VW_WEB_PAGE})
+  get_filename_component(name ${f} NAME)
+  add_custom_command(OUTPUT ${VW_WEB_DIR}/${name} COMMAND ${CMAKE_COMMAND} -E copy ${f} ${VW_WEB_DIR}/${name}
+    DEPENDS ${f} VERBATIM)
+  list(APPEND VW_WEB_OUT ${VW_WEB_DIR}/${name})
+endforeach()
+if(EXISTS ${CMAKE_SOURCE_DIR}/web/node_modules/three/package.json)
+  foreach(f ${VW_WEB_LIBS})
+    string(REPLACE "@mkkellogg/gaussian-splats-3d/build/" "gaussian-splats-3d/" out ${f})
+    string(REPLACE "@mkkellogg/" "" out ${out})
+    add_custom_command(OUTPUT ${VW_WEB_DIR}/lib/${out}
+      COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/web/node_modules/${f} ${VW_WEB_DIR}/lib/${out}
+      DEPENDS ${CMAKE_SOURCE_DIR}/web/node_modules/${f} VERBATIM)
+    list(APPEND VW_WEB_OUT ${VW_WEB_DIR}/lib/${out})
+  endforeach()
+else()
+  message(STATUS "web/node_modules is missing: veggie view needs its JavaScript (make, or npm ci in web/)")
+endif()
+add_custom_target(web ALL DEPENDS ${VW_WEB_OUT})
+
 file(GLOB VW_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.c)
 add_executable(veggie ${VW_CLI_SOURCES})
-target_link_libraries(veggie PRIVATE vwcore)
+target_link_libraries(veggie PRIVATE vwcore vwview)
+target_compile_definitions(veggie PRIVATE VW_WEB_DIR="${VW_WEB_DIR}")
+add_dependencies(veggie web)
 
 # Tests: one executable per module, tests/test_<module>.c, registered by one helper with a timeout.
 # tests/data/test_<name>.c is the second tier: it reads ../shared/data and is only registered when
@@ -80,10 +118,13 @@ function(vw_add_test source timeout labels)
   add_executable(${name} ${source} tests/vw_test.c)
   target_include_directories(${name} PRIVATE tests)
   target_link_libraries(${name} PRIVATE vwcore)
+  if(name MATCHES "^test_view")
+    target_link_libraries(${name} PRIVATE vwview)
+  endif()
   add_test(NAME ${name} COMMAND ${name})
   math(EXPR timeout "${timeout} * ${VW_TEST_TIMEOUT_SCALE}")
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} LABELS "${labels}"
-    ENVIRONMENT "VW_DATA=${VW_SHARED_DATA};VW_VEGGIE=$<TARGET_FILE:veggie>;VW_SOURCE=${CMAKE_SOURCE_DIR}"
+    ENVIRONMENT "VW_DATA=${VW_SHARED_DATA};VW_VEGGIE=$<TARGET_FILE:veggie>;VW_SOURCE=${CMAKE_SOURCE_DIR};VW_WEB_DIR=${VW_WEB_DIR}"
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 endfunction()
 

@@ -6,14 +6,20 @@ VALGRIND_BUILD ?= build-valgrind
 JOBS       ?= $(shell nproc)
 WERROR     ?= $(if $(CI),ON,OFF)
 
-.PHONY: all deps build demo test lint test-fast test-asan test-tsan test-valgrind clean format tidy
+.PHONY: all deps web build demo test lint test-fast test-asan test-tsan test-valgrind clean format tidy
 
 all: build
 
 deps:
 	@scripts/install-deps.sh build
 
-build: deps
+# The viewer page's JavaScript (veggie view), from npm with the lockfile; the build copies what the
+# page uses into $(BUILD)/web.
+web: web/node_modules/.package-lock.json
+web/node_modules/.package-lock.json: web/package-lock.json web/package.json
+	cd web && npm ci --no-audit --no-fund --loglevel=error
+
+build: deps web
 	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DVW_WERROR=$(WERROR) >/dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
 

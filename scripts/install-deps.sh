@@ -3,15 +3,17 @@
 # As root it runs apt-get itself; otherwise it prints the one line to run.
 # Usage: scripts/install-deps.sh [build|test|bench]
 set -euo pipefail
-need=(build-essential cmake ninja-build pkg-config clang-format git libstb-dev libcjson-dev libembree-dev libassimp-dev libgif-dev)
+need=(build-essential cmake ninja-build pkg-config clang-format git libstb-dev libcjson-dev libembree-dev libassimp-dev libgif-dev libmicrohttpd-dev)
 case "${1:-build}" in
-  test) need+=(chromium clang libclang-rt-14-dev valgrind) ;;  # chromium: the report screenshot test
+  test) need+=(chromium clang libclang-rt-14-dev valgrind) ;;  # chromium: the report's and the viewer's screenshot tests
   bench) need+=(clang libclang-rt-14-dev valgrind time ffmpeg blender python3-numpy) ;;
 esac
 missing=()
 for p in "${need[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# npm fetches the viewer page's JavaScript (web/package-lock.json); any Node.js with npm will do.
+command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
 [ ${#missing[@]} -eq 0 ] && exit 0
 if [ "$(id -u)" -eq 0 ]; then
   echo "installing: ${missing[*]}"

@@ -20,6 +20,7 @@ static const command commands[] = {
     {"catalog", vw_cmd_catalog, "list the vegetables and render a contact sheet"},
     {"info", vw_cmd_info, "summarise a dataset, a splat .ply, a veggie file or a run"},
     {"demo", vw_cmd_demo, "the whole pipeline on a built-in scene, no download"},
+    {"view", vw_cmd_view, "a local web viewer of the splat and the world, live while training: veggie view RUN"},
 };
 enum { N_COMMANDS = sizeof commands / sizeof commands[0] };
 

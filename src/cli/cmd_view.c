@@ -1,0 +1,105 @@
+/* cmd_view.c: `veggie view RUN_OR_FILE`: the web viewer (view.h); the world it shows is built with
+ * render's and export's selection and k options. */
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/args.h"
+#include "cli/cli_world.h"
+#include "cli/commands.h"
+#include "core/fileio.h"
+#include "export/export.h"
+#include "view/view.h"
+
+#ifndef VW_WEB_DIR
+#define VW_WEB_DIR "web"
+#endif
+
+typedef struct view_world {
+    vw_cli_world_options wo;
+    vw_pool *pool;
+} view_world;
+
+static vw_status build_world(void *user, const char *splat, const char *glb, int *n_instances, int *n_veggies,
+                             vw_error *err) {
+    view_world *vw = user;
+    vw_cli_world cw;
+    if (vw_cli_world_load(&cw, "view", splat, &vw->wo, vw->pool, NULL) != 0) {
+        vw_cli_world_free(&cw);
+        return vw_error_set(err, VW_ERR_VALUE, splat, "no world from this splat (the terminal says why)");
+    }
+    vw_status s = vw_export_glb(glb, &cw.world, err);
+    *n_instances = cw.world.n;
+    int used[1024] = {0};
+    *n_veggies = 0;
+    for (int i = 0; i < cw.world.n; i++) {
+        int k = cw.world.inst[i].veggie;
+        if (k >= 0 && k < 1024 && !used[k]) used[k] = 1, (*n_veggies)++;
+    }
+    vw_cli_world_free(&cw);
+    return s;
+}
+
+static volatile sig_atomic_t stop_flag;
+static void on_signal(int sig) {
+    stop_flag = sig;
+}
+
+int vw_cmd_view(int argc, char **argv) {
+    view_world vw;
+    vw_cli_world_options_init(&vw.wo);
+    vw_view_options o;
+    vw_view_defaults(&o);
+    const char *env_assets = getenv("VW_WEB_DIR");
+    o.assets = env_assets && env_assets[0] ? env_assets : VW_WEB_DIR;
+    const vw_opt opts[] = {
+        {"port", 'p', VW_OPT_INT, &o.port, "N", "port to listen on (default 8080; 0: any free one)", 0, 65535, NULL},
+        {"host", 0, VW_OPT_STRING, &o.host, "ADDR", "address to bind (default 127.0.0.1: this machine only)", 0, 0,
+         NULL},
+        {"max-connections", 0, VW_OPT_INT, &o.max_connections, "N", "open connections at once (default 32)", 1, 1024,
+         NULL},
+        VW_CLI_WORLD_OPTS(vw.wo),
+    };
+    const vw_cmd_spec spec = {"view",
+                              "RUN_OR_FILE [--port N] [--host ADDR] [world options]",
+                              "A local web viewer of the splat and the Veggie World, live while training runs.",
+                              opts,
+                              (int)(sizeof opts / sizeof opts[0]),
+                              1,
+                              1};
+    vw_args args;
+    int rc = vw_args_parse(&args, &spec, argc, argv);
+    if (rc) return rc == 1 ? 0 : rc;
+    o.input = args.positional[0];
+    char lib[4200];
+    snprintf(lib, sizeof lib, "%s/lib/three/build/three.module.js", o.assets);
+    if (!vw_path_is_file(lib)) {
+        snprintf(lib, sizeof lib, "%s: the viewer's JavaScript is not built (make runs npm ci in web/ and the build)",
+                 o.assets);
+        return vw_cli_fail("view", lib);
+    }
+    o.data = vw.wo.data;
+    if (strcmp(o.host, VW_VIEW_HOST_DEFAULT) != 0)
+        fprintf(stderr, "veggie view: warning: listening on %s: anyone who can reach this address can see the run\n",
+                o.host);
+    vw.pool = vw_pool_new(vw.wo.threads);
+    if (!vw.pool) return vw_cli_fail("view", "cannot start threads");
+    o.world = build_world, o.world_user = &vw;
+    signal(SIGPIPE, SIG_IGN); /* a browser that goes away mid-response */
+    vw_viewer *v;
+    vw_error err;
+    if (vw_view_start(&v, &o, &err) != VW_OK) {
+        vw_pool_free(vw.pool);
+        return vw_cli_fail("view", err.msg);
+    }
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    printf("veggie view: http://%s:%d/  (Ctrl-C stops)\n", o.host, vw_view_port(v));
+    fflush(stdout);
+    vw_view_serve(v, &stop_flag);
+    vw_view_free(v);
+    vw_pool_free(vw.pool);
+    printf("veggie view: stopped\n");
+    return 0;
+}

@@ -1,0 +1,50 @@
+// view_page.mjs URL OUT CAMERA SIZE [PARAMS]: opens the viewer's page in headless Chromium (Debian's, driven
+// by playwright-core from web/node_modules; WebGL through SwiftShader) and writes into OUT:
+//   splat.png, world.png  the two canvases, SIZExSIZE, through dataset camera CAMERA, over green
+//   page.png              the whole page in split mode with the cameras and the training panel
+//                         (PARAMS: more of the page's URL parameters, e.g. back=1.8)
+//   status.json           what the page reports (window.vwStatus): instance and mesh counts, ...
+// tests/test_view_page_slow.c runs it and checks the images.
+import { createRequire } from 'module';
+import { writeFileSync } from 'fs';
+import { fileURLToPath } from 'url';
+import path from 'path';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const require = createRequire(path.join(here, '..', 'web', 'package.json'));
+const { chromium } = require('playwright-core');
+const [url, out, cameraIndex, size, extra] = process.argv.slice(2);
+const log = (...a) => console.log(new Date().toISOString().slice(11, 19), ...a);
+
+const browser = await chromium.launch({
+  executablePath: process.env.VW_CHROMIUM || '/usr/bin/chromium',
+  headless: true,
+  args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist',
+         '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run',
+         '--disable-default-apps', '--disable-extensions'],
+});
+try {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 860 }, deviceScaleFactor: 1 });
+  page.on('pageerror', (e) => log('page error:', e.message));
+  page.on('console', (m) => { if (m.type() === 'error' && !m.text().includes('favicon')) log('console:', m.text()); });
+  const loaded = () => window.vwStatus && window.vwStatus.splatLoaded && window.vwStatus.worldInstances > 0;
+  // 1. both canvases through the dataset camera, nothing else drawn
+  await page.goto(`${url}?mode=split&still=1&bare=1&frustums=0&bg=00ff00&camera=${cameraIndex}&w=${size}&h=${size}`);
+  await page.waitForFunction(loaded, null, { timeout: 240000, polling: 500 });
+  log('loaded');
+  const shots = await page.evaluate(() => window.vwDraw());
+  for (const k of ['splat', 'world'])
+    writeFileSync(path.join(out, `${k}.png`), Buffer.from(shots[k].split(',')[1], 'base64'));
+  const status = await page.evaluate(() => window.vwStatus);
+  writeFileSync(path.join(out, 'status.json'), JSON.stringify(status, null, 1));
+  log('drawn', JSON.stringify(status));
+  // 2. the page as a user sees it: split view from a raised camera, frustums, the training panel
+  await page.goto(`${url}?mode=split&still=1&camera=${cameraIndex}${extra ? '&' + extra : ''}`);
+  await page.waitForFunction(loaded, null, { timeout: 240000, polling: 500 });
+  await page.waitForFunction(() => !document.getElementById('training').hidden, null, { timeout: 60000 });
+  await page.evaluate(() => window.vwDraw());
+  await page.screenshot({ path: path.join(out, 'page.png'), timeout: 240000 });
+  log('page.png');
+} finally {
+  await browser.close();
+}
