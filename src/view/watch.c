@@ -44,7 +44,7 @@ static int ply_vertex_count(const char *path) {
  * when first needed, so that a run folder stays empty until its trainer has written to it. */
 static vw_status make_cache(vw_viewer *v, vw_error *err) {
     if (v->cache[0]) return VW_OK;
-    if (v->run[0] && snprintf(v->cache, sizeof v->cache, "%s/.view", v->run) < (int)sizeof v->cache &&
+    if (v->run[0] && vw_path_join(v->cache, sizeof v->cache, v->run, ".view", NULL) == VW_OK &&
         vw_mkdir_p(v->cache, NULL) == VW_OK && access(v->cache, W_OK) == 0)
         return VW_OK;
     const char *tmp = getenv("TMPDIR");
@@ -83,10 +83,11 @@ static int pick_source(const vw_viewer *v, char *path, size_t size, vw_view_stam
         snprintf(path, size, "%s", v->file);
         return stamp_of(stamp, path);
     }
-    char ply[PATH_MAX + 16], ckpt[PATH_MAX + 16];
+    char ply[PATH_MAX], ckpt[PATH_MAX];
     vw_view_stamp sp, sc;
-    snprintf(ply, sizeof ply, "%s/splat.ply", v->run);
-    snprintf(ckpt, sizeof ckpt, "%s/checkpoint.bin", v->run);
+    if (vw_path_join(ply, sizeof ply, v->run, "splat.ply", NULL) != VW_OK ||
+        vw_path_join(ckpt, sizeof ckpt, v->run, "checkpoint.bin", NULL) != VW_OK)
+        return -1;
     int has_ply = stamp_of(&sp, ply) == 0, has_ckpt = stamp_of(&sc, ckpt) == 0;
     if (!has_ply && !has_ckpt) return -1;
     *is_checkpoint = has_ckpt && (!has_ply || sc.mtime_ns > sp.mtime_ns);
@@ -109,8 +110,11 @@ static void rebuild_world(vw_viewer *v, const char *splat) {
         set_error(v, err.msg);
         return;
     }
-    char glb[PATH_MAX + 16];
-    snprintf(glb, sizeof glb, "%s/world.glb", v->cache);
+    char glb[PATH_MAX];
+    if (vw_path_join(glb, sizeof glb, v->cache, "world.glb", &err) != VW_OK) {
+        set_error(v, err.msg);
+        return;
+    }
     int n_instances = 0, n_veggies = 0;
     if (v->o.world(v->o.world_user, splat, glb, &n_instances, &n_veggies, &err) != VW_OK) {
         set_error(v, err.msg);
@@ -128,7 +132,7 @@ static void late_cameras(vw_viewer *v);
 
 int vw_view_refresh(vw_viewer *v) {
     late_cameras(v);
-    char src[PATH_MAX + 16], splat[PATH_MAX + 16];
+    char src[PATH_MAX], splat[PATH_MAX];
     vw_view_stamp stamp;
     int is_ckpt;
     if (pick_source(v, src, sizeof src, &stamp, &is_ckpt) != 0) return 0;
@@ -189,9 +193,9 @@ static cJSON *view_json(const vw_scene *scene, int i) {
 static const char *run_config(vw_viewer *v, char *data, size_t size) {
     v->sh_degree = 3;
     if (!v->run[0]) return v->o.data;
-    char path[PATH_MAX + 16], *text = NULL;
+    char path[PATH_MAX], *text = NULL;
     size_t n;
-    snprintf(path, sizeof path, "%s/config.json", v->run);
+    if (vw_path_join(path, sizeof path, v->run, "config.json", NULL) != VW_OK) return v->o.data;
     if (vw_read_file(&text, &n, path, 1 << 20, NULL) != VW_OK) return v->o.data;
     cJSON *root = cJSON_Parse(text);
     free(text);
@@ -261,10 +265,11 @@ vw_status vw_view_load_cameras(vw_viewer *v, vw_error *err) {
 /* A run started after the server: its config.json (and so its dataset) appears later. */
 static void late_cameras(vw_viewer *v) {
     if (v->has_scene || !v->run[0] || v->o.data) return;
-    char path[PATH_MAX + 16];
-    snprintf(path, sizeof path, "%s/config.json", v->run);
+    char path[PATH_MAX];
     vw_view_stamp st;
-    if (stamp_of(&st, path) != 0 || stamp_same(&st, &v->config)) return;
+    if (vw_path_join(path, sizeof path, v->run, "config.json", NULL) != VW_OK || stamp_of(&st, path) != 0 ||
+        stamp_same(&st, &v->config))
+        return;
     v->config = st;
     vw_error err;
     if (vw_view_load_cameras(v, &err) != VW_OK) set_error(v, err.msg);
