@@ -19,7 +19,7 @@
 #include <sys/wait.h>
 
 #include "bench_train_common.h"
-#include "data/splat_ply.h"
+#include "data/ply_points.h"
 #include "train/init.h"
 #include "veggie/catalog.h"
 

@@ -11,6 +11,7 @@
 #include "core/progress.h"
 #include "data/image.h"
 #include "data/scene.h"
+#include "data/scene_load.h"
 
 typedef struct clock3 {
     double wall, user, sys;

@@ -24,6 +24,7 @@
 #include "core/progress.h"
 #include "data/image.h"
 #include "data/scene.h"
+#include "data/scene_load.h"
 #include "data/splat_ply.h"
 #include "render/render.h"
 #include "report/frames_out.h"

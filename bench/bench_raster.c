@@ -33,6 +33,7 @@
 #include "core/math3.h"
 #include "core/pool.h"
 #include "data/scene.h"
+#include "data/scene_load.h"
 #include "data/splat_ply.h"
 #include "splat/raster.h"
 #include "splat/raster_tape.h" /* the tape's intersection count */

@@ -13,7 +13,7 @@
 #include <sys/stat.h>
 
 #include "bench_train_common.h"
-#include "data/splat_ply.h"
+#include "data/ply_points.h"
 #include "train/init.h"
 
 #define CACHE_MAGIC 0x56575343u /* "VWSC" */

@@ -14,6 +14,7 @@
 #include "core/progress.h"
 #include "data/image.h"
 #include "data/scene.h"
+#include "data/scene_load.h"
 #include "train/eval.h"
 #include "train/train.h"
 

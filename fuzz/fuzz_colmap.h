@@ -3,6 +3,7 @@
 #ifndef VW_FUZZ_COLMAP_H
 #define VW_FUZZ_COLMAP_H
 
+#include "data/colmap.h"
 #include "data/scene.h"
 #include "fuzz_common.h"
 

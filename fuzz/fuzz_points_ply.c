@@ -1,5 +1,5 @@
 /* Fuzz target: the point-cloud PLY reader (initial points). */
-#include "data/splat_ply.h"
+#include "data/ply_points.h"
 #include "fuzz_common.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {

@@ -2,6 +2,7 @@
  * so frames can resolve; the input is the JSON. */
 #include "data/image.h"
 #include "data/scene.h"
+#include "data/transforms_json.h"
 #include "fuzz_common.h"
 
 static void make_images(void) {

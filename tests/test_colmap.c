@@ -9,6 +9,7 @@
 
 #include "core/fileio.h"
 #include "core/progress.h"
+#include "data/colmap.h"
 #include "data/scene.h"
 #include "vw_test.h"
 

@@ -4,6 +4,7 @@
 
 #include "data/image.h"
 #include "data/scene.h"
+#include "data/scene_load.h"
 #include "demo/dataset.h"
 #include "demo/sheep.h"
 #include "vw_test.h"

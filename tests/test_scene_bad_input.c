@@ -5,6 +5,7 @@
 
 #include "data/image.h"
 #include "data/scene.h"
+#include "data/scene_load.h"
 #include "scene_fixtures.h"
 #include "vw_test.h"
 

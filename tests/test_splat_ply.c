@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "core/fileio.h"
+#include "data/ply_points.h"
 #include "data/splat_ply.h"
 #include "vw_test.h"
 

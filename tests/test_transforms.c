@@ -4,6 +4,7 @@
 
 #include "core/progress.h"
 #include "data/scene.h"
+#include "data/scene_load.h"
 #include "scene_fixtures.h"
 #include "vw_test.h"
 

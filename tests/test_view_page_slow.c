@@ -21,6 +21,7 @@
 #include "core/fileio.h"
 #include "data/image.h"
 #include "data/scene.h"
+#include "data/scene_load.h"
 #include "data/splat_ply.h"
 #include "splat/raster.h"
 #include "vw_test.h"

@@ -14,6 +14,8 @@
 #include "core/fileio.h"
 #include "data/image.h"
 #include "data/scene.h"
+#include "data/ply_points.h"
+#include "data/scene_load.h"
 #include "data/splat_ply.h"
 #include "veggie/catalog.h"
 

@@ -21,6 +21,7 @@
 #include "core/progress.h"
 #include "data/image.h"
 #include "data/scene.h"
+#include "data/ply_points.h"
 #include "data/splat_ply.h"
 #include "report/run_report.h"
 #include "train/dataset.h"

@@ -6,6 +6,8 @@
  * quaternion, t as is), and its photo in the workspace's images/ folder. Views are sorted by name
  * and every holdout_every-th one is the test split, so the split does not depend on COLMAP's order.
  */
+#include "data/colmap.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

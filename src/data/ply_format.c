@@ -90,7 +90,7 @@ static vw_status parse_format(header_parser *h, char **w, int n, vw_error *err) 
 static vw_status parse_element(header_parser *h, char **w, int n, vw_error *err) {
     vw__ply_file *f = h->f;
     if (n != 3) return header_error(h, VW_ERR_FORMAT, "expected 'element <name> <count>'", NULL, err);
-    if (strlen(w[1]) >= VW_PLY_NAME_MAX) return header_error(h, VW_ERR_FORMAT, "element name too long", w[1], err);
+    if (strlen(w[1]) >= VW__PLY_NAME_MAX) return header_error(h, VW_ERR_FORMAT, "element name too long", w[1], err);
     char *end;
     if (!isdigit((unsigned char)w[2][0]))
         return header_error(h, VW_ERR_FORMAT, "element count is not a number:", w[2], err);
@@ -121,7 +121,7 @@ static vw_status parse_property(header_parser *h, char **w, int n, vw_error *err
         return header_error(h, VW_ERR_FORMAT,
                             "expected 'property <type> <name>' or 'property list <type> <type> <name>'", NULL, err);
     const char *name = w[n - 1];
-    if (strlen(name) >= VW_PLY_NAME_MAX) return header_error(h, VW_ERR_FORMAT, "property name too long", name, err);
+    if (strlen(name) >= VW__PLY_NAME_MAX) return header_error(h, VW_ERR_FORMAT, "property name too long", name, err);
     if (e->n_props == VW__PLY_MAX_PROPERTIES)
         return header_error(h, VW_ERR_UNSUPPORTED, "too many properties", NULL, err);
     if (e->n_props == e->cap_props) {

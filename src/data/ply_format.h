@@ -16,8 +16,8 @@
 #include <stdint.h>
 
 #include "core/status.h"
-#include "data/splat_ply.h"
 
+#define VW__PLY_NAME_MAX 64 /* bytes of an element's or property's name, NUL included */
 #define VW__PLY_MAX_ELEMENTS 64
 #define VW__PLY_MAX_PROPERTIES 1024  /* per element; a 3DGS splat has 62 */
 #define VW__PLY_MAX_HEADER (1 << 20) /* bytes; a header that long is not a PLY we know */
@@ -40,13 +40,13 @@ extern const int vw__ply_type_size[VW__PLY_TYPE_COUNT];
 typedef enum vw__ply_format { VW__PLY_ASCII, VW__PLY_BINARY_LE, VW__PLY_BINARY_BE } vw__ply_format;
 
 typedef struct vw__ply_property {
-    char name[VW_PLY_NAME_MAX];
+    char name[VW__PLY_NAME_MAX];
     vw__ply_type type;       /* the value type (of each list item for a list) */
     vw__ply_type count_type; /* VW__PLY_NONE for a scalar */
 } vw__ply_property;
 
 typedef struct vw__ply_element {
-    char name[VW_PLY_NAME_MAX];
+    char name[VW__PLY_NAME_MAX];
     uint64_t count;
     vw__ply_property *props; /* [n_props] */
     int n_props, cap_props;

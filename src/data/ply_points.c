@@ -1,11 +1,12 @@
 /* ply_points.c: point-cloud PLYs (x y z, optional red green blue), e.g. COLMAP's or nerfstudio's
  * points3D.ply and transforms.json's `ply_file_path`. Colours of an integer type are taken as
  * 0..255, of a float type as 0..1 (clamped, scaled to 0..255); other properties are ignored. */
+#include "data/ply_points.h"
+
 #include <stdlib.h>
 #include <string.h>
 
 #include "data/ply_format.h"
-#include "data/splat_ply.h"
 
 void vw_points_free(vw_points *p) {
     free(p->xyz);

@@ -1,7 +1,7 @@
 /* scene.h: a posed photo collection in one internal camera model, whatever the input format.
  *
- * Readers: transforms.json in its three dialects (transforms_json.c) and COLMAP sparse models,
- * binary and text (colmap.c). vw_scene_load() finds which one a path holds.
+ * Readers: transforms.json in its three dialects (transforms_json.h) and COLMAP sparse models,
+ * binary and text (colmap.h); vw_scene_load (scene_load.h) finds which one a path holds.
  *
  * The camera model: pinhole fx, fy, cx, cy in pixels of the full-size image, and a world-to-camera
  * pose in OpenCV axes (x right, y down, z forward): x_cam = R * x_world + t. transforms.json's
@@ -77,15 +77,7 @@ typedef struct vw_scene_options {
     int holdout_every;
 } vw_scene_options;
 
-/* Loads a dataset: a folder with transforms.json or transforms_{train,val,test}.json, a .json file,
- * a COLMAP workspace (sparse/0, sparse, or a folder with cameras.bin/.txt), with images beside.
- * opt may be NULL for defaults. On failure the scene is left empty and err names file and problem. */
-vw_status vw_scene_load(vw_scene *scene, const char *path, const vw_scene_options *opt, vw_error *err);
 void vw_scene_free(vw_scene *scene);
-
-/* The readers behind vw_scene_load (also used directly by tests). */
-vw_status vw_transforms_load(vw_scene *scene, const char *path, const vw_scene_options *opt, vw_error *err);
-vw_status vw_colmap_load(vw_scene *scene, const char *path, const vw_scene_options *opt, vw_error *err);
 
 /* Scales a camera's intrinsics and size for an image downscaled by `factor` (>= 1). */
 void vw_camera_downscale(vw_camera *cam, int factor);

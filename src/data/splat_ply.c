@@ -21,6 +21,8 @@
 #include "core/fileio.h"
 #include "data/ply_format.h"
 
+_Static_assert(VW_PLY_NAME_MAX == VW__PLY_NAME_MAX, "an unknown property's name is kept as the container read it");
+
 #define VEGGIE_MAX 32767  /* int16_t catalog index */
 #define VEGGIE_PERM_MAX 5 /* 3! - 1 axis permutations */
 #define WRITE_CHUNK 4096  /* vertices per fwrite */

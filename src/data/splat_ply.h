@@ -1,4 +1,4 @@
-/* splat_ply.h: Gaussian splats in the standard 3DGS (INRIA) PLY layout, and point-cloud PLYs.
+/* splat_ply.h: Gaussian splats in the standard 3DGS (INRIA) PLY layout (point clouds: ply_points.h).
  *
  * Layout: x y z nx ny nz f_dc_0..2 f_rest_0..(3*K-1) opacity scale_0..2 rot_0..3, where opacity is
  * a logit, scale_* are log standard deviations, rot_* is a w x y z quaternion (accepted
@@ -31,15 +31,5 @@ typedef struct vw_splat {
 vw_status vw_splat_read(vw_splat *s, const char *path, vw_error *err);
 vw_status vw_splat_write(const char *path, const vw_splat *s, vw_error *err);
 void vw_splat_free(vw_splat *s);
-
-/* A point cloud: x y z and optional red green blue (uchar, or float in [0,1]). */
-typedef struct vw_points {
-    int n;
-    float *xyz;   /* [n][3] */
-    uint8_t *rgb; /* [n][3], or NULL */
-} vw_points;
-
-vw_status vw_points_read(vw_points *p, const char *path, vw_error *err);
-void vw_points_free(vw_points *p);
 
 #endif

@@ -11,6 +11,8 @@
  * camera_angle_x uses the real width of the image file, not a width the file may assume (the
  * 400-px lego lists the 800-px renders' angle, which is resolution-free; its focal is 555.6 px).
  */
+#include "data/transforms_json.h"
+
 #include <cJSON.h>
 #include <math.h>
 #include <stdarg.h>
@@ -21,7 +23,7 @@
 #include "core/progress.h"
 #include "data/image.h"
 #include "data/scene.h"
-#include "data/splat_ply.h"
+#include "data/ply_points.h"
 
 /* A transforms.json over 256 MB is not one: refuse before parsing. */
 static const size_t VW_TRANSFORMS_MAX_BYTES = (size_t)256 << 20;

@@ -1,3 +1,4 @@
+#include "data/scene_load.h"
 #include "train/dataset.h"
 
 #include <stdlib.h>

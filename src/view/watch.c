@@ -10,6 +10,7 @@
 #include <cjson/cJSON.h>
 
 #include "core/fileio.h"
+#include "data/scene_load.h"
 #include "data/splat_ply.h"
 #include "render/render.h"
 #include "train/train.h"

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "data/colmap.h"
 #include "data/scene.h"
 #include "vw_test.h"
 

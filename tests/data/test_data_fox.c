@@ -9,7 +9,8 @@
 #include "core/progress.h"
 #include "data/image.h"
 #include "data/scene.h"
-#include "data/splat_ply.h"
+#include "data/ply_points.h"
+#include "data/scene_load.h"
 #include "vw_test.h"
 
 static char g_fox[4096];

@@ -9,6 +9,7 @@
 #include "core/progress.h"
 #include "data/image.h"
 #include "data/scene.h"
+#include "data/scene_load.h"
 #include "vw_test.h"
 
 static char g_lego[4096];

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "core/fileio.h"
+#include "data/ply_points.h"
 #include "data/splat_ply.h"
 #include "vw_test.h"
 
