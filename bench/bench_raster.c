@@ -148,7 +148,7 @@ static int run_case(timing out[2], vw_gaussians *g, vw_gaussians *d, int width, 
     if (!ok) fprintf(stderr, "bench_raster: out of memory\n");
     for (size_t i = 0; ok && i < 3 * px; i++)
         d_rgb[i] = (float)(uniform() - 0.5) * 1e-3f;
-    vw_raster_settings s = {3, {0, 0, 0}, 0};
+    vw_raster_settings s = {3, {0, 0, 0}, 0, 0};
     vw_raster_out o;
     vw_error err;
     cpu_set_t all;
@@ -225,7 +225,7 @@ static int bench_reference(int n, int size) {
     vw_raster *tiled = raster_on(VW_RASTER_CPU, NULL), *ref = raster_on(VW_RASTER_REFERENCE, NULL);
     vw_raster_tape *tape = tiled ? vw_raster_tape_new(tiled) : NULL, *ref_tape = ref ? vw_raster_tape_new(ref) : NULL;
     if (!tape || !ref_tape) return 0;
-    vw_raster_settings s = {3, {0, 0, 0}, 0};
+    vw_raster_settings s = {3, {0, 0, 0}, 0, 0};
     vw_raster_out o;
     double best_tiled = 1e30, best_ref = 1e30;
     for (int it = 0; it < 3; it++) {
@@ -250,7 +250,7 @@ static int bench_reference(int n, int size) {
 static int trained_view(double *fwd, double *bwd, long long *isect, const vw_gaussians *g, vw_gaussians *d,
                         const vw_camera *cam, int sh_degree, float *d_rgb, float *d_mean2d, vw_raster_tape *tape,
                         vw_raster *ras, int repeat) {
-    vw_raster_settings s = {sh_degree, {0, 0, 0}, 0};
+    vw_raster_settings s = {sh_degree, {0, 0, 0}, 0, 0};
     vw_raster_out o;
     vw_error err;
     *fwd = *bwd = 1e30;

@@ -47,7 +47,7 @@ static void check_scene(int seed, int n, int width, int height, int degree, scen
     vw_error err;
     VW_REQUIRE_OK(vw_gaussians_init(&g, n, n, &err), &err);
     scene_fill(&g, &r, &cam, kind, 4.0);
-    vw_raster_settings s = {degree, {0.2f, 0.5f, 0.9f}, 0};
+    vw_raster_settings s = {degree, {0.2f, 0.5f, 0.9f}, 0, 0};
     vw_raster *ras = scene_raster(VW_RASTER_CPU, pool);
     VW_REQUIRE(ras);
     vw_raster_tape *tape = vw_raster_tape_new(ras);
@@ -85,6 +85,86 @@ static void test_tiled_matches_reference(void) {
     vw_pool_free(pool);
 }
 
+/* max_weight: each Gaussian's largest blend weight matches the reference's, the image is the same
+ * bits as without it, and a Gaussian hidden behind an opaque wall of others has none. */
+static void check_max_weight(int seed, int n, int width, int height, scene_kind kind, vw_pool *pool) {
+    scene_rng r = {(uint64_t)seed * 104729u + 3u};
+    vw_camera cam;
+    scene_camera(&cam, &r, width, height);
+    vw_gaussians g;
+    vw_error err;
+    VW_REQUIRE_OK(vw_gaussians_init(&g, n, n, &err), &err);
+    scene_fill(&g, &r, &cam, kind, 4.0);
+    vw_raster_settings s = {2, {0.2f, 0.5f, 0.9f}, 1, 0}, sw = s;
+    sw.max_weight = 1;
+    vw_raster *cpu = scene_raster(VW_RASTER_CPU, pool), *ref = scene_raster(VW_RASTER_REFERENCE, NULL);
+    VW_REQUIRE(cpu && ref);
+    vw_raster_tape *t0 = vw_raster_tape_new(cpu), *t1 = vw_raster_tape_new(cpu), *tr = vw_raster_tape_new(ref);
+    VW_REQUIRE(t0 && t1 && tr);
+    vw_raster_out o0, o1, orf;
+    VW_REQUIRE_OK(vw_raster_forward(cpu, &o0, t0, &g, &cam, &s, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(cpu, &o1, t1, &g, &cam, &sw, &err), &err);
+    VW_REQUIRE_OK(vw_raster_forward(ref, &orf, tr, &g, &cam, &sw, &err), &err);
+    VW_CHECK(o0.max_weight == NULL);
+    VW_REQUIRE(o1.max_weight && orf.max_weight);
+    VW_CHECK(memcmp(o0.rgb, o1.rgb, (size_t)width * height * 3 * sizeof(float)) == 0);
+    double worst = 0;
+    int seen = 0;
+    for (int i = 0; i < n; i++) {
+        worst = fmax(worst, fabs((double)o1.max_weight[i] - orf.max_weight[i]));
+        seen += o1.max_weight[i] >= VW_ALPHA_MIN;
+    }
+    printf("  max_weight seed %d n %d %dx%d: %d of %d counted, max |diff| %.2g\n", seed, n, width, height, seen, n,
+           worst);
+    VW_CHECK(worst <= MATCH_TOL);
+    VW_CHECK(seen > 0);
+    vw_raster_tape_free(t0), vw_raster_tape_free(t1), vw_raster_tape_free(tr);
+    vw_raster_free(cpu), vw_raster_free(ref);
+    vw_gaussians_free(&g);
+}
+
+static void test_max_weight(void) {
+    vw_pool *pool = vw_pool_new(2);
+    VW_REQUIRE(pool);
+    check_max_weight(1, 60, 64, 48, SCENE_PLAIN, pool);
+    check_max_weight(2, 400, 96, 80, SCENE_MIXED, pool); /* dense: pixels stop, later entries count 0 */
+    check_max_weight(3, 60, 5, 37, SCENE_MIXED, NULL);
+    /* Behind a wall: 200 opaque Gaussians tile a plane in front of 20 more. */
+    vw_camera cam; /* at z = -3 looking along +z (OpenCV axes) */
+    memset(&cam, 0, sizeof cam);
+    cam.R[0] = cam.R[4] = cam.R[8] = 1, cam.t[2] = 3;
+    cam.width = cam.height = 48, cam.fx = cam.fy = 40, cam.cx = cam.cy = 24;
+    vw_gaussians g;
+    vw_error err;
+    VW_REQUIRE_OK(vw_gaussians_init(&g, 220, 220, &err), &err);
+    for (int i = 0; i < 220; i++) {
+        float *m = vw_means(&g) + 3 * i;
+        int wall = i < 200;
+        m[0] = wall ? -1.5f + 3.0f * (float)(i % 20) / 19 : 0.1f * (float)(i % 5) - 0.2f;
+        m[1] = wall ? -1.5f + 3.0f * (float)(i / 20) / 9 * 1.0f : 0.1f * (float)(i / 5 % 4) - 0.2f;
+        m[2] = wall ? 0.0f : 1.0f;
+        for (int a = 0; a < 3; a++)
+            vw_log_scales(&g)[3 * i + a] = logf(wall ? 0.25f : 0.05f);
+        vw_quats(&g)[4 * i] = 1;
+        vw_opacity(&g)[i] = wall ? 8.0f : 4.0f;
+    }
+    vw_raster *cpu = scene_raster(VW_RASTER_CPU, pool);
+    vw_raster_tape *t = vw_raster_tape_new(cpu);
+    vw_raster_settings s = {0, {0, 0, 0}, 1, 1};
+    vw_raster_out o;
+    VW_REQUIRE_OK(vw_raster_forward(cpu, &o, t, &g, &cam, &s, &err), &err);
+    int hidden_counted = 0, wall_counted = 0;
+    for (int i = 0; i < 220; i++)
+        *(i < 200 ? &wall_counted : &hidden_counted) += o.max_weight[i] >= VW_ALPHA_MIN;
+    printf("  behind a wall: %d of 200 wall Gaussians and %d of 20 hidden ones count\n", wall_counted, hidden_counted);
+    VW_CHECK_INT(hidden_counted, 0);
+    VW_CHECK(wall_counted > 100);
+    vw_raster_tape_free(t);
+    vw_raster_free(cpu);
+    vw_gaussians_free(&g);
+    vw_pool_free(pool);
+}
+
 /* Culling: behind the camera, before the near plane, beyond the guard band, off the image. */
 static void test_culling(void) {
     vw_camera cam;
@@ -109,7 +189,7 @@ static void test_culling(void) {
         vw_quats(&g)[4 * i] = 1;
         vw_opacity(&g)[i] = 2;
     }
-    vw_raster_settings s = {0, {0, 0, 0}, 0};
+    vw_raster_settings s = {0, {0, 0, 0}, 0, 0};
     vw_raster *ras = scene_raster(VW_RASTER_CPU, NULL);
     VW_REQUIRE(ras);
     vw_raster_tape *tape = vw_raster_tape_new(ras);
@@ -165,7 +245,7 @@ static void test_threads_bitwise(void) {
     vw_error err;
     VW_REQUIRE_OK(vw_gaussians_init(&g, 3000, 3000, &err), &err);
     scene_fill(&g, &r, &cam, SCENE_MIXED, 3.0);
-    vw_raster_settings s = {3, {1, 1, 1}, 0};
+    vw_raster_settings s = {3, {1, 1, 1}, 0, 0};
     two_renders tr;
     VW_REQUIRE(render_on_1_and_2_threads(&tr, &g, &cam, &s));
     vw_raster_out o1 = tr.o1, o2 = tr.o2;
@@ -207,7 +287,7 @@ static void check_depth_order(int n, double z_lo, double z_hi) {
             vw_log_scales(&g)[3 * i + k] = -3.0f;
         vw_quats(&g)[4 * i] = 1.0f;
     }
-    vw_raster_settings s = {0, {0, 0, 0}, 0};
+    vw_raster_settings s = {0, {0, 0, 0}, 0, 0};
     two_renders tr;
     unsigned char *seen = calloc((size_t)n, 1);
     VW_REQUIRE(seen && render_on_1_and_2_threads(&tr, &g, &cam, &s));
@@ -243,7 +323,7 @@ static void test_empty_and_bad_input(void) {
     vw_gaussians g;
     vw_error err;
     VW_REQUIRE_OK(vw_gaussians_init(&g, 0, 4, &err), &err);
-    vw_raster_settings s = {0, {0.25f, 0.5f, 0.75f}, 0};
+    vw_raster_settings s = {0, {0.25f, 0.5f, 0.75f}, 0, 0};
     vw_raster *ras = scene_raster(VW_RASTER_CPU, NULL);
     VW_REQUIRE(ras);
     vw_raster_tape *tape = vw_raster_tape_new(ras);
@@ -281,7 +361,7 @@ static void test_handle(void) {
     VW_REQUIRE_OK(vw_gaussians_init(&g, 200, 200, &err), &err);
     VW_REQUIRE_OK(vw_gaussians_init(&dg, 200, 200, &err), &err);
     scene_fill(&g, &rng, &cam, SCENE_MIXED, 3.0);
-    vw_raster_settings s = {1, {0, 0, 0}, 0};
+    vw_raster_settings s = {1, {0, 0, 0}, 0, 0};
     size_t px = (size_t)cam.width * cam.height;
     float *d_rgb = calloc(3 * px, sizeof(float));
     vw_raster *cpu = scene_raster(VW_RASTER_CPU, NULL), *ref = scene_raster(VW_RASTER_REFERENCE, NULL);
@@ -319,11 +399,13 @@ static void test_baseline_build(void) {
     vw__composite_force_baseline(1);
     test_tiled_matches_reference();
     test_threads_bitwise();
+    test_max_weight();
     vw__composite_force_baseline(0);
 }
 
 int main(void) {
     VW_RUN(test_tiled_matches_reference);
+    VW_RUN(test_max_weight);
     VW_RUN(test_handle);
     VW_RUN(test_baseline_build);
     VW_RUN(test_culling);

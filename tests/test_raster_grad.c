@@ -239,7 +239,7 @@ static int fixture_init(fixture *f, uint64_t seed, int n, int width, int height,
     scene_cam_to_world(vw_means(&f->g), &f->cam, pc);
     for (int k = 0; k < 3; k++)
         vw_log_scales(&f->g)[k] = logf(1.2f);
-    f->s = (vw_raster_settings){degree, {0.3f, 0.6f, 0.1f}, 0};
+    f->s = (vw_raster_settings){degree, {0.3f, 0.6f, 0.1f}, 0, 0};
     f->raster = scene_raster(VW_RASTER_CPU, NULL);
     f->tape = f->raster ? vw_raster_tape_new(f->raster) : NULL;
     size_t px = (size_t)width * height;
@@ -293,7 +293,7 @@ static double comp_loss(void *p) {
         for (int x = 0; x < f->cam.width; x++) {
             size_t o = (size_t)y * f->cam.width + x;
             double rgb[3], a, d;
-            vw__composite_pixel_d(rgb, &a, &d, &s, c->ids, c->n_ids, x, y, f->s.background);
+            vw__composite_pixel_d(rgb, &a, &d, NULL, &s, c->ids, c->n_ids, x, y, f->s.background);
             L += f->w[3 * o] * rgb[0] + f->w[3 * o + 1] * rgb[1] + f->w[3 * o + 2] * rgb[2] + f->u[o] * a;
         }
     return L;
@@ -438,7 +438,7 @@ static void test_backward_bitwise(void) {
         w[i] = (float)rng_range(&r, -1, 1);
     for (size_t i = 0; i < px; i++)
         u[i] = (float)rng_range(&r, -1, 1);
-    vw_raster_settings s = {3, {0.5f, 0.5f, 0.5f}, 0};
+    vw_raster_settings s = {3, {0.5f, 0.5f, 0.5f}, 0, 0};
     vw_pool *pool = vw_pool_new(2);
     VW_REQUIRE(pool);
     vw_raster *r1 = scene_raster(VW_RASTER_CPU, NULL), *r2 = scene_raster(VW_RASTER_CPU, pool);

@@ -269,6 +269,7 @@ static void test_isolation(void) {
     vw_error err;
     memset(&o, 0, sizeof o);
     o.isolate = 1;
+    o.keep_hidden = 1; /* the isolation steps alone: these subjects are solid balls, their insides hidden */
     VW_REQUIRE_OK(vw_select(keep, &nk, &st, &g, NULL, cams, 12, &o, &err), &err);
     int sub_kept = 0, other_kept = 0;
     for (int t = 0; t < nk; t++)
@@ -349,6 +350,7 @@ static void test_isolation_wall(void) {
     vw_error err;
     memset(&o, 0, sizeof o);
     o.isolate = 1;
+    o.keep_hidden = 1; /* the isolation steps alone: these subjects are solid balls, their insides hidden */
     VW_REQUIRE_OK(vw_select(keep, &nk, &st, &g, NULL, cams, 15, &o, &err), &err);
     count_kept(kept, keep, nk, start, 4);
     printf("isolation, wall: kept %d of %d subject, %d of %d wall, %d of %d floaters; centre (%.2f, %.2f, %.2f), "
@@ -407,6 +409,7 @@ static void test_isolation_keeps_flat_base(void) {
     vw_error err;
     memset(&o, 0, sizeof o);
     o.isolate = 1;
+    o.keep_hidden = 1; /* the isolation steps alone: these subjects are solid balls, their insides hidden */
     VW_REQUIRE_OK(vw_select(keep, &nk, &st, &g, NULL, cams, 12, &o, &err), &err);
     count_kept(kept, keep, nk, start, 2);
     printf("isolation, flat base: kept %d of %d subject, %d of %d base; radius %.2f, plane %d\n", kept[0], start[1],

@@ -3,12 +3,20 @@
 #include <string.h>
 
 #include "render/render.h"
+#include "world/upright.h"
 
 #define VW_ORBIT_FRAMES_DEFAULT 60
 #define VW_ORBIT_ELEVATION_DEFAULT 20.0f
 #define VW_ORBIT_FOV_DEFAULT 40.0f
 #define VW_ORBIT_SIZE_DEFAULT 512
 #define VW_ORBIT_MARGIN 1.05f /* the bounding sphere fills 1/1.05 of the narrower field of view */
+/* A path from the cameras' coverage: a full turn when no azimuth gap between cameras is wider than
+ * this (a quarter turn: an object photographed all round), else a sweep over the covered arc;
+ * elevations are kept within [VW_ORBIT_ELEV_MIN, VW_ORBIT_ELEV_MAX] so the path neither grazes the
+ * floor nor looks straight down. */
+#define VW_ORBIT_SWEEP_GAP_DEG 90.0f
+#define VW_ORBIT_ELEV_MIN 5.0f
+#define VW_ORBIT_ELEV_MAX 60.0f
 
 static void norm3(float v[3]) {
     float n = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
@@ -92,20 +100,43 @@ vw_status vw_orbit_cameras(vw_camera *cams, const vw_orbit_options *o, const flo
     float up[3] = {o->up[0], o->up[1], o->up[2]};
     if (up[0] == 0 && up[1] == 0 && up[2] == 0) up[2] = 1;
     norm3(up);
-    float e1[3], e2[3], ref[3] = {1, 0, 0};
-    if (fabsf(up[0]) > 0.9f) ref[0] = 0, ref[1] = 1;
-    float d = ref[0] * up[0] + ref[1] * up[1] + ref[2] * up[2];
-    for (int a = 0; a < 3; a++)
-        e1[a] = ref[a] - d * up[a];
-    norm3(e1);
-    cross(e2, up, e1);
-    float ce = cosf(elev * (float)M_PI / 180), se = sinf(elev * (float)M_PI / 180);
+    float e1[3], e2[3];
+    vw_up_basis(e1, e2, up);
     for (int f = 0; f < frames; f++) {
-        float az = (o->start_azimuth_deg + 360.0f * f / frames) * (float)M_PI / 180;
+        float az_deg, el_deg = elev;
+        if (o->sweep_deg > 0) { /* there and back, easing at the ends: the loop closes smoothly */
+            float phase = 2.0f * (float)M_PI * f / frames;
+            az_deg = o->start_azimuth_deg + o->sweep_deg * 0.5f * (1.0f - cosf(phase));
+            el_deg = elev + 0.5f * o->elevation_swing_deg * sinf(phase);
+        } else {
+            az_deg = o->start_azimuth_deg + 360.0f * f / frames;
+        }
+        float az = az_deg * (float)M_PI / 180, ce = cosf(el_deg * (float)M_PI / 180),
+              se = sinf(el_deg * (float)M_PI / 180);
         float eye[3];
         for (int a = 0; a < 3; a++)
             eye[a] = c[a] + rad * (ce * (cosf(az) * e1[a] + sinf(az) * e2[a]) + se * up[a]);
         vw_camera_look_at(&cams[f], eye, c, up, fov, w, h);
     }
     return VW_OK;
+}
+
+static float clampf(float x, float lo, float hi) {
+    return x < lo ? lo : x > hi ? hi : x;
+}
+
+void vw_orbit_fit_coverage(vw_orbit_options *o, const vw_view_coverage *c) {
+    float lo = clampf(c->elevation_lo_deg, VW_ORBIT_ELEV_MIN, VW_ORBIT_ELEV_MAX);
+    float hi = clampf(c->elevation_hi_deg, VW_ORBIT_ELEV_MIN, VW_ORBIT_ELEV_MAX);
+    if (c->largest_gap_deg > VW_ORBIT_SWEEP_GAP_DEG) {
+        o->start_azimuth_deg = c->az_start_deg;
+        o->sweep_deg = c->az_arc_deg;
+        o->elevation_deg = 0.5f * (lo + hi);
+        o->elevation_swing_deg = hi - lo;
+    } else {
+        o->sweep_deg = 0;
+        o->elevation_deg = clampf(c->elevation_median_deg, VW_ORBIT_ELEV_MIN, VW_ORBIT_ELEV_MAX);
+        o->elevation_swing_deg = 0;
+    }
+    o->flat = 0;
 }

@@ -75,6 +75,7 @@ void vw_raster_tape_free(vw_raster_tape *t) {
     free(t->order), free(t->order_tmp), free(t->keys), free(t->keys_tmp);
     free(t->tile_start), free(t->tile_last), free(t->slot_start), free(t->chunk_count), free(t->tile_ids),
         free(t->gauss_isect);
+    free(t->entry_weight), free(t->max_weight);
     free(t->rgb), free(t->alpha), free(t->out_depth), free(t->final_T), free(t->n_contrib);
     if (t->work) free(t->work->partial);
     free(t->work);

@@ -39,6 +39,7 @@ typedef struct vw_raster_settings {
     int sh_degree;       /* active SH degree, 0..3 */
     float background[3]; /* composited behind the splat */
     int no_backward;     /* 1: render only; the forward skips sizing the backward's work buffer */
+    int max_weight;      /* 1: also out.max_weight, each Gaussian's largest blend weight (CPU backend) */
 } vw_raster_settings;
 
 /* ---- the handle ----
@@ -95,11 +96,13 @@ void vw_raster_tape_free(vw_raster_tape *tape);
 
 typedef struct vw_raster_out {
     int width, height;
-    const float *rgb;   /* [height][width][3] */
-    const float *alpha; /* [height][width] */
-    const float *depth; /* [height][width] */
-    const int *radii;   /* [n] screen radius in pixels of each Gaussian; 0 when culled */
-    int n_visible;      /* Gaussians with radius > 0 */
+    const float *rgb;        /* [height][width][3] */
+    const float *alpha;      /* [height][width] */
+    const float *depth;      /* [height][width] */
+    const int *radii;        /* [n] screen radius in pixels of each Gaussian; 0 when culled */
+    int n_visible;           /* Gaussians with radius > 0 */
+    const float *max_weight; /* [n] settings.max_weight: the largest T_i alpha_i Gaussian i has in any pixel (its
+                                share of that pixel's colour), 0 where it never counts; else NULL */
 } vw_raster_out;
 
 /* ---- forward and backward ---- */

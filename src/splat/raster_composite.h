@@ -23,8 +23,12 @@ vw__composite_forward_fn vw__composite_forward_tile, vw__composite_forward_tile_
  * (d_alpha [h][w] or NULL). */
 vw__composite_backward_fn vw__composite_backward_tile, vw__composite_backward_tile_v3;
 
+/* The same, also writing each list entry's largest blend weight to entry_weight (tape.h). */
+vw__composite_forward_fn vw__composite_forward_weights_tile, vw__composite_forward_weights_tile_v3;
+
 /* The builds for this CPU: x86-64-v3 where it has AVX2 and FMA. */
 vw__composite_forward_fn *vw__composite_forward_pick(void);
+vw__composite_forward_fn *vw__composite_forward_weights_pick(void);
 vw__composite_backward_fn *vw__composite_backward_pick(void);
 
 /* Tests only: 1 makes the picks return the baseline builds on any CPU (not thread-safe). */

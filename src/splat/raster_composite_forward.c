@@ -28,7 +28,9 @@ static inline int recount_rows(int *row_alive, const vw__vi *alive, int r0, int 
  * work), with masks instead of branches inside a vector; a vector whose lanes all lie below the
  * splat's power cutoff is skipped before its exp, and rows whose pixels all stopped are skipped.
  * Pixels outside the image start dead. */
-void VW__ISA(vw__composite_forward_tile)(vw_raster_tape *t, int tile) {
+/* record (a constant in each caller, so each build has a copy without it): also write each
+ * entry's largest blend weight T * alpha over the tile's pixels to t->entry_weight [j]. */
+static inline __attribute__((always_inline)) void composite_tile(vw_raster_tape *t, int tile, const int record) {
     int x0 = (tile % t->tiles_x) * VW_TILE_SIZE, y0 = (tile / t->tiles_x) * VW_TILE_SIZE;
     int x1 = x0 + VW_TILE_SIZE < t->width ? x0 + VW_TILE_SIZE : t->width;
     int y1 = y0 + VW_TILE_SIZE < t->height ? y0 + VW_TILE_SIZE : t->height;
@@ -64,6 +66,7 @@ void VW__ISA(vw__composite_forward_tile)(vw_raster_tape *t, int tile) {
         for (int v = v0; v < v1; v++)
             e[v] = vw__vrow_make(sp.mx, sp.ca, sp.cb, pxc[v]);
         vw__vi idx = vw__vi_set1(j - start + 1), stopped = vw__vi_set1(0);
+        vw__vf w_max = vw__vf_set1(0.0f);
         for (int y = ay; y < by; y++) {
             int r = y - y0;
             if (!row_alive[r]) continue;
@@ -79,6 +82,7 @@ void VW__ISA(vw__composite_forward_tile)(vw_raster_tape *t, int tile) {
                 vw__vi take = valid & ~stop;
                 vw__vf w = vw__vf_select(take, s.alpha * T[i], vw__vf_set1(0.0f));
                 cr[i] += w * sp.r, cg[i] += w * sp.g, cb[i] += w * sp.b, dep[i] += w * sp.depth;
+                if (record) w_max = vw__vf_select(w > w_max, w, w_max);
                 T[i] = vw__vf_select(take, next_T, T[i]);
                 last[i] = vw__vi_select(take, idx, last[i]);
                 alive[i] &= ~stop;
@@ -88,6 +92,7 @@ void VW__ISA(vw__composite_forward_tile)(vw_raster_tape *t, int tile) {
         /* Rare: a pixel of this entry's rows stopped. Recounted once an entry, not once a row (the
          * check was a tenth of the loop's instructions); no other row of the entry depends on it. */
         if (vw__vi_any(stopped)) active -= recount_rows(row_alive, alive, ay - y0, by - y0);
+        if (record) t->entry_weight[j] = vw__vf_hmax(w_max);
     }
     const float *bg = t->settings.background;
     int tile_last = 0;
@@ -108,6 +113,14 @@ void VW__ISA(vw__composite_forward_tile)(vw_raster_tape *t, int tile) {
     t->tile_last[tile] = tile_last;
 }
 
+void VW__ISA(vw__composite_forward_tile)(vw_raster_tape *t, int tile) {
+    composite_tile(t, tile, 0);
+}
+
+void VW__ISA(vw__composite_forward_weights_tile)(vw_raster_tape *t, int tile) {
+    composite_tile(t, tile, 1);
+}
+
 #ifndef VW__COMPOSITE_V3
 static int force_baseline; /* tests: run the baseline build on a CPU that has x86-64-v3 */
 
@@ -126,6 +139,10 @@ static int cpu_has_v3(void) {
 
 vw__composite_forward_fn *vw__composite_forward_pick(void) {
     return cpu_has_v3() ? vw__composite_forward_tile_v3 : vw__composite_forward_tile;
+}
+
+vw__composite_forward_fn *vw__composite_forward_weights_pick(void) {
+    return cpu_has_v3() ? vw__composite_forward_weights_tile_v3 : vw__composite_forward_weights_tile;
 }
 
 vw__composite_backward_fn *vw__composite_backward_pick(void) {

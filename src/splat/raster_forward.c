@@ -83,6 +83,42 @@ static vw_status reserve_isects(vw_raster_tape *t, size_t n_isect, vw_error *err
     return VW_OK;
 }
 
+/* settings.max_weight: the per-entry and per-Gaussian weights, the entries zeroed (an entry the
+ * walk never reaches, past its tile's stop, counts 0). */
+static vw_status reserve_weights(vw_raster_tape *t, vw_error *err) {
+    size_t ni = (size_t)t->n_isect, n = (size_t)t->n;
+    if (ni + 1 > t->cap_weight_isect) {
+        size_t c = ni + ni / 4 + 64;
+        if (!GROW(t->entry_weight, c)) {
+            t->cap_weight_isect = 0;
+            return vw_error_set(err, VW_ERR_NOMEM, NULL, "rasterizer: cannot allocate %zu blend weights", ni);
+        }
+        t->cap_weight_isect = c;
+    }
+    if (n + 1 > t->cap_weight_n) {
+        size_t c = n + n / 4 + 16;
+        if (!GROW(t->max_weight, c)) {
+            t->cap_weight_n = 0;
+            return vw_error_set(err, VW_ERR_NOMEM, NULL, "rasterizer: cannot allocate %zu blend weights", n);
+        }
+        t->cap_weight_n = c;
+    }
+    memset(t->entry_weight, 0, ni * sizeof *t->entry_weight);
+    return VW_OK;
+}
+
+/* Each Gaussian's largest entry weight, over chunks of Gaussians (a max: any order gives the same). */
+static void max_weight_task(void *p, int task, int thread) {
+    vw_raster_tape *t = p;
+    int i1 = (task + 1) * PROJECT_CHUNK < t->n ? (task + 1) * PROJECT_CHUNK : t->n;
+    for (int i = task * PROJECT_CHUNK; i < i1; i++) {
+        float w = 0;
+        for (int k = t->isect_start[i]; k < t->isect_start[i + 1]; k++)
+            w = t->entry_weight[t->gauss_isect[k]] > w ? t->entry_weight[t->gauss_isect[k]] : w;
+        t->max_weight[i] = w;
+    }
+}
+
 /* After compositing: one backward slot per list entry before its tile's last contributor. */
 static vw_status reserve_slots(vw_raster_tape *t, vw_error *err) {
     long long total = 0;
@@ -328,8 +364,10 @@ vw_status vw__raster_cpu_forward(vw_raster *r, vw_raster_out *out, vw_raster_tap
     bc.fill = 1;
     vw_pool_run(pool, VW__BIN_CHUNKS, bin_task, &bc);
 
-    composite_ctx cc = {t, vw__composite_forward_pick()};
+    if (s->max_weight && (st = reserve_weights(t, err)) != VW_OK) return st;
+    composite_ctx cc = {t, s->max_weight ? vw__composite_forward_weights_pick() : vw__composite_forward_pick()};
     vw_pool_run(pool, (t->n_tiles + COMPOSITE_TILES - 1) / COMPOSITE_TILES, composite_tiles_task, &cc);
+    if (s->max_weight) vw_pool_run(pool, (g->n + PROJECT_CHUNK - 1) / PROJECT_CHUNK, max_weight_task, t);
     if (!s->no_backward) {
         if ((st = reserve_slots(t, err)) != VW_OK) return st;
         vw_pool_run(pool, (g->n + PROJECT_CHUNK - 1) / PROJECT_CHUNK, slot_task, t);
@@ -339,5 +377,6 @@ vw_status vw__raster_cpu_forward(vw_raster *r, vw_raster_out *out, vw_raster_tap
     out->rgb = t->rgb, out->alpha = t->alpha, out->depth = t->out_depth;
     out->radii = t->radii;
     out->n_visible = n_visible;
+    out->max_weight = s->max_weight ? t->max_weight : NULL;
     return VW_OK;
 }

@@ -184,7 +184,7 @@ typedef struct vw__splats_d {
 int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_gaussians *g, const vw_camera *cam,
                            const vw_raster_settings *s);
 
-void vw__composite_pixel_d(double rgb[3], double *alpha, double *depth, const vw__splats_d *s, const int *ids,
-                           int n_ids, int px, int py, const float background[3]);
+void vw__composite_pixel_d(double rgb[3], double *alpha, double *depth, double *w_max, const vw__splats_d *s,
+                           const int *ids, int n_ids, int px, int py, const float background[3]);
 
 #endif

@@ -101,8 +101,8 @@ void vw__sh_color_d(double rgb[3], int degree, const double dir[3], const double
     }
 }
 
-void vw__composite_pixel_d(double rgb[3], double *alpha, double *depth, const vw__splats_d *s, const int *ids,
-                           int n_ids, int px, int py, const float background[3]) {
+void vw__composite_pixel_d(double rgb[3], double *alpha, double *depth, double *w_max, const vw__splats_d *s,
+                           const int *ids, int n_ids, int px, int py, const float background[3]) {
     int tx = px / VW_TILE_SIZE, ty = py / VW_TILE_SIZE;
     double T = 1, acc[3] = {0, 0, 0}, dep = 0;
     for (int k = 0; k < n_ids; k++) {
@@ -118,6 +118,7 @@ void vw__composite_pixel_d(double rgb[3], double *alpha, double *depth, const vw
         double next_T = T * (1 - a);
         if (next_T < (double)VW_T_MIN) break;
         double w = a * T;
+        if (w_max && w > w_max[g]) w_max[g] = w;
         for (int ch = 0; ch < 3; ch++)
             acc[ch] += w * s->color[3 * g + ch];
         dep += w * s->depth[g];
@@ -141,8 +142,8 @@ static int cmp_depth(const void *a, const void *b) {
 }
 
 /* vw__raster_reference_d, and radii [n] (may be NULL) gets each Gaussian's radius, 0 where culled or
- * off the tile grid. */
-static int reference_d(double *rgb, double *alpha, double *depth, int *radii, const vw_gaussians *g,
+ * off the tile grid, w_max [n] (may be NULL, zeroed by the caller) its largest blend weight. */
+static int reference_d(double *rgb, double *alpha, double *depth, int *radii, double *w_max, const vw_gaussians *g,
                        const vw_camera *cam, const vw_raster_settings *set) {
     int n = g->n;
     int tiles_x = (cam->width + VW_TILE_SIZE - 1) / VW_TILE_SIZE,
@@ -199,7 +200,7 @@ static int reference_d(double *rgb, double *alpha, double *depth, int *radii, co
     for (int py = 0; py < cam->height; py++)
         for (int px = 0; px < cam->width; px++) {
             size_t o = (size_t)py * cam->width + px;
-            vw__composite_pixel_d(rgb + 3 * o, alpha + o, depth + o, &s, ids, n_vis, px, py, set->background);
+            vw__composite_pixel_d(rgb + 3 * o, alpha + o, depth + o, w_max, &s, ids, n_vis, px, py, set->background);
         }
     free(buf), free(rect), free(ids), free(order);
     return 1;
@@ -207,7 +208,7 @@ static int reference_d(double *rgb, double *alpha, double *depth, int *radii, co
 
 int vw__raster_reference_d(double *rgb, double *alpha, double *depth, const vw_gaussians *g, const vw_camera *cam,
                            const vw_raster_settings *set) {
-    return reference_d(rgb, alpha, depth, NULL, g, cam, set);
+    return reference_d(rgb, alpha, depth, NULL, NULL, g, cam, set);
 }
 
 /* Grows the reference's outputs in the tape: rgb, alpha, out_depth for px pixels, radii for n. */
@@ -231,12 +232,21 @@ static int reserve_outputs(vw_raster_tape *t, size_t px, size_t n) {
     return 1;
 }
 
+static int reserve_max_weight(vw_raster_tape *t, size_t n) {
+    if (n <= t->cap_weight_n) return 1;
+    float *w = realloc(t->max_weight, n * sizeof *w);
+    if (!w) return 0;
+    t->max_weight = w, t->cap_weight_n = n;
+    return 1;
+}
+
 vw_status vw__raster_reference_forward(vw_raster *r, vw_raster_out *out, vw_raster_tape *t, const vw_gaussians *g,
                                        const vw_camera *cam, const vw_raster_settings *s, vw_error *err) {
-    size_t px = (size_t)cam->width * cam->height;
-    double *d = malloc(5 * px * sizeof(double));
-    if (!d || !reserve_outputs(t, px, (size_t)g->n) || !reference_d(d, d + 3 * px, d + 4 * px, t->radii, g, cam, s)) {
-        free(d);
+    size_t px = (size_t)cam->width * cam->height, nw = s->max_weight ? (size_t)g->n + 1 : 0;
+    double *d = malloc(5 * px * sizeof(double)), *w = s->max_weight ? calloc(nw, sizeof *w) : NULL;
+    if (!d || (nw && !w) || !reserve_outputs(t, px, (size_t)g->n) || (nw && !reserve_max_weight(t, nw)) ||
+        !reference_d(d, d + 3 * px, d + 4 * px, t->radii, w, g, cam, s)) {
+        free(d), free(w);
         t->cap_px = t->cap_n = 0;
         return vw_error_set(err, VW_ERR_NOMEM, NULL,
                             "reference rasterizer: cannot allocate a %dx%d image of %d Gaussians", cam->width,
@@ -246,7 +256,9 @@ vw_status vw__raster_reference_forward(vw_raster *r, vw_raster_out *out, vw_rast
         t->rgb[i] = (float)d[i];
     for (size_t i = 0; i < px; i++)
         t->alpha[i] = (float)d[3 * px + i], t->out_depth[i] = (float)d[4 * px + i];
-    free(d);
+    for (size_t i = 0; w && i < (size_t)g->n; i++)
+        t->max_weight[i] = (float)w[i];
+    free(d), free(w);
     t->n = g->n, t->settings = *s, t->width = cam->width, t->height = cam->height;
     t->n_visible = 0;
     for (int i = 0; i < g->n; i++)
@@ -255,5 +267,6 @@ vw_status vw__raster_reference_forward(vw_raster *r, vw_raster_out *out, vw_rast
     out->rgb = t->rgb, out->alpha = t->alpha, out->depth = t->out_depth;
     out->radii = t->radii;
     out->n_visible = t->n_visible;
+    out->max_weight = s->max_weight ? t->max_weight : NULL;
     return VW_OK;
 }

@@ -145,6 +145,13 @@ static inline vw__vi vw__vpasses(const vw__vsplat *s) {
 }
 
 /* Sums of the 8 lanes, folded in halves (a fixed order: the same bits on every call). */
+static inline float vw__vf_hmax(vw__vf v) {
+    float m = v[0];
+    for (int l = 1; l < VW__LANES; l++)
+        m = v[l] > m ? v[l] : m;
+    return m;
+}
+
 static inline float vw__vf_hsum(vw__vf v) {
     vw__vf4 b = __builtin_shufflevector(v, v, 0, 1, 2, 3) + __builtin_shufflevector(v, v, 4, 5, 6, 7);
     return (b[0] + b[2]) + (b[1] + b[3]);

@@ -96,7 +96,10 @@ struct vw_raster_tape {
     size_t cap_tiles;
     int *tile_ids;    /* [n_isect] Gaussian index */
     int *gauss_isect; /* [n_isect] position in tile_ids; after the forward (unless no_backward) the slot, -1 for none */
+    float *entry_weight; /* [n_isect] settings.max_weight only: tile list entry j's largest T * alpha */
     size_t cap_isect;
+    float *max_weight; /* [n] settings.max_weight only: each Gaussian's largest T * alpha in any pixel */
+    size_t cap_weight_isect, cap_weight_n;
 
     /* per pixel [height][width] */
     float *rgb;       /* [h][w][3] */

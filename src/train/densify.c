@@ -192,28 +192,55 @@ static void place_split_samples(vw_gaussians *p, int from, int to, float scale_d
     }
 }
 
+/* Applies what [n] (KEEP / PRUNE / CLONE / SPLIT) to the parameters and both moments; index has
+ * room for n * max(n_split, 2) + 1 entries. */
+static vw_status apply(vw_densify_report *rep, vw_gaussians *params, vw_adam *adam, const unsigned char *what,
+                       int *index, int n_split, float split_scale_div, vw_rng *rng, vw_error *err) {
+    int n_base, n_new = build_index(index, &n_base, what, params->n, n_split);
+    vw_status s;
+    if ((s = vw_gaussians_remap(params, index, n_new, err)) != VW_OK) return s;
+    if ((s = remap_moments(&adam->m, index, n_new, adam->sh_rest_live, err)) != VW_OK) return s;
+    if ((s = remap_moments(&adam->v, index, n_new, adam->sh_rest_live, err)) != VW_OK) return s;
+    zero_rows(&adam->m, n_base, n_new, adam->sh_rest_live);
+    zero_rows(&adam->v, n_base, n_new, adam->sh_rest_live);
+    place_split_samples(params, n_base + rep->n_cloned, n_new, split_scale_div, rng);
+    rep->n_after = n_new;
+    return VW_OK;
+}
+
 static vw_status refine(vw_densify_report *rep, vw_gaussians *params, vw_adam *adam, vw_densify_state *st,
                         const vw_densify_options *o, long step, float extent, vw_rng *rng, vw_error *err) {
     int n = params->n;
     unsigned char *what = malloc((size_t)(n > 0 ? n : 1));
     int *index = malloc(((size_t)n * (size_t)(o->n_split > 2 ? o->n_split : 2) + 1) * sizeof *index);
-    vw_status s = VW_OK;
-    if (!what || !index || classify(what, rep, params, st, o, step, extent) != VW_OK) {
+    vw_status s;
+    if (!what || !index || classify(what, rep, params, st, o, step, extent) != VW_OK)
         s = vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate densification lists for %d Gaussians", n);
-        goto done;
-    }
-    int n_base, n_new = build_index(index, &n_base, what, n, o->n_split);
-    if ((s = vw_gaussians_remap(params, index, n_new, err)) != VW_OK) goto done;
-    if ((s = remap_moments(&adam->m, index, n_new, adam->sh_rest_live, err)) != VW_OK) goto done;
-    if ((s = remap_moments(&adam->v, index, n_new, adam->sh_rest_live, err)) != VW_OK) goto done;
-    zero_rows(&adam->m, n_base, n_new, adam->sh_rest_live);
-    zero_rows(&adam->v, n_base, n_new, adam->sh_rest_live);
-    place_split_samples(params, n_base + rep->n_cloned, n_new, o->split_scale_div, rng);
-    rep->n_after = n_new;
-done:
+    else
+        s = apply(rep, params, adam, what, index, o->n_split, o->split_scale_div, rng, err);
     free(what);
     free(index);
     return s;
+}
+
+vw_status vw_densify_prune(vw_densify_report *rep, vw_gaussians *params, vw_adam *adam, vw_densify_state *st,
+                           const unsigned char *prune, vw_error *err) {
+    int n = params->n;
+    memset(rep, 0, sizeof *rep);
+    rep->n_before = rep->n_after = n;
+    unsigned char *what = malloc((size_t)(n > 0 ? n : 1));
+    int *index = malloc(((size_t)n * 2 + 1) * sizeof *index);
+    vw_status s;
+    if (!what || !index) {
+        s = vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate pruning lists for %d Gaussians", n);
+    } else {
+        for (int i = 0; i < n; i++)
+            rep->n_pruned += (what[i] = prune[i] ? PRUNE : KEEP) == PRUNE;
+        s = apply(rep, params, adam, what, index, 2, 1.0f, NULL, err);
+    }
+    free(what);
+    free(index);
+    return s == VW_OK ? vw_densify_state_reset(st, params->n, err) : s;
 }
 
 static void reset_opacity(vw_gaussians *params, vw_adam *adam, float value) {

@@ -89,4 +89,9 @@ typedef struct vw_densify_report {
 vw_status vw_densify_step(vw_densify_report *rep, vw_gaussians *params, vw_adam *adam, vw_densify_state *st,
                           const vw_densify_options *o, long step, float extent, vw_rng *rng, vw_error *err);
 
+/* Removes the Gaussians whose prune [n] is non-zero from params and both Adam moments (one remap,
+ * the kept keep their order) and resets st to the new count; rep counts them in n_pruned. */
+vw_status vw_densify_prune(vw_densify_report *rep, vw_gaussians *params, vw_adam *adam, vw_densify_state *st,
+                           const unsigned char *prune, vw_error *err);
+
 #endif

@@ -7,6 +7,7 @@
 
 #include "core/fileio.h"
 #include "core/progress.h"
+#include "splat/visibility.h"
 #include "train/eval.h"
 #include "splat/raster_simd.h" /* VW__SIMD_CLONES: the finite check's AVX2 clone */
 
@@ -117,6 +118,7 @@ vw_status vw_trainer_init(vw_trainer *t, const vw_train_options *o, const vw_tra
     vw_train_options_resolve(&t->opt);
     t->data = *data;
     t->pool = pool;
+    t->hidden_step = -1;
     vw_loss_tape_init(&t->loss_tape);
     vw_rng_seed(&t->rng, t->opt.seed, RNG_STREAM);
     vw_status s;
@@ -286,6 +288,29 @@ static int step_is_finite(vw_trainer *t, float loss) {
     return all;
 }
 
+/* Prunes the Gaussians that no training view shows (splat/visibility.h). */
+static vw_status prune_hidden(vw_trainer *t, vw_error *err) {
+    int n = t->params.n;
+    float *w = malloc((size_t)(n > 0 ? n : 1) * sizeof *w);
+    unsigned char *hidden = malloc((size_t)(n > 0 ? n : 1));
+    vw_camera *cams = malloc((size_t)(t->n_train > 0 ? t->n_train : 1) * sizeof *cams);
+    vw_status s = VW_OK;
+    if (!w || !hidden || !cams) s = vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate visibility for %d", n);
+    for (int k = 0; s == VW_OK && k < t->n_train; k++)
+        cams[k] = t->data.cams[t->train_views[k]];
+    if (s == VW_OK) s = vw_splat_max_weight(w, t->raster, t->tape, &t->params, cams, t->n_train, 0, err);
+    int k = s == VW_OK ? vw_splat_hidden(hidden, w, n) : 0;
+    if (k > 0) {
+        vw_densify_report rep;
+        s = vw_densify_prune(&rep, &t->params, &t->adam, &t->dens, hidden, err);
+        if (s == VW_OK) s = grow_work(t, err);
+        t->n_hidden_pruned += k;
+    }
+    t->hidden_step = t->step;
+    free(w), free(hidden), free(cams);
+    return s;
+}
+
 vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     double t0 = vw_time_now(), tp = t0;
     double *ph = t->phase_seconds;
@@ -353,6 +378,8 @@ vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
     s = vw_densify_step(&rep, &t->params, &t->adam, &t->dens, &t->opt.densify, t->step, t->data.extent, &t->rng, err);
     if (s != VW_OK) return s;
     if ((s = grow_work(t, err)) != VW_OK) return s;
+    if (rep.refined && !t->opt.keep_hidden && t->step % VW_HIDDEN_PRUNE_EVERY == 0 && (s = prune_hidden(t, err)))
+        return s;
     PHASE_END(VW_PHASE_DENSIFY);
 #undef PHASE_END
 
@@ -444,6 +471,9 @@ vw_status vw_trainer_run(vw_trainer *t, vw_error *err) {
         vw_progress_update(&p, t->step, extra);
         if (t->opt.stop_after > 0 && t->step >= t->opt.stop_after) break;
     }
+    if (t->step >= t->opt.iterations && !t->opt.keep_hidden && t->hidden_step != t->step &&
+        (s = prune_hidden(t, err)) != VW_OK)
+        return s;
     if ((s = save(t, err)) != VW_OK) return s;
     vw_progress_end(&p, extra);
     return VW_OK;

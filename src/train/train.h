@@ -44,6 +44,11 @@
 #define VW_TRAIN_METRICS_MAX_VEGGIES 64
 
 /* Zero means default everywhere (see the defines above and in adam.h, densify.h). */
+/* Hidden Gaussians (splat/visibility.h) go at refinements every this many steps, and at the end:
+ * a pass over every training view costs about as much as that many training steps' forwards, a
+ * few percent of the steps between two passes. */
+#define VW_HIDDEN_PRUNE_EVERY 1000
+
 typedef struct vw_train_options {
     int iterations;
     uint64_t seed;
@@ -66,8 +71,10 @@ typedef struct vw_train_options {
     const char *run_dir;  /* checkpoint.bin and metrics.csv go here; NULL: nowhere */
     FILE *progress;       /* NULL: silent */
     const volatile sig_atomic_t *interrupt; /* set by a signal handler: checkpoint and stop */
-    long inject_nan_at;                     /* testing aid: > 0 poisons step inject_nan_at's gradient with a NaN (it
-                                               must be skipped, see vw_trainer_step); 0 in real runs */
+    int keep_hidden;    /* 1: keep the Gaussians no training view shows (splat/visibility.h); 0: prune them at the
+                           refinements at multiples of VW_HIDDEN_PRUNE_EVERY and at the end of the run */
+    long inject_nan_at; /* testing aid: > 0 poisons step inject_nan_at's gradient with a NaN (it
+                           must be skipped, see vw_trainer_step); 0 in real runs */
 } vw_train_options;
 
 /* Fills the zeros of o with the defaults. */
@@ -151,9 +158,11 @@ typedef struct vw_trainer {
     /* 1 when the whole gradient block (every row of its capacity) is +0: a fresh block, or the
      * last step's Adam consumed it (vw_adam_step_consume), so the next backward needs no zeroing */
     int grads_clean;
-    vw_metrics_row last; /* the latest step's figures */
-    int last_skipped;    /* the latest step's update was skipped (non-finite loss or gradient) */
-    long n_skipped;      /* skipped updates in this process (not saved) */
+    vw_metrics_row last;  /* the latest step's figures */
+    int last_skipped;     /* the latest step's update was skipped (non-finite loss or gradient) */
+    long n_skipped;       /* skipped updates in this process (not saved) */
+    long n_hidden_pruned; /* Gaussians pruned as hidden in this process (not saved) */
+    long hidden_step;     /* the step of the last hidden-Gaussian pruning, -1 for none */
     double phase_seconds[VW_PHASE_COUNT];
 } vw_trainer;
 

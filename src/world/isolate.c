@@ -76,6 +76,13 @@
 #define VW_ISOLATE_PLANE_OUTSIDE 0.3f
 #define VW_ISOLATE_PLANE_MIN_SHARE 0.1f
 #define VW_ISOLATE_SEED 0x5eedu
+/* What goes with the plane: what lies behind it, and in front of it up to its own thickness (this
+ * quantile of its inliers' distances, times the margin; at most the RANSAC tolerance): a subject
+ * standing on a thin floor keeps all but its very bottom (a fixed 0.04 radii cut 8 % of a
+ * generated subject's shell, test_subject.c). */
+#define VW_ISOLATE_CUT_QUANTILE 0.95f
+#define VW_ISOLATE_CUT_MARGIN 1.5f
+#define VW_ISOLATE_REFINE_ITERS 3
 /* Step 6: the connected pieces' cell: this many times the median distance of a point to its
  * VW_OUTLIER_NEIGHBOURS nearest (from SOR: the cell follows the splat's density; r/16 split the
  * sparse lego splat here into pieces, 110 of its 496 Gaussians lost), and at least the sphere's
@@ -255,10 +262,85 @@ static float plane_dist(const float pl[4], const float *p) {
     return pl[0] * p[0] + pl[1] * p[1] + pl[2] * p[2] + pl[3];
 }
 
+/* The unit eigenvector of the symmetric 3x3 matrix c (row-major, double) with the smallest
+ * eigenvalue, by cyclic Jacobi rotations (a handful of sweeps reach double precision). */
+static void smallest_eigenvector(double v[3], double c[9]) {
+    double e[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    for (int sweep = 0; sweep < 16; sweep++)
+        for (int p = 0; p < 2; p++)
+            for (int q = p + 1; q < 3; q++) {
+                if (fabs(c[3 * p + q]) < 1e-300) continue;
+                double th = 0.5 * atan2(2 * c[3 * p + q], c[3 * q + q] - c[3 * p + p]), cs = cos(th), sn = sin(th);
+                for (int k = 0; k < 3; k++) { /* c = J^T c J, e = e J */
+                    double a = c[3 * k + p], b = c[3 * k + q];
+                    c[3 * k + p] = cs * a - sn * b, c[3 * k + q] = sn * a + cs * b;
+                }
+                for (int k = 0; k < 3; k++) {
+                    double a = c[3 * p + k], b = c[3 * q + k];
+                    c[3 * p + k] = cs * a - sn * b, c[3 * q + k] = sn * a + cs * b;
+                }
+                for (int k = 0; k < 3; k++) {
+                    double a = e[3 * k + p], b = e[3 * k + q];
+                    e[3 * k + p] = cs * a - sn * b, e[3 * k + q] = sn * a + cs * b;
+                }
+            }
+    int m = c[0] <= c[4] && c[0] <= c[8] ? 0 : c[4] <= c[8] ? 1 : 2;
+    for (int k = 0; k < 3; k++)
+        v[k] = e[3 * k + m];
+}
+
+/* Least-squares refit of the plane pl to the points of pts [n][3] within tol of it (the RANSAC
+ * winner passes through three samples only), keeping its orientation. */
+static void refine_plane(float pl[4], const float *pts, int n, float tol) {
+    for (int iter = 0; iter < VW_ISOLATE_REFINE_ITERS; iter++) {
+        double c[3] = {0, 0, 0}, cov[9] = {0};
+        int m = 0;
+        for (int k = 0; k < n; k++)
+            if (fabsf(plane_dist(pl, pts + 3 * k)) <= tol) {
+                for (int a = 0; a < 3; a++)
+                    c[a] += pts[3 * k + a];
+                m++;
+            }
+        if (m < 3) return;
+        for (int a = 0; a < 3; a++)
+            c[a] /= m;
+        for (int k = 0; k < n; k++)
+            if (fabsf(plane_dist(pl, pts + 3 * k)) <= tol)
+                for (int a = 0; a < 3; a++)
+                    for (int b = 0; b < 3; b++)
+                        cov[3 * a + b] += (pts[3 * k + a] - c[a]) * (pts[3 * k + b] - c[b]);
+        double nv[3];
+        smallest_eigenvector(nv, cov);
+        double side = nv[0] * pl[0] + nv[1] * pl[1] + nv[2] * pl[2] < 0 ? -1 : 1;
+        for (int a = 0; a < 3; a++)
+            pl[a] = (float)(side * nv[a]);
+        pl[3] = -(float)(pl[0] * c[0] + pl[1] * c[1] + pl[2] * c[2]);
+    }
+}
+
+/* The VW_ISOLATE_CUT_QUANTILE quantile of |distance| to the plane over the points of pts [n][3]
+ * within tol of it (the plane's own thickness); tol when there are none. */
+static float inlier_quantile(const float pl[4], const float *pts, int n, float tol) {
+    float *d = malloc((size_t)n * sizeof *d);
+    if (!d) return tol;
+    int m = 0;
+    for (int k = 0; k < n; k++) {
+        float a = fabsf(plane_dist(pl, pts + 3 * k));
+        if (a <= tol) d[m++] = a;
+    }
+    float q = tol;
+    if (m > 0) {
+        qsort(d, (size_t)m, sizeof *d, cmp_float);
+        q = d[(int)(VW_ISOLATE_CUT_QUANTILE * (m - 1))];
+    }
+    free(d);
+    return q;
+}
+
 /* Step 4: finds the background plane among pts [n][3] (opaque Gaussians near the subject);
  * returns 1 with pl oriented so the centre is on its positive side, else 0. */
-static int background_plane(float pl[4], const float *pts, int n, const float centre[3], float radius, float extent,
-                            const vw_camera *cams, int n_cams) {
+static int background_plane(float pl[4], float *thickness, const float *pts, int n, const float centre[3], float radius,
+                            float extent, const vw_camera *cams, int n_cams) {
     if (n < 3) return 0;
     float tol = VW_ISOLATE_PLANE_TOL * radius, best[4] = {0};
     /* Candidates are scored on an evenly strided sample: the cost does not grow with the splat. */
@@ -279,6 +361,7 @@ static int background_plane(float pl[4], const float *pts, int n, const float ce
     for (int k = 0; k < n; k++)
         best_in += fabsf(plane_dist(best, pts + 3 * k)) <= tol;
     if (best_in < VW_ISOLATE_PLANE_MIN_SHARE * n) return 0;
+    refine_plane(best, pts, n, tol);
     float side = plane_dist(best, centre);
     if (!(fabsf(side) > tol)) return 0; /* the centre is on the plane: a subject's own face */
     if (side < 0)
@@ -297,7 +380,26 @@ static int background_plane(float pl[4], const float *pts, int n, const float ce
         if (fabsf(plane_dist(best, pts + 3 * k)) <= tol) outside += dist2(pts + 3 * k, centre) > extent * extent;
     if (outside < VW_ISOLATE_PLANE_OUTSIDE * best_in) return 0;
     memcpy(pl, best, sizeof best);
+    *thickness = fminf(tol, VW_ISOLATE_CUT_MARGIN * inlier_quantile(best, pts, n, tol));
     return 1;
+}
+
+/* Keeps, at the front of hits [n][3], those more than tol above the plane (on the centre's side);
+ * returns their count. */
+static int hits_off_plane(float *hits, int n, const float pl[4], float tol) {
+    int w = 0;
+    for (int k = 0; k < n; k++)
+        if (plane_dist(pl, hits + 3 * k) > tol) memmove(hits + 3 * w++, hits + 3 * k, 3 * sizeof *hits);
+    return w;
+}
+
+/* The centre and extent of hits [n][3] into st; returns -1 without memory. */
+static int refit_centre(vw_isolate_stats *st, const float *hits, int n, int m) {
+    float *tmp = malloc((size_t)(n > m ? n : m) * 3 * sizeof *tmp);
+    if (!tmp) return -1;
+    st->extent = hits_centre(st->center, hits, n, tmp);
+    free(tmp);
+    return 0;
 }
 
 /* Steps 1-4 with cameras; returns the new count or -1 without memory. */
@@ -316,6 +418,7 @@ static int isolate_region(int *keep, int m, vw_isolate_stats *st, const float *m
          * (keeping too much beats losing the subject), unless a radius is set: then about the
          * look-at point. */
         free(hits);
+        hits = NULL;
         if (vw_cameras_focus(st->center, cams, n_cams) != 0 || !(radius_set > 0)) {
             memset(st->center, 0, sizeof st->center);
             return m;
@@ -327,14 +430,16 @@ static int isolate_region(int *keep, int m, vw_isolate_stats *st, const float *m
             return -1;
         }
         st->extent = hits_centre(st->center, hits, n_hits, tmp);
-        free(hits);
         free(tmp);
     }
     float r = radius_set > 0 ? radius_set : VW_ISOLATE_RADIUS_FACTOR * st->extent;
     st->radius = r;
     /* Step 4 before 3, on the wider reach: the plane must be seen extending past the sphere. */
     float *pts = malloc((size_t)m * 3 * sizeof *pts);
-    if (!pts) return -1;
+    if (!pts) {
+        free(hits);
+        return -1;
+    }
     int np = 0;
     float reach2 = VW_ISOLATE_PLANE_REACH * r * VW_ISOLATE_PLANE_REACH * r;
     for (int t = 0; t < m; t++) {
@@ -342,14 +447,24 @@ static int isolate_region(int *keep, int m, vw_isolate_stats *st, const float *m
         if (vw_sigmoidf(op[keep[t]]) >= VW_ISOLATE_OPAQUE && dist2(p, st->center) <= reach2)
             memcpy(pts + 3 * np++, p, 3 * sizeof(float));
     }
-    st->has_plane = background_plane(st->plane, pts, np, st->center, r, st->extent > 0 ? st->extent : r, cams, n_cams);
+    float cut = VW_ISOLATE_PLANE_TOL * r;
+    st->has_plane =
+        background_plane(st->plane, &cut, pts, np, st->center, r, st->extent > 0 ? st->extent : r, cams, n_cams);
     free(pts);
-    float tol = VW_ISOLATE_PLANE_TOL * r;
+    if (st->has_plane && n_hits >= VW_ISOLATE_MIN_HITS && !(radius_set > 0)) {
+        /* The views' centres see the floor or wall around the subject too: the subject is what
+         * they see off that plane. */
+        int n_off = hits_off_plane(hits, n_hits, st->plane, VW_ISOLATE_PLANE_TOL * r);
+        if (n_off >= VW_ISOLATE_MIN_HITS && refit_centre(st, hits, n_off, m) == 0)
+            r = st->radius = VW_ISOLATE_RADIUS_FACTOR * st->extent;
+    }
+    free(hits);
+    st->plane_cut = cut;
     int w = 0, n_bg = 0;
     for (int t = 0; t < m; t++) {
         const float *p = mu + 3 * keep[t];
         if (dist2(p, st->center) > r * r) continue;
-        if (st->has_plane && plane_dist(st->plane, p) <= tol) {
+        if (st->has_plane && plane_dist(st->plane, p) <= cut) {
             n_bg++;
             continue;
         }

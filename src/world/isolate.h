@@ -22,6 +22,7 @@ typedef struct vw_isolate_stats {
     float radius;     /* the kept sphere's radius (0: no cameras, no sphere) */
     int has_plane;    /* a background plane was found and cut */
     float plane[4];   /* its n.x + d = 0, the subject on the positive side */
+    float plane_cut;  /* what lay within this of the plane (or behind it) went with it */
 } vw_isolate_stats;
 
 /* Narrows keep [*n] (indices into g) in place, in increasing order, to the subject the cameras

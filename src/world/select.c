@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "core/math3.h"
+#include "splat/visibility.h"
 #include "world/select.h"
 
 float vw_gaussian_importance(const vw_gaussians *g, int i) {
@@ -22,6 +23,11 @@ typedef struct ranked {
     float w;
     int idx;
 } ranked;
+
+/* The views' longer side when finding hidden Gaussians: a visibility, not a picture (the fox's
+ * 1920-pixel photos at 480 take a sixteenth of the time; a Gaussian seen only below 4 pixels of
+ * a full-size photo is a speck either way). */
+#define VW_SELECT_VISIBILITY_SIDE 480
 
 static int cmp_ranked(const void *a, const void *b) {
     const ranked *x = a, *y = b;
@@ -44,6 +50,31 @@ static int in_obox(const vw_select_options *o, const float *p) {
     return 1;
 }
 
+/* *hidden [g->n] (malloc'd) marks the Gaussians none of the cameras shows (splat/visibility.h), the
+ * views rendered at most VW_SELECT_VISIBILITY_SIDE pixels on their longer side. */
+static vw_status find_hidden(unsigned char **hidden, const vw_gaussians *g, const vw_camera *cams, int n_cams,
+                             vw_error *err) {
+    vw_raster_desc desc = vw_raster_desc_defaults();
+    vw_raster *r = NULL;
+    vw_raster_tape *tape = NULL;
+    float *w = malloc((size_t)(g->n > 0 ? g->n : 1) * sizeof *w);
+    *hidden = malloc((size_t)(g->n > 0 ? g->n : 1));
+    vw_status s = w && *hidden ? vw_raster_new(&r, &desc, err)
+                               : vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d Gaussians' visibility", g->n);
+    if (s == VW_OK && !(tape = vw_raster_tape_new(r)))
+        s = vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for a rasterizer tape");
+    if (s == VW_OK) s = vw_splat_max_weight(w, r, tape, g, cams, n_cams, VW_SELECT_VISIBILITY_SIDE, err);
+    if (s == VW_OK) vw_splat_hidden(*hidden, w, g->n);
+    vw_raster_tape_free(tape);
+    vw_raster_free(r);
+    free(w);
+    if (s != VW_OK) {
+        free(*hidden);
+        *hidden = NULL;
+    }
+    return s;
+}
+
 vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gaussians *g, const vw_assignment *assign,
                     const vw_camera *cams, int n_cams, const vw_select_options *o, vw_error *err) {
     const int16_t *veggie = assign ? assign->veggie : NULL;
@@ -62,11 +93,20 @@ vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gau
                             o->size_max);
     if (o->max_instances < 0) return vw_error_set(err, VW_ERR_ARG, NULL, "max instances %d < 0", o->max_instances);
     st.n_in = g->n;
+    unsigned char *hidden = NULL;
+    if (cams && n_cams > 0 && !o->keep_hidden) {
+        vw_status s = find_hidden(&hidden, g, cams, n_cams, err);
+        if (s != VW_OK) return s;
+    }
     const float *mu = vw_means(g), *ls = vw_log_scales(g), *op = vw_opacity(g);
     int n = 0;
     for (int i = 0; i < g->n; i++) {
         if (veggie && veggie[i] < 0) {
             st.n_no_veggie++;
+            continue;
+        }
+        if (hidden && hidden[i]) {
+            st.n_hidden++;
             continue;
         }
         if (o->opacity_min > 0 && !(vw_sigmoidf(op[i]) >= o->opacity_min)) {
@@ -92,6 +132,7 @@ vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gau
         }
         keep[n++] = i;
     }
+    free(hidden);
     if (o->isolate) {
         vw_status s = vw_isolate(keep, &n, &st.iso, g, cams, n_cams, o->isolate_radius, o->outlier_std, err);
         if (s != VW_OK) return s;

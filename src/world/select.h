@@ -20,6 +20,8 @@ typedef struct vw_select_options {
     float obox_center[3], obox_rot[9], obox_half[3];
     float size_min, size_max; /* limits on the largest standard deviation; 0: none */
     int max_instances;        /* > 0: keep the most important this many (opacity * volume^(2/3)) */
+    int keep_hidden;          /* 1: keep the Gaussians none of the cameras shows (splat/visibility.h); 0: with
+                                 cameras they go */
     int isolate;              /* automatic subject isolation (isolate.h, vw_isolate) */
     float isolate_radius;     /* > 0: the kept sphere's radius about the subject's centre; 0: chosen
                                  automatically */
@@ -30,6 +32,7 @@ typedef struct vw_select_options {
 typedef struct vw_select_stats {
     int n_in;
     int n_no_veggie; /* veggie < 0 */
+    int n_hidden;    /* shown by none of the cameras */
     int n_opacity;   /* removed by the opacity threshold */
     int n_crop;      /* removed by a crop box */
     int n_size;      /* removed by size limits */

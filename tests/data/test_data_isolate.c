@@ -49,6 +49,7 @@ static void test_fox_isolate(const char *fox_dir) {
     vw_select_stats st;
     memset(&o, 0, sizeof o);
     o.isolate = 1;
+    o.keep_hidden = 1; /* isolation alone: these are SfM points, not a splat whose views were rendered */
     double t0 = vw_time_now();
     VW_REQUIRE_OK(vw_select(iso, &n_iso, &st, &g, NULL, cams, sc.n_views, &o, &err), &err);
     double secs = vw_time_now() - t0;

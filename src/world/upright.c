@@ -1,0 +1,123 @@
+/* upright.c: the up axis and the cameras' coverage (upright.h). */
+#include "world/upright.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *const vw_up_source_name[VW_UP_SOURCE_COUNT] = {"default", "cameras", "support plane", "given"};
+
+#define DEG (180.0 / M_PI)
+
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static void cam_centre(double c[3], const vw_camera *cam) {
+    for (int a = 0; a < 3; a++)
+        c[a] = -(cam->R[a] * cam->t[0] + cam->R[3 + a] * cam->t[1] + cam->R[6 + a] * cam->t[2]);
+}
+
+float vw_cameras_up_angle(const vw_camera *cams, int n, const float n3[3]) {
+    if (n <= 0) return 90.0f;
+    double *ang = malloc((size_t)n * sizeof *ang);
+    if (!ang) return 90.0f;
+    for (int i = 0; i < n; i++) {
+        double d = -(cams[i].R[3] * n3[0] + cams[i].R[4] * n3[1] + cams[i].R[5] * n3[2]); /* camera -y . n */
+        ang[i] = acos(fmax(-1.0, fmin(1.0, d))) * DEG;
+    }
+    qsort(ang, (size_t)n, sizeof *ang, cmp_double);
+    float med = (float)(n % 2 ? ang[n / 2] : 0.5 * (ang[n / 2 - 1] + ang[n / 2]));
+    free(ang);
+    return med;
+}
+
+static int cameras_mean_up(float up[3], const vw_camera *cams, int n) {
+    double s[3] = {0, 0, 0};
+    for (int i = 0; i < n; i++)
+        for (int a = 0; a < 3; a++)
+            s[a] -= cams[i].R[3 + a];
+    double len = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+    if (!(len > 1e-9)) return -1;
+    for (int a = 0; a < 3; a++)
+        up[a] = (float)(s[a] / len);
+    return 0;
+}
+
+vw_up_source vw_choose_up(float up[3], const float given[3], int has_plane, const float plane[4], const vw_camera *cams,
+                          int n) {
+    double g2 = given ? (double)given[0] * given[0] + (double)given[1] * given[1] + (double)given[2] * given[2] : 0;
+    if (g2 > 0) {
+        for (int a = 0; a < 3; a++)
+            up[a] = (float)(given[a] / sqrt(g2));
+        return VW_UP_GIVEN;
+    }
+    if (has_plane && n > 0 && vw_cameras_up_angle(cams, n, plane) <= VW_SUPPORT_MAX_ANGLE_DEG) {
+        double len = sqrt((double)plane[0] * plane[0] + (double)plane[1] * plane[1] + (double)plane[2] * plane[2]);
+        for (int a = 0; a < 3; a++)
+            up[a] = (float)(plane[a] / len);
+        return VW_UP_SUPPORT;
+    }
+    if (n > 0 && cameras_mean_up(up, cams, n) == 0) return VW_UP_CAMERAS;
+    up[0] = up[1] = 0, up[2] = 1;
+    return VW_UP_DEFAULT;
+}
+
+void vw_up_basis(float e1[3], float e2[3], const float up[3]) {
+    float ref[3] = {1, 0, 0};
+    if (fabsf(up[0]) > 0.9f) ref[0] = 0, ref[1] = 1;
+    float d = ref[0] * up[0] + ref[1] * up[1] + ref[2] * up[2];
+    for (int a = 0; a < 3; a++)
+        e1[a] = ref[a] - d * up[a];
+    float n = sqrtf(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+    if (n > 0) e1[0] /= n, e1[1] /= n, e1[2] /= n;
+    e2[0] = up[1] * e1[2] - up[2] * e1[1], e2[1] = up[2] * e1[0] - up[0] * e1[2], e2[2] = up[0] * e1[1] - up[1] * e1[0];
+}
+
+/* The covered arc of sorted azimuths az [n] (degrees in [0, 360)): the complement of the widest gap. */
+static void covered_arc(vw_view_coverage *c, const double *az, int n) {
+    double gap = 360.0 - (az[n - 1] - az[0]);
+    int after = 0; /* the arc starts at the camera after the widest gap */
+    for (int i = 1; i < n; i++)
+        if (az[i] - az[i - 1] > gap) gap = az[i] - az[i - 1], after = i;
+    c->largest_gap_deg = (float)gap;
+    c->az_start_deg = (float)az[after];
+    c->az_arc_deg = (float)(360.0 - gap);
+}
+
+vw_status vw_view_coverage_of(vw_view_coverage *c, const vw_camera *cams, int n, const float up[3],
+                              const float centre[3], vw_error *err) {
+    memset(c, 0, sizeof *c);
+    float e1[3], e2[3];
+    vw_up_basis(e1, e2, up);
+    double *az = malloc((size_t)(n > 0 ? n : 1) * sizeof *az), *el = malloc((size_t)(n > 0 ? n : 1) * sizeof *el);
+    if (!az || !el) {
+        free(az), free(el);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d cameras' coverage", n);
+    }
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        double p[3], h = 0, x = 0, y = 0;
+        cam_centre(p, &cams[i]);
+        for (int a = 0; a < 3; a++)
+            p[a] -= centre[a], h += p[a] * up[a], x += p[a] * e1[a], y += p[a] * e2[a];
+        double r = sqrt(x * x + y * y);
+        if (!(r > 1e-9)) continue; /* on the axis: no azimuth */
+        double a = atan2(y, x) * DEG;
+        az[m] = a < 0 ? a + 360.0 : a, el[m++] = atan2(h, r) * DEG;
+    }
+    vw_status s = VW_OK;
+    if (m < 2) {
+        s = vw_error_set(err, VW_ERR_VALUE, NULL, "coverage: %d camera(s) off the up axis, need 2", m);
+    } else {
+        qsort(az, (size_t)m, sizeof *az, cmp_double);
+        qsort(el, (size_t)m, sizeof *el, cmp_double);
+        covered_arc(c, az, m);
+        c->n = m;
+        c->elevation_lo_deg = (float)el[0], c->elevation_hi_deg = (float)el[m - 1];
+        c->elevation_median_deg = (float)(m % 2 ? el[m / 2] : 0.5 * (el[m / 2 - 1] + el[m / 2]));
+    }
+    free(az), free(el);
+    return s;
+}
