@@ -91,7 +91,7 @@ static float *own_alpha(int index, vw_error *err) {
     vw_splat sp;
     snprintf(path, sizeof path, "%s/splat.ply", run);
     if (vw_splat_read(&sp, path, err) != VW_OK) return NULL;
-    vw_raster_settings rs = {sp.sh_degree, {0, 1, 0}, 1};
+    vw_raster_settings rs = {.sh_degree = sp.sh_degree, .background = {0, 1, 0}, .no_backward = 1};
     vw_raster_desc desc = vw_raster_desc_defaults();
     desc.threads = 2;
     vw_raster *r = NULL;
