@@ -2,9 +2,9 @@
  * Ctrl-C does), the page in headless Chromium (tests/view_page.mjs): the world's instance count the
  * page reports equals `veggie export`'s, neither canvas is blank, and the splat the page draws
  * through a held-out camera covers the sheep where our own rasterizer's alpha does (silhouette
- * IoU). The screenshots stay in the build (tmp/test_view_page/). Then a training run into a folder
- * the server already watches: its checkpoints and its finished splat.ply reach the page's state
- * (new splat and world versions) while metrics.csv grows. */
+ * IoU), and a click on another camera's frustum looks through it with its photo. The screenshots stay in the build
+ * (tmp/test_view_page/). Then a training run into a folder the server already watches: its checkpoints and its finished
+ * splat.ply reach the page's state (new splat and world versions) while metrics.csv grows. */
 #include <limits.h>
 #include <math.h>
 #include <signal.h>
@@ -166,8 +166,9 @@ static void test_view_page(void) {
     pid_t pid = start_view(veggie, run, url, sizeof url);
     VW_REQUIRE(pid > 0);
     printf("  %s, dataset view %d, export: %d instances\n", url, view, n_export);
-    snprintf(cmd, sizeof cmd, "timeout 780 node '%s/tests/view_page.mjs' '%s' '%s' %d %d > '%s/browser.txt' 2>&1", src,
-             url, dir, view, SIZE, dir);
+    snprintf(cmd, sizeof cmd,
+             "timeout 780 node '%s/tests/view_page.mjs' '%s' '%s' %d %d back=1.25 > '%s/browser.txt' 2>&1", src, url,
+             dir, view, SIZE, dir);
     int rc = url[0] ? sh(cmd) : -1;
     kill(pid, SIGINT); /* as Ctrl-C */
     int st = 0;
@@ -198,6 +199,16 @@ static void test_view_page(void) {
     }
     snprintf(path, sizeof path, "%s/splat.png", dir);
     check_silhouette(path, view);
+    /* the click on another camera's frustum: the page looks through it and shows its photo */
+    snprintf(path, sizeof path, "%s/click.json", dir);
+    VW_REQUIRE_OK(vw_read_file(&text, &n, path, 0, &err), &err);
+    const char *ti = strstr(text, "\"i\":"), *tv = strstr(text, "\"view\":"), *tw = strstr(text, "\"photoWidth\":");
+    int aimed = ti ? atoi(ti + 4) : -2, looked = tv ? atoi(tv + 7) : -3, width = tw ? atoi(tw + 13) : 0;
+    printf("  click: aimed at camera %d, page looks through %d, photo %d px wide\n", aimed, looked, width);
+    free(text);
+    VW_CHECK(aimed >= 0 && aimed != view);
+    VW_CHECK_INT(looked, aimed);
+    VW_CHECK(width > 0);
 }
 
 /* GET path from the server at url; the body (NUL-terminated, truncated to size) into out.
@@ -262,7 +273,8 @@ static void test_view_follows_training(void) {
             saw_checkpoint = 1;
             if (json_int(state, "world_version") > 0 && json_int(state, "instances") > 0) world_at_checkpoint = 1;
         }
-        saw_final = strstr(state, "\"splat_kind\":\"splat.ply\"") != NULL && json_int(state, "world_version") > 0;
+        saw_final = strstr(state, "\"splat_kind\":\"splat.ply\"") != NULL &&
+                    json_int(state, "world_version") == json_int(state, "splat_version"); /* its world built too */
         long m = http_get(url, "/run/metrics.csv", metrics, sizeof metrics);
         if (m > 0 && m != last_metrics) metrics_sizes++, last_metrics = m;
     }

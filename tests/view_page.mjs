@@ -4,6 +4,8 @@
 //   page.png              the whole page in split mode with the cameras and the training panel
 //                         (PARAMS: more of the page's URL parameters, e.g. back=1.8)
 //   status.json           what the page reports (window.vwStatus): instance and mesh counts, ...
+//   click.json            a click on another camera's frustum: the camera aimed at, the view the
+//                         page then looks through and the width of the photo it shows
 // tests/test_view_page_slow.c runs it and checks the images.
 import { createRequire } from 'module';
 import { writeFileSync } from 'fs';
@@ -45,6 +47,25 @@ try {
   await page.evaluate(() => window.vwDraw());
   await page.screenshot({ path: path.join(out, 'page.png'), timeout: 240000 });
   log('page.png');
+  // 3. a click on another camera's frustum looks through it and shows its photo
+  const target = await page.evaluate((k) => {
+    for (let i = 0; i < window.vwStatus.cameras; i++) {
+      const p = i !== k && window.vwScreenOf(i);
+      if (p && p.picks === i) return { i, ...p };
+    }
+    return null;
+  }, +cameraIndex);
+  const click = { target, view: -1, photoWidth: 0 };
+  if (target) {
+    await page.mouse.click(target.x, target.y);
+    await page.waitForFunction((i) => window.vwStatus.view === i, target.i, { timeout: 30000 }).catch(() => {});
+    await page.waitForFunction(() => document.getElementById('photoImg').naturalWidth > 0, null, { timeout: 30000 })
+      .catch(() => {});
+    click.view = await page.evaluate(() => window.vwStatus.view);
+    click.photoWidth = await page.evaluate(() => document.getElementById('photoImg').naturalWidth);
+  }
+  writeFileSync(path.join(out, 'click.json'), JSON.stringify(click));
+  log('click', JSON.stringify(click));
 } finally {
   await browser.close();
 }

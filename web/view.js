@@ -201,7 +201,7 @@ async function loadCameras() {
   extent = dists[dists.length >> 1];
   camera.near = extent * 0.01;
   camera.far = extent * 100;
-  const depth = 0.08 * extent;
+  const depth = 0.08 * extent; // vwScreenOf aims at this depth
   frustumsSplat.add(frustumGroup(views, depth));
   frustumsWorld.add(frustumGroup(views, depth));
   sun.position.copy(up).multiplyScalar(extent).add(new THREE.Vector3(extent * 0.3, extent * 0.2, 0));
@@ -216,16 +216,26 @@ let downAt = null;
 $('stage').addEventListener('pointerdown', (e) => { downAt = [e.clientX, e.clientY]; });
 $('stage').addEventListener('pointerup', (e) => {
   if (!downAt || Math.hypot(e.clientX - downAt[0], e.clientY - downAt[1]) > 4 || !$('frustums').checked) return;
-  const canvas = e.target.closest('canvas');
+  // by position: OrbitControls captures the pointer, so the event's target is the stage
+  const canvas = [$('canvasSplat'), $('canvasWorld')].find((c) => {
+    const r = c.getBoundingClientRect();
+    return !c.parentElement.hidden && e.clientX >= r.left && e.clientX < r.right && e.clientY >= r.top &&
+           e.clientY < r.bottom;
+  });
   if (!canvas) return;
   const r = canvas.getBoundingClientRect();
-  const ndc = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);
+  const view = pickAt(new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1,
+                                        -((e.clientY - r.top) / r.height) * 2 + 1));
+  if (view >= 0) jumpTo(view);
+});
+// The camera whose frustum is nearest along the ray through ndc, or -1.
+function pickAt(ndc) {
   const ray = new THREE.Raycaster();
   ray.setFromCamera(ndc, camera);
   const hit = ray.intersectObjects(frustumsWorld.children, true)
     .find((h) => h.object.visible && h.object.userData.view !== undefined);
-  if (hit) jumpTo(hit.object.userData.view);
-});
+  return hit ? hit.object.userData.view : -1;
+}
 
 // ---------------------------------------------------------------- splat
 let splat = null;
@@ -336,7 +346,8 @@ async function poll() {
     const line = [];
     if (s.splat_kind === 'checkpoint') line.push(`checkpoint of step ${s.step}`);
     if (s.gaussians > 0) line.push(`${s.gaussians} Gaussians`);
-    if (s.world_version > 0) line.push(`${s.instances} instances of ${s.veggies} vegetables`);
+    if (s.world_version > 0)
+      line.push(`${s.instances} instances of ${s.veggies} vegetables (${s.world_options || 'default world options'})`);
     if (s.splat_version === 0) line.push('waiting for the first checkpoint');
     if (s.error) line.push(s.error);
     $('status').textContent = line.join(' · ');
@@ -397,6 +408,18 @@ window.vwDraw = async () => {
   return out;
 };
 
+// Where the picking surface of camera i's frustum (its far rectangle's centre) is on the world
+// canvas, in page pixels, and the camera a click there picks (another's frustum may lie in front);
+// null when behind the camera or off the canvas (for the tests' clicks).
+window.vwScreenOf = (i) => {
+  const v = views[i];
+  if (!v) return null;
+  const p = new THREE.Vector3(0, 0, -0.08 * extent).applyQuaternion(v.quat).add(v.center).project(camera);
+  const r = worldRenderer.domElement.getBoundingClientRect();
+  if (p.z > 1 || Math.abs(p.x) > 0.9 || Math.abs(p.y) > 0.9) return null;
+  return { x: r.left + (p.x + 1) / 2 * r.width, y: r.top + (1 - p.y) / 2 * r.height,
+           picks: pickAt(new THREE.Vector2(p.x, p.y)) };
+};
 window.vwDebug = { splatRenderer, worldRenderer, splatScene, worldScene, camera };
 setMode(mode);
 loadCameras().catch(note).finally(() => {

@@ -41,6 +41,31 @@ static vw_status build_world(void *user, const char *splat, const char *glb, int
     return s;
 }
 
+/* The world options given, as the command line spells them, for the page's status line: every
+ * argument but the input and the server's own options. */
+static void world_label(char *out, size_t size, int argc, char **argv, const char *input) {
+    static const char *const server_opts[] = {"--port", "-p", "--host", "--max-connections"};
+    size_t used = 0;
+    out[0] = 0;
+    for (int i = 1; i < argc; i++) {
+        int skip = argv[i] == input;
+        for (int k = 0; k < 4 && !skip; k++) {
+            size_t len = strlen(server_opts[k]);
+            if (strcmp(argv[i], server_opts[k]) == 0)
+                skip = 2;
+            else if (strncmp(argv[i], server_opts[k], len) == 0 && argv[i][len] == '=')
+                skip = 1;
+        }
+        if (skip) {
+            i += skip - 1;
+            continue;
+        }
+        int n = snprintf(out + used, size - used, "%s%s", used ? " " : "", argv[i]);
+        if (n < 0 || (size_t)n >= size - used) break;
+        used += (size_t)n;
+    }
+}
+
 static volatile sig_atomic_t stop_flag;
 static void on_signal(int sig) {
     stop_flag = sig;
@@ -86,6 +111,9 @@ int vw_cmd_view(int argc, char **argv) {
     vw.pool = vw_pool_new(vw.wo.threads);
     if (!vw.pool) return vw_cli_fail("view", "cannot start threads");
     o.world = build_world, o.world_user = &vw;
+    char label[512];
+    world_label(label, sizeof label, argc, argv, o.input);
+    o.world_label = label;
     signal(SIGPIPE, SIG_IGN); /* a browser that goes away mid-response */
     vw_viewer *v;
     vw_error err;

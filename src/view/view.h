@@ -43,6 +43,7 @@ typedef struct vw_view_options {
     double poll_s;          /* how often the run folder is looked at */
     vw_view_world_fn world; /* NULL: no world */
     void *world_user;
+    const char *world_label; /* the world options in words, for the page ("k 1.5, --isolate"); may be NULL */
 } vw_view_options;
 
 #define VW_VIEW_PORT_DEFAULT 8080

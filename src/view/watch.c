@@ -290,6 +290,7 @@ char *vw_view_state_json(vw_viewer *v) {
     cJSON_AddBoolToObject(o, "has_world", v->o.world != NULL);
     cJSON_AddBoolToObject(o, "has_cameras", v->has_scene && v->scene.n_views > 0);
     cJSON_AddBoolToObject(o, "has_metrics", v->run[0] != 0);
+    cJSON_AddStringToObject(o, "world_options", v->o.world_label ? v->o.world_label : "");
     cJSON_AddStringToObject(o, "error", v->error);
     const double up[3] = {v->up[0], v->up[1], v->up[2]};
     pthread_mutex_unlock(&v->lock);
