@@ -140,71 +140,82 @@ static void series_color(uint8_t col[3], const vw_plot_series *s, int k) {
         vw_plot_palette(col, k);
 }
 
-vw_status vw_plot_render(uint8_t *rgb, const vw_plot_series *s, int ns, const vw_plot_options *o, vw_error *err) {
-    canvas c;
-    vw_plot_size(&c.w, &c.h, o);
-    c.rgb = rgb;
-    if (c.w < 200 || c.h < 150)
-        return vw_error_set(err, VW_ERR_VALUE, NULL, "plot of %d x %d pixels is too small", c.w, c.h);
-    for (int k = 0; k < ns; k++)
-        if (s[k].n < 0 || (s[k].n > 0 && (!s[k].x || !s[k].y)))
-            return vw_error_set(err, VW_ERR_VALUE, NULL, "plot series %d has no data arrays", k);
-    const uint8_t white[3] = {255, 255, 255}, black[3] = {0, 0, 0}, grid[3] = {228, 228, 228}, grey[3] = {90, 90, 90};
-    fill_rect(&c, 0, 0, c.w, c.h, white);
-    double lo[2], hi[2];
-    data_range(lo, hi, s, ns);
-    if (o && o->y_from_zero && lo[1] > 0) lo[1] = 0;
-    double step[2];
+/* Where the plot area lies on the canvas and how data maps onto it. */
+typedef struct frame {
+    double lo[2], hi[2], step[2]; /* x and y: the range, widened to whole ticks, and the tick step */
+    int left, right, top, bottom; /* the plot area in pixels */
+    double sx, sy;                /* pixels per data unit */
+    int th;                       /* text height */
+} frame;
+
+/* The axes' ranges and tick steps from the data. */
+static void frame_ranges(frame *f, const vw_plot_series *s, int ns, const vw_plot_options *o) {
+    data_range(f->lo, f->hi, s, ns);
+    if (o && o->y_from_zero && f->lo[1] > 0) f->lo[1] = 0;
     for (int a = 0; a < 2; a++) {
-        step[a] = nice_step(hi[a] - lo[a]);
-        lo[a] = floor(lo[a] / step[a] + 1e-9) * step[a];
-        hi[a] = ceil(hi[a] / step[a] - 1e-9) * step[a];
+        f->step[a] = nice_step(f->hi[a] - f->lo[a]);
+        f->lo[a] = floor(f->lo[a] / f->step[a] + 1e-9) * f->step[a];
+        f->hi[a] = ceil(f->hi[a] / f->step[a] - 1e-9) * f->step[a];
     }
-    /* Margins from the widest labels. */
+}
+
+/* Margins from the widest labels; fails when the canvas leaves no room for the axes. */
+static vw_status frame_layout(frame *f, const canvas *c, const vw_plot_series *s, int ns, const vw_plot_options *o,
+                              vw_error *err) {
     int legend_w = 0;
     for (int k = 0; k < ns; k++)
         if (s[k].name && text_width(s[k].name) + 40 > legend_w) legend_w = text_width(s[k].name) + 40;
     int ytick_w = 0;
-    for (double v = lo[1]; v <= hi[1] + step[1] * 0.5; v += step[1]) {
+    for (double v = f->lo[1]; v <= f->hi[1] + f->step[1] * 0.5; v += f->step[1]) {
         char t[32];
-        format_tick(t, sizeof t, v, step[1]);
+        format_tick(t, sizeof t, v, f->step[1]);
         if (text_width(t) > ytick_w) ytick_w = text_width(t);
     }
-    int th = text_height();
-    int left = MARGIN + (o && o->y_label ? th + MARGIN : 0) + ytick_w + 10;
-    int right = c.w - MARGIN - (legend_w ? legend_w + MARGIN : 0);
-    int top = MARGIN + (o && o->title ? th + MARGIN : 0);
-    int bottom = c.h - MARGIN - th - 10 - (o && o->x_label ? th + MARGIN : 0);
-    if (right - left < 50 || bottom - top < 50)
-        return vw_error_set(err, VW_ERR_VALUE, NULL, "plot of %d x %d pixels leaves no room for the axes", c.w, c.h);
-    double sx = (right - left) / (hi[0] - lo[0]), sy = (bottom - top) / (hi[1] - lo[1]);
-    /* Grid, ticks and their numbers. */
-    for (double v = lo[0]; v <= hi[0] + step[0] * 0.5; v += step[0]) {
-        int x = left + (int)lrint((v - lo[0]) * sx);
-        fill_rect(&c, x, top, x + 1, bottom, grid);
-        fill_rect(&c, x, bottom, x + 1, bottom + 6, black);
+    int th = f->th = text_height();
+    f->left = MARGIN + (o && o->y_label ? th + MARGIN : 0) + ytick_w + 10;
+    f->right = c->w - MARGIN - (legend_w ? legend_w + MARGIN : 0);
+    f->top = MARGIN + (o && o->title ? th + MARGIN : 0);
+    f->bottom = c->h - MARGIN - th - 10 - (o && o->x_label ? th + MARGIN : 0);
+    if (f->right - f->left < 50 || f->bottom - f->top < 50)
+        return vw_error_set(err, VW_ERR_VALUE, NULL, "plot of %d x %d pixels leaves no room for the axes", c->w, c->h);
+    f->sx = (f->right - f->left) / (f->hi[0] - f->lo[0]);
+    f->sy = (f->bottom - f->top) / (f->hi[1] - f->lo[1]);
+    return VW_OK;
+}
+
+/* Grid, ticks and their numbers, the box, the title and the axis labels. */
+static void draw_axes(canvas *c, const frame *f, const vw_plot_options *o) {
+    const uint8_t black[3] = {0, 0, 0}, grid[3] = {228, 228, 228}, grey[3] = {90, 90, 90};
+    int left = f->left, right = f->right, top = f->top, bottom = f->bottom, th = f->th;
+    for (double v = f->lo[0]; v <= f->hi[0] + f->step[0] * 0.5; v += f->step[0]) {
+        int x = left + (int)lrint((v - f->lo[0]) * f->sx);
+        fill_rect(c, x, top, x + 1, bottom, grid);
+        fill_rect(c, x, bottom, x + 1, bottom + 6, black);
         char t[32];
-        format_tick(t, sizeof t, v, step[0]);
-        draw_text(&c, x - text_width(t) / 2, bottom + 10, t, black, 0);
+        format_tick(t, sizeof t, v, f->step[0]);
+        draw_text(c, x - text_width(t) / 2, bottom + 10, t, black, 0);
     }
-    for (double v = lo[1]; v <= hi[1] + step[1] * 0.5; v += step[1]) {
-        int y = bottom - (int)lrint((v - lo[1]) * sy);
-        fill_rect(&c, left, y, right, y + 1, grid);
-        fill_rect(&c, left - 6, y, left, y + 1, black);
+    for (double v = f->lo[1]; v <= f->hi[1] + f->step[1] * 0.5; v += f->step[1]) {
+        int y = bottom - (int)lrint((v - f->lo[1]) * f->sy);
+        fill_rect(c, left, y, right, y + 1, grid);
+        fill_rect(c, left - 6, y, left, y + 1, black);
         char t[32];
-        format_tick(t, sizeof t, v, step[1]);
-        draw_text(&c, left - 10 - text_width(t), y - th / 2, t, black, 0);
+        format_tick(t, sizeof t, v, f->step[1]);
+        draw_text(c, left - 10 - text_width(t), y - th / 2, t, black, 0);
     }
-    fill_rect(&c, left, top, right + 1, top + 1, black);
-    fill_rect(&c, left, bottom, right + 1, bottom + 1, black);
-    fill_rect(&c, left, top, left + 1, bottom + 1, black);
-    fill_rect(&c, right, top, right + 1, bottom + 1, black);
-    if (o && o->title) draw_text(&c, (left + right) / 2 - text_width(o->title) / 2, MARGIN, o->title, black, 0);
+    fill_rect(c, left, top, right + 1, top + 1, black);
+    fill_rect(c, left, bottom, right + 1, bottom + 1, black);
+    fill_rect(c, left, top, left + 1, bottom + 1, black);
+    fill_rect(c, right, top, right + 1, bottom + 1, black);
+    if (o && o->title) draw_text(c, (left + right) / 2 - text_width(o->title) / 2, MARGIN, o->title, black, 0);
     if (o && o->x_label)
-        draw_text(&c, (left + right) / 2 - text_width(o->x_label) / 2, c.h - MARGIN - th, o->x_label, grey, 0);
-    if (o && o->y_label) draw_text(&c, MARGIN, (top + bottom) / 2 + text_width(o->y_label) / 2, o->y_label, grey, 1);
-    /* Series, clipped to the plot area. */
-    int clip[4] = {left + 1, top + 1, right, bottom};
+        draw_text(c, (left + right) / 2 - text_width(o->x_label) / 2, c->h - MARGIN - th, o->x_label, grey, 0);
+    if (o && o->y_label) draw_text(c, MARGIN, (top + bottom) / 2 + text_width(o->y_label) / 2, o->y_label, grey, 1);
+}
+
+/* Each series as a polyline clipped to the plot area; a non-finite point breaks the line. */
+static void draw_series(canvas *c, const frame *f, const vw_plot_series *s, int ns) {
+    int clip[4] = {f->left + 1, f->top + 1, f->right, f->bottom};
     for (int k = 0; k < ns; k++) {
         uint8_t col[3];
         series_color(col, &s[k], k);
@@ -216,27 +227,51 @@ vw_status vw_plot_render(uint8_t *rgb, const vw_plot_series *s, int ns, const vw
                 have_prev = 0;
                 continue;
             }
-            float X = (float)(left + (xv - lo[0]) * sx), Y = (float)(bottom - (yv - lo[1]) * sy);
+            float X = (float)(f->left + (xv - f->lo[0]) * f->sx), Y = (float)(f->bottom - (yv - f->lo[1]) * f->sy);
             if (have_prev)
-                draw_line(&c, px, py, X, Y, col, clip);
+                draw_line(c, px, py, X, Y, col, clip);
             else
-                draw_line(&c, X, Y, X, Y, col, clip);
+                draw_line(c, X, Y, X, Y, col, clip);
             px = X;
             py = Y;
             have_prev = 1;
         }
     }
-    /* Legend to the right of the plot. */
-    int ly = top;
+}
+
+/* The legend to the right of the plot. */
+static void draw_legend(canvas *c, const frame *f, const vw_plot_series *s, int ns) {
+    const uint8_t black[3] = {0, 0, 0};
+    int ly = f->top, th = f->th;
     for (int k = 0; k < ns; k++) {
         if (!s[k].name) continue;
         uint8_t col[3];
         series_color(col, &s[k], k);
-        int lx = right + MARGIN;
-        fill_rect(&c, lx, ly + th / 2 - 2, lx + 24, ly + th / 2 + 2, col);
-        draw_text(&c, lx + 32, ly, s[k].name, black, 0);
+        int lx = f->right + MARGIN;
+        fill_rect(c, lx, ly + th / 2 - 2, lx + 24, ly + th / 2 + 2, col);
+        draw_text(c, lx + 32, ly, s[k].name, black, 0);
         ly += th + 8;
     }
+}
+
+vw_status vw_plot_render(uint8_t *rgb, const vw_plot_series *s, int ns, const vw_plot_options *o, vw_error *err) {
+    canvas c;
+    vw_plot_size(&c.w, &c.h, o);
+    c.rgb = rgb;
+    if (c.w < 200 || c.h < 150)
+        return vw_error_set(err, VW_ERR_VALUE, NULL, "plot of %d x %d pixels is too small", c.w, c.h);
+    for (int k = 0; k < ns; k++)
+        if (s[k].n < 0 || (s[k].n > 0 && (!s[k].x || !s[k].y)))
+            return vw_error_set(err, VW_ERR_VALUE, NULL, "plot series %d has no data arrays", k);
+    const uint8_t white[3] = {255, 255, 255};
+    fill_rect(&c, 0, 0, c.w, c.h, white);
+    frame f;
+    frame_ranges(&f, s, ns, o);
+    vw_status st = frame_layout(&f, &c, s, ns, o, err);
+    if (st != VW_OK) return st;
+    draw_axes(&c, &f, o);
+    draw_series(&c, &f, s, ns);
+    draw_legend(&c, &f, s, ns);
     return VW_OK;
 }
 

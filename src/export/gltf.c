@@ -155,90 +155,126 @@ static vw_status write_glb(const char *path, const char *json, const bin *b, vw_
     return vw_atomic_commit(&f, err);
 }
 
-vw_status vw_export_glb(const char *path, const vw_world *w, vw_error *err) {
+/* Instances grouped by vegetable (a counting sort keeps their order within a group): group v is
+ * order[start[v] .. start[v] + count[v]), and bytes is what the binary chunk will hold. */
+typedef struct groups {
+    int *count, *start, *order; /* [n_veggies + 1], [n_veggies + 1], [n_instances] */
+    size_t bytes;
+} groups;
+
+static void groups_free(groups *g) {
+    free(g->count), free(g->start), free(g->order);
+}
+
+static vw_status groups_make(groups *g, const vw_world *w, const char *path, vw_error *err) {
+    memset(g, 0, sizeof *g);
     const vw_catalog *c = w->catalog;
     int nv = c->n;
-    int *count = calloc((size_t)nv + 1, sizeof *count), *start = calloc((size_t)nv + 1, sizeof *start);
-    int *order = malloc((size_t)(w->n > 0 ? w->n : 1) * sizeof *order);
-    if (!count || !start || !order) {
-        free(count), free(start), free(order);
+    g->count = calloc((size_t)nv + 1, sizeof *g->count), g->start = calloc((size_t)nv + 1, sizeof *g->start);
+    g->order = malloc((size_t)(w->n > 0 ? w->n : 1) * sizeof *g->order);
+    int *fill = calloc((size_t)nv + 1, sizeof *fill);
+    if (!g->count || !g->start || !g->order || !fill) {
+        free(fill);
+        groups_free(g);
         return vw_error_set(err, VW_ERR_NOMEM, path, "no memory");
     }
-    /* Instances grouped by vegetable (a counting sort keeps their order within a group). */
     for (int i = 0; i < w->n; i++)
-        count[w->inst[i].veggie]++;
+        g->count[w->inst[i].veggie]++;
     for (int v = 0; v < nv; v++)
-        start[v + 1] = start[v] + count[v];
-    size_t bytes = 0;
+        g->start[v + 1] = g->start[v] + g->count[v];
+    g->bytes = 0;
     for (int v = 0; v < nv; v++)
-        if (count[v]) {
+        if (g->count[v]) {
             const vw_mesh *m = &c->items[v].mesh;
-            bytes += (size_t)m->n_vertices * 36 + (size_t)m->n_triangles * 12 + (size_t)count[v] * 40;
+            g->bytes += (size_t)m->n_vertices * 36 + (size_t)m->n_triangles * 12 + (size_t)g->count[v] * 40;
         }
-    {
-        int *fill = calloc((size_t)nv + 1, sizeof *fill);
-        if (!fill) {
-            free(count), free(start), free(order);
-            return vw_error_set(err, VW_ERR_NOMEM, path, "no memory");
-        }
-        for (int i = 0; i < w->n; i++)
-            order[start[w->inst[i].veggie] + fill[w->inst[i].veggie]++] = i;
-        free(fill);
-    }
-    bin b = {malloc(bytes > 0 ? bytes : 4), 0, bytes};
-    if (!b.data) {
-        free(count), free(start), free(order);
-        return vw_error_set(err, VW_ERR_NOMEM, path, "no memory for %zu bytes of glTF buffers", bytes);
-    }
-    cJSON *root = cJSON_CreateObject();
+    for (int i = 0; i < w->n; i++)
+        g->order[g->start[w->inst[i].veggie] + fill[w->inst[i].veggie]++] = i;
+    free(fill);
+    return VW_OK;
+}
+
+/* The document's arrays that the meshes and instances go into. */
+typedef struct gltf_doc {
+    cJSON *root, *scene, *scene_nodes, *nodes, *meshes, *views, *accs;
+} gltf_doc;
+
+/* The asset, the one scene, the one vertex-colour material and the empty arrays. */
+static void doc_begin(gltf_doc *d) {
+    cJSON *root = d->root = cJSON_CreateObject();
     cJSON *asset = cJSON_AddObjectToObject(root, "asset");
     cJSON_AddStringToObject(asset, "version", "2.0");
     cJSON_AddStringToObject(asset, "generator", "Veggie World (veggie export)");
     cJSON *used = cJSON_AddArrayToObject(root, "extensionsUsed");
     cJSON_AddItemToArray(used, cJSON_CreateString("EXT_mesh_gpu_instancing"));
     cJSON_AddNumberToObject(root, "scene", 0);
-    cJSON *scenes = cJSON_AddArrayToObject(root, "scenes"), *scene = cJSON_CreateObject();
-    cJSON_AddStringToObject(scene, "name", "Veggie World");
-    cJSON *scene_nodes = cJSON_AddArrayToObject(scene, "nodes");
-    cJSON_AddItemToArray(scenes, scene);
-    cJSON *nodes = cJSON_AddArrayToObject(root, "nodes"), *meshes = cJSON_AddArrayToObject(root, "meshes");
+    cJSON *scenes = cJSON_AddArrayToObject(root, "scenes");
+    d->scene = cJSON_CreateObject();
+    cJSON_AddStringToObject(d->scene, "name", "Veggie World");
+    d->scene_nodes = cJSON_AddArrayToObject(d->scene, "nodes");
+    cJSON_AddItemToArray(scenes, d->scene);
+    d->nodes = cJSON_AddArrayToObject(root, "nodes"), d->meshes = cJSON_AddArrayToObject(root, "meshes");
     cJSON *mats = cJSON_AddArrayToObject(root, "materials"), *mat = cJSON_CreateObject();
     cJSON_AddStringToObject(mat, "name", "vertex colour");
     cJSON *pbr = cJSON_AddObjectToObject(mat, "pbrMetallicRoughness");
     cJSON_AddNumberToObject(pbr, "metallicFactor", 0.0);
     cJSON_AddNumberToObject(pbr, "roughnessFactor", 0.8);
     cJSON_AddItemToArray(mats, mat);
-    cJSON *views = cJSON_AddArrayToObject(root, "bufferViews"), *accs = cJSON_AddArrayToObject(root, "accessors");
-    for (int v = 0; v < nv; v++) {
-        if (!count[v]) continue;
-        add_mesh(meshes, views, accs, &b, &c->items[v]);
+    d->views = cJSON_AddArrayToObject(root, "bufferViews"), d->accs = cJSON_AddArrayToObject(root, "accessors");
+}
+
+/* One mesh and one instanced node per vegetable that has instances. */
+static void doc_add_groups(gltf_doc *d, bin *b, const vw_world *w, const groups *g) {
+    const vw_catalog *c = w->catalog;
+    for (int v = 0; v < c->n; v++) {
+        if (!g->count[v]) continue;
+        add_mesh(d->meshes, d->views, d->accs, b, &c->items[v]);
         cJSON *node = cJSON_CreateObject();
         cJSON_AddStringToObject(node, "name", c->items[v].name);
-        cJSON_AddNumberToObject(node, "mesh", cJSON_GetArraySize(meshes) - 1);
+        cJSON_AddNumberToObject(node, "mesh", cJSON_GetArraySize(d->meshes) - 1);
         cJSON *ext = cJSON_AddObjectToObject(node, "extensions");
         cJSON_AddItemToObject(ext, "EXT_mesh_gpu_instancing",
-                              add_instancing(views, accs, &b, w, order + start[v], count[v]));
-        cJSON_AddItemToArray(nodes, node);
-        cJSON_AddItemToArray(scene_nodes, cJSON_CreateNumber(cJSON_GetArraySize(nodes) - 1));
+                              add_instancing(d->views, d->accs, b, w, g->order + g->start[v], g->count[v]));
+        cJSON_AddItemToArray(d->nodes, node);
+        cJSON_AddItemToArray(d->scene_nodes, cJSON_CreateNumber(cJSON_GetArraySize(d->nodes) - 1));
     }
-    if (b.size) {
-        cJSON *buffers = cJSON_AddArrayToObject(root, "buffers"), *buf = cJSON_CreateObject();
-        cJSON_AddNumberToObject(buf, "byteLength", (double)b.size);
+}
+
+/* The buffer's length, or for an empty world no arrays at all (glTF forbids empty ones). */
+static void doc_end(gltf_doc *d, const bin *b) {
+    if (b->size) {
+        cJSON *buffers = cJSON_AddArrayToObject(d->root, "buffers"), *buf = cJSON_CreateObject();
+        cJSON_AddNumberToObject(buf, "byteLength", (double)b->size);
         cJSON_AddItemToArray(buffers, buf);
-    } else {
-        /* An empty world: glTF forbids empty arrays, so drop the ones we made. */
-        cJSON_DeleteItemFromObject(root, "bufferViews");
-        cJSON_DeleteItemFromObject(root, "accessors");
-        cJSON_DeleteItemFromObject(root, "meshes");
-        cJSON_DeleteItemFromObject(root, "nodes");
-        cJSON_DeleteItemFromObject(root, "materials");
-        cJSON_DeleteItemFromObject(root, "extensionsUsed");
-        cJSON_DeleteItemFromObject(scene, "nodes");
+        return;
     }
-    char *json = cJSON_PrintUnformatted(root);
-    cJSON_Delete(root);
-    vw_status s = json ? write_glb(path, json, &b, err) : vw_error_set(err, VW_ERR_NOMEM, path, "no memory for JSON");
+    cJSON_DeleteItemFromObject(d->root, "bufferViews");
+    cJSON_DeleteItemFromObject(d->root, "accessors");
+    cJSON_DeleteItemFromObject(d->root, "meshes");
+    cJSON_DeleteItemFromObject(d->root, "nodes");
+    cJSON_DeleteItemFromObject(d->root, "materials");
+    cJSON_DeleteItemFromObject(d->root, "extensionsUsed");
+    cJSON_DeleteItemFromObject(d->scene, "nodes");
+}
+
+vw_status vw_export_glb(const char *path, const vw_world *w, vw_error *err) {
+    groups g;
+    vw_status s = groups_make(&g, w, path, err);
+    if (s != VW_OK) return s;
+    bin b = {malloc(g.bytes > 0 ? g.bytes : 4), 0, g.bytes};
+    if (!b.data) {
+        groups_free(&g);
+        return vw_error_set(err, VW_ERR_NOMEM, path, "no memory for %zu bytes of glTF buffers", g.bytes);
+    }
+    gltf_doc d;
+    doc_begin(&d);
+    doc_add_groups(&d, &b, w, &g);
+    doc_end(&d, &b);
+    char *json = cJSON_PrintUnformatted(d.root);
+    cJSON_Delete(d.root);
+    s = json ? write_glb(path, json, &b, err) : vw_error_set(err, VW_ERR_NOMEM, path, "no memory for JSON");
     free(json);
-    free(b.data), free(count), free(start), free(order);
+    free(b.data);
+    groups_free(&g);
     return s;
 }

@@ -299,83 +299,62 @@ static inst_rec *records_alloc(size_t n) {
     return r;
 }
 
-vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
-    *out = NULL;
-    vw_rt *rt = calloc(1, sizeof *rt);
-    if (!rt) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the ray tracer");
-    rt->w = w;
-    atomic_init(&rt->embree_bytes, 0);
-    /* The instance boxes in an 8-wide BVH (Embree 3 picks BVH4 for user geometry): 3-5% less render
-     * CPU at 1k-100k instances on this AVX-512 machine (bench_render), ~7 B more an instance.
-     * Embree has BVH8 kernels only from AVX on: elsewhere its default. */
-    rt->device = rtcNewDevice(__builtin_cpu_supports("avx") ? "verbose=0,object_accel=bvh8.object" : "verbose=0");
-    if (!rt->device) {
-        free(rt);
-        return vw_error_set(err, VW_ERR_UNSUPPORTED, NULL, "Embree: cannot create a device (error %d)",
-                            (int)rtcGetDeviceError(NULL));
+/* Vegetable v's prototype: its meshes' Embree scenes (the low-detail one, when there is one, for
+ * far hits), their joint box, radius and bounding ellipsoid. */
+static vw_status build_proto(proto *p, RTCDevice device, const vw_vegetable *veg, int v, vw_error *err) {
+    if (veg->mesh.n_triangles <= 0)
+        return vw_error_set(err, VW_ERR_VALUE, veg->name, "vegetable %d has an empty mesh", v);
+    for (int a = 0; a < 3; a++)
+        p->lo[a] = INFINITY, p->hi[a] = -INFINITY;
+    p->mesh[0] = &veg->mesh;
+    p->scene[0] = mesh_scene(device, &veg->mesh);
+    local_box(p->lo, p->hi, &veg->mesh);
+    if (veg->mesh_low.n_triangles > 0) {
+        p->mesh[1] = &veg->mesh_low;
+        p->scene[1] = mesh_scene(device, &veg->mesh_low);
+        local_box(p->lo, p->hi, &veg->mesh_low);
+    } else {
+        p->mesh[1] = p->mesh[0];
+        p->scene[1] = p->scene[0];
     }
-    rtcSetDeviceMemoryMonitorFunction(rt->device, memory_monitor, &rt->embree_bytes);
+    float dx = p->hi[0] - p->lo[0], dy = p->hi[1] - p->lo[1], dz = p->hi[2] - p->lo[2];
+    p->radius = 0.5f * sqrtf(dx * dx + dy * dy + dz * dz);
+    bounding_ellipsoid(p);
+    if (!p->scene[0] || !p->scene[1])
+        return vw_error_set(err, VW_ERR_NOMEM, veg->name, "Embree: cannot build the prototype (error %d)",
+                            (int)rtcGetDeviceError(device));
+    return VW_OK;
+}
+
+/* A prototype for each vegetable some instance uses (the others stay empty). */
+static vw_status build_protos(vw_rt *rt, vw_error *err) {
+    const vw_world *w = rt->w;
     int nv = w->catalog->n;
-    if (nv > (1 << 22)) { /* the record keeps veggie << 1 | low as an exact float */
-        vw_rt_free(rt);
-        return vw_error_set(err, VW_ERR_VALUE, NULL, "catalog of %d vegetables: at most %d", nv, 1 << 22);
-    }
-    rt->protos = calloc((size_t)(nv > 0 ? nv : 1), sizeof *rt->protos);
-    rt->rec = records_alloc((size_t)w->n);
-    if (!rt->protos || !rt->rec) {
-        vw_rt_free(rt);
-        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d instances", w->n);
-    }
-    rt->own_bytes = (size_t)nv * sizeof *rt->protos + (size_t)w->n * sizeof *rt->rec;
-    /* Only the vegetables some instance uses get a prototype. */
     char *used = calloc((size_t)(nv > 0 ? nv : 1), 1);
-    if (!used) {
-        vw_rt_free(rt);
-        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory");
-    }
+    if (!used) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory");
     for (int i = 0; i < w->n; i++)
         used[w->inst[i].veggie] = 1;
-    for (int v = 0; v < nv; v++) {
-        const vw_vegetable *veg = &w->catalog->items[v];
-        proto *p = &rt->protos[v];
-        if (!used[v]) continue;
-        if (veg->mesh.n_triangles <= 0) {
-            free(used);
-            vw_rt_free(rt);
-            return vw_error_set(err, VW_ERR_VALUE, veg->name, "vegetable %d has an empty mesh", v);
-        }
-        for (int a = 0; a < 3; a++)
-            p->lo[a] = INFINITY, p->hi[a] = -INFINITY;
-        p->mesh[0] = &veg->mesh;
-        p->scene[0] = mesh_scene(rt->device, &veg->mesh);
-        local_box(p->lo, p->hi, &veg->mesh);
-        if (veg->mesh_low.n_triangles > 0) {
-            p->mesh[1] = &veg->mesh_low;
-            p->scene[1] = mesh_scene(rt->device, &veg->mesh_low);
-            local_box(p->lo, p->hi, &veg->mesh_low);
-        } else {
-            p->mesh[1] = p->mesh[0];
-            p->scene[1] = p->scene[0];
-        }
-        float dx = p->hi[0] - p->lo[0], dy = p->hi[1] - p->lo[1], dz = p->hi[2] - p->lo[2];
-        p->radius = 0.5f * sqrtf(dx * dx + dy * dy + dz * dz);
-        bounding_ellipsoid(p);
-        if (!p->scene[0] || !p->scene[1]) {
-            free(used);
-            vw_rt_free(rt);
-            return vw_error_set(err, VW_ERR_NOMEM, veg->name, "Embree: cannot build the prototype (error %d)",
-                                (int)rtcGetDeviceError(rt->device));
-        }
-    }
+    vw_status s = VW_OK;
+    for (int v = 0; v < nv && s == VW_OK; v++)
+        if (used[v]) s = build_proto(&rt->protos[v], rt->device, &w->catalog->items[v], v, err);
     free(used);
+    return s;
+}
+
+static vw_status build_records(vw_rt *rt, vw_error *err) {
+    const vw_world *w = rt->w;
     for (int i = 0; i < w->n; i++) {
         const vw_instance *in = &w->inst[i];
-        if (make_record(&rt->rec[i], in, &rt->protos[in->veggie], in->veggie) != 0) {
-            vw_rt_free(rt);
+        if (make_record(&rt->rec[i], in, &rt->protos[in->veggie], in->veggie) != 0)
             return vw_error_set(err, VW_ERR_VALUE, NULL, "instance %d: scale %g %g %g is not positive and finite", i,
                                 in->scale[0], in->scale[1], in->scale[2]);
-        }
     }
+    return VW_OK;
+}
+
+/* The top-level scene: one user geometry whose primitives are the instances. */
+static vw_status build_top(vw_rt *rt, vw_error *err) {
+    const vw_world *w = rt->w;
     rt->top = rtcNewScene(rt->device);
     /* docs/benchmarks.md (Embree): a compact top-level scene saves 10-20 B an instance at no cost. */
     rtcSetSceneFlags(rt->top, RTC_SCENE_FLAG_COMPACT);
@@ -393,10 +372,44 @@ vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
     }
     rtcCommitScene(rt->top);
     enum RTCError e = rtcGetDeviceError(rt->device);
-    if (e != RTC_ERROR_NONE) {
-        vw_rt_free(rt);
+    if (e != RTC_ERROR_NONE)
         return vw_error_set(err, e == RTC_ERROR_OUT_OF_MEMORY ? VW_ERR_NOMEM : VW_ERR_UNSUPPORTED, NULL,
                             "Embree: building the instance scene failed (error %d)", (int)e);
+    return VW_OK;
+}
+
+vw_status vw_rt_new(vw_rt **out, const vw_world *w, vw_error *err) {
+    *out = NULL;
+    vw_rt *rt = calloc(1, sizeof *rt);
+    if (!rt) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the ray tracer");
+    rt->w = w;
+    atomic_init(&rt->embree_bytes, 0);
+    /* The instance boxes in an 8-wide BVH (Embree 3 picks BVH4 for user geometry): 3-5% less render
+     * CPU at 1k-100k instances on this AVX-512 machine (bench_render), ~7 B more an instance.
+     * Embree has BVH8 kernels only from AVX on: elsewhere its default. */
+    rt->device = rtcNewDevice(__builtin_cpu_supports("avx") ? "verbose=0,object_accel=bvh8.object" : "verbose=0");
+    if (!rt->device) {
+        free(rt);
+        return vw_error_set(err, VW_ERR_UNSUPPORTED, NULL, "Embree: cannot create a device (error %d)",
+                            (int)rtcGetDeviceError(NULL));
+    }
+    rtcSetDeviceMemoryMonitorFunction(rt->device, memory_monitor, &rt->embree_bytes);
+    int nv = w->catalog->n;
+    vw_status s = VW_OK;
+    if (nv > (1 << 22)) /* the record keeps veggie << 1 | low as an exact float */
+        s = vw_error_set(err, VW_ERR_VALUE, NULL, "catalog of %d vegetables: at most %d", nv, 1 << 22);
+    if (s == VW_OK) {
+        rt->protos = calloc((size_t)(nv > 0 ? nv : 1), sizeof *rt->protos);
+        rt->rec = records_alloc((size_t)w->n);
+        if (!rt->protos || !rt->rec) s = vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d instances", w->n);
+        rt->own_bytes = (size_t)nv * sizeof *rt->protos + (size_t)w->n * sizeof *rt->rec;
+    }
+    if (s == VW_OK) s = build_protos(rt, err);
+    if (s == VW_OK) s = build_records(rt, err);
+    if (s == VW_OK) s = build_top(rt, err);
+    if (s != VW_OK) {
+        vw_rt_free(rt);
+        return s;
     }
     *out = rt;
     return VW_OK;
