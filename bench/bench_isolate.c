@@ -144,6 +144,7 @@ int main(int argc, char **argv) {
     vw_select_options box_o;
     memset(&box_o, 0, sizeof box_o);
     box_o.opacity_min = BENCH_OPACITY_MIN;
+    vw_error err;
     int has_box = 0, views[BENCH_MAX_VIEWS], n_views = 0, downscale = 8, spp = 16, threads = 0, renders_only = 0;
     for (int i = 3; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -158,12 +159,12 @@ int main(int argc, char **argv) {
         i++;
         if (!strcmp(a, "--box")) {
             float b[6];
-            if (vw_csv_parse_floats(b, 6, v)) return fprintf(stderr, "bench_isolate: bad --box\n"), 2;
+            if (vw_csv_parse_floats(b, 6, v, &err)) return fprintf(stderr, "bench_isolate: --box: %s\n", err.msg), 2;
             box_o.has_crop = has_box = 1;
             memcpy(box_o.crop_lo, b, sizeof box_o.crop_lo), memcpy(box_o.crop_hi, b + 3, sizeof box_o.crop_hi);
         } else if (!strcmp(a, "--obox")) {
             float b[9];
-            if (vw_csv_parse_floats(b, 9, v)) return fprintf(stderr, "bench_isolate: bad --obox\n"), 2;
+            if (vw_csv_parse_floats(b, 9, v, &err)) return fprintf(stderr, "bench_isolate: --obox: %s\n", err.msg), 2;
             box_o.has_obox = has_box = 1;
             memcpy(box_o.obox_center, b, sizeof box_o.obox_center);
             vw_mat3_from_euler_deg(box_o.obox_rot, b + 3);
@@ -181,7 +182,6 @@ int main(int argc, char **argv) {
         else
             return fprintf(stderr, "bench_isolate: unknown option %s\n", a), 2;
     }
-    vw_error err;
     vw_scene sc;
     vw_splat s;
     if (vw_scene_load(&sc, data, NULL, &err) != VW_OK || vw_splat_read(&s, splat_path, &err) != VW_OK) {

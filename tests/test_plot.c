@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/csv.h"
 #include "core/fileio.h"
 #include "core/plot.h"
 #include "report/counts_plot.h"
@@ -107,9 +108,24 @@ static void test_counts_plot_from_metrics_csv(void) {
     VW_CHECK_FAILS(vw_counts_plot(png, csv, NULL, &err), &err, VW_ERR_FORMAT, "column count_a: \"x\" is not a number");
 }
 
+/* An option's comma-separated numbers: exactly n finite ones, or a message naming the bad one. */
+static void test_parse_floats(void) {
+    float v[3];
+    vw_error err;
+    VW_REQUIRE_OK(vw_csv_parse_floats(v, 3, "1,-2.5,3e2", &err), &err);
+    VW_CHECK(v[0] == 1.0f && v[1] == -2.5f && v[2] == 300.0f);
+    VW_CHECK_FAILS(vw_csv_parse_floats(v, 3, "1,x,3", &err), &err, VW_ERR_ARG, "value 2 of 3 is not a finite number");
+    VW_CHECK_FAILS(vw_csv_parse_floats(v, 3, "1,inf,3", &err), &err, VW_ERR_ARG, "value 2 of 3 is not a finite number");
+    VW_CHECK_FAILS(vw_csv_parse_floats(v, 3, "1,2", &err), &err, VW_ERR_ARG,
+                   "3 comma-separated numbers expected, got 2");
+    VW_CHECK_FAILS(vw_csv_parse_floats(v, 3, "1,2,3,4", &err), &err, VW_ERR_ARG,
+                   "3 comma-separated numbers expected, got more");
+}
+
 int main(void) {
     VW_RUN(test_series_drawn_where_they_belong);
     VW_RUN(test_png_written_and_not_blank);
     VW_RUN(test_counts_plot_from_metrics_csv);
+    VW_RUN(test_parse_floats);
     return vw_test_finish();
 }

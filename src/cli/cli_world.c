@@ -57,7 +57,7 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
     so.isolate = o->isolate, so.isolate_radius = o->isolate_radius;
     if (o->crop) {
         float b[6];
-        if (vw_csv_parse_floats(b, 6, o->crop) != 0) {
+        if (vw_csv_parse_floats(b, 6, o->crop, NULL) != VW_OK) {
             snprintf(msg, sizeof msg, "--crop wants six numbers x0,y0,z0,x1,y1,z1, got \"%s\"", o->crop);
             return vw_cli_fail(cmd, msg);
         }
@@ -66,7 +66,7 @@ int vw_cli_world_load(vw_cli_world *cw, const char *cmd, const char *input, cons
     }
     if (o->obox) {
         float b[9];
-        if (vw_csv_parse_floats(b, 9, o->obox) != 0 || !(b[6] > 0 && b[7] > 0 && b[8] > 0)) {
+        if (vw_csv_parse_floats(b, 9, o->obox, NULL) != VW_OK || !(b[6] > 0 && b[7] > 0 && b[8] > 0)) {
             snprintf(msg, sizeof msg,
                      "--obox wants nine numbers cx,cy,cz,rx,ry,rz,hx,hy,hz (half sizes > 0), got \"%s\"", o->obox);
             return vw_cli_fail(cmd, msg);

@@ -105,17 +105,20 @@ void vw_csv_get_column(float *out, const vw_csv *t, int k) {
         out[r] = t->values[(size_t)r * t->n_cols + k];
 }
 
-int vw_csv_parse_floats(float *out, int n, const char *text) {
+vw_status vw_csv_parse_floats(float *out, int n, const char *text, vw_error *err) {
     const char *p = text;
     for (int i = 0; i < n; i++) {
         char *end;
         out[i] = strtof(p, &end);
-        if (end == p || !isfinite(out[i])) return -1;
+        if (end == p || !isfinite(out[i]))
+            return vw_error_set(err, VW_ERR_ARG, NULL, "value %d of %d is not a finite number", i + 1, n);
         p = end;
         if (i < n - 1) {
-            if (*p != ',') return -1;
+            if (*p != ',')
+                return vw_error_set(err, VW_ERR_ARG, NULL, "%d comma-separated numbers expected, got %d", n, i + 1);
             p++;
         }
     }
-    return *p ? -1 : 0;
+    if (*p) return vw_error_set(err, VW_ERR_ARG, NULL, "%d comma-separated numbers expected, got more", n);
+    return VW_OK;
 }

@@ -22,7 +22,8 @@ void vw_csv_free(vw_csv *t);
 int vw_csv_column(const vw_csv *t, const char *name);
 /* Copies column k into out [n_rows]. */
 void vw_csv_get_column(float *out, const vw_csv *t, int k);
-/* Parses exactly n comma-separated finite floats (an option's "x0,y0,z0,..."); returns 0 on success. */
-int vw_csv_parse_floats(float *out, int n, const char *text);
+/* Parses exactly n comma-separated finite floats (an option's "x0,y0,z0,..."). On bad text err
+ * says which value is wrong ("value 3 of 6 is not a finite number"); the caller prefixes the option. */
+vw_status vw_csv_parse_floats(float *out, int n, const char *text, vw_error *err);
 
 #endif

@@ -23,15 +23,16 @@ typedef struct auto_ctx {
     vw_pool *pool;
 } auto_ctx;
 
-/* Mean |coverage - alpha| over the views at hull scale k; negative on failure. */
-static double mismatch(auto_ctx *x, float k, vw_error *err) {
+/* *out: the mean |coverage - alpha| over the views at hull scale k. */
+static vw_status mismatch(double *out, auto_ctx *x, float k, vw_error *err) {
     vw_world w;
     vw_build_options bo = {k, x->mode};
-    if (vw_world_build(&w, NULL, x->src, &bo, err) != VW_OK) return -1;
+    vw_status s = vw_world_build(&w, NULL, x->src, &bo, err);
+    if (s != VW_OK) return s;
     vw_renderer *r;
-    if (vw_renderer_new(&r, &w, err) != VW_OK) {
+    if ((s = vw_renderer_new(&r, &w, err)) != VW_OK) {
         vw_world_free(&w);
-        return -1;
+        return s;
     }
     vw_render_options ro = {.spp = AUTO_K_SPP, .adaptive = -1, .ao_samples = -1, .no_shadows = 1, .transparent = 1};
     double sum = 0;
@@ -39,10 +40,7 @@ static double mismatch(auto_ctx *x, float k, vw_error *err) {
     size_t off = 0;
     for (int v = 0; v < x->n_cams; v++) {
         const vw_camera *cam = &x->cams[v];
-        if (vw_render_view(x->rgb, x->coverage, NULL, r, cam, &ro, x->pool, NULL, err) != VW_OK) {
-            sum = -1;
-            break;
-        }
+        if ((s = vw_render_view(x->rgb, x->coverage, NULL, r, cam, &ro, x->pool, NULL, err)) != VW_OK) break;
         size_t px = (size_t)cam->width * cam->height;
         for (size_t i = 0; i < px; i++)
             sum += fabs(x->coverage[i] - x->alpha[off + i]);
@@ -50,7 +48,8 @@ static double mismatch(auto_ctx *x, float k, vw_error *err) {
     }
     vw_renderer_free(r);
     vw_world_free(&w);
-    return sum < 0 ? -1 : sum / (n > 0 ? n : 1);
+    *out = sum / (n > 0 ? n : 1);
+    return s;
 }
 
 void vw_auto_k_defaults(vw_auto_k_options *o) {
@@ -110,15 +109,15 @@ vw_status vw_auto_k(float *k_best, double *mismatch_best, const vw_world_source 
     /* Golden-section search: coverage grows with k, so the mismatch has one valley. */
     const double phi = 0.6180339887498949;
     double a = k_lo, b = k_hi, c1 = b - phi * (b - a), c2 = a + phi * (b - a), f1 = 0, f2 = 0;
-    if (s == VW_OK && ((f1 = mismatch(&x, (float)c1, err)) < 0 || (f2 = mismatch(&x, (float)c2, err)) < 0))
-        s = err->code;
+    if (s == VW_OK) s = mismatch(&f1, &x, (float)c1, err);
+    if (s == VW_OK) s = mismatch(&f2, &x, (float)c2, err);
     for (int it = 0; it < AUTO_K_STEPS && s == VW_OK; it++) {
         if (f1 <= f2) {
             b = c2, c2 = c1, f2 = f1, c1 = b - phi * (b - a);
-            if ((f1 = mismatch(&x, (float)c1, err)) < 0) s = err->code;
+            s = mismatch(&f1, &x, (float)c1, err);
         } else {
             a = c1, c1 = c2, f1 = f2, c2 = a + phi * (b - a);
-            if ((f2 = mismatch(&x, (float)c2, err)) < 0) s = err->code;
+            s = mismatch(&f2, &x, (float)c2, err);
         }
     }
     if (s == VW_OK) {
