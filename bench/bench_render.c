@@ -24,6 +24,7 @@
 #include "core/pool.h"
 #include "core/progress.h"
 #include "export/export.h"
+#include "render/orbit.h"
 #include "render/render.h"
 #include "report/frames_out.h"
 #include "world/world.h"

@@ -22,7 +22,7 @@
 
 #include "core/gaussians.h"
 #include "data/scene.h"
-#include "render/render.h"
+#include "render/orbit.h"
 
 enum { SCENE_SHEET, SCENE_FLOOR, SCENE_WALL, SCENE_COUNT };
 /* GROUP_EDGE: the subject's surface seen at a grazing angle, which no check counts (partly

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 
 #include "core/pool.h"
+#include "render/orbit.h"
 #include "render/render.h"
 #include "render/auto_k.h"
 #include "report/frames_out.h"

@@ -9,7 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "render/render.h"
+#include "render/orbit.h"
 #include "splat/visibility.h"
 #include "subject_scenes.h"
 #include "vw_test.h"

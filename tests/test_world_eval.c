@@ -3,6 +3,7 @@
 #include <stdlib.h>
 
 #include "render/composite.h"
+#include "render/orbit.h"
 #include "render/render.h"
 #include "report/world_eval.h"
 #include "veggie/catalog.h"

@@ -9,7 +9,7 @@
 #include "core/fileio.h"
 #include "core/math3.h"
 #include "data/scene_load.h"
-#include "render/render.h"
+#include "render/orbit.h"
 #include "render/auto_k.h"
 #include "veggie/regularizer.h"
 

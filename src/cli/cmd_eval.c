@@ -12,6 +12,7 @@
 #include "cli/commands.h"
 #include "core/fileio.h"
 #include "core/progress.h"
+#include "render/orbit.h"
 #include "render/render.h"
 #include "report/run_report.h"
 #include "report/world_eval.h"

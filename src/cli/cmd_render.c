@@ -12,6 +12,7 @@
 #include "core/fileio.h"
 #include "core/progress.h"
 #include "data/image.h"
+#include "render/orbit.h"
 #include "render/render.h"
 #include "report/frames_out.h"
 #include "render/render_memory.h"

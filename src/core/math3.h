@@ -56,6 +56,27 @@ static inline void vw_mat3_to_quat(float q[4], const float R[9]) {
     }
 }
 
+/* Vectors of three floats. Each helper evaluates in the order written (left to right, no fused
+ * multiply-add at our -march), so code moved onto them keeps its bits. */
+static inline float vw_vec3_dot(const float a[3], const float b[3]) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+/* o = a x b; o may alias a or b. */
+static inline void vw_vec3_cross(float o[3], const float a[3], const float b[3]) {
+    float x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2], z = a[0] * b[1] - a[1] * b[0];
+    o[0] = x, o[1] = y, o[2] = z;
+}
+/* |a - b|^2 */
+static inline float vw_vec3_dist2(const float a[3], const float b[3]) {
+    float d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
+    return d0 * d0 + d1 * d1 + d2 * d2;
+}
+/* v / |v| (each component divided); a zero (or NaN) length leaves v as it is. */
+static inline void vw_vec3_normalize(float v[3]) {
+    float n = sqrtf(vw_vec3_dot(v, v));
+    if (n > 0) v[0] /= n, v[1] /= n, v[2] /= n;
+}
+
 static inline void vw_mat3_mul_vec(float out[3], const float M[9], const float v[3]) {
     float a = M[0] * v[0] + M[1] * v[1] + M[2] * v[2];
     float b = M[3] * v[0] + M[4] * v[1] + M[5] * v[2];

@@ -10,6 +10,7 @@
 #include "data/image.h"
 #include "demo/sheep.h"
 #include "render/composite.h"
+#include "render/orbit.h"
 #include "render/render.h"
 #include "veggie/catalog.h"
 #include "world/world.h"

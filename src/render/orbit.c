@@ -1,8 +1,9 @@
-/* orbit.c: turntable camera paths around the world (render.h). */
+/* orbit.c: turntable camera paths around the world (orbit.h). */
 #include <math.h>
 #include <string.h>
 
-#include "render/render.h"
+#include "core/math3.h"
+#include "render/orbit.h"
 #include "world/upright.h"
 
 #define VW_ORBIT_FRAMES_DEFAULT 60
@@ -18,30 +19,21 @@
 #define VW_ORBIT_ELEV_MIN 5.0f
 #define VW_ORBIT_ELEV_MAX 60.0f
 
-static void norm3(float v[3]) {
-    float n = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if (n > 0) v[0] /= n, v[1] /= n, v[2] /= n;
-}
-
-static void cross(float o[3], const float a[3], const float b[3]) {
-    o[0] = a[1] * b[2] - a[2] * b[1], o[1] = a[2] * b[0] - a[0] * b[2], o[2] = a[0] * b[1] - a[1] * b[0];
-}
-
 void vw_camera_look_at(vw_camera *cam, const float eye[3], const float target[3], const float up_in[3], float fov_deg,
                        int width, int height) {
     float z[3] = {target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]}, x[3], y[3];
     float up[3] = {up_in[0], up_in[1], up_in[2]};
-    norm3(z);
+    vw_vec3_normalize(z);
     if (up[0] == 0 && up[1] == 0 && up[2] == 0) up[2] = 1;
-    norm3(up);
+    vw_vec3_normalize(up);
     /* OpenCV axes: x right = forward x up, y down = forward x right. */
-    cross(x, z, up);
+    vw_vec3_cross(x, z, up);
     if (x[0] * x[0] + x[1] * x[1] + x[2] * x[2] < 1e-12f) { /* looking along up: pick any right */
         float alt[3] = {up[1], up[2], up[0]};
-        cross(x, z, alt);
+        vw_vec3_cross(x, z, alt);
     }
-    norm3(x);
-    cross(y, z, x);
+    vw_vec3_normalize(x);
+    vw_vec3_cross(y, z, x);
     memset(cam, 0, sizeof *cam);
     cam->width = width, cam->height = height;
     cam->fy = cam->fx = 0.5 * height / tan(0.5 * fov_deg * M_PI / 180.0);
@@ -99,7 +91,7 @@ vw_status vw_orbit_cameras(vw_camera *cams, const vw_orbit_options *o, const flo
     }
     float up[3] = {o->up[0], o->up[1], o->up[2]};
     if (up[0] == 0 && up[1] == 0 && up[2] == 0) up[2] = 1;
-    norm3(up);
+    vw_vec3_normalize(up);
     float e1[3], e2[3];
     vw_up_basis(e1, e2, up);
     for (int f = 0; f < frames; f++) {

@@ -5,6 +5,7 @@
 #include <string.h>
 #include <xmmintrin.h>
 
+#include "core/math3.h"
 #include "render/render.h"
 #include "render/rt.h"
 
@@ -137,28 +138,20 @@ typedef struct settings {
     int order[VW_SPP_MAX]; /* stratum of each sample */
 } settings;
 
+/* Unlike vw_vec3_normalize, multiplies by the reciprocal: the renderer's images are made so. */
 static void normalize3(float v[3]) {
-    float n = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    float n = sqrtf(vw_vec3_dot(v, v));
     if (n > 0) {
         float k = 1.0f / n;
         v[0] *= k, v[1] *= k, v[2] *= k;
     }
 }
 
-static void cross3(float o[3], const float a[3], const float b[3]) {
-    float x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2], z = a[0] * b[1] - a[1] * b[0];
-    o[0] = x, o[1] = y, o[2] = z;
-}
-
-static float dot3(const float a[3], const float b[3]) {
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 static void basis(float u[3], float v[3], const float n[3]) {
     float a[3] = {fabsf(n[0]) < 0.9f ? 1.0f : 0.0f, fabsf(n[0]) < 0.9f ? 0.0f : 1.0f, 0};
-    cross3(u, n, a);
+    vw_vec3_cross(u, n, a);
     normalize3(u);
-    cross3(v, n, u);
+    vw_vec3_cross(v, n, u);
 }
 
 static vw_status resolve(settings *s, const vw_renderer *r, const vw_render_options *o, vw_error *err) {
@@ -198,18 +191,18 @@ static vw_status resolve(settings *s, const vw_renderer *r, const vw_render_opti
     s->lod = o->lod_pixels < 0 ? 0 : o->lod_pixels > 0 ? o->lod_pixels : VW_LOD_PIXELS_DEFAULT;
     s->seed = o->seed;
     memcpy(s->up, o->up, sizeof s->up);
-    if (dot3(s->up, s->up) == 0) s->up[2] = 1;
+    if (vw_vec3_dot(s->up, s->up) == 0) s->up[2] = 1;
     normalize3(s->up);
     float az = o->sun_azimuth_deg, el = o->sun_elevation_deg;
     if (az == 0 && el == 0) az = VW_SUN_AZIMUTH_DEFAULT, el = VW_SUN_ELEVATION_DEFAULT;
     /* Azimuth measured in the plane perpendicular to up, from the world x axis (or y when up is x). */
     float e1[3], e2[3], ref[3] = {1, 0, 0};
     if (fabsf(s->up[0]) > 0.9f) ref[0] = 0, ref[1] = 1;
-    float d = dot3(ref, s->up);
+    float d = vw_vec3_dot(ref, s->up);
     for (int a = 0; a < 3; a++)
         e1[a] = ref[a] - d * s->up[a];
     normalize3(e1);
-    cross3(e2, s->up, e1);
+    vw_vec3_cross(e2, s->up, e1);
     float ca = cosf(az * (float)M_PI / 180), sa = sinf(az * (float)M_PI / 180);
     float ce = cosf(el * (float)M_PI / 180), se = sinf(el * (float)M_PI / 180);
     for (int a = 0; a < 3; a++)
@@ -221,7 +214,7 @@ static vw_status resolve(settings *s, const vw_renderer *r, const vw_render_opti
 }
 
 static void sky(float out[3], const settings *s, const float d[3]) {
-    float h = dot3(d, s->up);
+    float h = vw_vec3_dot(d, s->up);
     if (h >= 0) {
         float t = sqrtf(h);
         for (int a = 0; a < 3; a++)
@@ -295,17 +288,17 @@ static void primary(sample *sm, const vw_renderer *r, const settings *s, const f
     }
     normalize3(n);
     normalize3(ng);
-    if (dot3(ng, dir) > 0)
+    if (vw_vec3_dot(ng, dir) > 0)
         for (int a = 0; a < 3; a++)
             ng[a] = -ng[a];
-    if (dot3(n, ng) < 0)
+    if (vw_vec3_dot(n, ng) < 0)
         for (int a = 0; a < 3; a++)
             n[a] = ng[a];
     float size = max_f(in->scale[0], max_f(in->scale[1], in->scale[2])) * r->veg_radius[in->veggie];
     float eps = 1e-3f * size + 1e-6f * h.t;
     for (int a = 0; a < 3; a++)
         sm->p[a] = org[a] + h.t * dir[a] + eps * ng[a];
-    sm->ndl = dot3(n, s->sun);
+    sm->ndl = vw_vec3_dot(n, s->sun);
 }
 
 /* The sample's own shadow ray, towards a point of the sun's disc (soft edges over the samples). */
@@ -315,7 +308,7 @@ static void sun_ray(sample *sm, const vw_renderer *r, const settings *s, counts 
     float rr = sqrtf(max_f(0, 1 - z * z)), L[3];
     for (int a = 0; a < 3; a++)
         L[a] = z * s->sun[a] + rr * (cosf(ph) * s->sun_u[a] + sinf(ph) * s->sun_v[a]);
-    if (!(dot3(sm->n, L) > 0 && dot3(sm->ng, L) > 0)) {
+    if (!(vw_vec3_dot(sm->n, L) > 0 && vw_vec3_dot(sm->ng, L) > 0)) {
         /* Facing away: unlit, but no visibility was measured, so it lends none. */
         sm->vis_sun = 0;
         sm->own_sun = 0;
@@ -343,7 +336,7 @@ static void ao_rays(sample *sm, const vw_renderer *r, const settings *s, counts 
         float d[3];
         for (int a = 0; a < 3; a++)
             d[a] = rr * cosf(ph) * u[a] + rr * sinf(ph) * v[a] + z * sm->n[a];
-        if (dot3(d, sm->ng) <= 0) continue;
+        if (vw_vec3_dot(d, sm->ng) <= 0) continue;
         c->ao++;
         open += !vw_rt_occluded(r->rt, sm->p, d, 0.0f, s->ao_radius);
     }
@@ -352,7 +345,7 @@ static void ao_rays(sample *sm, const vw_renderer *r, const settings *s, counts 
 
 static void finish(sample *sm, const settings *s) {
     if (sm->inst < 0) return;
-    float up_t = 0.5f + 0.5f * dot3(sm->n, s->up), sun_open = s->sun_int * max_f(0, sm->ndl),
+    float up_t = 0.5f + 0.5f * vw_vec3_dot(sm->n, s->up), sun_open = s->sun_int * max_f(0, sm->ndl),
           sun = sun_open * sm->vis_sun;
     float open[3];
     for (int a = 0; a < 3; a++) {

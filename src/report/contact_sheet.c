@@ -5,7 +5,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/math3.h"
 #include "core/plot.h"
+#include "render/orbit.h"
 #include "render/render.h"
 #include "report/frames_out.h"
 #include "world/world.h"
@@ -15,18 +17,6 @@
 #define VW_SHEET_AZIMUTH 0.52f /* radians: the three-quarter view */
 #define VW_SHEET_ELEVATION 0.44f
 #define VW_SHEET_LABEL 24 /* pixels under each image for its name */
-
-static void normalise(float v[3]) {
-    float n = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    for (int k = 0; k < 3; k++)
-        v[k] /= n;
-}
-
-static void cross(float o[3], const float a[3], const float b[3]) {
-    o[0] = a[1] * b[2] - a[2] * b[1];
-    o[1] = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-}
 
 /* The viewing direction (from the object to the eye) for a given up: azimuth around up from the
  * "front" axis, elevation above the horizontal plane. Front: -y for z-up, +z for y-up, else any. */
@@ -38,12 +28,12 @@ static void view_dir(float dir[3], const float up[3]) {
         front[2] = 1;
     }
     float side[3];
-    cross(side, up, front);
-    normalise(side);
+    vw_vec3_cross(side, up, front);
+    vw_vec3_normalize(side);
     float ce = cosf(VW_SHEET_ELEVATION), se = sinf(VW_SHEET_ELEVATION);
     for (int k = 0; k < 3; k++)
         dir[k] = ce * (cosf(VW_SHEET_AZIMUTH) * front[k] + sinf(VW_SHEET_AZIMUTH) * side[k]) + se * up[k];
-    normalise(dir);
+    vw_vec3_normalize(dir);
 }
 
 /* A catalog whose meshes are the low-detail ones (shallow: it borrows the meshes). */
@@ -62,7 +52,7 @@ vw_status vw_catalog_sheet_render(uint8_t **rgb, int *width, int *height, const 
     int cell = o && o->cell > 0 ? o->cell : 256;
     float up[3] = {0, 0, 1};
     if (o && (o->up[0] != 0 || o->up[1] != 0 || o->up[2] != 0)) memcpy(up, o->up, sizeof up);
-    normalise(up);
+    vw_vec3_normalize(up);
     int cols = (int)ceil(sqrt((double)c->n)), rows = (c->n + cols - 1) / cols;
     int W = cols * cell, H = rows * (cell + VW_SHEET_LABEL);
     vw_vegetable *low_items = o && o->low_detail ? malloc((size_t)c->n * sizeof *low_items) : NULL;

@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/math3.h"
+
 const char *const vw_dropout_name[VW_DROPOUT_COUNT] = {"repeated", "single", "none"};
 
 void vw_veggie_options_default(vw_veggie_options *o) {
@@ -30,18 +32,13 @@ static void perm_ratios(float out[VW_VEGGIE_N_PERMS][3], const float extents[3])
     }
 }
 
-static float dist2(const float a[3], const float b[3]) {
-    float d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
-    return d0 * d0 + d1 * d1 + d2 * d2;
-}
-
 float vw_veggie_distance(int *perm, const float r[3], const float extents[3]) {
     float table[VW_VEGGIE_N_PERMS][3];
     perm_ratios(table, extents);
     int best_p = 0;
     float best = INFINITY;
     for (int p = 0; p < VW_VEGGIE_N_PERMS; p++) {
-        float d = dist2(r, table[p]);
+        float d = vw_vec3_dist2(r, table[p]);
         if (d < best) {
             best = d;
             best_p = p;
@@ -206,14 +203,14 @@ static void assign_one(step_ctx *s, int i) {
         float dv = INFINITY;
         int pv = 0;
         for (int p = 0; p < VW_VEGGIE_N_PERMS; p++) {
-            float d = dist2(r, x->table[v][p]);
+            float d = vw_vec3_dist2(r, x->table[v][p]);
             if (d < dv) {
                 dv = d;
                 pv = p;
             }
         }
         float total = sqrtf(dv);
-        if (cw > 0) total += cw * sqrtf(dist2(col, x->c->items[v].mean_color));
+        if (cw > 0) total += cw * sqrtf(vw_vec3_dist2(col, x->c->items[v].mean_color));
         if (total < best) {
             best = total;
             best_v = v;
@@ -256,7 +253,7 @@ static void measure_chunk(step_ctx *s, int task, int lo, int hi) {
         x->d[i] = d;
         float col[3];
         base_color(col, vw_sh_dc(s->g) + 3 * (size_t)i);
-        sc += sqrtf(dist2(col, x->c->items[s->veggie[i]].mean_color));
+        sc += sqrtf(vw_vec3_dist2(col, x->c->items[s->veggie[i]].mean_color));
     }
     int n_chunks = n_chunks_of(s->g->n);
     x->chunk_sums[task] = s2;

@@ -232,13 +232,6 @@ static float hits_centre(float centre[3], const float *hits, int n, float *tmp) 
     return tmp[(int)(VW_ISOLATE_HIT_QUANTILE * (n - 1))];
 }
 
-static float dist2(const float *a, const float *b) {
-    float e2 = 0;
-    for (int k = 0; k < 3; k++)
-        e2 += (a[k] - b[k]) * (a[k] - b[k]);
-    return e2;
-}
-
 static uint32_t lcg(uint32_t *s) {
     *s = *s * 1664525u + 1013904223u;
     return *s >> 8;
@@ -377,7 +370,8 @@ static int background_plane(float pl[4], float *thickness, const float *pts, int
     if (front < VW_ISOLATE_PLANE_CAMS * n_cams) return 0;
     int outside = 0;
     for (int k = 0; k < n; k++)
-        if (fabsf(plane_dist(best, pts + 3 * k)) <= tol) outside += dist2(pts + 3 * k, centre) > extent * extent;
+        if (fabsf(plane_dist(best, pts + 3 * k)) <= tol)
+            outside += vw_vec3_dist2(pts + 3 * k, centre) > extent * extent;
     if (outside < VW_ISOLATE_PLANE_OUTSIDE * best_in) return 0;
     memcpy(pl, best, sizeof best);
     *thickness = fminf(tol, VW_ISOLATE_CUT_MARGIN * inlier_quantile(best, pts, n, tol));
@@ -444,7 +438,7 @@ static int isolate_region(int *keep, int m, vw_isolate_stats *st, const float *m
     float reach2 = VW_ISOLATE_PLANE_REACH * r * VW_ISOLATE_PLANE_REACH * r;
     for (int t = 0; t < m; t++) {
         const float *p = mu + 3 * keep[t];
-        if (vw_sigmoidf(op[keep[t]]) >= VW_ISOLATE_OPAQUE && dist2(p, st->center) <= reach2)
+        if (vw_sigmoidf(op[keep[t]]) >= VW_ISOLATE_OPAQUE && vw_vec3_dist2(p, st->center) <= reach2)
             memcpy(pts + 3 * np++, p, 3 * sizeof(float));
     }
     float cut = VW_ISOLATE_PLANE_TOL * r;
@@ -463,7 +457,7 @@ static int isolate_region(int *keep, int m, vw_isolate_stats *st, const float *m
     int w = 0, n_bg = 0;
     for (int t = 0; t < m; t++) {
         const float *p = mu + 3 * keep[t];
-        if (dist2(p, st->center) > r * r) continue;
+        if (vw_vec3_dist2(p, st->center) > r * r) continue;
         if (st->has_plane && plane_dist(st->plane, p) <= cut) {
             n_bg++;
             continue;
