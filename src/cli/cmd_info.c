@@ -12,6 +12,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "core/fileio.h"
+#include "core/sort.h"
 #include "data/image.h"
 #include "data/scene.h"
 #include "data/ply_points.h"
@@ -179,11 +180,6 @@ static int info_dataset(const char *path, const info_opts *o) {
 
 /* ---- .ply files ---- */
 
-static int cmp_float(const void *a, const void *b) {
-    float x = *(const float *)a, y = *(const float *)b;
-    return (x > y) - (x < y);
-}
-
 /* Bounds of n points [n][3]: the full box, and the 1st..99th percentile box (outliers are common). */
 static void print_bounds(const char *label, const float *xyz, int n) {
     if (n <= 0) return;
@@ -193,7 +189,7 @@ static void print_bounds(const char *label, const float *xyz, int n) {
     for (int k = 0; k < 3; k++) {
         for (int i = 0; i < n; i++)
             axis[i] = xyz[(size_t)i * 3 + k];
-        qsort(axis, (size_t)n, sizeof *axis, cmp_float);
+        qsort(axis, (size_t)n, sizeof *axis, vw_cmp_float);
         lo[k] = axis[0], hi[k] = axis[n - 1];
         p1[k] = axis[(size_t)((n - 1) * 0.01)], p99[k] = axis[(size_t)((n - 1) * 0.99)];
     }
@@ -261,7 +257,7 @@ static void print_splat(const vw_splat *sp) {
                     m = ls[(size_t)i * 3 + k] > m ? ls[(size_t)i * 3 + k] : m;
                 sc[i] = m;
             }
-            qsort(sc, (size_t)g->n, sizeof *sc, cmp_float);
+            qsort(sc, (size_t)g->n, sizeof *sc, vw_cmp_float);
             printf("scales:      largest standard deviation per Gaussian: median %.4g, 99th percentile %.4g\n",
                    exp((double)sc[g->n / 2]), exp((double)sc[(size_t)((g->n - 1) * 0.99)]));
             free(sc);

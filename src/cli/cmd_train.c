@@ -19,6 +19,7 @@
 #include "cli/commands.h"
 #include "core/fileio.h"
 #include "core/progress.h"
+#include "core/sort.h"
 #include "data/image.h"
 #include "data/scene.h"
 #include "data/ply_points.h"
@@ -348,11 +349,6 @@ static int fail_err(const vw_error *err) {
     return vw_cli_fail("train", err->msg);
 }
 
-static int cmp_double(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* The cube random points start in: around the cameras' focus (their mean centre when their axes
  * are parallel), of half-side INIT_BOX_FRACTION times their median distance to it. */
 static void random_box(float lo[3], float hi[3], const vw_scene *scene) {
@@ -380,7 +376,7 @@ static void random_box(float lo[3], float hi[3], const vw_scene *scene) {
                 d += (ctr[a] - focus[a]) * (ctr[a] - focus[a]);
             dist[i] = sqrt(d);
         }
-        qsort(dist, (size_t)n, sizeof *dist, cmp_double);
+        qsort(dist, (size_t)n, sizeof *dist, vw_cmp_double);
         if (dist[n / 2] > 0) half = INIT_BOX_FRACTION * dist[n / 2];
     }
     for (int a = 0; a < 3; a++) {

@@ -6,6 +6,7 @@
 #include <xmmintrin.h>
 
 #include "core/math3.h"
+#include "core/sort.h"
 #include "render/render.h"
 #include "render/rt.h"
 
@@ -51,11 +52,6 @@ static float linear_to_srgb(float c) {
     return c <= 0.0031308f ? 12.92f * c : 1.055f * powf(c, 1.0f / 2.4f) - 0.055f;
 }
 
-static int cmp_float(const void *a, const void *b) {
-    float x = *(const float *)a, y = *(const float *)b;
-    return (x > y) - (x < y);
-}
-
 vw_status vw_renderer_new(vw_renderer **out, const vw_world *w, vw_error *err) {
     *out = NULL;
     vw_renderer *r = calloc(1, sizeof *r);
@@ -83,7 +79,7 @@ vw_status vw_renderer_new(vw_renderer **out, const vw_world *w, vw_error *err) {
             const vw_instance *in = &w->inst[(size_t)k * w->n / ns];
             s[k] = fmaxf(in->scale[0], fmaxf(in->scale[1], in->scale[2])) * r->veg_radius[in->veggie];
         }
-        qsort(s, (size_t)ns, sizeof *s, cmp_float);
+        qsort(s, (size_t)ns, sizeof *s, vw_cmp_float);
         r->median_size = s[ns / 2];
         free(s);
     }

@@ -11,6 +11,7 @@
 #include "core/csv.h"
 #include "core/fileio.h"
 #include "core/plot.h"
+#include "core/sort.h"
 #include "data/splat_ply.h"
 #include "report/html.h"
 #include "veggie/catalog.h"
@@ -124,11 +125,6 @@ static vw_status load_catalog(vw_catalog *cat, const cJSON *config, vw_error *er
     return vw_catalog_builtin(cat, err);
 }
 
-static int cmp_float(const void *a, const void *b) {
-    float x = *(const float *)a, y = *(const float *)b;
-    return (x > y) - (x < y);
-}
-
 static void d_histogram(report_ctx *c, const float *d, int n) {
     float hi = 0;
     for (int i = 0; i < n; i++)
@@ -216,7 +212,7 @@ static void section_vegetables(report_ctx *c, const cJSON *config) {
             char msg[512];
             if (sorted) {
                 memcpy(sorted, d, (size_t)m * sizeof(float));
-                qsort(sorted, (size_t)m, sizeof(float), cmp_float);
+                qsort(sorted, (size_t)m, sizeof(float), vw_cmp_float);
                 snprintf(msg, sizeof msg, "%d Gaussians with a vegetable. D: mean %.4f, median %.4f.", m, mean / m,
                          (double)sorted[m / 2]);
                 vw_html_paragraph(&c->html, msg);

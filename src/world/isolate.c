@@ -35,6 +35,7 @@
 #include <string.h>
 
 #include "core/math3.h"
+#include "core/sort.h"
 #include "world/components.h"
 #include "world/isolate.h"
 #include "world/outliers.h"
@@ -93,11 +94,6 @@
 #define VW_ISOLATE_CC_KNN 2.0f
 #define VW_ISOLATE_CC_CELLS 16.0f
 #define VW_ISOLATE_CC_KEEP 0.05f
-
-static int cmp_float(const void *a, const void *b) {
-    float x = *(const float *)a, y = *(const float *)b;
-    return (x > y) - (x < y);
-}
 
 static void cam_center(double c[3], const vw_camera *cam) {
     for (int a = 0; a < 3; a++)
@@ -192,7 +188,7 @@ static int central_hits(float **hits_out, const int *keep, int m, const float *m
         }
         for (int k = 0; k < n_cell; k++)
             zs[k] = cells[k].z[VW_ISOLATE_HIT_RANK - 1];
-        qsort(zs, (size_t)n_cell, sizeof *zs, cmp_float);
+        qsort(zs, (size_t)n_cell, sizeof *zs, vw_cmp_float);
         float z_cut = zs[(int)(VW_ISOLATE_NEAR_SHARE * (n_cell - 1))];
         free(zs);
         for (int k = 0; k < n_cell; k++) {
@@ -219,7 +215,7 @@ static float hits_centre(float centre[3], const float *hits, int n, float *tmp) 
     for (int a = 0; a < 3; a++) {
         for (int k = 0; k < n; k++)
             tmp[k] = hits[3 * k + a];
-        qsort(tmp, (size_t)n, sizeof *tmp, cmp_float);
+        qsort(tmp, (size_t)n, sizeof *tmp, vw_cmp_float);
         centre[a] = tmp[n / 2];
     }
     for (int k = 0; k < n; k++) {
@@ -228,7 +224,7 @@ static float hits_centre(float centre[3], const float *hits, int n, float *tmp) 
             e2 += (hits[3 * k + a] - centre[a]) * (hits[3 * k + a] - centre[a]);
         tmp[k] = sqrtf(e2);
     }
-    qsort(tmp, (size_t)n, sizeof *tmp, cmp_float);
+    qsort(tmp, (size_t)n, sizeof *tmp, vw_cmp_float);
     return tmp[(int)(VW_ISOLATE_HIT_QUANTILE * (n - 1))];
 }
 

@@ -6,12 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/sort.h"
 #include "world/outliers.h"
-
-static int cmp_float(const void *a, const void *b) {
-    float x = *(const float *)a, y = *(const float *)b;
-    return (x > y) - (x < y);
-}
 
 /* --- a hash grid for the nearest-neighbour distances of the outlier filter --- */
 
@@ -168,7 +164,7 @@ int vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float 
     for (int a = 0; a < 3; a++) {
         for (int i = 0; i < m; i++)
             tmp[i] = pts[3 * i + a];
-        qsort(tmp, (size_t)m, sizeof *tmp, cmp_float);
+        qsort(tmp, (size_t)m, sizeof *tmp, vw_cmp_float);
         float ext = tmp[(int)(0.9 * (m - 1))] - tmp[(int)(0.1 * (m - 1))];
         vol *= ext > 1e-9f ? ext / 0.8 : 1e-9;
     }
@@ -189,7 +185,7 @@ int vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float 
     for (int i = 0; i < m; i++)
         out[i] = mk[i] > mean + n_std * sd;
     if (median_knn) {
-        qsort(mk, (size_t)m, sizeof *mk, cmp_float);
+        qsort(mk, (size_t)m, sizeof *mk, vw_cmp_float);
         *median_knn = mk[m / 2];
     }
     grid_free(&gr);

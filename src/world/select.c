@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "core/math3.h"
+#include "core/sort.h"
 #include "splat/visibility.h"
 #include "world/select.h"
 
@@ -33,11 +34,6 @@ static int cmp_ranked(const void *a, const void *b) {
     const ranked *x = a, *y = b;
     if (x->w != y->w) return x->w < y->w ? 1 : -1; /* descending importance */
     return (x->idx > y->idx) - (x->idx < y->idx);
-}
-
-static int cmp_int(const void *a, const void *b) {
-    int x = *(const int *)a, y = *(const int *)b;
-    return (x > y) - (x < y);
 }
 
 static int in_obox(const vw_select_options *o, const float *p) {
@@ -148,7 +144,7 @@ vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gau
         free(r);
         st.n_budget = n - o->max_instances;
         n = o->max_instances;
-        qsort(keep, (size_t)n, sizeof *keep, cmp_int);
+        qsort(keep, (size_t)n, sizeof *keep, vw_cmp_int);
     }
     st.n_kept = n;
     *n_keep = n;
