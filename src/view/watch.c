@@ -12,7 +12,7 @@
 #include "core/fileio.h"
 #include "data/scene_load.h"
 #include "data/splat_ply.h"
-#include "render/render.h"
+#include "render/orbit.h"
 #include "train/train.h"
 #include "view/view_internal.h"
 
