@@ -319,7 +319,7 @@ static float inlier_quantile(const float pl[4], const float *pts, int n, float t
     }
     float q = tol;
     if (m > 0) {
-        qsort(d, (size_t)m, sizeof *d, cmp_float);
+        qsort(d, (size_t)m, sizeof *d, vw_cmp_float);
         q = d[(int)(VW_ISOLATE_CUT_QUANTILE * (m - 1))];
     }
     free(d);

@@ -5,14 +5,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/sort.h"
+
 const char *const vw_up_source_name[VW_UP_SOURCE_COUNT] = {"default", "cameras", "support plane", "given"};
 
 #define DEG (180.0 / M_PI)
-
-static int cmp_double(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 static void cam_centre(double c[3], const vw_camera *cam) {
     for (int a = 0; a < 3; a++)
@@ -27,7 +24,7 @@ float vw_cameras_up_angle(const vw_camera *cams, int n, const float n3[3]) {
         double d = -(cams[i].R[3] * n3[0] + cams[i].R[4] * n3[1] + cams[i].R[5] * n3[2]); /* camera -y . n */
         ang[i] = acos(fmax(-1.0, fmin(1.0, d))) * DEG;
     }
-    qsort(ang, (size_t)n, sizeof *ang, cmp_double);
+    qsort(ang, (size_t)n, sizeof *ang, vw_cmp_double);
     float med = (float)(n % 2 ? ang[n / 2] : 0.5 * (ang[n / 2 - 1] + ang[n / 2]));
     free(ang);
     return med;
@@ -111,8 +108,8 @@ vw_status vw_view_coverage_of(vw_view_coverage *c, const vw_camera *cams, int n,
     if (m < 2) {
         s = vw_error_set(err, VW_ERR_VALUE, NULL, "coverage: %d camera(s) off the up axis, need 2", m);
     } else {
-        qsort(az, (size_t)m, sizeof *az, cmp_double);
-        qsort(el, (size_t)m, sizeof *el, cmp_double);
+        qsort(az, (size_t)m, sizeof *az, vw_cmp_double);
+        qsort(el, (size_t)m, sizeof *el, vw_cmp_double);
         covered_arc(c, az, m);
         c->n = m;
         c->elevation_lo_deg = (float)el[0], c->elevation_hi_deg = (float)el[m - 1];
