@@ -1,53 +1,22 @@
-/* raster_simd.h: the compositing kernels' 8-wide arithmetic (half a tile row), in GCC vector
- * extensions: a vector is one AVX2 register in the x86-64-v3 builds of raster_composite_*.c, two
+/* raster_simd.h: the compositing kernels' 8-wide arithmetic (half a tile row) on core/simd.h's
+ * lane types and helpers: a vector is one AVX2 register in the x86-64-v3 builds of raster_composite_*.c, two
  * SSE registers in the baseline ones (raster_composite.h chooses at run time). Those files are
  * built with -ffp-contract=fast (CMakeLists.txt), so their x86-64-v3 builds fuse a * b + c into FMA
  * and differ from the baseline in the last bits; on one machine the same build always runs. The
- * two mask tests use AVX's vptest and vmovmskps where the build has AVX (GCC's generic vectors
- * fold lanes with shuffles instead). Forward and backward evaluate each splat with these same
- * inline functions, so they take the same alpha, skip and stop decisions bit for bit. */
+ * two mask tests (vw__vi_any in core/simd.h, vw__vall_below here) use AVX's vptest and vmovmskps
+ * where the build has AVX (GCC's generic vectors fold lanes with shuffles instead). Forward and backward evaluate each
+ * splat with these same inline functions, so they take the same alpha, skip and stop decisions bit for bit. */
 #ifndef VW_RASTER_SIMD_H
 #define VW_RASTER_SIMD_H
 
 #include <math.h>
 #include <stdint.h>
 
+#include "core/simd.h"
 #include "splat/raster.h"
 #include "splat/simd_exp.h"
 
-/* 32-byte vectors passed between static inline functions: GCC warns that their ABI differs
- * with and without AVX, which cannot matter for functions that are always inlined. */
-#pragma GCC diagnostic ignored "-Wpsabi"
-
-#define VW__LANES 8
 #define VW__ROW_VECS (VW_TILE_SIZE / VW__LANES) /* a tile row is two vectors */
-
-typedef float vw__vf __attribute__((vector_size(4 * VW__LANES)));
-typedef int32_t vw__vi __attribute__((vector_size(4 * VW__LANES)));
-
-/* Row passes elsewhere (loss.c, adam.c) get an AVX2 clone on x86-64 (GCC's function
- * multi-versioning). */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) &&               \
-    !defined(__SANITIZE_THREAD__)
-#define VW__SIMD_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define VW__SIMD_CLONES
-#endif
-
-static inline vw__vf vw__vf_set1(float x) {
-    return (vw__vf){0} + x;
-}
-static inline vw__vi vw__vi_set1(int32_t x) {
-    return (vw__vi){0} + x;
-}
-
-/* m ? a : b lane by lane, m all ones or all zeros per lane (what comparisons give). */
-static inline vw__vf vw__vf_select(vw__vi m, vw__vf a, vw__vf b) {
-    return (vw__vf)((m & (vw__vi)a) | (~m & (vw__vi)b));
-}
-static inline vw__vi vw__vi_select(vw__vi m, vw__vi a, vw__vi b) {
-    return (m & a) | (~m & b);
-}
 
 /* exp(x) for x <= 0 with ~2 ulp error (simd_exp.h); exactly 0 for x <= -87. |x| < ~10^3 here
  * (the power is bounded by the alpha box and the low-pass), so the int conversion cannot
@@ -108,31 +77,12 @@ static inline float vw__power_cutoff(float opacity) {
     return logf(VW_ALPHA_MIN / opacity) - VW__CUTOFF_MARGIN;
 }
 
-/* Halves of a vector, for the reductions below (GCC 12's __builtin_shufflevector). */
-typedef float vw__vf4 __attribute__((vector_size(16)));
-typedef int32_t vw__vi4 __attribute__((vector_size(16)));
-
 #if defined(__AVX__)
-typedef long long vw__v4di __attribute__((vector_size(32)));
-
-/* 1 when any lane of m is non-zero: vptest. */
-static inline int vw__vi_any(vw__vi m) {
-    return !__builtin_ia32_ptestz256((vw__v4di)m, (vw__v4di)m);
-}
-
 /* 1 when every lane of the power lies below the cutoff (a NaN lane is not below): vmovmskps. */
 static inline int vw__vall_below(vw__vf power, float cutoff) {
     return __builtin_ia32_movmskps256((vw__vf)(power < cutoff)) == 0xff;
 }
 #else
-/* 1 when any lane of m is non-zero: an OR folded 8 -> 4 lanes, then two 64-bit halves. */
-static inline int vw__vi_any(vw__vi m) {
-    vw__vi4 b = __builtin_shufflevector(m, m, 0, 1, 2, 3) | __builtin_shufflevector(m, m, 4, 5, 6, 7);
-    typedef int64_t v2 __attribute__((vector_size(16)));
-    v2 c = (v2)b;
-    return (c[0] | c[1]) != 0;
-}
-
 /* 1 when every lane of the power lies below the cutoff (a NaN lane is not below). */
 static inline int vw__vall_below(vw__vf power, float cutoff) {
     return !vw__vi_any(~(power < cutoff));
@@ -142,23 +92,6 @@ static inline int vw__vall_below(vw__vf power, float cutoff) {
 /* Lanes where the splat takes part: power <= 0 and alpha >= 1/255. */
 static inline vw__vi vw__vpasses(const vw__vsplat *s) {
     return (s->power <= 0.0f) & (s->alpha >= VW_ALPHA_MIN);
-}
-
-/* Sums of the 8 lanes, folded in halves (a fixed order: the same bits on every call). */
-static inline float vw__vf_hmax(vw__vf v) {
-    float m = v[0];
-    for (int l = 1; l < VW__LANES; l++)
-        m = v[l] > m ? v[l] : m;
-    return m;
-}
-
-static inline float vw__vf_hsum(vw__vf v) {
-    vw__vf4 b = __builtin_shufflevector(v, v, 0, 1, 2, 3) + __builtin_shufflevector(v, v, 4, 5, 6, 7);
-    return (b[0] + b[2]) + (b[1] + b[3]);
-}
-static inline int32_t vw__vi_hsum(vw__vi v) {
-    vw__vi4 b = __builtin_shufflevector(v, v, 0, 1, 2, 3) + __builtin_shufflevector(v, v, 4, 5, 6, 7);
-    return (b[0] + b[2]) + (b[1] + b[3]);
 }
 
 #endif

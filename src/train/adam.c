@@ -3,7 +3,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "splat/raster_simd.h" /* VW__SIMD_CLONES: the update's AVX2 clone (no FMA: the same bits) */
+#include "core/simd.h" /* VW_SIMD_CLONES: the update's AVX2 clone (no FMA: the same bits) */
 
 #define GAUSSIANS_PER_TASK                                                                                             \
     2048 /* the fox's 28k make 14 tasks, so two threads end within a small task of each other; each still streams ~1.9 \
@@ -63,7 +63,7 @@ static inline void update(const step_ctx *c, float *x, float *m, float *v, int k
         update_range(x, m, v, (float *)c->g->group[k], j0, j1, b1, b2, eps, ss, ib, 0);
 }
 
-VW__SIMD_CLONES static void step_task(void *p, int task, int thread) {
+VW_SIMD_CLONES static void step_task(void *p, int task, int thread) {
     const step_ctx *c = p;
     int i0 = task * GAUSSIANS_PER_TASK;
     int i1 = i0 + GAUSSIANS_PER_TASK < c->p->n ? i0 + GAUSSIANS_PER_TASK : c->p->n;

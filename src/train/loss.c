@@ -14,7 +14,7 @@
  */
 #include "train/loss.h"
 
-#include "splat/raster_simd.h" /* VW__SIMD_CLONES: the condition under which clones are built */
+#include "core/simd.h" /* VW_HAVE_SIMD_CLONES: the condition under which clones are built */
 
 #include <math.h>
 #include <stdint.h>
@@ -35,8 +35,7 @@
  * the taps in the same order, so one machine always gives one result. Measured on the Zen 4 here
  * (bench_loss, 1 thread, back to back): the FMA clone 5-12% under the AVX2 one; an x86-64-v4
  * (AVX-512) clone was no faster than AVX2 (512-bit operations run as two halves on Zen 4). */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) &&               \
-    !defined(__SANITIZE_THREAD__)
+#if VW_HAVE_SIMD_CLONES
 #define LOSS_CLONES __attribute__((target_clones("arch=x86-64-v3", "avx2", "default")))
 #else
 #define LOSS_CLONES

@@ -9,7 +9,7 @@
 #include "core/progress.h"
 #include "splat/visibility.h"
 #include "train/eval.h"
-#include "splat/raster_simd.h" /* VW__SIMD_CLONES: the finite check's AVX2 clone */
+#include "core/simd.h" /* VW_SIMD_CLONES: the finite check's AVX2 clone */
 
 #define RNG_STREAM 0x76656767ULL /* "vegg": the trainer's PCG32 stream */
 
@@ -244,7 +244,7 @@ typedef struct finite_ctx {
 } finite_ctx;
 
 /* Rows [i0, i1) of every gradient group (of the SH rest the live prefix) and of d_mean2d. */
-VW__SIMD_CLONES static void finite_task(void *p, int task, int thread) {
+VW_SIMD_CLONES static void finite_task(void *p, int task, int thread) {
     const finite_ctx *c = p;
     const vw_trainer *t = c->t;
     size_t i0 = (size_t)task * FINITE_PER_TASK,
