@@ -2,6 +2,7 @@
 #include "train/eval.h"
 
 #include <cJSON.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -120,14 +121,6 @@ done:
 void vw_eval_result_free(vw_eval_result *r) {
     free(r->views);
     memset(r, 0, sizeof *r);
-}
-
-vw_status vw_trainer_eval(vw_eval_result *r, vw_trainer *t, const char *png_dir, vw_error *err) {
-    vw_eval_scratch scratch = {t->raster, t->tape, &t->loss_tape};
-    vw_status s = vw_eval_views(r, &t->params, &t->data, t->eval_views, t->n_eval, vw_trainer_sh_degree(t),
-                                t->opt.background, png_dir, t->pool, &scratch, err);
-    r->step = t->step;
-    return s;
 }
 
 vw_status vw_eval_write_json(const char *path, const vw_eval_result *r, const vw_train_data *d,

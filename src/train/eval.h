@@ -8,9 +8,22 @@
 #ifndef VW_EVAL_H
 #define VW_EVAL_H
 
-#include "train/train.h"
+#include "core/gaussians.h"
+#include "core/pool.h"
+#include "core/status.h"
+#include "splat/raster.h"
+#include "train/loss.h"
+#include "train/train_data.h"
 
 #define VW_EVAL_ERROR_GAIN 4.0f /* so that a 1/16 error is a quarter grey */
+
+/* One evaluation of a run's history (eval.json's "history", the trainer's evals). */
+typedef struct vw_eval_point {
+    long step;
+    double seconds;
+    int n_gaussians;
+    float psnr, ssim; /* means over the held-out views */
+} vw_eval_point;
 
 typedef struct vw_eval_view_result {
     int view; /* index into the data's views */
@@ -40,10 +53,6 @@ vw_status vw_eval_views(vw_eval_result *r, const vw_gaussians *g, const vw_train
                         int sh_degree, const float background[3], const char *png_dir, vw_pool *pool,
                         vw_eval_scratch *scratch, vw_error *err);
 void vw_eval_result_free(vw_eval_result *r);
-
-/* The trainer's held-out views at its current state, in the trainer's own tapes (scratch between
- * steps: the next step rebuilds them), so an evaluation during training adds no peak memory. */
-vw_status vw_trainer_eval(vw_eval_result *r, vw_trainer *t, const char *png_dir, vw_error *err);
 
 /* eval.json: {"step", "gaussians", "mean_psnr", "mean_ssim", "mean_l1", "views": [{"name", "psnr",
  * "ssim", "l1"}], "history": [{"step", "seconds", "gaussians", "psnr", "ssim"}]}, atomically. */

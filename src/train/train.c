@@ -7,9 +7,8 @@
 
 #include "core/fileio.h"
 #include "core/progress.h"
-#include "splat/visibility.h"
-#include "train/eval.h"
 #include "core/simd.h" /* VW_SIMD_CLONES: the finite check's AVX2 clone */
+#include "splat/visibility.h"
 
 #define RNG_STREAM 0x76656767ULL /* "vegg": the trainer's PCG32 stream */
 
@@ -414,6 +413,14 @@ static vw_status add_metrics_row(vw_trainer *t, vw_error *err) {
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot grow the metrics");
     t->metrics[t->n_metrics++] = t->last;
     return VW_OK;
+}
+
+vw_status vw_trainer_eval(vw_eval_result *r, vw_trainer *t, const char *png_dir, vw_error *err) {
+    vw_eval_scratch scratch = {t->raster, t->tape, &t->loss_tape};
+    vw_status s = vw_eval_views(r, &t->params, &t->data, t->eval_views, t->n_eval, vw_trainer_sh_degree(t),
+                                t->opt.background, png_dir, t->pool, &scratch, err);
+    r->step = t->step;
+    return s;
 }
 
 static vw_status add_eval_point(vw_trainer *t, vw_error *err) {

@@ -28,9 +28,11 @@
 #include "data/scene.h"
 #include "train/adam.h"
 #include "train/densify.h"
+#include "train/eval.h"
 #include "train/loss.h"
 #include "splat/raster.h"
 #include "train/rng.h"
+#include "train/train_data.h"
 #include "veggie/catalog.h"
 #include "veggie/regularizer.h"
 
@@ -80,16 +82,6 @@ typedef struct vw_train_options {
 /* Fills the zeros of o with the defaults. */
 void vw_train_options_resolve(vw_train_options *o);
 
-/* The views a run learns from and is evaluated on. Image i matches camera i (same size). */
-typedef struct vw_train_data {
-    int n_views;
-    const vw_camera *cams;
-    const vw_image *images;
-    const vw_split *split;    /* [n_views]: TRAIN views train; TEST (else VAL) views evaluate */
-    const char *const *names; /* [n_views] for eval.json and the PNGs; may be NULL */
-    float extent;             /* vw_scene_extent */
-} vw_train_data;
-
 typedef struct vw_metrics_row {
     long step;
     float loss, l1, ssim, psnr; /* of the step's training view */
@@ -101,13 +93,6 @@ typedef struct vw_metrics_row {
     int veggie_counts[VW_TRAIN_METRICS_MAX_VEGGIES];
     float max_share, mean_d, median_d, frac_fit, entropy_norm; /* vw_veggie_stats of the step */
 } vw_metrics_row;
-
-typedef struct vw_eval_point {
-    long step;
-    double seconds;
-    int n_gaussians;
-    float psnr, ssim; /* means over the held-out views */
-} vw_eval_point;
 
 /* Where a step's time goes (wall seconds summed over the steps of this process, not saved). */
 typedef enum vw_train_phase {
@@ -188,6 +173,10 @@ vw_status vw_trainer_assign_veggies(vw_trainer *t, vw_error *err);
 
 /* The active SH degree at the current step. */
 int vw_trainer_sh_degree(const vw_trainer *t);
+
+/* The trainer's held-out views at its current state (eval.h), in the trainer's own tapes (scratch
+ * between steps: the next step rebuilds them), so an evaluation during training adds no peak memory. */
+vw_status vw_trainer_eval(vw_eval_result *r, vw_trainer *t, const char *png_dir, vw_error *err);
 
 /* Checkpoints (checkpoint.c): the saved state above, in one binary file written atomically, with a
  * checksum. Reading replaces t's state; the Gaussian count may differ from t's. */
