@@ -310,78 +310,105 @@ static vw_status prune_hidden(vw_trainer *t, vw_error *err) {
     return s;
 }
 
-vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
-    double t0 = vw_time_now(), tp = t0;
-    double *ph = t->phase_seconds;
-#define PHASE_END(k)                                                                                                   \
-    do {                                                                                                               \
-        double now_ = vw_time_now();                                                                                   \
-        ph[k] += now_ - tp;                                                                                            \
-        tp = now_;                                                                                                     \
-    } while (0)
-    int v = t->train_views[vw_rng_below(&t->rng, t->n_train)];
+/* Adds the time since the last mark to phase k of the step's breakdown. */
+typedef struct phase_clock {
+    double *seconds; /* [VW_PHASE_COUNT] */
+    double mark;
+} phase_clock;
+
+static void phase_end(phase_clock *c, int k) {
+    double now = vw_time_now();
+    c->seconds[k] += now - c->mark;
+    c->mark = now;
+}
+
+/* Renders view v, and the loss of the render against its photo with d_rgb, the loss's gradient. */
+static vw_status step_forward(vw_trainer *t, vw_raster_out *out, vw_loss_value *lv, const vw_raster_settings *rs, int v,
+                              phase_clock *clk, vw_error *err) {
     const vw_camera *cam = &t->data.cams[v];
     const vw_image *img = &t->data.images[v];
-    vw_raster_settings rs = {.sh_degree = vw_trainer_sh_degree(t)};
-    if (sh_rest_coeffs(rs.sh_degree) > t->sh_rest_live) t->sh_rest_live = sh_rest_coeffs(rs.sh_degree);
-    memcpy(rs.background, t->opt.background, sizeof rs.background);
-    vw_raster_out out;
-    vw_status s = vw_raster_forward(t->raster, &out, t->tape, &t->params, cam, &rs, err);
+    vw_status s = vw_raster_forward(t->raster, out, t->tape, &t->params, cam, rs, err);
     if (s != VW_OK) return s;
-    PHASE_END(VW_PHASE_FORWARD);
-    vw_loss_value lv;
-    s = vw_loss_forward(&lv, &t->loss_tape, out.rgb, img->rgb, cam->width, cam->height, t->opt.ssim_lambda, t->pool,
+    phase_end(clk, VW_PHASE_FORWARD);
+    s = vw_loss_forward(lv, &t->loss_tape, out->rgb, img->rgb, cam->width, cam->height, t->opt.ssim_lambda, t->pool,
                         err);
     if (s != VW_OK) return s;
     vw_loss_backward(t->d_rgb, &t->loss_tape, t->pool);
-    PHASE_END(VW_PHASE_LOSS);
-    if ((s = grow_work(t, err)) != VW_OK) return s;
+    phase_end(clk, VW_PHASE_LOSS);
+    return VW_OK;
+}
+
+/* The parameters' gradients: the rasterizer's backward from d_rgb, then the veggie term's. */
+static vw_status step_backward(vw_trainer *t, vw_metrics_row *row, phase_clock *clk, vw_error *err) {
+    vw_status s = grow_work(t, err);
+    if (s != VW_OK) return s;
     if (!t->grads_clean) zero_grads(t);
     t->grads_clean = 0;
     memset(t->d_mean2d, 0, (size_t)t->params.n * 2 * sizeof(float));
     if ((s = vw_raster_backward(t->raster, &t->grads, t->d_mean2d, t->d_rgb, NULL, t->tape, &t->params, err)) != VW_OK)
         return s;
-    PHASE_END(VW_PHASE_BACKWARD);
+    phase_end(clk, VW_PHASE_BACKWARD);
+    memset(row, 0, sizeof *row);
+    if ((s = veggie_term(t, row, err)) != VW_OK) return s;
+    phase_end(clk, VW_PHASE_VEGGIE);
+    return VW_OK;
+}
 
-    vw_metrics_row row;
-    memset(&row, 0, sizeof row);
-    if ((s = veggie_term(t, &row, err)) != VW_OK) return s;
-    PHASE_END(VW_PHASE_VEGGIE);
+/* A step whose loss or gradient is not finite updates nothing (its gradients are dropped); a
+ * finite one feeds densification's statistics. */
+static void step_guard(vw_trainer *t, float loss, const vw_raster_out *out, const vw_camera *cam) {
     if (t->opt.inject_nan_at > 0 && t->step + 1 == t->opt.inject_nan_at && t->grads.n > 0) vw_sh_dc(&t->grads)[0] = NAN;
-    t->last_skipped = !step_is_finite(t, lv.loss + row.veggie_loss);
+    t->last_skipped = !step_is_finite(t, loss);
     if (t->last_skipped) {
         t->n_skipped++;
         vw_warn("step %ld: non-finite loss or gradient (loss %g); update skipped, parameters and Adam moments kept",
-                t->step + 1, (double)(lv.loss + row.veggie_loss));
+                t->step + 1, (double)loss);
         zero_grads(t); /* now, at the count the backward wrote, before densification changes it */
         t->grads_clean = 1;
     }
     if (!t->last_skipped && t->step < t->opt.densify.stop_step)
-        vw_densify_accumulate(&t->dens, t->d_mean2d, out.radii, cam->width, cam->height);
+        vw_densify_accumulate(&t->dens, t->d_mean2d, out->radii, cam->width, cam->height);
+}
 
-    float lr[VW_G_COUNT];
-    memcpy(lr, t->opt.lr, sizeof lr);
+/* Adam at this step's learning rates (lr: the means' decayed one), then densification. */
+static vw_status step_update(vw_trainer *t, float lr[VW_G_COUNT], phase_clock *clk, vw_error *err) {
+    memcpy(lr, t->opt.lr, VW_G_COUNT * sizeof *lr);
     lr[VW_G_MEANS] =
         vw_means_lr(t->opt.lr[VW_G_MEANS], t->opt.lr_means_final, t->data.extent, t->step, t->opt.lr_means_steps);
-    double ta = vw_time_now();
-    ph[VW_PHASE_DENSIFY] += ta - tp;
-    tp = ta;
+    phase_end(clk, VW_PHASE_DENSIFY);
     if (!t->last_skipped) {
         vw_adam_step_consume(&t->params, &t->adam, &t->grads, lr, t->sh_rest_live, t->pool);
         t->grads_clean = 1;
     }
-    PHASE_END(VW_PHASE_ADAM);
+    phase_end(clk, VW_PHASE_ADAM);
     t->step++;
-
     vw_densify_report rep;
-    s = vw_densify_step(&rep, &t->params, &t->adam, &t->dens, &t->opt.densify, t->step, t->data.extent, &t->rng, err);
+    vw_status s =
+        vw_densify_step(&rep, &t->params, &t->adam, &t->dens, &t->opt.densify, t->step, t->data.extent, &t->rng, err);
     if (s != VW_OK) return s;
     if ((s = grow_work(t, err)) != VW_OK) return s;
     if (rep.refined && !t->opt.keep_hidden && t->step % VW_HIDDEN_PRUNE_EVERY == 0 && (s = prune_hidden(t, err)))
         return s;
-    PHASE_END(VW_PHASE_DENSIFY);
-#undef PHASE_END
+    phase_end(clk, VW_PHASE_DENSIFY);
+    return VW_OK;
+}
 
+vw_status vw_trainer_step(vw_trainer *t, vw_error *err) {
+    double t0 = vw_time_now();
+    phase_clock clk = {t->phase_seconds, t0};
+    int v = t->train_views[vw_rng_below(&t->rng, t->n_train)];
+    vw_raster_settings rs = {.sh_degree = vw_trainer_sh_degree(t)};
+    if (sh_rest_coeffs(rs.sh_degree) > t->sh_rest_live) t->sh_rest_live = sh_rest_coeffs(rs.sh_degree);
+    memcpy(rs.background, t->opt.background, sizeof rs.background);
+    vw_raster_out out;
+    vw_loss_value lv;
+    vw_metrics_row row;
+    float lr[VW_G_COUNT];
+    vw_status s = step_forward(t, &out, &lv, &rs, v, &clk, err);
+    if (s == VW_OK) s = step_backward(t, &row, &clk, err);
+    if (s != VW_OK) return s;
+    step_guard(t, lv.loss + row.veggie_loss, &out, &t->data.cams[v]);
+    if ((s = step_update(t, lr, &clk, err)) != VW_OK) return s;
     t->seconds += vw_time_now() - t0;
     row.step = t->step;
     row.loss = lv.loss + row.veggie_loss;
