@@ -18,6 +18,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cJSON.h>
+
 #include "core/fileio.h"
 #include "data/image.h"
 #include "data/scene.h"
@@ -258,9 +260,18 @@ static void test_view_follows_training(void) {
     VW_REQUIRE_OK(vw_mkdir_p(live, &err), &err);
     pid_t view = start_view(veggie, live, url, sizeof url);
     VW_REQUIRE(view > 0 && url[0]);
+    const char *src = getenv("VW_SOURCE");
+    snprintf(cmd, sizeof cmd, "timeout 700 node '%s/tests/view_page.mjs' --live '%s' '%s' > '%s/live.txt' 2>&1 &", src,
+             url, live, dir);
+    VW_CHECK_INT(sh(cmd), 0);
+    char ready[PATH_MAX + 32];
+    snprintf(ready, sizeof ready, "%s/ready", live);
+    for (int i = 0; i < 480 && !vw_path_is_file(ready); i++) /* the page is open and polling */
+        usleep(500 * 1000);
+    VW_CHECK(vw_path_is_file(ready));
     snprintf(
         cmd, sizeof cmd,
-        "'%s' train '%s/scene' -o '%s' --iterations 300 --checkpoint-every 100 --threads 1 > '%s/train.txt' 2>&1 &",
+        "'%s' train '%s/scene' -o '%s' --iterations 400 --checkpoint-every 100 --threads 1 > '%s/train.txt' 2>&1 &",
         veggie, dir, live, dir);
     VW_CHECK_INT(sh(cmd), 0);
     int saw_checkpoint = 0, saw_final = 0, world_at_checkpoint = 0, metrics_sizes = 0;
@@ -280,10 +291,30 @@ static void test_view_follows_training(void) {
     }
     printf("  live: %s; checkpoint seen %d (its world %d), finished splat %d, metrics.csv seen at %d sizes\n", state,
            saw_checkpoint, world_at_checkpoint, saw_final, metrics_sizes);
+    /* the page followed: it loaded more than one splat and world, its training panel moved on */
+    char path[PATH_MAX + 32], *text = NULL;
+    size_t n;
+    snprintf(path, sizeof path, "%s/live.json", live);
+    for (int i = 0; i < 240 && !vw_path_is_file(path); i++)
+        usleep(500 * 1000);
     kill(view, SIGINT);
     int st = 0;
     waitpid(view, &st, 0);
     VW_CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+    snprintf(cmd, sizeof cmd, "cat '%s/live.txt'", dir);
+    sh(cmd);
+    cJSON *seen = vw_read_file(&text, &n, path, 0, &err) == VW_OK ? cJSON_Parse(text) : NULL;
+    free(text);
+    VW_CHECK(seen != NULL);
+    int splats = cJSON_GetArraySize(cJSON_GetObjectItem(seen, "splat"));
+    int worlds = cJSON_GetArraySize(cJSON_GetObjectItem(seen, "world"));
+    int steps = cJSON_GetArraySize(cJSON_GetObjectItem(seen, "steps"));
+    int errors = seen ? cJSON_GetArraySize(cJSON_GetObjectItem(seen, "errors")) : -1;
+    printf("  page live: %d splats, %d worlds, %d training lines, %d errors\n", splats, worlds, steps, errors);
+    VW_CHECK(splats >= 2 && worlds >= 2); /* reloaded at a checkpoint and at the end */
+    VW_CHECK(steps >= 2);                 /* the curves' panel moved on */
+    VW_CHECK_INT(errors, 0);
+    cJSON_Delete(seen);
     VW_CHECK(saw_checkpoint && world_at_checkpoint);
     VW_CHECK(saw_final);
     VW_CHECK(metrics_sizes >= 2);

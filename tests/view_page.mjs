@@ -6,7 +6,11 @@
 //   status.json           what the page reports (window.vwStatus): instance and mesh counts, ...
 //   click.json            a click on another camera's frustum: the camera aimed at, the view the
 //                         page then looks through and the width of the photo it shows
-// tests/test_view_page_slow.c runs it and checks the images.
+// view_page.mjs --live URL OUT: opens the page of a run folder (OUT/ready once it polls) and, as a
+// training run fills the folder, writes OUT/live.json once
+// the run's finished splat and its world are on the page (or after 10 minutes): the splat and
+// world versions and the training panel's lines the page went through, and the page's errors.
+// tests/test_view_page_slow.c runs both and checks what they write.
 import { createRequire } from 'module';
 import { writeFileSync } from 'fs';
 import { fileURLToPath } from 'url';
@@ -15,7 +19,8 @@ import path from 'path';
 const here = path.dirname(fileURLToPath(import.meta.url));
 const require = createRequire(path.join(here, '..', 'web', 'package.json'));
 const { chromium } = require('playwright-core');
-const [url, out, cameraIndex, size, extra] = process.argv.slice(2);
+const live = process.argv[2] === '--live';
+const [url, out, cameraIndex, size, extra] = process.argv.slice(live ? 3 : 2);
 const log = (...a) => console.log(new Date().toISOString().slice(11, 19), ...a);
 
 const browser = await chromium.launch({
@@ -25,8 +30,34 @@ const browser = await chromium.launch({
          '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run',
          '--disable-default-apps', '--disable-extensions'],
 });
+// Follows a training run: what the page has loaded, each second, until it shows the final splat.
+async function followLive(page) {
+  const seen = { splat: [], world: [], steps: [], errors: [] };
+  const add = (list, x) => { if (x && !list.includes(x)) list.push(x); };
+  page.on('pageerror', (e) => seen.errors.push(e.message));
+  await page.goto(`${url}?mode=split&still=1&bare=1`);
+  await page.waitForFunction(() => document.getElementById('status').textContent !== 'loading', null,
+                             { timeout: 240000, polling: 500 });
+  writeFileSync(path.join(out, 'ready'), ''); // the page polls: the test may start training now
+  for (let t = 0; t < 600; t++) {
+    await new Promise((r) => setTimeout(r, 1000));
+    const s = await page.evaluate(() => ({ ...window.vwStatus, step: document.getElementById('trainStep').textContent }));
+    add(seen.splat, s.splatVersion), add(seen.world, s.worldVersion), add(seen.steps, s.step);
+    const server = await (await fetch(`${url}api/state.json`)).json();
+    if (server.splat_kind === 'splat.ply' && server.world_version === server.splat_version &&
+        s.splatVersion === server.splat_version && s.worldVersion === server.world_version) break;
+  }
+  seen.errors.push(...(await page.evaluate(() => window.vwStatus.errors)));
+  writeFileSync(path.join(out, 'live.json'), JSON.stringify(seen));
+  log('live', JSON.stringify(seen));
+}
+
 try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 860 }, deviceScaleFactor: 1 });
+  if (live) {
+    await followLive(page);
+    process.exit(0);
+  }
   page.on('pageerror', (e) => log('page error:', e.message));
   page.on('console', (m) => { if (m.type() === 'error' && !m.text().includes('favicon')) log('console:', m.text()); });
   const loaded = () => window.vwStatus && window.vwStatus.splatLoaded && window.vwStatus.worldInstances > 0;

@@ -337,7 +337,14 @@ async function pollMetrics() {
 }
 
 // ---------------------------------------------------------------- state polling
-let busy = false;
+let busy = false, hasMetrics = false, metricsBusy = false;
+// metrics.csv on its own clock, so that loading a splat or a world does not hold the curves back
+async function pollMetricsOnce() {
+  if (!hasMetrics || metricsBusy) return;
+  metricsBusy = true;
+  await pollMetrics().catch(note);
+  metricsBusy = false;
+}
 async function poll() {
   if (busy) return;
   busy = true;
@@ -355,7 +362,7 @@ async function poll() {
     if (s.has_cameras && !views.length) await loadCameras().catch(note); // a run that started after the page
     if (s.splat_version > status.splatVersion) await loadSplat(s.splat_version).catch(note);
     if (s.world_version > status.worldVersion) await loadWorld(s.world_version).catch(note);
-    if (s.has_metrics) await pollMetrics().catch(note);
+    hasMetrics = s.has_metrics;
   } catch (e) {
     $('status').textContent = 'the server is gone (veggie view stopped?)';
     $('status').classList.add('error');
@@ -425,5 +432,6 @@ setMode(mode);
 loadCameras().catch(note).finally(() => {
   poll();
   setInterval(poll, 1500);
+  setInterval(pollMetricsOnce, 1500);
   requestAnimationFrame(frame);
 });
