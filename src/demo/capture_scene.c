@@ -180,9 +180,9 @@ static vw_status render_views(cJSON *frames, const char *dir, const vw_capture_o
         vw_camera cam;
         capture_camera(&cam, i, o);
         s = vw_render_view(rgb, NULL, NULL, r, &cam, &ro, pool, NULL, err);
-        char name[64], path[4200];
+        char name[64], path[VW_PATH_MAX];
         snprintf(name, sizeof name, "images/frame_%03d.png", i);
-        snprintf(path, sizeof path, "%s/%s", dir, name);
+        if (s == VW_OK) s = vw_path_join(path, sizeof path, dir, name, err);
         if (s == VW_OK) s = vw_png_write_u8(path, rgb, cam.width, cam.height, 3, err);
         cJSON_AddItemToArray(frames, frame_json(&cam, name));
         vw_progress_update(&prog, i + 1, NULL);
@@ -195,10 +195,10 @@ static vw_status render_views(cJSON *frames, const char *dir, const vw_capture_o
 vw_status vw_capture_make(const char *dir, const vw_capture_options *opt, vw_pool *pool, vw_error *err) {
     vw_capture_options o;
     resolve(&o, opt);
-    char images[4096], json[4096];
-    snprintf(images, sizeof images, "%s/images", dir);
-    snprintf(json, sizeof json, "%s/transforms.json", dir);
-    vw_status s = vw_mkdir_p(images, err);
+    char images[VW_PATH_MAX], json[VW_PATH_MAX];
+    vw_status s = vw_path_join(images, sizeof images, dir, "images", err);
+    if (s == VW_OK) s = vw_path_join(json, sizeof json, dir, "transforms.json", err);
+    if (s == VW_OK) s = vw_mkdir_p(images, err);
     if (s != VW_OK) return s;
     vw_catalog c;
     vw_world w;
