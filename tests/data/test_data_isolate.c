@@ -76,7 +76,7 @@ static void test_fox_isolate(const char *fox_dir) {
     VW_CHECK(st.iso.has_plane);
     VW_CHECK(st.iso.plane[0] * 0.890f - st.iso.plane[1] * 0.441f - st.iso.plane[2] * 0.117f >
              cosf(10 * (float)M_PI / 180));
-    /* Measured on these points: IoU 0.891, 0.921 of the isolated set in the box (docs/benchmarks.md). */
+    /* Measured on these points: IoU 0.889, 0.920 of the isolated set in the box (docs/benchmarks.md). */
     VW_CHECK(iou > 0.85);
     VW_CHECK(both > 0.9 * n_iso);
     free(cams), free(iso), free(box);
