@@ -59,14 +59,13 @@ static int run_setting(const char *root, int downscale, int max_gaussians, uint6
     if (veggie && vw_catalog_builtin(&cat, &err) != VW_OK) return 1;
     double rss0 = bench_rss_mb();
     if (!bench_reset_peak()) fprintf(stderr, "warning: cannot reset the peak RSS: it includes the loading's\n");
-    vw_train_options o = {.iterations = iterations,
-                          .seed = seed,
-                          .checkpoint_every = -1,
-                          .use_veggie = veggie,
-                          .catalog = veggie ? &cat : NULL};
-    o.densify.stop_step = fo->densify_until; /* 0: veggie train's, half the run */
-    o.densify.max_gaussians = max_gaussians; /* 0: veggie train's */
-    o.sh_degree_every = fo->sh_every;        /* 0: veggie train's (a thirtieth of a short run) */
+    vw_train_options o;
+    vw_train_defaults(&o);
+    o.iterations = iterations, o.seed = seed, o.checkpoint_every = -1;
+    o.use_veggie = veggie, o.catalog = veggie ? &cat : NULL;
+    o.densify.stop_step = fo->densify_until;                        /* 0: veggie train's, half the run */
+    if (max_gaussians > 0) o.densify.max_gaussians = max_gaussians; /* 0: veggie train's */
+    o.sh_degree_every = fo->sh_every;                               /* 0: veggie train's (a thirtieth of a short run) */
     vw_trainer t;
     if (vw_trainer_init(&t, &o, &b.data, &init, pool, &err) != VW_OK) {
         fprintf(stderr, "%s\n", err.msg);

@@ -99,7 +99,10 @@ static int prepare(const char *dir, const char *root, int downscale, int warm, v
         fprintf(stderr, "%s\n", err.msg);
         return 1;
     }
-    vw_train_options o = {.iterations = RUN_ITERATIONS, .checkpoint_every = -1};
+    vw_train_options o;
+    vw_train_defaults(&o);
+    o.use_veggie = 0;
+    o.iterations = RUN_ITERATIONS, o.checkpoint_every = -1;
     vw_trainer t;
     if (vw_trainer_init(&t, &o, &b.data, &init, pool, &err) != VW_OK) {
         fprintf(stderr, "%s\n", err.msg);
@@ -146,7 +149,10 @@ static int run(const char *dir, int steps, vw_pool *pool) {
     vw_error err;
     vw_gaussians one; /* replaced by the checkpoint's */
     if (vw_gaussians_init(&one, 1, 1, &err) != VW_OK) return 1;
-    vw_train_options o = {.iterations = RUN_ITERATIONS, .checkpoint_every = -1};
+    vw_train_options o;
+    vw_train_defaults(&o);
+    o.use_veggie = 0;
+    o.iterations = RUN_ITERATIONS, o.checkpoint_every = -1;
     vw_trainer t;
     snprintf(file, sizeof file, "%s/checkpoint.bin", dir);
     if (vw_trainer_init(&t, &o, &c.data, &one, pool, &err) != VW_OK || vw_checkpoint_read(&t, file, &err) != VW_OK) {

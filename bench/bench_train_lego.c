@@ -19,7 +19,9 @@ int main(int argc, char **argv) {
     int iterations = 30000, eval_every = 500, eval_views = 200, downscale = 1, threads = 2, n_random = 100000,
         veggie = 0;
     float bg[3] = {1, 1, 1};
-    vw_densify_options dens = {0};
+    vw_train_options o;
+    vw_train_defaults(&o);
+    vw_densify_options dens = o.densify; /* the run's length schedules its start and stop */
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--minutes") && i + 1 < argc)
             minutes = atof(argv[++i]);
@@ -74,11 +76,9 @@ int main(int argc, char **argv) {
     vw_catalog cat;
     memset(&cat, 0, sizeof cat);
     if (veggie && vw_catalog_builtin(&cat, &err) != VW_OK) return 1;
-    vw_train_options o = {.iterations = iterations,
-                          .checkpoint_every = -1,
-                          .use_veggie = veggie,
-                          .catalog = veggie ? &cat : NULL,
-                          .densify = dens};
+    o.iterations = iterations, o.checkpoint_every = -1;
+    o.use_veggie = veggie, o.catalog = veggie ? &cat : NULL;
+    o.densify = dens;
     memcpy(o.background, bg, sizeof o.background);
     double rss0 = bench_rss_mb();
     if (!bench_reset_peak()) fprintf(stderr, "warning: cannot reset the peak RSS: it includes the loading's\n");

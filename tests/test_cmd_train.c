@@ -144,6 +144,62 @@ static void test_stop_and_resume(void) {
     VW_CHECK(file_has(errfile, "checkpoint.bin: not a veggie checkpoint"));
 }
 
+/* -o into a folder of other files is refused before anything is written; into an earlier run it
+ * replaces that run's outputs (no stale evaluation images or files are left among the new). */
+static void test_output_folder_rules(void) {
+    char dir_buf[4096], log_buf[4096];
+    const char *dir = tmpdir_copy(dir_buf, sizeof dir_buf, "test_cmd_train/not_a_run");
+    const char *log = tmpdir_copy(log_buf, sizeof log_buf, "test_cmd_train/log4");
+    VW_REQUIRE(dir && log);
+    char args[8192], errfile[4096], path[4096];
+    vw_error err;
+    vw_path_join(errfile, sizeof errfile, log, "stderr.txt", NULL);
+    vw_path_join(path, sizeof path, dir, "holiday.jpg", NULL);
+    VW_REQUIRE_OK(vw_write_file(path, "photo", 5, &err), &err);
+    snprintf(args, sizeof args, "train %s -o %s -n 10 --init-random 100", g_data, dir);
+    VW_CHECK(run_veggie(args, errfile) == 1);
+    VW_CHECK(file_has(errfile, "not a run"));
+    VW_CHECK(file_has(errfile, "config.json"));
+    VW_CHECK(vw_path_is_file(path));
+    vw_path_join(path, sizeof path, dir, "config.json", NULL);
+    VW_CHECK(!vw_path_is_file(path));
+
+    char run_buf[4096];
+    const char *run = tmpdir_copy(run_buf, sizeof run_buf, "test_cmd_train/rerun");
+    VW_REQUIRE(run);
+    snprintf(args, sizeof args, "train %s -o %s -n 12 --init-random 100 --no-veggie", g_data, run);
+    VW_REQUIRE(run_veggie(args, errfile) == 0);
+    const char *stale[] = {"eval/999_stale.png", "veggie_eval.json", "eval_veggie/000_000.png"};
+    vw_path_join(path, sizeof path, run, "eval_veggie", NULL);
+    VW_REQUIRE_OK(vw_mkdir_p(path, &err), &err);
+    for (size_t i = 0; i < sizeof stale / sizeof stale[0]; i++) {
+        vw_path_join(path, sizeof path, run, stale[i], NULL);
+        VW_REQUIRE_OK(vw_write_file(path, "old", 3, &err), &err);
+    }
+    VW_REQUIRE(run_veggie(args, errfile) == 0);
+    for (size_t i = 0; i < sizeof stale / sizeof stale[0]; i++) {
+        vw_path_join(path, sizeof path, run, stale[i], NULL);
+        if (vw_path_is_file(path)) vw_test_fail(__FILE__, __LINE__, "%s left by the earlier run", path);
+    }
+    vw_path_join(path, sizeof path, run, "eval/000_000.png", NULL);
+    VW_CHECK(vw_path_is_file(path));
+}
+
+/* --help prints the defaults from the library's defaults struct. */
+static void test_help_defaults(void) {
+    char log_buf[4096];
+    const char *log = tmpdir_copy(log_buf, sizeof log_buf, "test_cmd_train/log5");
+    VW_REQUIRE(log);
+    char cmd[8192], out[4096];
+    vw_path_join(out, sizeof out, log, "help.txt", NULL);
+    snprintf(cmd, sizeof cmd, "%s train --help >%s 2>&1", getenv("VW_VEGGIE"), out);
+    VW_REQUIRE(system(cmd) == 0);
+    VW_CHECK(file_has(out, "training steps [default 30000]"));
+    VW_CHECK(file_has(out, "weight of 1-SSIM in the loss [default 0.2]"));
+    VW_CHECK(file_has(out, "(repeated|single|none) [default repeated]"));
+    VW_CHECK(file_has(out, "steps between refinements [default 100]"));
+}
+
 static void test_bad_input(void) {
     char log_buf[4096];
     const char *log = tmpdir_copy(log_buf, sizeof log_buf, "test_cmd_train/log3");
@@ -171,6 +227,8 @@ int main(void) {
     fixture_free(&f);
     VW_RUN(test_run_folder);
     VW_RUN(test_stop_and_resume);
+    VW_RUN(test_output_folder_rules);
+    VW_RUN(test_help_defaults);
     VW_RUN(test_bad_input);
     return vw_test_finish();
 }

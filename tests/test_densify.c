@@ -82,8 +82,8 @@ static void test_clone_split_prune_aligned(void) {
     vw_adam a;
     vw_densify_state st;
     setup(&p, &a, &st);
-    vw_densify_options o = {0};
-    vw_densify_options_resolve(&o);
+    vw_densify_options o;
+    vw_densify_defaults(&o);
     vw_rng rng;
     vw_rng_seed(&rng, 1, 2);
     vw_densify_report rep;
@@ -146,8 +146,8 @@ static void test_moment_prefix_remap(void) {
         for (size_t j = 3; j < w; j++)
             vw_sh_rest(&a.m)[i * w + j] = vw_sh_rest(&a.v)[i * w + j] = 0.0f;
     a.sh_rest_live = 1;
-    vw_densify_options o = {0};
-    vw_densify_options_resolve(&o);
+    vw_densify_options o;
+    vw_densify_defaults(&o);
     vw_rng rng;
     vw_rng_seed(&rng, 1, 2);
     vw_densify_report rep;
@@ -171,8 +171,9 @@ static void test_cap_keeps_largest_gradients(void) {
     vw_adam a;
     vw_densify_state st;
     setup(&p, &a, &st);
-    vw_densify_options o = {.max_gaussians = 7}; /* 6 kept + 1 */
-    vw_densify_options_resolve(&o);
+    vw_densify_options o;
+    vw_densify_defaults(&o);
+    o.max_gaussians = 7; /* 6 kept + 1 */
     vw_rng rng;
     vw_rng_seed(&rng, 1, 2);
     vw_densify_report rep;
@@ -197,8 +198,8 @@ static void test_schedule_and_reset(void) {
     vw_adam a;
     vw_densify_state st;
     setup(&p, &a, &st);
-    vw_densify_options o = {0};
-    vw_densify_options_resolve(&o);
+    vw_densify_options o;
+    vw_densify_defaults(&o);
     vw_rng rng;
     vw_rng_seed(&rng, 1, 2);
     vw_densify_report rep;
@@ -231,8 +232,8 @@ static void test_size_pruning_after_first_reset(void) {
     /* Gaussian 3: world size 0.6 * extent; Gaussian 6: screen size 0.2 */
     vw_log_scales(&p)[9] = logf(0.6f * EXTENT);
     st.max_screen[6] = 0.2f;
-    vw_densify_options o = {0};
-    vw_densify_options_resolve(&o);
+    vw_densify_options o;
+    vw_densify_defaults(&o);
     vw_rng rng;
     vw_rng_seed(&rng, 3, 4);
     vw_densify_report rep;

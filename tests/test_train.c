@@ -119,7 +119,8 @@ static void test_whole_loss_gradient(void) {
 }
 
 static void resume_options(vw_train_options *o) {
-    memset(o, 0, sizeof *o);
+    vw_train_defaults(o);
+    o->use_veggie = 0;
     o->iterations = 700;
     o->seed = 17;
     o->sh_degree_every = 200;
@@ -193,7 +194,10 @@ static void test_damaged_checkpoints(void) {
     vw_gaussians init;
     VW_REQUIRE(fixture_init(&init, &f, 20, 0.05f, 4) == 0);
     vw_error err;
-    vw_train_options o = {.iterations = 5, .checkpoint_every = -1};
+    vw_train_options o;
+    vw_train_defaults(&o);
+    o.use_veggie = 0;
+    o.iterations = 5, o.checkpoint_every = -1;
     const char *dir = vw_test_tmpdir("test_train/damaged");
     VW_REQUIRE(dir);
     o.run_dir = dir;
@@ -234,14 +238,18 @@ static void test_schedule_defaults(void) {
                  {30000, 500, 15000, 30000, 1000},
                  {60000, 500, 15000, 60000, 1000}};
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
-        vw_train_options o = {.iterations = cases[k].iterations};
+        vw_train_options o;
+        vw_train_defaults(&o);
+        o.iterations = cases[k].iterations;
         vw_train_options_resolve(&o);
         VW_CHECK_INT(o.densify.start_step, cases[k].from);
         VW_CHECK_INT(o.densify.stop_step, cases[k].until);
         VW_CHECK_INT(o.lr_means_steps, cases[k].lr_steps);
         VW_CHECK_INT(o.sh_degree_every, cases[k].sh_every);
     }
-    vw_train_options o = {.iterations = 1000, .lr_means_steps = 700, .densify = {.start_step = 50, .stop_step = 900}};
+    vw_train_options o;
+    vw_train_defaults(&o);
+    o.iterations = 1000, o.lr_means_steps = 700, o.densify.start_step = 50, o.densify.stop_step = 900;
     vw_train_options_resolve(&o);
     VW_CHECK_INT(o.densify.start_step, 50);
     VW_CHECK_INT(o.densify.stop_step, 900);

@@ -60,7 +60,10 @@ static void test_poisoned_gradient_is_skipped(void) {
     VW_REQUIRE(fixture_init(&init, &f, 60, 0.05f, 4) == 0);
     vw_pool *pool = vw_pool_new(2);
     vw_error err;
-    vw_train_options o = {.iterations = 50, .seed = 2, .checkpoint_every = -1, .inject_nan_at = 6};
+    vw_train_options o;
+    vw_train_defaults(&o);
+    o.use_veggie = 0;
+    o.iterations = 50, o.seed = 2, o.checkpoint_every = -1, o.inject_nan_at = 6;
     o.densify.stop_step = -1;
     vw_trainer t;
     VW_REQUIRE_OK(vw_trainer_init(&t, &o, &f.data, &init, pool, &err), &err);
@@ -98,7 +101,10 @@ static void test_infinite_loss_is_skipped(void) {
         f.images[i].rgb[0] = INFINITY; /* a broken photo */
     vw_pool *pool = vw_pool_new(2);
     vw_error err;
-    vw_train_options o = {.iterations = 20, .seed = 2, .checkpoint_every = -1};
+    vw_train_options o;
+    vw_train_defaults(&o);
+    o.use_veggie = 0;
+    o.iterations = 20, o.seed = 2, o.checkpoint_every = -1;
     o.densify.stop_step = -1;
     vw_trainer t;
     VW_REQUIRE_OK(vw_trainer_init(&t, &o, &f.data, &init, pool, &err), &err);
@@ -134,7 +140,10 @@ static void test_gradient_block_is_zero_between_steps(void) {
     VW_REQUIRE(fixture_init(&init, &f, 60, 0.05f, 8) == 0);
     vw_pool *pool = vw_pool_new(2);
     vw_error err;
-    vw_train_options o = {.iterations = 40, .seed = 3, .checkpoint_every = -1, .inject_nan_at = 12};
+    vw_train_options o;
+    vw_train_defaults(&o);
+    o.use_veggie = 0;
+    o.iterations = 40, o.seed = 3, o.checkpoint_every = -1, o.inject_nan_at = 12;
     o.densify.start_step = 4;
     o.densify.stop_step = 30;
     o.densify.refine_every = 5;

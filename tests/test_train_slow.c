@@ -15,7 +15,10 @@ static void test_trains_past_30_db(void) {
     VW_REQUIRE(fixture_init(&init, &f, 300, 0.03f, 5) == 0);
     vw_pool *pool = vw_pool_new(2);
     vw_error err;
-    vw_train_options o = {.iterations = 2000, .seed = 1, .checkpoint_every = -1};
+    vw_train_options o;
+    vw_train_defaults(&o);
+    o.use_veggie = 0;
+    o.iterations = 2000, o.seed = 1, o.checkpoint_every = -1;
     vw_trainer t;
     double t0 = vw_time_now();
     VW_REQUIRE_OK(vw_trainer_init(&t, &o, &f.data, &init, pool, &err), &err);

@@ -1,40 +1,34 @@
-/* args.h: one option table per command gives parsing, range checks and --help.
+/* args.h: a command's options are the rows of options tables (pipeline/options.h) pointing at the
+ * fields of the options struct the command hands to the pipeline; parsing sets those fields and
+ * --help prints each option's default read from a struct its vw_x_defaults() filled.
  *
  * Options are long (--iterations 3000, --iterations=3000) with an optional short letter (-o RUN).
- * A numeric option out of [min, max] (when min < max) is an error naming the option and the range.
  * Positional arguments are collected in order.
  */
 #ifndef VW_ARGS_H
 #define VW_ARGS_H
 
+#include <stddef.h>
 #include <stdio.h>
 
-typedef enum vw_opt_type {
-    VW_OPT_FLAG,   /* int*, set to 1 */
-    VW_OPT_INT,    /* int* */
-    VW_OPT_FLOAT,  /* float* */
-    VW_OPT_STRING, /* const char** */
-    VW_OPT_FLOAT3, /* float[3]: "r,g,b" or one number for all three */
-    VW_OPT_CHOICE  /* int*: index of the value in `choices` ("repeated|single|none") */
-} vw_opt_type;
+#include "pipeline/options.h"
 
-typedef struct vw_opt {
-    const char *name; /* without the dashes */
-    char short_name;  /* 0 for none */
-    vw_opt_type type;
-    void *dest;
-    const char *metavar;
-    const char *help;
-    double min, max;     /* numeric range; ignored when min >= max */
-    const char *choices; /* for VW_OPT_CHOICE */
-} vw_opt;
+/* One table and where, in the command's struct, the struct its offsets are into begins. */
+typedef struct vw_opt_group {
+    const vw_opt *opts;
+    int n;
+    size_t offset;
+} vw_opt_group;
+
+#define VW_OPT_GROUP(table, offset)                                                                                    \
+    { (table), (int)(sizeof(table) / sizeof((table)[0])), (offset) }
 
 typedef struct vw_cmd_spec {
     const char *name;    /* "train" */
     const char *usage;   /* "DATA -o RUN [options]" */
     const char *summary; /* one line */
-    const vw_opt *opts;
-    int n_opts;
+    const vw_opt_group *groups;
+    int n_groups;
     int min_positional, max_positional;
 } vw_cmd_spec;
 
@@ -45,9 +39,14 @@ typedef struct vw_args {
     const char *positional[VW_ARGS_MAX_POSITIONAL];
 } vw_args;
 
-/* Returns 0 when parsed, 1 when --help was printed (exit 0), 2 after printing an error and the
+/* Parses argv into the struct at base. Returns 0 when parsed, 1 when --help was printed (exit 0;
+ * the defaults read from `defaults`, a struct of base's type), 2 after printing an error and the
  * usage to stderr (exit 2). argv[0] is the command name. */
-int vw_args_parse(vw_args *out, const vw_cmd_spec *spec, int argc, char **argv);
-void vw_args_print_help(const vw_cmd_spec *spec, FILE *fp);
+int vw_args_parse(vw_args *out, const vw_cmd_spec *spec, void *base, const void *defaults, int argc, char **argv);
+void vw_args_print_help(const vw_cmd_spec *spec, const void *defaults, FILE *fp);
+
+/* The value of --name in argv (either spelling), or NULL: for an option that changes what the
+ * defaults are (train --resume), looked at before parsing. */
+const char *vw_args_peek(int argc, char **argv, const char *name);
 
 #endif

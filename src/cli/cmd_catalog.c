@@ -1,4 +1,5 @@
 /* cmd_catalog.c: `veggie catalog [--assets DIR] [-o contact.png]`: the vegetable table. */
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -40,34 +41,46 @@ static int print_near_pairs(const vw_catalog *c, FILE *fp) {
     return n_near;
 }
 
-int vw_cmd_catalog(int argc, char **argv) {
-    const char *assets = NULL, *out = NULL;
+typedef struct catalog_cli {
+    const char *assets, *out;
     vw_contact_options co;
-    memset(&co, 0, sizeof co);
-    int threads = 0;
-    const vw_opt opts[] = {
-        {"assets", 0, VW_OPT_STRING, &assets, "DIR",
-         "load every OBJ/glTF/GLB/PLY/FBX/STL in DIR instead of the built-in set", 0, 0, NULL},
-        {"output", 'o', VW_OPT_STRING, &out, "PNG", "also render a contact sheet of every vegetable to this PNG", 0, 0,
-         NULL},
-        {"cell", 0, VW_OPT_INT, &co.cell, "PX", "contact sheet: pixels per vegetable (default 256)", 32, 2048, NULL},
-        {"spp", 0, VW_OPT_INT, &co.spp, "N", "contact sheet: samples per pixel (default the renderer's)", 1, 1024,
-         NULL},
-        {"up", 0, VW_OPT_FLOAT3, co.up, "X,Y,Z",
-         "contact sheet: the vegetables' up axis (default 0,0,1 built-in, 0,1,0 assets)", 0, 0, NULL},
-        {"low", 0, VW_OPT_FLAG, &co.low_detail, NULL, "contact sheet: show the low-detail meshes", 0, 0, NULL},
-        {"threads", 0, VW_OPT_INT, &threads, "N", "threads (default: all CPUs)", 0, 1024, NULL},
-    };
+    int threads;
+} catalog_cli;
+
+#define C(field) offsetof(catalog_cli, field)
+static const vw_opt catalog_opts[] = {
+    {"assets", 0, VW_OPT_STRING, C(assets), "DIR",
+     "load every OBJ/glTF/GLB/PLY/FBX/STL in DIR instead of the built-in set", 0, 0, NULL, 0},
+    {"output", 'o', VW_OPT_STRING, C(out), "PNG", "also render a contact sheet of every vegetable to this PNG", 0, 0,
+     NULL, 0},
+    {"cell", 0, VW_OPT_INT, C(co.cell), "PX", "contact sheet: pixels per vegetable (default 256)", 32, 2048,
+     .flags = VW_OPT_HIDE_DEFAULT},
+    {"spp", 0, VW_OPT_INT, C(co.spp), "N", "contact sheet: samples per pixel (default the renderer's)", 1, 1024,
+     .flags = VW_OPT_HIDE_DEFAULT},
+    {"up", 0, VW_OPT_FLOAT3, C(co.up), "X,Y,Z",
+     "contact sheet: the vegetables' up axis (default 0,0,1 built-in, 0,1,0 assets)", .flags = VW_OPT_HIDE_DEFAULT},
+    {"low", 0, VW_OPT_FLAG, C(co.low_detail), NULL, "contact sheet: show the low-detail meshes", 0, 0, NULL, 0},
+    {"threads", 0, VW_OPT_INT, C(threads), "N", "threads (0: all CPUs)", 0, 1024, NULL, 0},
+};
+static const vw_opt_group catalog_groups[] = {VW_OPT_GROUP(catalog_opts, 0)};
+
+int vw_cmd_catalog(int argc, char **argv) {
+    catalog_cli cli, defaults;
+    memset(&cli, 0, sizeof cli);
+    defaults = cli;
     const vw_cmd_spec spec = {"catalog",
                               "[--assets DIR] [-o contact.png]",
                               "List the vegetables: extents, ratios, triangle counts (full/low), near pairs.",
-                              opts,
-                              (int)(sizeof opts / sizeof opts[0]),
+                              catalog_groups,
+                              1,
                               0,
                               0};
     vw_args args;
-    int rc = vw_args_parse(&args, &spec, argc, argv);
+    int rc = vw_args_parse(&args, &spec, &cli, &defaults, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
+    const char *assets = cli.assets, *out = cli.out;
+    vw_contact_options co = cli.co;
+    int threads = cli.threads;
     vw_catalog c;
     vw_error err;
     vw_status s = assets ? vw_catalog_load_assets(&c, assets, &err) : vw_catalog_builtin(&c, &err);

@@ -2,12 +2,13 @@
  *
  * Stages, each the ordinary command a user would run (so the demo shows them how):
  *   1 scene  the sheep rendered by our ray tracer into DIR/scene (transforms_{train,test}.json)
- *   2 train  veggie train DIR/scene -o DIR/run (with the veggie regularizer)
+ *   2 train  as veggie train DIR/scene -o DIR/run (with the veggie regularizer)
  *   3 views  veggie render DIR/run --views dataset: photo | splat | Veggie World on the test views
  *   4 orbit  veggie render DIR/run: a turntable (PNG frames, GIF, MP4 when ffmpeg is there)
  *   5 eval   veggie eval DIR/run: splat and Veggie World against the held-out photos
  *   6 report DIR/run/report.html with the stages' timings
  */
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -16,6 +17,7 @@
 #include "core/fileio.h"
 #include "core/progress.h"
 #include "demo/dataset.h"
+#include "pipeline/train_run.h"
 #include "report/run_report.h"
 
 enum { N_STAGES = 6, MAX_ARGS = 40 };
@@ -36,6 +38,7 @@ static const demo_plan QUICK_PLAN = {16, 4, 96, 300, 12, 128, 4};
 typedef struct demo_run {
     char dir[4096], scene[4200], test_json[4300], run[4200];
     char threads[16];
+    int n_threads;
     demo_plan plan;
     double t_start;
     int stage;
@@ -78,9 +81,35 @@ static int stage_scene(demo_run *d) {
     return 0;
 }
 
+/* The training stage, as `veggie train DIR/scene -o DIR/run --background 1,1,1` runs it. */
+static int stage_train(demo_run *d) {
+    vw_run_train_options o;
+    vw_run_train_defaults(&o);
+    o.data = d->scene;
+    o.run = d->run;
+    o.threads = d->n_threads;
+    o.train.iterations = d->plan.iterations;
+    o.train.background[0] = o.train.background[1] = o.train.background[2] = 1;
+    o.log = stderr;
+    o.interrupt = vw_cli_catch_interrupts();
+    vw_run_train_result res;
+    vw_error err;
+    vw_status s = vw_run_train(&res, &o, &err);
+    vw_cli_release_interrupts();
+    if (s != VW_OK) {
+        vw_cli_fail("demo", err.msg);
+        fprintf(stderr, "veggie demo: stage 'train' failed%s\n",
+                s == VW_ERR_INTERRUPTED ? "; its checkpoint is in the run folder" : "");
+        return s == VW_ERR_INTERRUPTED ? 130 : 1;
+    }
+    printf("trained %ld steps, %d Gaussians; held-out PSNR %.2f dB, SSIM %.4f over %d views; wrote %s/\n", res.step,
+           res.n_gaussians, res.psnr, res.ssim, res.n_eval, d->run);
+    fflush(stdout);
+    return 0;
+}
+
 static int run_demo(demo_run *d, const demo_cli *c) {
-    char iters[16], frames[16], fsize[16], spp[16];
-    snprintf(iters, sizeof iters, "%d", d->plan.iterations);
+    char frames[16], fsize[16], spp[16];
     snprintf(frames, sizeof frames, "%d", d->plan.frames);
     snprintf(fsize, sizeof fsize, "%d", d->plan.frame_size);
     snprintf(spp, sizeof spp, "%d", d->plan.spp);
@@ -89,9 +118,7 @@ static int run_demo(demo_run *d, const demo_cli *c) {
     t_scene = vw_time_now() - t_scene;
 
     stage_begin(d, "train", "a Gaussian splat with the veggie regularizer");
-    char *train[] = {"train", d->scene,    "-o",       d->run, "--iterations", iters, "--background",
-                     "1,1,1", "--threads", d->threads, NULL};
-    if (stage_command(d, "train", vw_cmd_train, train)) return 1;
+    if (stage_train(d)) return 1;
     vw_error err;
     if (vw_run_timing_add(d->run, "scene", t_scene, &err) != VW_OK) return vw_cli_fail("demo", err.msg);
 
@@ -128,6 +155,7 @@ static int plan_demo(demo_run *d, const demo_cli *c) {
     if (c->views) d->plan.n_train = c->views;
     if (c->frames) d->plan.frames = c->frames;
     snprintf(d->threads, sizeof d->threads, "%d", c->threads);
+    d->n_threads = c->threads;
     snprintf(d->dir, sizeof d->dir, "%s", c->out);
     vw_path_join(d->scene, sizeof d->scene, d->dir, "scene", NULL);
     vw_path_join(d->test_json, sizeof d->test_json, d->scene, "transforms_test.json", NULL);
@@ -138,28 +166,35 @@ static int plan_demo(demo_run *d, const demo_cli *c) {
     return 0;
 }
 
+#define M(field) offsetof(demo_cli, field)
+static const vw_opt demo_opts[] = {
+    {"output", 'o', VW_OPT_STRING, M(out), "DIR", "where the scene and the run go", 0, 0, NULL, 0},
+    {"quick", 0, VW_OPT_FLAG, M(quick), NULL, "a sub-minute version: fewer, smaller views and steps", 0, 0, NULL, 0},
+    {"iterations", 0, VW_OPT_INT, M(iterations), "N", "training steps (default 3000; quick 300)", 1, 1e7,
+     .flags = VW_OPT_HIDE_DEFAULT},
+    {"size", 0, VW_OPT_INT, M(size), "PX", "photo size (default 160; quick 96)", 16, 4096,
+     .flags = VW_OPT_HIDE_DEFAULT},
+    {"views", 0, VW_OPT_INT, M(views), "N", "training views (default 48; quick 16)", 2, 10000,
+     .flags = VW_OPT_HIDE_DEFAULT},
+    {"frames", 0, VW_OPT_INT, M(frames), "N", "turntable frames (default 36; quick 12)", 2, 10000,
+     .flags = VW_OPT_HIDE_DEFAULT},
+    {"threads", 0, VW_OPT_INT, M(threads), "N", "threads (0: all cores)", 0, 1024, NULL, 0},
+    {"no-mp4", 0, VW_OPT_FLAG, M(no_mp4), NULL, "skip the MP4 even when ffmpeg is installed", 0, 0, NULL, 0},
+};
+static const vw_opt_group demo_groups[] = {VW_OPT_GROUP(demo_opts, 0)};
+
 int vw_cmd_demo(int argc, char **argv) {
-    demo_cli c = {.out = "demo-run"};
-    const vw_opt opts[] = {
-        {"output", 'o', VW_OPT_STRING, &c.out, "DIR", "where the scene and the run go (default demo-run)", 0, 0, NULL},
-        {"quick", 0, VW_OPT_FLAG, &c.quick, NULL, "a sub-minute version: fewer, smaller views and steps", 0, 0, NULL},
-        {"iterations", 0, VW_OPT_INT, &c.iterations, "N", "training steps (default 3000; quick 300)", 1, 1e7, NULL},
-        {"size", 0, VW_OPT_INT, &c.size, "PX", "photo size (default 160; quick 96)", 16, 4096, NULL},
-        {"views", 0, VW_OPT_INT, &c.views, "N", "training views (default 48; quick 16)", 2, 10000, NULL},
-        {"frames", 0, VW_OPT_INT, &c.frames, "N", "turntable frames (default 36; quick 12)", 2, 10000, NULL},
-        {"threads", 0, VW_OPT_INT, &c.threads, "N", "threads (default: all cores)", 0, 1024, NULL},
-        {"no-mp4", 0, VW_OPT_FLAG, &c.no_mp4, NULL, "skip the MP4 even when ffmpeg is installed", 0, 0, NULL},
-    };
+    demo_cli c = {.out = "demo-run"}, defaults = c;
     const vw_cmd_spec spec = {"demo",
                               "[-o DIR] [options]",
                               "The whole pipeline on a built-in scene (a sheep made and rendered by our own code): "
                               "scene, training with the veggie regularizer, views, turntable, evaluation, report.",
-                              opts,
-                              (int)(sizeof opts / sizeof opts[0]),
+                              demo_groups,
+                              1,
                               0,
                               0};
     vw_args args;
-    int rc = vw_args_parse(&args, &spec, argc, argv);
+    int rc = vw_args_parse(&args, &spec, &c, &defaults, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
     demo_run d;
     if (plan_demo(&d, &c)) return 1;

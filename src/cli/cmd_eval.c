@@ -3,15 +3,17 @@
  * silhouette IoU against the splat and SSIM/PSNR against the photos (veggie_eval.json,
  * the eval_veggie/ PNGs), then the run report. */
 #include <cJSON.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/args.h"
-#include "cli/cli_world.h"
+#include "pipeline/world_run.h"
 #include "cli/commands.h"
 #include "core/fileio.h"
 #include "core/progress.h"
+#include "pipeline/run_folder.h"
 #include "render/orbit.h"
 #include "render/render.h"
 #include "report/run_report.h"
@@ -20,7 +22,7 @@
 #include "train/eval.h"
 
 typedef struct eval_cli {
-    vw_cli_world_options wo;
+    vw_run_world_options wo;
     int spp, downscale, no_images;
 } eval_cli;
 
@@ -37,18 +39,12 @@ static const cJSON *option(const cJSON *opts, const char *name) {
 
 static vw_status read_config(run_config *rc, const char *run, vw_error *err) {
     memset(rc, 0, sizeof *rc);
-    char path[4096], *text;
-    size_t size;
-    vw_path_join(path, sizeof path, run, "config.json", NULL);
-    if (!vw_path_is_dir(run)) return vw_error_set(err, VW_ERR_IO, run, "not a run folder");
-    vw_status s = vw_read_file(&text, &size, path, 16u << 20, err);
+    vw_run_config cfg;
+    vw_status s = vw_run_config_read(&cfg, run, err);
     if (s != VW_OK) return s;
-    rc->root = cJSON_Parse(text);
-    free(text);
+    rc->root = cfg.root;
+    const cJSON *opts = cfg.options;
     const cJSON *data = cJSON_GetObjectItemCaseSensitive(rc->root, "data");
-    const cJSON *opts = cJSON_GetObjectItemCaseSensitive(rc->root, "options");
-    if (!cJSON_IsString(data) || !cJSON_IsObject(opts))
-        return vw_error_set(err, VW_ERR_FORMAT, path, "not a run's config.json (no \"data\" and \"options\")");
     rc->data = data->valuestring;
     const cJSON *v;
     if (cJSON_IsString(v = option(opts, "assets"))) rc->assets = v->valuestring;
@@ -88,7 +84,7 @@ static int read_history(vw_eval_point **out, const char *path) {
     return n;
 }
 
-static vw_status eval_splat(const char *run, const vw_cli_world *cw, const vw_dataset *ds, const run_config *rc,
+static vw_status eval_splat(const char *run, const vw_run_world *cw, const vw_dataset *ds, const run_config *rc,
                             const eval_cli *o, vw_pool *pool, vw_error *err) {
     int n = ds->scene.n_views, *views = malloc((size_t)n * sizeof *views);
     if (!views) return vw_error_set(err, VW_ERR_NOMEM, run, "views");
@@ -98,8 +94,10 @@ static vw_status eval_splat(const char *run, const vw_cli_world *cw, const vw_da
     vw_path_join(png_dir, sizeof png_dir, run, "eval", NULL);
     vw_path_join(path, sizeof path, run, "eval.json", NULL);
     vw_eval_result r;
-    vw_status s = vw_eval_views(&r, &cw->splat.g, &ds->data, views, n, cw->splat.sh_degree, rc->ds.background,
-                                o->no_images ? NULL : png_dir, pool, NULL, err);
+    vw_status s = o->no_images ? VW_OK : vw_run_clear_pngs(png_dir, err);
+    if (s == VW_OK)
+        s = vw_eval_views(&r, &cw->splat.g, &ds->data, views, n, cw->splat.sh_degree, rc->ds.background,
+                          o->no_images ? NULL : png_dir, pool, NULL, err);
     free(views);
     if (s != VW_OK) return s;
     vw_eval_point *hist;
@@ -111,7 +109,7 @@ static vw_status eval_splat(const char *run, const vw_cli_world *cw, const vw_da
     return s;
 }
 
-static vw_status eval_world(const char *run, const vw_cli_world *cw, const vw_dataset *ds, const run_config *rc,
+static vw_status eval_world(const char *run, const vw_run_world *cw, const vw_dataset *ds, const run_config *rc,
                             const eval_cli *o, vw_pool *pool, vw_error *err) {
     vw_renderer *r;
     vw_status s = vw_renderer_new(&r, &cw->world, err);
@@ -131,7 +129,9 @@ static vw_status eval_world(const char *run, const vw_cli_world *cw, const vw_da
     memcpy(in.background, rc->ds.background, sizeof in.background);
     if (vw_cameras_up(in.render.up, ds->cams, ds->scene.n_views) != 0) in.render.up[2] = 1;
     vw_world_eval e;
-    s = vw_world_eval_views(&e, &in, pool, err);
+    memset(&e, 0, sizeof e);
+    s = o->no_images ? VW_OK : vw_run_clear_pngs(png_dir, err);
+    if (s == VW_OK) s = vw_world_eval_views(&e, &in, pool, err);
     if (s == VW_OK) {
         s = vw_world_eval_write_json(path, &e, ds->names, err);
         fprintf(stderr, "Veggie World: silhouette IoU %.3f, SSIM %.4f, PSNR %.2f dB over %d views (%.1f s)\n",
@@ -145,10 +145,11 @@ static vw_status eval_world(const char *run, const vw_cli_world *cw, const vw_da
 static int run_eval(const char *run, eval_cli *o) {
     vw_error err;
     run_config rc;
-    vw_cli_world cw;
+    vw_run_world cw;
     vw_dataset ds;
     memset(&cw, 0, sizeof cw);
     memset(&ds, 0, sizeof ds);
+    memset(&rc, 0, sizeof rc);
     int code = 1, world_loaded = 0;
     vw_pool *pool = vw_pool_new(o->wo.threads);
     vw_status s = pool ? read_config(&rc, run, &err) : vw_error_set(&err, VW_ERR_NOMEM, NULL, "cannot start threads");
@@ -158,11 +159,11 @@ static int run_eval(const char *run, eval_cli *o) {
         s = vw_dataset_load(&ds, o->wo.data ? o->wo.data : rc.data, &rc.ds, pool, &err);
     }
     if (s == VW_OK) {
-        vw_cli_world_options wo = o->wo;
+        vw_run_world_options wo = o->wo;
         wo.data = NULL; /* the cameras are the held-out views loaded above */
-        if (vw_cli_world_load(&cw, "eval", run, &wo, pool, stderr) != 0) goto done; /* it printed why */
         world_loaded = 1;
-        s = eval_splat(run, &cw, &ds, &rc, o, pool, &err);
+        s = vw_run_world_build(&cw, run, &wo, pool, stderr, &err);
+        if (s == VW_OK) s = eval_splat(run, &cw, &ds, &rc, o, pool, &err);
     }
     if (s == VW_OK) s = eval_world(run, &cw, &ds, &rc, o, pool, &err);
     if (s == VW_OK) s = vw_run_report_write(run, &err);
@@ -172,36 +173,40 @@ static int run_eval(const char *run, eval_cli *o) {
     } else {
         vw_cli_fail("eval", err.msg);
     }
-done:
-    if (world_loaded) vw_cli_world_free(&cw);
+    if (world_loaded) vw_run_world_free(&cw);
     vw_dataset_free(&ds);
     cJSON_Delete(rc.root);
     vw_pool_free(pool);
     return code;
 }
 
+#define E(field) offsetof(eval_cli, field)
+static const vw_opt eval_opts[] = {
+    {"spp", 0, VW_OPT_INT, E(spp), "N", "Veggie World samples per pixel (default 16)", 1, 256,
+     .flags = VW_OPT_HIDE_DEFAULT},
+    {"downscale", 0, VW_OPT_INT, E(downscale), "F", "photos at 1/F size (default: as trained)", 1, 64,
+     .flags = VW_OPT_HIDE_DEFAULT},
+    {"no-images", 0, VW_OPT_FLAG, E(no_images), NULL, "skip the eval/ and eval_veggie/ side-by-side PNGs", 0, 0, NULL,
+     0},
+};
+static const vw_opt_group eval_groups[] = {VW_OPT_GROUP(eval_opts, 0), VW_OPT_GROUP(vw_run_world_opts, E(wo))};
+
 int vw_cmd_eval(int argc, char **argv) {
     eval_cli o;
     memset(&o, 0, sizeof o);
-    vw_cli_world_options_init(&o.wo);
-    const vw_opt opts[] = {
-        {"spp", 0, VW_OPT_INT, &o.spp, "N", "Veggie World samples per pixel (default 16)", 1, 256, NULL},
-        {"downscale", 0, VW_OPT_INT, &o.downscale, "F", "photos at 1/F size (default: as trained)", 1, 64, NULL},
-        {"no-images", 0, VW_OPT_FLAG, &o.no_images, NULL, "skip the eval/ and eval_veggie/ side-by-side PNGs", 0, 0,
-         NULL},
-        VW_CLI_WORLD_OPTS(o.wo),
-    };
+    vw_run_world_defaults(&o.wo);
+    eval_cli defaults = o;
     const vw_cmd_spec spec = {"eval",
                               "RUN [options]",
                               "Evaluate a run on its held-out views: the splat (PSNR, SSIM) and the Veggie World "
                               "(silhouette IoU against the splat, SSIM and PSNR against the photos); rewrites "
                               "eval.json, veggie_eval.json and report.html. --data overrides the run's dataset.",
-                              opts,
-                              (int)(sizeof opts / sizeof opts[0]),
+                              eval_groups,
+                              2,
                               1,
                               1};
     vw_args args;
-    int rc = vw_args_parse(&args, &spec, argc, argv);
+    int rc = vw_args_parse(&args, &spec, &o, &defaults, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
     return run_eval(args.positional[0], &o);
 }

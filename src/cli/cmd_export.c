@@ -1,51 +1,67 @@
 /* cmd_export.c: `veggie export INPUT -o OUTDIR`: world.glb, instances.ply, prototypes/ and
  * build_scene.py (export.h). */
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "cli/args.h"
-#include "cli/cli_world.h"
+#include "pipeline/world_run.h"
 #include "cli/commands.h"
 #include "core/fileio.h"
 #include "export/export.h"
 
+typedef struct export_cli {
+    const char *out;
+    int samples, width, height;
+    float up[3];
+    vw_run_world_options wo;
+} export_cli;
+
+#define X(field) offsetof(export_cli, field)
+static const vw_opt export_opts[] = {
+    {"output", 'o', VW_OPT_STRING, X(out), "OUTDIR", "where the files go (required)", 0, 0, NULL, 0},
+    {"up", 0, VW_OPT_FLOAT3, X(up), "x,y,z", "world up for the Blender script (default: from --data, else +z)",
+     .flags = VW_OPT_HIDE_DEFAULT},
+    {"samples", 0, VW_OPT_INT, X(samples), "N", "Cycles samples the Blender script renders with (default 16)", 1,
+     100000, .flags = VW_OPT_HIDE_DEFAULT},
+    {"width", 0, VW_OPT_INT, X(width), "W", "the Blender script's render width (default 512)", 1, 16384,
+     .flags = VW_OPT_HIDE_DEFAULT},
+    {"height", 0, VW_OPT_INT, X(height), "H", "the Blender script's render height (default 512)", 1, 16384,
+     .flags = VW_OPT_HIDE_DEFAULT},
+};
+static const vw_opt_group export_groups[] = {VW_OPT_GROUP(export_opts, 0), VW_OPT_GROUP(vw_run_world_opts, X(wo))};
+
 int vw_cmd_export(int argc, char **argv) {
-    vw_cli_world_options wo;
-    vw_cli_world_options_init(&wo);
-    const char *out = NULL;
-    int samples = 0, width = 0, height = 0;
-    float up[3] = {0, 0, 0};
-    const vw_opt opts[] = {
-        {"output", 'o', VW_OPT_STRING, &out, "OUTDIR", "where the files go (required)", 0, 0, NULL},
-        {"up", 0, VW_OPT_FLOAT3, up, "x,y,z", "world up for the Blender script (default: from --data, else +z)", 0, 0,
-         NULL},
-        {"samples", 0, VW_OPT_INT, &samples, "N", "Cycles samples the Blender script renders with (default 16)", 1,
-         100000, NULL},
-        {"width", 0, VW_OPT_INT, &width, "W", "the Blender script's render width (default 512)", 1, 16384, NULL},
-        {"height", 0, VW_OPT_INT, &height, "H", "the Blender script's render height (default 512)", 1, 16384, NULL},
-        VW_CLI_WORLD_OPTS(wo),
-    };
+    export_cli cli, defaults;
+    memset(&cli, 0, sizeof cli);
+    vw_run_world_defaults(&cli.wo);
+    defaults = cli;
     const vw_cmd_spec spec = {"export",
                               "INPUT -o OUTDIR [options]   (INPUT: a veggie splat .ply or a run folder)",
                               "Export the Veggie World: glTF (EXT_mesh_gpu_instancing), instance PLY, Blender script.",
-                              opts,
-                              (int)(sizeof opts / sizeof opts[0]),
+                              export_groups,
+                              2,
                               1,
                               1};
     vw_args args;
-    int rc = vw_args_parse(&args, &spec, argc, argv);
+    int rc = vw_args_parse(&args, &spec, &cli, &defaults, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
+    const char *out = cli.out;
+    int samples = cli.samples, width = cli.width, height = cli.height;
+    const float *up = cli.up;
+    vw_run_world_options wo = cli.wo;
     if (!out) {
         fprintf(stderr, "veggie export: -o OUTDIR is required\n");
-        vw_args_print_help(&spec, stderr);
+        vw_args_print_help(&spec, &defaults, stderr);
         return 2;
     }
     vw_error err;
     if (vw_path_check_creatable(out, &err) != VW_OK) return vw_cli_fail("export", err.msg);
     vw_pool *pool = vw_pool_new(wo.threads);
     if (!pool) return vw_cli_fail("export", "cannot start threads");
-    vw_cli_world cw;
-    rc = vw_cli_world_load(&cw, "export", args.positional[0], &wo, pool, stderr);
+    vw_run_world cw;
+    rc = vw_run_world_build(&cw, args.positional[0], &wo, pool, stderr, &err) == VW_OK ? 0
+                                                                                       : vw_cli_fail("export", err.msg);
     char path[4200];
     vw_status s = VW_OK;
     if (rc) goto done;
@@ -75,7 +91,7 @@ int vw_cmd_export(int argc, char **argv) {
            "  Blender: blender -b --factory-startup --python %s/build_scene.py -- --out render.png\n",
            cw.world.n, cw.catalog.n, out, out);
 done:
-    vw_cli_world_free(&cw);
+    vw_run_world_free(&cw);
     vw_pool_free(pool);
     return rc;
 }

@@ -343,15 +343,16 @@ static int is_run(const char *dir) {
     return vw_path_join(p, sizeof p, dir, "splat.ply", NULL) == 0 && vw_path_is_file(p);
 }
 
+static const vw_opt info_opts_table[] = {
+    {"holdout-every", 0, VW_OPT_INT, offsetof(info_opts, holdout_every), "N",
+     "for datasets without named splits: every Nth view (by name) is a test view; -1 none", -1, 1e6, NULL, 0},
+    {"downscale", 0, VW_OPT_INT, offsetof(info_opts, downscale), "N", "downscale factor for the image memory estimate",
+     1, 64, NULL, 0},
+};
+static const vw_opt_group info_groups[] = {VW_OPT_GROUP(info_opts_table, 0)};
+
 int vw_cmd_info(int argc, char **argv) {
-    info_opts o = {0, 1};
-    const vw_opt opts[] = {
-        {"holdout-every", 0, VW_OPT_INT, &o.holdout_every, "N",
-         "for datasets without named splits: every Nth view (by name) is a test view; -1 none (default 8)", -1, 1e6,
-         NULL},
-        {"downscale", 0, VW_OPT_INT, &o.downscale, "N", "downscale factor for the image memory estimate (default 1)", 1,
-         64, NULL},
-    };
+    info_opts o = {VW_DEFAULT_HOLDOUT_EVERY, 1}, defaults = o;
     const vw_cmd_spec spec = {
         "info",
         "PATH [options]",
@@ -359,12 +360,12 @@ int vw_cmd_info(int argc, char **argv) {
         "found, listed and missing, splits, resolutions, intrinsics, distortion, points, scene "
         "extent), a splat or point-cloud .ply (count, SH degree, extra properties, vegetable counts, "
         "bounds), or a run folder (config.json + splat.ply).",
-        opts,
-        (int)(sizeof opts / sizeof opts[0]),
+        info_groups,
+        1,
         1,
         1};
     vw_args args;
-    int rc = vw_args_parse(&args, &spec, argc, argv);
+    int rc = vw_args_parse(&args, &spec, &o, &defaults, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
     const char *path = args.positional[0];
     if (vw_path_has_ext(path, "ply")) {

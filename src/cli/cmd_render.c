@@ -1,13 +1,14 @@
 /* cmd_render.c: `veggie render INPUT`: the Veggie World from orbit paths or the dataset's cameras,
  * to PNG frames, a GIF and an MP4 (render.h). */
 #include <math.h>
+#include <stddef.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/args.h"
-#include "cli/cli_world.h"
+#include "pipeline/world_run.h"
 #include "cli/commands.h"
 #include "core/fileio.h"
 #include "core/progress.h"
@@ -17,11 +18,11 @@
 #include "report/frames_out.h"
 #include "render/render_memory.h"
 #include "report/run_report.h"
-#include "train/memory.h"
+#include "core/units.h"
 #include "splat/raster.h"
 
 typedef struct render_cli {
-    vw_cli_world_options wo;
+    vw_run_world_options wo;
     const char *out;
     int views, frames, width, height, spp, no_adaptive, ao, no_shadows, gif, mp4, downscale, no_compare, shadow_rays,
         ao_rays;
@@ -94,13 +95,15 @@ static uint8_t *three_across(const float *photo, const float *splat, const uint8
 static int run(render_cli *o, const char *input) {
     vw_pool *pool = vw_pool_new(o->wo.threads);
     if (!pool) return vw_cli_fail("render", "cannot start threads");
-    vw_cli_world cw;
+    vw_run_world cw;
     vw_error out_err;
     if (o->out && vw_path_check_creatable(o->out, &out_err) != VW_OK) {
         vw_pool_free(pool);
         return vw_cli_fail("render", out_err.msg);
     }
-    int rc = vw_cli_world_load(&cw, "render", input, &o->wo, pool, stderr);
+    int rc = vw_run_world_build(&cw, input, &o->wo, pool, stderr, &out_err) == VW_OK
+                 ? 0
+                 : vw_cli_fail("render", out_err.msg);
     vw_renderer *r = NULL;
     vw_camera *cams = NULL;
     uint8_t *rgb = NULL;
@@ -328,57 +331,60 @@ done:
     free(rgb);
     free(cams);
     vw_renderer_free(r);
-    vw_cli_world_free(&cw);
+    vw_run_world_free(&cw);
     vw_pool_free(pool);
     return rc;
 }
 
+#define R(field) offsetof(render_cli, field)
+#define HIDE VW_OPT_HIDE_DEFAULT
+static const vw_opt render_opts[] = {
+    {"output", 'o', VW_OPT_STRING, R(out), "OUTDIR", "where frames go (default: INPUT's folder/render)", 0, 0, NULL, 0},
+    {"views", 0, VW_OPT_CHOICE, R(views), "KIND", "orbit (turntable) or dataset (the dataset's cameras)",
+     .choices = "orbit|dataset"},
+    {"frames", 0, VW_OPT_INT, R(frames), "N", "orbit frames (default 60)", 1, 100000, .flags = HIDE},
+    {"radius", 0, VW_OPT_FLOAT, R(radius), "R", "orbit radius (default: frame the world)", 0, 1e9, .flags = HIDE},
+    {"elevation", 0, VW_OPT_FLOAT, R(elevation), "DEG", "orbit elevation above the horizon (default 20)", -89, 89,
+     .flags = HIDE},
+    {"fov", 0, VW_OPT_FLOAT, R(fov), "DEG", "orbit vertical field of view (default 40)", 1, 170, .flags = HIDE},
+    {"width", 0, VW_OPT_INT, R(width), "W", "orbit frame width (default 512)", 1, 16384, .flags = HIDE},
+    {"height", 0, VW_OPT_INT, R(height), "H", "orbit frame height (default 512)", 1, 16384, .flags = HIDE},
+    {"downscale", 0, VW_OPT_INT, R(downscale), "F", "dataset views at 1/F of the photos' size", 1, 64, .flags = HIDE},
+    {"no-compare", 0, VW_OPT_FLAG, R(no_compare), NULL, "dataset views: skip the photo | splat | veggie images", 0, 0,
+     NULL, 0},
+    {"spp", 0, VW_OPT_INT, R(spp), "N", "samples per pixel (default 16)", 1, 256, .flags = HIDE},
+    {"no-adaptive", 0, VW_OPT_FLAG, R(no_adaptive), NULL,
+     "every pixel takes all samples (default: 4 first, all at edges)", 0, 0, NULL, 0},
+    {"ao", 0, VW_OPT_INT, R(ao), "N", "ambient-occlusion rays per shaded sample (default 1; -1: none)", -1, 64,
+     .flags = HIDE},
+    {"shadow-rays", 0, VW_OPT_INT, R(shadow_rays), "N",
+     "samples a pixel that cast their own shadow ray (default 8; -1: all)", -1, 256, .flags = HIDE},
+    {"ao-rays", 0, VW_OPT_INT, R(ao_rays), "N", "samples a pixel that cast their own AO rays (default 4; -1: all)", -1,
+     256, .flags = HIDE},
+    {"no-shadows", 0, VW_OPT_FLAG, R(no_shadows), NULL, "no sun shadows", 0, 0, NULL, 0},
+    {"lod-pixels", 0, VW_OPT_FLOAT, R(lod), "PX", "low-detail meshes below this size on screen (default 6; -1: never)",
+     -1, 1e6, .flags = HIDE},
+    {"up", 0, VW_OPT_FLOAT3, R(up), "x,y,z", "world up (default: from the dataset's cameras, else +z)", .flags = HIDE},
+    {"gif", 0, VW_OPT_FLAG, R(gif), NULL, "also write turntable.gif", 0, 0, NULL, 0},
+    {"mp4", 0, VW_OPT_FLAG, R(mp4), NULL, "also write turntable.mp4 (needs ffmpeg)", 0, 0, NULL, 0},
+    {"fps", 0, VW_OPT_FLOAT, R(fps), "FPS", "GIF/MP4 frame rate (default 25)", 1, 120, .flags = HIDE},
+};
+static const vw_opt_group render_groups[] = {VW_OPT_GROUP(render_opts, 0), VW_OPT_GROUP(vw_run_world_opts, R(wo))};
+
 int vw_cmd_render(int argc, char **argv) {
     render_cli o;
     memset(&o, 0, sizeof o);
-    vw_cli_world_options_init(&o.wo);
-    const vw_opt opts[] = {
-        {"output", 'o', VW_OPT_STRING, &o.out, "OUTDIR", "where frames go (default: INPUT's folder/render)", 0, 0,
-         NULL},
-        {"views", 0, VW_OPT_CHOICE, &o.views, "KIND", "orbit (turntable, default) or dataset (the dataset's cameras)",
-         0, 0, "orbit|dataset"},
-        {"frames", 0, VW_OPT_INT, &o.frames, "N", "orbit frames (default 60)", 1, 100000, NULL},
-        {"radius", 0, VW_OPT_FLOAT, &o.radius, "R", "orbit radius (default: frame the world)", 0, 1e9, NULL},
-        {"elevation", 0, VW_OPT_FLOAT, &o.elevation, "DEG", "orbit elevation above the horizon (default 20)", -89, 89,
-         NULL},
-        {"fov", 0, VW_OPT_FLOAT, &o.fov, "DEG", "orbit vertical field of view (default 40)", 1, 170, NULL},
-        {"width", 0, VW_OPT_INT, &o.width, "W", "orbit frame width (default 512)", 1, 16384, NULL},
-        {"height", 0, VW_OPT_INT, &o.height, "H", "orbit frame height (default 512)", 1, 16384, NULL},
-        {"downscale", 0, VW_OPT_INT, &o.downscale, "F", "dataset views at 1/F of the photos' size", 1, 64, NULL},
-        {"no-compare", 0, VW_OPT_FLAG, &o.no_compare, NULL, "dataset views: skip the photo | splat | veggie images", 0,
-         0, NULL},
-        {"spp", 0, VW_OPT_INT, &o.spp, "N", "samples per pixel (default 16)", 1, 256, NULL},
-        {"no-adaptive", 0, VW_OPT_FLAG, &o.no_adaptive, NULL,
-         "every pixel takes all samples (default: 4 first, all at edges)", 0, 0, NULL},
-        {"ao", 0, VW_OPT_INT, &o.ao, "N", "ambient-occlusion rays per shaded sample (default 1; -1: none)", -1, 64,
-         NULL},
-        {"shadow-rays", 0, VW_OPT_INT, &o.shadow_rays, "N",
-         "samples a pixel that cast their own shadow ray (default 8; -1: all)", -1, 256, NULL},
-        {"ao-rays", 0, VW_OPT_INT, &o.ao_rays, "N", "samples a pixel that cast their own AO rays (default 4; -1: all)",
-         -1, 256, NULL},
-        {"no-shadows", 0, VW_OPT_FLAG, &o.no_shadows, NULL, "no sun shadows", 0, 0, NULL},
-        {"lod-pixels", 0, VW_OPT_FLOAT, &o.lod, "PX",
-         "low-detail meshes below this size on screen (default 6; -1: never)", -1, 1e6, NULL},
-        {"up", 0, VW_OPT_FLOAT3, o.up, "x,y,z", "world up (default: from the dataset's cameras, else +z)", 0, 0, NULL},
-        {"gif", 0, VW_OPT_FLAG, &o.gif, NULL, "also write turntable.gif", 0, 0, NULL},
-        {"mp4", 0, VW_OPT_FLAG, &o.mp4, NULL, "also write turntable.mp4 (needs ffmpeg)", 0, 0, NULL},
-        {"fps", 0, VW_OPT_FLOAT, &o.fps, "FPS", "GIF/MP4 frame rate (default 25)", 1, 120, NULL},
-        VW_CLI_WORLD_OPTS(o.wo),
-    };
+    vw_run_world_defaults(&o.wo);
+    render_cli defaults = o;
     const vw_cmd_spec spec = {"render",
                               "INPUT [options]   (INPUT: a veggie splat .ply or a run folder)",
                               "Render the Veggie World: turntables (PNG, GIF, MP4) or the dataset's views.",
-                              opts,
-                              (int)(sizeof opts / sizeof opts[0]),
+                              render_groups,
+                              2,
                               1,
                               1};
     vw_args args;
-    int rc = vw_args_parse(&args, &spec, argc, argv);
+    int rc = vw_args_parse(&args, &spec, &o, &defaults, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
     return run(&o, args.positional[0]);
 }

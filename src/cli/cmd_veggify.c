@@ -2,6 +2,7 @@
  * Every Gaussian gets its vegetable and permutation (the regularizer's assignment with dropout,
  * no training, no images); the splat is written back with `veggie` and `veggie_perm`. */
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -86,48 +87,59 @@ static int check_splat(const vw_splat *s, const char *path) {
     return 0;
 }
 
-int vw_cmd_veggify(int argc, char **argv) {
-    const char *out = NULL, *assets = NULL;
+typedef struct veggify_cli {
+    const char *out, *assets;
     vw_veggie_options o;
-    vw_veggie_options_default(&o);
-    int dropout = (int)o.dropout, threads = 0, compare = 0;
-    const vw_opt opts[] = {
-        {"output", 'o', VW_OPT_STRING, &out, "OUT.ply", "the splat with veggie and veggie_perm (required)", 0, 0, NULL},
-        {"assets", 0, VW_OPT_STRING, &assets, "DIR",
-         "vegetables from this folder of meshes instead of the built-in set (pass the same DIR to render/export)", 0, 0,
-         NULL},
-        {"dropout", 0, VW_OPT_CHOICE, &dropout, "RULE", "veggie dropout (default repeated)", 0, 0,
-         "repeated|single|none"},
-        {"rho", 0, VW_OPT_FLOAT, &o.rho, "R", "dropout cap on a vegetable's share (default 1/6)", 0, 1, NULL},
-        {"color-weight", 0, VW_OPT_FLOAT, &o.color_weight, "W",
-         "colour-aware assignment: weight of the colour distance (default 0: shape only)", 0, 100, NULL},
-        {"tolerance", 0, VW_OPT_FLOAT, &o.tolerance, "T", "a Gaussian fits when D <= T (statistics only; default 0.1)",
-         0, 100, NULL},
-        {"threads", 0, VW_OPT_INT, &threads, "N", "threads (default: all CPUs)", 0, 1024, NULL},
-        {"compare", 0, VW_OPT_FLAG, &compare, NULL, "also print the distribution under all three dropout rules", 0, 0,
-         NULL},
-    };
+    int threads, compare;
+} veggify_cli;
+
+#define C(field) offsetof(veggify_cli, field)
+static const vw_opt veggify_opts[] = {
+    {"output", 'o', VW_OPT_STRING, C(out), "OUT.ply", "the splat with veggie and veggie_perm (required)", 0, 0, NULL,
+     0},
+    {"assets", 0, VW_OPT_STRING, C(assets), "DIR",
+     "vegetables from this folder of meshes instead of the built-in set (pass the same DIR to render/export)", 0, 0,
+     NULL, 0},
+    {"dropout", 0, VW_OPT_CHOICE, C(o.dropout), "RULE", "veggie dropout", .choices = "repeated|single|none"},
+    {"rho", 0, VW_OPT_FLOAT, C(o.rho), "R", "dropout cap on a vegetable's share", 0, 1, NULL, 0},
+    {"color-weight", 0, VW_OPT_FLOAT, C(o.color_weight), "W",
+     "colour-aware assignment: weight of the colour distance (0: shape only)", 0, 100, NULL, 0},
+    {"tolerance", 0, VW_OPT_FLOAT, C(o.tolerance), "T", "a Gaussian fits when D <= T (statistics only)", 0, 100, NULL,
+     0},
+    {"threads", 0, VW_OPT_INT, C(threads), "N", "threads (0: all CPUs)", 0, 1024, NULL, 0},
+    {"compare", 0, VW_OPT_FLAG, C(compare), NULL, "also print the distribution under all three dropout rules", 0, 0,
+     NULL, 0},
+};
+static const vw_opt_group veggify_groups[] = {VW_OPT_GROUP(veggify_opts, 0)};
+
+int vw_cmd_veggify(int argc, char **argv) {
+    veggify_cli cli, defaults;
+    memset(&cli, 0, sizeof cli);
+    vw_veggie_options_default(&cli.o);
+    defaults = cli;
     const vw_cmd_spec spec = {
         "veggify",
         "SPLAT.ply -o OUT.ply [options]",
         "Assign a vegetable and an axis permutation to every Gaussian of a 3DGS splat (post hoc, no images).",
-        opts,
-        (int)(sizeof opts / sizeof opts[0]),
+        veggify_groups,
+        1,
         1,
         1};
     vw_args args;
-    int rc = vw_args_parse(&args, &spec, argc, argv);
+    int rc = vw_args_parse(&args, &spec, &cli, &defaults, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
+    const char *out = cli.out, *assets = cli.assets;
+    vw_veggie_options o = cli.o;
+    int threads = cli.threads, compare = cli.compare;
     if (!out) {
         fprintf(stderr, "veggie veggify: -o OUT.ply is required\n");
-        vw_args_print_help(&spec, stderr);
+        vw_args_print_help(&spec, &defaults, stderr);
         return 2;
     }
     if (!(o.rho > 0)) {
         fprintf(stderr, "veggie veggify: --rho must be in (0, 1], got %g\n", (double)o.rho);
         return 2;
     }
-    o.dropout = (vw_dropout)dropout;
     const char *in = args.positional[0];
     vw_error err;
     vw_catalog c;

@@ -1,15 +1,16 @@
 /* cmd_view.c: `veggie view RUN_OR_FILE`: the web viewer (view.h); the world it shows is built with
  * render's and export's selection and k options. */
 #include <signal.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/args.h"
-#include "cli/cli_world.h"
 #include "cli/commands.h"
 #include "core/fileio.h"
 #include "export/export.h"
+#include "pipeline/world_run.h"
 #include "view/view.h"
 
 #ifndef VW_WEB_DIR
@@ -17,17 +18,17 @@
 #endif
 
 typedef struct view_world {
-    vw_cli_world_options wo;
+    vw_run_world_options wo;
     vw_pool *pool;
 } view_world;
 
 static vw_status build_world(void *user, const char *splat, const char *glb, int *n_instances, int *n_veggies,
                              vw_error *err) {
     view_world *vw = user;
-    vw_cli_world cw;
-    if (vw_cli_world_load(&cw, "view", splat, &vw->wo, vw->pool, NULL) != 0) {
-        vw_cli_world_free(&cw);
-        return vw_error_set(err, VW_ERR_VALUE, splat, "no world from this splat (the terminal says why)");
+    vw_run_world cw;
+    if (vw_run_world_build(&cw, splat, &vw->wo, vw->pool, NULL, err) != VW_OK) {
+        vw_run_world_free(&cw);
+        return err ? err->code : VW_ERR_VALUE;
     }
     vw_status s = vw_export_glb(glb, &cw.world, err);
     *n_instances = cw.world.n;
@@ -37,7 +38,7 @@ static vw_status build_world(void *user, const char *splat, const char *glb, int
         int k = cw.world.inst[i].veggie;
         if (k >= 0 && k < 1024 && !used[k]) used[k] = 1, (*n_veggies)++;
     }
-    vw_cli_world_free(&cw);
+    vw_run_world_free(&cw);
     return s;
 }
 
@@ -71,31 +72,39 @@ static void on_signal(int sig) {
     stop_flag = sig;
 }
 
-int vw_cmd_view(int argc, char **argv) {
-    view_world vw;
-    vw_cli_world_options_init(&vw.wo);
+typedef struct view_cli {
     vw_view_options o;
-    vw_view_defaults(&o);
+    view_world vw;
+} view_cli;
+
+#define V(field) offsetof(view_cli, field)
+static const vw_opt view_opts[] = {
+    {"port", 'p', VW_OPT_INT, V(o.port), "N", "port to listen on (0: any free one)", 0, 65535, NULL, 0},
+    {"host", 0, VW_OPT_STRING, V(o.host), "ADDR", "address to bind (127.0.0.1: this machine only)", 0, 0, NULL, 0},
+    {"max-connections", 0, VW_OPT_INT, V(o.max_connections), "N", "open connections at once", 1, 1024, NULL, 0},
+};
+static const vw_opt_group view_groups[] = {VW_OPT_GROUP(view_opts, 0), VW_OPT_GROUP(vw_run_world_opts, V(vw.wo))};
+
+int vw_cmd_view(int argc, char **argv) {
+    view_cli cli, defaults;
+    memset(&cli, 0, sizeof cli);
+    vw_run_world_defaults(&cli.vw.wo);
+    vw_view_defaults(&cli.o);
     const char *env_assets = getenv("VW_WEB_DIR");
-    o.assets = env_assets && env_assets[0] ? env_assets : VW_WEB_DIR;
-    const vw_opt opts[] = {
-        {"port", 'p', VW_OPT_INT, &o.port, "N", "port to listen on (default 8080; 0: any free one)", 0, 65535, NULL},
-        {"host", 0, VW_OPT_STRING, &o.host, "ADDR", "address to bind (default 127.0.0.1: this machine only)", 0, 0,
-         NULL},
-        {"max-connections", 0, VW_OPT_INT, &o.max_connections, "N", "open connections at once (default 32)", 1, 1024,
-         NULL},
-        VW_CLI_WORLD_OPTS(vw.wo),
-    };
+    cli.o.assets = env_assets && env_assets[0] ? env_assets : VW_WEB_DIR;
+    defaults = cli;
     const vw_cmd_spec spec = {"view",
                               "RUN_OR_FILE [--port N] [--host ADDR] [world options]",
                               "A local web viewer of the splat and the Veggie World, live while training runs.",
-                              opts,
-                              (int)(sizeof opts / sizeof opts[0]),
+                              view_groups,
+                              2,
                               1,
                               1};
     vw_args args;
-    int rc = vw_args_parse(&args, &spec, argc, argv);
+    int rc = vw_args_parse(&args, &spec, &cli, &defaults, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
+    vw_view_options o = cli.o;
+    view_world vw = cli.vw;
     o.input = args.positional[0];
     char lib[4200];
     snprintf(lib, sizeof lib, "%s/lib/three/build/three.module.js", o.assets);

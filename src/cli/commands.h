@@ -4,6 +4,8 @@
 #ifndef VW_COMMANDS_H
 #define VW_COMMANDS_H
 
+#include <signal.h>
+
 int vw_cmd_train(int argc, char **argv);
 int vw_cmd_veggify(int argc, char **argv);
 int vw_cmd_render(int argc, char **argv);
@@ -16,5 +18,10 @@ int vw_cmd_view(int argc, char **argv);
 
 /* Prints "veggie <cmd>: <message>" to stderr and returns 1: the one way commands report errors. */
 int vw_cli_fail(const char *cmd, const char *msg);
+
+/* SIGINT and SIGTERM set the flag returned (cleared now) instead of killing the process, so a
+ * stage can checkpoint and stop; release restores the default handlers. */
+const volatile sig_atomic_t *vw_cli_catch_interrupts(void);
+void vw_cli_release_interrupts(void);
 
 #endif

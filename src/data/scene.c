@@ -22,7 +22,6 @@ const char *const vw_split_name[VW_SPLIT_COUNT] = {
 /* 3DGS (Kerbl et al. 2023, getNerfppNorm): radius = 1.1 * the largest centre distance. */
 static const double VW_EXTENT_MARGIN = 1.1;
 /* 3DGS's llffhold: every 8th image is a test image. */
-enum { VW_DEFAULT_HOLDOUT_EVERY = 8 };
 
 void vw_distortion_apply(double *xd, double *yd, const vw_distortion *d, double x, double y) {
     double r2 = x * x + y * y;

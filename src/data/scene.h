@@ -71,6 +71,8 @@ typedef struct vw_scene {
     int n_points;
 } vw_scene;
 
+#define VW_DEFAULT_HOLDOUT_EVERY 8 /* the held-out share of a dataset that names no split */
+
 typedef struct vw_scene_options {
     /* Every 8th image (the 0th, 8th, ...) is held out as the test split when the input names no
      * splits; 0 means the default of 8, negative means hold out none. */

@@ -6,21 +6,21 @@
 
 #include "core/math3.h"
 
-void vw_densify_options_resolve(vw_densify_options *o) {
-    if (o->refine_every == 0) o->refine_every = VW_DENSIFY_REFINE_EVERY;
-    if (o->start_step == 0) o->start_step = VW_DENSIFY_START;
-    if (o->stop_step == 0) o->stop_step = VW_DENSIFY_STOP;
-    if (o->grad_threshold == 0) o->grad_threshold = VW_DENSIFY_GRAD_THRESHOLD;
-    if (o->size_threshold == 0) o->size_threshold = VW_DENSIFY_SIZE_THRESHOLD;
-    if (o->n_split == 0) o->n_split = VW_DENSIFY_N_SPLIT;
-    if (o->split_scale_div == 0) o->split_scale_div = VW_DENSIFY_SPLIT_SCALE_DIV;
-    if (o->prune_opacity == 0) o->prune_opacity = VW_DENSIFY_PRUNE_OPACITY;
-    if (o->reset_every == 0) o->reset_every = VW_DENSIFY_RESET_EVERY;
-    if (o->reset_opacity == 0) o->reset_opacity = VW_DENSIFY_RESET_OPACITY;
-    if (o->prune_world_scale == 0) o->prune_world_scale = VW_DENSIFY_PRUNE_WORLD_SCALE;
-    if (o->prune_screen_size == 0) o->prune_screen_size = VW_DENSIFY_PRUNE_SCREEN;
-    if (o->stop_screen_size_at == 0) o->stop_screen_size_at = VW_DENSIFY_STOP_SCREEN;
-    if (o->max_gaussians == 0) o->max_gaussians = VW_DENSIFY_MAX_GAUSSIANS;
+void vw_densify_defaults(vw_densify_options *o) {
+    o->refine_every = VW_DENSIFY_REFINE_EVERY;
+    o->start_step = VW_DENSIFY_START;
+    o->stop_step = VW_DENSIFY_STOP;
+    o->grad_threshold = VW_DENSIFY_GRAD_THRESHOLD;
+    o->size_threshold = VW_DENSIFY_SIZE_THRESHOLD;
+    o->n_split = VW_DENSIFY_N_SPLIT;
+    o->split_scale_div = VW_DENSIFY_SPLIT_SCALE_DIV;
+    o->prune_opacity = VW_DENSIFY_PRUNE_OPACITY;
+    o->reset_every = VW_DENSIFY_RESET_EVERY;
+    o->reset_opacity = VW_DENSIFY_RESET_OPACITY;
+    o->prune_world_scale = VW_DENSIFY_PRUNE_WORLD_SCALE;
+    o->prune_screen_size = VW_DENSIFY_PRUNE_SCREEN;
+    o->stop_screen_size_at = VW_DENSIFY_STOP_SCREEN;
+    o->max_gaussians = VW_DENSIFY_MAX_GAUSSIANS;
 }
 
 void vw_densify_state_free(vw_densify_state *st) {

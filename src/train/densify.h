@@ -42,7 +42,7 @@
 #define VW_DENSIFY_STOP_SCREEN 4000       /* splatfacto stop_screen_size_at */
 #define VW_DENSIFY_MAX_GAUSSIANS 2000000  /* default hard cap (memory on a 2-core box) */
 
-/* Zero in a field means its default; a negative value switches the rule off where that makes
+/* Start from vw_densify_defaults. Zero or a negative value switches a rule off where that makes
  * sense (prune_opacity, prune_world_scale, prune_screen_size, reset_every, stop_step). */
 typedef struct vw_densify_options {
     int refine_every, start_step, stop_step;
@@ -57,8 +57,8 @@ typedef struct vw_densify_options {
     int max_gaussians;
 } vw_densify_options;
 
-/* Replaces zeros by the defaults. */
-void vw_densify_options_resolve(vw_densify_options *o);
+/* Every field's default: the defines above. */
+void vw_densify_defaults(vw_densify_options *o);
 
 /* Per-Gaussian accumulators since the last refinement. */
 typedef struct vw_densify_state {

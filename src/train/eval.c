@@ -104,7 +104,9 @@ vw_status vw_eval_views(vw_eval_result *r, const vw_gaussians *g, const vw_train
         r->mean_ssim += r->views[i].ssim / (float)n;
         r->mean_l1 += r->views[i].l1 / (float)n;
         r->n = i + 1;
-        if (png_dir && (s = write_side_by_side(png_dir, d->names ? d->names[v] : NULL, v, d->images[v].rgb, clamped,
+        /* named by the position among the views evaluated (the held-out index), not by v: training
+         * (all views loaded) and `veggie eval` (only the held-out ones) then name a view alike */
+        if (png_dir && (s = write_side_by_side(png_dir, d->names ? d->names[v] : NULL, i, d->images[v].rgb, clamped,
                                                cam->width, cam->height, err)) != VW_OK)
             goto done;
     }

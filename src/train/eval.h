@@ -47,8 +47,9 @@ typedef struct vw_eval_scratch {
     vw_loss_tape *loss;
 } vw_eval_scratch;
 
-/* Evaluates g on the listed views. png_dir: where "<name>.png" side-by-sides go (created), or
- * NULL for none. scratch: buffers to use, or NULL for the evaluation's own. */
+/* Evaluates g on the listed views. png_dir: where "<i>_<name>.png" side-by-sides go (created;
+ * i the view's position in `views`, three digits), or NULL for none. scratch: buffers to use, or NULL for the
+ * evaluation's own. */
 vw_status vw_eval_views(vw_eval_result *r, const vw_gaussians *g, const vw_train_data *d, const int *views, int n,
                         int sh_degree, const float background[3], const char *png_dir, vw_pool *pool,
                         vw_eval_scratch *scratch, vw_error *err);

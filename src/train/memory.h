@@ -16,6 +16,8 @@
 
 #include <stddef.h>
 
+#include "core/units.h" /* vw_format_bytes for the estimate's callers */
+
 typedef struct vw_train_memory {
     double images;       /* bytes of the loaded views (float RGB, plus alpha when kept) */
     double per_gaussian; /* bytes per Gaussian at the peak */
@@ -32,12 +34,5 @@ void vw_train_memory_estimate(vw_train_memory *m, double n_pixels, int with_alph
 /* The largest Gaussian count whose estimate stays within limit bytes (0 when even the images and
  * the base do not fit). */
 long vw_train_memory_max_gaussians(double limit, double n_pixels, int with_alpha, double max_pixels);
-
-/* Parses "2G", "512M", "64k", "1.5G" or a plain byte count (binary units: K = 1024). Returns 0 on
- * success, -1 when s is not a size. */
-int vw_parse_size(double *bytes, const char *s);
-
-/* Formats bytes as "1.23 GiB", "456 MiB" or "12 KiB". */
-void vw_format_bytes(char *out, size_t size, double bytes);
 
 #endif

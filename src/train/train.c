@@ -14,11 +14,31 @@
 
 const char *const vw_train_phase_name[VW_PHASE_COUNT] = {"forward", "loss", "backward", "veggie", "adam", "densify"};
 
-void vw_train_options_resolve(vw_train_options *o) {
+void vw_train_defaults(vw_train_options *o) {
     static const float lr_default[VW_G_COUNT] = {VW_LR_MEANS_INIT, VW_LR_LOG_SCALES, VW_LR_QUATS,
                                                  VW_LR_OPACITY,    VW_LR_SH_DC,      VW_LR_SH_REST};
-    if (o->iterations == 0) o->iterations = VW_TRAIN_ITERATIONS;
-    if (o->sh_degree == 0) o->sh_degree = VW_TRAIN_SH_DEGREE;
+    memset(o, 0, sizeof *o);
+    o->iterations = VW_TRAIN_ITERATIONS;
+    o->sh_degree = VW_TRAIN_SH_DEGREE;
+    o->ssim_lambda = VW_LOSS_SSIM_LAMBDA;
+    memcpy(o->lr, lr_default, sizeof o->lr);
+    o->lr_means_final = VW_LR_MEANS_FINAL;
+    vw_densify_defaults(&o->densify);
+    o->densify.start_step = 0; /* from the run's length (vw_train_options_resolve) */
+    o->densify.stop_step = 0;
+    o->use_veggie = 1;
+    vw_veggie_options_default(&o->veggie);
+    o->checkpoint_every = VW_TRAIN_CHECKPOINT_EVERY;
+    o->metrics_every = VW_TRAIN_METRICS_EVERY;
+}
+
+/* A step count from the run's length: `share` of it, capped at `full` (3DGS's value for 30000
+ * steps), and `full` when the share rounds to 0. */
+static int from_length(int share, int full) {
+    return share > 0 && share < full ? share : full;
+}
+
+void vw_train_options_resolve(vw_train_options *o) {
     if (o->sh_degree < 0) o->sh_degree = 0;
     if (o->sh_degree > VW_SH_MAX_DEGREE) o->sh_degree = VW_SH_MAX_DEGREE;
     /* the fox at 1000 steps, held-out: every 1000 steps (degree 0 throughout) 29.13 dB, every 500
@@ -27,26 +47,35 @@ void vw_train_options_resolve(vw_train_options *o) {
         int share = o->iterations / VW_TRAIN_SH_RUN_SHARE;
         o->sh_degree_every = share < 1 ? 1 : share < VW_TRAIN_SH_EVERY ? share : VW_TRAIN_SH_EVERY;
     }
-    if (o->ssim_lambda == 0) o->ssim_lambda = VW_LOSS_SSIM_LAMBDA;
     if (o->ssim_lambda < 0) o->ssim_lambda = 0;
-    for (int k = 0; k < VW_G_COUNT; k++)
-        if (o->lr[k] == 0) o->lr[k] = lr_default[k];
-    if (o->lr_means_final == 0) o->lr_means_final = VW_LR_MEANS_FINAL;
     if (o->lr_means_steps <= 0)
         o->lr_means_steps = o->iterations > VW_LR_MEANS_STEPS ? o->iterations : VW_LR_MEANS_STEPS;
     /* 3DGS refines (and resets opacities) during the first half of its 30000 steps: a shorter run
      * keeps that proportion, or a reset on its last step would leave every opacity at the reset
      * value (a 3000-step demo lost 8 dB to that). */
-    if (o->densify.stop_step == 0 && o->iterations / 2 < VW_DENSIFY_STOP) o->densify.stop_step = o->iterations / 2;
+    if (o->densify.stop_step == 0) o->densify.stop_step = from_length(o->iterations / 2, VW_DENSIFY_STOP);
     /* and starts after a fifth of a run shorter than 2500 steps (500 of 3DGS's 30000 would leave a
      * 1000-step run none: measured on the fox at 1000 steps, refining from 200 to 500 gives 27.8k
      * Gaussians and 29.1 dB held-out, none 27.3 dB) */
-    if (o->densify.start_step == 0 && o->iterations / 5 < VW_DENSIFY_START) o->densify.start_step = o->iterations / 5;
-    vw_densify_options_resolve(&o->densify);
-    static const vw_veggie_options zero_veggie;
-    if (memcmp(&o->veggie, &zero_veggie, sizeof zero_veggie) == 0) vw_veggie_options_default(&o->veggie);
-    if (o->checkpoint_every == 0) o->checkpoint_every = VW_TRAIN_CHECKPOINT_EVERY;
-    if (o->metrics_every <= 0) o->metrics_every = VW_TRAIN_METRICS_EVERY;
+    if (o->densify.start_step == 0) o->densify.start_step = from_length(o->iterations / 5, VW_DENSIFY_START);
+}
+
+/* Options no run can use: one message naming the field (a struct not filled by vw_train_defaults
+ * shows here as iterations 0). */
+static vw_status check_options(const vw_train_options *o, vw_error *err) {
+    const vw_densify_options *d = &o->densify;
+    const char *bad = o->iterations < 1                                   ? "iterations must be at least 1"
+                      : o->metrics_every < 1                              ? "metrics_every must be at least 1"
+                      : d->refine_every < 1                               ? "densify.refine_every must be at least 1"
+                      : d->n_split < 2                                    ? "densify.n_split must be at least 2"
+                      : !(d->split_scale_div > 0)                         ? "densify.split_scale_div must be positive"
+                      : !(d->reset_opacity > 0)                           ? "densify.reset_opacity must be positive"
+                      : d->max_gaussians < 1                              ? "densify.max_gaussians must be at least 1"
+                      : !(o->lr[VW_G_MEANS] > 0 && o->lr_means_final > 0) ? "the means' rates must be positive"
+                      : o->use_veggie && !(o->veggie.rho > 0 && o->veggie.rho <= 1) ? "veggie.rho must be in (0, 1]"
+                                                                                    : NULL;
+    return bad ? vw_error_set(err, VW_ERR_ARG, NULL, "training options: %s (start from vw_train_defaults)", bad)
+               : VW_OK;
 }
 
 int vw_trainer_sh_degree(const vw_trainer *t) {
@@ -120,7 +149,8 @@ vw_status vw_trainer_init(vw_trainer *t, const vw_train_options *o, const vw_tra
     t->hidden_step = -1;
     vw_loss_tape_init(&t->loss_tape);
     vw_rng_seed(&t->rng, t->opt.seed, RNG_STREAM);
-    vw_status s;
+    vw_status s = check_options(&t->opt, err);
+    if (s != VW_OK) goto fail;
     if (t->opt.use_veggie && (!t->opt.catalog || t->opt.catalog->n < 1)) {
         s = vw_error_set(err, VW_ERR_ARG, NULL, "the veggie regularizer needs a catalog of vegetables");
         goto fail;

@@ -45,19 +45,22 @@
 #define VW_TRAIN_RANDOM_POINTS 100000 /* 3DGS's random init for NeRF-synthetic scenes */
 #define VW_TRAIN_METRICS_MAX_VEGGIES 64
 
-/* Zero means default everywhere (see the defines above and in adam.h, densify.h). */
 /* Hidden Gaussians (splat/visibility.h) go at refinements every this many steps, and at the end:
  * a pass over every training view costs about as much as that many training steps' forwards, a
  * few percent of the steps between two passes. */
 #define VW_HIDDEN_PRUNE_EVERY 1000
 
+/* Start from vw_train_defaults (the one place the defaults are set) and change what differs. Zero
+ * is a value (sh_degree 0, ssim_lambda 0: L1 only, checkpoint_every 0: only at the end) except in
+ * the four fields scheduled from the run's length, where 0 means "from iterations":
+ * sh_degree_every, lr_means_steps, densify.start_step and densify.stop_step. */
 typedef struct vw_train_options {
     int iterations;
     uint64_t seed;
     float background[3];
-    int sh_degree; /* the largest; negative: 0 */
-    int sh_degree_every;
-    float ssim_lambda;    /* weight of (1 - SSIM); negative: 0 (L1 only) */
+    int sh_degree;        /* the largest, 0..VW_SH_MAX_DEGREE */
+    int sh_degree_every;  /* one degree more every this many steps; 0: a thirtieth of the run, at most 1000 */
+    float ssim_lambda;    /* weight of (1 - SSIM); 0: L1 only */
     float lr[VW_G_COUNT]; /* per group; lr[VW_G_MEANS] is the initial means' rate before the extent */
     float lr_means_final;
     int lr_means_steps; /* the means' rate reaches lr_means_final here; 0: the run's length, at least
@@ -66,7 +69,7 @@ typedef struct vw_train_options {
     int use_veggie; /* 1: add the veggie regularizer (needs catalog) */
     vw_veggie_options veggie;
     const vw_catalog *catalog;
-    int checkpoint_every; /* steps between checkpoints when run_dir is set; negative: only at the end */
+    int checkpoint_every; /* steps between checkpoints when run_dir is set; 0 or negative: only at the end */
     int metrics_every;    /* steps between metrics rows */
     int eval_every;       /* steps between evaluations on the held-out views; 0: only at the end */
     int stop_after;       /* > 0: stop (checkpointing) once this many steps are done, as if interrupted */
@@ -79,7 +82,12 @@ typedef struct vw_train_options {
                            must be skipped, see vw_trainer_step); 0 in real runs */
 } vw_train_options;
 
-/* Fills the zeros of o with the defaults. */
+/* Every field's default (iterations 30000, SH degree 3, 3DGS's rates, splatfacto's densification,
+ * the veggie regularizer on with vw_veggie_options_default, ...): the defines above, adam.h,
+ * densify.h and regularizer.h. */
+void vw_train_defaults(vw_train_options *o);
+
+/* Derives the fields scheduled from the run's length where they are 0 (vw_trainer_init does it). */
 void vw_train_options_resolve(vw_train_options *o);
 
 typedef struct vw_metrics_row {

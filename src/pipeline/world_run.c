@@ -1,0 +1,244 @@
+/* world_run.c: the world stage of a run (world_run.h). */
+#include "pipeline/world_run.h"
+
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/csv.h"
+#include "core/fileio.h"
+#include "core/math3.h"
+#include "pipeline/run_folder.h"
+#include "render/auto_k.h"
+#include "render/orbit.h"
+#include "train/densify.h"
+#include "veggie/regularizer.h"
+
+void vw_run_world_defaults(vw_run_world_options *o) {
+    memset(o, 0, sizeof *o);
+    o->opacity_min = VW_DENSIFY_PRUNE_OPACITY; /* what training keeps */
+}
+
+#define W(field) offsetof(vw_run_world_options, field)
+#define HIDE VW_OPT_HIDE_DEFAULT
+const vw_opt vw_run_world_opts[] = {
+    {"data", 0, VW_OPT_STRING, W(data), "DATA", "dataset (cameras for --views dataset, --isolate and the up axis)", 0,
+     0, NULL, 0},
+    {"assets", 0, VW_OPT_STRING, W(assets), "DIR", "vegetable assets (OBJ/glTF/PLY/FBX) instead of the built-in set", 0,
+     0, NULL, 0},
+    {"k", 0, VW_OPT_FLOAT, W(k), "K", "half-extent in standard deviations (default 1.5, by area matching)", 0.01, 100,
+     .flags = HIDE},
+    {"auto-k", 0, VW_OPT_FLAG, W(auto_k), NULL,
+     "choose k so the vegetables' coverage matches the splat's alpha (needs --data)", 0, 0, NULL, 0},
+    {"scale", 0, VW_OPT_CHOICE, W(scale_mode), "MODE", "uniform (vegetable undistorted) or axis (fits the Gaussian)",
+     .choices = "uniform|axis"},
+    {"opacity-min", 0, VW_OPT_FLOAT, W(opacity_min), "A", "keep Gaussians with opacity >= A", 0, 1, NULL, 0},
+    {"crop", 0, VW_OPT_STRING, W(crop), "x0,y0,z0,x1,y1,z1", "keep means inside this axis-aligned box", 0, 0, NULL, 0},
+    {"obox", 0, VW_OPT_STRING, W(obox), "cx,cy,cz,rx,ry,rz,hx,hy,hz",
+     "oriented box: centre, XYZ Euler degrees, half sizes", 0, 0, NULL, 0},
+    {"size-min", 0, VW_OPT_FLOAT, W(size_min), "S", "drop Gaussians whose largest sigma is below S", 0, 1e9,
+     .flags = HIDE},
+    {"size-max", 0, VW_OPT_FLOAT, W(size_max), "S", "drop Gaussians whose largest sigma is above S", 0, 1e9,
+     .flags = HIDE},
+    {"max-instances", 0, VW_OPT_INT, W(max_instances), "N", "keep the N most important (opacity * volume^2/3)", 0, 2e9,
+     .flags = HIDE},
+    {"isolate", 0, VW_OPT_FLAG, W(isolate), NULL,
+     "keep what the cameras look at: drop the unseen, the far, the wall behind, floaters", 0, 0, NULL, 0},
+    {"isolate-radius", 0, VW_OPT_FLOAT, W(isolate_radius), "R",
+     "radius of the kept sphere about the subject (default: automatic)", 0, 1e9, .flags = HIDE},
+    {"threads", 0, VW_OPT_INT, W(threads), "N", "threads (0: all cores)", 0, 1024, NULL, 0},
+};
+_Static_assert(sizeof vw_run_world_opts / sizeof vw_run_world_opts[0] == VW_RUN_WORLD_N_OPTS, "world options");
+
+/* --crop and --obox into the selection options. */
+static vw_status selection_options(vw_select_options *so, const vw_run_world_options *o, vw_error *err) {
+    memset(so, 0, sizeof *so);
+    so->opacity_min = o->opacity_min;
+    so->size_min = o->size_min, so->size_max = o->size_max;
+    so->max_instances = o->max_instances;
+    so->isolate = o->isolate, so->isolate_radius = o->isolate_radius;
+    float b[9];
+    if (o->crop) {
+        if (vw_csv_parse_floats(b, 6, o->crop, NULL) != 0)
+            return vw_error_set(err, VW_ERR_ARG, NULL, "--crop wants six numbers x0,y0,z0,x1,y1,z1, got \"%s\"",
+                                o->crop);
+        so->has_crop = 1;
+        memcpy(so->crop_lo, b, 3 * sizeof *b), memcpy(so->crop_hi, b + 3, 3 * sizeof *b);
+    }
+    if (o->obox) {
+        if (vw_csv_parse_floats(b, 9, o->obox, NULL) != 0 || !(b[6] > 0 && b[7] > 0 && b[8] > 0))
+            return vw_error_set(err, VW_ERR_ARG, NULL,
+                                "--obox wants nine numbers cx,cy,cz,rx,ry,rz,hx,hy,hz (half sizes > 0), got \"%s\"",
+                                o->obox);
+        so->has_obox = 1;
+        memcpy(so->obox_center, b, 3 * sizeof *b);
+        vw_mat3_from_euler_deg(so->obox_rot, b + 3);
+        memcpy(so->obox_half, b + 6, 3 * sizeof *b);
+    }
+    return VW_OK;
+}
+
+/* INPUT's splat: the file, or a run folder's splat.ply (veggify's veggie.ply); a folder that is no
+ * (finished) run says so. */
+static vw_status read_input(vw_run_world *w, const char *input, vw_error *err) {
+    static const char *const names[] = {"splat.ply", "veggie.ply"};
+    if (!vw_path_is_dir(input)) {
+        snprintf(w->input, sizeof w->input, "%s", input);
+        if (!vw_path_is_file(input))
+            return vw_error_set(err, VW_ERR_IO, input,
+                                "no such file (expected a veggie splat .ply, or a run folder with splat.ply)");
+        return vw_splat_read(&w->splat, w->input, err);
+    }
+    for (int i = 0; i < 2; i++) {
+        vw_status s = vw_path_join(w->input, sizeof w->input, input, names[i], err);
+        if (s != VW_OK) return s;
+        if (vw_path_is_file(w->input)) return vw_splat_read(&w->splat, w->input, err);
+    }
+    if (vw_run_state_of(input) == VW_RUN_STARTED)
+        return vw_error_set(err, VW_ERR_IO, input,
+                            "the run has no splat.ply yet: its training stopped before the end (go on with veggie "
+                            "train DATA --resume %s)",
+                            input);
+    vw_status s = vw_run_check(input, err);
+    return s != VW_OK ? s : vw_error_set(err, VW_ERR_IO, input, "no splat.ply (%s)", VW_RUN_FOLDER_HOLDS);
+}
+
+/* Vegetables for a splat without them, by shape with the default options (as `veggie veggify`). */
+static vw_status assign_by_shape(vw_splat *sp, const vw_catalog *c, vw_pool *pool, vw_error *err) {
+    vw_veggie_options vo;
+    vw_veggie_options_default(&vo);
+    vw_assignment_free(&sp->assign); /* a splat may carry a permutation without a vegetable */
+    vw_status s = vw_assignment_reserve(&sp->assign, 1, err);
+    return s == VW_OK ? vw_veggie_assign_once(&sp->assign, NULL, NULL, &sp->g, c, &vo, pool, err) : s;
+}
+
+/* The dataset's cameras (NULL and 0 without one). */
+static vw_status scene_cameras(vw_camera **cams, const vw_run_world *w, vw_error *err) {
+    *cams = NULL;
+    if (!w->has_scene || w->scene.n_views == 0) return VW_OK;
+    *cams = malloc((size_t)w->scene.n_views * sizeof **cams);
+    if (!*cams) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d cameras", w->scene.n_views);
+    for (int i = 0; i < w->scene.n_views; i++)
+        (*cams)[i] = w->scene.views[i].cam;
+    return VW_OK;
+}
+
+/* The splat, the catalog, the dataset (and its up axis), the vegetables. */
+static vw_status load_inputs(vw_run_world *w, const char *input, const vw_run_world_options *o, vw_pool *pool,
+                             FILE *log, vw_error *err) {
+    vw_status s = read_input(w, input, err);
+    if (s == VW_OK)
+        s = o->assets ? vw_catalog_load_assets(&w->catalog, o->assets, err) : vw_catalog_builtin(&w->catalog, err);
+    if (s == VW_OK && o->data) {
+        s = vw_scene_load(&w->scene, o->data, NULL, err);
+        w->has_scene = s == VW_OK;
+        vw_camera *cams = NULL;
+        if (s == VW_OK) s = scene_cameras(&cams, w, err);
+        if (cams) vw_cameras_up(w->up, cams, w->scene.n_views);
+        free(cams);
+    } else if (s == VW_OK && o->isolate && log) {
+        fprintf(log, "note: --isolate without --data: no cameras, so only floaters are removed\n");
+    }
+    if (s != VW_OK || w->splat.assign.veggie) return s;
+    /* A plain 3DGS splat: assign vegetables by shape now, as `veggie veggify` would. */
+    if (log)
+        fprintf(log, "note: %s has no veggie field: assigning vegetables by shape (veggie veggify does the same)\n",
+                w->input);
+    return assign_by_shape(&w->splat, &w->catalog, pool, err);
+}
+
+/* k given, or chosen so the vegetables' coverage matches the splat's alpha on the dataset's views. */
+static vw_status choose_k(vw_run_world *w, const vw_world_source *src, const vw_run_world_options *o, vw_pool *pool,
+                          FILE *log, vw_error *err) {
+    w->k = o->k > 0 ? o->k : VW_K_DEFAULT;
+    if (!o->auto_k) return VW_OK;
+    if (!w->has_scene || w->scene.n_views == 0)
+        return vw_error_set(err, VW_ERR_ARG, NULL,
+                            "--auto-k needs --data DATA (it compares with the splat's alpha on the dataset's views)");
+    vw_camera *cams;
+    vw_status s = scene_cameras(&cams, w, err);
+    if (s != VW_OK) return s;
+    double mis = 0;
+    vw_auto_k_options ko;
+    vw_auto_k_defaults(&ko);
+    ko.mode = (vw_scale_mode)o->scale_mode;
+    s = vw_auto_k(&w->k, &mis, src, cams, w->scene.n_views, &ko, pool, err);
+    free(cams);
+    if (s == VW_OK && log)
+        fprintf(log, "automatic k: %.3f (mean |coverage - alpha| %.4f on the dataset's views)\n", (double)w->k, mis);
+    return s;
+}
+
+static void log_isolation(FILE *log, const vw_run_world *w) {
+    const vw_select_stats *t = &w->sel;
+    fprintf(log,
+            "  isolation dropped: %d seen by under half the views, %d outside the subject's sphere, "
+            "%d on or behind the background plane, %d in small separate pieces, %d floaters\n",
+            t->iso.n_unseen, t->iso.n_region, t->iso.n_background, t->iso.n_pieces, t->iso.n_outlier);
+    if (t->iso.radius > 0)
+        fprintf(log, "  isolation: centre (%.3f, %.3f, %.3f) from %d central surface hits, radius %.3f%s\n",
+                (double)t->iso.center[0], (double)t->iso.center[1], (double)t->iso.center[2], t->iso.n_hits,
+                (double)t->iso.radius, t->iso.has_plane ? "" : ", no background plane");
+    else if (w->has_scene)
+        fprintf(log,
+                "  isolation: only %d surface hits in the views' centres, too few for the subject's extent: "
+                "no sphere, no plane (--isolate-radius R sets one about the cameras' look-at point)\n",
+                t->iso.n_hits);
+    if (t->iso.has_plane)
+        fprintf(log, "  isolation: background plane %.3f x + %.3f y + %.3f z + %.3f = 0\n", (double)t->iso.plane[0],
+                (double)t->iso.plane[1], (double)t->iso.plane[2], (double)t->iso.plane[3]);
+}
+
+static void log_summary(FILE *log, const vw_run_world *w, const vw_run_world_options *o, int skipped) {
+    const vw_select_stats *t = &w->sel;
+    fprintf(log, "%s: %d Gaussians -> %d instances of %d vegetables (k %.2f, %s scale, mean distortion %.2f)\n",
+            w->input, t->n_in, w->world.n, w->catalog.n, (double)w->k, vw_scale_mode_name[o->scale_mode],
+            w->world.mean_distortion);
+    fprintf(log, "  dropped: %d no vegetable, %d opacity < %.3g, %d crop, %d size, %d over budget, %d non-finite\n",
+            t->n_no_veggie, t->n_opacity, (double)o->opacity_min, t->n_crop, t->n_size, t->n_budget, skipped);
+    if (o->isolate) log_isolation(log, w);
+}
+
+/* Selection, k and placement, once the inputs are loaded. */
+static vw_status place(vw_run_world *w, const vw_select_options *so, const vw_run_world_options *o, vw_pool *pool,
+                       FILE *log, vw_error *err) {
+    const vw_gaussians *g = &w->splat.g;
+    int *keep = malloc((size_t)(g->n > 0 ? g->n : 1) * sizeof *keep), n_keep = 0;
+    vw_camera *cams = NULL;
+    vw_status s = keep ? scene_cameras(&cams, w, err) : vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory");
+    if (s == VW_OK)
+        s = vw_select(keep, &n_keep, &w->sel, g, &w->splat.assign, cams, cams ? w->scene.n_views : 0, so, err);
+    free(cams);
+    const vw_world_source src = {g, &w->splat.assign, keep, n_keep, &w->catalog};
+    if (s == VW_OK) s = choose_k(w, &src, o, pool, log, err);
+    vw_build_options bo = {w->k, (vw_scale_mode)o->scale_mode};
+    int skipped = 0;
+    if (s == VW_OK) {
+        s = vw_world_build(&w->world, &skipped, &src, &bo, err);
+        if (s != VW_OK) vw_error_prefix(err, w->input);
+    }
+    free(keep);
+    if (s != VW_OK) return s;
+    if (log) log_summary(log, w, o, skipped);
+    if (w->world.n == 0)
+        return vw_error_set(err, VW_ERR_VALUE, w->input, "no Gaussian is left after selection (see the counts above)");
+    return VW_OK;
+}
+
+vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_world_options *o, vw_pool *pool,
+                             FILE *log, vw_error *err) {
+    memset(w, 0, sizeof *w);
+    w->up[2] = 1;
+    vw_select_options so;
+    vw_status s = selection_options(&so, o, err);
+    if (s == VW_OK) s = load_inputs(w, input, o, pool, log, err);
+    return s == VW_OK ? place(w, &so, o, pool, log, err) : s;
+}
+
+void vw_run_world_free(vw_run_world *w) {
+    vw_world_free(&w->world);
+    vw_splat_free(&w->splat);
+    vw_catalog_free(&w->catalog);
+    if (w->has_scene) vw_scene_free(&w->scene);
+    memset(w, 0, sizeof *w);
+}

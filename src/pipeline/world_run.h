@@ -1,0 +1,60 @@
+/* world_run.h: the world stage of a run: INPUT (a veggie splat .ply, or a run folder with its
+ * splat.ply) -> the vegetables assigned (by shape now when the splat has none, as `veggie veggify`
+ * would) -> the selection (opacity, crop, size, budget, isolation with the dataset's cameras) ->
+ * the hull scale k (given, or chosen against the splat's alpha on the dataset's views) -> the
+ * world of placed vegetable instances. `veggie render`, `veggie export` and `veggie eval` start
+ * here; so does anything that chains the stages.
+ */
+#ifndef VW_PIPELINE_WORLD_RUN_H
+#define VW_PIPELINE_WORLD_RUN_H
+
+#include <stdio.h>
+
+#include "core/pool.h"
+#include "data/scene.h"
+#include "data/scene_load.h"
+#include "data/splat_ply.h"
+#include "pipeline/options.h"
+#include "veggie/catalog.h"
+#include "world/select.h"
+#include "world/world.h"
+
+typedef struct vw_run_world_options {
+    const char *assets;       /* vegetable assets instead of the built-in catalog */
+    const char *data;         /* a dataset: its cameras (isolation, auto-k, up); NULL: none */
+    const char *crop;         /* "x0,y0,z0,x1,y1,z1": keep the means inside; NULL: none */
+    const char *obox;         /* "cx,cy,cz,rx,ry,rz,hx,hy,hz": an oriented box; NULL: none */
+    float k;                  /* half-extent in standard deviations; 0: VW_K_DEFAULT */
+    float opacity_min;        /* keep opacity >= this */
+    float size_min, size_max; /* largest sigma bounds; 0: none */
+    float isolate_radius;     /* 0: automatic */
+    int scale_mode;           /* vw_scale_mode */
+    int max_instances;        /* 0: no budget */
+    int isolate, threads, auto_k;
+} vw_run_world_options;
+
+/* The defaults: opacity_min the trainer's prune threshold, everything else off or automatic. */
+void vw_run_world_defaults(vw_run_world_options *o);
+
+#define VW_RUN_WORLD_N_OPTS 14
+extern const vw_opt vw_run_world_opts[VW_RUN_WORLD_N_OPTS];
+
+typedef struct vw_run_world {
+    vw_splat splat;
+    vw_catalog catalog;
+    vw_scene scene; /* n_views == 0 when no data */
+    int has_scene;
+    vw_world world;
+    vw_select_stats sel;
+    float up[3]; /* from the dataset's cameras, else +z */
+    float k;     /* the hull scale used */
+    char input[4096];
+} vw_run_world;
+
+/* Builds the world; the summary (counts dropped, k, isolation) goes to log (may be NULL). A world
+ * with no instance left is an error naming the input. w is to be freed either way. */
+vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_world_options *o, vw_pool *pool,
+                             FILE *log, vw_error *err);
+void vw_run_world_free(vw_run_world *w);
+
+#endif
