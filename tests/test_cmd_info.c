@@ -144,6 +144,19 @@ static void test_info_bad_input(void) {
     snprintf(args, sizeof args, "'%s/transforms.json'", g_dir);
     VW_CHECK_INT(run_info(out, sizeof out, args), 1);
     CHECK_HAS(out, "transforms.json: bad JSON");
+    /* A COLMAP model whose images/ folder is missing: exit 1 saying so, no zero-view summary. */
+    char colmap[4200];
+    snprintf(colmap, sizeof colmap, "%s/colmap/sparse/0", g_dir);
+    vw_error err;
+    VW_REQUIRE_OK(vw_mkdir_p(colmap, &err), &err);
+    fx_write_text(colmap, "cameras.txt", "1 PINHOLE 64 48 50 50 32 24\n");
+    fx_write_text(colmap, "images.txt", "1 1 0 0 0 0 0 4 1 a.png\n\n2 1 0 0 0 1 0 4 1 b.png\n\n");
+    fx_write_text(colmap, "points3D.txt", "");
+    snprintf(args, sizeof args, "'%s/colmap'", g_dir);
+    VW_CHECK_INT(run_info(out, sizeof out, args), 1);
+    CHECK_HAS(out, "veggie info: ");
+    CHECK_HAS(out, "no images found: 2 listed");
+    VW_CHECK(strstr(out, "1.797e308") == NULL && strstr(out, "views:") == NULL);
     VW_CHECK_INT(run_info(out, sizeof out, ""), 2);
     VW_CHECK_INT(run_info(out, sizeof out, "--no-such-option x"), 2);
     VW_CHECK_INT(run_info(out, sizeof out, "x --downscale 0"), 2);

@@ -159,6 +159,15 @@ static int info_dataset(const char *path, const info_opts *o) {
     vw_error err;
     vw_scene_options so = {.holdout_every = o->holdout_every};
     if (vw_scene_load(&sc, path, &so, &err) != VW_OK) return vw_cli_fail("info", err.msg);
+    if (sc.n_views == 0) {
+        /* no intrinsics, extent or images to summarise: a dataset without its photos is no dataset */
+        vw_error_set(&err, VW_ERR_VALUE, path,
+                     "no images found: %d listed, none there (COLMAP's go in images/ beside sparse/, a "
+                     "transforms.json's where its file_path entries say)",
+                     sc.n_listed);
+        vw_scene_free(&sc);
+        return vw_cli_fail("info", err.msg);
+    }
     printf("dataset:     %s\n", path);
     printf("format:      %s\n", vw_scene_format_name[sc.format]);
     print_views(&sc);
