@@ -1,0 +1,43 @@
+/* render_run.h: the render stage of a run: INPUT (a veggie splat .ply or a run folder) -> the
+ * world (world_run.h) -> frames from an orbit (PNG, and a GIF / MP4 turntable) or from the
+ * dataset's cameras (views/, and compare/: photo | splat | Veggie World), into OUTDIR (default
+ * INPUT's folder/render); a run folder's report is rewritten to show them.
+ */
+#ifndef VW_PIPELINE_RENDER_RUN_H
+#define VW_PIPELINE_RENDER_RUN_H
+
+#include <stdio.h>
+
+#include "core/status.h"
+#include "pipeline/options.h"
+#include "pipeline/world_run.h"
+
+enum { VW_RUN_VIEWS_ORBIT, VW_RUN_VIEWS_DATASET };
+
+/* Zero in a renderer field means the renderer's own default (render.h, orbit.h). */
+typedef struct vw_run_render_options {
+    vw_run_world_options world;
+    const char *out; /* NULL: INPUT's folder/render */
+    int views;       /* VW_RUN_VIEWS_* */
+    int frames, width, height, spp, no_adaptive, ao, no_shadows, gif, mp4, downscale, no_compare, shadow_rays, ao_rays;
+    float radius, elevation, fov, fps, lod, up[3];
+    FILE *log; /* NULL: silent */
+} vw_run_render_options;
+
+void vw_run_render_defaults(vw_run_render_options *o);
+
+/* The render stage's own rows (the world's are vw_run_world_opts at offsetof(.., world)). */
+#define VW_RUN_RENDER_N_OPTS 21
+extern const vw_opt vw_run_render_opts[VW_RUN_RENDER_N_OPTS];
+
+typedef struct vw_run_render_result {
+    int n;          /* frames or views rendered */
+    double seconds; /* tracing time */
+    long long rays; /* primary, shadow and AO */
+    int gif, mp4;   /* written */
+    char outdir[4096];
+} vw_run_render_result;
+
+vw_status vw_run_render(vw_run_render_result *res, const char *input, const vw_run_render_options *o, vw_error *err);
+
+#endif
