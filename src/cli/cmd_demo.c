@@ -3,8 +3,8 @@
  * Stages, each the ordinary command a user would run (so the demo shows them how):
  *   1 scene  the sheep rendered by our ray tracer into DIR/scene (transforms_{train,test}.json)
  *   2 train  as veggie train DIR/scene -o DIR/run (with the veggie regularizer)
- *   3 views  veggie render DIR/run --views dataset: photo | splat | Veggie World on the test views
- *   4 orbit  veggie render DIR/run: a turntable (PNG frames, GIF, MP4 when ffmpeg is there)
+ *   3 views  as veggie render DIR/run --views dataset: photo | splat | Veggie World on the test views
+ *   4 orbit  as veggie render DIR/run: a turntable (PNG frames, GIF, MP4 when ffmpeg is there)
  *   5 eval   veggie eval DIR/run: splat and Veggie World against the held-out photos
  *   6 report DIR/run/report.html with the stages' timings
  */
@@ -17,10 +17,11 @@
 #include "core/fileio.h"
 #include "core/progress.h"
 #include "demo/dataset.h"
+#include "pipeline/render_run.h"
 #include "pipeline/train_run.h"
 #include "report/run_report.h"
 
-enum { N_STAGES = 6, MAX_ARGS = 40 };
+enum { N_STAGES = 6 };
 
 typedef struct demo_cli {
     const char *out;
@@ -63,6 +64,25 @@ static int stage_command(demo_run *d, const char *name, int (*cmd)(int, char **)
         return vw_cli_fail("demo", err.msg);
     if (rc != 0) fprintf(stderr, "veggie demo: stage '%s' failed (exit %d); its message is above\n", name, rc);
     return rc;
+}
+
+/* A render stage, as `veggie render DIR/run ...` runs it, timed into timings.json. */
+static int stage_render(demo_run *d, const char *name, vw_run_render_options *o) {
+    o->world.threads = d->n_threads;
+    o->log = stderr;
+    double t0 = vw_time_now();
+    vw_run_render_result r;
+    vw_error err;
+    if (vw_run_render(&r, d->run, o, &err) != VW_OK) {
+        vw_cli_fail("demo", err.msg);
+        fprintf(stderr, "veggie demo: stage '%s' failed\n", name);
+        return 1;
+    }
+    printf("%d %s to %s/ in %.2f s%s%s\n", r.n, o->views == VW_RUN_VIEWS_ORBIT ? "orbit frames" : "dataset views",
+           r.outdir, r.seconds, r.gif ? ", turntable.gif" : "", r.mp4 ? ", turntable.mp4" : "");
+    fflush(stdout);
+    if (vw_run_timing_add(d->run, name, vw_time_now() - t0, &err) != VW_OK) return vw_cli_fail("demo", err.msg);
+    return 0;
 }
 
 static int stage_scene(demo_run *d) {
@@ -109,9 +129,7 @@ static int stage_train(demo_run *d) {
 }
 
 static int run_demo(demo_run *d, const demo_cli *c) {
-    char frames[16], fsize[16], spp[16];
-    snprintf(frames, sizeof frames, "%d", d->plan.frames);
-    snprintf(fsize, sizeof fsize, "%d", d->plan.frame_size);
+    char spp[16];
     snprintf(spp, sizeof spp, "%d", d->plan.spp);
     double t_scene = vw_time_now();
     if (stage_scene(d)) return 1;
@@ -123,15 +141,23 @@ static int run_demo(demo_run *d, const demo_cli *c) {
     if (vw_run_timing_add(d->run, "scene", t_scene, &err) != VW_OK) return vw_cli_fail("demo", err.msg);
 
     stage_begin(d, "views", "photo | splat | Veggie World from the test cameras");
-    char *views[] = {"render", d->run, "--views",   "dataset",  "--data", d->test_json,
-                     "--spp",  spp,    "--threads", d->threads, NULL};
-    if (stage_command(d, "views", vw_cmd_render, views)) return 1;
+    vw_run_render_options views;
+    vw_run_render_defaults(&views);
+    views.views = VW_RUN_VIEWS_DATASET;
+    views.world.data = d->test_json;
+    views.spp = d->plan.spp;
+    if (stage_render(d, "views", &views)) return 1;
 
     stage_begin(d, "orbit", "a turntable of the Veggie World");
-    char *orbit[MAX_ARGS] = {"render",   d->run, "--data", d->scene, "--frames", frames,      "--width", fsize,
-                             "--height", fsize,  "--spp",  spp,      "--gif",    "--threads", d->threads};
-    if (!c->no_mp4) orbit[15] = "--mp4";
-    if (stage_command(d, "orbit", vw_cmd_render, orbit)) return 1;
+    vw_run_render_options orbit;
+    vw_run_render_defaults(&orbit);
+    orbit.world.data = d->scene;
+    orbit.frames = d->plan.frames;
+    orbit.width = orbit.height = d->plan.frame_size;
+    orbit.spp = d->plan.spp;
+    orbit.gif = 1;
+    orbit.mp4 = !c->no_mp4;
+    if (stage_render(d, "orbit", &orbit)) return 1;
 
     stage_begin(d, "eval", "splat and Veggie World against the held-out photos");
     char *eval[] = {"eval", d->run, "--spp", spp, "--threads", d->threads, NULL};
