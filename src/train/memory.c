@@ -7,6 +7,7 @@
 
 #include "core/gaussians.h"
 #include "splat/raster_tape.h"
+#include "veggie/regularizer.h"
 
 #define FLOAT_BYTES 4.0
 /* Headroom: the parameters start at n + n/2 (vw_trainer_init) and the densifier's reserve grows
@@ -21,7 +22,8 @@
     (64.0 + 1 + 4 + 16 + 4 + 4 * 4)                       /* splat record, clamped, radii, rect, isect_start, sort */
 #define ISECT_BYTES (2 * 4.0 + VW__P_COUNT * FLOAT_BYTES) /* tile_ids, gauss_isect, partial */
 #define DENSIFY_BYTES (4.0 + 4 + 4 + 1 + 4 * 2)           /* accumulators; what/index during refinement */
-#define TRAIN_WORK_BYTES (2 * 4.0 + 2 + 1)                /* d_mean2d, veggie id, permutation */
+/* d_mean2d, the assignment (veggie id, permutation) and the regularizer's context */
+#define TRAIN_WORK_BYTES (2 * 4.0 + 2 + 1 + VW_VEGGIE_BYTES_PER_GAUSSIAN)
 /* Per pixel: tape rgb+alpha+depth+T+n_contrib (7 floats), loss statistics (12) and the blurred
  * derivative maps (9), the image gradient (3), the evaluation's render and its PNG (4). */
 #define PIXEL_BYTES ((7.0 + 12 + 9 + 3 + 4) * FLOAT_BYTES)
