@@ -183,6 +183,14 @@ static void test_output_folder_rules(void) {
     }
     vw_path_join(path, sizeof path, run, "eval/000_000.png", NULL);
     VW_CHECK(vw_path_is_file(path));
+    /* eval names the held-out view as training did, and leaves no earlier image beside its own */
+    vw_path_join(path, sizeof path, run, "eval/999_stale.png", NULL);
+    VW_REQUIRE_OK(vw_write_file(path, "old", 3, &err), &err);
+    snprintf(args, sizeof args, "eval %s --spp 1", run);
+    VW_REQUIRE(run_veggie(args, errfile) == 0);
+    VW_CHECK(!vw_path_is_file(path));
+    vw_path_join(path, sizeof path, run, "eval/000_000.png", NULL);
+    VW_CHECK(vw_path_is_file(path));
 }
 
 /* --help prints the defaults from the library's defaults struct. */

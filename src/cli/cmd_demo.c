@@ -17,6 +17,7 @@
 #include "core/fileio.h"
 #include "core/progress.h"
 #include "demo/dataset.h"
+#include "pipeline/eval_run.h"
 #include "pipeline/render_run.h"
 #include "pipeline/train_run.h"
 #include "report/run_report.h"
@@ -38,7 +39,6 @@ static const demo_plan QUICK_PLAN = {16, 4, 96, 300, 12, 128, 4};
 
 typedef struct demo_run {
     char dir[4096], scene[4200], test_json[4300], run[4200];
-    char threads[16];
     int n_threads;
     demo_plan plan;
     double t_start;
@@ -49,21 +49,6 @@ static void stage_begin(demo_run *d, const char *name, const char *what) {
     char el[32];
     vw_format_duration(el, sizeof el, vw_time_now() - d->t_start);
     fprintf(stderr, "\n[%d/%d] %s: %s (%s so far)\n", ++d->stage, N_STAGES, name, what, el);
-}
-
-/* Runs one command with argv, times it into timings.json; returns its exit status. */
-static int stage_command(demo_run *d, const char *name, int (*cmd)(int, char **), char **argv) {
-    int argc = 0;
-    while (argv[argc])
-        argc++;
-    double t0 = vw_time_now();
-    int rc = cmd(argc, argv);
-    fflush(stdout); /* the command's summary line before the next stage's output */
-    vw_error err;
-    if (rc == 0 && vw_path_is_dir(d->run) && vw_run_timing_add(d->run, name, vw_time_now() - t0, &err) != VW_OK)
-        return vw_cli_fail("demo", err.msg);
-    if (rc != 0) fprintf(stderr, "veggie demo: stage '%s' failed (exit %d); its message is above\n", name, rc);
-    return rc;
 }
 
 /* A render stage, as `veggie render DIR/run ...` runs it, timed into timings.json. */
@@ -82,6 +67,26 @@ static int stage_render(demo_run *d, const char *name, vw_run_render_options *o)
            r.outdir, r.seconds, r.gif ? ", turntable.gif" : "", r.mp4 ? ", turntable.mp4" : "");
     fflush(stdout);
     if (vw_run_timing_add(d->run, name, vw_time_now() - t0, &err) != VW_OK) return vw_cli_fail("demo", err.msg);
+    return 0;
+}
+
+/* The evaluation stage, as `veggie eval DIR/run --spp N` runs it, timed into timings.json. */
+static int stage_eval(demo_run *d) {
+    vw_run_eval_options o;
+    vw_run_eval_defaults(&o);
+    o.spp = d->plan.spp;
+    o.world.threads = d->n_threads;
+    o.log = stderr;
+    double t0 = vw_time_now();
+    vw_error err;
+    if (vw_run_eval(d->run, &o, &err) != VW_OK) {
+        vw_cli_fail("demo", err.msg);
+        fprintf(stderr, "veggie demo: stage 'eval' failed\n");
+        return 1;
+    }
+    printf("wrote %s/eval.json, %s/veggie_eval.json and %s/report.html\n", d->run, d->run, d->run);
+    fflush(stdout);
+    if (vw_run_timing_add(d->run, "eval", vw_time_now() - t0, &err) != VW_OK) return vw_cli_fail("demo", err.msg);
     return 0;
 }
 
@@ -129,8 +134,6 @@ static int stage_train(demo_run *d) {
 }
 
 static int run_demo(demo_run *d, const demo_cli *c) {
-    char spp[16];
-    snprintf(spp, sizeof spp, "%d", d->plan.spp);
     double t_scene = vw_time_now();
     if (stage_scene(d)) return 1;
     t_scene = vw_time_now() - t_scene;
@@ -160,8 +163,7 @@ static int run_demo(demo_run *d, const demo_cli *c) {
     if (stage_render(d, "orbit", &orbit)) return 1;
 
     stage_begin(d, "eval", "splat and Veggie World against the held-out photos");
-    char *eval[] = {"eval", d->run, "--spp", spp, "--threads", d->threads, NULL};
-    if (stage_command(d, "eval", vw_cmd_eval, eval)) return 1;
+    if (stage_eval(d)) return 1;
 
     stage_begin(d, "report", "report.html");
     if (vw_run_timing_add(d->run, "total", vw_time_now() - d->t_start, &err) != VW_OK ||
@@ -180,7 +182,6 @@ static int plan_demo(demo_run *d, const demo_cli *c) {
     if (c->size) d->plan.size = c->size;
     if (c->views) d->plan.n_train = c->views;
     if (c->frames) d->plan.frames = c->frames;
-    snprintf(d->threads, sizeof d->threads, "%d", c->threads);
     d->n_threads = c->threads;
     snprintf(d->dir, sizeof d->dir, "%s", c->out);
     vw_path_join(d->scene, sizeof d->scene, d->dir, "scene", NULL);

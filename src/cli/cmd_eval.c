@@ -1,186 +1,13 @@
-/* cmd_eval.c: `veggie eval RUN`: the evaluation table of a run, recomputed on its held-out views:
- * the splat's PSNR/SSIM (eval.json, the eval/ PNGs as training writes them) and the Veggie World's
- * silhouette IoU against the splat and SSIM/PSNR against the photos (veggie_eval.json,
- * the eval_veggie/ PNGs), then the run report. */
-#include <cJSON.h>
+/* cmd_eval.c: `veggie eval RUN`: the evaluation stage (pipeline/eval_run.h) from the command line:
+ * the splat and the Veggie World on the run's held-out views; eval.json, veggie_eval.json, report.html. */
 #include <stddef.h>
 #include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
 #include "cli/args.h"
-#include "pipeline/world_run.h"
 #include "cli/commands.h"
-#include "core/fileio.h"
-#include "core/progress.h"
-#include "pipeline/run_folder.h"
-#include "render/orbit.h"
-#include "render/render.h"
-#include "report/run_report.h"
-#include "report/world_eval.h"
-#include "train/dataset.h"
-#include "train/eval.h"
+#include "pipeline/eval_run.h"
 
-typedef struct eval_cli {
-    vw_run_world_options wo;
-    int spp, downscale, no_images;
-} eval_cli;
-
-/* What the run was trained with (config.json): the dataset and how its photos were loaded. */
-typedef struct run_config {
-    cJSON *root;
-    const char *data, *assets;
-    vw_dataset_options ds;
-} run_config;
-
-static const cJSON *option(const cJSON *opts, const char *name) {
-    return cJSON_GetObjectItemCaseSensitive(opts, name);
-}
-
-static vw_status read_config(run_config *rc, const char *run, vw_error *err) {
-    memset(rc, 0, sizeof *rc);
-    vw_run_config cfg;
-    vw_status s = vw_run_config_read(&cfg, run, err);
-    if (s != VW_OK) return s;
-    rc->root = cfg.root;
-    const cJSON *opts = cfg.options;
-    const cJSON *data = cJSON_GetObjectItemCaseSensitive(rc->root, "data");
-    rc->data = data->valuestring;
-    const cJSON *v;
-    if (cJSON_IsString(v = option(opts, "assets"))) rc->assets = v->valuestring;
-    if (cJSON_IsNumber(v = option(opts, "downscale"))) rc->ds.downscale = v->valueint;
-    if (cJSON_IsNumber(v = option(opts, "holdout-every"))) rc->ds.holdout_every = v->valueint;
-    if (cJSON_IsArray(v = option(opts, "background")) && cJSON_GetArraySize(v) == 3)
-        for (int k = 0; k < 3; k++)
-            rc->ds.background[k] = (float)cJSON_GetArrayItem(v, k)->valuedouble;
-    rc->ds.held_out_only = 1;
-    rc->ds.progress = stderr;
-    return VW_OK;
-}
-
-/* The evaluation history eval.json already holds (training's), kept in the rewritten file. */
-static int read_history(vw_eval_point **out, const char *path) {
-    *out = NULL;
-    char *text;
-    size_t size;
-    vw_error err;
-    if (!vw_path_is_file(path) || vw_read_file(&text, &size, path, 64u << 20, &err) != VW_OK) return 0;
-    cJSON *root = cJSON_Parse(text);
-    free(text);
-    const cJSON *h = cJSON_GetObjectItemCaseSensitive(root, "history");
-    int n = cJSON_GetArraySize(h);
-    *out = n > 0 ? calloc((size_t)n, sizeof **out) : NULL;
-    if (!*out) n = 0;
-    for (int i = 0; i < n; i++) {
-        const cJSON *e = cJSON_GetArrayItem(h, i);
-        vw_eval_point *p = &(*out)[i];
-        p->step = (long)cJSON_GetNumberValue(cJSON_GetObjectItemCaseSensitive(e, "step"));
-        p->seconds = cJSON_GetNumberValue(cJSON_GetObjectItemCaseSensitive(e, "seconds"));
-        p->n_gaussians = (int)cJSON_GetNumberValue(cJSON_GetObjectItemCaseSensitive(e, "gaussians"));
-        p->psnr = (float)cJSON_GetNumberValue(cJSON_GetObjectItemCaseSensitive(e, "psnr"));
-        p->ssim = (float)cJSON_GetNumberValue(cJSON_GetObjectItemCaseSensitive(e, "ssim"));
-    }
-    cJSON_Delete(root);
-    return n;
-}
-
-static vw_status eval_splat(const char *run, const vw_run_world *cw, const vw_dataset *ds, const run_config *rc,
-                            const eval_cli *o, vw_pool *pool, vw_error *err) {
-    int n = ds->scene.n_views, *views = malloc((size_t)n * sizeof *views);
-    if (!views) return vw_error_set(err, VW_ERR_NOMEM, run, "views");
-    for (int i = 0; i < n; i++)
-        views[i] = i;
-    char png_dir[4096], path[4096];
-    vw_path_join(png_dir, sizeof png_dir, run, "eval", NULL);
-    vw_path_join(path, sizeof path, run, "eval.json", NULL);
-    vw_eval_result r;
-    vw_status s = o->no_images ? VW_OK : vw_run_clear_pngs(png_dir, err);
-    if (s == VW_OK)
-        s = vw_eval_views(&r, &cw->splat.g, &ds->data, views, n, cw->splat.sh_degree, rc->ds.background,
-                          o->no_images ? NULL : png_dir, pool, NULL, err);
-    free(views);
-    if (s != VW_OK) return s;
-    vw_eval_point *hist;
-    int n_hist = read_history(&hist, path);
-    s = vw_eval_write_json(path, &r, &ds->data, hist, n_hist, err);
-    fprintf(stderr, "splat: PSNR %.2f dB, SSIM %.4f over %d held-out views\n", r.mean_psnr, r.mean_ssim, r.n);
-    free(hist);
-    vw_eval_result_free(&r);
-    return s;
-}
-
-static vw_status eval_world(const char *run, const vw_run_world *cw, const vw_dataset *ds, const run_config *rc,
-                            const eval_cli *o, vw_pool *pool, vw_error *err) {
-    vw_renderer *r;
-    vw_status s = vw_renderer_new(&r, &cw->world, err);
-    if (s != VW_OK) return s;
-    char png_dir[4096], path[4096];
-    vw_path_join(png_dir, sizeof png_dir, run, "eval_veggie", NULL);
-    vw_path_join(path, sizeof path, run, "veggie_eval.json", NULL);
-    vw_world_eval_input in = {.renderer = r,
-                              .splat = &cw->splat.g,
-                              .sh_degree = cw->splat.sh_degree,
-                              .cams = ds->cams,
-                              .photos = ds->images,
-                              .names = ds->names,
-                              .n = ds->scene.n_views,
-                              .render = {.spp = o->spp},
-                              .png_dir = o->no_images ? NULL : png_dir};
-    memcpy(in.background, rc->ds.background, sizeof in.background);
-    if (vw_cameras_up(in.render.up, ds->cams, ds->scene.n_views) != 0) in.render.up[2] = 1;
-    vw_world_eval e;
-    memset(&e, 0, sizeof e);
-    s = o->no_images ? VW_OK : vw_run_clear_pngs(png_dir, err);
-    if (s == VW_OK) s = vw_world_eval_views(&e, &in, pool, err);
-    if (s == VW_OK) {
-        s = vw_world_eval_write_json(path, &e, ds->names, err);
-        fprintf(stderr, "Veggie World: silhouette IoU %.3f, SSIM %.4f, PSNR %.2f dB over %d views (%.1f s)\n",
-                e.mean_iou, e.mean_ssim, e.mean_psnr, e.n, e.seconds);
-    }
-    vw_world_eval_free(&e);
-    vw_renderer_free(r);
-    return s;
-}
-
-static int run_eval(const char *run, eval_cli *o) {
-    vw_error err;
-    run_config rc;
-    vw_run_world cw;
-    vw_dataset ds;
-    memset(&cw, 0, sizeof cw);
-    memset(&ds, 0, sizeof ds);
-    memset(&rc, 0, sizeof rc);
-    int code = 1, world_loaded = 0;
-    vw_pool *pool = vw_pool_new(o->wo.threads);
-    vw_status s = pool ? read_config(&rc, run, &err) : vw_error_set(&err, VW_ERR_NOMEM, NULL, "cannot start threads");
-    if (s == VW_OK) {
-        if (o->downscale > 0) rc.ds.downscale = o->downscale;
-        if (!o->wo.assets) o->wo.assets = rc.assets;
-        s = vw_dataset_load(&ds, o->wo.data ? o->wo.data : rc.data, &rc.ds, pool, &err);
-    }
-    if (s == VW_OK) {
-        vw_run_world_options wo = o->wo;
-        wo.data = NULL; /* the cameras are the held-out views loaded above */
-        world_loaded = 1;
-        s = vw_run_world_build(&cw, run, &wo, pool, stderr, &err);
-        if (s == VW_OK) s = eval_splat(run, &cw, &ds, &rc, o, pool, &err);
-    }
-    if (s == VW_OK) s = eval_world(run, &cw, &ds, &rc, o, pool, &err);
-    if (s == VW_OK) s = vw_run_report_write(run, &err);
-    if (s == VW_OK) {
-        printf("wrote %s/eval.json, %s/veggie_eval.json and %s/report.html\n", run, run, run);
-        code = 0;
-    } else {
-        vw_cli_fail("eval", err.msg);
-    }
-    if (world_loaded) vw_run_world_free(&cw);
-    vw_dataset_free(&ds);
-    cJSON_Delete(rc.root);
-    vw_pool_free(pool);
-    return code;
-}
-
-#define E(field) offsetof(eval_cli, field)
+#define E(field) offsetof(vw_run_eval_options, field)
 static const vw_opt eval_opts[] = {
     {"spp", 0, VW_OPT_INT, E(spp), "N", "Veggie World samples per pixel (default 16)", 1, 256,
      .flags = VW_OPT_HIDE_DEFAULT},
@@ -189,13 +16,12 @@ static const vw_opt eval_opts[] = {
     {"no-images", 0, VW_OPT_FLAG, E(no_images), NULL, "skip the eval/ and eval_veggie/ side-by-side PNGs", 0, 0, NULL,
      0},
 };
-static const vw_opt_group eval_groups[] = {VW_OPT_GROUP(eval_opts, 0), VW_OPT_GROUP(vw_run_world_opts, E(wo))};
+static const vw_opt_group eval_groups[] = {VW_OPT_GROUP(eval_opts, 0), VW_OPT_GROUP(vw_run_world_opts, E(world))};
 
 int vw_cmd_eval(int argc, char **argv) {
-    eval_cli o;
-    memset(&o, 0, sizeof o);
-    vw_run_world_defaults(&o.wo);
-    eval_cli defaults = o;
+    vw_run_eval_options o, defaults;
+    vw_run_eval_defaults(&o);
+    defaults = o;
     const vw_cmd_spec spec = {"eval",
                               "RUN [options]",
                               "Evaluate a run on its held-out views: the splat (PSNR, SSIM) and the Veggie World "
@@ -208,5 +34,10 @@ int vw_cmd_eval(int argc, char **argv) {
     vw_args args;
     int rc = vw_args_parse(&args, &spec, &o, &defaults, argc, argv);
     if (rc) return rc == 1 ? 0 : rc;
-    return run_eval(args.positional[0], &o);
+    o.log = stderr;
+    const char *run = args.positional[0];
+    vw_error err;
+    if (vw_run_eval(run, &o, &err) != VW_OK) return vw_cli_fail("eval", err.msg);
+    printf("wrote %s/eval.json, %s/veggie_eval.json and %s/report.html\n", run, run, run);
+    return 0;
 }
