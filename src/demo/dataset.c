@@ -8,6 +8,7 @@
 #include "core/fileio.h"
 #include "core/progress.h"
 #include "data/image.h"
+#include "demo/backdrop.h"
 #include "demo/sheep.h"
 #include "render/composite.h"
 #include "render/orbit.h"
@@ -21,6 +22,10 @@ static const float DEFAULT_FOV_DEG = 40.0f;
 static const float CAMERA_DISTANCE = 3.4f;    /* from the sheep's centre; it is ~1.7 long */
 static const float LOWEST_ELEVATION = -0.15f; /* sin of the lowest camera elevation: a little below */
 static const float TEST_ELEVATION_DEG = 25.0f;
+/* The backdrop (backdrop.h): a wall 2.5 camera distances out with cells of ~0.4 units, a floor
+ * under the hooves out past the cameras with cells of 0.15 units: both ~10-15 px in a 256 px view. */
+static const float BACKDROP_RADIUS = 8.5f, BACKDROP_FLOOR_HALF = 4.5f;
+enum { BACKDROP_RINGS = 64, BACKDROP_FLOOR_CELLS = 60, BACKDROP_BOXES = 9, BACKDROP_SEED = 2027 };
 
 static void resolve(vw_demo_dataset_options *o, const vw_demo_dataset_options *in) {
     memset(o, 0, sizeof *o);
@@ -34,12 +39,37 @@ static void resolve(vw_demo_dataset_options *o, const vw_demo_dataset_options *i
     if (o->n_points == 0) o->n_points = DEFAULT_POINTS;
 }
 
-/* A one-item catalog holding the sheep and a world with one instance of it at the origin. */
-static vw_status make_world(vw_catalog *c, vw_world *w, int detail, vw_error *err) {
+static vw_status add_backdrop(vw_catalog *c, vw_world *w, vw_error *err) {
+    vw_vegetable *v = &c->items[1];
+    snprintf(v->name, sizeof v->name, "backdrop");
+    const vw_demo_backdrop b = {.radius = BACKDROP_RADIUS,
+                                .rings = BACKDROP_RINGS,
+                                .floor_y = -0.5f * c->items[0].extents[1], /* the sheep is centred */
+                                .floor_half = BACKDROP_FLOOR_HALF,
+                                .floor_cells = BACKDROP_FLOOR_CELLS,
+                                .n_boxes = BACKDROP_BOXES,
+                                .box_near = 1.3f, /* clear of the sheep (half length ~0.8) */
+                                .box_far = 2.2f,  /* and of the cameras (3.4 out) */
+                                .box_size = 0.45f,
+                                .seed = BACKDROP_SEED};
+    vw_status s = vw_demo_backdrop_mesh(&v->mesh, &b, err);
+    if (s == VW_OK) s = vw_vegetable_finish(v, 0, err);
+    if (s != VW_OK) return s;
+    c->n = w->n = 2;
+    vw_instance *in = &w->inst[1];
+    in->rot[0] = in->rot[4] = in->rot[8] = 1.0f;
+    in->scale[0] = in->scale[1] = in->scale[2] = 1.0f;
+    in->veggie = 1;
+    return VW_OK;
+}
+
+/* A catalog holding the sheep (and the backdrop when asked) and a world with one instance of each
+ * at the origin. */
+static vw_status make_world(vw_catalog *c, vw_world *w, int detail, int backdrop, vw_error *err) {
     memset(c, 0, sizeof *c);
     memset(w, 0, sizeof *w);
-    c->items = calloc(1, sizeof *c->items);
-    w->inst = calloc(1, sizeof *w->inst);
+    c->items = calloc(2, sizeof *c->items);
+    w->inst = calloc(2, sizeof *w->inst);
     if (!c->items || !w->inst) return vw_error_set(err, VW_ERR_NOMEM, "demo", "cannot allocate the sheep");
     c->n = 1;
     vw_vegetable *v = &c->items[0];
@@ -53,6 +83,7 @@ static vw_status make_world(vw_catalog *c, vw_world *w, int detail, vw_error *er
     vw_instance *in = &w->inst[0];
     in->rot[0] = in->rot[4] = in->rot[8] = 1.0f;
     in->scale[0] = in->scale[1] = in->scale[2] = 1.0f;
+    if (backdrop && (s = add_backdrop(c, w, err)) != VW_OK) return s;
     vw_world_update_bounds(w);
     return VW_OK;
 }
@@ -171,6 +202,8 @@ static vw_status render_split(const char *dir, const split_spec *sp, const vw_de
     if (o->n_points > 0) cJSON_AddStringToObject(root, "ply_file_path", "points3D.ply");
     const float target[3] = {0, 0, 0}, up[3] = {0, 1, 0};
     vw_render_options ro = {.spp = o->spp, .up = {0, 1, 0}, .seed = 7, .transparent = 1};
+    if (o->backdrop) /* inside a closed room every shadow and AO ray would be blocked */
+        ro.transparent = 0, ro.no_shadows = 1, ro.ao_samples = -1, ro.sun_intensity = 0.9f, ro.sky_intensity = 0.6f;
     for (int i = 0; s == VW_OK && i < sp->n; i++) {
         float eye[3];
         sp->eye(eye, i, sp->n);
@@ -183,7 +216,9 @@ static vw_status render_split(const char *dir, const split_spec *sp, const vw_de
         snprintf(name, sizeof name, "./%s/r_%d", sp->name, i);
         snprintf(png, sizeof png, "r_%d.png", i);
         s = vw_path_join(path, sizeof path, sub, png, err);
-        if (s == VW_OK) s = vw_png_write_u8(path, rgba, o->size, o->size, 4, err);
+        if (s == VW_OK)
+            s = o->backdrop ? vw_png_write_u8(path, rgb, o->size, o->size, 3, err)
+                            : vw_png_write_u8(path, rgba, o->size, o->size, 4, err);
         cJSON *f = cJSON_CreateObject();
         cJSON_AddStringToObject(f, "file_path", name);
         cJSON_AddItemToObject(f, "transform_matrix", c2w_json(&cam));
@@ -210,7 +245,7 @@ vw_status vw_demo_make_dataset(const char *dir, const vw_demo_dataset_options *o
     vw_catalog c;
     vw_world w;
     vw_renderer *r = NULL;
-    s = make_world(&c, &w, o.detail, err);
+    s = make_world(&c, &w, o.detail, o.backdrop, err);
     if (s == VW_OK) s = vw_renderer_new(&r, &w, err);
     vw_progress prog;
     vw_progress_begin(&prog, o.progress, "scene", o.n_train + o.n_test, "views");

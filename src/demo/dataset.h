@@ -24,6 +24,9 @@ typedef struct vw_demo_dataset_options {
     float fov_deg;  /* 0: 40 */
     int n_points;   /* points on the surface written as points3D.ply (ply_file_path); 0: 8000,
                        negative: none (training then starts from random points) */
+    int backdrop;   /* 1: a textured room around the sheep (demo/backdrop.h), opaque RGB photos lit
+                       without shadows, so structure from motion finds features (veggie process's
+                       tests); 0: the sheep on a transparent background */
     FILE *progress; /* NULL: silent */
 } vw_demo_dataset_options;
 
