@@ -3,10 +3,11 @@
 # As root it runs apt-get itself; otherwise it prints the one line to run.
 # Usage: scripts/install-deps.sh [build|test|bench]
 set -euo pipefail
-need=(build-essential cmake ninja-build pkg-config clang-format git libstb-dev libcjson-dev libembree-dev libassimp-dev libgif-dev libmicrohttpd-dev)
+# colmap and ffmpeg: veggie process drives them (structure from motion; splitting videos)
+need=(build-essential cmake ninja-build pkg-config clang-format git libstb-dev libcjson-dev libembree-dev libassimp-dev libgif-dev libmicrohttpd-dev colmap ffmpeg)
 case "${1:-build}" in
   test) need+=(chromium clang libclang-rt-14-dev valgrind) ;;  # chromium: the report's and the viewer's screenshot tests
-  bench) need+=(clang libclang-rt-14-dev valgrind time ffmpeg blender python3-numpy) ;;
+  bench) need+=(clang libclang-rt-14-dev valgrind time blender python3-numpy) ;;
 esac
 missing=()
 for p in "${need[@]}"; do

@@ -6,6 +6,7 @@
 
 #include <signal.h>
 
+int vw_cmd_process(int argc, char **argv);
 int vw_cmd_train(int argc, char **argv);
 int vw_cmd_veggify(int argc, char **argv);
 int vw_cmd_render(int argc, char **argv);

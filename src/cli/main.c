@@ -12,6 +12,7 @@ typedef struct command {
 } command;
 
 static const command commands[] = {
+    {"process", vw_cmd_process, "camera poses for photos or a video (COLMAP): veggie process PHOTOS -o DATA"},
     {"train", vw_cmd_train, "train a Gaussian splat with the veggie regularizer: veggie train DATA -o RUN"},
     {"veggify", vw_cmd_veggify, "assign vegetables to any 3DGS .ply (post hoc): veggie veggify SPLAT.ply -o VEG"},
     {"render", vw_cmd_render, "render the Veggie World: dataset views and turntables"},
