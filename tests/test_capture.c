@@ -177,14 +177,14 @@ static void test_auto_rules(void) {
 static void test_spawn_passes_arguments_verbatim(void) {
     const char *dir = vw_test_tmpdir("test_capture/spawn");
     VW_REQUIRE(dir);
-    char marker[4096], arg[4200], out[8192];
+    char marker[4096], arg[2 * 4096 + 64], out[2 * 4096 + 128];
     snprintf(marker, sizeof marker, "%s/injected", dir);
     snprintf(arg, sizeof arg, "a b; $(touch %s) `touch %s` 'q\"", marker, marker);
     char *argv[] = {"printf", "[%s]\n", arg, NULL};
     vw_spawn sp = {.argv = argv, .capture = out, .capture_size = sizeof out};
     vw_error err;
     VW_REQUIRE_OK(vw_spawn_run(&sp, &err), &err);
-    char want[4300];
+    char want[2 * 4096 + 128];
     snprintf(want, sizeof want, "[%s]\n", arg);
     VW_CHECK_STR(out, want);
     VW_CHECK(!vw_path_is_file(marker));

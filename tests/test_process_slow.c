@@ -30,7 +30,8 @@
 enum { N_RING = 72, N_VIEWS = 36, SIZE = 224 };
 static const double FOCAL_ALLOW = 0.07;
 
-static char g_dir[4096], g_scene[4200];
+/* buffer sizes grow by level so that no path built from another can be cut */
+static char g_dir[1024], g_scene[1100];
 
 static int have_tools(void) {
     char p[4096];
@@ -47,7 +48,7 @@ static int view_index(const char *name) {
 
 /* The processed workspace's cameras against the true ones, matched by index. */
 static void check_poses(const char *workspace, double scale_allow, int min_registered) {
-    char truth_path[4300];
+    char truth_path[1200];
     snprintf(truth_path, sizeof truth_path, "%s/transforms_test.json", g_scene);
     vw_scene est, truth;
     vw_scene_options so = {.holdout_every = -1};
@@ -89,7 +90,7 @@ static vw_status copy_file(const char *dst, const char *src, vw_error *err) {
 }
 
 static void test_photos(void) {
-    char photos[4300], ds[4300], run[4300], marker[4300];
+    char photos[2400], ds[1200], run[1200], marker[1100];
     /* a folder name a shell would act on: process must pass it to COLMAP as one argument */
     snprintf(marker, sizeof marker, "%s/INJECTED", g_dir);
     snprintf(photos, sizeof photos, "%s/my photos; $(touch %s)", g_dir, marker);
@@ -98,7 +99,7 @@ static void test_photos(void) {
     vw_error err;
     VW_REQUIRE_OK(vw_mkdir_p(photos, &err), &err);
     for (int i = 0; i < N_VIEWS; i++) {
-        char src[4400], dst[4400];
+        char src[2600], dst[2600];
         snprintf(src, sizeof src, "%s/test/r_%d.png", g_scene, 2 * i);
         snprintf(dst, sizeof dst, "%s/r_%d.png", photos, 2 * i);
         VW_REQUIRE_OK(copy_file(dst, src, &err), &err);
@@ -123,7 +124,7 @@ static void test_photos(void) {
     char *argv[] = {(char *)veggie, "train", ds, "-o", run, "--iterations", "30", "--threads", "2", NULL};
     vw_spawn sp = {.argv = argv, .log = stdout};
     VW_CHECK_OK(vw_spawn_run(&sp, &err), &err);
-    char splat[4400];
+    char splat[1300];
     snprintf(splat, sizeof splat, "%s/splat.ply", run);
     VW_CHECK(vw_path_is_file(splat));
 }
@@ -154,14 +155,14 @@ static vw_status blur(vw_image *img, vw_error *err) {
 /* The ring as a video whose odd frames are blurred: keeping the sharper of each pair keeps the
  * even ones, the photos' cameras. */
 static void test_video(void) {
-    char frames[4300], video[4300], ds[4300];
+    char frames[1200], video[1200], ds[1200];
     snprintf(frames, sizeof frames, "%s/frames", g_dir);
     snprintf(video, sizeof video, "%s/turn around.mp4", g_dir);
     snprintf(ds, sizeof ds, "%s/ds video", g_dir);
     vw_error err;
     VW_REQUIRE_OK(vw_mkdir_p(frames, &err), &err);
     for (int i = 0; i < N_RING; i++) {
-        char src[4400], dst[4400];
+        char src[2600], dst[2600];
         snprintf(src, sizeof src, "%s/test/r_%d.png", g_scene, i);
         snprintf(dst, sizeof dst, "%s/f_%d.png", frames, i);
         vw_image img;
@@ -171,7 +172,7 @@ static void test_video(void) {
         vw_image_free(&img);
         VW_REQUIRE_OK(s, &err);
     }
-    char pattern[4400];
+    char pattern[1300];
     snprintf(pattern, sizeof pattern, "%s/f_%%d.png", frames);
     char *argv[] = {"ffmpeg", "-nostdin", "-v",       "error",   "-y",   "-framerate", "12",  "-i", pattern,
                     "-c:v",   "libx264",  "-pix_fmt", "yuv420p", "-crf", "12",         video, NULL};
@@ -192,10 +193,10 @@ static void test_video(void) {
     VW_CHECK_INT(r.matcher, VW_CAPTURE_MATCHER_SEQUENTIAL);
     VW_CHECK(r.n_registered >= N_VIEWS - 2);
     /* only sharp (even) frames were kept */
-    char images[4400];
+    char images[1300];
     snprintf(images, sizeof images, "%s/images", ds);
     for (int i = 0; i < N_RING; i++) {
-        char name[4500];
+        char name[1400];
         snprintf(name, sizeof name, "%s/frame_%05d.png", images, i);
         VW_CHECK(vw_path_is_file(name) == !(i & 1));
     }

@@ -36,6 +36,8 @@ vw_status vw__capture_features(vw__capture *c, vw_capture_model model, int share
 vw_status vw__capture_match(vw__capture *c, vw_capture_matcher m, vw_error *err);
 vw_status vw__capture_map(vw__capture *c, vw_process_result *res, vw_error *err);
 vw_status vw__capture_summary(vw__capture *c, vw_process_result *res, vw_error *err);
+/* The one message for "the mapper made no model". */
+vw_status vw__capture_no_model(const vw__capture *c, vw_error *err);
 
 /* Runs one COLMAP (or ffmpeg) command with its output in the log, and a progress line for the
  * stage: `parse` reads "done/total" from an output line (returns 1 when it found one). */

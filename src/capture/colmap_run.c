@@ -167,5 +167,9 @@ vw_status vw__capture_map(vw__capture *c, vw_process_result *res, vw_error *err)
                     "--Mapper.ba_global_function_tolerance",
                     "1e-6",
                     NULL};
-    return vw__capture_tool(c, argv, "mapping", c->n_images, "images", parse_mapper, err);
+    s = vw__capture_tool(c, argv, "mapping", c->n_images, "images", parse_mapper, err);
+    char first[VW_PATH_MAX];
+    if (s != VW_OK && vw_path_join(first, sizeof first, sparse, "0", NULL) == VW_OK && !vw_path_is_dir(first))
+        return vw__capture_no_model(c, err);
+    return s;
 }

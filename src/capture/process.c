@@ -165,6 +165,14 @@ static vw_status commit_work(const vw__capture *c, const char *out, vw_error *er
     return VW_OK;
 }
 
+/* "... (the tools' output: OUT.partial/colmap/log.txt)" after a failed stage's message. */
+static void append_log_hint(vw_error *err, const char *colmap_dir) {
+    size_t n = strlen(err->msg);
+    if (n + 1 < sizeof err->msg &&
+        snprintf(err->msg + n, sizeof err->msg - n, " (the tools' output: %s/log.txt)", colmap_dir) < 0)
+        err->msg[n] = 0; /* a long path is cut at the message's end */
+}
+
 vw_status vw_process_run(vw_process_result *res, const char *input, const char *out_dir, const vw_process_options *o,
                          vw_error *err) {
     memset(res, 0, sizeof *res);
@@ -176,7 +184,7 @@ vw_status vw_process_run(vw_process_result *res, const char *input, const char *
     close_work(&c);
     if (s == VW_OK)
         s = commit_work(&c, out_dir, err);
-    else if (c.work[0] && vw_path_is_dir(c.colmap))
-        vw_error_prefix(err, "(the work so far and COLMAP's log are in the .partial folder)");
+    else if (err && c.work[0] && vw_path_is_dir(c.colmap) && !strstr(err->msg, "log.txt"))
+        append_log_hint(err, c.colmap);
     return s;
 }

@@ -54,11 +54,13 @@ typedef struct line_buf {
 static void emit_line(line_buf *lb, const vw_spawn *sp) {
     lb->text[lb->n] = 0;
     if (sp->log) fprintf(sp->log, "%s\n", lb->text);
-    if (lb->n) snprintf(lb->last, sizeof lb->last, "%s", lb->text);
+    /* only quoted in a message: a longer line is cut at the buffer's end */
+    if (lb->n && snprintf(lb->last, sizeof lb->last, "%s", lb->text) < 0) lb->last[0] = 0;
     if (sp->line) sp->line(sp->user, lb->text);
     if (sp->capture) {
-        size_t have = strlen(sp->capture);
-        snprintf(sp->capture + have, sp->capture_size - have, "%s\n", lb->text);
+        size_t have = strlen(sp->capture); /* kept up to capture_size, the rest dropped */
+        if (have + 1 < sp->capture_size && snprintf(sp->capture + have, sp->capture_size - have, "%s\n", lb->text) < 0)
+            sp->capture[have] = 0;
     }
     lb->n = 0;
 }

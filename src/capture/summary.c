@@ -37,6 +37,14 @@ static vw_status analyze(model_stats *st, vw__capture *c, const char *model, vw_
     return VW_OK;
 }
 
+vw_status vw__capture_no_model(const vw__capture *c, vw_error *err) {
+    return vw_error_set(err, VW_ERR_VALUE, c->images,
+                        "COLMAP could not build a model from these %d images: too few good matches between them "
+                        "(more overlap between neighbouring photos, about 10-20 degrees apart; more texture; less "
+                        "blur); its reasons are in %s/log.txt",
+                        c->n_images, c->colmap);
+}
+
 /* Measures colmap/sparse/<k> for every k; best is the one with the most registered images. */
 static vw_status pick_largest(char *best, size_t size, model_stats *bs, int *n_models, vw__capture *c, vw_error *err) {
     char sparse[VW_PATH_MAX];
@@ -52,13 +60,7 @@ static vw_status pick_largest(char *best, size_t size, model_stats *bs, int *n_m
         if (s == VW_OK && st.registered > bs->registered) *bs = st, snprintf(best, size, "%s", model);
         ++*n_models;
     }
-    if (s == VW_OK && *n_models == 0)
-        s = vw_error_set(err, VW_ERR_VALUE, c->images,
-                         "COLMAP could not build a model from these %d images (too few matches between them: "
-                         "more overlap between neighbouring photos, more texture, or less blur; colmap/log.txt "
-                         "in %s has its reasons)",
-                         c->n_images, c->work);
-    return s;
+    return s == VW_OK && *n_models == 0 ? vw__capture_no_model(c, err) : s;
 }
 
 /* The images of c->names that the kept model has no pose for. */
