@@ -4,7 +4,7 @@
  * error, wall time per stage (docs/benchmarks.md, "veggie process").
  *
  *   bench_process_fox [DATA_DIR (default ../shared/data)] [--camera-model auto|opencv|simple_radial]
- *                     [--feature-size PX] [--threads N] [--out DIR (default bench-process-fox)]
+ *                     [--feature-size PX] [--max-features N] [--threads N] [--out DIR (default bench-process-fox)]
  *
  * Position errors are given as a share of the spread of the true camera centres (their mean
  * distance from their centroid), since transforms.json's units are instant-ngp's own. */
@@ -69,6 +69,8 @@ int main(int argc, char **argv) {
                                                                : VW_CAPTURE_MODEL_AUTO;
         } else if (strcmp(argv[i], "--feature-size") == 0 && i + 1 < argc) {
             o.feature_size = atoi(argv[++i]);
+        } else if (strcmp(argv[i], "--max-features") == 0 && i + 1 < argc) {
+            o.max_features = atoi(argv[++i]);
         } else if (strcmp(argv[i], "--threads") == 0 && i + 1 < argc) {
             o.threads = atoi(argv[++i]);
         } else if (strcmp(argv[i], "--out") == 0 && i + 1 < argc) {
@@ -88,9 +90,9 @@ int main(int argc, char **argv) {
         return 1;
     }
     printf("fox: %d of %d registered (%d models), %ld points, reprojection %.3f px, camera %s, %s matching, "
-           "feature size %d, %d threads\n",
+           "feature size %d, %d features at most, %d threads\n",
            r.n_registered, r.n_given, r.n_models, r.n_points, r.mean_reproj_px, vw_capture_model_name[r.camera_model],
-           vw_capture_matcher_name[r.matcher], o.feature_size, o.threads);
+           vw_capture_matcher_name[r.matcher], o.feature_size, o.max_features, o.threads);
     printf("wall: %.1f s (input %.1f, features %.1f, matching %.1f, mapping %.1f, summary %.1f)\n", vw_time_now() - t0,
            r.seconds[0], r.seconds[1], r.seconds[2], r.seconds[3], r.seconds[4]);
     return compare(out, truth);

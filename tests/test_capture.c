@@ -6,10 +6,12 @@
 
 #include "capture/align.h"
 #include "capture/capture.h"
+#include "capture/capture_internal.h"
 #include "capture/exif.h"
 #include "capture/sharpness.h"
 #include "capture/spawn.h"
 #include "core/fileio.h"
+#include "data/image.h"
 #include "vw_test.h"
 
 /* A JPEG's start with an APP1 Exif block: IFD0 {Orientation, ExifIFD pointer}, Exif IFD
@@ -234,7 +236,74 @@ static void test_missing_tools_and_bad_paths(void) {
     VW_CHECK(vw_path_is_file(file)); /* nothing of the old output touched */
 }
 
+int stbi_write_jpg_to_func(void (*fn)(void *, void *, int), void *ctx, int x, int y, int comp, const void *data,
+                           int quality);
+
+typedef struct mem_buf {
+    uint8_t *p;
+    size_t n;
+} mem_buf;
+
+static void to_mem(void *ctx, void *data, int size) {
+    mem_buf *m = ctx;
+    uint8_t *grown = realloc(m->p, m->n + (size_t)size);
+    if (!grown) return;
+    memcpy(grown + m->n, data, (size_t)size);
+    m->p = grown, m->n += (size_t)size;
+}
+
+/* A sideways phone photo (EXIF orientation 6: turn 90 degrees clockwise to view) comes out of the
+ * photos stage upright: sides swapped, the stored left column on top. */
+static void test_photos_are_written_upright(void) {
+    enum { W = 48, H = 32 };
+    const char *dir = vw_test_tmpdir("test_capture/upright");
+    VW_REQUIRE(dir);
+    char in_dir[4096], photo[4200], plain[4200];
+    snprintf(in_dir, sizeof in_dir, "%s/in", dir);
+    snprintf(photo, sizeof photo, "%s/side.jpg", in_dir);
+    snprintf(plain, sizeof plain, "%s/plain.jpg", in_dir);
+    vw_error err;
+    VW_REQUIRE_OK(vw_mkdir_p(in_dir, &err), &err);
+    static uint8_t px[W * H * 3];
+    for (int y = 0; y < H; y++) /* left third red, the rest grey */
+        for (int x = 0; x < W; x++)
+            for (int k = 0; k < 3; k++)
+                px[(y * W + x) * 3 + k] = x < W / 3 ? (k == 0 ? 230 : 20) : 128;
+    mem_buf jpg = {0};
+    VW_REQUIRE(stbi_write_jpg_to_func(to_mem, &jpg, W, H, 3, px, 95) && jpg.n > 4);
+    uint8_t app1[128];
+    size_t n_app1 = fake_jpeg(app1, 0, 6, 0) - 2; /* its SOI and APP1, without the SOS stub */
+    mem_buf both = {0};
+    to_mem(&both, jpg.p, 2);                  /* SOI */
+    to_mem(&both, app1 + 2, n_app1 - 2);      /* APP1 Exif */
+    to_mem(&both, jpg.p + 2, (int)jpg.n - 2); /* the rest of stb's JPEG */
+    VW_REQUIRE_OK(vw_write_file(photo, both.p, both.n, &err), &err);
+    VW_REQUIRE_OK(vw_write_file(plain, jpg.p, jpg.n, &err), &err);
+    free(jpg.p);
+    free(both.p);
+    vw_process_options o;
+    vw_process_defaults(&o);
+    vw__capture c = {.o = &o};
+    snprintf(c.work, sizeof c.work, "%s", dir);
+    snprintf(c.images, sizeof c.images, "%s/images", dir);
+    VW_REQUIRE_OK(vw_mkdir_p(c.images, &err), &err);
+    VW_REQUIRE_OK(vw__capture_photos(&c, in_dir, &err), &err);
+    VW_CHECK_INT(c.n_images, 2);
+    VW_CHECK(!c.same_size); /* 48x32 and 32x48: one camera each */
+    vw_image img;
+    snprintf(photo, sizeof photo, "%s/side.jpg", c.images);
+    VW_REQUIRE_OK(vw_image_read(&img, photo, &err), &err);
+    VW_CHECK(img.width == H && img.height == W);
+    VW_CHECK(img.rgb[(1 * img.width + H / 2) * 3] > 0.8f);       /* top row: the stored left column, red */
+    VW_CHECK(img.rgb[((W - 2) * img.width + H / 2) * 3] < 0.6f); /* bottom: grey */
+    vw_image_free(&img);
+    for (int i = 0; i < c.n_images; i++)
+        free(c.names[i]);
+    free(c.names);
+}
+
 int main(void) {
+    VW_RUN(test_photos_are_written_upright);
     VW_RUN(test_exif);
     VW_RUN(test_orientation);
     VW_RUN(test_sharpness_picks_the_sharp_frame);
