@@ -107,13 +107,19 @@ static vw_status eval_splat(const char *run, const vw_run_world *cw, const vw_da
 static vw_status eval_world(const char *run, const vw_run_world *cw, const vw_dataset *ds, const run_config *rc,
                             const vw_run_eval_options *o, vw_pool *pool, vw_error *err) {
     vw_renderer *r;
-    vw_status s = vw_renderer_new(&r, &cw->world, err);
+    vw_gaussians subject;
+    vw_status s = vw_run_world_subject(&subject, cw, err);
     if (s != VW_OK) return s;
+    if ((s = vw_renderer_new(&r, &cw->world, err)) != VW_OK) {
+        vw_gaussians_free(&subject);
+        return s;
+    }
     char png_dir[4096], path[4096];
     vw_path_join(png_dir, sizeof png_dir, run, "eval_veggie", NULL);
     vw_path_join(path, sizeof path, run, "veggie_eval.json", NULL);
     vw_world_eval_input in = {.renderer = r,
                               .splat = &cw->splat.g,
+                              .subject = &subject,
                               .sh_degree = cw->splat.sh_degree,
                               .cams = ds->cams,
                               .photos = ds->images,
@@ -122,7 +128,7 @@ static vw_status eval_world(const char *run, const vw_run_world *cw, const vw_da
                               .render = {.spp = o->spp},
                               .png_dir = o->no_images ? NULL : png_dir};
     memcpy(in.background, rc->ds.background, sizeof in.background);
-    if (vw_cameras_up(in.render.up, ds->cams, ds->scene.n_views) != 0) in.render.up[2] = 1;
+    memcpy(in.render.up, cw->up, sizeof in.render.up);
     vw_world_eval e;
     memset(&e, 0, sizeof e);
     s = o->no_images ? VW_OK : vw_run_clear_pngs(png_dir, err);
@@ -130,11 +136,14 @@ static vw_status eval_world(const char *run, const vw_run_world *cw, const vw_da
     if (s == VW_OK) {
         s = vw_world_eval_write_json(path, &e, ds->names, err);
         if (o->log)
-            fprintf(o->log, "Veggie World: silhouette IoU %.3f, SSIM %.4f, PSNR %.2f dB over %d views (%.1f s)\n",
-                    e.mean_iou, e.mean_ssim, e.mean_psnr, e.n, e.seconds);
+            fprintf(o->log,
+                    "Veggie World: silhouette IoU %.3f against the selected splat; on the subject PSNR %.2f dB, SSIM "
+                    "%.4f; over the frame PSNR %.2f dB, SSIM %.4f; %d views (%.1f s)\n",
+                    e.mean_iou, e.mean_mask_psnr, e.mean_mask_ssim, e.mean_psnr, e.mean_ssim, e.n, e.seconds);
     }
     vw_world_eval_free(&e);
     vw_renderer_free(r);
+    vw_gaussians_free(&subject);
     return s;
 }
 
@@ -154,7 +163,6 @@ vw_status vw_run_eval(const char *run, const vw_run_eval_options *o, vw_error *e
         if (!wo.assets) wo.assets = rc.assets;
         s = vw_dataset_load(&ds, wo.data ? wo.data : rc.data, &rc.ds, pool, err);
     }
-    wo.data = NULL; /* the cameras are the held-out views loaded above */
     if (s == VW_OK) s = vw_run_world_build(&cw, run, &wo, pool, o->log, err);
     if (s == VW_OK) s = eval_splat(run, &cw, &ds, &rc, o, pool, err);
     if (s == VW_OK) s = eval_world(run, &cw, &ds, &rc, o, pool, err);

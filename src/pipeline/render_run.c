@@ -29,14 +29,18 @@ const vw_opt vw_run_render_opts[] = {
     {"output", 'o', VW_OPT_STRING, R(out), "OUTDIR", "where frames go (default: INPUT's folder/render)", 0, 0, NULL, 0},
     {"views", 0, VW_OPT_CHOICE, R(views), "KIND", "orbit (turntable) or dataset (the dataset's cameras)",
      .choices = "orbit|dataset"},
+    {"orbit", 0, VW_OPT_CHOICE, R(orbit), "PATH",
+     "auto (a sweep over the arc the cameras covered when they left a gap over 90 degrees, else a turn), full, sweep",
+     .choices = "auto|full|sweep"},
     {"frames", 0, VW_OPT_INT, R(frames), "N", "orbit frames (default 60)", 1, 100000, .flags = HIDE},
     {"radius", 0, VW_OPT_FLOAT, R(radius), "R", "orbit radius (default: frame the world)", 0, 1e9, .flags = HIDE},
-    {"elevation", 0, VW_OPT_FLOAT, R(elevation), "DEG", "orbit elevation above the horizon (default 20)", -89, 89,
-     .flags = HIDE},
+    {"elevation", 0, VW_OPT_FLOAT, R(elevation), "DEG",
+     "orbit elevation above the horizon (default: the cameras', else 20)", -89, 89, .flags = HIDE},
     {"fov", 0, VW_OPT_FLOAT, R(fov), "DEG", "orbit vertical field of view (default 40)", 1, 170, .flags = HIDE},
     {"width", 0, VW_OPT_INT, R(width), "W", "orbit frame width (default 512)", 1, 16384, .flags = HIDE},
     {"height", 0, VW_OPT_INT, R(height), "H", "orbit frame height (default 512)", 1, 16384, .flags = HIDE},
-    {"downscale", 0, VW_OPT_INT, R(downscale), "F", "dataset views at 1/F of the photos' size", 1, 64, .flags = HIDE},
+    {"downscale", 0, VW_OPT_INT, R(downscale), "F",
+     "dataset views at 1/F of the photos' size (default: the run's training size)", 1, 64, .flags = HIDE},
     {"no-compare", 0, VW_OPT_FLAG, R(no_compare), NULL, "dataset views: skip the photo | splat | veggie images", 0, 0,
      NULL, 0},
     {"spp", 0, VW_OPT_INT, R(spp), "N", "samples per pixel (default 16)", 1, 256, .flags = HIDE},
@@ -51,7 +55,8 @@ const vw_opt vw_run_render_opts[] = {
     {"no-shadows", 0, VW_OPT_FLAG, R(no_shadows), NULL, "no sun shadows", 0, 0, NULL, 0},
     {"lod-pixels", 0, VW_OPT_FLOAT, R(lod), "PX", "low-detail meshes below this size on screen (default 6; -1: never)",
      -1, 1e6, .flags = HIDE},
-    {"up", 0, VW_OPT_FLOAT3, R(up), "x,y,z", "world up (default: from the dataset's cameras, else +z)", .flags = HIDE},
+    {"up", 0, VW_OPT_FLOAT3, R(up), "x,y,z",
+     "world up (default: the floor's normal, else the cameras' mean up, else +z)", .flags = HIDE},
     {"gif", 0, VW_OPT_FLAG, R(gif), NULL, "also write turntable.gif", 0, 0, NULL, 0},
     {"mp4", 0, VW_OPT_FLAG, R(mp4), NULL, "also write turntable.mp4 (needs ffmpeg)", 0, 0, NULL, 0},
     {"fps", 0, VW_OPT_FLOAT, R(fps), "FPS", "GIF/MP4 frame rate (default 25)", 1, 120, .flags = HIDE},
@@ -122,6 +127,7 @@ static uint8_t *three_across(const float *photo, const float *splat, const uint8
 /* What one render holds while it runs. */
 typedef struct render_job {
     const vw_run_render_options *o;
+    int downscale; /* dataset views: --downscale, else the run's training size */
     const char *input;
     vw_pool *pool;
     vw_run_world w;
@@ -158,13 +164,42 @@ static void log_estimate(const render_job *j) {
                 (o->height > 0 ? o->height : 512 /* render.h: 0 means 512 */);
     if (o->views == VW_RUN_VIEWS_DATASET)
         for (int i = 0; i < j->w.scene.n_views; i++) {
-            int f = o->downscale > 1 ? o->downscale : 1;
+            int f = j->downscale > 1 ? j->downscale : 1;
             double p = (double)(j->w.scene.views[i].cam.width / f) * (j->w.scene.views[i].cam.height / f);
             px = p > px || i == 0 ? p : px;
         }
     char est[32];
     vw_format_bytes(est, sizeof est, vw_render_memory_estimate(j->w.world.n, px));
     fprintf(o->log, "render: peak memory estimate %s (%d instances, %.0f-pixel frames)\n", est, j->w.world.n, px);
+}
+
+/* The turntable's azimuths and heights from what the dataset's cameras covered about up
+ * (orbit.h vw_orbit_fit_coverage): a sweep over their arc when they left the subject's back
+ * unseen, else a full turn; --orbit full / sweep choose, --elevation sets the height. */
+static void fit_orbit(vw_orbit_options *oo, const render_job *j) {
+    const vw_run_render_options *o = j->o;
+    int n = j->w.scene.n_views;
+    vw_camera *cams = malloc((size_t)(n > 0 ? n : 1) * sizeof *cams);
+    if (!cams) return;
+    for (int i = 0; i < n; i++)
+        cams[i] = j->w.scene.views[i].cam;
+    float c[3];
+    for (int a = 0; a < 3; a++)
+        c[a] = 0.5f * (j->w.world.lo[a] + j->w.world.hi[a]);
+    vw_view_coverage cov;
+    vw_error err;
+    if (vw_view_coverage_of(&cov, cams, n, oo->up, c, &err) == VW_OK) {
+        if (o->orbit == VW_RUN_ORBIT_SWEEP) cov.largest_gap_deg = 360; /* sweep whatever the gap */
+        vw_orbit_fit_coverage(oo, &cov);
+        if (o->elevation != 0) oo->elevation_deg = o->elevation, oo->elevation_swing_deg = 0;
+        if (oo->sweep_deg > 0 && o->log)
+            fprintf(o->log,
+                    "orbit: a sweep over the %.0f degrees of azimuth the cameras covered, at %.0f-%.0f degrees "
+                    "(--orbit full for a whole turn)\n",
+                    (double)oo->sweep_deg, (double)(oo->elevation_deg - 0.5f * oo->elevation_swing_deg),
+                    (double)(oo->elevation_deg + 0.5f * oo->elevation_swing_deg));
+    }
+    free(cams);
 }
 
 /* The frames' cameras (orbit or dataset), the frame buffer, the tile count for progress. */
@@ -182,12 +217,13 @@ static vw_status frame_cameras(render_job *j, const float up[3], vw_error *err) 
                                .width = o->width,
                                .height = o->height};
         memcpy(oo.up, up, sizeof oo.up);
+        if (o->orbit != VW_RUN_ORBIT_FULL && j->w.has_scene && j->w.scene.n_views >= 2) fit_orbit(&oo, j);
         vw_status s = vw_orbit_cameras(j->cams, &oo, j->w.world.lo, j->w.world.hi, err);
         if (s != VW_OK) return s;
     } else {
         for (int i = 0; i < j->n; i++) {
             j->cams[i] = j->w.scene.views[i].cam;
-            if (o->downscale > 1) vw_camera_downscale(&j->cams[i], o->downscale);
+            if (j->downscale > 1) vw_camera_downscale(&j->cams[i], j->downscale);
         }
     }
     int maxw = 0, maxh = 0;
@@ -240,7 +276,7 @@ static vw_status open_dataset_folders(render_job *j, vw_error *err) {
 /* compare/<stem>.png: photo | splat | Veggie World. */
 static vw_status write_compare(render_job *j, int f, const char *stem, vw_error *err) {
     const vw_camera *cam = &j->cams[f];
-    float *photo = photo_for(&j->w.scene.views[f], cam, j->o->downscale);
+    float *photo = photo_for(&j->w.scene.views[f], cam, j->downscale);
     vw_raster_settings rs = {.sh_degree = j->w.splat.sh_degree, .background = {1, 1, 1}, .no_backward = 1};
     vw_raster_out ro_splat;
     vw_camera pin = *cam;
@@ -347,6 +383,7 @@ vw_status vw_run_render(vw_run_render_result *res, const char *input, const vw_r
     j.pool = vw_pool_new(o->world.threads);
     if (!j.pool) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot start threads");
     s = vw_run_world_build(&j.w, input, &o->world, j.pool, o->log, err);
+    j.downscale = o->downscale > 0 ? o->downscale : j.w.run_downscale; /* the size the run trained at */
     if (s == VW_OK) s = prepare(&j, err);
     if (s == VW_OK) s = render_frames(&j, res, err);
     snprintf(res->outdir, sizeof res->outdir, "%s", j.outdir);

@@ -15,11 +15,14 @@
 enum { VW_RUN_VIEWS_ORBIT, VW_RUN_VIEWS_DATASET };
 
 /* Zero in a renderer field means the renderer's own default (render.h, orbit.h). */
+enum { VW_RUN_ORBIT_AUTO, VW_RUN_ORBIT_FULL, VW_RUN_ORBIT_SWEEP };
+
 typedef struct vw_run_render_options {
     vw_run_world_options world;
     const char *out; /* NULL: INPUT's folder/render */
     int views;       /* VW_RUN_VIEWS_* */
     int frames, width, height, spp, no_adaptive, ao, no_shadows, gif, mp4, downscale, no_compare, shadow_rays, ao_rays;
+    int orbit; /* VW_RUN_ORBIT_*: the turntable's path */
     float radius, elevation, fov, fps, lod, up[3];
     FILE *log; /* NULL: silent */
 } vw_run_render_options;
@@ -27,7 +30,7 @@ typedef struct vw_run_render_options {
 void vw_run_render_defaults(vw_run_render_options *o);
 
 /* The render stage's own rows (the world's are vw_run_world_opts at offsetof(.., world)). */
-#define VW_RUN_RENDER_N_OPTS 21
+#define VW_RUN_RENDER_N_OPTS 22
 extern const vw_opt vw_run_render_opts[VW_RUN_RENDER_N_OPTS];
 
 typedef struct vw_run_render_result {

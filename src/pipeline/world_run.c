@@ -1,6 +1,7 @@
 /* world_run.c: the world stage of a run (world_run.h). */
 #include "pipeline/world_run.h"
 
+#include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
@@ -47,6 +48,8 @@ const vw_opt vw_run_world_opts[] = {
     {"isolate-radius", 0, VW_OPT_FLOAT, W(isolate_radius), "R",
      "radius of the kept sphere about the subject (default: automatic)", 0, 1e9, .flags = HIDE},
     {"threads", 0, VW_OPT_INT, W(threads), "N", "threads (0: all cores)", 0, 1024, NULL, 0},
+    {"keep-hidden", 0, VW_OPT_FLAG, W(keep_hidden), NULL,
+     "keep the Gaussians no camera of the dataset shows (default: they are dropped)", 0, 0, NULL, 0},
 };
 _Static_assert(sizeof vw_run_world_opts / sizeof vw_run_world_opts[0] == VW_RUN_WORLD_N_OPTS, "world options");
 
@@ -57,6 +60,7 @@ static vw_status selection_options(vw_select_options *so, const vw_run_world_opt
     so->size_min = o->size_min, so->size_max = o->size_max;
     so->max_instances = o->max_instances;
     so->isolate = o->isolate, so->isolate_radius = o->isolate_radius;
+    so->keep_hidden = o->keep_hidden;
     float b[9];
     if (o->crop) {
         if (vw_csv_parse_floats(b, 6, o->crop, NULL) != 0)
@@ -123,20 +127,65 @@ static vw_status scene_cameras(vw_camera **cams, const vw_run_world *w, vw_error
     return VW_OK;
 }
 
-/* The splat, the catalog, the dataset (and its up axis), the vegetables. */
+/* Every view of a is one of b's (the same name and size): a is b, or a split or subset of it. */
+static int views_among(const vw_scene *a, const vw_scene *b) {
+    for (int i = 0; i < a->n_views; i++) {
+        const vw_view *x = &a->views[i];
+        int found = 0;
+        for (int j = 0; j < b->n_views && !found; j++) {
+            const vw_view *y = &b->views[j];
+            found = strcmp(x->name ? x->name : "", y->name ? y->name : "") == 0 && x->cam.width == y->cam.width &&
+                    x->cam.height == y->cam.height;
+        }
+        if (!found) return 0;
+    }
+    return 1;
+}
+
+/* The dataset of a world: --data, else the one the run (input) was trained on. A --data given for
+ * a run must hold the run's views (else it would be evaluated against other photos); when the
+ * run's dataset has moved away, the given one is taken as it is. A split of the run's dataset
+ * (its transforms_test.json, say) is among its views. */
+static vw_status find_data(vw_run_world *w, const char *input, const vw_run_world_options *o, FILE *log,
+                           vw_error *err) {
+    vw_run_config rc;
+    int is_run = vw_path_is_dir(input) && vw_run_config_read(&rc, input, NULL) == VW_OK;
+    vw_status s = VW_OK;
+    const char *run_data = is_run ? rc.data : NULL;
+    const cJSON *ds = is_run ? cJSON_GetObjectItemCaseSensitive(rc.options, "downscale") : NULL;
+    w->run_downscale = cJSON_IsNumber(ds) && ds->valueint > 0 ? ds->valueint : is_run ? 1 : 0;
+    if (o->data)
+        snprintf(w->data_path, sizeof w->data_path, "%s", o->data);
+    else if (run_data)
+        snprintf(w->data_path, sizeof w->data_path, "%s", run_data);
+    w->data = w->data_path[0] ? w->data_path : NULL;
+    if (w->data) s = vw_scene_load(&w->scene, w->data, NULL, err);
+    w->has_scene = w->data && s == VW_OK;
+    if (s == VW_OK && o->data && run_data && strcmp(o->data, run_data) != 0 &&
+        (vw_path_is_dir(run_data) || vw_path_is_file(run_data))) {
+        vw_scene theirs;
+        if (vw_scene_load(&theirs, run_data, NULL, NULL) == VW_OK) {
+            if (!views_among(&w->scene, &theirs))
+                s = vw_error_set(err, VW_ERR_ARG, o->data,
+                                 "its views are not among the %d the run %s was trained on (%s, in its config.json): "
+                                 "other photos; leave --data out to use the run's",
+                                 theirs.n_views, input, run_data);
+            vw_scene_free(&theirs);
+        }
+    }
+    if (s == VW_OK && !o->data && w->data && log) fprintf(log, "dataset: %s (the run's, from config.json)\n", w->data);
+    if (is_run) vw_run_config_free(&rc);
+    return s;
+}
+
+/* The splat, the catalog, the dataset, the vegetables. */
 static vw_status load_inputs(vw_run_world *w, const char *input, const vw_run_world_options *o, vw_pool *pool,
                              FILE *log, vw_error *err) {
     vw_status s = read_input(w, input, err);
     if (s == VW_OK)
         s = o->assets ? vw_catalog_load_assets(&w->catalog, o->assets, err) : vw_catalog_builtin(&w->catalog, err);
-    if (s == VW_OK && o->data) {
-        s = vw_scene_load(&w->scene, o->data, NULL, err);
-        w->has_scene = s == VW_OK;
-        vw_camera *cams = NULL;
-        if (s == VW_OK) s = scene_cameras(&cams, w, err);
-        if (cams) vw_cameras_up(w->up, cams, w->scene.n_views);
-        free(cams);
-    } else if (s == VW_OK && o->isolate && log) {
+    if (s == VW_OK) s = find_data(w, input, o, log, err);
+    if (s == VW_OK && !w->has_scene && o->isolate && log) {
         fprintf(log, "note: --isolate without --data: no cameras, so only floaters are removed\n");
     }
     if (s != VW_OK || w->splat.assign.veggie) return s;
@@ -194,9 +243,28 @@ static void log_summary(FILE *log, const vw_run_world *w, const vw_run_world_opt
     fprintf(log, "%s: %d Gaussians -> %d instances of %d vegetables (k %.2f, %s scale, mean distortion %.2f)\n",
             w->input, t->n_in, w->world.n, w->catalog.n, (double)w->k, vw_scale_mode_name[o->scale_mode],
             w->world.mean_distortion);
-    fprintf(log, "  dropped: %d no vegetable, %d opacity < %.3g, %d crop, %d size, %d over budget, %d non-finite\n",
-            t->n_no_veggie, t->n_opacity, (double)o->opacity_min, t->n_crop, t->n_size, t->n_budget, skipped);
+    fprintf(log,
+            "  dropped: %d no vegetable, %d hidden from every camera, %d opacity < %.3g, %d crop, %d size, %d over "
+            "budget, %d non-finite\n",
+            t->n_no_veggie, t->n_hidden, t->n_opacity, (double)o->opacity_min, t->n_crop, t->n_size, t->n_budget,
+            skipped);
+    fprintf(log, "  up: (%.3f, %.3f, %.3f) from the %s", (double)w->up[0], (double)w->up[1], (double)w->up[2],
+            vw_up_source_name[w->up_from]);
+    if (w->up_from == VW_UP_SUPPORT)
+        fprintf(log, " (the cameras' mean up is %.1f degrees off)", (double)w->camera_tilt_deg);
+    fprintf(log, "\n");
     if (o->isolate) log_isolation(log, w);
+}
+
+/* Up from the isolation's plane when it is a support, else the cameras (world/upright.h). */
+static void choose_up(vw_run_world *w, const vw_camera *cams, int n_cams) {
+    const vw_isolate_stats *iso = &w->sel.iso;
+    w->up_from = vw_choose_up(w->up, NULL, iso->has_plane, iso->plane, cams, n_cams);
+    float cam_up[3];
+    if (n_cams > 0 && vw_choose_up(cam_up, NULL, 0, NULL, cams, n_cams) == VW_UP_CAMERAS) {
+        float d = w->up[0] * cam_up[0] + w->up[1] * cam_up[1] + w->up[2] * cam_up[2];
+        w->camera_tilt_deg = acosf(d > 1 ? 1 : d < -1 ? -1 : d) * 180.0f / (float)M_PI;
+    }
 }
 
 /* Selection, k and placement, once the inputs are loaded. */
@@ -206,8 +274,9 @@ static vw_status place(vw_run_world *w, const vw_select_options *so, const vw_ru
     int *keep = malloc((size_t)(g->n > 0 ? g->n : 1) * sizeof *keep), n_keep = 0;
     vw_camera *cams = NULL;
     vw_status s = keep ? scene_cameras(&cams, w, err) : vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory");
-    if (s == VW_OK)
-        s = vw_select(keep, &n_keep, &w->sel, g, &w->splat.assign, cams, cams ? w->scene.n_views : 0, so, err);
+    int n_cams = cams ? w->scene.n_views : 0;
+    if (s == VW_OK) s = vw_select(keep, &n_keep, &w->sel, g, &w->splat.assign, cams, n_cams, so, err);
+    if (s == VW_OK) choose_up(w, cams, n_cams);
     free(cams);
     const vw_world_source src = {g, &w->splat.assign, keep, n_keep, &w->catalog};
     if (s == VW_OK) s = choose_k(w, &src, o, pool, log, err);
@@ -217,7 +286,7 @@ static vw_status place(vw_run_world *w, const vw_select_options *so, const vw_ru
         s = vw_world_build(&w->world, &skipped, &src, &bo, err);
         if (s != VW_OK) vw_error_prefix(err, w->input);
     }
-    free(keep);
+    w->keep = keep, w->n_keep = n_keep;
     if (s != VW_OK) return s;
     if (log) log_summary(log, w, o, skipped);
     if (w->world.n == 0)
@@ -235,7 +304,13 @@ vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_wo
     return s == VW_OK ? place(w, &so, o, pool, log, err) : s;
 }
 
+vw_status vw_run_world_subject(vw_gaussians *sub, const vw_run_world *w, vw_error *err) {
+    vw_status s = vw_gaussians_copy(sub, &w->splat.g, err);
+    return s == VW_OK ? vw_gaussians_remap(sub, w->keep, w->n_keep, err) : s;
+}
+
 void vw_run_world_free(vw_run_world *w) {
+    free(w->keep);
     vw_world_free(&w->world);
     vw_splat_free(&w->splat);
     vw_catalog_free(&w->catalog);

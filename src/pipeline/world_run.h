@@ -2,7 +2,9 @@
  * splat.ply) -> the vegetables assigned (by shape now when the splat has none, as `veggie veggify`
  * would) -> the selection (opacity, crop, size, budget, isolation with the dataset's cameras) ->
  * the hull scale k (given, or chosen against the splat's alpha on the dataset's views) -> the
- * world of placed vegetable instances. `veggie render`, `veggie export` and `veggie eval` start
+ * world of placed vegetable instances, and its up axis (world/upright.h). A run folder names its
+ * dataset in config.json: without --data the world takes the cameras from there; a --data whose
+ * views are not the run's is refused. `veggie render`, `veggie export` and `veggie eval` start
  * here; so does anything that chains the stages.
  */
 #ifndef VW_PIPELINE_WORLD_RUN_H
@@ -17,6 +19,7 @@
 #include "pipeline/options.h"
 #include "veggie/catalog.h"
 #include "world/select.h"
+#include "world/upright.h"
 #include "world/world.h"
 
 typedef struct vw_run_world_options {
@@ -31,12 +34,13 @@ typedef struct vw_run_world_options {
     int scale_mode;           /* vw_scale_mode */
     int max_instances;        /* 0: no budget */
     int isolate, threads, auto_k;
+    int keep_hidden; /* keep the Gaussians none of the cameras shows (splat/visibility.h) */
 } vw_run_world_options;
 
 /* The defaults: opacity_min the trainer's prune threshold, everything else off or automatic. */
 void vw_run_world_defaults(vw_run_world_options *o);
 
-#define VW_RUN_WORLD_N_OPTS 14
+#define VW_RUN_WORLD_N_OPTS 15
 extern const vw_opt vw_run_world_opts[VW_RUN_WORLD_N_OPTS];
 
 typedef struct vw_run_world {
@@ -46,8 +50,14 @@ typedef struct vw_run_world {
     int has_scene;
     vw_world world;
     vw_select_stats sel;
-    float up[3]; /* from the dataset's cameras, else +z */
-    float k;     /* the hull scale used */
+    int *keep, n_keep;     /* the selection: indices into splat.g */
+    float up[3];           /* vw_choose_up: the support plane's normal, else the cameras' mean up, else +z */
+    vw_up_source up_from;  /* which of those */
+    float camera_tilt_deg; /* the angle between up and the cameras' mean up (0 without cameras) */
+    const char *data;      /* the dataset used: --data, else the run's (config.json); NULL for none */
+    int run_downscale;     /* the run's --downscale (its training size); 0 when the input is no run */
+    char data_path[4096];
+    float k; /* the hull scale used */
     char input[4096];
 } vw_run_world;
 
@@ -56,5 +66,8 @@ typedef struct vw_run_world {
 vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_world_options *o, vw_pool *pool,
                              FILE *log, vw_error *err);
 void vw_run_world_free(vw_run_world *w);
+
+/* sub gets the selected Gaussians of w's splat (the world's subject), in order. */
+vw_status vw_run_world_subject(vw_gaussians *sub, const vw_run_world *w, vw_error *err);
 
 #endif

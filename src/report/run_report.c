@@ -235,32 +235,33 @@ static void eval_table(report_ctx *c, const cJSON *eval, const cJSON *veg) {
     const cJSON *views = cJSON_GetObjectItemCaseSensitive(eval, "views");
     const cJSON *vviews = cJSON_GetObjectItemCaseSensitive(veg, "views");
     int n = cJSON_GetArraySize(views), rows = n + 2;
-    char(*text)[32] = calloc((size_t)rows * 6, sizeof *text);
-    const char **cells = calloc((size_t)rows * 6, sizeof *cells);
+    enum { COLS = 8 };
+    char(*text)[32] = calloc((size_t)rows * COLS, sizeof *text);
+    const char **cells = calloc((size_t)rows * COLS, sizeof *cells);
     if (!text || !cells) goto done;
-    static const char *const head[6] = {"view", "splat PSNR", "splat SSIM", "veggie IoU", "veggie SSIM", "veggie PSNR"};
-    for (int k = 0; k < 6; k++)
+    static const char *const head[COLS] = {"view",        "splat PSNR",  "splat SSIM",   "veggie IoU",
+                                           "veggie SSIM", "veggie PSNR", "subject SSIM", "subject PSNR"};
+    for (int k = 0; k < COLS; k++)
         cells[k] = head[k];
     for (int r = 1; r < rows; r++) {
         const cJSON *e = r <= n ? cJSON_GetArrayItem(views, r - 1) : eval;
         const cJSON *v = r <= n ? cJSON_GetArrayItem(vviews, r - 1) : veg;
         const cJSON *name = cJSON_GetObjectItemCaseSensitive(e, "name");
-        char *row = text[6 * r];
+        char *row = text[COLS * r];
         snprintf(row, 32, "%s", r > n ? "mean" : cJSON_IsString(name) ? name->valuestring : "?");
-        const char *keys[5][2] = {{"psnr", "mean_psnr"},
-                                  {"ssim", "mean_ssim"},
-                                  {"iou", "mean_iou"},
-                                  {"ssim", "mean_ssim"},
-                                  {"psnr", "mean_psnr"}};
-        for (int k = 0; k < 5; k++) {
+        const char *keys[COLS - 1][2] = {
+            {"psnr", "mean_psnr"},          {"ssim", "mean_ssim"}, {"iou", "mean_iou"},
+            {"ssim", "mean_ssim"},          {"psnr", "mean_psnr"}, {"mask_ssim", "mean_mask_ssim"},
+            {"mask_psnr", "mean_mask_psnr"}};
+        for (int k = 0; k < COLS - 1; k++) {
             const cJSON *src = k < 2 ? e : v;
             double x = json_number(src, keys[k][r > n], NAN);
-            snprintf(row + 32 * (k + 1), 32, isfinite(x) ? (k == 0 || k == 4 ? "%.2f dB" : "%.4f") : "-", x);
+            snprintf(row + 32 * (k + 1), 32, isfinite(x) ? (k == 0 || k == 4 || k == 6 ? "%.2f dB" : "%.4f") : "-", x);
         }
-        for (int k = 0; k < 6; k++)
-            cells[6 * r + k] = row + 32 * k;
+        for (int k = 0; k < COLS; k++)
+            cells[COLS * r + k] = row + 32 * k;
     }
-    vw_html_table(&c->html, cells, rows, 6);
+    vw_html_table(&c->html, cells, rows, COLS);
 done:
     free(text);
     free(cells);

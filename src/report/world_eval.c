@@ -13,7 +13,7 @@
 
 typedef struct work {
     uint8_t *rgb, *panel;
-    float *cov, *world;
+    float *cov, *world, *alpha, *crop_a, *crop_b; /* alpha: the subject's [px]; crops [px][3] */
     vw_raster *raster;
     vw_raster_tape *tape;
     vw_loss_tape loss;
@@ -26,12 +26,15 @@ static vw_status work_init(work *w, int px, vw_pool *pool, vw_error *err) {
     w->panel = malloc((size_t)px * 9);
     w->cov = malloc((size_t)px * sizeof(float));
     w->world = malloc((size_t)px * 3 * sizeof(float));
+    w->alpha = malloc((size_t)px * sizeof(float));
+    w->crop_a = malloc((size_t)px * 3 * sizeof(float));
+    w->crop_b = malloc((size_t)px * 3 * sizeof(float));
     vw_raster_desc rd = vw_raster_desc_defaults();
     rd.pool = pool;
     vw_status s = vw_raster_new(&w->raster, &rd, err);
     if (s != VW_OK) return s;
     w->tape = vw_raster_tape_new(w->raster);
-    if (!w->rgb || !w->panel || !w->cov || !w->world || !w->tape)
+    if (!w->rgb || !w->panel || !w->cov || !w->world || !w->alpha || !w->crop_a || !w->crop_b || !w->tape)
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the evaluation buffers");
     return VW_OK;
 }
@@ -41,6 +44,7 @@ static void work_free(work *w) {
     free(w->panel);
     free(w->cov);
     free(w->world);
+    free(w->alpha), free(w->crop_a), free(w->crop_b);
     vw_raster_tape_free(w->tape);
     vw_raster_free(w->raster);
     vw_loss_tape_free(&w->loss);
@@ -86,6 +90,38 @@ static vw_status write_panel(const vw_world_eval_input *in, int i, const float *
     return s != VW_OK ? s : vw_png_write_u8(path, w->panel, 3 * W, H, 3, err);
 }
 
+/* The subject-mask figures of view i: PSNR over the mask's pixels, SSIM over its bounding box. */
+static vw_status eval_mask(vw_world_eval_view *v, const vw_world_eval_input *in, int i, work *w, vw_pool *pool,
+                           vw_error *err) {
+    const vw_camera *c = &in->cams[i];
+    const float *photo = in->photos[i].rgb;
+    int W = c->width, H = c->height, x0 = W, y0 = H, x1 = -1, y1 = -1;
+    double se = 0;
+    long n = 0;
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            size_t p = (size_t)y * W + x;
+            if (!(w->alpha[p] > VW_SILHOUETTE_ALPHA)) continue;
+            for (int ch = 0; ch < 3; ch++)
+                se += (w->world[3 * p + ch] - photo[3 * p + ch]) * (w->world[3 * p + ch] - photo[3 * p + ch]);
+            n++;
+            x0 = x < x0 ? x : x0, x1 = x > x1 ? x : x1, y0 = y < y0 ? y : y0, y1 = y > y1 ? y : y1;
+        }
+    v->mask_share = (float)n / (float)(W * H);
+    if (n == 0) return VW_OK;
+    v->mask_psnr = vw_psnr((float)(se / (3.0 * n)));
+    int cw = x1 - x0 + 1, ch = y1 - y0 + 1;
+    for (int y = 0; y < ch; y++) {
+        memcpy(w->crop_a + 3 * (size_t)y * cw, w->world + 3 * ((size_t)(y0 + y) * W + x0),
+               3 * (size_t)cw * sizeof(float));
+        memcpy(w->crop_b + 3 * (size_t)y * cw, photo + 3 * ((size_t)(y0 + y) * W + x0), 3 * (size_t)cw * sizeof(float));
+    }
+    vw_loss_value lv;
+    vw_status s = vw_loss_forward(&lv, &w->loss, w->crop_a, w->crop_b, cw, ch, VW_LOSS_SSIM_LAMBDA, pool, err);
+    if (s == VW_OK) v->mask_ssim = lv.ssim;
+    return s;
+}
+
 static vw_status eval_view(vw_world_eval_view *v, const vw_world_eval_input *in, int i, work *w, vw_pool *pool,
                            vw_error *err) {
     const vw_camera *c = &in->cams[i];
@@ -98,15 +134,22 @@ static vw_status eval_view(vw_world_eval_view *v, const vw_world_eval_input *in,
     vw_raster_settings rs = {.sh_degree = in->sh_degree, .no_backward = 1};
     memcpy(rs.background, in->background, sizeof rs.background);
     vw_raster_out so;
+    if (in->subject) { /* the subject's alpha first: the splat's forward below keeps the tape for the panel */
+        s = vw_raster_forward(w->raster, &so, w->tape, in->subject, c, &rs, err);
+        if (s != VW_OK) return s;
+        memcpy(w->alpha, so.alpha, (size_t)px * sizeof *w->alpha);
+    }
     s = vw_raster_forward(w->raster, &so, w->tape, in->splat, c, &rs, err);
     if (s != VW_OK) return s;
-    v->iou = iou(w->cov, so.alpha, px, &v->coverage, &v->splat_alpha);
+    if (!in->subject) memcpy(w->alpha, so.alpha, (size_t)px * sizeof *w->alpha);
+    v->iou = iou(w->cov, w->alpha, px, &v->coverage, &v->splat_alpha);
     vw_loss_value lv;
     s = vw_loss_forward(&lv, &w->loss, w->world, in->photos[i].rgb, c->width, c->height, VW_LOSS_SSIM_LAMBDA, pool,
                         err);
     if (s != VW_OK) return s;
     v->ssim = lv.ssim;
     v->psnr = vw_psnr(lv.mse);
+    if ((s = eval_mask(v, in, i, w, pool, err)) != VW_OK) return s;
     return in->png_dir ? write_panel(in, i, so.rgb, w, err) : VW_OK;
 }
 
@@ -128,13 +171,19 @@ vw_status vw_world_eval_views(vw_world_eval *out, const vw_world_eval_input *in,
     work w;
     vw_status s = work_init(&w, max_px, pool, err);
     if (!out->views && s == VW_OK) s = vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the results");
-    double t0 = vw_time_now(), sum[3] = {0, 0, 0};
+    double t0 = vw_time_now(), sum[5] = {0, 0, 0, 0, 0};
+    int n_masked = 0;
     for (int i = 0; s == VW_OK && i < in->n; i++) {
         s = eval_view(&out->views[i], in, i, &w, pool, err);
         sum[0] += out->views[i].iou;
         sum[1] += out->views[i].ssim;
         sum[2] += out->views[i].psnr;
+        if (out->views[i].mask_share > 0) {
+            sum[3] += out->views[i].mask_psnr, sum[4] += out->views[i].mask_ssim;
+            n_masked++;
+        }
     }
+    if (n_masked) out->mean_mask_psnr = (float)(sum[3] / n_masked), out->mean_mask_ssim = (float)(sum[4] / n_masked);
     work_free(&w);
     if (s != VW_OK) {
         vw_world_eval_free(out);
@@ -160,6 +209,8 @@ vw_status vw_world_eval_write_json(const char *path, const vw_world_eval *e, con
     cJSON_AddNumberToObject(root, "mean_iou", e->mean_iou);
     cJSON_AddNumberToObject(root, "mean_ssim", e->mean_ssim);
     cJSON_AddNumberToObject(root, "mean_psnr", e->mean_psnr);
+    cJSON_AddNumberToObject(root, "mean_mask_psnr", e->mean_mask_psnr);
+    cJSON_AddNumberToObject(root, "mean_mask_ssim", e->mean_mask_ssim);
     cJSON_AddNumberToObject(root, "seconds", e->seconds);
     for (int i = 0; i < e->n; i++) {
         cJSON *v = cJSON_CreateObject();
@@ -167,6 +218,9 @@ vw_status vw_world_eval_write_json(const char *path, const vw_world_eval *e, con
         cJSON_AddNumberToObject(v, "iou", e->views[i].iou);
         cJSON_AddNumberToObject(v, "ssim", e->views[i].ssim);
         cJSON_AddNumberToObject(v, "psnr", e->views[i].psnr);
+        cJSON_AddNumberToObject(v, "mask_share", e->views[i].mask_share);
+        cJSON_AddNumberToObject(v, "mask_psnr", e->views[i].mask_psnr);
+        cJSON_AddNumberToObject(v, "mask_ssim", e->views[i].mask_ssim);
         cJSON_AddNumberToObject(v, "coverage", e->views[i].coverage);
         cJSON_AddNumberToObject(v, "splat_alpha", e->views[i].splat_alpha);
         cJSON_AddItemToArray(views, v);

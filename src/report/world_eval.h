@@ -18,8 +18,11 @@
 #define VW_SILHOUETTE_ALPHA 0.5f /* a pixel belongs to a silhouette when its alpha is above one half */
 
 typedef struct vw_world_eval_view {
-    float iou;         /* silhouette IoU, world against splat */
-    float ssim, psnr;  /* world over the background against the photo */
+    float iou;         /* silhouette IoU, world against the selected splat (subject) */
+    float ssim, psnr;  /* world over the background against the photo, the whole frame */
+    float mask_share;  /* the subject mask's share of the frame: the selected splat's alpha > VW_SILHOUETTE_ALPHA */
+    float mask_psnr;   /* PSNR over the mask's pixels */
+    float mask_ssim;   /* SSIM over the mask's bounding box (both images cropped to it); 0 for an empty mask */
     float coverage;    /* mean alpha of the world */
     float splat_alpha; /* mean alpha of the splat */
 } vw_world_eval_view;
@@ -28,12 +31,15 @@ typedef struct vw_world_eval {
     int n;
     vw_world_eval_view *views;
     float mean_iou, mean_ssim, mean_psnr;
+    float mean_mask_psnr, mean_mask_ssim; /* over the views whose mask is not empty */
     double seconds;
 } vw_world_eval;
 
 typedef struct vw_world_eval_input {
-    vw_renderer *renderer; /* the Veggie World */
-    const vw_gaussians *splat;
+    vw_renderer *renderer;       /* the Veggie World */
+    const vw_gaussians *splat;   /* for the middle panel */
+    const vw_gaussians *subject; /* the splat under the world's own selection, for the silhouette and the mask;
+                                    NULL: splat */
     int sh_degree;
     const vw_camera *cams;    /* [n] pinhole (undistorted), at the photos' size */
     const vw_image *photos;   /* [n] composited over background */
@@ -47,8 +53,9 @@ typedef struct vw_world_eval_input {
 vw_status vw_world_eval_views(vw_world_eval *out, const vw_world_eval_input *in, vw_pool *pool, vw_error *err);
 void vw_world_eval_free(vw_world_eval *e);
 
-/* veggie_eval.json: {"mean_iou", "mean_ssim", "mean_psnr", "seconds", "views": [{"name", "iou", "ssim",
- * "psnr", "coverage", "splat_alpha"}]}, atomically. */
+/* veggie_eval.json: {"mean_iou", "mean_ssim", "mean_psnr", "mean_mask_psnr", "mean_mask_ssim", "seconds",
+ * "views": [{"name", "iou", "ssim", "psnr", "mask_share", "mask_psnr", "mask_ssim", "coverage", "splat_alpha"}]},
+ * atomically. */
 vw_status vw_world_eval_write_json(const char *path, const vw_world_eval *e, const char *const *names, vw_error *err);
 
 #endif
