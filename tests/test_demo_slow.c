@@ -119,8 +119,54 @@ static void test_report_in_chromium(void) {
     VW_CHECK(coloured > n / 100); /* images shown: at least 1% of the page is colour */
 }
 
+/* A run folder remembers its dataset: `veggie export RUN` alone writes an upright Blender script
+ * (the sheep stands on y = 0, y up: the cameras' mean up, within a few degrees), `veggie render
+ * RUN --views dataset` alone renders the run's views at its training size, and a --data of other
+ * photos is refused with one message naming it. */
+static void test_run_folder_defaults(void) {
+    const char *veggie = getenv("VW_VEGGIE");
+    VW_REQUIRE(veggie && run[0]);
+    const char *dir = vw_test_tmpdir("test_demo_defaults");
+    VW_REQUIRE(dir);
+    char cmd[9000], path[4200];
+    snprintf(cmd, sizeof cmd, "'%s' export '%s' -o '%s/export' > '%s/export.log' 2>&1", veggie, run, dir, dir);
+    VW_REQUIRE(system(cmd) == 0);
+    snprintf(path, sizeof path, "%s/export/build_scene.py", dir);
+    char *text;
+    size_t n;
+    vw_error err;
+    VW_REQUIRE_OK(vw_read_file(&text, &n, path, 0, &err), &err);
+    const char *up = strstr(text, "UP = (");
+    double x = 0, y = 0, z = 0;
+    VW_REQUIRE(up && sscanf(up, "UP = (%lf, %lf, %lf)", &x, &y, &z) == 3);
+    free(text);
+    printf("  export's up (%.3f, %.3f, %.3f)\n", x, y, z);
+    VW_CHECK(y > cos(5 * M_PI / 180)); /* upright within 5 degrees */
+    snprintf(cmd, sizeof cmd, "'%s' render '%s' --views dataset --no-compare --spp 1 -o '%s/views' > '%s/r.log' 2>&1",
+             veggie, run, dir, dir);
+    VW_REQUIRE(system(cmd) == 0);
+    vw_image img;
+    snprintf(path, sizeof path, "%s/views/views/r_0.png", dir); /* OUTDIR/views/ holds the dataset views */
+    VW_REQUIRE_OK(vw_image_read(&img, path, &err), &err);
+    VW_CHECK_INT(img.width, 96); /* the quick demo's training size */
+    vw_image_free(&img);
+    /* Other photos: the demo's scene made again at another size (a short run of it on the side). */
+    snprintf(cmd, sizeof cmd,
+             "'%s' demo --quick --no-mp4 --size 64 --views 8 --iterations 20 -o '%s/other' > /dev/null 2>&1; "
+             "'%s' render '%s' --data '%s/other/scene/transforms_train.json' > '%s/bad.log' 2>&1",
+             veggie, dir, veggie, run, dir, dir);
+    int rc = system(cmd);
+    snprintf(path, sizeof path, "%s/bad.log", dir);
+    VW_REQUIRE_OK(vw_read_file(&text, &n, path, 0, &err), &err);
+    printf("  --data of other photos: exit %d, %s", rc, text);
+    VW_CHECK(rc != 0);
+    VW_CHECK(strstr(text, "not among") != NULL);
+    free(text);
+}
+
 int main(void) {
     VW_RUN(test_quick_demo_outputs);
+    VW_RUN(test_run_folder_defaults);
     VW_RUN(test_report_in_chromium);
     return vw_test_finish();
 }
