@@ -5,11 +5,21 @@
  * - 8-lane float and int vectors (GCC vector extensions: one AVX2 register in code built for
  *   x86-64-v3, two SSE registers in the baseline) and their lane helpers: broadcasts, selects,
  *   any-lane tests and horizontal sums in a fixed order (the same bits on every call).
+ * - The floating-point mode of x86's MXCSR: flush-to-zero and denormals-are-zero set for a stretch
+ *   of work and restored after it, so the mode of one stage never leaks into the next stage that
+ *   runs on the same threads.
  */
 #ifndef VW_SIMD_H
 #define VW_SIMD_H
 
 #include <stdint.h>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <xmmintrin.h>
+#define VW_HAVE_MXCSR 1
+#else
+#define VW_HAVE_MXCSR 0
+#endif
 
 /* 32-byte vectors passed between static inline functions: GCC warns that their ABI differs
  * with and without AVX, which cannot matter for functions that are always inlined. */
@@ -83,6 +93,49 @@ static inline float vw__vf_hsum(vw__vf v) {
 static inline int32_t vw__vi_hsum(vw__vi v) {
     vw__vi4 b = __builtin_shufflevector(v, v, 0, 1, 2, 3) + __builtin_shufflevector(v, v, 4, 5, 6, 7);
     return (b[0] + b[2]) + (b[1] + b[3]);
+}
+
+/* ---- the floating-point mode ---- */
+
+/* MXCSR bits: results below the normal range become zero (FTZ), denormal inputs read as zero (DAZ). */
+#define VW_MXCSR_FTZ 0x8000u
+#define VW_MXCSR_DAZ 0x0040u
+/* The sticky exception flags (invalid, denormal, divide, overflow, underflow, precision): status,
+ * not mode; any arithmetic may set them. The rest of MXCSR is the mode. */
+#define VW_MXCSR_FLAGS 0x003fu
+
+/* A thread's floating-point mode (its MXCSR, flags included; 0 where there is none). */
+typedef struct vw_fp_mode {
+    unsigned mxcsr;
+} vw_fp_mode;
+
+/* The calling thread's mode. */
+static inline vw_fp_mode vw_fp_mode_get(void) {
+#if VW_HAVE_MXCSR
+    return (vw_fp_mode){_mm_getcsr()};
+#else
+    return (vw_fp_mode){0};
+#endif
+}
+
+/* Sets FTZ and DAZ on the calling thread (denormals slow down Embree's traversal, and the images
+ * cannot show them) and returns the mode before, for vw_fp_mode_restore on the same thread. */
+static inline vw_fp_mode vw_fp_denormals_off(void) {
+    vw_fp_mode before = vw_fp_mode_get();
+#if VW_HAVE_MXCSR
+    _mm_setcsr(before.mxcsr | VW_MXCSR_FTZ | VW_MXCSR_DAZ);
+#endif
+    return before;
+}
+
+/* Puts back the mode vw_fp_denormals_off (or vw_fp_mode_get) returned on this thread; the exception
+ * flags raised since are kept. */
+static inline void vw_fp_mode_restore(vw_fp_mode m) {
+#if VW_HAVE_MXCSR
+    _mm_setcsr((m.mxcsr & ~VW_MXCSR_FLAGS) | (_mm_getcsr() & VW_MXCSR_FLAGS));
+#else
+    (void)m;
+#endif
 }
 
 #endif

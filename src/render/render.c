@@ -3,9 +3,9 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
-#include <xmmintrin.h>
 
 #include "core/math3.h"
+#include "core/simd.h"
 #include "core/sort.h"
 #include "render/render.h"
 #include "render/rt.h"
@@ -470,8 +470,10 @@ static void render_pixel(job *j, int x, int y, counts *c) {
 
 static void render_tile(void *ctx, int task, int thread) {
     job *j = ctx;
-    /* docs/benchmarks.md (Embree): denormals slow its traversal; set FTZ and DAZ in every render thread. */
-    _mm_setcsr(_mm_getcsr() | 0x8040);
+    /* docs/benchmarks.md (Embree): denormals slow its traversal; FTZ and DAZ for the tile, then the
+     * thread's own mode back, so that no later stage on this pool (the rasterizer, the loss, a
+     * training run) runs in the renderer's mode. */
+    vw_fp_mode fp = vw_fp_denormals_off();
     int tx = task % j->tiles_x, ty = task / j->tiles_x;
     int x0 = tx * VW_RENDER_TILE, y0 = ty * VW_RENDER_TILE;
     int x1 = x0 + VW_RENDER_TILE < j->cam->width ? x0 + VW_RENDER_TILE : j->cam->width;
@@ -483,6 +485,7 @@ static void render_tile(void *ctx, int task, int thread) {
     j->per_tile[task] = c;
     int d = atomic_fetch_add(&j->done, 1) + 1;
     if (thread == 0 && j->progress) vw_progress_update(j->progress, j->progress_base + d, NULL);
+    vw_fp_mode_restore(fp);
 }
 
 vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, vw_renderer *r, const vw_camera *cam,
