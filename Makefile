@@ -66,6 +66,7 @@ lint:
 	@tools/check_layers.sh src
 	@git ls-files '*.c' '*.h' | xargs clang-format --dry-run -Werror
 	@echo "format: clang-format clean"
+	@tools/check_function_length.sh
 
 format:
 	git ls-files '*.c' '*.h' | xargs clang-format -i
