@@ -76,6 +76,8 @@ const vw_opt vw_run_train_opts[] = {
     {"prune-screen-until", 0, VW_OPT_INT, D(stop_screen_size_at), "STEP", "screen-size pruning stops here", 1, 1e8,
      NULL, 0},
     {"no-veggie", 0, VW_OPT_FLAG_OFF, T(use_veggie), NULL, "train without the veggie regularizer", 0, 0, NULL, 0},
+    {"keep-hidden", 0, VW_OPT_FLAG, T(keep_hidden), NULL,
+     "keep the Gaussians no training view shows (default: pruned every 1000 steps and at the end)", 0, 0, NULL, 0},
     {"veggie-weight", 0, VW_OPT_FLOAT, V(lambda), "L", "veggie regularizer weight lambda", 0, 1e6, NULL, 0},
     {"veggie-start", 0, VW_OPT_INT, V(start_step), "STEP", "first step with the regularizer (paper: 100)", 0, 1e8, NULL,
      0},

@@ -46,7 +46,7 @@ typedef struct vw_run_train_options {
 void vw_run_train_defaults(vw_run_train_options *o);
 
 /* The table of the options above, by their command-line names (`veggie train`, config.json). */
-#define VW_RUN_TRAIN_N_OPTS 50
+#define VW_RUN_TRAIN_N_OPTS 51
 extern const vw_opt vw_run_train_opts[VW_RUN_TRAIN_N_OPTS];
 
 /* Applies RUN/config.json's options to o (but -o, --resume and --stop-after) and keeps the file in
