@@ -16,14 +16,15 @@ static const char *const run_files[] = {"checkpoint.bin",   "metrics.csv",  "spl
 /* The folders of held-out PNGs. */
 static const char *const png_folders[] = {"eval", "eval_veggie"};
 
-/* 1 when dir has an entry besides . and .. */
+/* 1 when dir has an entry besides . and .. and veggie view's cache (.view: a viewer opened on an
+ * empty folder waits there for the run a train into it starts). */
 static int has_entries(const char *dir) {
     DIR *d = opendir(dir);
     if (!d) return 0;
     struct dirent *e;
     int any = 0;
     while (!any && (e = readdir(d)))
-        any = strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0;
+        any = strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0 && strcmp(e->d_name, ".view") != 0;
     closedir(d);
     return any;
 }
