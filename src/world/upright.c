@@ -11,11 +11,6 @@ const char *const vw_up_source_name[VW_UP_SOURCE_COUNT] = {"default", "cameras",
 
 #define DEG (180.0 / M_PI)
 
-static void cam_centre(double c[3], const vw_camera *cam) {
-    for (int a = 0; a < 3; a++)
-        c[a] = -(cam->R[a] * cam->t[0] + cam->R[3 + a] * cam->t[1] + cam->R[6 + a] * cam->t[2]);
-}
-
 float vw_cameras_up_angle(const vw_camera *cams, int n, const float n3[3]) {
     if (n <= 0) return 90.0f;
     double *ang = malloc((size_t)n * sizeof *ang);
@@ -96,7 +91,7 @@ vw_status vw_view_coverage_of(vw_view_coverage *c, const vw_camera *cams, int n,
     int m = 0;
     for (int i = 0; i < n; i++) {
         double p[3], h = 0, x = 0, y = 0;
-        cam_centre(p, &cams[i]);
+        vw_camera_center(p, &cams[i]);
         for (int a = 0; a < 3; a++)
             p[a] -= centre[a], h += p[a] * up[a], x += p[a] * e1[a], y += p[a] * e2[a];
         double r = sqrt(x * x + y * y);
