@@ -254,18 +254,20 @@ static int json_int(const char *text, const char *key) {
 static void test_view_follows_training(void) {
     const char *veggie = getenv("VW_VEGGIE");
     VW_REQUIRE(veggie && dir[0]);
-    char live[PATH_MAX + 16], cmd[4 * PATH_MAX], url[256], state[4096];
+    char live[PATH_MAX + 16], page[PATH_MAX + 16], cmd[4 * PATH_MAX], url[256], state[4096];
     snprintf(live, sizeof live, "%s/live", dir);
+    snprintf(page, sizeof page, "%s/live-page", dir); /* the page's files: outside the run, which must stay empty */
     vw_error err;
     VW_REQUIRE_OK(vw_mkdir_p(live, &err), &err);
+    VW_REQUIRE_OK(vw_mkdir_p(page, &err), &err);
     pid_t view = start_view(veggie, live, url, sizeof url);
     VW_REQUIRE(view > 0 && url[0]);
     const char *src = getenv("VW_SOURCE");
     snprintf(cmd, sizeof cmd, "timeout 700 node '%s/tests/view_page.mjs' --live '%s' '%s' > '%s/live.txt' 2>&1 &", src,
-             url, live, dir);
+             url, page, dir);
     VW_CHECK_INT(sh(cmd), 0);
     char ready[PATH_MAX + 32];
-    snprintf(ready, sizeof ready, "%s/ready", live);
+    snprintf(ready, sizeof ready, "%s/ready", page);
     for (int i = 0; i < 480 && !vw_path_is_file(ready); i++) /* the page is open and polling */
         usleep(500 * 1000);
     VW_CHECK(vw_path_is_file(ready));
@@ -294,14 +296,14 @@ static void test_view_follows_training(void) {
     /* the page followed: it loaded more than one splat and world, its training panel moved on */
     char path[PATH_MAX + 32], *text = NULL;
     size_t n;
-    snprintf(path, sizeof path, "%s/live.json", live);
+    snprintf(path, sizeof path, "%s/live.json", page);
     for (int i = 0; i < 240 && !vw_path_is_file(path); i++)
         usleep(500 * 1000);
     kill(view, SIGINT);
     int st = 0;
     waitpid(view, &st, 0);
     VW_CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0);
-    snprintf(cmd, sizeof cmd, "cat '%s/live.txt'", dir);
+    snprintf(cmd, sizeof cmd, "cat '%s/live.txt'; tail -n 3 '%s/train.txt'", dir, dir);
     sh(cmd);
     cJSON *seen = vw_read_file(&text, &n, path, 0, &err) == VW_OK ? cJSON_Parse(text) : NULL;
     free(text);
