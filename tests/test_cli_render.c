@@ -200,7 +200,41 @@ static void test_render_and_export_cli(void) {
     VW_CHECK(!vw_path_is_file(p));
 }
 
+/* A dataset whose train and test views share file names (the NeRF-synthetic layout: train/r_0 and
+ * test/r_0): the dataset views go to distinct PNGs, the colliding ones named by their folder too. */
+static void test_render_dataset_names(void) {
+    if (!getenv("VW_VEGGIE")) {
+        printf("skip: VW_VEGGIE not set\n");
+        return;
+    }
+    const char *dir = vw_test_tmpdir("test_cli_render/names");
+    char splat[512], data[512], out[512], log[512], args[3000], p[1024], cmd[2048];
+    snprintf(splat, sizeof splat, "%s/splat.ply", dir);
+    snprintf(data, sizeof data, "%s/data", dir);
+    snprintf(log, sizeof log, "%s/log.txt", dir);
+    VW_REQUIRE(write_splat(splat, 1) == 0);
+    VW_REQUIRE(write_dataset(data) == 0);
+    snprintf(cmd, sizeof cmd,
+             "cd '%s' && cp -r train test && sed 's|/train/|/test/|' transforms_train.json > transforms_test.json && "
+             "rm test/r_1.png && sed -i 's|,{\"file_path\": \"./test/r_1\".*||' transforms_test.json",
+             data);
+    VW_REQUIRE(system(cmd) == 0);
+    snprintf(out, sizeof out, "%s/views", dir);
+    snprintf(args, sizeof args, "render '%s' --views dataset --data '%s' -o '%s' --spp 1 --no-compare", splat, data,
+             out);
+    VW_CHECK_INT(run(args, log), 0);
+    const char *names[] = {"train_r_0", "test_r_0", "r_1"}; /* r_1 is the train split's alone */
+    for (int i = 0; i < 3; i++) {
+        snprintf(p, sizeof p, "%s/views/%s.png", out, names[i]);
+        if (!vw_path_is_file(p)) printf("  missing %s\n", p);
+        VW_CHECK(vw_path_is_file(p));
+    }
+    snprintf(p, sizeof p, "%s/views/r_0.png", out);
+    VW_CHECK(!vw_path_is_file(p));
+}
+
 int main(void) {
     VW_RUN(test_render_and_export_cli);
+    VW_RUN(test_render_dataset_names);
     return vw_test_finish();
 }

@@ -146,7 +146,7 @@ static void test_run_folder_defaults(void) {
              veggie, run, dir, dir);
     VW_REQUIRE(system(cmd) == 0);
     vw_image img;
-    snprintf(path, sizeof path, "%s/views/views/r_0.png", dir); /* OUTDIR/views/ holds the dataset views */
+    snprintf(path, sizeof path, "%s/views/views/train_r_0.png", dir); /* OUTDIR/views/ holds the dataset views */
     VW_REQUIRE_OK(vw_image_read(&img, path, &err), &err);
     VW_CHECK_INT(img.width, 96); /* the quick demo's training size */
     vw_image_free(&img);
