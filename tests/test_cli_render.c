@@ -233,8 +233,107 @@ static void test_render_dataset_names(void) {
     VW_CHECK(!vw_path_is_file(p));
 }
 
+static int same_bytes(const char *a, const char *b) {
+    char *da = NULL, *db = NULL;
+    size_t na = 0, nb = 0;
+    vw_error err;
+    int ok = vw_read_file(&da, &na, a, 0, &err) == VW_OK && vw_read_file(&db, &nb, b, 0, &err) == VW_OK;
+    int same = ok && na == nb && memcmp(da, db, na) == 0;
+    free(da);
+    free(db);
+    return same;
+}
+
+static void copy_frame(const char *to, const char *from, int f) {
+    char a[1024], b[1024], *d;
+    size_t n;
+    vw_error err;
+    snprintf(a, sizeof a, "%s/frame_%04d.png", from, f);
+    snprintf(b, sizeof b, "%s/frame_%04d.png", to, f);
+    VW_REQUIRE_OK(vw_read_file(&d, &n, a, 0, &err), &err);
+    VW_CHECK_OK(vw_write_file(b, d, n, &err), &err);
+    free(d);
+}
+
+/* A render farm's pieces: --frame-range 0:3 and 3: into two folders, on different thread counts
+ * as two machines would be, give the bytes of those frames of the full run and nothing else;
+ * --assemble refuses a folder with a gap (naming the first missing frame, writing nothing), and
+ * joins the complete set into the very GIF the full run wrote. */
+static void test_frame_range_and_assemble(void) {
+    if (!getenv("VW_VEGGIE")) {
+        printf("skip: VW_VEGGIE not set\n");
+        return;
+    }
+    const char *dir = vw_test_tmpdir("test_cli_render/farm");
+    char splat[512], full[512], pa[512], pb[512], log[512], args[3000], a[1024], b[1024];
+    snprintf(splat, sizeof splat, "%s/splat.ply", dir);
+    snprintf(full, sizeof full, "%s/full", dir);
+    snprintf(pa, sizeof pa, "%s/piece a", dir);
+    snprintf(pb, sizeof pb, "%s/piece b", dir);
+    snprintf(log, sizeof log, "%s/log.txt", dir);
+    VW_REQUIRE(write_splat(splat, 1) == 0);
+    const char *common = "--frames 6 --width 40 --height 30 --spp 4";
+    snprintf(args, sizeof args, "render '%s' -o '%s' %s --gif --threads 2", splat, full, common);
+    VW_REQUIRE(run(args, log) == 0);
+    snprintf(args, sizeof args, "render '%s' -o '%s' %s --gif --frame-range 0:3 --threads 1", splat, pa, common);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "3 orbit frames"));
+    VW_CHECK(file_has(log, "frames 0 to 2; once every piece is there: veggie render --assemble"));
+    snprintf(args, sizeof args, "render '%s' -o '%s' %s --frame-range 3: --threads 2", splat, pb, common);
+    VW_CHECK_INT(run(args, log), 0);
+    for (int f = 0; f < 6; f++) {
+        snprintf(a, sizeof a, "%s/frame_%04d.png", full, f);
+        snprintf(b, sizeof b, "%s/frame_%04d.png", f < 3 ? pa : pb, f);
+        VW_CHECK(same_bytes(a, b));
+        snprintf(b, sizeof b, "%s/frame_%04d.png", f < 3 ? pb : pa, f);
+        VW_CHECK(!vw_path_is_file(b)); /* each piece only its own frames */
+    }
+    snprintf(b, sizeof b, "%s/turntable.gif", pa);
+    VW_CHECK(!vw_path_is_file(b)); /* a piece writes no turntable, even with --gif */
+    /* frames 0 to 2 missing: assemble names the first and writes nothing */
+    snprintf(args, sizeof args, "render --assemble '%s'", pb);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "frame_0000.png: missing"));
+    snprintf(b, sizeof b, "%s/turntable.gif", pb);
+    VW_CHECK(!vw_path_is_file(b));
+    snprintf(b, sizeof b, "%s/turntable.mp4", pb);
+    VW_CHECK(!vw_path_is_file(b));
+    for (int f = 0; f < 3; f++)
+        copy_frame(pb, pa, f);
+    snprintf(args, sizeof args, "render --assemble '%s' --gif", pb);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "6 frames of"));
+    snprintf(a, sizeof a, "%s/turntable.gif", full);
+    snprintf(b, sizeof b, "%s/turntable.gif", pb);
+    VW_CHECK(same_bytes(a, b));
+    snprintf(b, sizeof b, "%s/turntable.mp4", pb);
+    VW_CHECK(!vw_path_is_file(b)); /* --gif: only the GIF */
+    if (vw_ffmpeg_available()) {
+        snprintf(args, sizeof args, "render --assemble '%s' --mp4", pb);
+        VW_CHECK_INT(run(args, log), 0);
+        VW_CHECK(vw_path_is_file(b));
+    }
+    /* bad ranges and uses: each one message, exit 1 */
+    const char *bad[][2] = {{"--frame-range 5:3", "--frame-range 5:3: expected A:B"},
+                            {"--frame-range 6:9", "A below the 6 frames"},
+                            {"--frame-range x", "--frame-range x: expected"},
+                            {"--frame-range 0:2 --views dataset", "--frame-range is for orbits"}};
+    for (int i = 0; i < 4; i++) {
+        snprintf(args, sizeof args, "render '%s' -o '%s/bad' %s %s", splat, dir, common, bad[i][0]);
+        VW_CHECK_INT(run(args, log), 1);
+        VW_CHECK(file_has(log, bad[i][1]));
+    }
+    snprintf(args, sizeof args, "render '%s' --assemble '%s'", splat, pb);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "--assemble DIR takes no INPUT"));
+    snprintf(args, sizeof args, "render --assemble '%s/nothing here'", dir);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "has no frame_NNNN.png to assemble"));
+}
+
 int main(void) {
     VW_RUN(test_render_and_export_cli);
     VW_RUN(test_render_dataset_names);
+    VW_RUN(test_frame_range_and_assemble);
     return vw_test_finish();
 }

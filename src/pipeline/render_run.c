@@ -60,6 +60,9 @@ const vw_opt vw_run_render_opts[] = {
     {"gif", 0, VW_OPT_FLAG, R(gif), NULL, "also write turntable.gif", 0, 0, NULL, 0},
     {"mp4", 0, VW_OPT_FLAG, R(mp4), NULL, "also write turntable.mp4 (needs ffmpeg)", 0, 0, NULL, 0},
     {"fps", 0, VW_OPT_FLOAT, R(fps), "FPS", "GIF/MP4 frame rate (default 25)", 1, 120, .flags = HIDE},
+    {"frame-range", 0, VW_OPT_STRING, R(frame_range), "A:B",
+     "orbit frames A to B-1 only, no GIF/MP4 (a render farm's piece: the same bytes as those frames of a full run)", 0,
+     0, NULL, 0},
 };
 _Static_assert(sizeof vw_run_render_opts / sizeof vw_run_render_opts[0] == VW_RUN_RENDER_N_OPTS, "render options");
 
@@ -155,7 +158,7 @@ typedef struct render_job {
     vw_run_world w;
     vw_renderer *r;
     vw_camera *cams;
-    int n;
+    int n, first, end; /* frames first to end-1 of the n are rendered */
     uint8_t *rgb;
     long tiles;
     vw_gif_writer *gif;
@@ -165,6 +168,31 @@ typedef struct render_job {
     vw_render_options ro;
     char outdir[VW_PATH_MAX];
 } render_job;
+
+/* --frame-range A:B into j->first, j->end (frames A to B-1 of the orbit's n; "A:" to the end; a B
+ * past the end stops there). Checked before the world is built: n depends on --frames only. */
+static vw_status frame_range(render_job *j, vw_error *err) {
+    const char *text = j->o->frame_range;
+    int n = vw_orbit_frames(&(vw_orbit_options){.frames = j->o->frames});
+    j->first = 0, j->end = n;
+    if (!text) return VW_OK;
+    if (j->o->views != VW_RUN_VIEWS_ORBIT)
+        return vw_error_set(err, VW_ERR_ARG, NULL, "--frame-range is for orbits (--views orbit)");
+    char *colon = NULL, *tail = NULL;
+    long a = strtol(text, &colon, 10), b = n;
+    int ok = colon != text && *colon == ':';
+    if (ok && colon[1]) {
+        b = strtol(colon + 1, &tail, 10);
+        ok = tail != colon + 1 && *tail == 0;
+    }
+    if (!ok || a < 0 || a >= b || a >= n)
+        return vw_error_set(err, VW_ERR_ARG, NULL,
+                            "--frame-range %s: expected A:B with 0 <= A < B, A below the %d frames (frames A to B-1; "
+                            "A: for A to the end)",
+                            text, n);
+    j->first = (int)a, j->end = (int)(b < n ? b : n);
+    return VW_OK;
+}
 
 /* OUTDIR, or INPUT's folder/render. */
 static vw_status output_folder(render_job *j, vw_error *err) {
@@ -229,6 +257,7 @@ static vw_status frame_cameras(render_job *j, const float up[3], vw_error *err) 
     const vw_run_render_options *o = j->o;
     int orbit = o->views == VW_RUN_VIEWS_ORBIT;
     j->n = orbit ? vw_orbit_frames(&(vw_orbit_options){.frames = o->frames}) : j->w.scene.n_views;
+    if (!orbit) j->first = 0, j->end = j->n;
     j->cams = calloc((size_t)(j->n > 0 ? j->n : 1), sizeof *j->cams);
     if (!j->cams) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d cameras", j->n);
     if (orbit) {
@@ -252,17 +281,19 @@ static vw_status frame_cameras(render_job *j, const float up[3], vw_error *err) 
     for (int i = 0; i < j->n; i++) {
         maxw = j->cams[i].width > maxw ? j->cams[i].width : maxw;
         maxh = j->cams[i].height > maxh ? j->cams[i].height : maxh;
-        j->tiles += (long)((j->cams[i].width + VW_RENDER_TILE - 1) / VW_RENDER_TILE) *
-                    ((j->cams[i].height + VW_RENDER_TILE - 1) / VW_RENDER_TILE);
+        if (i >= j->first && i < j->end)
+            j->tiles += (long)((j->cams[i].width + VW_RENDER_TILE - 1) / VW_RENDER_TILE) *
+                        ((j->cams[i].height + VW_RENDER_TILE - 1) / VW_RENDER_TILE);
     }
     j->rgb = malloc((size_t)maxw * maxh * 3 + 1);
     return j->rgb ? VW_OK : vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for a %dx%d frame", maxw, maxh);
 }
 
-/* turntable.gif / .mp4 for an orbit of more than one frame. */
+/* turntable.gif / .mp4 for a whole orbit of more than one frame (a --frame-range piece has none:
+ * vw_frames_assemble joins the pieces). */
 static vw_status open_turntable(render_job *j, vw_error *err) {
     const vw_run_render_options *o = j->o;
-    if (o->views != VW_RUN_VIEWS_ORBIT || j->n < 2) return VW_OK;
+    if (o->views != VW_RUN_VIEWS_ORBIT || j->n < 2 || o->frame_range) return VW_OK;
     float fps = o->fps > 0 ? o->fps : 25;
     char path[VW_PATH_MAX];
     vw_status s = VW_OK;
@@ -345,14 +376,15 @@ static vw_status render_frames(render_job *j, vw_run_render_result *res, vw_erro
     vw_progress prog;
     vw_progress_begin(&prog, j->o->log, "render", j->tiles, "tiles");
     vw_status s = VW_OK;
-    for (int f = 0; s == VW_OK && f < j->n; f++) {
+    res->first = j->first;
+    for (int f = j->first; s == VW_OK && f < j->end; f++) {
         vw_render_stats st;
         s = vw_render_view(j->rgb, NULL, &st, j->r, &j->cams[f], &j->ro, j->pool, &prog, err);
         if (s != VW_OK) break;
         res->seconds += st.seconds;
         res->rays += st.rays_primary + st.rays_shadow + st.rays_ao;
         s = write_frame(j, f, err);
-        res->n = f + 1;
+        res->n = f + 1 - j->first;
     }
     vw_progress_end(&prog, NULL);
     if (s == VW_OK && j->gif) res->gif = (s = vw_gif_close(j->gif, err)) == VW_OK;
@@ -401,6 +433,7 @@ vw_status vw_run_render(vw_run_render_result *res, const char *input, const vw_r
     memset(&j, 0, sizeof j);
     j.o = o, j.input = input;
     vw_status s = o->out ? vw_path_check_creatable(o->out, err) : VW_OK;
+    if (s == VW_OK) s = frame_range(&j, err);
     if (s != VW_OK) return s;
     j.pool = vw_pool_new(o->world.threads);
     if (!j.pool) return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot start threads");

@@ -23,6 +23,11 @@ typedef struct vw_run_render_options {
     int views;       /* VW_RUN_VIEWS_* */
     int frames, width, height, spp, no_adaptive, ao, no_shadows, gif, mp4, downscale, no_compare, shadow_rays, ao_rays;
     int orbit; /* VW_RUN_ORBIT_*: the turntable's path */
+    /* "A:B": orbit frames A to B-1 only ("A:" to the end), under their usual names and with no
+     * GIF / MP4: a render farm's piece (report/frames_out.h vw_frames_assemble joins them). A
+     * frame's pixels depend only on its camera, the orbit options and the sample seed, never on
+     * the frames before it, so a piece has the same bytes as those frames of a full run. NULL: all. */
+    const char *frame_range;
     float radius, elevation, fov, fps, lod, up[3];
     FILE *log; /* NULL: silent */
 } vw_run_render_options;
@@ -30,11 +35,12 @@ typedef struct vw_run_render_options {
 void vw_run_render_defaults(vw_run_render_options *o);
 
 /* The render stage's own rows (the world's are vw_run_world_opts at offsetof(.., world)). */
-#define VW_RUN_RENDER_N_OPTS 22
+#define VW_RUN_RENDER_N_OPTS 23
 extern const vw_opt vw_run_render_opts[VW_RUN_RENDER_N_OPTS];
 
 typedef struct vw_run_render_result {
     int n;          /* frames or views rendered */
+    int first;      /* the first frame's number (--frame-range A; else 0) */
     double seconds; /* tracing time */
     long long rays; /* primary, shadow and AO */
     int gif, mp4;   /* written */

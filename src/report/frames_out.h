@@ -26,4 +26,10 @@ vw_status vw_mp4_add(vw_mp4_writer *m, const uint8_t *rgb, vw_error *err);
 vw_status vw_mp4_close(vw_mp4_writer *m, vw_error *err);
 void vw_mp4_abort(vw_mp4_writer *m);
 
+/* Joins dir/frame_0000.png, frame_0001.png, ... (every number up to the highest present, one
+ * size) into dir/turntable.gif (gif) and dir/turntable.mp4 (mp4, needs ffmpeg), in order, at fps
+ * (0: 25). A missing frame or a different size is an error naming the file; nothing is written
+ * then. *n_out: the frames joined. For turntables rendered in pieces (--frame-range). */
+vw_status vw_frames_assemble(int *n_out, const char *dir, int gif, int mp4, float fps, vw_error *err);
+
 #endif
