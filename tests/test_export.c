@@ -156,7 +156,7 @@ static void test_glb_roundtrip(void) {
         snprintf(cmd, sizeof cmd, "node '%s' '%s'", val, path);
         VW_CHECK_INT(system(cmd), 0);
         /* An empty world is a valid file too. */
-        vw_world empty = {0, NULL, &c, {0, 0, 0}, {0, 0, 0}, 0};
+        vw_world empty = {.catalog = &c};
         snprintf(path, sizeof path, "%s/empty.glb", dir);
         VW_REQUIRE_OK(vw_export_glb(path, &empty, &err), &err);
         snprintf(cmd, sizeof cmd, "node '%s' '%s'", val, path);

@@ -260,9 +260,9 @@ async function loadSplat(version) {
 let world = null;
 async function loadWorld(version) {
   const gltf = await new GLTFLoader().loadAsync(`/api/world.glb?v=${version}`);
-  let instances = 0, meshes = 0;
+  let instances = 0, meshes = 0, tinted = 0;
   gltf.scene.traverse((o) => {
-    if (o.isInstancedMesh) { instances += o.count; meshes++; }
+    if (o.isInstancedMesh) { instances += o.count; meshes++; if (o.instanceColor) tinted++; }
   });
   if (world) {
     worldScene.remove(world);
@@ -273,6 +273,9 @@ async function loadWorld(version) {
   status.worldVersion = version;
   status.worldInstances = instances;
   status.worldMeshes = meshes;
+  // The colour mode (veggie view --color): the GLB's _COLOR_0, which GLTFLoader makes instanceColor.
+  status.worldColor = (gltf.parser.json.asset.extras || {}).veggie_color || 'own';
+  status.worldTintedMeshes = tinted;
   touch();
   if (!views.length) frameBox(new THREE.Box3().setFromObject(world));
 }

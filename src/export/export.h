@@ -17,6 +17,9 @@
  *                    builds the prototypes, a Geometry Nodes "Instance on Points" tree (Euler
  *                    rotations, prototypes named with index prefixes: Collection Info orders by
  *                    name; docs/formats.md), a sun and a sky, a camera, and renders with Cycles.
+ * Under a colour mode (world/color.h: w->tint set) the GLB's instancing also has _COLOR_0 (the
+ * gain, float3 linear; three.js's instanceColor), the instance PLY float tint_r tint_g tint_b and
+ * a `comment color MODE` line, and the script multiplies by them; under own all are as before.
  * The world frame is the input's (no axis change); the Blender script takes --up.
  */
 #ifndef VW_EXPORT_H

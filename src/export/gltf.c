@@ -125,6 +125,13 @@ static cJSON *add_instancing(cJSON *views, cJSON *accs, bin *b, const vw_world *
     cJSON_AddNumberToObject(attr, "TRANSLATION", add_accessor(accs, vt, GL_FLOAT, n, "VEC3", NULL, NULL, 0));
     cJSON_AddNumberToObject(attr, "ROTATION", add_accessor(accs, vr, GL_FLOAT, n, "VEC4", NULL, NULL, 0));
     cJSON_AddNumberToObject(attr, "SCALE", add_accessor(accs, vs, GL_FLOAT, n, "VEC3", NULL, NULL, 0));
+    if (w->tint) { /* the colour mode's linear gain per instance: three.js's InstancedMesh.instanceColor */
+        float *col;
+        int vc = add_view(views, b, (size_t)n * 12, 0, (void **)&col);
+        for (int k = 0; k < n; k++)
+            memcpy(col + 3 * k, w->tint + 3 * (size_t)order[k], 12);
+        cJSON_AddNumberToObject(attr, "_COLOR_0", add_accessor(accs, vc, GL_FLOAT, n, "VEC3", NULL, NULL, 0));
+    }
     return ext;
 }
 
@@ -186,7 +193,8 @@ static vw_status groups_make(groups *g, const vw_world *w, const char *path, vw_
     for (int v = 0; v < nv; v++)
         if (g->count[v]) {
             const vw_mesh *m = &c->items[v].mesh;
-            g->bytes += (size_t)m->n_vertices * 36 + (size_t)m->n_triangles * 12 + (size_t)g->count[v] * 40;
+            g->bytes +=
+                (size_t)m->n_vertices * 36 + (size_t)m->n_triangles * 12 + (size_t)g->count[v] * (w->tint ? 52 : 40);
         }
     for (int i = 0; i < w->n; i++)
         g->order[g->start[w->inst[i].veggie] + fill[w->inst[i].veggie]++] = i;
@@ -199,12 +207,14 @@ typedef struct gltf_doc {
     cJSON *root, *scene, *scene_nodes, *nodes, *meshes, *views, *accs;
 } gltf_doc;
 
-/* The asset, the one scene, the one vertex-colour material and the empty arrays. */
-static void doc_begin(gltf_doc *d) {
+/* The asset (with the colour mode in its extras when not own), the one scene, the one vertex-colour
+ * material and the empty arrays. */
+static void doc_begin(gltf_doc *d, const vw_world *w) {
     cJSON *root = d->root = cJSON_CreateObject();
     cJSON *asset = cJSON_AddObjectToObject(root, "asset");
     cJSON_AddStringToObject(asset, "version", "2.0");
     cJSON_AddStringToObject(asset, "generator", "Veggie World (veggie export)");
+    if (w->tint) cJSON_AddStringToObject(cJSON_AddObjectToObject(asset, "extras"), "veggie_color", w->color);
     cJSON *used = cJSON_AddArrayToObject(root, "extensionsUsed");
     cJSON_AddItemToArray(used, cJSON_CreateString("EXT_mesh_gpu_instancing"));
     cJSON_AddNumberToObject(root, "scene", 0);
@@ -267,7 +277,7 @@ vw_status vw_export_glb(const char *path, const vw_world *w, vw_error *err) {
         return vw_error_set(err, VW_ERR_NOMEM, path, "no memory for %zu bytes of glTF buffers", g.bytes);
     }
     gltf_doc d;
-    doc_begin(&d);
+    doc_begin(&d, w);
     doc_add_groups(&d, &b, w, &g);
     doc_end(&d, &b);
     char *json = cJSON_PrintUnformatted(d.root);

@@ -11,6 +11,7 @@
 
 /* PLY binary is little endian by our header; this machine (x86-64) is too. */
 #define VW_INSTANCE_PLY_RECORD (10 * 4 + 4 + 3)
+#define VW_INSTANCE_PLY_TINT 12 /* float tint_r tint_g tint_b, when the world has a colour mode's gains */
 
 static void put_f32(uint8_t **p, float v) {
     memcpy(*p, &v, 4);
@@ -26,13 +27,17 @@ vw_status vw_export_instance_ply(const char *path, const vw_world *w, vw_error *
             "comment veggie indexes the catalog; prototypes/NN_name.ply holds vegetable NN\n");
     for (int v = 0; v < w->catalog->n; v++)
         fprintf(f.fp, "comment veggie %d %s\n", v, w->catalog->items[v].name);
+    if (w->tint)
+        fprintf(f.fp, "comment color %s: the prototype's linear vertex colours times tint_r tint_g tint_b\n", w->color);
     fprintf(f.fp,
             "element vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
             "property float qw\nproperty float qx\nproperty float qy\nproperty float qz\n"
             "property float scale_x\nproperty float scale_y\nproperty float scale_z\nproperty int veggie\n"
-            "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n",
-            w->n);
-    uint8_t rec[VW_INSTANCE_PLY_RECORD];
+            "property uchar red\nproperty uchar green\nproperty uchar blue\n%s"
+            "end_header\n",
+            w->n, w->tint ? "property float tint_r\nproperty float tint_g\nproperty float tint_b\n" : "");
+    uint8_t rec[VW_INSTANCE_PLY_RECORD + VW_INSTANCE_PLY_TINT];
+    size_t rec_size = VW_INSTANCE_PLY_RECORD + (w->tint ? VW_INSTANCE_PLY_TINT : 0);
     for (int i = 0; i < w->n; i++) {
         const vw_instance *in = &w->inst[i];
         float q[4];
@@ -49,7 +54,8 @@ vw_status vw_export_instance_ply(const char *path, const vw_world *w, vw_error *
         memcpy(p, &v, 4);
         p += 4;
         memcpy(p, in->rgb, 3);
-        if (fwrite(rec, 1, sizeof rec, f.fp) != sizeof rec) {
+        if (w->tint) memcpy(p + 3, w->tint + 3 * (size_t)i, VW_INSTANCE_PLY_TINT);
+        if (fwrite(rec, 1, rec_size, f.fp) != rec_size) {
             vw_atomic_abort(&f);
             return vw_error_set(err, VW_ERR_IO, path, "write failed");
         }

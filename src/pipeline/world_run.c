@@ -47,6 +47,10 @@ const vw_opt vw_run_world_opts[] = {
      "keep what the cameras look at: drop the unseen, the far, the wall behind, floaters", 0, 0, NULL, 0},
     {"isolate-radius", 0, VW_OPT_FLOAT, W(isolate_radius), "R",
      "radius of the kept sphere about the subject (default: automatic)", 0, 1e9, .flags = HIDE},
+    {"color", 0, VW_OPT_STRING, W(color), "MODE",
+     "own (the default: each vegetable in its own colours), tint (its light and dark on its Gaussian's colour) or "
+     "mix:W (W in 0..1, the tint's share)",
+     0, 0, NULL, 0},
     {"threads", 0, VW_OPT_INT, W(threads), "N", "threads (0: all cores)", 0, 1024, NULL, 0},
     {"keep-hidden", 0, VW_OPT_FLAG, W(keep_hidden), NULL,
      "keep the Gaussians no camera of the dataset shows (default: they are dropped)", 0, 0, NULL, 0},
@@ -300,8 +304,15 @@ vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_wo
     w->up[2] = 1;
     vw_select_options so;
     vw_status s = selection_options(&so, o, err);
+    if (s == VW_OK) s = vw_color_parse(&w->color, o->color, err);
+    vw_color_name(w->color_name, &w->color);
     if (s == VW_OK) s = load_inputs(w, input, o, pool, log, err);
-    return s == VW_OK ? place(w, &so, o, pool, log, err) : s;
+    if (s == VW_OK) s = place(w, &so, o, pool, log, err);
+    if (s == VW_OK) s = vw_world_set_color(&w->world, &w->catalog, &w->color, err);
+    if (s == VW_OK && log && w->color.mode != VW_COLOR_OWN)
+        fprintf(log, "  colour: %s (each vegetable's light and dark on its Gaussian's colour, %.0f %%)\n",
+                w->color_name, 100.0 * (double)w->color.weight);
+    return s;
 }
 
 vw_status vw_run_world_subject(vw_gaussians *sub, const vw_run_world *w, vw_error *err) {

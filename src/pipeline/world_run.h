@@ -19,6 +19,7 @@
 #include "pipeline/options.h"
 #include "veggie/catalog.h"
 #include "world/select.h"
+#include "world/color.h"
 #include "world/upright.h"
 #include "world/world.h"
 
@@ -27,6 +28,7 @@ typedef struct vw_run_world_options {
     const char *data;         /* a dataset: its cameras (isolation, auto-k, up); NULL: none */
     const char *crop;         /* "x0,y0,z0,x1,y1,z1": keep the means inside; NULL: none */
     const char *obox;         /* "cx,cy,cz,rx,ry,rz,hx,hy,hz": an oriented box; NULL: none */
+    const char *color;        /* the colour mode, "own" (NULL), "tint" or "mix:W" (world/color.h) */
     float k;                  /* half-extent in standard deviations; 0: VW_K_DEFAULT */
     float opacity_min;        /* keep opacity >= this */
     float size_min, size_max; /* largest sigma bounds; 0: none */
@@ -40,7 +42,7 @@ typedef struct vw_run_world_options {
 /* The defaults: opacity_min the trainer's prune threshold, everything else off or automatic. */
 void vw_run_world_defaults(vw_run_world_options *o);
 
-#define VW_RUN_WORLD_N_OPTS 15
+#define VW_RUN_WORLD_N_OPTS 16
 extern const vw_opt vw_run_world_opts[VW_RUN_WORLD_N_OPTS];
 
 typedef struct vw_run_world {
@@ -57,7 +59,9 @@ typedef struct vw_run_world {
     const char *data;      /* the dataset used: --data, else the run's (config.json); NULL for none */
     int run_downscale;     /* the run's --downscale (its training size); 0 when the input is no run */
     char data_path[4096];
-    float k; /* the hull scale used */
+    float k;                            /* the hull scale used */
+    vw_color_options color;             /* the colour mode (world.tint holds its gains) */
+    char color_name[VW_COLOR_NAME_MAX]; /* "own", "tint", "mix:0.5" */
     char input[4096];
 } vw_run_world;
 

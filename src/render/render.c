@@ -271,6 +271,11 @@ static void primary(sample *sm, const vw_renderer *r, const settings *s, const f
         for (int a = 0; a < 3; a++)
             nl[a] += b[k] * n[a], sm->alb[a] += b[k] * r->lin[col[a]];
     }
+    if (r->w->tint) { /* a colour mode's gain (world/color.h); own has none, so its bits stay */
+        const float *gain = r->w->tint + 3 * (size_t)h.inst;
+        for (int a = 0; a < 3; a++)
+            sm->alb[a] *= gain[a];
+    }
     /* Normals go to the world by the inverse transpose of rot * diag(scale): rot * diag(1/scale). */
     float *n = sm->n, *ng = sm->ng, nls[3], ngs[3];
     for (int cc = 0; cc < 3; cc++) {

@@ -1,7 +1,8 @@
 /* render.h: the Veggie World ray tracer (docs/method.md "Rendering the Veggie World").
  *
  * A vw_renderer holds the traced world (rt.h: Embree prototypes and the
- * instance scene); vw_render_view shades one camera's image: per-vertex colours interpolated,
+ * instance scene); vw_render_view shades one camera's image: per-vertex colours interpolated (times
+ * the instance's gain under a colour mode, world/color.h),
  * a sun with shadow rays, a sky with ambient occlusion, several stratified samples per pixel.
  *
  * "Fewer, smarter rays" (docs/benchmarks.md, Embree: the ray count, not the instance count, sets the time):

@@ -235,12 +235,13 @@ static void eval_table(report_ctx *c, const cJSON *eval, const cJSON *veg) {
     const cJSON *views = cJSON_GetObjectItemCaseSensitive(eval, "views");
     const cJSON *vviews = cJSON_GetObjectItemCaseSensitive(veg, "views");
     int n = cJSON_GetArraySize(views), rows = n + 2;
-    enum { COLS = 8 };
+    enum { COLS = 9 };
     char(*text)[32] = calloc((size_t)rows * COLS, sizeof *text);
     const char **cells = calloc((size_t)rows * COLS, sizeof *cells);
     if (!text || !cells) goto done;
-    static const char *const head[COLS] = {"view",        "splat PSNR",  "splat SSIM",   "veggie IoU",
-                                           "veggie SSIM", "veggie PSNR", "subject SSIM", "subject PSNR"};
+    static const char *const head[COLS] = {"view",         "splat PSNR",   "splat SSIM",
+                                           "veggie IoU",   "veggie SSIM",  "veggie PSNR",
+                                           "subject SSIM", "subject PSNR", "subject \u0394E"};
     for (int k = 0; k < COLS; k++)
         cells[k] = head[k];
     for (int r = 1; r < rows; r++) {
@@ -249,14 +250,19 @@ static void eval_table(report_ctx *c, const cJSON *eval, const cJSON *veg) {
         const cJSON *name = cJSON_GetObjectItemCaseSensitive(e, "name");
         char *row = text[COLS * r];
         snprintf(row, 32, "%s", r > n ? "mean" : cJSON_IsString(name) ? name->valuestring : "?");
-        const char *keys[COLS - 1][2] = {
-            {"psnr", "mean_psnr"},          {"ssim", "mean_ssim"}, {"iou", "mean_iou"},
-            {"ssim", "mean_ssim"},          {"psnr", "mean_psnr"}, {"mask_ssim", "mean_mask_ssim"},
-            {"mask_psnr", "mean_mask_psnr"}};
+        const char *keys[COLS - 1][2] = {{"psnr", "mean_psnr"},
+                                         {"ssim", "mean_ssim"},
+                                         {"iou", "mean_iou"},
+                                         {"ssim", "mean_ssim"},
+                                         {"psnr", "mean_psnr"},
+                                         {"mask_ssim", "mean_mask_ssim"},
+                                         {"mask_psnr", "mean_mask_psnr"},
+                                         {"mask_delta_e", "mean_mask_delta_e"}};
         for (int k = 0; k < COLS - 1; k++) {
             const cJSON *src = k < 2 ? e : v;
             double x = json_number(src, keys[k][r > n], NAN);
-            snprintf(row + 32 * (k + 1), 32, isfinite(x) ? (k == 0 || k == 4 || k == 6 ? "%.2f dB" : "%.4f") : "-", x);
+            const char *fmt = k == 0 || k == 4 || k == 6 ? "%.2f dB" : k == 7 ? "%.1f" : "%.4f";
+            snprintf(row + 32 * (k + 1), 32, isfinite(x) ? fmt : "-", x);
         }
         for (int k = 0; k < COLS; k++)
             cells[COLS * r + k] = row + 32 * k;
@@ -305,7 +311,12 @@ static void section_evaluation(report_ctx *c) {
         eval_table(c, eval, veg);
     vw_html_paragraph(&c->html, "Veggie IoU: the Veggie World's silhouette (its coverage above one half) against the "
                                 "splat's (alpha above one half); veggie SSIM and PSNR: the Veggie World render "
-                                "against the photo.");
+                                "against the photo; subject: the same on the subject's mask (the selected splat's "
+                                "alpha above one half), with the mean colour difference \u0394E (CIE76, Lab).");
+    const cJSON *mode = cJSON_GetObjectItemCaseSensitive(veg, "color");
+    if (veg)
+        note(c, "Veggie World colours: %s (veggie eval --color own|tint|mix:W).",
+             cJSON_IsString(mode) ? mode->valuestring : "own");
     images_from(c, "eval", MAX_EVAL_SHOWN, "photo | splat render | error");
     cJSON_Delete(eval);
     cJSON_Delete(veg);

@@ -90,13 +90,37 @@ static vw_status write_panel(const vw_world_eval_input *in, int i, const float *
     return s != VW_OK ? s : vw_png_write_u8(path, w->panel, 3 * W, H, 3, err);
 }
 
+/* CIE L*a*b* (D65 white) of an sRGB colour in [0, 1]. */
+static void srgb_to_lab(double lab[3], const float *rgb) {
+    double l[3], f[3];
+    for (int c = 0; c < 3; c++) {
+        double v = rgb[c] < 0 ? 0 : rgb[c] > 1 ? 1 : rgb[c];
+        l[c] = v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4);
+    }
+    const double xyz[3] = {(0.4124564 * l[0] + 0.3575761 * l[1] + 0.1804375 * l[2]) / 0.95047,
+                           0.2126729 * l[0] + 0.7151522 * l[1] + 0.0721750 * l[2],
+                           (0.0193339 * l[0] + 0.1191920 * l[1] + 0.9503041 * l[2]) / 1.08883};
+    const double d = 6.0 / 29.0;
+    for (int c = 0; c < 3; c++)
+        f[c] = xyz[c] > d * d * d ? cbrt(xyz[c]) : xyz[c] / (3 * d * d) + 4.0 / 29.0;
+    lab[0] = 116 * f[1] - 16, lab[1] = 500 * (f[0] - f[1]), lab[2] = 200 * (f[1] - f[2]);
+}
+
+/* CIE76 colour difference: the distance in L*a*b*. */
+static double delta_e76(const float *a, const float *b) {
+    double la[3], lb[3];
+    srgb_to_lab(la, a), srgb_to_lab(lb, b);
+    return sqrt((la[0] - lb[0]) * (la[0] - lb[0]) + (la[1] - lb[1]) * (la[1] - lb[1]) +
+                (la[2] - lb[2]) * (la[2] - lb[2]));
+}
+
 /* The subject-mask figures of view i: PSNR over the mask's pixels, SSIM over its bounding box. */
 static vw_status eval_mask(vw_world_eval_view *v, const vw_world_eval_input *in, int i, work *w, vw_pool *pool,
                            vw_error *err) {
     const vw_camera *c = &in->cams[i];
     const float *photo = in->photos[i].rgb;
     int W = c->width, H = c->height, x0 = W, y0 = H, x1 = -1, y1 = -1;
-    double se = 0;
+    double se = 0, de = 0;
     long n = 0;
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
@@ -104,12 +128,14 @@ static vw_status eval_mask(vw_world_eval_view *v, const vw_world_eval_input *in,
             if (!(w->alpha[p] > VW_SILHOUETTE_ALPHA)) continue;
             for (int ch = 0; ch < 3; ch++)
                 se += (w->world[3 * p + ch] - photo[3 * p + ch]) * (w->world[3 * p + ch] - photo[3 * p + ch]);
+            de += delta_e76(w->world + 3 * p, photo + 3 * p);
             n++;
             x0 = x < x0 ? x : x0, x1 = x > x1 ? x : x1, y0 = y < y0 ? y : y0, y1 = y > y1 ? y : y1;
         }
     v->mask_share = (float)n / (float)(W * H);
     if (n == 0) return VW_OK;
     v->mask_psnr = vw_psnr((float)(se / (3.0 * n)));
+    v->mask_delta_e = (float)(de / (double)n);
     int cw = x1 - x0 + 1, ch = y1 - y0 + 1;
     for (int y = 0; y < ch; y++) {
         memcpy(w->crop_a + 3 * (size_t)y * cw, w->world + 3 * ((size_t)(y0 + y) * W + x0),
@@ -171,7 +197,7 @@ vw_status vw_world_eval_views(vw_world_eval *out, const vw_world_eval_input *in,
     work w;
     vw_status s = work_init(&w, max_px, pool, err);
     if (!out->views && s == VW_OK) s = vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate the results");
-    double t0 = vw_time_now(), sum[5] = {0, 0, 0, 0, 0};
+    double t0 = vw_time_now(), sum[6] = {0, 0, 0, 0, 0, 0};
     int n_masked = 0;
     for (int i = 0; s == VW_OK && i < in->n; i++) {
         s = eval_view(&out->views[i], in, i, &w, pool, err);
@@ -180,10 +206,14 @@ vw_status vw_world_eval_views(vw_world_eval *out, const vw_world_eval_input *in,
         sum[2] += out->views[i].psnr;
         if (out->views[i].mask_share > 0) {
             sum[3] += out->views[i].mask_psnr, sum[4] += out->views[i].mask_ssim;
+            sum[5] += out->views[i].mask_delta_e;
             n_masked++;
         }
     }
-    if (n_masked) out->mean_mask_psnr = (float)(sum[3] / n_masked), out->mean_mask_ssim = (float)(sum[4] / n_masked);
+    if (n_masked) {
+        out->mean_mask_psnr = (float)(sum[3] / n_masked), out->mean_mask_ssim = (float)(sum[4] / n_masked);
+        out->mean_mask_delta_e = (float)(sum[5] / n_masked);
+    }
     work_free(&w);
     if (s != VW_OK) {
         vw_world_eval_free(out);
@@ -206,11 +236,13 @@ void vw_world_eval_free(vw_world_eval *e) {
 
 vw_status vw_world_eval_write_json(const char *path, const vw_world_eval *e, const char *const *names, vw_error *err) {
     cJSON *root = cJSON_CreateObject(), *views = cJSON_CreateArray();
+    cJSON_AddStringToObject(root, "color", e->color[0] ? e->color : "own");
     cJSON_AddNumberToObject(root, "mean_iou", e->mean_iou);
     cJSON_AddNumberToObject(root, "mean_ssim", e->mean_ssim);
     cJSON_AddNumberToObject(root, "mean_psnr", e->mean_psnr);
     cJSON_AddNumberToObject(root, "mean_mask_psnr", e->mean_mask_psnr);
     cJSON_AddNumberToObject(root, "mean_mask_ssim", e->mean_mask_ssim);
+    cJSON_AddNumberToObject(root, "mean_mask_delta_e", e->mean_mask_delta_e);
     cJSON_AddNumberToObject(root, "seconds", e->seconds);
     for (int i = 0; i < e->n; i++) {
         cJSON *v = cJSON_CreateObject();
@@ -221,6 +253,7 @@ vw_status vw_world_eval_write_json(const char *path, const vw_world_eval *e, con
         cJSON_AddNumberToObject(v, "mask_share", e->views[i].mask_share);
         cJSON_AddNumberToObject(v, "mask_psnr", e->views[i].mask_psnr);
         cJSON_AddNumberToObject(v, "mask_ssim", e->views[i].mask_ssim);
+        cJSON_AddNumberToObject(v, "mask_delta_e", e->views[i].mask_delta_e);
         cJSON_AddNumberToObject(v, "coverage", e->views[i].coverage);
         cJSON_AddNumberToObject(v, "splat_alpha", e->views[i].splat_alpha);
         cJSON_AddItemToArray(views, v);

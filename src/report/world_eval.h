@@ -4,7 +4,8 @@
  * alpha; the splat is rasterised (raster.h) for its alpha. The silhouette IoU compares the two
  * alphas thresholded at VW_SILHOUETTE_ALPHA; SSIM and PSNR compare the world, composited over the
  * photos' background, with the photo (SSIM as the trainer's loss computes it: 11x11 Gaussian
- * window). Optionally writes photo | splat | Veggie World PNGs.
+ * window); on the subject mask also the mean colour difference in CIE Lab (the likeness of colour,
+ * which PSNR mixes with brightness). Optionally writes photo | splat | Veggie World PNGs.
  */
 #ifndef VW_WORLD_EVAL_H
 #define VW_WORLD_EVAL_H
@@ -18,20 +19,22 @@
 #define VW_SILHOUETTE_ALPHA 0.5f /* a pixel belongs to a silhouette when its alpha is above one half */
 
 typedef struct vw_world_eval_view {
-    float iou;         /* silhouette IoU, world against the selected splat (subject) */
-    float ssim, psnr;  /* world over the background against the photo, the whole frame */
-    float mask_share;  /* the subject mask's share of the frame: the selected splat's alpha > VW_SILHOUETTE_ALPHA */
-    float mask_psnr;   /* PSNR over the mask's pixels */
-    float mask_ssim;   /* SSIM over the mask's bounding box (both images cropped to it); 0 for an empty mask */
-    float coverage;    /* mean alpha of the world */
-    float splat_alpha; /* mean alpha of the splat */
+    float iou;          /* silhouette IoU, world against the selected splat (subject) */
+    float ssim, psnr;   /* world over the background against the photo, the whole frame */
+    float mask_share;   /* the subject mask's share of the frame: the selected splat's alpha > VW_SILHOUETTE_ALPHA */
+    float mask_psnr;    /* PSNR over the mask's pixels */
+    float mask_ssim;    /* SSIM over the mask's bounding box (both images cropped to it); 0 for an empty mask */
+    float mask_delta_e; /* mean CIE76 colour difference (Lab, D65) over the mask's pixels; 0 for an empty mask */
+    float coverage;     /* mean alpha of the world */
+    float splat_alpha;  /* mean alpha of the splat */
 } vw_world_eval_view;
 
 typedef struct vw_world_eval {
     int n;
     vw_world_eval_view *views;
     float mean_iou, mean_ssim, mean_psnr;
-    float mean_mask_psnr, mean_mask_ssim; /* over the views whose mask is not empty */
+    float mean_mask_psnr, mean_mask_ssim, mean_mask_delta_e; /* over the views whose mask is not empty */
+    char color[24]; /* the world's colour mode (world/color.h), "own" when empty; written as "color" */
     double seconds;
 } vw_world_eval;
 
@@ -53,9 +56,9 @@ typedef struct vw_world_eval_input {
 vw_status vw_world_eval_views(vw_world_eval *out, const vw_world_eval_input *in, vw_pool *pool, vw_error *err);
 void vw_world_eval_free(vw_world_eval *e);
 
-/* veggie_eval.json: {"mean_iou", "mean_ssim", "mean_psnr", "mean_mask_psnr", "mean_mask_ssim", "seconds",
- * "views": [{"name", "iou", "ssim", "psnr", "mask_share", "mask_psnr", "mask_ssim", "coverage", "splat_alpha"}]},
- * atomically. */
+/* veggie_eval.json: {"color", "mean_iou", "mean_ssim", "mean_psnr", "mean_mask_psnr", "mean_mask_ssim",
+ * "mean_mask_delta_e", "seconds", "views": [{"name", "iou", "ssim", "psnr", "mask_share", "mask_psnr", "mask_ssim",
+ * "mask_delta_e", "coverage", "splat_alpha"}]}, atomically. */
 vw_status vw_world_eval_write_json(const char *path, const vw_world_eval *e, const char *const *names, vw_error *err);
 
 #endif

@@ -140,6 +140,8 @@ void vw_world_update_bounds(vw_world *w) {
 
 void vw_world_free(vw_world *w) {
     free(w->inst);
+    free(w->tint);
     w->inst = NULL;
+    w->tint = NULL;
     w->n = 0;
 }

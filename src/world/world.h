@@ -57,6 +57,9 @@ typedef struct vw_world {
     double mean_distortion;    /* mean over instances of max(scale)/min(scale) - 1 that per-axis
                                   scaling applies (0 for uniform), or that uniform scaling leaves
                                   between the Gaussian's and the vegetable's box (see build.c) */
+    float *tint;               /* [n][3] linear gain on each instance's vertex colours (color.h: the
+                                  colour modes); NULL: the vegetables' own colours */
+    char color[24];            /* the colour mode's name ("tint", "mix:0.5") when tint is set, else "" */
 } vw_world;
 
 typedef struct vw_build_options {

@@ -1,0 +1,380 @@
+/* test_color.c: the world's colour modes (world/color.h): parsing --color, the gain's arithmetic,
+ * and renders of a uniform blue Gaussian set: blue vegetables under tint that keep their pattern,
+ * own untouched, mix:0 equal to own and mix:1 equal to tint bit for bit; the GLB's _COLOR_0 and
+ * the instance PLY's tint columns carry the renderer's gains. */
+#include <cJSON.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/fileio.h"
+#include "export/export.h"
+#include "render/orbit.h"
+#include "render/render.h"
+#include "test_meshes.h"
+#include "vw_test.h"
+#include "world/color.h"
+#include "world/world.h"
+
+enum { N = 30, W = 96, H = 72 };
+
+unsigned char *stbi_load(const char *filename, int *x, int *y, int *comp, int req_comp);
+void stbi_image_free(void *p);
+
+static void test_parse(void) {
+    vw_color_options o;
+    vw_error err;
+    char name[VW_COLOR_NAME_MAX];
+    VW_REQUIRE_OK(vw_color_parse(&o, NULL, &err), &err);
+    VW_CHECK_INT(o.mode, VW_COLOR_OWN);
+    VW_REQUIRE_OK(vw_color_parse(&o, "own", &err), &err);
+    VW_CHECK_INT(o.mode, VW_COLOR_OWN);
+    VW_CHECK(o.weight == 0);
+    VW_REQUIRE_OK(vw_color_parse(&o, "tint", &err), &err);
+    VW_CHECK_INT(o.mode, VW_COLOR_TINT);
+    VW_CHECK(o.weight == 1);
+    vw_color_name(name, &o);
+    VW_CHECK_STR(name, "tint");
+    VW_REQUIRE_OK(vw_color_parse(&o, "mix:0.25", &err), &err);
+    VW_CHECK_INT(o.mode, VW_COLOR_MIX);
+    VW_CHECK(o.weight == 0.25f);
+    vw_color_name(name, &o);
+    VW_CHECK_STR(name, "mix:0.25");
+    static const char *const bad[] = {"blue", "mix:", "mix:1.5", "mix:-0.1", "mix:0.5x", "mix", "Tint", ""};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
+        VW_CHECK_FAILS(vw_color_parse(&o, bad[i], &err), &err, VW_ERR_ARG, "--color");
+}
+
+static void test_gain(void) {
+    /* gain = (1 - W) + W * lin(base) / K: mix:0 exactly 1, mix:1 exactly tint's. */
+    const uint8_t rgb[3] = {40, 90, 230};
+    float g1[3], g0[3], gh[3], t[3];
+    vw_color_gain(g1, rgb, 0.5f, 1);
+    vw_color_gain(g0, rgb, 0.5f, 0);
+    vw_color_gain(gh, rgb, 0.5f, 0.5f);
+    for (int c = 0; c < 3; c++) {
+        VW_CHECK_NEAR(g1[c] * 0.5f, vw_color_srgb_to_linear(rgb[c] / 255.0f), 1e-6);
+        VW_CHECK(g0[c] == 1.0f);
+        VW_CHECK_NEAR(gh[c], 0.5 * (1 + g1[c]), 1e-6);
+        t[c] = vw_color_srgb_to_linear(rgb[c] / 255.0f);
+    }
+    VW_CHECK_NEAR(vw_color_luminance(t), 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2], 1e-7);
+    for (int i = 0; i < 256; i++)
+        VW_CHECK_INT((int)lrintf(255 * vw_color_linear_to_srgb(vw_color_srgb_to_linear(i / 255.0f))), i);
+    /* A linear mean of a uniformly coloured mesh is its colour. */
+    vw_mesh m;
+    memset(&m, 0, sizeof m);
+    VW_REQUIRE(tm_icosphere(&m, 1, 200, 100, 50) == 0);
+    float lm[3];
+    vw_color_mesh_mean_linear(lm, &m);
+    VW_CHECK_NEAR(lm[0], vw_color_srgb_to_linear(200 / 255.0f), 1e-5);
+    VW_CHECK_NEAR(lm[2], vw_color_srgb_to_linear(50 / 255.0f), 1e-5);
+    tm_mesh_free(&m);
+}
+
+/* N Gaussians of one colour (rgb in [0, 1]) on a 6 x 5 grid, all of vegetable `veggie` (-1: boxes and
+ * balls alternating). */
+static int blue_world(vw_world *w, const vw_catalog *c, const float rgb[3], int veggie) {
+    vw_gaussians g;
+    vw_error err;
+    if (vw_gaussians_init(&g, N, N, &err) != VW_OK) return -1;
+    int16_t veg[N];
+    for (int i = 0; i < N; i++) {
+        float *q = vw_quats(&g) + 4 * i, *mu = vw_means(&g) + 3 * i;
+        q[0] = 1, q[1] = q[2] = q[3] = 0;
+        mu[0] = (float)(i % 6) - 2.5f, mu[1] = (float)(i / 6) - 2.0f, mu[2] = 0;
+        for (int a = 0; a < 3; a++) {
+            vw_log_scales(&g)[3 * i + a] = logf(a == 2 ? 0.1f : 0.25f);
+            vw_sh_dc(&g)[3 * i + a] = (rgb[a] - 0.5f) / VW_SH_C0;
+        }
+        veg[i] = (int16_t)(veggie >= 0 ? veggie : i % 2);
+    }
+    vw_assignment a = {N, N, veg, NULL};
+    vw_world_source src = {&g, &a, NULL, 0, c};
+    vw_status s = vw_world_build(w, NULL, &src, NULL, &err);
+    vw_gaussians_free(&g);
+    return s == VW_OK ? 0 : -1;
+}
+
+static int render(uint8_t *rgb, float *cov, const vw_world *w) {
+    vw_renderer *r;
+    vw_error err;
+    if (vw_renderer_new(&r, w, &err) != VW_OK) return -1;
+    vw_camera cam;
+    const float eye[3] = {0, -2, 9}, target[3] = {0, 0, 0}, up[3] = {0, 0, 1};
+    vw_camera_look_at(&cam, eye, target, up, 50, W, H);
+    vw_render_options o;
+    memset(&o, 0, sizeof o);
+    o.spp = 4;
+    vw_status s = vw_render_view(rgb, cov, NULL, r, &cam, &o, NULL, NULL, &err);
+    vw_renderer_free(r);
+    return s == VW_OK ? 0 : -1;
+}
+
+/* Mean sRGB of the covered pixels, and how much they vary (mean |pixel - mean| over channels). */
+static void covered_stats(double mean[3], double *spread, const uint8_t *rgb, const float *cov) {
+    double n = 0, s[3] = {0, 0, 0}, d = 0;
+    for (int p = 0; p < W * H; p++)
+        if (cov[p] > 0.99f) {
+            for (int c = 0; c < 3; c++)
+                s[c] += rgb[3 * p + c];
+            n++;
+        }
+    for (int c = 0; c < 3; c++)
+        mean[c] = n > 0 ? s[c] / n : 0;
+    for (int p = 0; p < W * H; p++)
+        if (cov[p] > 0.99f)
+            for (int c = 0; c < 3; c++)
+                d += fabs(rgb[3 * p + c] - mean[c]);
+    *spread = n > 0 ? d / (3 * n) : 0;
+}
+
+/* Sets the mode on a fresh copy of the catalog's colours: tm_catalog's (the modes rewrite them). */
+static void set_mode(vw_world *w, vw_catalog *c, const char *mode) {
+    vw_color_options o;
+    vw_error err;
+    tm_catalog_free(c);
+    VW_REQUIRE(tm_catalog(c) == 0);
+    w->catalog = c;
+    VW_REQUIRE_OK(vw_color_parse(&o, mode, &err), &err);
+    VW_REQUIRE_OK(vw_world_set_color(w, c, &o, &err), &err);
+}
+
+static void test_blue_gaussians(void) {
+    vw_catalog c;
+    VW_REQUIRE(tm_catalog(&c) == 0);
+    vw_world w;
+    const float blue[3] = {0.15f, 0.25f, 0.85f};
+    VW_REQUIRE(blue_world(&w, &c, blue, 1) == 0);
+    uint8_t *own = malloc(W * H * 3), *img = malloc(W * H * 3), *tint = malloc(W * H * 3);
+    float *cov = malloc(W * H * sizeof *cov);
+    VW_REQUIRE(own && img && tint && cov);
+    VW_REQUIRE(render(own, cov, &w) == 0);
+    double m_own[3], m_tint[3], sp_own, sp_tint;
+    covered_stats(m_own, &sp_own, own, cov);
+    /* own: no gains, the same image as a world that never had a mode */
+    set_mode(&w, &c, "own");
+    VW_CHECK(w.tint == NULL);
+    VW_REQUIRE(render(img, cov, &w) == 0);
+    VW_CHECK(memcmp(img, own, W * H * 3) == 0);
+    set_mode(&w, &c, "tint");
+    VW_REQUIRE(w.tint != NULL);
+    VW_CHECK_STR(w.color, "tint");
+    VW_REQUIRE(render(tint, cov, &w) == 0);
+    covered_stats(m_tint, &sp_tint, tint, cov);
+    printf("own mean (%.0f %.0f %.0f) spread %.1f; tint mean (%.0f %.0f %.0f) spread %.1f\n", m_own[0], m_own[1],
+           m_own[2], sp_own, m_tint[0], m_tint[1], m_tint[2], sp_tint);
+    /* The balls are orange on their own; tinted, blue, and still shaded: the pixels differ. */
+    VW_CHECK(m_own[0] > m_own[2] + 60);
+    VW_CHECK(m_tint[2] > m_tint[0] + 60 && m_tint[2] > m_tint[1] + 40);
+    VW_CHECK(sp_tint > 5);
+    set_mode(&w, &c, "mix:0");
+    VW_REQUIRE(w.tint != NULL);
+    VW_REQUIRE(render(img, cov, &w) == 0);
+    VW_CHECK(memcmp(img, own, W * H * 3) == 0);
+    set_mode(&w, &c, "mix:1");
+    VW_REQUIRE(render(img, cov, &w) == 0);
+    VW_CHECK(memcmp(img, tint, W * H * 3) == 0);
+    set_mode(&w, &c, "mix:0.5");
+    VW_REQUIRE(render(img, cov, &w) == 0);
+    double m_mix[3], sp_mix;
+    covered_stats(m_mix, &sp_mix, img, cov);
+    VW_CHECK(m_mix[2] - m_mix[0] > m_own[2] - m_own[0] && m_mix[2] - m_mix[0] < m_tint[2] - m_tint[0]);
+    free(own), free(img), free(tint), free(cov);
+    vw_world_free(&w);
+    tm_catalog_free(&c);
+}
+
+static void test_white_gaussians_pale(void) {
+    vw_catalog c;
+    VW_REQUIRE(tm_catalog(&c) == 0);
+    vw_world w;
+    const float white[3] = {0.92f, 0.92f, 0.9f};
+    VW_REQUIRE(blue_world(&w, &c, white, 1) == 0);
+    set_mode(&w, &c, "tint");
+    uint8_t *img = malloc(W * H * 3);
+    float *cov = malloc(W * H * sizeof *cov);
+    VW_REQUIRE(img && cov && render(img, cov, &w) == 0);
+    double m[3], sp;
+    covered_stats(m, &sp, img, cov);
+    printf("white Gaussians under tint: mean (%.0f %.0f %.0f)\n", m[0], m[1], m[2]);
+    for (int ch = 0; ch < 3; ch++)
+        VW_CHECK(m[ch] > 150);
+    VW_CHECK(fabs(m[0] - m[2]) < 40);
+    free(img), free(cov);
+    vw_world_free(&w);
+    tm_catalog_free(&c);
+}
+
+/* A box's faces differ in colour (x red, y green, z blue; the negative sides darker): tinted by a
+ * grey Gaussian, each vertex's albedo is the grey times its luminance over the box's mean
+ * luminance (to the byte the pattern is stored in), and the faces still differ. */
+static void test_pattern_kept(void) {
+    vw_catalog c, orig;
+    VW_REQUIRE(tm_catalog(&c) == 0 && tm_catalog(&orig) == 0);
+    vw_world w;
+    const float grey[3] = {0.6f, 0.6f, 0.6f};
+    VW_REQUIRE(blue_world(&w, &c, grey, 0) == 0);
+    set_mode(&w, &c, "tint");
+    const uint8_t base[3] = {153, 153, 153};
+    VW_CHECK(memcmp(w.inst[0].rgb, base, 3) == 0);
+    float mean[3], b = vw_color_srgb_to_linear(153 / 255.0f), lo = 1e9f, hi = 0;
+    vw_color_mesh_mean_linear(mean, &orig.items[0].mesh);
+    const vw_mesh *now = &c.items[0].mesh, *was = &orig.items[0].mesh;
+    for (int i = 0; i < now->n_vertices; i++) {
+        float l[3], albedo[3];
+        for (int ch = 0; ch < 3; ch++) {
+            l[ch] = vw_color_srgb_to_linear(was->colors[3 * i + ch] / 255.0f);
+            albedo[ch] = vw_color_srgb_to_linear(now->colors[3 * i + ch] / 255.0f) * w.tint[ch];
+        }
+        float want = b * vw_color_luminance(l) / vw_color_luminance(mean);
+        for (int ch = 0; ch < 3; ch++)
+            VW_CHECK_NEAR(albedo[ch], want, 0.02 * want);
+        lo = fminf(lo, albedo[0]), hi = fmaxf(hi, albedo[0]);
+    }
+    VW_CHECK(hi > 1.5f * lo);
+    vw_world_free(&w);
+    tm_catalog_free(&c), tm_catalog_free(&orig);
+}
+
+static uint32_t rd32(const uint8_t *p) {
+    return p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+/* The GLB's _COLOR_0 of every node: the renderer's gain of the instance its TRANSLATION is at. */
+static void check_glb_colors(const char *path, const vw_world *w) {
+    char *data;
+    size_t size;
+    vw_error err;
+    VW_REQUIRE_OK(vw_read_file(&data, &size, path, 0, &err), &err);
+    const uint8_t *u = (const uint8_t *)data;
+    uint32_t jlen = rd32(u + 12);
+    cJSON *root = cJSON_ParseWithLength(data + 20, jlen);
+    VW_REQUIRE(root != NULL);
+    const uint8_t *bin = u + 28 + jlen;
+    const cJSON *asset = cJSON_GetObjectItem(root, "asset");
+    VW_CHECK_STR(cJSON_GetObjectItem(cJSON_GetObjectItem(asset, "extras"), "veggie_color")->valuestring, "tint");
+    const cJSON *node;
+    int checked = 0;
+    cJSON_ArrayForEach(node, cJSON_GetObjectItem(root, "nodes")) {
+        const cJSON *attr = cJSON_GetObjectItem(
+            cJSON_GetObjectItem(cJSON_GetObjectItem(node, "extensions"), "EXT_mesh_gpu_instancing"), "attributes");
+        const cJSON *ct = cJSON_GetObjectItem(attr, "_COLOR_0"), *tt = cJSON_GetObjectItem(attr, "TRANSLATION");
+        VW_REQUIRE(ct != NULL && tt != NULL);
+        const cJSON *ca = cJSON_GetArrayItem(cJSON_GetObjectItem(root, "accessors"), ct->valueint);
+        const cJSON *ta = cJSON_GetArrayItem(cJSON_GetObjectItem(root, "accessors"), tt->valueint);
+        VW_CHECK_STR(cJSON_GetObjectItem(ca, "type")->valuestring, "VEC3");
+        int n = cJSON_GetObjectItem(ca, "count")->valueint;
+        const cJSON *views = cJSON_GetObjectItem(root, "bufferViews");
+        const float *col =
+            (const float *)(bin + cJSON_GetObjectItem(
+                                      cJSON_GetArrayItem(views, cJSON_GetObjectItem(ca, "bufferView")->valueint),
+                                      "byteOffset")
+                                      ->valueint);
+        const float *tr =
+            (const float *)(bin + cJSON_GetObjectItem(
+                                      cJSON_GetArrayItem(views, cJSON_GetObjectItem(ta, "bufferView")->valueint),
+                                      "byteOffset")
+                                      ->valueint);
+        for (int k = 0; k < n; k++) {
+            int i = 0;
+            while (i < w->n && memcmp(w->inst[i].pos, tr + 3 * k, 12) != 0)
+                i++;
+            VW_REQUIRE(i < w->n);
+            VW_CHECK(memcmp(col + 3 * k, w->tint + 3 * (size_t)i, 12) == 0);
+            checked++;
+        }
+    }
+    VW_CHECK_INT(checked, w->n);
+    cJSON_Delete(root);
+    free(data);
+}
+
+static void test_exports_carry_the_gain(void) {
+    vw_catalog c;
+    VW_REQUIRE(tm_catalog(&c) == 0);
+    vw_world w;
+    const float blue[3] = {0.15f, 0.25f, 0.85f};
+    VW_REQUIRE(blue_world(&w, &c, blue, -1) == 0);
+    const char *dir = vw_test_tmpdir("test_color");
+    char path[512];
+    vw_error err;
+    /* own: the instance PLY has no tint columns and no colour comment, as before the modes */
+    snprintf(path, sizeof path, "%s/own.ply", dir);
+    VW_REQUIRE_OK(vw_export_instance_ply(path, &w, &err), &err);
+    char *data;
+    size_t size;
+    VW_REQUIRE_OK(vw_read_file(&data, &size, path, 0, &err), &err);
+    VW_CHECK(strstr(data, "tint_r") == NULL && strstr(data, "comment color") == NULL);
+    free(data);
+    set_mode(&w, &c, "tint");
+    snprintf(path, sizeof path, "%s/tint.glb", dir);
+    VW_REQUIRE_OK(vw_export_glb(path, &w, &err), &err);
+    check_glb_colors(path, &w);
+    snprintf(path, sizeof path, "%s/tint.ply", dir);
+    VW_REQUIRE_OK(vw_export_instance_ply(path, &w, &err), &err);
+    VW_REQUIRE_OK(vw_read_file(&data, &size, path, 0, &err), &err);
+    VW_CHECK(strstr(data, "comment color tint:") != NULL);
+    const char *end = strstr(data, "end_header\n");
+    VW_REQUIRE(end && strstr(data, "property uchar blue\nproperty float tint_r\n") != NULL);
+    const uint8_t *rec = (const uint8_t *)end + strlen("end_header\n");
+    VW_REQUIRE((size_t)(rec - (const uint8_t *)data) + (size_t)w.n * 59 == size);
+    for (int i = 0; i < w.n; i++)
+        VW_CHECK(memcmp(rec + 59 * i + 47, w.tint + 3 * (size_t)i, 12) == 0);
+    free(data);
+    vw_world_free(&w);
+    tm_catalog_free(&c);
+}
+
+/* Blender's render of the exported script follows the mode: green Gaussians on orange balls give
+ * green balls (the sky is blue, the balls' own colour orange: neither is green). */
+static void test_blender_follows_tint(void) {
+    if (system("blender --version >/dev/null 2>&1") != 0) {
+        printf("skip: blender not installed (bench/bench_blender.sh installs it)\n");
+        return;
+    }
+    vw_catalog c;
+    VW_REQUIRE(tm_catalog(&c) == 0);
+    vw_world w;
+    const float green[3] = {0.3f, 0.75f, 0.2f};
+    VW_REQUIRE(blue_world(&w, &c, green, 1) == 0);
+    set_mode(&w, &c, "tint");
+    const char *dir = vw_test_tmpdir("test_color/blender");
+    char path[512], cmd[2000];
+    vw_error err;
+    snprintf(path, sizeof path, "%s/instances.ply", dir);
+    VW_REQUIRE_OK(vw_export_instance_ply(path, &w, &err), &err);
+    snprintf(path, sizeof path, "%s/prototypes", dir);
+    VW_REQUIRE_OK(vw_export_prototypes(path, &c, &err), &err);
+    vw_blender_options bo = {.instances = "instances.ply", .prototypes_dir = "prototypes", .samples = 4};
+    bo.width = 64, bo.height = 48;
+    memcpy(bo.lo, w.lo, sizeof w.lo), memcpy(bo.hi, w.hi, sizeof w.hi);
+    snprintf(path, sizeof path, "%s/build_scene.py", dir);
+    VW_REQUIRE_OK(vw_export_blender_script(path, &bo, &err), &err);
+    snprintf(cmd, sizeof cmd,
+             "blender -b --factory-startup --python '%s' -- --out '%s/tint.png' >'%s/blender.log' 2>&1", path, dir,
+             dir);
+    VW_REQUIRE(system(cmd) == 0);
+    snprintf(path, sizeof path, "%s/tint.png", dir);
+    int x, y, comp, green_px = 0;
+    unsigned char *img = stbi_load(path, &x, &y, &comp, 3);
+    VW_REQUIRE(img != NULL);
+    for (int p = 0; p < x * y; p++)
+        green_px += img[3 * p + 1] > img[3 * p] + 20 && img[3 * p + 1] > img[3 * p + 2] + 20;
+    printf("Blender, green Gaussians under tint: %d of %d pixels green\n", green_px, x * y);
+    VW_CHECK(green_px > x * y / 20);
+    stbi_image_free(img);
+    vw_world_free(&w);
+    tm_catalog_free(&c);
+}
+
+int main(void) {
+    VW_RUN(test_parse);
+    VW_RUN(test_gain);
+    VW_RUN(test_blue_gaussians);
+    VW_RUN(test_white_gaussians_pale);
+    VW_RUN(test_pattern_kept);
+    VW_RUN(test_exports_carry_the_gain);
+    VW_RUN(test_blender_follows_tint);
+    return vw_test_finish();
+}
