@@ -1,7 +1,10 @@
 /* cmd_demo.c: `veggie demo`: the whole pipeline on the built-in sheep, no download.
  *
  * Stages, each the ordinary command a user would run (so the demo shows them how):
- *   1 scene  the sheep rendered by our ray tracer into DIR/scene (transforms_{train,test}.json)
+ *   1 scene  the sheep rendered by our ray tracer into DIR/scene (transforms_{train,test}.json), or,
+ *            with --scene phone, the sheep on a wooden floor as a phone capture shows it
+ *            (demo/capture_scene.h: half a circle of cameras, portrait and landscape frames, no
+ *            points, so training starts from random ones; views, turntable and eval --isolate)
  *   2 train  as veggie train DIR/scene -o DIR/run (with the veggie regularizer)
  *   3 views  as veggie render DIR/run --views dataset: photo | splat | Veggie World on the test views
  *   4 orbit  as veggie render DIR/run: a turntable (PNG frames, GIF, MP4 when ffmpeg is there)
@@ -16,6 +19,7 @@
 #include "cli/commands.h"
 #include "core/fileio.h"
 #include "core/progress.h"
+#include "demo/capture_scene.h"
 #include "demo/dataset.h"
 #include "pipeline/eval_run.h"
 #include "pipeline/render_run.h"
@@ -24,22 +28,28 @@
 
 enum { N_STAGES = 6 };
 
+typedef enum demo_scene { DEMO_SHEEP, DEMO_PHONE, DEMO_SCENE_COUNT } demo_scene;
+
 typedef struct demo_cli {
     const char *out;
-    int quick, iterations, size, views, frames, threads, no_mp4;
+    int quick, iterations, size, views, frames, threads, no_mp4, scene;
 } demo_cli;
 
-/* The settings of a default and a --quick demo; explicit options override them. */
+/* The settings of a default and a --quick demo; explicit options override them. n_test is the
+ * sheep's held-out views (the phone capture holds out every 8th, as veggie train does for a
+ * transforms.json without a split); init_random 0: the trainer's default. */
 typedef struct demo_plan {
-    int n_train, n_test, size, iterations, frames, frame_size, spp;
+    int n_train, n_test, size, iterations, frames, frame_size, spp, init_random;
 } demo_plan;
 
-static const demo_plan DEFAULT_PLAN = {48, 8, 160, 3000, 36, 256, 8};
-static const demo_plan QUICK_PLAN = {16, 4, 96, 300, 12, 128, 4};
+static const demo_plan DEFAULT_PLAN[DEMO_SCENE_COUNT] = {{48, 8, 160, 3000, 36, 256, 8, 0},
+                                                         {36, 0, 160, 2000, 36, 256, 8, 30000}};
+static const demo_plan QUICK_PLAN[DEMO_SCENE_COUNT] = {{16, 4, 96, 300, 12, 128, 4, 0},
+                                                       {24, 0, 96, 1000, 12, 128, 4, 10000}};
 
 typedef struct demo_run {
     char dir[4096], scene[4200], test_json[4300], run[4200];
-    int n_threads;
+    int n_threads, phone;
     demo_plan plan;
     double t_start;
     int stage;
@@ -76,6 +86,7 @@ static int stage_eval(demo_run *d) {
     vw_run_eval_defaults(&o);
     o.spp = d->plan.spp;
     o.world.threads = d->n_threads;
+    o.world.isolate = d->phone;
     o.log = stderr;
     double t0 = vw_time_now();
     vw_error err;
@@ -90,19 +101,40 @@ static int stage_eval(demo_run *d) {
     return 0;
 }
 
-static int stage_scene(demo_run *d) {
-    stage_begin(d, "scene", "rendering the built-in sheep from known cameras");
+/* The phone capture: d->plan.n_train views over half a circle, portrait and landscape mixed. */
+static vw_status make_phone(demo_run *d, vw_pool *pool, vw_error *err) {
+    vw_capture_options o = {.n_views = d->plan.n_train, .size = d->plan.size, .progress = stderr};
+    vw_status s = vw_capture_make(d->scene, &o, pool, err);
+    if (s == VW_OK)
+        fprintf(stderr, "wrote %s (%d views over half a circle, %dx%d and %dx%d, no points)\n", d->scene, o.n_views,
+                o.size, o.size * 3 / 4, o.size * 3 / 4, o.size);
+    return s;
+}
+
+static vw_status make_sheep(demo_run *d, vw_pool *pool, vw_error *err) {
     vw_demo_dataset_options o = {
         .n_train = d->plan.n_train, .n_test = d->plan.n_test, .size = d->plan.size, .progress = stderr};
+    vw_status s = vw_demo_make_dataset(d->scene, &o, pool, err);
+    if (s == VW_OK)
+        fprintf(stderr, "wrote %s (%d training and %d test views, %dx%d)\n", d->scene, o.n_train, o.n_test, o.size,
+                o.size);
+    return s;
+}
+
+static int stage_scene(demo_run *d) {
+    stage_begin(d, "scene",
+                d->phone ? "rendering a phone capture of the sheep on a floor"
+                         : "rendering the built-in sheep from known "
+                           "cameras");
     vw_pool *pool = vw_pool_new(0);
     vw_error err;
     double t0 = vw_time_now();
-    vw_status s =
-        pool ? vw_demo_make_dataset(d->scene, &o, pool, &err) : vw_error_set(&err, VW_ERR_NOMEM, NULL, "threads");
+    vw_status s = !pool      ? vw_error_set(&err, VW_ERR_NOMEM, NULL, "threads")
+                  : d->phone ? make_phone(d, pool, &err)
+                             : make_sheep(d, pool, &err);
     vw_pool_free(pool);
     if (s != VW_OK) return vw_cli_fail("demo", err.msg);
-    fprintf(stderr, "wrote %s (%d training and %d test views, %dx%d) in %.1f s\n", d->scene, o.n_train, o.n_test,
-            o.size, o.size, vw_time_now() - t0);
+    fprintf(stderr, "scene made in %.1f s\n", vw_time_now() - t0);
     return 0;
 }
 
@@ -114,7 +146,9 @@ static int stage_train(demo_run *d) {
     o.run = d->run;
     o.threads = d->n_threads;
     o.train.iterations = d->plan.iterations;
-    o.train.background[0] = o.train.background[1] = o.train.background[2] = 1;
+    if (d->plan.init_random) o.init_random = d->plan.init_random;
+    if (!d->phone) /* the sheep's photos are transparent around it; the phone's have a sky */
+        o.train.background[0] = o.train.background[1] = o.train.background[2] = 1;
     o.log = stderr;
     o.interrupt = vw_cli_catch_interrupts();
     vw_run_train_result res;
@@ -147,7 +181,8 @@ static int run_demo(demo_run *d, const demo_cli *c) {
     vw_run_render_options views;
     vw_run_render_defaults(&views);
     views.views = VW_RUN_VIEWS_DATASET;
-    views.world.data = d->test_json;
+    views.world.data = d->phone ? d->scene : d->test_json;
+    views.world.isolate = d->phone;
     views.spp = d->plan.spp;
     if (stage_render(d, "views", &views)) return 1;
 
@@ -155,6 +190,7 @@ static int run_demo(demo_run *d, const demo_cli *c) {
     vw_run_render_options orbit;
     vw_run_render_defaults(&orbit);
     orbit.world.data = d->scene;
+    orbit.world.isolate = d->phone;
     orbit.frames = d->plan.frames;
     orbit.width = orbit.height = d->plan.frame_size;
     orbit.spp = d->plan.spp;
@@ -177,7 +213,8 @@ static int run_demo(demo_run *d, const demo_cli *c) {
 
 static int plan_demo(demo_run *d, const demo_cli *c) {
     memset(d, 0, sizeof *d);
-    d->plan = c->quick ? QUICK_PLAN : DEFAULT_PLAN;
+    d->phone = c->scene == DEMO_PHONE;
+    d->plan = c->quick ? QUICK_PLAN[c->scene] : DEFAULT_PLAN[c->scene];
     if (c->iterations) d->plan.iterations = c->iterations;
     if (c->size) d->plan.size = c->size;
     if (c->views) d->plan.n_train = c->views;
@@ -197,14 +234,17 @@ static int plan_demo(demo_run *d, const demo_cli *c) {
 static const vw_opt demo_opts[] = {
     {"output", 'o', VW_OPT_STRING, M(out), "DIR", "where the scene and the run go", 0, 0, NULL, 0},
     {"quick", 0, VW_OPT_FLAG, M(quick), NULL, "a sub-minute version: fewer, smaller views and steps", 0, 0, NULL, 0},
-    {"iterations", 0, VW_OPT_INT, M(iterations), "N", "training steps (default 3000; quick 300)", 1, 1e7,
-     .flags = VW_OPT_HIDE_DEFAULT},
+    {"iterations", 0, VW_OPT_INT, M(iterations), "N",
+     "training steps (default 3000, phone 2000; quick 300, phone 1000)", 1, 1e7, .flags = VW_OPT_HIDE_DEFAULT},
     {"size", 0, VW_OPT_INT, M(size), "PX", "photo size (default 160; quick 96)", 16, 4096,
      .flags = VW_OPT_HIDE_DEFAULT},
-    {"views", 0, VW_OPT_INT, M(views), "N", "training views (default 48; quick 16)", 2, 10000,
+    {"views", 0, VW_OPT_INT, M(views), "N", "training views (default 48, phone 36; quick 16, phone 24)", 2, 10000,
      .flags = VW_OPT_HIDE_DEFAULT},
     {"frames", 0, VW_OPT_INT, M(frames), "N", "turntable frames (default 36; quick 12)", 2, 10000,
      .flags = VW_OPT_HIDE_DEFAULT},
+    {"scene", 0, VW_OPT_CHOICE, M(scene), "NAME",
+     "sheep (on its own, known cameras all round) or phone (on a floor, a phone's half circle, no points)",
+     .choices = "sheep|phone"},
     {"threads", 0, VW_OPT_INT, M(threads), "N", "threads (0: all cores)", 0, 1024, NULL, 0},
     {"no-mp4", 0, VW_OPT_FLAG, M(no_mp4), NULL, "skip the MP4 even when ffmpeg is installed", 0, 0, NULL, 0},
 };
