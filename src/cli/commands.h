@@ -16,6 +16,7 @@ int vw_cmd_catalog(int argc, char **argv);
 int vw_cmd_info(int argc, char **argv);
 int vw_cmd_demo(int argc, char **argv);
 int vw_cmd_view(int argc, char **argv);
+int vw_cmd_run(int argc, char **argv);
 
 /* Prints "veggie <cmd>: <message>" to stderr and returns 1: the one way commands report errors. */
 int vw_cli_fail(const char *cmd, const char *msg);

@@ -12,6 +12,7 @@ typedef struct command {
 } command;
 
 static const command commands[] = {
+    {"run", vw_cmd_run, "photos, a video or a dataset to a Veggie World, every stage: veggie run INPUT -o OUT"},
     {"process", vw_cmd_process, "camera poses for photos or a video (COLMAP): veggie process PHOTOS -o DATA"},
     {"train", vw_cmd_train, "train a Gaussian splat with the veggie regularizer: veggie train DATA -o RUN"},
     {"veggify", vw_cmd_veggify, "assign vegetables to any 3DGS .ply (post hoc): veggie veggify SPLAT.ply -o VEG"},

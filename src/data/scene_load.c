@@ -34,6 +34,12 @@ static int is_colmap_file(const char *path) {
            strcmp(base, "images.txt") == 0;
 }
 
+int vw_scene_is_dataset(const char *path) {
+    if (vw_path_has_ext(path, "json")) return vw_path_is_file(path) || vw_path_is_dir(path);
+    if (vw_path_is_file(path)) return is_colmap_file(path);
+    return vw_path_is_dir(path) && (has_transforms(path) || has_colmap(path));
+}
+
 vw_status vw_scene_load(vw_scene *scene, const char *path, const vw_scene_options *opt, vw_error *err) {
     memset(scene, 0, sizeof *scene);
     if (vw_path_is_file(path) || (vw_path_is_dir(path) && vw_path_has_ext(path, "json"))) {

@@ -1,0 +1,34 @@
+/* run_all_internal.h: what the stages of vw_run_all share (run_all.c orchestrates and stamps,
+ * run_all_stages.c does each stage's work). */
+#ifndef VW_PIPELINE_RUN_ALL_INTERNAL_H
+#define VW_PIPELINE_RUN_ALL_INTERNAL_H
+
+#include "core/fileio.h"
+#include "pipeline/run_all.h"
+
+typedef struct vw__run_all {
+    const vw_run_all_options *o;
+    vw_run_all_result *res;
+    const char *input;
+    int is_capture;                                   /* photos or a video: the process stage applies */
+    int fresh;                                        /* a stage before training ran again: training starts over */
+    int mp4;                                          /* turntable.mp4 wanted and ffmpeg there */
+    int iterations, max_gaussians, frames, size, spp; /* resolved: the preset, then the options */
+    int downscale;                                    /* resolved at the train stage (needs the photos) */
+    double t_start;
+    char stamps[VW_PATH_MAX], render[VW_PATH_MAX];
+} vw__run_all;
+
+/* A stage's settings as its stamp holds them ("iterations 1000 downscale 2 ..."); the train
+ * stage's resolves r->downscale from the photos' size. */
+vw_status vw__run_all_key(vw__run_all *r, int stage, char *key, size_t size, vw_error *err);
+/* Whether the stage's outputs are there. */
+int vw__run_all_outputs(const vw__run_all *r, int stage);
+/* Does the stage's work. */
+vw_status vw__run_all_stage(vw__run_all *r, int stage, vw_error *err);
+
+/* OUT/stamps/<name>: its content in buf (NUL-terminated; "" when absent). */
+void vw__run_all_stamp_read(const vw__run_all *r, const char *name, char *buf, size_t size);
+vw_status vw__run_all_stamp_write(const vw__run_all *r, const char *name, const char *text, vw_error *err);
+
+#endif

@@ -1,0 +1,228 @@
+/* run_all_stages.c: the work of each stage of `veggie run` (run_all.h), its settings as stamped and
+ * the outputs that show it done. */
+#include <stdio.h>
+#include <string.h>
+
+#include "data/scene_load.h"
+#include "pipeline/eval_run.h"
+#include "pipeline/export_run.h"
+#include "pipeline/render_run.h"
+#include "pipeline/run_all_internal.h"
+#include "pipeline/run_folder.h"
+#include "report/run_report.h"
+
+static int exists_in(const char *dir, const char *name) {
+    char p[VW_PATH_MAX];
+    return vw_path_join(p, sizeof p, dir, name, NULL) == VW_OK && (vw_path_is_file(p) || vw_path_is_dir(p));
+}
+
+/* The smallest power of two that brings the photos' long side to the preset's limit (or
+ * --downscale), said with the sizes it gives. */
+static vw_status choose_downscale(vw__run_all *r, vw_error *err) {
+    vw_scene sc;
+    vw_status s = vw_scene_load(&sc, r->res->data, NULL, err);
+    if (s != VW_OK) return s;
+    int side = 0;
+    for (int i = 0; i < sc.n_views; i++) {
+        int l = sc.views[i].cam.width > sc.views[i].cam.height ? sc.views[i].cam.width : sc.views[i].cam.height;
+        side = l > side ? l : side;
+    }
+    vw_scene_free(&sc);
+    int limit = vw_run_presets[r->o->preset].max_side, f = 1;
+    while (side / f > limit && f < 64)
+        f *= 2;
+    r->downscale = r->o->downscale ? r->o->downscale : f;
+    return VW_OK;
+}
+
+vw_status vw__run_all_key(vw__run_all *r, int stage, char *key, size_t size, vw_error *err) {
+    int n = 0;
+    switch (stage) {
+    case VW_STAGE_PROCESS:
+        n = snprintf(key, size, "input %s matcher %s max-features %d\n", r->input,
+                     vw_capture_matcher_name[r->o->process.matcher], r->o->process.max_features);
+        break;
+    case VW_STAGE_TRAIN: {
+        vw_status s = choose_downscale(r, err);
+        if (s != VW_OK) return s;
+        n = snprintf(key, size, "data %s iterations %d downscale %d max-gaussians %d max-memory %s\n", r->res->data,
+                     r->iterations, r->downscale, r->max_gaussians, r->o->max_memory ? r->o->max_memory : "none");
+        break;
+    }
+    case VW_STAGE_TURNTABLE:
+        n = snprintf(key, size, "frames %d size %d spp %d mp4 %d isolate\n", r->frames, r->size, r->spp, r->mp4);
+        break;
+    case VW_STAGE_VIEWS:
+    case VW_STAGE_EVAL:
+        n = snprintf(key, size, "spp %d isolate\n", r->spp);
+        break;
+    default:
+        n = snprintf(key, size, "isolate\n");
+        break;
+    }
+    return n > 0 && (size_t)n < size ? VW_OK : vw_error_set(err, VW_ERR_ARG, r->input, "path too long");
+}
+
+int vw__run_all_outputs(const vw__run_all *r, int stage) {
+    const vw_run_all_result *res = r->res;
+    switch (stage) {
+    case VW_STAGE_PROCESS:
+        return exists_in(res->data, "sparse/0");
+    case VW_STAGE_TRAIN:
+        return vw_run_state_of(res->run) == VW_RUN_TRAINED;
+    case VW_STAGE_TURNTABLE:
+        return exists_in(r->render, "turntable.gif") && (!r->mp4 || exists_in(r->render, "turntable.mp4"));
+    case VW_STAGE_VIEWS:
+        return exists_in(r->render, "views");
+    case VW_STAGE_EXPORT:
+        return exists_in(res->export_dir, "world.glb") && exists_in(res->export_dir, "build_scene.py");
+    case VW_STAGE_EVAL:
+        return exists_in(res->run, "eval.json") && exists_in(res->run, "veggie_eval.json");
+    default:
+        return exists_in(res->run, "report.html");
+    }
+}
+
+static vw_status stage_process(vw__run_all *r, vw_error *err) {
+    vw_process_options p = r->o->process;
+    p.threads = r->o->threads;
+    p.overwrite = 1; /* a run killed after process renamed its folder but before the stamp */
+    p.progress = r->o->log;
+    vw_process_result pr;
+    vw_status s = vw_process_run(&pr, r->input, r->res->data, &p, err);
+    if (s != VW_OK || !r->o->log) return s;
+    fprintf(r->o->log, "%s: %d of %d images registered, %ld points, mean reprojection error %.2f px\n", r->res->data,
+            pr.n_registered, pr.n_given, pr.n_points, pr.mean_reproj_px);
+    if (pr.n_unregistered > 0) {
+        fprintf(r->o->log, "warning: %d image%s did not register (left out of training):", pr.n_unregistered,
+                pr.n_unregistered == 1 ? "" : "s");
+        for (int i = 0; i < pr.n_unregistered && i < VW_CAPTURE_MAX_LISTED; i++)
+            fprintf(r->o->log, " %s", pr.unregistered[i]);
+        fprintf(r->o->log, "%s\n", pr.n_unregistered > VW_CAPTURE_MAX_LISTED ? " ... (all in data/process.json)" : "");
+    }
+    return VW_OK;
+}
+
+/* From the checkpoint when the run was started with these settings (stamps/train.plan) and no
+ * stage before it ran again; else afresh, the plan stamped first. */
+static vw_status stage_train(vw__run_all *r, vw_error *err) {
+    char key[1024], plan[1024], ckpt[VW_PATH_MAX];
+    vw_status s = vw__run_all_key(r, VW_STAGE_TRAIN, key, sizeof key, err);
+    if (s != VW_OK) return s;
+    vw__run_all_stamp_read(r, "train.plan", plan, sizeof plan);
+    int resume = !r->fresh && strcmp(plan, key) == 0 && vw_run_state_of(r->res->run) >= VW_RUN_STARTED &&
+                 vw_path_join(ckpt, sizeof ckpt, r->res->run, "checkpoint.bin", NULL) == VW_OK && vw_path_is_file(ckpt);
+    vw_run_train_options o;
+    vw_run_train_defaults(&o);
+    vw_run_config cfg = {0};
+    if (resume && (s = vw_run_train_resume_options(&o, &cfg, r->res->run, err)) != VW_OK) return s;
+    if (!resume && (s = vw__run_all_stamp_write(r, "train.plan", key, err)) != VW_OK) return s;
+    if (resume)
+        o.resume = r->res->run, o.run = NULL;
+    else
+        o.run = r->res->run;
+    o.data = r->res->data;
+    o.downscale = r->downscale;
+    o.threads = r->o->threads;
+    o.max_memory = r->o->max_memory;
+    o.train.iterations = r->iterations;
+    o.train.densify.max_gaussians = r->max_gaussians;
+    o.train.checkpoint_every = r->iterations / 10 > 100 ? r->iterations / 10 : 100; /* a kill loses a tenth at most */
+    o.interrupt = r->o->interrupt;
+    o.log = r->o->log;
+    if (r->o->log)
+        fprintf(r->o->log, "%s %s: %d steps at downscale %d, at most %d Gaussians, a checkpoint every %d steps\n",
+                resume ? "going on with" : "training", r->res->run, r->iterations, r->downscale, r->max_gaussians,
+                o.train.checkpoint_every);
+    s = vw_run_train(&r->res->train, &o, err);
+    r->res->resumed = resume;
+    vw_run_config_free(&cfg);
+    const vw_run_train_result *t = &r->res->train;
+    if (s == VW_OK && !t->finished)
+        s = vw_error_set(err, VW_ERR_INTERRUPTED, r->res->run, "training stopped at step %ld of %d", t->step,
+                         t->iterations);
+    if (s == VW_OK && r->o->log)
+        fprintf(r->o->log,
+                "trained %ld steps in %.1f s, %d Gaussians; held-out PSNR %.2f dB, SSIM %.4f over %d views\n", t->step,
+                t->seconds, t->n_gaussians, t->psnr, t->ssim, t->n_eval);
+    return s;
+}
+
+/* The turntable (views 0) or the dataset's views (1) of the subject's world. */
+static vw_status stage_render(vw__run_all *r, int dataset, vw_error *err) {
+    vw_run_render_options o;
+    vw_run_render_defaults(&o);
+    o.world.isolate = 1;
+    o.world.threads = r->o->threads;
+    o.spp = r->spp;
+    o.log = r->o->log;
+    char dir[VW_PATH_MAX];
+    vw_status s = VW_OK;
+    if (dataset) {
+        o.views = VW_RUN_VIEWS_DATASET;
+        if ((s = vw_path_join(dir, sizeof dir, r->render, "views", err)) == VW_OK) s = vw_run_clear_pngs(dir, err);
+        if (s == VW_OK && (s = vw_path_join(dir, sizeof dir, r->render, "compare", err)) == VW_OK)
+            s = vw_run_clear_pngs(dir, err);
+    } else {
+        o.frames = r->frames, o.width = o.height = r->size, o.gif = 1, o.mp4 = r->mp4;
+        s = vw_run_clear_pngs(r->render, err); /* an earlier turntable's frames past this one's last */
+    }
+    vw_run_render_result rr;
+    if (s == VW_OK) s = vw_run_render(&rr, r->res->run, &o, err);
+    if (s == VW_OK && r->o->log)
+        fprintf(r->o->log, "%d %s to %s/ in %.2f s%s%s\n", rr.n, dataset ? "dataset views" : "orbit frames", rr.outdir,
+                rr.seconds, rr.gif ? ", turntable.gif" : "", rr.mp4 ? ", turntable.mp4" : "");
+    return s;
+}
+
+static vw_status stage_export(vw__run_all *r, vw_error *err) {
+    vw_run_export_options o;
+    vw_run_export_defaults(&o);
+    o.world.isolate = 1;
+    o.world.threads = r->o->threads;
+    o.log = r->o->log;
+    vw_run_export_result er;
+    vw_status s = vw_run_export(&er, r->res->run, r->res->export_dir, &o, err);
+    if (s == VW_OK && r->o->log)
+        fprintf(r->o->log,
+                "exported %d instances of %d vegetables to %s/: world.glb, instances.ply, prototypes/, "
+                "build_scene.py\n",
+                er.n_instances, er.n_vegetables, r->res->export_dir);
+    return s;
+}
+
+static vw_status stage_eval(vw__run_all *r, vw_error *err) {
+    vw_run_eval_options o;
+    vw_run_eval_defaults(&o);
+    o.world.isolate = 1;
+    o.world.threads = r->o->threads;
+    o.spp = r->spp;
+    o.log = r->o->log;
+    return vw_run_eval(r->res->run, &o, err);
+}
+
+static vw_status stage_report(vw__run_all *r, vw_error *err) {
+    vw_status s = VW_OK;
+    if (r->res->stage[VW_STAGE_PROCESS] == VW_RUN_STAGE_RAN)
+        s = vw_run_timing_add(r->res->run, "process", r->res->seconds[VW_STAGE_PROCESS], err);
+    return s == VW_OK ? vw_run_report_write(r->res->run, err) : s;
+}
+
+vw_status vw__run_all_stage(vw__run_all *r, int stage, vw_error *err) {
+    switch (stage) {
+    case VW_STAGE_PROCESS:
+        return stage_process(r, err);
+    case VW_STAGE_TRAIN:
+        return stage_train(r, err);
+    case VW_STAGE_TURNTABLE:
+        return stage_render(r, 0, err);
+    case VW_STAGE_VIEWS:
+        return stage_render(r, 1, err);
+    case VW_STAGE_EXPORT:
+        return stage_export(r, err);
+    case VW_STAGE_EVAL:
+        return stage_eval(r, err);
+    default:
+        return stage_report(r, err);
+    }
+}

@@ -1,0 +1,248 @@
+/* test_cmd_run.c: `veggie run` end to end on the built-in demo scene (a posed dataset made here,
+ * no shared data): every output of every stage; a rerun skips them all and touches nothing; a
+ * stage whose stamp is gone runs again with those after it, and changed settings do the same; a
+ * run interrupted mid-training (SIGTERM after its first checkpoint) exits 130 and, run again, goes
+ * on from the checkpoint to the same splat.ply bytes as the run never interrupted; bad input is
+ * one message and no output. */
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "core/fileio.h"
+#include "core/progress.h"
+#include "demo/dataset.h"
+#include "report/frames_out.h"
+#include "vw_test.h"
+
+static char g_dir[1024], g_scene[1100];
+
+/* Small and fast: 12 views of 64 px, 1000 steps (checkpoints every 100 under the run's rule),
+ * a 3-frame turntable of 48 px at 1 spp. */
+#define RUN_ARGS "--preset quick --iterations 1000 --frames 3 --size 48 --spp 1 --threads 2"
+
+static int run(const char *args, const char *log) {
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd, "'%s' %s >'%s' 2>&1", getenv("VW_VEGGIE"), args, log);
+    int rc = system(cmd);
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+static int file_has(const char *path, const char *needle) {
+    char *d;
+    size_t n;
+    vw_error err;
+    if (vw_read_file(&d, &n, path, 0, &err) != VW_OK) return 0;
+    int found = strstr(d, needle) != NULL;
+    free(d);
+    return found;
+}
+
+static int in(const char *dir, const char *name) {
+    char p[2400];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    return vw_path_is_file(p) || vw_path_is_dir(p);
+}
+
+/* Modification time in ns (0: none). */
+static long long mtime_of(const char *dir, const char *name) {
+    char p[2400];
+    struct stat st;
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    return stat(p, &st) == 0 ? (long long)st.st_mtim.tv_sec * 1000000000LL + st.st_mtim.tv_nsec : 0;
+}
+
+static int same_file(const char *a, const char *b) {
+    char *da = NULL, *db = NULL;
+    size_t na = 0, nb = 0;
+    vw_error err;
+    int ok = vw_read_file(&da, &na, a, 0, &err) == VW_OK && vw_read_file(&db, &nb, b, 0, &err) == VW_OK;
+    int same = ok && na == nb && memcmp(da, db, na) == 0;
+    free(da);
+    free(db);
+    return same;
+}
+
+static const char *const OUTPUTS[] = {"run/config.json",
+                                      "run/splat.ply",
+                                      "run/eval.json",
+                                      "run/veggie_eval.json",
+                                      "run/report.html",
+                                      "run/timings.json",
+                                      "run/render/frame_0002.png",
+                                      "run/render/turntable.gif",
+                                      "run/render/views/test_r_0.png",
+                                      "run/render/compare/test_r_0.png",
+                                      "export/world.glb",
+                                      "export/instances.ply",
+                                      "export/build_scene.py",
+                                      "export/prototypes/00_apple.ply",
+                                      "stamps/train",
+                                      "stamps/turntable",
+                                      "stamps/views",
+                                      "stamps/export",
+                                      "stamps/eval",
+                                      "stamps/report"};
+enum { N_OUTPUTS = sizeof OUTPUTS / sizeof OUTPUTS[0] };
+
+static void check_outputs(const char *out) {
+    for (int i = 0; i < N_OUTPUTS; i++) {
+        if (!in(out, OUTPUTS[i])) printf("  missing %s/%s\n", out, OUTPUTS[i]);
+        VW_CHECK(in(out, OUTPUTS[i]));
+    }
+    if (vw_ffmpeg_available()) VW_CHECK(in(out, "run/render/turntable.mp4"));
+    VW_CHECK(!in(out, "data")); /* a posed dataset is used where it is */
+}
+
+static void test_run_rerun_and_stamps(void) {
+    char out[1200], log[1300], args[4096];
+    snprintf(out, sizeof out, "%s/out", g_dir);
+    snprintf(log, sizeof log, "%s/run.log", g_dir);
+    snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS, g_scene, out);
+    double t0 = vw_time_now();
+    VW_REQUIRE(run(args, log) == 0);
+    printf("  first run %.1f s\n", vw_time_now() - t0);
+    check_outputs(out);
+    VW_CHECK(file_has(log, "preset quick: 1000 steps (--iterations)"));
+    VW_CHECK(file_has(log, "at most 200000 Gaussians"));
+    VW_CHECK(file_has(log, "a posed dataset: no processing"));
+    VW_CHECK(file_has(log, "[7/7] report"));
+    VW_CHECK(file_has(log, "(6 stages run, 0 done earlier)"));
+    VW_CHECK(file_has(log, "isolation dropped:"));
+    long long t_splat = mtime_of(out, "run/splat.ply"), t_gif = mtime_of(out, "run/render/turntable.gif"),
+              t_glb = mtime_of(out, "export/world.glb"), t_report = mtime_of(out, "run/report.html");
+    /* a rerun: every stage skipped, nothing written */
+    t0 = vw_time_now();
+    VW_CHECK_INT(run(args, log), 0);
+    double rerun = vw_time_now() - t0;
+    printf("  rerun %.2f s\n", rerun);
+    VW_CHECK(rerun < 10); /* a scene load and stats only (measured 0.1 s) */
+    VW_CHECK(file_has(log, "(0 stages run, 6 done earlier)"));
+    VW_CHECK(t_splat == mtime_of(out, "run/splat.ply") && t_gif == mtime_of(out, "run/render/turntable.gif"));
+    VW_CHECK(t_glb == mtime_of(out, "export/world.glb") && t_report == mtime_of(out, "run/report.html"));
+    /* the export's stamp gone (as a run killed in that stage leaves it): export and what follows
+     * run again, the earlier stages stay */
+    char p[1400];
+    snprintf(p, sizeof p, "%s/stamps/export", out);
+    VW_REQUIRE(remove(p) == 0);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "(3 stages run, 3 done earlier)"));
+    VW_CHECK(t_splat == mtime_of(out, "run/splat.ply") && t_gif == mtime_of(out, "run/render/turntable.gif"));
+    VW_CHECK(t_glb < mtime_of(out, "export/world.glb") && t_report < mtime_of(out, "run/report.html"));
+    check_outputs(out);
+    /* other turntable settings: that stage and the later ones again, with the new frames only */
+    snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --frames 2", g_scene, out);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "settings changed (was: frames 3 size 48"));
+    VW_CHECK(file_has(log, "(5 stages run, 1 done earlier)"));
+    VW_CHECK(t_splat == mtime_of(out, "run/splat.ply"));
+    VW_CHECK(in(out, "run/render/frame_0001.png") && !in(out, "run/render/frame_0002.png"));
+}
+
+static pid_t spawn_run(const char *out, const char *log) {
+    char *argv[32];
+    int n = 0;
+    char args[] = RUN_ARGS;
+    argv[n++] = getenv("VW_VEGGIE"), argv[n++] = "run", argv[n++] = g_scene, argv[n++] = "-o", argv[n++] = (char *)out;
+    for (char *t = strtok(args, " "); t && n < 30; t = strtok(NULL, " "))
+        argv[n++] = t;
+    argv[n] = NULL;
+    pid_t pid = fork();
+    if (pid == 0) {
+        int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (fd >= 0) dup2(fd, 1), dup2(fd, 2), close(fd);
+        execv(argv[0], argv);
+        _exit(127);
+    }
+    return pid;
+}
+
+/* SIGTERM once the first checkpoint is there: exit 130 with the line to go on; run again, it
+ * resumes and ends with the bytes of the uninterrupted run's splat (test_run_rerun_and_stamps'). */
+static void test_killed_mid_training(void) {
+    char out[1200], log[1300], args[4096], ckpt[1300], a[1300], b[1300];
+    snprintf(out, sizeof out, "%s/killed", g_dir);
+    snprintf(log, sizeof log, "%s/killed.log", g_dir);
+    snprintf(ckpt, sizeof ckpt, "%s/run/checkpoint.bin", out);
+    pid_t pid = spawn_run(out, log);
+    VW_REQUIRE(pid > 0);
+    double t0 = vw_time_now();
+    int st = 0, gone = 0;
+    while (!vw_path_is_file(ckpt) && vw_time_now() - t0 < 120 && !gone)
+        gone = waitpid(pid, &st, WNOHANG) == pid, nanosleep(&(struct timespec){0, 5000000}, NULL);
+    VW_REQUIRE(!gone);
+    kill(pid, SIGTERM);
+    VW_REQUIRE(waitpid(pid, &st, 0) == pid);
+    VW_CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 130);
+    VW_CHECK(file_has(log, "veggie run: train: interrupted at step"));
+    VW_CHECK(file_has(log, "go on with: veggie run"));
+    VW_CHECK(vw_path_is_file(ckpt));
+    VW_CHECK(!in(out, "run/splat.ply") && !in(out, "stamps/train"));
+    snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS, g_scene, out);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "going on with"));
+    VW_CHECK(file_has(log, "resuming"));
+    check_outputs(out);
+    snprintf(a, sizeof a, "%s/out/run/splat.ply", g_dir);
+    snprintf(b, sizeof b, "%s/run/splat.ply", out);
+    VW_CHECK(same_file(a, b));
+}
+
+static void test_bad_input(void) {
+    char out[1200], log[1300], args[4096], p[1400];
+    snprintf(log, sizeof log, "%s/bad.log", g_dir);
+    snprintf(out, sizeof out, "%s/bad", g_dir);
+    snprintf(args, sizeof args, "run '%s/nothing' -o '%s'", g_dir, out);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "nothing: no such folder of photos, video file or dataset"));
+    VW_CHECK(!vw_path_is_dir(out));
+    /* OUT holding other files is refused before anything is written there */
+    vw_error err;
+    snprintf(p, sizeof p, "%s/mine.txt", out);
+    VW_REQUIRE_OK(vw_mkdir_p(out, &err), &err);
+    VW_REQUIRE_OK(vw_write_file(p, "x", 1, &err), &err);
+    snprintf(args, sizeof args, "run '%s' -o '%s'", g_scene, out);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "a folder of other files"));
+    VW_CHECK(!in(out, "stamps") && !in(out, "run"));
+    /* a broken dataset: the train stage names the file */
+    char ds[1300];
+    snprintf(ds, sizeof ds, "%s/broken", g_dir);
+    snprintf(p, sizeof p, "%s/transforms.json", ds);
+    VW_REQUIRE_OK(vw_mkdir_p(ds, &err), &err);
+    VW_REQUIRE_OK(vw_write_file(p, "{\"frames\": [", 12, &err), &err);
+    snprintf(args, sizeof args, "run '%s' -o '%s/bad2' --threads 2", ds, g_dir);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "veggie run: train: ") && file_has(log, "transforms.json"));
+    snprintf(args, sizeof args, "run '%s' -o '%s' --preset fast", g_scene, out);
+    VW_CHECK_INT(run(args, log), 2);
+    VW_CHECK(file_has(log, "--preset"));
+}
+
+int main(void) {
+    if (!getenv("VW_VEGGIE")) {
+        printf("skip: VW_VEGGIE not set\n");
+        return 0;
+    }
+    const char *dir = vw_test_tmpdir("test_cmd_run");
+    if (!dir) return 1;
+    snprintf(g_dir, sizeof g_dir, "%s", dir);
+    snprintf(g_scene, sizeof g_scene, "%s/scene", g_dir);
+    vw_demo_dataset_options d = {.n_train = 12, .n_test = 2, .size = 64, .spp = 4, .n_points = 2000};
+    vw_pool *pool = vw_pool_new(2);
+    vw_error err;
+    if (!pool || vw_demo_make_dataset(g_scene, &d, pool, &err) != VW_OK) {
+        printf("cannot make the scene: %s\n", pool ? err.msg : "no pool");
+        return 1;
+    }
+    vw_pool_free(pool);
+    VW_RUN(test_run_rerun_and_stamps);
+    VW_RUN(test_killed_mid_training);
+    VW_RUN(test_bad_input);
+    return vw_test_finish();
+}
