@@ -1,4 +1,4 @@
-/* cmd_catalog.c: `veggie catalog [--assets DIR] [-o contact.png]`: the vegetable table. */
+/* cmd_catalog.c: `veggie catalog [--assets SPEC] [-o contact.png]`: the vegetable table. */
 #include <stddef.h>
 #include <stdio.h>
 #include <string.h>
@@ -25,17 +25,26 @@ static void print_table(const vw_catalog *c, FILE *fp) {
     }
 }
 
+/* Near pairs (vw_catalog_is_near_pair): a warning each; pairs near in shape only are noted. */
 static int print_near_pairs(const vw_catalog *c, FILE *fp) {
     int n_near = 0;
     for (int i = 0; i < c->n; i++)
         for (int j = i + 1; j < c->n; j++) {
-            float d = vw_catalog_pair_distance(&c->items[i], &c->items[j]);
-            if (d < VW_CATALOG_NEAR_DISTANCE) {
+            const vw_vegetable *a = &c->items[i], *b = &c->items[j];
+            float d = vw_catalog_pair_distance(a, b), dc = vw_catalog_color_distance(a, b);
+            if (d >= VW_CATALOG_NEAR_DISTANCE) continue;
+            if (dc < VW_CATALOG_NEAR_COLOR) {
                 fprintf(fp,
-                        "warning: %s and %s have nearly the same ratios (distance %.3f < %.2f): the regularizer "
-                        "can hardly tell them apart\n",
-                        c->items[i].name, c->items[j].name, (double)d, (double)VW_CATALOG_NEAR_DISTANCE);
+                        "warning: %s and %s are a near pair (ratio distance %.3f < %.2f, colour distance %.3f < %.2f): "
+                        "neither the regularizer nor a viewer can tell them apart well\n",
+                        a->name, b->name, (double)d, (double)VW_CATALOG_NEAR_DISTANCE, (double)dc,
+                        (double)VW_CATALOG_NEAR_COLOR);
                 n_near++;
+            } else {
+                fprintf(fp,
+                        "note: %s and %s have nearly the same ratios (distance %.3f < %.2f) but differ in colour "
+                        "(%.3f): only colour-aware assignment (--veggie-color-weight > 0) tells them apart\n",
+                        a->name, b->name, (double)d, (double)VW_CATALOG_NEAR_DISTANCE, (double)dc);
             }
         }
     return n_near;
@@ -49,8 +58,9 @@ typedef struct catalog_cli {
 
 #define C(field) offsetof(catalog_cli, field)
 static const vw_opt catalog_opts[] = {
-    {"assets", 0, VW_OPT_STRING, C(assets), "DIR",
-     "load every OBJ/glTF/GLB/PLY/FBX/STL in DIR instead of the built-in set", 0, 0, NULL, 0},
+    {"assets", 0, VW_OPT_STRING, C(assets), "SPEC",
+     "builtin (the default sixteen), builtin:full, kenney:DIR, or every OBJ/glTF/GLB/PLY/FBX/STL in a folder", 0, 0,
+     NULL, 0},
     {"output", 'o', VW_OPT_STRING, C(out), "PNG", "also render a contact sheet of every vegetable to this PNG", 0, 0,
      NULL, 0},
     {"cell", 0, VW_OPT_INT, C(co.cell), "PX", "contact sheet: pixels per vegetable (default 256)", 32, 2048,
@@ -69,7 +79,7 @@ int vw_cmd_catalog(int argc, char **argv) {
     memset(&cli, 0, sizeof cli);
     defaults = cli;
     const vw_cmd_spec spec = {"catalog",
-                              "[--assets DIR] [-o contact.png]",
+                              "[--assets SPEC] [-o contact.png]",
                               "List the vegetables: extents, ratios, triangle counts (full/low), near pairs.",
                               catalog_groups,
                               1,
@@ -83,16 +93,17 @@ int vw_cmd_catalog(int argc, char **argv) {
     int threads = cli.threads;
     vw_catalog c;
     vw_error err;
-    vw_status s = assets ? vw_catalog_load_assets(&c, assets, &err) : vw_catalog_builtin(&c, &err);
+    vw_status s = vw_catalog_open(&c, assets, &err);
     if (s) return vw_cli_fail("catalog", err.msg);
-    printf("%d vegetables (%s)\n", c.n, assets ? assets : "built-in");
+    printf("%d vegetables (%s)\n", c.n, assets ? assets : "builtin");
     print_table(&c, stdout);
     int n_near = print_near_pairs(&c, stdout);
-    printf("%d near pair%s (ratio distance < %.2f)\n", n_near, n_near == 1 ? "" : "s",
-           (double)VW_CATALOG_NEAR_DISTANCE);
+    printf("%d near pair%s (ratio distance < %.2f and colour distance < %.2f)\n", n_near, n_near == 1 ? "" : "s",
+           (double)VW_CATALOG_NEAR_DISTANCE, (double)VW_CATALOG_NEAR_COLOR);
     rc = 0;
     if (out) {
-        if (assets && co.up[0] == 0 && co.up[1] == 0 && co.up[2] == 0) co.up[1] = 1; /* glTF / OBJ: y up */
+        if (!vw_catalog_spec_is_builtin(assets) && co.up[0] == 0 && co.up[1] == 0 && co.up[2] == 0)
+            co.up[1] = 1; /* glTF / OBJ: y up */
         vw_pool *pool = vw_pool_new(threads);
         if (!pool)
             rc = vw_cli_fail("catalog", "cannot start the worker threads");

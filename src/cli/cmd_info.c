@@ -225,7 +225,7 @@ static void print_veggies(const vw_splat *sp) {
     }
     vw_catalog cat;
     vw_error err;
-    int have_names = vw_catalog_builtin(&cat, &err) == VW_OK;
+    int have_names = vw_catalog_builtin_full(&cat, &err) == VW_OK;
     int named = have_names && top < cat.n;
     printf("vegetables:  %d assigned, %d none%s%s\n", sp->g.n - none - bad, none,
            named ? " (names from the built-in catalog)" : " (indices into the catalog used)",

@@ -97,9 +97,9 @@ typedef struct veggify_cli {
 static const vw_opt veggify_opts[] = {
     {"output", 'o', VW_OPT_STRING, C(out), "OUT.ply", "the splat with veggie and veggie_perm (required)", 0, 0, NULL,
      0},
-    {"assets", 0, VW_OPT_STRING, C(assets), "DIR",
-     "vegetables from this folder of meshes instead of the built-in set (pass the same DIR to render/export)", 0, 0,
-     NULL, 0},
+    {"assets", 0, VW_OPT_STRING, C(assets), "SPEC",
+     "vegetables: builtin, builtin:full, kenney:DIR or a folder of meshes (pass the same to render/export)", 0, 0, NULL,
+     0},
     {"dropout", 0, VW_OPT_CHOICE, C(o.dropout), "RULE", "veggie dropout", .choices = "repeated|single|none"},
     {"rho", 0, VW_OPT_FLOAT, C(o.rho), "R", "dropout cap on a vegetable's share", 0, 1, NULL, 0},
     {"color-weight", 0, VW_OPT_FLOAT, C(o.color_weight), "W",
@@ -143,7 +143,7 @@ int vw_cmd_veggify(int argc, char **argv) {
     const char *in = args.positional[0];
     vw_error err;
     vw_catalog c;
-    vw_status s = assets ? vw_catalog_load_assets(&c, assets, &err) : vw_catalog_builtin(&c, &err);
+    vw_status s = vw_catalog_open(&c, assets, &err);
     if (s) return vw_cli_fail("veggify", err.msg);
     vw_splat sp;
     memset(&sp, 0, sizeof sp);

@@ -110,8 +110,7 @@ static vw_status load_inputs(train_job *j, vw_error *err) {
                               .user = &fit};
     memcpy(dso.background, o->train.background, sizeof dso.background);
     vw_status s = vw_dataset_load(&j->ds, o->data, &dso, j->pool, err);
-    if (s == VW_OK && o->train.use_veggie)
-        s = o->assets ? vw_catalog_load_assets(&j->catalog, o->assets, err) : vw_catalog_builtin(&j->catalog, err);
+    if (s == VW_OK && o->train.use_veggie) s = vw_catalog_open(&j->catalog, o->assets, err);
     if (s != VW_OK) return s;
     if (o->resume) return vw_gaussians_init(&j->init, 0, 1, err);
     return vw_run_initial_gaussians(&j->init, o, &j->ds.scene, err);

@@ -25,7 +25,8 @@ void vw_run_world_defaults(vw_run_world_options *o) {
 const vw_opt vw_run_world_opts[] = {
     {"data", 0, VW_OPT_STRING, W(data), "DATA", "dataset (cameras for --views dataset, --isolate and the up axis)", 0,
      0, NULL, 0},
-    {"assets", 0, VW_OPT_STRING, W(assets), "DIR", "vegetable assets (OBJ/glTF/PLY/FBX) instead of the built-in set", 0,
+    {"assets", 0, VW_OPT_STRING, W(assets), "SPEC",
+     "vegetables: builtin (the default sixteen), builtin:full (27), kenney:DIR (the food kit) or a folder of meshes", 0,
      0, NULL, 0},
     {"k", 0, VW_OPT_FLOAT, W(k), "K", "half-extent in standard deviations (default 1.5, by area matching)", 0.01, 100,
      .flags = HIDE},
@@ -186,8 +187,7 @@ static vw_status find_data(vw_run_world *w, const char *input, const vw_run_worl
 static vw_status load_inputs(vw_run_world *w, const char *input, const vw_run_world_options *o, vw_pool *pool,
                              FILE *log, vw_error *err) {
     vw_status s = read_input(w, input, err);
-    if (s == VW_OK)
-        s = o->assets ? vw_catalog_load_assets(&w->catalog, o->assets, err) : vw_catalog_builtin(&w->catalog, err);
+    if (s == VW_OK) s = vw_catalog_open(&w->catalog, o->assets, err);
     if (s == VW_OK) s = find_data(w, input, o, log, err);
     if (s == VW_OK && !w->has_scene && o->isolate && log) {
         fprintf(log, "note: --isolate without --data: no cameras, so only floaters are removed\n");

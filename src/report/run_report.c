@@ -121,8 +121,7 @@ static void section_curves(report_ctx *c) {
 static vw_status load_catalog(vw_catalog *cat, const cJSON *config, vw_error *err) {
     const cJSON *opts = cJSON_GetObjectItemCaseSensitive(config, "options");
     const cJSON *assets = cJSON_GetObjectItemCaseSensitive(opts, "assets");
-    if (cJSON_IsString(assets) && assets->valuestring[0]) return vw_catalog_load_assets(cat, assets->valuestring, err);
-    return vw_catalog_builtin(cat, err);
+    return vw_catalog_open(cat, cJSON_IsString(assets) ? assets->valuestring : NULL, err);
 }
 
 static void d_histogram(report_ctx *c, const float *d, int n) {

@@ -56,6 +56,38 @@ float vw_catalog_pair_distance(const vw_vegetable *a, const vw_vegetable *b) {
     return dab < dba ? dab : dba;
 }
 
+float vw_catalog_color_distance(const vw_vegetable *a, const vw_vegetable *b) {
+    float d2 = 0;
+    for (int k = 0; k < 3; k++)
+        d2 += (a->mean_color[k] - b->mean_color[k]) * (a->mean_color[k] - b->mean_color[k]);
+    return sqrtf(d2);
+}
+
+int vw_catalog_is_near_pair(const vw_vegetable *a, const vw_vegetable *b) {
+    return vw_catalog_pair_distance(a, b) < VW_CATALOG_NEAR_DISTANCE &&
+           vw_catalog_color_distance(a, b) < VW_CATALOG_NEAR_COLOR;
+}
+
+static int has_prefix(const char *s, const char *prefix) {
+    return strncmp(s, prefix, strlen(prefix)) == 0;
+}
+
+int vw_catalog_spec_is_builtin(const char *spec) {
+    return !spec || !spec[0] || strcmp(spec, "builtin") == 0 || strcmp(spec, "builtin:full") == 0;
+}
+
+vw_status vw_catalog_open(vw_catalog *c, const char *spec, vw_error *err) {
+    if (!spec || !spec[0] || strcmp(spec, "builtin") == 0) return vw_catalog_builtin(c, err);
+    if (strcmp(spec, "builtin:full") == 0) return vw_catalog_builtin_full(c, err);
+    if (has_prefix(spec, "builtin:"))
+        return vw_error_set(err, VW_ERR_VALUE, spec, "unknown built-in pantry (builtin or builtin:full)");
+    if (has_prefix(spec, "kenney:")) {
+        if (!spec[7]) return vw_error_set(err, VW_ERR_VALUE, spec, "kenney: needs the kit's folder (kenney:DIR)");
+        return vw_catalog_load_kenney(c, spec + 7, err);
+    }
+    return vw_catalog_load_assets(c, spec, err);
+}
+
 void vw_vegetable_sorted_ratios(float sorted[3], float ratios[3], const vw_vegetable *v) {
     float s[3] = {v->extents[0], v->extents[1], v->extents[2]};
     for (int i = 0; i < 2; i++)

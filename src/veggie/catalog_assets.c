@@ -198,7 +198,18 @@ static vw_status check_glb(const char *path, vw_error *err) {
     return VW_OK;
 }
 
-static vw_status load_asset(vw_vegetable *v, const char *path, const char *name, vw_error *err) {
+/* Closes the asset's mesh (vw_mesh_repair) or fails naming the file. */
+static vw_status repair_asset(vw_mesh *m, const char *path, vw_error *err) {
+    vw_mesh_repair_report rep;
+    vw_status s = vw_mesh_repair(m, &rep, err);
+    if (s) {
+        vw_error_prefix(err, "not a closed surface, rejected");
+        vw_error_prefix(err, path);
+    }
+    return s;
+}
+
+static vw_status load_asset(vw_vegetable *v, const char *path, const char *name, int repair, vw_error *err) {
     memset(v, 0, sizeof *v);
     if (vw_path_has_ext(path, "glb")) {
         vw_status g = check_glb(path, err);
@@ -214,6 +225,7 @@ static vw_status load_asset(vw_vegetable *v, const char *path, const char *name,
         s = append_ai_mesh(&v->mesh, sc, sc->mMeshes[i], path, err);
     aiReleaseImport(sc);
     if (!s && v->mesh.n_triangles == 0) s = vw_error_set(err, VW_ERR_FORMAT, path, "the asset has no triangles");
+    if (!s && repair) s = repair_asset(&v->mesh, path, err);
     if (!s) {
         s = vw_vegetable_finish(v, 0, err);
         if (s) vw_error_prefix(err, path);
@@ -293,7 +305,7 @@ vw_status vw_catalog_load_assets(vw_catalog *c, const char *dir, vw_error *err) 
     for (int i = 0; i < n && !s; i++) {
         char full[VW_PATH_MAX];
         s = vw_path_join(full, sizeof full, dir, names[i], err);
-        if (!s) s = load_asset(&c->items[i], full, names[i], err);
+        if (!s) s = load_asset(&c->items[i], full, names[i], 0, err);
         if (!s) {
             c->n = i + 1;
             /* Two files with the same stem (apple.obj, apple.glb): keep the extension in the name. */
@@ -303,6 +315,52 @@ vw_status vw_catalog_load_assets(vw_catalog *c, const char *dir, vw_error *err) 
         }
     }
     free_names(names, n);
+    if (s) vw_catalog_free(c);
+    return s;
+}
+
+/* The Kenney food kit's whole vegetables and fruit (no halves, slices or dishes) that are closed
+ * surfaces. Left out: broccoli, grapes, orange, radish, watermelon, open where a leaf or a rind is a
+ * single sheet (vw_mesh_repair rejects them), and cauliflower, the cabbage's mesh recoloured (a near
+ * pair of it: ratio distance 0, colour 0.14). */
+const char *const vw_catalog_kenney_files[VW_CATALOG_KENNEY_N] = {
+    "apple.glb",        "avocado.glb",  "banana.glb",        "beet.glb",       "cabbage.glb",  "carrot.glb",
+    "celery-stick.glb", "cherries.glb", "coconut.glb",       "corn.glb",       "eggplant.glb", "leek.glb",
+    "lemon.glb",        "mushroom.glb", "onion.glb",         "paprika.glb",    "pear.glb",     "pepper.glb",
+    "pineapple.glb",    "pumpkin.glb",  "pumpkin-basic.glb", "strawberry.glb", "tomato.glb",
+};
+
+/* The folder that holds the kit's GLB files: dir itself, or dir/Models/GLB format. */
+static vw_status kenney_folder(char *out, size_t cap, const char *dir, vw_error *err) {
+    char probe[VW_PATH_MAX];
+    vw_status s = vw_path_join(probe, sizeof probe, dir, vw_catalog_kenney_files[0], err);
+    if (s) return s;
+    if (vw_path_is_file(probe)) {
+        if ((size_t)snprintf(out, cap, "%s", dir) >= cap) return vw_error_set(err, VW_ERR_VALUE, dir, "path too long");
+        return VW_OK;
+    }
+    s = vw_path_join(out, cap, dir, "Models/GLB format", err);
+    if (s) return s;
+    s = vw_path_join(probe, sizeof probe, out, vw_catalog_kenney_files[0], err);
+    if (!s && !vw_path_is_file(probe))
+        s = vw_error_set(err, VW_ERR_IO, dir, "not the Kenney food kit (no %s here nor in Models/GLB format)",
+                         vw_catalog_kenney_files[0]);
+    return s;
+}
+
+vw_status vw_catalog_load_kenney(vw_catalog *c, const char *dir, vw_error *err) {
+    memset(c, 0, sizeof *c);
+    char folder[VW_PATH_MAX];
+    vw_status s = kenney_folder(folder, sizeof folder, dir, err);
+    if (s) return s;
+    c->items = calloc(VW_CATALOG_KENNEY_N, sizeof *c->items);
+    if (!c->items) return vw_error_set(err, VW_ERR_NOMEM, dir, "catalog of %d assets", VW_CATALOG_KENNEY_N);
+    for (int i = 0; i < VW_CATALOG_KENNEY_N && !s; i++) {
+        char full[VW_PATH_MAX];
+        s = vw_path_join(full, sizeof full, folder, vw_catalog_kenney_files[i], err);
+        if (!s) s = load_asset(&c->items[i], full, vw_catalog_kenney_files[i], 1, err);
+        if (!s) c->n = i + 1;
+    }
     if (s) vw_catalog_free(c);
     return s;
 }

@@ -21,10 +21,7 @@
 #define VW_VEG_LOW_RINGS 8
 #define VW_VEG_LOW_SEGS 12
 
-typedef struct detail {
-    int rings, segs;           /* body */
-    int part_rings, part_segs; /* stems, leaves, florets */
-} detail;
+typedef vw_veg_detail detail;
 
 static const float ID3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
 
@@ -438,12 +435,7 @@ static vw_status build_sweet_pepper(vw_mesh *m, const detail *dt, vw_error *err)
     return s;
 }
 
-typedef vw_status (*builder_fn)(vw_mesh *m, const detail *dt, vw_error *err);
-
-static const struct {
-    const char *name;
-    builder_fn build;
-} BUILTIN[] = {
+static const vw_veg_recipe BUILTIN[] = {
     {"apple", build_apple},
     {"bell_pepper", build_bell_pepper},
     {"broccoli", build_broccoli},
@@ -464,28 +456,30 @@ static const struct {
 enum { N_BUILTIN = sizeof BUILTIN / sizeof BUILTIN[0] };
 
 /* Builds one vegetable at both details, in its canonical frame (catalog.c measures it). */
-static vw_status build_one(vw_vegetable *v, int i, vw_error *err) {
+static vw_status build_one(vw_vegetable *v, const vw_veg_recipe *r, vw_error *err) {
     memset(v, 0, sizeof *v);
-    snprintf(v->name, sizeof v->name, "%s", BUILTIN[i].name);
+    snprintf(v->name, sizeof v->name, "%s", r->name);
     const detail full = {VW_VEG_FULL_RINGS, VW_VEG_FULL_SEGS, 8, 16};
     const detail low = {VW_VEG_LOW_RINGS, VW_VEG_LOW_SEGS, 4, 6};
-    vw_status s = BUILTIN[i].build(&v->mesh, &full, err);
-    if (!s) s = BUILTIN[i].build(&v->mesh_low, &low, err);
+    vw_status s = r->build(&v->mesh, &full, err);
+    if (!s) s = r->build(&v->mesh_low, &low, err);
     if (!s) s = vw_vegetable_finish(v, v->mesh_low.n_vertices > 0, err);
     if (s) {
-        vw_error_prefix(err, BUILTIN[i].name);
+        vw_error_prefix(err, r->name);
         vw_mesh_free(&v->mesh);
         vw_mesh_free(&v->mesh_low);
     }
     return s;
 }
 
-vw_status vw_catalog_builtin(vw_catalog *c, vw_error *err) {
+static vw_status build_set(vw_catalog *c, int full, vw_error *err) {
     memset(c, 0, sizeof *c);
-    c->items = calloc(N_BUILTIN, sizeof *c->items);
-    if (!c->items) return vw_error_set(err, VW_ERR_NOMEM, NULL, "catalog of %d vegetables", (int)N_BUILTIN);
-    for (int i = 0; i < N_BUILTIN; i++) {
-        vw_status s = build_one(&c->items[i], i, err);
+    int n = N_BUILTIN + (full ? vw_veg_pantry_extra_n : 0);
+    c->items = calloc((size_t)n, sizeof *c->items);
+    if (!c->items) return vw_error_set(err, VW_ERR_NOMEM, NULL, "catalog of %d vegetables", n);
+    for (int i = 0; i < n; i++) {
+        const vw_veg_recipe *r = i < N_BUILTIN ? &BUILTIN[i] : &vw_veg_pantry_extra[i - N_BUILTIN];
+        vw_status s = build_one(&c->items[i], r, err);
         if (s) {
             vw_catalog_free(c);
             return s;
@@ -493,4 +487,12 @@ vw_status vw_catalog_builtin(vw_catalog *c, vw_error *err) {
         c->n = i + 1;
     }
     return VW_OK;
+}
+
+vw_status vw_catalog_builtin(vw_catalog *c, vw_error *err) {
+    return build_set(c, 0, err);
+}
+
+vw_status vw_catalog_builtin_full(vw_catalog *c, vw_error *err) {
+    return build_set(c, 1, err);
 }

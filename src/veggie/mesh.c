@@ -224,3 +224,108 @@ vw_status vw_mesh_check_closed(const vw_mesh *m, vw_error *err) {
     free(edges);
     return s;
 }
+
+typedef struct weld_key {
+    int64_t q[3];
+    uint32_t index;
+} weld_key;
+
+static int cmp_weld(const void *a, const void *b) {
+    const weld_key *x = a, *y = b;
+    for (int k = 0; k < 3; k++)
+        if (x->q[k] != y->q[k]) return x->q[k] < y->q[k] ? -1 : 1;
+    return x->index < y->index ? -1 : x->index > y->index;
+}
+
+/* weld[i] = the lowest index of the vertices at vertex i's position (quantised to eps). */
+static vw_status weld_map(uint32_t *weld, int *n_welded, const vw_mesh *m, vw_error *err) {
+    weld_key *keys = malloc((size_t)m->n_vertices * sizeof *keys);
+    if (!keys) return vw_error_set(err, VW_ERR_NOMEM, NULL, "weld keys for %d vertices", m->n_vertices);
+    float lo[3], hi[3];
+    vw_mesh_bounds(lo, hi, m);
+    double diag = sqrt((double)(hi[0] - lo[0]) * (hi[0] - lo[0]) + (double)(hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                       (double)(hi[2] - lo[2]) * (hi[2] - lo[2]));
+    double eps = diag > 0 ? 1e-6 * diag : 1e-12;
+    for (int i = 0; i < m->n_vertices; i++) {
+        for (int k = 0; k < 3; k++)
+            keys[i].q[k] = (int64_t)llround((m->positions[3 * i + k] - lo[k]) / eps);
+        keys[i].index = (uint32_t)i;
+    }
+    qsort(keys, (size_t)m->n_vertices, sizeof *keys, cmp_weld);
+    *n_welded = 0;
+    for (int i = 0; i < m->n_vertices; i++) {
+        int same = i > 0 && memcmp(keys[i].q, keys[i - 1].q, sizeof keys[i].q) == 0;
+        weld[keys[i].index] = same ? weld[keys[i - 1].index] : keys[i].index;
+        *n_welded += same;
+    }
+    free(keys);
+    return VW_OK;
+}
+
+/* Drops the triangles whose welded corners repeat, from m and from the welded copy w. */
+static int drop_collapsed(vw_mesh *m, uint32_t *w) {
+    int kept = 0;
+    for (int t = 0; t < m->n_triangles; t++) {
+        const uint32_t *a = w + 3 * t;
+        if (a[0] == a[1] || a[1] == a[2] || a[0] == a[2]) continue;
+        memmove(w + 3 * kept, a, 3 * sizeof *w);
+        memmove(m->indices + 3 * kept, m->indices + 3 * t, 3 * sizeof *m->indices);
+        kept++;
+    }
+    int dropped = m->n_triangles - kept;
+    m->n_triangles = kept;
+    return dropped;
+}
+
+/* Every edge a->b is matched by as many b->a (the triangles' boundary is zero: a closed, consistently
+ * oriented surface, where shells may touch along an edge). */
+static vw_status check_balanced(const uint32_t *ix, int n_triangles, vw_error *err) {
+    size_t ne = (size_t)n_triangles * 3;
+    uint64_t *e = malloc(ne * sizeof *e);
+    if (!e) return vw_error_set(err, VW_ERR_NOMEM, NULL, "edge list of %zu edges", ne);
+    for (size_t t = 0; t < (size_t)n_triangles; t++)
+        for (int j = 0; j < 3; j++) {
+            uint32_t a = ix[3 * t + j], b = ix[3 * t + (j + 1) % 3], lo = a < b ? a : b, hi = a < b ? b : a;
+            e[3 * t + j] = ((uint64_t)lo << 33) | ((uint64_t)hi << 1) | (a > b); /* the undirected edge, then its way */
+        }
+    qsort(e, ne, sizeof *e, cmp_u64);
+    vw_status s = VW_OK;
+    for (size_t i = 0; i < ne && !s;) {
+        size_t j = i;
+        int balance = 0;
+        for (; j < ne && e[j] >> 1 == e[i] >> 1; j++)
+            balance += (e[j] & 1) ? -1 : 1;
+        if (balance)
+            s = vw_error_set(err, VW_ERR_VALUE, NULL, "edge %u-%u is open (%d more triangles on one side)",
+                             (unsigned)(e[i] >> 33), (unsigned)((e[i] >> 1) & 0xffffffffu),
+                             balance < 0 ? -balance : balance);
+        i = j;
+    }
+    free(e);
+    return s;
+}
+
+vw_status vw_mesh_repair(vw_mesh *m, vw_mesh_repair_report *rep, vw_error *err) {
+    memset(rep, 0, sizeof *rep);
+    if (m->n_vertices == 0 || m->n_triangles == 0)
+        return vw_error_set(err, VW_ERR_VALUE, NULL, "mesh has no triangles");
+    uint32_t *weld = malloc((size_t)m->n_vertices * sizeof *weld);
+    uint32_t *w = malloc((size_t)m->n_triangles * 3 * sizeof *w);
+    vw_status s = weld && w ? VW_OK : vw_error_set(err, VW_ERR_NOMEM, NULL, "repair of %d triangles", m->n_triangles);
+    if (!s) s = weld_map(weld, &rep->welded, m, err);
+    if (!s) {
+        for (size_t i = 0; i < (size_t)m->n_triangles * 3; i++)
+            w[i] = m->indices[i] < (uint32_t)m->n_vertices ? weld[m->indices[i]] : m->indices[i];
+        rep->dropped = drop_collapsed(m, w);
+        s = check_balanced(w, m->n_triangles, err);
+    }
+    free(weld);
+    free(w);
+    if (s) return s;
+    if (vw_mesh_signed_volume(m) < 0) {
+        vw_mesh_flip(m);
+        rep->flipped = 1;
+    }
+    vw_mesh_compute_normals(m);
+    return VW_OK;
+}

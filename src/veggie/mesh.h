@@ -51,4 +51,20 @@ void vw_mesh_mean_color(float rgb[3], const vw_mesh *m);
  * Allocates a work buffer (VW_ERR_NOMEM when it cannot). */
 vw_status vw_mesh_check_closed(const vw_mesh *m, vw_error *err);
 
+/* What vw_mesh_repair did. */
+typedef struct vw_mesh_repair_report {
+    int welded;  /* vertices that share another's position (the topology treats them as one) */
+    int dropped; /* triangles dropped: two corners at one position */
+    int flipped; /* 1: the closed surface faced inward and every triangle was flipped */
+} vw_mesh_repair_report;
+
+/* Makes m closed and outward facing where it can. Vertices at one position (to 1e-6 of the box
+ * diagonal) count as one vertex for the topology; they stay split in m, since the split vertices
+ * carry colour edges (a texture palette's swatches). Triangles with two corners at one position are
+ * dropped; when the welded surface is closed but encloses a negative volume every triangle is
+ * flipped; normals are recomputed. Closed here: every welded edge a->b is matched by as many b->a
+ * (shells may touch along an edge, as a stem on a fruit does in the low-poly kits). Fails with
+ * VW_ERR_VALUE and the first open edge (m keeps the drops) when it is not. */
+vw_status vw_mesh_repair(vw_mesh *m, vw_mesh_repair_report *rep, vw_error *err);
+
 #endif

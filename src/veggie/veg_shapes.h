@@ -33,6 +33,24 @@ vw_status vw_veg_add_ellipsoid(vw_mesh *m, int n_rings, int n_segs, const float 
 vw_status vw_veg_add_stalk(vw_mesh *m, int n_rings, int n_segs, const float a[3], const float b[3], float r0, float r1,
                            const float rgb[3], vw_error *err);
 
+/* Grid sizes of one build: the body's and the parts' (stems, leaves, florets). */
+typedef struct vw_veg_detail {
+    int rings, segs;
+    int part_rings, part_segs;
+} vw_veg_detail;
+
+/* Builds one vegetable's shells into m (zero-initialised) at the given detail. */
+typedef vw_status (*vw_veg_builder)(vw_mesh *m, const vw_veg_detail *dt, vw_error *err);
+
+typedef struct vw_veg_recipe {
+    const char *name;
+    vw_veg_builder build;
+} vw_veg_recipe;
+
+/* The vegetables of the full pantry beyond the paper's sixteen (catalog_pantry.c). */
+extern const vw_veg_recipe vw_veg_pantry_extra[];
+extern const int vw_veg_pantry_extra_n;
+
 /* Rotation matrices (row-major). */
 void vw_veg_rot_x(float R[9], float angle);
 void vw_veg_rot_y(float R[9], float angle);

@@ -1,6 +1,7 @@
 /* Tier 2: the Kenney food kit (../shared/data/kenney_food_kit) loads as it is: GLB with 8-bit
  * indices and an external palette texture (Textures/colormap.png) sampled at the UVs. */
 #include <dirent.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "core/fileio.h"
@@ -62,7 +63,48 @@ static void test_kenney_kit_loads_with_palette_colours(void) {
     vw_catalog_free(&c);
 }
 
+/* kenney:DIR, the closed subset: every mesh closed (welded) and outward; the five left out are open,
+ * and the kit's cauliflower is its cabbage recoloured (a near pair). */
+static void test_kenney_subset_closed_outward(void) {
+    const char *kit = vw_test_data("kenney_food_kit");
+    if (!kit) {
+        printf("  (no shared data: skipped)\n");
+        return;
+    }
+    char spec[4200];
+    snprintf(spec, sizeof spec, "kenney:%s", kit);
+    vw_catalog c, all;
+    vw_error err;
+    VW_REQUIRE_OK(vw_catalog_open(&c, spec, &err), &err);
+    VW_CHECK_INT(c.n, VW_CATALOG_KENNEY_N);
+    for (int i = 0; i < c.n; i++) {
+        vw_mesh m;
+        vw_mesh_repair_report rep;
+        VW_REQUIRE_OK(vw_mesh_copy(&m, &c.items[i].mesh, &err), &err);
+        VW_CHECK_OK(vw_mesh_repair(&m, &rep, &err), &err);
+        VW_CHECK_INT(rep.flipped, 0);
+        VW_CHECK(vw_mesh_signed_volume(&m) > 0);
+        vw_mesh_free(&m);
+        for (int j = i + 1; j < c.n; j++) /* the kit's own near pair: onion and tomato */
+            if (vw_catalog_is_near_pair(&c.items[i], &c.items[j]))
+                printf("  near pair %s %s\n", c.items[i].name, c.items[j].name);
+    }
+    vw_catalog_free(&c);
+    VW_REQUIRE_OK(vw_catalog_load_assets(&all, vw_test_data("kenney_food_kit/Models/GLB format"), &err), &err);
+    static const char *const open_ones[] = {"broccoli", "grapes", "orange", "radish", "watermelon"};
+    for (int i = 0; i < 5; i++) {
+        int k = vw_catalog_find(&all, open_ones[i]);
+        VW_REQUIRE(k >= 0);
+        vw_mesh_repair_report rep;
+        VW_CHECK_FAILS(vw_mesh_repair(&all.items[k].mesh, &rep, &err), &err, VW_ERR_VALUE, "open");
+    }
+    VW_CHECK(vw_catalog_is_near_pair(&all.items[vw_catalog_find(&all, "cabbage")],
+                                     &all.items[vw_catalog_find(&all, "cauliflower")]));
+    vw_catalog_free(&all);
+}
+
 int main(void) {
     VW_RUN(test_kenney_kit_loads_with_palette_colours);
+    VW_RUN(test_kenney_subset_closed_outward);
     return vw_test_finish();
 }
