@@ -2,8 +2,8 @@
  * no shared data): every output of every stage; a rerun skips them all and touches nothing; a
  * stage whose stamp is gone runs again with those after it, and changed settings do the same; a
  * run interrupted mid-training (SIGTERM after its first checkpoint) exits 130 and, run again, goes
- * on from the checkpoint to the same splat.ply bytes as the run never interrupted; bad input is
- * one message and no output. */
+ * on from the checkpoint to the same splat.ply bytes as the run never interrupted; the generated
+ * phone capture goes through every stage too; bad input is one message and no output. */
 #include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
@@ -16,6 +16,7 @@
 
 #include "core/fileio.h"
 #include "core/progress.h"
+#include "demo/capture_scene.h"
 #include "demo/dataset.h"
 #include "report/frames_out.h"
 #include "vw_test.h"
@@ -224,6 +225,32 @@ static void test_bad_input(void) {
     VW_CHECK(file_has(log, "--preset"));
 }
 
+/* The generated phone capture (demo/capture_scene.h: the sheep on a floor under a sky, half a
+ * circle of portrait and landscape frames, no points): a nerfstudio transforms.json goes straight
+ * to training from random points, and the world after it is the isolated subject. */
+static void test_phone_capture(void) {
+    char cap[1200], out[1200], log[1300], args[4096];
+    snprintf(cap, sizeof cap, "%s/phone", g_dir);
+    snprintf(out, sizeof out, "%s/phone_out", g_dir);
+    snprintf(log, sizeof log, "%s/phone.log", g_dir);
+    vw_capture_options c = {.n_views = 12, .size = 64, .spp = 4, .detail = 8};
+    vw_pool *pool = vw_pool_new(2);
+    vw_error err;
+    VW_REQUIRE(pool != NULL);
+    vw_status s = vw_capture_make(cap, &c, pool, &err);
+    vw_pool_free(pool);
+    VW_REQUIRE_OK(s, &err);
+    snprintf(args, sizeof args,
+             "run '%s' -o '%s' --preset quick --iterations 30 --frames 2 --size 48 --spp 1 --threads 2", cap, out);
+    VW_REQUIRE(run(args, log) == 0);
+    VW_CHECK(file_has(log, "a posed dataset: no processing"));
+    VW_CHECK(file_has(log, "isolation dropped:"));
+    const char *outputs[] = {"run/splat.ply",        "run/render/turntable.gif", "run/render/views", "export/world.glb",
+                             "run/veggie_eval.json", "run/report.html",          "stamps/report"};
+    for (size_t i = 0; i < sizeof outputs / sizeof outputs[0]; i++)
+        VW_CHECK(in(out, outputs[i]));
+}
+
 int main(void) {
     if (!getenv("VW_VEGGIE")) {
         printf("skip: VW_VEGGIE not set\n");
@@ -243,6 +270,7 @@ int main(void) {
     vw_pool_free(pool);
     VW_RUN(test_run_rerun_and_stamps);
     VW_RUN(test_killed_mid_training);
+    VW_RUN(test_phone_capture);
     VW_RUN(test_bad_input);
     return vw_test_finish();
 }
