@@ -15,7 +15,7 @@
 #include "report/run_report.h"
 
 /* quick: 1000 steps, where the demo scene's held-out PSNR has risen most of the way (200 steps
- * 27 dB, 1000 33 dB, 3000 35 dB), about a minute for all of `veggie run` on it on 2 cores; 512 px
+ * 27 dB, 1000 33 dB; the 3000-step demo 34.8), about a minute for all of `veggie run` on it on 2 cores; 512 px
  * and 200k Gaussians (0.6 GB) keep a phone capture to minutes. default: 3DGS's 7000-step result
  * at about 1 kpx (mip-NeRF 360's images_4), a 1M cap (2.8 GB). best: the full 30000 steps at 3DGS's
  * own 1600 px limit, with the trainer's default cap of 2M (5.6 GB). The turntable grows alike. */
