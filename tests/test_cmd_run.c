@@ -3,7 +3,9 @@
  * stage whose stamp is gone runs again with those after it, and changed settings do the same; a
  * run interrupted mid-training (SIGTERM after its first checkpoint) exits 130 and, run again, goes
  * on from the checkpoint to the same splat.ply bytes as the run never interrupted; the generated
- * phone capture goes through every stage too; bad input is one message and no output. */
+ * phone capture goes through every stage too; data without held-out views (a lone
+ * transforms_train.json, --holdout-every -1) runs every stage but eval, which says why, and its
+ * report says "not evaluated"; bad input is one message and no output. */
 #include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
@@ -194,6 +196,81 @@ static void test_killed_mid_training(void) {
     VW_CHECK(same_file(a, b));
 }
 
+static void copy_file(const char *from, const char *to) {
+    char *d = NULL;
+    size_t n = 0;
+    vw_error err;
+    VW_REQUIRE_OK(vw_read_file(&d, &n, from, 0, &err), &err);
+    VW_REQUIRE_OK(vw_write_file(to, d, n, &err), &err);
+    free(d);
+}
+
+/* dir/name -> the scene's name (its images, its points), by absolute path. */
+static void link_scene(const char *dir, const char *name) {
+    char from[1400], to[1400], abs[4096];
+    snprintf(from, sizeof from, "%s/%s", g_scene, name);
+    snprintf(to, sizeof to, "%s/%s", dir, name);
+    VW_REQUIRE(realpath(from, abs) != NULL);
+    VW_REQUIRE(symlink(abs, to) == 0);
+}
+
+static int stamp_is(const char *out, const char *stage, const char *text) {
+    char p[1400], *d = NULL;
+    size_t n = 0;
+    vw_error err;
+    snprintf(p, sizeof p, "%s/stamps/%s", out, stage);
+    int same = vw_read_file(&d, &n, p, 0, &err) == VW_OK && strcmp(d, text) == 0;
+    free(d);
+    return same;
+}
+
+/* The scene's training split alone (transforms_train.json, no test split): every stage runs but
+ * eval, whose note says why and how, its stamp says it measured nothing, and the report says so;
+ * a rerun skips all; a test split given later runs only eval and the report. */
+static void test_no_held_out_views(void) {
+    char lone[1200], out[1200], log[1300], args[4096], p[1400], q[1400];
+    snprintf(lone, sizeof lone, "%s/lone", g_dir);
+    snprintf(out, sizeof out, "%s/lone_out", g_dir);
+    snprintf(log, sizeof log, "%s/lone.log", g_dir);
+    vw_error err;
+    VW_REQUIRE_OK(vw_mkdir_p(lone, &err), &err);
+    link_scene(lone, "train");
+    link_scene(lone, "points3D.ply");
+    snprintf(p, sizeof p, "%s/transforms_train.json", g_scene);
+    snprintf(q, sizeof q, "%s/transforms_train.json", lone);
+    copy_file(p, q);
+    snprintf(args, sizeof args,
+             "run '%s' -o '%s' --preset quick --iterations 100 --frames 2 --size 48 --spp 1 "
+             "--threads 2",
+             lone, out);
+    VW_REQUIRE(run(args, log) == 0);
+    VW_CHECK(file_has(log, "no held-out views to measure it on"));
+    VW_CHECK(file_has(log, "not evaluated: ") && file_has(log, "names every view a training view"));
+    VW_CHECK(file_has(log, "give it a test split (transforms_test.json beside transforms_train.json)"));
+    VW_CHECK(file_has(log, "(5 stages run, 0 done earlier; not evaluated: no held-out views)"));
+    VW_CHECK(stamp_is(out, "eval", "not evaluated: no held-out views\n"));
+    VW_CHECK(!in(out, "run/veggie_eval.json") && in(out, "stamps/report") && in(out, "export/world.glb"));
+    snprintf(p, sizeof p, "%s/run/report.html", out);
+    VW_CHECK(file_has(p, "Not evaluated: training held no view out"));
+    long long t_splat = mtime_of(out, "run/splat.ply"), t_glb = mtime_of(out, "export/world.glb");
+    /* a rerun: nothing runs, the note again */
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "(0 stages run, 5 done earlier; not evaluated: no held-out views)"));
+    VW_CHECK(file_has(log, "not evaluated: "));
+    /* a test split now: training and the world stages stay, eval and the report run */
+    link_scene(lone, "test");
+    snprintf(p, sizeof p, "%s/transforms_test.json", g_scene);
+    snprintf(q, sizeof q, "%s/transforms_test.json", lone);
+    copy_file(p, q);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "settings changed (was: not evaluated: no held-out views)"));
+    VW_CHECK(file_has(log, "(2 stages run, 4 done earlier)"));
+    VW_CHECK(t_splat == mtime_of(out, "run/splat.ply") && t_glb == mtime_of(out, "export/world.glb"));
+    VW_CHECK(in(out, "run/veggie_eval.json") && stamp_is(out, "eval", "spp 1 isolate\n"));
+    snprintf(p, sizeof p, "%s/run/report.html", out);
+    VW_CHECK(!file_has(p, "Not evaluated"));
+}
+
 static void test_bad_input(void) {
     char out[1200], log[1300], args[4096], p[1400];
     snprintf(log, sizeof log, "%s/bad.log", g_dir);
@@ -249,6 +326,17 @@ static void test_phone_capture(void) {
                              "run/veggie_eval.json", "run/report.html",          "stamps/report"};
     for (size_t i = 0; i < sizeof outputs / sizeof outputs[0]; i++)
         VW_CHECK(in(out, outputs[i]));
+    /* the same capture with no view held out (it names no split): no evaluation, said so */
+    snprintf(out, sizeof out, "%s/phone_all", g_dir);
+    snprintf(args, sizeof args,
+             "run '%s' -o '%s' --preset quick --iterations 30 --frames 2 --size 48 --spp 1 --threads 2 "
+             "--holdout-every -1",
+             cap, out);
+    VW_REQUIRE(run(args, log) == 0);
+    VW_CHECK(file_has(log, "not evaluated: --holdout-every -1 holds no view of"));
+    VW_CHECK(file_has(log, "(5 stages run, 0 done earlier; not evaluated: no held-out views)"));
+    VW_CHECK(in(out, "run/report.html") && !in(out, "run/veggie_eval.json"));
+    VW_CHECK(stamp_is(out, "eval", "not evaluated: no held-out views\n"));
 }
 
 int main(void) {
@@ -271,6 +359,7 @@ int main(void) {
     VW_RUN(test_run_rerun_and_stamps);
     VW_RUN(test_killed_mid_training);
     VW_RUN(test_phone_capture);
+    VW_RUN(test_no_held_out_views);
     VW_RUN(test_bad_input);
     return vw_test_finish();
 }

@@ -27,9 +27,11 @@ static void print_result(const vw_run_all_result *r, double seconds) {
         ran += r->stage[k] == VW_RUN_STAGE_RAN, skipped += r->stage[k] == VW_RUN_STAGE_SKIPPED;
     char dur[32];
     vw_format_duration(dur, sizeof dur, seconds);
-    printf("veggie run done in %s (%d stage%s run, %d done earlier): open %s/report.html; turntable "
+    printf("veggie run done in %s (%d stage%s run, %d done earlier%s): open %s/report.html; turntable "
            "%s/render/turntable.gif, world %s/world.glb\n",
-           dur, ran, ran == 1 ? "" : "s", skipped, r->run, r->run, r->export_dir);
+           dur, ran, ran == 1 ? "" : "s", skipped,
+           r->stage[VW_STAGE_EVAL] == VW_RUN_STAGE_NOT_NEEDED ? "; not evaluated: no held-out views" : "", r->run,
+           r->run, r->export_dir);
 }
 
 int vw_cmd_run(int argc, char **argv) {

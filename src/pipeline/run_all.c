@@ -41,6 +41,7 @@ static const char *const stage_what[VW_STAGE_COUNT] = {
 void vw_run_all_defaults(vw_run_all_options *o) {
     memset(o, 0, sizeof *o);
     o->preset = VW_RUN_PRESET_DEFAULT;
+    o->holdout_every = VW_DEFAULT_HOLDOUT_EVERY;
     vw_process_defaults(&o->process);
 }
 
@@ -57,6 +58,9 @@ const vw_opt vw_run_all_opts[VW_RUN_ALL_N_OPTS] = {
     {"max-gaussians", 0, VW_OPT_INT, A(max_gaussians), "N", "cap on the Gaussian count (default: the preset's)", 1, 2e8,
      .flags = HIDE},
     {"max-memory", 0, VW_OPT_STRING, A(max_memory), "SIZE", "training memory limit (2G, 512M)", 0, 0, NULL, 0},
+    {"holdout-every", 0, VW_OPT_INT, A(holdout_every), "N",
+     "hold out every Nth photo for the evaluation when the data names no split (-1: none, no evaluation)", -1, 1e6,
+     NULL, 0},
     {"frames", 0, VW_OPT_INT, A(frames), "N", "turntable frames (default: the preset's)", 1, 100000, .flags = HIDE},
     {"size", 0, VW_OPT_INT, A(size), "PX", "turntable frame size (default: the preset's)", 16, 16384, .flags = HIDE},
     {"spp", 0, VW_OPT_INT, A(spp), "N", "samples per pixel of the renders (default: the preset's)", 1, 256,
@@ -192,9 +196,12 @@ static vw_status one_stage(vw__run_all *r, int k, int *redo, vw_error *err) {
     vw_status s = vw__run_all_key(r, k, key, sizeof key, err);
     if (s != VW_OK) return s;
     vw__run_all_stamp_read(r, vw_run_stage_name[k], had, sizeof had);
+    int no_eval = vw__run_all_no_eval(r, k); /* the stage runs (its stamp says why it measured nothing) */
     if (!*redo && strcmp(had, key) == 0 && vw__run_all_outputs(r, k)) {
-        res->stage[k] = VW_RUN_STAGE_SKIPPED;
-        if (r->o->log)
+        res->stage[k] = no_eval ? VW_RUN_STAGE_NOT_NEEDED : VW_RUN_STAGE_SKIPPED;
+        if (no_eval)
+            vw__run_all_note_no_eval(r);
+        else if (r->o->log)
             fprintf(r->o->log, "done earlier (stamps/%s, and its outputs are there): skipped\n", vw_run_stage_name[k]);
         return VW_OK;
     }
@@ -204,10 +211,11 @@ static vw_status one_stage(vw__run_all *r, int k, int *redo, vw_error *err) {
     *redo = 1;
     double t0 = vw_time_now();
     if ((s = vw__run_all_stage(r, k, err)) != VW_OK) return s;
-    res->stage[k] = VW_RUN_STAGE_RAN;
+    res->stage[k] = no_eval ? VW_RUN_STAGE_NOT_NEEDED : VW_RUN_STAGE_RAN;
     res->seconds[k] = vw_time_now() - t0;
     vw_error note;
-    if (k != VW_STAGE_PROCESS && vw_run_timing_add(res->run, vw_run_stage_name[k], res->seconds[k], &note) != VW_OK)
+    if (k != VW_STAGE_PROCESS && !no_eval &&
+        vw_run_timing_add(res->run, vw_run_stage_name[k], res->seconds[k], &note) != VW_OK)
         vw_warn("no timing: %s", note.msg);
     return vw__run_all_stamp_write(r, vw_run_stage_name[k], key, err);
 }

@@ -9,7 +9,9 @@
  *   turntable  OUT/run/render/turntable.gif and .mp4 (and frame_NNNN.png) (render_run.h)
  *   views      OUT/run/render/views/ and compare/: the dataset's cameras
  *   export     OUT/export/: world.glb, instances.ply, prototypes/, build_scene.py (export_run.h)
- *   eval       OUT/run/eval.json, veggie_eval.json (eval_run.h)
+ *   eval       OUT/run/eval.json, veggie_eval.json (eval_run.h); without held-out views (a lone
+ *              transforms_train.json, --holdout-every -1) there is nothing to measure against: the
+ *              stage says so, its stamp records it, and the report says "not evaluated"
  *   report     OUT/run/report.html with every stage's time (report/run_report.h)
  * The world of every stage after training is the subject alone: isolation on (world/isolate.h),
  * with the run's own dataset for its cameras.
@@ -64,14 +66,15 @@ typedef struct vw_run_all_options {
     int threads;                                                 /* 0: every core */
     int no_mp4;                                                  /* no turntable.mp4 even with ffmpeg */
     const char *max_memory;                                      /* the trainer's --max-memory; NULL: none */
-    vw_process_options process;                                  /* photos and video (threads: the above) */
+    int holdout_every;          /* every Nth view held out when the data names no split; -1: none (no eval stage) */
+    vw_process_options process; /* photos and video (threads: the above) */
     const volatile sig_atomic_t *interrupt; /* set: training checkpoints and stops, another stage stops when done */
     FILE *log;                              /* progress and notes; NULL: silent */
 } vw_run_all_options;
 
 void vw_run_all_defaults(vw_run_all_options *o);
 
-#define VW_RUN_ALL_N_OPTS 12
+#define VW_RUN_ALL_N_OPTS 13
 extern const vw_opt vw_run_all_opts[VW_RUN_ALL_N_OPTS];
 
 enum { VW_RUN_STAGE_NOT_NEEDED, VW_RUN_STAGE_RAN, VW_RUN_STAGE_SKIPPED };

@@ -15,15 +15,21 @@ typedef struct vw__run_all {
     int mp4;                                          /* turntable.mp4 wanted and ffmpeg there */
     int iterations, max_gaussians, frames, size, spp; /* resolved: the preset, then the options */
     int downscale;                                    /* resolved at the train stage (needs the photos) */
+    int n_held_out;  /* the views training leaves out (resolved with downscale): 0, no eval stage */
+    int split_named; /* the data names its split (transforms_train.json ...): --holdout-every does nothing */
     double t_start;
     char stamps[VW_PATH_MAX], render[VW_PATH_MAX];
 } vw__run_all;
 
 /* A stage's settings as its stamp holds them ("iterations 1000 downscale 2 ..."); the train
- * stage's resolves r->downscale from the photos' size. */
+ * stage's resolves r->downscale from the photos' size and r->n_held_out from their split. */
 vw_status vw__run_all_key(vw__run_all *r, int stage, char *key, size_t size, vw_error *err);
 /* Whether the stage's outputs are there. */
 int vw__run_all_outputs(const vw__run_all *r, int stage);
+/* 1 for the eval stage of a dataset without held-out views: nothing to evaluate against. */
+int vw__run_all_no_eval(const vw__run_all *r, int stage);
+/* Says why there is no evaluation and how to get one (the eval stage of vw__run_all_no_eval). */
+void vw__run_all_note_no_eval(const vw__run_all *r);
 /* Does the stage's work. */
 vw_status vw__run_all_stage(vw__run_all *r, int stage, vw_error *err);
 

@@ -17,15 +17,19 @@ static int exists_in(const char *dir, const char *name) {
 }
 
 /* The smallest power of two that brings the photos' long side to the preset's limit (or
- * --downscale), said with the sizes it gives. */
+ * --downscale); and how many views training holds out (split as the trainer splits them). */
 static vw_status choose_downscale(vw__run_all *r, vw_error *err) {
     vw_scene sc;
-    vw_status s = vw_scene_load(&sc, r->res->data, NULL, err);
+    vw_scene_options so = {.holdout_every = r->o->holdout_every};
+    vw_status s = vw_scene_load(&sc, r->res->data, &so, err);
     if (s != VW_OK) return s;
     int side = 0;
+    r->n_held_out = 0;
+    r->split_named = sc.has_explicit_split;
     for (int i = 0; i < sc.n_views; i++) {
         int l = sc.views[i].cam.width > sc.views[i].cam.height ? sc.views[i].cam.width : sc.views[i].cam.height;
         side = l > side ? l : side;
+        r->n_held_out += sc.views[i].split != VW_SPLIT_TRAIN;
     }
     vw_scene_free(&sc);
     int limit = vw_run_presets[r->o->preset].max_side, f = 1;
@@ -45,8 +49,13 @@ vw_status vw__run_all_key(vw__run_all *r, int stage, char *key, size_t size, vw_
     case VW_STAGE_TRAIN: {
         vw_status s = choose_downscale(r, err);
         if (s != VW_OK) return s;
-        n = snprintf(key, size, "data %s iterations %d downscale %d max-gaussians %d max-memory %s\n", r->res->data,
-                     r->iterations, r->downscale, r->max_gaussians, r->o->max_memory ? r->o->max_memory : "none");
+        /* holdout-every came later: stamped only when not the default, so that a folder an earlier
+         * veggie run finished stays finished */
+        char hold[32] = "";
+        if (r->o->holdout_every != VW_DEFAULT_HOLDOUT_EVERY && r->o->holdout_every != 0)
+            snprintf(hold, sizeof hold, " holdout-every %d", r->o->holdout_every);
+        n = snprintf(key, size, "data %s iterations %d downscale %d max-gaussians %d max-memory %s%s\n", r->res->data,
+                     r->iterations, r->downscale, r->max_gaussians, r->o->max_memory ? r->o->max_memory : "none", hold);
         break;
     }
     case VW_STAGE_TURNTABLE:
@@ -54,7 +63,10 @@ vw_status vw__run_all_key(vw__run_all *r, int stage, char *key, size_t size, vw_
         break;
     case VW_STAGE_VIEWS:
     case VW_STAGE_EVAL:
-        n = snprintf(key, size, "spp %d isolate\n", r->spp);
+        if (vw__run_all_no_eval(r, stage))
+            n = snprintf(key, size, "not evaluated: no held-out views\n");
+        else
+            n = snprintf(key, size, "spp %d isolate\n", r->spp);
         break;
     default:
         n = snprintf(key, size, "isolate\n");
@@ -77,7 +89,8 @@ int vw__run_all_outputs(const vw__run_all *r, int stage) {
     case VW_STAGE_EXPORT:
         return exists_in(res->export_dir, "world.glb") && exists_in(res->export_dir, "build_scene.py");
     case VW_STAGE_EVAL:
-        return exists_in(res->run, "eval.json") && exists_in(res->run, "veggie_eval.json");
+        return vw__run_all_no_eval(r, stage) ||
+               (exists_in(res->run, "eval.json") && exists_in(res->run, "veggie_eval.json"));
     default:
         return exists_in(res->run, "report.html");
     }
@@ -125,6 +138,7 @@ static vw_status stage_train(vw__run_all *r, vw_error *err) {
     o.downscale = r->downscale;
     o.threads = r->o->threads;
     o.max_memory = r->o->max_memory;
+    if (r->o->holdout_every) o.holdout_every = r->o->holdout_every;
     o.train.iterations = r->iterations;
     o.train.densify.max_gaussians = r->max_gaussians;
     o.train.checkpoint_every = r->iterations / 10 > 100 ? r->iterations / 10 : 100; /* a kill loses a tenth at most */
@@ -141,10 +155,13 @@ static vw_status stage_train(vw__run_all *r, vw_error *err) {
     if (s == VW_OK && !t->finished)
         s = vw_error_set(err, VW_ERR_INTERRUPTED, r->res->run, "training stopped at step %ld of %d", t->step,
                          t->iterations);
-    if (s == VW_OK && r->o->log)
+    if (s == VW_OK && r->o->log && t->n_eval > 0)
         fprintf(r->o->log,
                 "trained %ld steps in %.1f s, %d Gaussians; held-out PSNR %.2f dB, SSIM %.4f over %d views\n", t->step,
                 t->seconds, t->n_gaussians, t->psnr, t->ssim, t->n_eval);
+    else if (s == VW_OK && r->o->log)
+        fprintf(r->o->log, "trained %ld steps in %.1f s, %d Gaussians; no held-out views to measure it on\n", t->step,
+                t->seconds, t->n_gaussians);
     return s;
 }
 
@@ -191,7 +208,31 @@ static vw_status stage_export(vw__run_all *r, vw_error *err) {
     return s;
 }
 
+int vw__run_all_no_eval(const vw__run_all *r, int stage) {
+    return stage == VW_STAGE_EVAL && r->n_held_out == 0;
+}
+
+void vw__run_all_note_no_eval(const vw__run_all *r) {
+    if (!r->o->log) return;
+    if (r->split_named)
+        fprintf(r->o->log,
+                "not evaluated: %s names every view a training view, none is held out to measure the splat "
+                "against; for PSNR and SSIM on views training never saw, give it a test split "
+                "(transforms_test.json beside transforms_train.json)\n",
+                r->res->data);
+    else
+        fprintf(r->o->log,
+                "not evaluated: --holdout-every %d holds no view of %s out to measure the splat against; for PSNR "
+                "and SSIM on views training never saw, hold some out with --holdout-every N (every Nth view; the "
+                "default %d)\n",
+                r->o->holdout_every, r->res->data, VW_DEFAULT_HOLDOUT_EVERY);
+}
+
 static vw_status stage_eval(vw__run_all *r, vw_error *err) {
+    if (vw__run_all_no_eval(r, VW_STAGE_EVAL)) {
+        vw__run_all_note_no_eval(r);
+        return VW_OK;
+    }
     vw_run_eval_options o;
     vw_run_eval_defaults(&o);
     o.world.isolate = 1;

@@ -297,13 +297,28 @@ static void images_from(report_ctx *c, const char *sub, int max, const char *cap
     }
 }
 
-static void section_evaluation(report_ctx *c) {
+/* The views training held out (config.json's resolved views_eval); -1 when it does not say. */
+static int held_out_views(const cJSON *config) {
+    const cJSON *r = cJSON_GetObjectItemCaseSensitive(config, "resolved");
+    const cJSON *n = cJSON_GetObjectItemCaseSensitive(r, "views_eval");
+    return cJSON_IsNumber(n) ? n->valueint : -1;
+}
+
+static void section_evaluation(report_ctx *c, const cJSON *config) {
     char path[VW_PATH_MAX];
     run_path(path, c, "eval.json");
     cJSON *eval = read_json(path);
     run_path(path, c, "veggie_eval.json");
     cJSON *veg = read_json(path);
     vw_html_heading(&c->html, 2, "Evaluation on the held-out views");
+    if (!veg && held_out_views(config) == 0) { /* an eval on another split since counts */
+        vw_html_paragraph(&c->html, "Not evaluated: training held no view out, so there is none the splat did not "
+                                    "see to measure it against. Hold some out: --holdout-every N for data that names "
+                                    "no split, or a test split (transforms_test.json).");
+        cJSON_Delete(eval);
+        cJSON_Delete(veg);
+        return;
+    }
     if (!eval && !veg)
         note(c, "No evaluation yet (%s): run veggie eval.", c->run);
     else
@@ -393,7 +408,7 @@ vw_status vw_run_report_write(const char *run_dir, vw_error *err) {
     section_render(&c);
     section_curves(&c);
     section_vegetables(&c, config);
-    section_evaluation(&c);
+    section_evaluation(&c, config);
     vw_html_heading(&c.html, 2, "Timings (seconds)");
     if (timings)
         key_value_table(&c, timings, "%.1f");
