@@ -199,6 +199,11 @@ static void test_repair_welds_flips_rejects(void) {
     VW_CHECK_INT(rep.dropped, 1);
     VW_CHECK_INT(grown.n_triangles, 12);
     vw_mesh_free(&grown);
+    /* An index out of range is refused, not read. */
+    m.indices[7] = 99;
+    VW_CHECK_FAILS(vw_mesh_repair(&m, &rep, &err), &err, VW_ERR_VALUE, "out of range");
+    vw_mesh_free(&m);
+    split_box(&m, size);
     /* A hole: rejected, the open edge named. */
     m.n_triangles -= 2;
     VW_CHECK_FAILS(vw_mesh_repair(&m, &rep, &err), &err, VW_ERR_VALUE, "open");

@@ -313,11 +313,16 @@ vw_status vw_mesh_repair(vw_mesh *m, vw_mesh_repair_report *rep, vw_error *err) 
     uint32_t *w = malloc((size_t)m->n_triangles * 3 * sizeof *w);
     vw_status s = weld && w ? VW_OK : vw_error_set(err, VW_ERR_NOMEM, NULL, "repair of %d triangles", m->n_triangles);
     if (!s) s = weld_map(weld, &rep->welded, m, err);
+    for (size_t i = 0; i < (size_t)m->n_triangles * 3 && !s; i++) {
+        if (m->indices[i] >= (uint32_t)m->n_vertices)
+            s = vw_error_set(err, VW_ERR_VALUE, NULL, "triangle %zu: index %u out of range", i / 3, m->indices[i]);
+        else
+            w[i] = weld[m->indices[i]];
+    }
     if (!s) {
-        for (size_t i = 0; i < (size_t)m->n_triangles * 3; i++)
-            w[i] = m->indices[i] < (uint32_t)m->n_vertices ? weld[m->indices[i]] : m->indices[i];
         rep->dropped = drop_collapsed(m, w);
-        s = check_balanced(w, m->n_triangles, err);
+        s = m->n_triangles ? check_balanced(w, m->n_triangles, err)
+                           : vw_error_set(err, VW_ERR_VALUE, NULL, "every triangle collapsed to a line");
     }
     free(weld);
     free(w);

@@ -64,7 +64,8 @@ typedef struct vw_mesh_repair_report {
  * dropped; when the welded surface is closed but encloses a negative volume every triangle is
  * flipped; normals are recomputed. Closed here: every welded edge a->b is matched by as many b->a
  * (shells may touch along an edge, as a stem on a fruit does in the low-poly kits). Fails with
- * VW_ERR_VALUE and the first open edge (m keeps the drops) when it is not. */
+ * VW_ERR_VALUE and the first open edge (m keeps the drops) when it is not, when an index is out of
+ * range or when every triangle collapses. */
 vw_status vw_mesh_repair(vw_mesh *m, vw_mesh_repair_report *rep, vw_error *err);
 
 #endif
