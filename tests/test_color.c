@@ -311,6 +311,16 @@ static void test_exports_carry_the_gain(void) {
     snprintf(path, sizeof path, "%s/tint.glb", dir);
     VW_REQUIRE_OK(vw_export_glb(path, &w, &err), &err);
     check_glb_colors(path, &w);
+    const char *src = getenv("VW_SOURCE");
+    char val[1024], nm[1024], cmd[3000];
+    snprintf(val, sizeof val, "%s/tools/gltf-validator/validate.js", src ? src : ".");
+    snprintf(nm, sizeof nm, "%s/tools/gltf-validator/node_modules/gltf-validator", src ? src : ".");
+    if (src && system("node --version >/dev/null 2>&1") == 0 && vw_path_is_dir(nm)) {
+        snprintf(cmd, sizeof cmd, "node '%s' '%s'", val, path);
+        VW_CHECK_INT(system(cmd), 0); /* _COLOR_0 is a valid accessor (0 errors, 0 warnings) */
+    } else {
+        printf("skip: glTF validator not installed (node + cd tools/gltf-validator && npm ci)\n");
+    }
     snprintf(path, sizeof path, "%s/tint.ply", dir);
     VW_REQUIRE_OK(vw_export_instance_ply(path, &w, &err), &err);
     VW_REQUIRE_OK(vw_read_file(&data, &size, path, 0, &err), &err);
