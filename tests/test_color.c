@@ -1,7 +1,7 @@
 /* test_color.c: the world's colour modes (world/color.h): parsing --color, the gain's arithmetic,
  * and renders of a uniform blue Gaussian set: blue vegetables under tint that keep their pattern,
  * own untouched, mix:0 equal to own and mix:1 equal to tint bit for bit; the GLB's _COLOR_0 and
- * the instance PLY's tint columns carry the renderer's gains. */
+ * the instance PLY's tint columns carry the renderer's gains, and three.js reads them as instanceColor. */
 #include <cJSON.h>
 #include <math.h>
 #include <stdlib.h>
@@ -290,6 +290,40 @@ static void check_glb_colors(const char *path, const vw_world *w) {
     free(data);
 }
 
+/* three.js (the viewer page's GLTFLoader, tests/glb_colors.mjs) reads the GLB's _COLOR_0 as each
+ * InstancedMesh's instanceColor: every instance's equals our gain (float32, printed in full). */
+static void check_three_colors(const char *glb, const vw_world *w) {
+    const char *src = getenv("VW_SOURCE");
+    char three[1024], cmd[3000], out[1024];
+    snprintf(three, sizeof three, "%s/web/node_modules/three/build/three.module.js", src ? src : ".");
+    if (!src || system("node --version >/dev/null 2>&1") != 0 || !vw_path_is_file(three)) {
+        printf("skip: three.js not installed (node + make web)\n");
+        return;
+    }
+    snprintf(out, sizeof out, "%s.three.txt", glb);
+    snprintf(cmd, sizeof cmd, "node '%s/tests/glb_colors.mjs' '%s' > '%s'", src, glb, out);
+    VW_REQUIRE(system(cmd) == 0);
+    FILE *fp = fopen(out, "r");
+    VW_REQUIRE(fp != NULL);
+    char name[128];
+    float p[3], c[3];
+    int n = 0;
+    double worst = 0;
+    while (fscanf(fp, "%127s %f %f %f %f %f %f", name, &p[0], &p[1], &p[2], &c[0], &c[1], &c[2]) == 7) {
+        int i = 0;
+        while (i < w->n && memcmp(w->inst[i].pos, p, sizeof p) != 0)
+            i++;
+        VW_REQUIRE(i < w->n);
+        for (int a = 0; a < 3; a++)
+            worst = fmax(worst, fabs(c[a] - w->tint[3 * (size_t)i + a]));
+        n++;
+    }
+    fclose(fp);
+    printf("three.js: %d instances with instanceColor, largest difference from our gains %.3g\n", n, worst);
+    VW_CHECK_INT(n, w->n);
+    VW_CHECK(worst < 1e-6);
+}
+
 static void test_exports_carry_the_gain(void) {
     vw_catalog c;
     VW_REQUIRE(tm_catalog(&c) == 0);
@@ -311,6 +345,7 @@ static void test_exports_carry_the_gain(void) {
     snprintf(path, sizeof path, "%s/tint.glb", dir);
     VW_REQUIRE_OK(vw_export_glb(path, &w, &err), &err);
     check_glb_colors(path, &w);
+    check_three_colors(path, &w);
     const char *src = getenv("VW_SOURCE");
     char val[1024], nm[1024], cmd[3000];
     snprintf(val, sizeof val, "%s/tools/gltf-validator/validate.js", src ? src : ".");
