@@ -165,6 +165,21 @@ static pid_t spawn_run(const char *out, const char *log) {
     return pid;
 }
 
+/* The step of "interrupted at step N" and of the training bar's "train M/1000 ... interrupted". */
+static int interrupted_steps(const char *log, long *step, long *shown) {
+    char *d = NULL;
+    size_t n = 0;
+    vw_error err;
+    if (vw_read_file(&d, &n, log, 0, &err) != VW_OK) return 0;
+    const char *a = strstr(d, "interrupted at step ");
+    int ok = a && sscanf(a, "interrupted at step %ld", step) == 1;
+    for (char *line = strtok(d, "\r\n"); line; line = strtok(NULL, "\r\n"))
+        if (strncmp(line, "train ", 6) == 0 && strstr(line, " interrupted"))
+            ok &= sscanf(line, "train %ld/", shown) == 1;
+    free(d);
+    return ok;
+}
+
 /* SIGTERM once the first checkpoint is there: exit 130 with the line to go on; run again, it
  * resumes and ends with the bytes of the uninterrupted run's splat (test_run_rerun_and_stamps'). */
 static void test_killed_mid_training(void) {
@@ -183,6 +198,10 @@ static void test_killed_mid_training(void) {
     VW_REQUIRE(waitpid(pid, &st, 0) == pid);
     VW_CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 130);
     VW_CHECK(file_has(log, "veggie run: train: interrupted at step"));
+    long step = -1, shown = -2;
+    VW_CHECK(interrupted_steps(log, &step, &shown));
+    printf("  interrupted at step %ld, the bar's last line %ld/1000\n", step, shown);
+    VW_CHECK(step > 0 && step < 1000 && shown == step);
     VW_CHECK(file_has(log, "go on with: veggie run"));
     VW_CHECK(vw_path_is_file(ckpt));
     VW_CHECK(!in(out, "run/splat.ply") && !in(out, "stamps/train"));

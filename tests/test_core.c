@@ -1,10 +1,13 @@
-/* Tests of src/core: status messages, atomic files, paths, the thread pool, the Gaussian block. */
+/* Tests of src/core: status messages, atomic files, paths, the thread pool, the Gaussian block,
+ * the progress bar's last line. */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "core/fileio.h"
 #include "core/gaussians.h"
 #include "core/pool.h"
+#include "core/progress.h"
 #include "vw_test.h"
 
 static void test_error_message_names_file(void) {
@@ -233,6 +236,43 @@ static void test_gaussians_remap(void) {
     vw_gaussians_free(&g);
 }
 
+/* What the bar printed to a stream that is no terminal (one plain line at the end). */
+static void read_back(char *buf, size_t size, FILE *f) {
+    rewind(f);
+    size_t n = fread(buf, 1, size - 1, f);
+    buf[n] = 0;
+}
+
+/* The end line says the step reached: an interrupted bar its step, not the total; a finished one
+ * the total; a resumed one counts only its own steps in the rate. */
+static void test_progress_end_line(void) {
+    char buf[512];
+    FILE *f = tmpfile();
+    VW_REQUIRE(f != NULL);
+    vw_progress p;
+    vw_progress_begin(&p, f, "train", 600, "it");
+    vw_progress_update(&p, 109, NULL); /* no line: a plain one every 10 s */
+    vw_progress_stop(&p, 109, "interrupted");
+    read_back(buf, sizeof buf, f);
+    VW_CHECK(strncmp(buf, "train 109/600 ", 14) == 0);
+    VW_CHECK(strstr(buf, "interrupted\n") != NULL && strstr(buf, "600/600") == NULL);
+    fclose(f);
+    VW_REQUIRE((f = tmpfile()) != NULL);
+    vw_progress_begin(&p, f, "frames", 10, "frames");
+    vw_progress_update(&p, 7, NULL);
+    vw_progress_end(&p, NULL);
+    read_back(buf, sizeof buf, f);
+    VW_CHECK(strncmp(buf, "frames 10/10 ", 13) == 0);
+    fclose(f);
+    VW_REQUIRE((f = tmpfile()) != NULL);
+    vw_progress_begin(&p, f, "train", 1000, "it");
+    p.done = p.first = 500; /* resumed at step 500, stopped before another */
+    vw_progress_stop(&p, 500, "interrupted");
+    read_back(buf, sizeof buf, f);
+    VW_CHECK(strncmp(buf, "train 500/1000 0.00 it/s ", 25) == 0);
+    fclose(f);
+}
+
 int main(void) {
     VW_RUN(test_error_message_names_file);
     VW_RUN(test_atomic_write_and_read);
@@ -242,5 +282,6 @@ int main(void) {
     VW_RUN(test_pool_short_runs_back_to_back);
     VW_RUN(test_gaussians_remap);
     VW_RUN(test_gaussians_remap_in_place);
+    VW_RUN(test_progress_end_line);
     return vw_test_finish();
 }

@@ -38,7 +38,7 @@ void vw_progress_begin(vw_progress *p, FILE *out, const char *label, long total,
 
 static void draw(vw_progress *p, const char *extra, int final) {
     double now = vw_time_now(), el = now - p->t_start;
-    double rate = el > 0 ? (double)p->done / el : 0;
+    double rate = el > 0 ? (double)(p->done - p->first) / el : 0;
     char eta[32] = "?", elapsed[32];
     if (rate > 0 && p->total > 0) vw_format_duration(eta, sizeof eta, (double)(p->total - p->done) / rate);
     vw_format_duration(elapsed, sizeof elapsed, el);
@@ -67,6 +67,11 @@ void vw_progress_update(vw_progress *p, long done, const char *extra) {
 
 void vw_progress_end(vw_progress *p, const char *extra) {
     if (p->total > 0 && p->done < p->total) p->done = p->total;
+    if (p->out) draw(p, extra, 1);
+}
+
+void vw_progress_stop(vw_progress *p, long done, const char *extra) {
+    p->done = done;
     if (p->out) draw(p, extra, 1);
 }
 

@@ -18,6 +18,7 @@ typedef struct vw_progress {
     double plain_every_s;
     double t_start, t_last_print;
     long done;
+    long first; /* units done before the bar began (a resumed run's steps): left out of the rate */
 } vw_progress;
 
 /* Monotonic wall clock in seconds. */
@@ -26,8 +27,11 @@ double vw_time_now(void);
 void vw_progress_begin(vw_progress *p, FILE *out, const char *label, long total, const char *unit);
 /* done: units finished so far; extra: text shown after the rate (may be NULL). */
 void vw_progress_update(vw_progress *p, long done, const char *extra);
-/* Draws the final state and ends the line. */
+/* Draws the final state (all of total done) and ends the line. */
 void vw_progress_end(vw_progress *p, const char *extra);
+/* Draws the state reached, done of total (work stopped before its end: "train 109/600 ...
+ * interrupted"), and ends the line. */
+void vw_progress_stop(vw_progress *p, long done, const char *extra);
 
 /* Formats seconds as "1h02m", "3m05s" or "12.3s". */
 void vw_format_duration(char *out, size_t size, double seconds);

@@ -513,6 +513,7 @@ vw_status vw_trainer_run(vw_trainer *t, vw_error *err) {
     vw_progress p;
     char extra[160] = ""; /* a run resumed at its last step never fills it */
     vw_progress_begin(&p, t->opt.progress, "train", t->opt.iterations, "it");
+    p.done = p.first = t->step; /* a resumed run goes on from its checkpoint's step */
     /* work for the current count: after a checkpoint read it may exceed what init sized, and a run
      * resumed at its last step takes no step (vw_trainer_assign_veggies needs it) */
     vw_status s = grow_work(t, err);
@@ -520,7 +521,7 @@ vw_status vw_trainer_run(vw_trainer *t, vw_error *err) {
     while (t->step < t->opt.iterations) {
         if (t->opt.interrupt && *t->opt.interrupt) {
             if ((s = save(t, err)) != VW_OK) return s;
-            vw_progress_end(&p, "interrupted");
+            vw_progress_stop(&p, t->step, "interrupted"); /* the step reached, not the total */
             return vw_error_set(err, VW_ERR_INTERRUPTED, NULL, "interrupted at step %ld; checkpoint saved", t->step);
         }
         if ((s = vw_trainer_step(t, err)) != VW_OK) return s;
@@ -539,7 +540,10 @@ vw_status vw_trainer_run(vw_trainer *t, vw_error *err) {
         (s = prune_hidden(t, err)) != VW_OK)
         return s;
     if ((s = save(t, err)) != VW_OK) return s;
-    vw_progress_end(&p, extra);
+    if (t->step < t->opt.iterations)
+        vw_progress_stop(&p, t->step, extra); /* --stop-after */
+    else
+        vw_progress_end(&p, extra);
     return VW_OK;
 }
 
