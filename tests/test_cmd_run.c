@@ -1,6 +1,7 @@
 /* test_cmd_run.c: `veggie run` end to end on the built-in demo scene (a posed dataset made here,
  * no shared data): every output of every stage; a rerun skips them all and touches nothing; a
- * stage whose stamp is gone runs again with those after it, and changed settings do the same; a
+ * stage whose stamp is gone runs again with those after it, and changed settings do the same
+ * (another --color: the world stages, not training); a
  * run interrupted mid-training (SIGTERM after its first checkpoint) exits 130 and, run again, goes
  * on from the checkpoint to the same splat.ply bytes as the run never interrupted; the generated
  * phone capture goes through every stage too; data without held-out views (a lone
@@ -145,6 +146,39 @@ static void test_run_rerun_and_stamps(void) {
     VW_CHECK(file_has(log, "(5 stages run, 1 done earlier)"));
     VW_CHECK(t_splat == mtime_of(out, "run/splat.ply"));
     VW_CHECK(in(out, "run/render/frame_0001.png") && !in(out, "run/render/frame_0002.png"));
+    /* --assets builtin and --color own are the defaults: nothing to do */
+    snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --frames 2 --assets builtin --color own", g_scene, out);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "(0 stages run, 6 done earlier)"));
+    /* another colour mode: the world stages again, not training */
+    snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --frames 2 --color tint", g_scene, out);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "vegetables builtin, colour tint (--color)"));
+    VW_CHECK(file_has(log, "settings changed (was: frames 2 size 48 spp 1 mp4"));
+    VW_CHECK(file_has(log, "(5 stages run, 1 done earlier)"));
+    VW_CHECK(t_splat == mtime_of(out, "run/splat.ply"));
+    VW_CHECK(file_has(log, "colour: tint ("));
+    const char *world_stamps[] = {"stamps/turntable", "stamps/views", "stamps/export", "stamps/eval"};
+    for (int i = 0; i < 4; i++) {
+        snprintf(p, sizeof p, "%s/%s", out, world_stamps[i]);
+        VW_CHECK(file_has(p, " color tint\n"));
+    }
+    snprintf(p, sizeof p, "%s/stamps/train", out);
+    VW_CHECK(!file_has(p, "color"));
+    snprintf(p, sizeof p, "%s/run/veggie_eval.json", out);
+    VW_CHECK(file_has(p, "\"tint\""));
+    /* a colour or a pantry that is none: said before any stage, nothing changed */
+    long long t_stamp = mtime_of(out, "stamps/eval");
+    snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --color purple", g_scene, out);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "purple") && !file_has(log, "[1/7]"));
+    snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --assets kenney:%s/no-kit", g_scene, out, g_dir);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "no-kit") && !file_has(log, "[1/7]"));
+    VW_CHECK(t_stamp == mtime_of(out, "stamps/eval"));
+    /* the help lists the world options veggie run takes, and only those */
+    VW_CHECK_INT(run("run --help", log), 0);
+    VW_CHECK(file_has(log, "--color MODE") && file_has(log, "--assets SPEC") && !file_has(log, "--crop"));
 }
 
 static pid_t spawn_run(const char *out, const char *log) {

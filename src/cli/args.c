@@ -17,12 +17,18 @@ static void print_opt(const vw_opt *o, const void *defaults, FILE *fp) {
     fputc('\n', fp);
 }
 
+/* The group takes the option (its only list names it, or it has none). */
+static int takes(const vw_opt_group *gr, const vw_opt *o) {
+    return !gr->only || vw_opt_choice_index(gr->only, o->name) >= 0;
+}
+
 void vw_args_print_help(const vw_cmd_spec *spec, const void *defaults, FILE *fp) {
     fprintf(fp, "usage: veggie %s %s\n\n%s\n\noptions:\n", spec->name, spec->usage, spec->summary);
     for (int g = 0; g < spec->n_groups; g++) {
         const vw_opt_group *gr = &spec->groups[g];
         for (int i = 0; i < gr->n; i++)
-            print_opt(&gr->opts[i], defaults ? (const char *)defaults + gr->offset : NULL, fp);
+            if (takes(gr, &gr->opts[i]))
+                print_opt(&gr->opts[i], defaults ? (const char *)defaults + gr->offset : NULL, fp);
     }
     fprintf(fp, "  %-34s %s\n", "-h, --help", "show this help");
 }
@@ -41,7 +47,7 @@ static const vw_opt *find(const vw_cmd_spec *spec, const char *name, size_t len,
         for (int i = 0; i < gr->n; i++) {
             const vw_opt *o = &gr->opts[i];
             int hit = name ? strlen(o->name) == len && strncmp(o->name, name, len) == 0 : o->short_name == short_name;
-            if (hit) {
+            if (hit && takes(gr, o)) {
                 *offset = gr->offset;
                 return o;
             }

@@ -13,15 +13,20 @@
 
 #include "pipeline/options.h"
 
-/* One table and where, in the command's struct, the struct its offsets are into begins. */
+/* One table and where, in the command's struct, the struct its offsets are into begins; only
+ * names the rows the command takes ("assets|color"; NULL: every row). */
 typedef struct vw_opt_group {
     const vw_opt *opts;
     int n;
     size_t offset;
+    const char *only;
 } vw_opt_group;
 
 #define VW_OPT_GROUP(table, offset)                                                                                    \
-    { (table), (int)(sizeof(table) / sizeof((table)[0])), (offset) }
+    { (table), (int)(sizeof(table) / sizeof((table)[0])), (offset), NULL }
+/* Some rows of a table (an options struct shared with other commands, of which this one takes a few). */
+#define VW_OPT_GROUP_ONLY(table, offset, names)                                                                        \
+    { (table), (int)(sizeof(table) / sizeof((table)[0])), (offset), (names) }
 
 typedef struct vw_cmd_spec {
     const char *name;    /* "train" */

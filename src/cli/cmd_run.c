@@ -18,8 +18,9 @@ static const vw_opt out_opts[] = {
     {"output", 'o', VW_OPT_STRING, offsetof(run_cli, out), "OUT", "the folder for everything (required)", 0, 0, NULL,
      0},
 };
-static const vw_opt_group run_groups[] = {VW_OPT_GROUP(out_opts, 0),
-                                          VW_OPT_GROUP(vw_run_all_opts, offsetof(run_cli, o))};
+static const vw_opt_group run_groups[] = {
+    VW_OPT_GROUP(out_opts, 0), VW_OPT_GROUP(vw_run_all_opts, offsetof(run_cli, o)),
+    VW_OPT_GROUP_ONLY(vw_run_world_opts, offsetof(run_cli, o.world), "assets|color")};
 
 static void print_result(const vw_run_all_result *r, double seconds) {
     int ran = 0, skipped = 0;
@@ -45,7 +46,7 @@ int vw_cmd_run(int argc, char **argv) {
                               "and report, into OUT. A rerun skips the finished stages; an interrupted one goes on "
                               "from its last training checkpoint.",
                               run_groups,
-                              2,
+                              3,
                               1,
                               1};
     vw_args args;

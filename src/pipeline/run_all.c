@@ -13,6 +13,8 @@
 #include "pipeline/run_all_internal.h"
 #include "report/frames_out.h"
 #include "report/run_report.h"
+#include "veggie/catalog.h"
+#include "world/color.h"
 
 /* quick: 1000 steps, where the demo scene's held-out PSNR has risen most of the way (200 steps
  * 27 dB, 1000 33 dB; the 3000-step demo 34.8), about a minute for all of `veggie run` on it on 2 cores; 512 px
@@ -43,6 +45,7 @@ void vw_run_all_defaults(vw_run_all_options *o) {
     o->preset = VW_RUN_PRESET_DEFAULT;
     o->holdout_every = VW_DEFAULT_HOLDOUT_EVERY;
     vw_process_defaults(&o->process);
+    vw_run_world_defaults(&o->world);
 }
 
 #define A(field) offsetof(vw_run_all_options, field)
@@ -117,12 +120,27 @@ static vw_status check_out(const char *out, vw_error *err) {
     return VW_OK;
 }
 
+/* --color parsed and another pantry than the default opened once, so that a typo stops the run
+ * before training. */
+static vw_status check_world(vw__run_all *r, vw_error *err) {
+    const vw_run_world_options *w = &r->o->world;
+    vw_color_options c;
+    vw_status s = vw_color_parse(&c, w->color, err);
+    if (s != VW_OK) return s;
+    vw_color_name(r->color, &c);
+    r->assets = w->assets && w->assets[0] && strcmp(w->assets, "builtin") != 0 ? w->assets : NULL;
+    vw_catalog cat;
+    if (r->assets && (s = vw_catalog_open(&cat, r->assets, err)) == VW_OK) vw_catalog_free(&cat);
+    return s;
+}
+
 /* The paths, what the input is, the preset's settings under the explicit options. */
 static vw_status plan(vw__run_all *r, const char *input, const char *out, vw_error *err) {
     const vw_run_all_options *o = r->o;
     if (!vw_path_is_file(input) && !vw_path_is_dir(input))
         return vw_error_set(err, VW_ERR_IO, input, "no such folder of photos, video file or dataset");
     vw_status s = check_out(out, err);
+    if (s == VW_OK) s = check_world(r, err);
     if (s != VW_OK) return s;
     r->input = input;
     r->is_capture = !vw_scene_is_dataset(input);
@@ -154,12 +172,15 @@ static void log_plan(const vw__run_all *r) {
     else
         snprintf(dz, sizeof dz, "photos downscaled to at most %d px", p->max_side);
     fprintf(o->log,
-            "veggie run: preset %s: %d steps%s, %s, at most %d Gaussians%s; turntable %d frames of %d px, %d spp%s\n",
+            "veggie run: preset %s: %d steps%s, %s, at most %d Gaussians%s; turntable %d frames of %d px, %d spp%s; "
+            "vegetables %s%s, colour %s%s\n",
             p->name, r->iterations, o->iterations ? " (--iterations)" : "", dz, r->max_gaussians,
             o->max_gaussians ? " (--max-gaussians)" : "", r->frames, r->size, r->spp,
             r->mp4      ? ", GIF and MP4"
             : o->no_mp4 ? ", GIF (--no-mp4)"
-                        : ", GIF (no ffmpeg: no MP4)");
+                        : ", GIF (no ffmpeg: no MP4)",
+            r->assets ? r->assets : "builtin", r->assets ? " (--assets)" : "", r->color,
+            o->world.color ? " (--color)" : "");
     fprintf(o->log, "veggie run: %s is %s\n", r->input,
             r->is_capture ? (vw_path_is_dir(r->input) ? "a folder of photos: poses first" : "a video: poses first")
                           : "a posed dataset: no processing");

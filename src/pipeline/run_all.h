@@ -14,7 +14,9 @@
  *              stage says so, its stamp records it, and the report says "not evaluated"
  *   report     OUT/run/report.html with every stage's time (report/run_report.h)
  * The world of every stage after training is the subject alone: isolation on (world/isolate.h),
- * with the run's own dataset for its cameras.
+ * with the run's own dataset for its cameras, in the colour mode of o->world.color; the pantry
+ * (o->world.assets) is training's and the world's. Their stamps name both when not the defaults,
+ * so another --color reruns the world stages and not training, another --assets training too.
  *
  * Resumable. A stage is finished when its outputs exist and OUT/stamps/<stage> holds the settings
  * it ran with (one line, written after its outputs). A rerun skips finished stages; a stage whose
@@ -34,6 +36,7 @@
 #include "core/status.h"
 #include "pipeline/options.h"
 #include "pipeline/train_run.h"
+#include "pipeline/world_run.h"
 
 typedef enum vw_run_preset_id { VW_RUN_PRESET_QUICK, VW_RUN_PRESET_DEFAULT, VW_RUN_PRESET_BEST } vw_run_preset_id;
 enum { VW_RUN_PRESET_COUNT = 3 };
@@ -68,6 +71,10 @@ typedef struct vw_run_all_options {
     const char *max_memory;                                      /* the trainer's --max-memory; NULL: none */
     int holdout_every;          /* every Nth view held out when the data names no split; -1: none (no eval stage) */
     vw_process_options process; /* photos and video (threads: the above) */
+    /* The world's --color and --assets (the CLI takes those rows of vw_run_world_opts), for every
+     * stage after training; --assets for training too (its vegetables are the pantry's). The
+     * other fields are the stages' own. */
+    vw_run_world_options world;
     const volatile sig_atomic_t *interrupt; /* set: training checkpoints and stops, another stage stops when done */
     FILE *log;                              /* progress and notes; NULL: silent */
 } vw_run_all_options;

@@ -18,6 +18,8 @@ typedef struct vw__run_all {
     int n_held_out;  /* the views training leaves out (resolved with downscale): 0, no eval stage */
     int split_named; /* the data names its split (transforms_train.json ...): --holdout-every does nothing */
     double t_start;
+    char color[VW_COLOR_NAME_MAX]; /* --color as its name ("own", "tint", "mix:0.5") */
+    const char *assets;            /* --assets; NULL for the default (builtin) */
     char stamps[VW_PATH_MAX], render[VW_PATH_MAX];
 } vw__run_all;
 

@@ -39,8 +39,18 @@ static vw_status choose_downscale(vw__run_all *r, vw_error *err) {
     return VW_OK;
 }
 
+/* The world's settings as the stamps name them: only those not the defaults (" color tint
+ * assets builtin:full"), so that a folder an earlier veggie run finished stays finished. */
+static void world_key(char *out, size_t size, const vw__run_all *r) {
+    int own = strcmp(r->color, "own") == 0;
+    snprintf(out, size, "%s%s%s%s", own ? "" : " color ", own ? "" : r->color, r->assets ? " assets " : "",
+             r->assets ? r->assets : "");
+}
+
 vw_status vw__run_all_key(vw__run_all *r, int stage, char *key, size_t size, vw_error *err) {
     int n = 0;
+    char world[VW_PATH_MAX + 64];
+    world_key(world, sizeof world, r);
     switch (stage) {
     case VW_STAGE_PROCESS:
         n = snprintf(key, size, "input %s matcher %s max-features %d\n", r->input,
@@ -54,22 +64,25 @@ vw_status vw__run_all_key(vw__run_all *r, int stage, char *key, size_t size, vw_
         char hold[32] = "";
         if (r->o->holdout_every != VW_DEFAULT_HOLDOUT_EVERY && r->o->holdout_every != 0)
             snprintf(hold, sizeof hold, " holdout-every %d", r->o->holdout_every);
-        n = snprintf(key, size, "data %s iterations %d downscale %d max-gaussians %d max-memory %s%s\n", r->res->data,
-                     r->iterations, r->downscale, r->max_gaussians, r->o->max_memory ? r->o->max_memory : "none", hold);
+        n = snprintf(key, size, "data %s iterations %d downscale %d max-gaussians %d max-memory %s%s%s%s\n",
+                     r->res->data, r->iterations, r->downscale, r->max_gaussians,
+                     r->o->max_memory ? r->o->max_memory : "none", hold, r->assets ? " assets " : "",
+                     r->assets ? r->assets : ""); /* the pantry: the regularizer's shapes */
         break;
     }
     case VW_STAGE_TURNTABLE:
-        n = snprintf(key, size, "frames %d size %d spp %d mp4 %d isolate\n", r->frames, r->size, r->spp, r->mp4);
+        n = snprintf(key, size, "frames %d size %d spp %d mp4 %d isolate%s\n", r->frames, r->size, r->spp, r->mp4,
+                     world);
         break;
     case VW_STAGE_VIEWS:
     case VW_STAGE_EVAL:
         if (vw__run_all_no_eval(r, stage))
             n = snprintf(key, size, "not evaluated: no held-out views\n");
         else
-            n = snprintf(key, size, "spp %d isolate\n", r->spp);
+            n = snprintf(key, size, "spp %d isolate%s\n", r->spp, world);
         break;
     default:
-        n = snprintf(key, size, "isolate\n");
+        n = snprintf(key, size, "isolate%s\n", world);
         break;
     }
     return n > 0 && (size_t)n < size ? VW_OK : vw_error_set(err, VW_ERR_ARG, r->input, "path too long");
@@ -138,6 +151,7 @@ static vw_status stage_train(vw__run_all *r, vw_error *err) {
     o.downscale = r->downscale;
     o.threads = r->o->threads;
     o.max_memory = r->o->max_memory;
+    o.assets = r->assets;
     if (r->o->holdout_every) o.holdout_every = r->o->holdout_every;
     o.train.iterations = r->iterations;
     o.train.densify.max_gaussians = r->max_gaussians;
@@ -165,12 +179,19 @@ static vw_status stage_train(vw__run_all *r, vw_error *err) {
     return s;
 }
 
+/* The world of every stage after training: the subject alone, in --color, of --assets. */
+static void world_options(vw_run_world_options *w, const vw__run_all *r) {
+    w->isolate = 1;
+    w->threads = r->o->threads;
+    w->color = r->color;
+    w->assets = r->assets;
+}
+
 /* The turntable (views 0) or the dataset's views (1) of the subject's world. */
 static vw_status stage_render(vw__run_all *r, int dataset, vw_error *err) {
     vw_run_render_options o;
     vw_run_render_defaults(&o);
-    o.world.isolate = 1;
-    o.world.threads = r->o->threads;
+    world_options(&o.world, r);
     o.spp = r->spp;
     o.log = r->o->log;
     char dir[VW_PATH_MAX];
@@ -195,8 +216,7 @@ static vw_status stage_render(vw__run_all *r, int dataset, vw_error *err) {
 static vw_status stage_export(vw__run_all *r, vw_error *err) {
     vw_run_export_options o;
     vw_run_export_defaults(&o);
-    o.world.isolate = 1;
-    o.world.threads = r->o->threads;
+    world_options(&o.world, r);
     o.log = r->o->log;
     vw_run_export_result er;
     vw_status s = vw_run_export(&er, r->res->run, r->res->export_dir, &o, err);
@@ -235,8 +255,7 @@ static vw_status stage_eval(vw__run_all *r, vw_error *err) {
     }
     vw_run_eval_options o;
     vw_run_eval_defaults(&o);
-    o.world.isolate = 1;
-    o.world.threads = r->o->threads;
+    world_options(&o.world, r);
     o.spp = r->spp;
     o.log = r->o->log;
     return vw_run_eval(r->res->run, &o, err);
