@@ -379,13 +379,23 @@ static void test_phone_capture(void) {
                              "run/veggie_eval.json", "run/report.html",          "stamps/report"};
     for (size_t i = 0; i < sizeof outputs / sizeof outputs[0]; i++)
         VW_CHECK(in(out, outputs[i]));
-    /* the same capture with no view held out (it names no split): no evaluation, said so */
+    /* the same capture with no view held out (it names no split): no evaluation, said so; and the
+     * full pantry in a colour mix, for training and every world stage */
     snprintf(out, sizeof out, "%s/phone_all", g_dir);
     snprintf(args, sizeof args,
              "run '%s' -o '%s' --preset quick --iterations 30 --frames 2 --size 48 --spp 1 --threads 2 "
-             "--holdout-every -1",
+             "--holdout-every -1 --assets builtin:full --color mix:0.5",
              cap, out);
     VW_REQUIRE(run(args, log) == 0);
+    VW_CHECK(file_has(log, "vegetables builtin:full (--assets), colour mix:0.5 (--color)"));
+    VW_CHECK(file_has(log, "of 27 vegetables"));
+    char p[1400];
+    snprintf(p, sizeof p, "%s/stamps/train", out);
+    VW_CHECK(file_has(p, " holdout-every -1 assets builtin:full\n"));
+    snprintf(p, sizeof p, "%s/stamps/export", out);
+    VW_CHECK(file_has(p, "isolate color mix:0.5 assets builtin:full\n"));
+    snprintf(p, sizeof p, "%s/run/config.json", out);
+    VW_CHECK(file_has(p, "\"builtin:full\""));
     VW_CHECK(file_has(log, "not evaluated: --holdout-every -1 holds no view of"));
     VW_CHECK(file_has(log, "(5 stages run, 0 done earlier; not evaluated: no held-out views)"));
     VW_CHECK(in(out, "run/report.html") && !in(out, "run/veggie_eval.json"));
