@@ -28,6 +28,7 @@ void vw_train_defaults(vw_train_options *o) {
     o->densify.stop_step = 0;
     o->use_veggie = 1;
     vw_veggie_options_default(&o->veggie);
+    o->veggie.color_weight = VW_VEGGIE_TRAIN_COLOR_WEIGHT;
     o->checkpoint_every = VW_TRAIN_CHECKPOINT_EVERY;
     o->metrics_every = VW_TRAIN_METRICS_EVERY;
 }
