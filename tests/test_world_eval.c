@@ -2,6 +2,7 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include "core/fileio.h"
 #include "render/composite.h"
 #include "render/orbit.h"
 #include "render/render.h"
@@ -122,8 +123,34 @@ static void test_misplaced_splat_has_no_overlap(void) {
     fixture_free(&f);
 }
 
+/* Views whose photos share a file name (NeRF-synthetic's val/r_0 and test/r_0) get a panel each. */
+static void test_panels_of_views_sharing_a_name(void) {
+    fixture f;
+    VW_REQUIRE(fixture_init(&f, 0.0f));
+    const char *dir = vw_test_tmpdir("test_world_eval/names");
+    VW_REQUIRE(dir);
+    vw_world_eval_input in = input_of(&f, dir);
+    const vw_camera cams[3] = {f.cam, f.cam, f.cam};
+    const vw_image photos[3] = {f.photo, f.photo, f.photo};
+    static const char *const names[] = {"./val/r_0.png", "./test/r_0.png", "./test/r_1.png"};
+    in.cams = cams, in.photos = photos, in.names = names, in.n = 3;
+    vw_world_eval e;
+    vw_error err;
+    VW_REQUIRE_OK(vw_world_eval_views(&e, &in, NULL, &err), &err);
+    const char *files[] = {"val_r_0.png", "test_r_0.png", "r_1.png"};
+    for (int i = 0; i < 3; i++) {
+        char png[4200];
+        snprintf(png, sizeof png, "%s/%s", dir, files[i]);
+        if (!vw_path_is_file(png)) printf("  missing %s\n", png);
+        VW_CHECK(vw_path_is_file(png));
+    }
+    vw_world_eval_free(&e);
+    fixture_free(&f);
+}
+
 int main(void) {
     VW_RUN(test_world_matches_its_own_photo);
+    VW_RUN(test_panels_of_views_sharing_a_name);
     VW_RUN(test_misplaced_splat_has_no_overlap);
     return vw_test_finish();
 }

@@ -2,6 +2,7 @@
 #include "data/scene.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -51,6 +52,34 @@ int vw_scene_count_split(const vw_scene *scene, vw_split split) {
     for (int i = 0; i < scene->n_views; i++)
         n += scene->views[i].split == split;
     return n;
+}
+
+static void stem_of(char *out, size_t size, const char *name) {
+    const char *b = strrchr(name, '/');
+    b = b ? b + 1 : name;
+    snprintf(out, size, "%s", b);
+    char *dot = strrchr(out, '.');
+    if (dot && dot != out) *dot = 0;
+}
+
+void vw_view_stem(char *out, size_t size, const char *(*name_at)(const void *ctx, int k), const void *ctx, int n,
+                  int i) {
+    char other[512];
+    stem_of(out, size, name_at(ctx, i));
+    int shared = 0;
+    for (int k = 0; k < n && !shared; k++) {
+        stem_of(other, sizeof other, name_at(ctx, k));
+        shared = k != i && strcmp(other, out) == 0;
+    }
+    if (!shared) return;
+    const char *name = name_at(ctx, i);
+    while (name[0] == '.' && name[1] == '/')
+        name += 2;
+    snprintf(out, size, "%s", name);
+    char *dot = strrchr(out, '.'), *slash = strrchr(out, '/');
+    if (dot && (!slash || dot > slash + 1)) *dot = 0;
+    for (char *c = out; *c; c++)
+        if (*c == '/') *c = '_';
 }
 
 double vw_scene_extent(const vw_scene *scene) {

@@ -15,6 +15,7 @@
 #ifndef VW_SCENE_H
 #define VW_SCENE_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "core/status.h"
@@ -99,6 +100,13 @@ void vw_scene_apply_holdout(vw_scene *scene, const vw_scene_options *opt);
 
 /* Views of one split. */
 int vw_scene_count_split(const vw_scene *scene, vw_split split);
+
+/* The file stem for view i's PNGs among n views: its image's name without folder and extension
+ * ("./test/r_0.png" -> "r_0"), or, when another of the n names has the same stem (NeRF-synthetic's
+ * train/r_0 and test/r_0), its relative path with '/' as '_' ("test_r_0"), so that no view's file
+ * overwrites another's. name_at(ctx, k) is view k's name. */
+void vw_view_stem(char *out, size_t size, const char *(*name_at)(const void *ctx, int k), const void *ctx, int n,
+                  int i);
 
 extern const char *const vw_split_name[VW_SPLIT_COUNT];
 

@@ -66,34 +66,8 @@ const vw_opt vw_run_render_opts[] = {
 };
 _Static_assert(sizeof vw_run_render_opts / sizeof vw_run_render_opts[0] == VW_RUN_RENDER_N_OPTS, "render options");
 
-static void stem_of(char *out, size_t size, const char *name) {
-    const char *b = strrchr(name, '/');
-    b = b ? b + 1 : name;
-    snprintf(out, size, "%s", b);
-    char *dot = strrchr(out, '.');
-    if (dot && dot != out) *dot = 0;
-}
-
-/* View f's file stem: its image's name without folder and extension, or, when another view of the
- * scene has the same stem (the NeRF-synthetic train/r_0 and test/r_0), its whole relative name with
- * '/' as '_' (train_r_0), so that no view's PNG overwrites another's. */
-static void view_stem(char *out, size_t size, const vw_scene *scene, int f) {
-    char other[512];
-    stem_of(out, size, scene->views[f].name);
-    int shared = 0;
-    for (int i = 0; i < scene->n_views && !shared; i++) {
-        stem_of(other, sizeof other, scene->views[i].name);
-        shared = i != f && strcmp(other, out) == 0;
-    }
-    if (!shared) return;
-    const char *name = scene->views[f].name;
-    while (name[0] == '.' && name[1] == '/')
-        name += 2;
-    snprintf(out, size, "%s", name);
-    char *dot = strrchr(out, '.'), *slash = strrchr(out, '/');
-    if (dot && (!slash || dot > slash + 1)) *dot = 0;
-    for (char *c = out; *c; c++)
-        if (*c == '/') *c = '_';
+static const char *scene_view_name(const void *scene, int k) {
+    return ((const vw_scene *)scene)->views[k].name;
 }
 
 /* The photo of view v at cam's size: undistorted, downscaled, composited over white; NULL when it
@@ -360,7 +334,7 @@ static vw_status write_frame(render_job *j, int f, vw_error *err) {
     if (j->o->views == VW_RUN_VIEWS_ORBIT) {
         snprintf(name, sizeof name, "frame_%04d.png", f);
     } else {
-        view_stem(stem, sizeof stem, &j->w.scene, f);
+        vw_view_stem(stem, sizeof stem, scene_view_name, &j->w.scene, j->w.scene.n_views, f);
         if ((size_t)snprintf(name, sizeof name, "views/%s.png", stem) >= sizeof name)
             return vw_error_set(err, VW_ERR_ARG, stem, "view name too long");
     }

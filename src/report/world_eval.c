@@ -7,6 +7,7 @@
 
 #include "core/fileio.h"
 #include "core/progress.h"
+#include "data/scene.h"
 #include "render/composite.h"
 #include "train/loss.h"
 #include "splat/raster.h"
@@ -69,6 +70,11 @@ static uint8_t to8(float v) {
     return (uint8_t)lrintf(255.0f * fminf(1.0f, fmaxf(0.0f, v)));
 }
 
+static const char *input_name(const void *in, int k) {
+    const vw_world_eval_input *e = in;
+    return e->names && e->names[k] ? e->names[k] : "view";
+}
+
 static vw_status write_panel(const vw_world_eval_input *in, int i, const float *splat_rgb, work *w, vw_error *err) {
     const vw_camera *c = &in->cams[i];
     int W = c->width, H = c->height;
@@ -79,12 +85,9 @@ static vw_status write_panel(const vw_world_eval_input *in, int i, const float *
                 for (int ch = 0; ch < 3; ch++)
                     w->panel[3 * ((size_t)y * 3 * W + (size_t)k * W + x) + ch] =
                         to8(panels[k][3 * ((size_t)y * W + x) + ch]);
-    /* the view's file stem: "./test/r_3.png" -> "r_3.png" */
-    const char *full = in->names && in->names[i] ? in->names[i] : "view", *slash = strrchr(full, '/');
+    /* the view's file stem: "./test/r_3.png" -> "r_3", or "test_r_3" beside a "val/r_3" */
     char name[512], path[VW_PATH_MAX];
-    snprintf(name, sizeof name, "%s", slash ? slash + 1 : full);
-    char *dot = strrchr(name, '.');
-    if (dot && dot != name) *dot = 0;
+    vw_view_stem(name, sizeof name - 4, input_name, in, in->n, i);
     strncat(name, ".png", sizeof name - strlen(name) - 1);
     vw_status s = vw_path_join(path, sizeof path, in->png_dir, name, err);
     return s != VW_OK ? s : vw_png_write_u8(path, w->panel, 3 * W, H, 3, err);
