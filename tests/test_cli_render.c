@@ -244,15 +244,21 @@ static int same_bytes(const char *a, const char *b) {
     return same;
 }
 
-static void copy_frame(const char *to, const char *from, int f) {
+static void copy_file(const char *to, const char *from, const char *name) {
     char a[1024], b[1024], *d;
     size_t n;
     vw_error err;
-    snprintf(a, sizeof a, "%s/frame_%04d.png", from, f);
-    snprintf(b, sizeof b, "%s/frame_%04d.png", to, f);
+    snprintf(a, sizeof a, "%s/%s", from, name);
+    snprintf(b, sizeof b, "%s/%s", to, name);
     VW_REQUIRE_OK(vw_read_file(&d, &n, a, 0, &err), &err);
     VW_CHECK_OK(vw_write_file(b, d, n, &err), &err);
     free(d);
+}
+
+static void copy_frame(const char *to, const char *from, int f) {
+    char name[32];
+    snprintf(name, sizeof name, "frame_%04d.png", f);
+    copy_file(to, from, name);
 }
 
 /* A render farm's pieces: --frame-range 0:3 and 3: into two folders, on different thread counts
@@ -298,9 +304,20 @@ static void test_frame_range_and_assemble(void) {
     VW_CHECK(!vw_path_is_file(b));
     snprintf(b, sizeof b, "%s/turntable.mp4", pb);
     VW_CHECK(!vw_path_is_file(b));
+    /* every piece writes the same orbit.json, whatever its thread count */
+    snprintf(a, sizeof a, "%s/orbit.json", full);
+    snprintf(b, sizeof b, "%s/orbit.json", pa);
+    VW_CHECK(file_has(a, "\"frames\": 6, \"width\": 40, \"height\": 30"));
+    VW_CHECK(same_bytes(a, b));
+    snprintf(b, sizeof b, "%s/orbit.json", pb);
+    VW_CHECK(same_bytes(a, b));
+    /* frames copied without their piece's record: no piece of this orbit wrote them */
     for (int f = 0; f < 3; f++)
         copy_frame(pb, pa, f);
     snprintf(args, sizeof args, "render --assemble '%s' --gif", pb);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "frame_0000.png: no piece of this orbit wrote it"));
+    copy_file(pb, pa, "orbit_0000-0002.json");
     VW_CHECK_INT(run(args, log), 0);
     VW_CHECK(file_has(log, "6 frames of"));
     snprintf(a, sizeof a, "%s/turntable.gif", full);
@@ -331,9 +348,77 @@ static void test_frame_range_and_assemble(void) {
     VW_CHECK(file_has(log, "has no frame_NNNN.png to assemble"));
 }
 
+/* Incomplete and mixed frame sets: a 6-frame orbit with only its first piece rendered names the
+ * first missing frame; pieces of a 4-frame orbit rendered over an older 6-frame orbit are refused
+ * (the older orbit's record, then its frames 4 and 5) until only the new orbit is left. Nothing is
+ * written while refused. */
+static void test_assemble_refuses_mixed(void) {
+    if (!getenv("VW_VEGGIE")) {
+        printf("skip: VW_VEGGIE not set\n");
+        return;
+    }
+    const char *dir = vw_test_tmpdir("test_cli_render/mixed");
+    char splat[512], out[512], log[512], args[3000], p[1024];
+    snprintf(splat, sizeof splat, "%s/splat.ply", dir);
+    snprintf(out, sizeof out, "%s/farm", dir);
+    snprintf(log, sizeof log, "%s/log.txt", dir);
+    VW_REQUIRE(write_splat(splat, 1) == 0);
+    const char *common = "--width 24 --height 16 --spp 1 --threads 2";
+    snprintf(args, sizeof args, "render '%s' -o '%s' --frames 6 --frame-range 0:3 %s", splat, out, common);
+    VW_REQUIRE(run(args, log) == 0);
+    snprintf(args, sizeof args, "render --assemble '%s' --gif", out);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "frame_0003.png: missing: orbit.json lists frames 0 to 5"));
+    snprintf(p, sizeof p, "%s/turntable.gif", out);
+    VW_CHECK(!vw_path_is_file(p));
+    /* the rest of the 6 frames, then a 4-frame orbit's pieces over them */
+    snprintf(args, sizeof args, "render '%s' -o '%s' --frames 6 --frame-range 3: %s", splat, out, common);
+    VW_REQUIRE(run(args, log) == 0);
+    for (int k = 0; k < 2; k++) {
+        snprintf(args, sizeof args, "render '%s' -o '%s' --frames 4 --frame-range %s %s", splat, out, k ? "2:" : "0:2",
+                 common);
+        VW_REQUIRE(run(args, log) == 0);
+    }
+    snprintf(p, sizeof p, "%s/orbit.json", out);
+    VW_CHECK(file_has(p, "\"frames\": 4,"));
+    snprintf(args, sizeof args, "render --assemble '%s' --gif", out);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "rendered with other settings than orbit.json"));
+    snprintf(p, sizeof p, "%s/orbit_0000-0002.json", out);
+    VW_REQUIRE(remove(p) == 0);
+    snprintf(p, sizeof p, "%s/orbit_0003-0005.json", out);
+    VW_REQUIRE(remove(p) == 0);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "frame_0004.png: beyond the 4 frames of orbit.json"));
+    snprintf(p, sizeof p, "%s/turntable.gif", out);
+    VW_CHECK(!vw_path_is_file(p));
+    for (int f = 4; f < 6; f++) {
+        snprintf(p, sizeof p, "%s/frame_%04d.png", out, f);
+        VW_REQUIRE(remove(p) == 0);
+    }
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "4 frames of"));
+    snprintf(p, sizeof p, "%s/turntable.gif", out);
+    VW_CHECK(vw_path_is_file(p));
+    /* an MP4 that fails after the GIF (an ffmpeg that exits 1) leaves no GIF either */
+    VW_REQUIRE(remove(p) == 0);
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd,
+             "mkdir -p '%s/bin' && printf '#!/bin/sh\\ncat >/dev/null\\nexit 1\\n' > '%s/bin/ffmpeg' && "
+             "chmod +x '%s/bin/ffmpeg' && PATH='%s/bin':\"$PATH\" '%s' render --assemble '%s' --gif --mp4 >'%s' 2>&1",
+             dir, dir, dir, dir, getenv("VW_VEGGIE"), out, log);
+    int rc = system(cmd);
+    VW_CHECK(WIFEXITED(rc) && WEXITSTATUS(rc) == 1);
+    VW_CHECK(file_has(log, "ffmpeg failed"));
+    VW_CHECK(!vw_path_is_file(p));
+    snprintf(cmd, sizeof cmd, "ls '%s' | grep -c part >'%s'", out, log);
+    VW_CHECK(system(cmd) != -1 && file_has(log, "0"));
+}
+
 int main(void) {
     VW_RUN(test_render_and_export_cli);
     VW_RUN(test_render_dataset_names);
     VW_RUN(test_frame_range_and_assemble);
+    VW_RUN(test_assemble_refuses_mixed);
     return vw_test_finish();
 }

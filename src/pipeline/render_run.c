@@ -271,7 +271,7 @@ static vw_status open_turntable(render_job *j, vw_error *err) {
     float fps = o->fps > 0 ? o->fps : 25;
     char path[VW_PATH_MAX];
     vw_status s = VW_OK;
-    if (o->gif && (s = vw_path_join(path, sizeof path, j->outdir, "turntable.gif", err)) == VW_OK)
+    if (o->gif && (s = vw_turntable_temp(path, sizeof path, j->outdir, "turntable.gif", err)) == VW_OK)
         s = vw_gif_open(&j->gif, path, j->cams[0].width, j->cams[0].height, fps, err);
     if (s != VW_OK || !o->mp4) return s;
     if (!vw_ffmpeg_available()) {
@@ -280,7 +280,7 @@ static vw_status open_turntable(render_job *j, vw_error *err) {
                     "note: ffmpeg is not installed: no MP4 (apt-get install ffmpeg); the PNG frames are written\n");
         return VW_OK;
     }
-    if ((s = vw_path_join(path, sizeof path, j->outdir, "turntable.mp4", err)) != VW_OK) return s;
+    if ((s = vw_turntable_temp(path, sizeof path, j->outdir, "turntable.mp4", err)) != VW_OK) return s;
     signal(SIGPIPE, SIG_IGN); /* a dying ffmpeg is reported as a write error, not a crash */
     return vw_mp4_open(&j->mp4, path, j->cams[0].width, j->cams[0].height, fps, err);
 }
@@ -346,6 +346,52 @@ static vw_status write_frame(render_job *j, int f, vw_error *err) {
     return s;
 }
 
+/* FNV-1a over n bytes. */
+static uint64_t fnv(uint64_t h, const void *p, size_t n) {
+    for (size_t i = 0; i < n; i++)
+        h = (h ^ ((const uint8_t *)p)[i]) * 0x100000001b3ull;
+    return h;
+}
+#define HASH(h, x) ((h) = fnv((h), &(x), sizeof(x)))
+
+static uint64_t mesh_key(uint64_t h, const vw_mesh *m) {
+    HASH(h, m->n_vertices), HASH(h, m->n_triangles);
+    h = fnv(h, m->positions, (size_t)m->n_vertices * 3 * sizeof *m->positions);
+    h = m->colors ? fnv(h, m->colors, (size_t)m->n_vertices * 3) : h;
+    return fnv(h, m->indices, (size_t)m->n_triangles * 3 * sizeof *m->indices);
+}
+
+/* The orbit manifest's key: a hash of what an orbit frame's pixels depend on: the world (its
+ * instances, tints and vegetables), every camera of the orbit and the render options. The same on
+ * every piece of one orbit, whatever the machine (field by field: no struct padding). */
+static uint64_t orbit_key(const render_job *j) {
+    uint64_t h = 0xcbf29ce484222325ull;
+    const vw_world *w = &j->w.world;
+    HASH(h, j->n), HASH(h, w->n);
+    for (int i = 0; i < w->n; i++) {
+        const vw_instance *in = &w->inst[i];
+        HASH(h, in->pos), HASH(h, in->rot), HASH(h, in->scale), HASH(h, in->veggie), HASH(h, in->rgb),
+            HASH(h, in->perm);
+    }
+    if (w->tint) h = fnv(h, w->tint, (size_t)w->n * 3 * sizeof *w->tint);
+    for (int v = 0; w->catalog && v < w->catalog->n; v++)
+        h = mesh_key(
+            mesh_key(fnv(h, w->catalog->items[v].name, strlen(w->catalog->items[v].name)), &w->catalog->items[v].mesh),
+            &w->catalog->items[v].mesh_low);
+    for (int f = 0; f < j->n; f++) {
+        const vw_camera *c = &j->cams[f];
+        HASH(h, c->width), HASH(h, c->height), HASH(h, c->fx), HASH(h, c->fy), HASH(h, c->cx), HASH(h, c->cy);
+        HASH(h, c->R), HASH(h, c->t), HASH(h, c->dist.active), HASH(h, c->dist.k1), HASH(h, c->dist.k2);
+        HASH(h, c->dist.k3), HASH(h, c->dist.p1), HASH(h, c->dist.p2);
+    }
+    const vw_render_options *r = &j->ro;
+    HASH(h, r->spp), HASH(h, r->adaptive), HASH(h, r->ao_samples), HASH(h, r->ao_radius), HASH(h, r->no_shadows);
+    HASH(h, r->shadow_rays), HASH(h, r->ao_rays), HASH(h, r->up), HASH(h, r->sun_azimuth_deg);
+    HASH(h, r->sun_elevation_deg), HASH(h, r->sun_intensity), HASH(h, r->sky_intensity), HASH(h, r->lod_pixels);
+    HASH(h, r->seed), HASH(h, r->transparent);
+    return h;
+}
+
 static vw_status render_frames(render_job *j, vw_run_render_result *res, vw_error *err) {
     vw_progress prog;
     vw_progress_begin(&prog, j->o->log, "render", j->tiles, "tiles");
@@ -361,10 +407,17 @@ static vw_status render_frames(render_job *j, vw_run_render_result *res, vw_erro
         res->n = f + 1 - j->first;
     }
     vw_progress_end(&prog, NULL);
-    if (s == VW_OK && j->gif) res->gif = (s = vw_gif_close(j->gif, err)) == VW_OK;
-    j->gif = NULL;
-    if (s == VW_OK && j->mp4) res->mp4 = (s = vw_mp4_close(j->mp4, err)) == VW_OK;
-    j->mp4 = NULL;
+    int gif = j->gif != NULL, mp4 = j->mp4 != NULL;
+    if (s == VW_OK && j->gif) res->gif = (s = vw_gif_close(j->gif, err)) == VW_OK, j->gif = NULL;
+    if (s == VW_OK && j->mp4) res->mp4 = (s = vw_mp4_close(j->mp4, err)) == VW_OK, j->mp4 = NULL;
+    vw_error cerr; /* both turntable files, or neither */
+    vw_status c = vw_turntable_commit(j->outdir, gif, mp4, s == VW_OK, &cerr);
+    if (s == VW_OK && c != VW_OK) s = c, *err = cerr, res->gif = res->mp4 = 0;
+    if (s == VW_OK && j->o->views == VW_RUN_VIEWS_ORBIT) {
+        vw_frames_manifest m = {
+            .frames = j->n, .width = j->cams[0].width, .height = j->cams[0].height, .key = orbit_key(j)};
+        s = vw_frames_manifest_write(j->outdir, &m, j->first, j->end, err);
+    }
     return s;
 }
 

@@ -3,6 +3,7 @@
 #ifndef VW_REPORT_FRAMES_OUT_H
 #define VW_REPORT_FRAMES_OUT_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "core/status.h"
@@ -26,10 +27,31 @@ vw_status vw_mp4_add(vw_mp4_writer *m, const uint8_t *rgb, vw_error *err);
 vw_status vw_mp4_close(vw_mp4_writer *m, vw_error *err);
 void vw_mp4_abort(vw_mp4_writer *m);
 
-/* Joins dir/frame_0000.png, frame_0001.png, ... (every number up to the highest present, one
- * size) into dir/turntable.gif (gif) and dir/turntable.mp4 (mp4, needs ffmpeg), in order, at fps
- * (0: 25). A missing frame or a different size is an error naming the file; nothing is written
- * then. *n_out: the frames joined. For turntables rendered in pieces (--frame-range). */
+/* dir/orbit.json: what every orbit render (whole or a --frame-range piece) writes beside its
+ * frames, the same bytes from every piece of one orbit: {"frames": N, "width": W, "height": H,
+ * "key": "<16 hex digits>"}, the key a hash of everything the frames' pixels depend on (the input's
+ * world, every camera of the orbit, the render options). Beside it each render's record,
+ * orbit_AAAA-BBBB.json (frames A to B): {"first": A, "end": B+1, "key": ...}. Both written
+ * atomically (temp + rename), so pieces may run at once. */
+#define VW_ORBIT_MANIFEST "orbit.json"
+typedef struct vw_frames_manifest {
+    int frames, width, height;
+    uint64_t key;
+} vw_frames_manifest;
+vw_status vw_frames_manifest_write(const char *dir, const vw_frames_manifest *m, int first, int end, vw_error *err);
+
+/* The GIF and the MP4 of a turntable are written under temp names (dir/turntable.part.<pid>.gif
+ * for name "turntable.gif") and renamed together once both are complete (commit with ok), or
+ * removed (ok 0): a failed MP4 leaves no GIF. gif / mp4: which of the two were written. */
+vw_status vw_turntable_temp(char *path, size_t size, const char *dir, const char *name, vw_error *err);
+vw_status vw_turntable_commit(const char *dir, int gif, int mp4, int ok, vw_error *err);
+
+/* Joins dir/frame_0000.png ... frame_<N-1>.png, N the frames of dir/orbit.json, into
+ * dir/turntable.gif (gif) and dir/turntable.mp4 (mp4, needs ffmpeg), in order, at fps (0: 25).
+ * Refused, naming the file, with nothing written: no orbit.json, a missing frame, a frame numbered
+ * N or more (of an older orbit), a frame of another size than orbit.json's, a piece record whose
+ * key is not orbit.json's (pieces of two orbits), a frame no record of this orbit covers.
+ * *n_out: the frames joined. For turntables rendered in pieces (--frame-range). */
 vw_status vw_frames_assemble(int *n_out, const char *dir, int gif, int mp4, float fps, vw_error *err);
 
 #endif
