@@ -249,6 +249,42 @@ static void test_killed_mid_training(void) {
     VW_CHECK(same_file(a, b));
 }
 
+/* A fresh start under new settings that fails before training (a photo cut short) must not leave
+ * the new plan beside the old run's checkpoint: the rerun, the photo mended, trains afresh instead
+ * of taking up the old run's Gaussians under the new settings. */
+static void test_failed_fresh_start_forgets_checkpoint(void) {
+    char out[1200], log[1300], args[4096], ckpt[1300], photo[1300], kept[1400];
+    snprintf(out, sizeof out, "%s/replan", g_dir);
+    snprintf(log, sizeof log, "%s/replan.log", g_dir);
+    snprintf(ckpt, sizeof ckpt, "%s/run/checkpoint.bin", out);
+    pid_t pid = spawn_run(out, log);
+    VW_REQUIRE(pid > 0);
+    double t0 = vw_time_now();
+    int st = 0, gone = 0;
+    while (!vw_path_is_file(ckpt) && vw_time_now() - t0 < 120 && !gone)
+        gone = waitpid(pid, &st, WNOHANG) == pid, nanosleep(&(struct timespec){0, 5000000}, NULL);
+    VW_REQUIRE(!gone);
+    kill(pid, SIGTERM);
+    VW_REQUIRE(waitpid(pid, &st, 0) == pid);
+    VW_REQUIRE(vw_path_is_file(ckpt));
+    snprintf(photo, sizeof photo, "%s/train/r_0.png", g_scene);
+    snprintf(kept, sizeof kept, "%s.kept", photo);
+    VW_REQUIRE(rename(photo, kept) == 0);
+    char *png = NULL; /* its header (read when the run is planned) whole, its pixels cut short */
+    size_t n = 0;
+    vw_error err;
+    VW_REQUIRE_OK(vw_read_file(&png, &n, kept, 0, &err), &err);
+    VW_CHECK_OK(vw_write_file(photo, png, n / 3, &err), &err);
+    free(png);
+    snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --holdout-every 3", g_scene, out);
+    VW_CHECK_INT(run(args, log), 1);
+    VW_CHECK(file_has(log, "r_0.png"));
+    VW_REQUIRE(rename(kept, photo) == 0);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(!file_has(log, "going on with") && !file_has(log, "resuming"));
+    check_outputs(out);
+}
+
 static void copy_file(const char *from, const char *to) {
     char *d = NULL;
     size_t n = 0;
@@ -421,6 +457,7 @@ int main(void) {
     vw_pool_free(pool);
     VW_RUN(test_run_rerun_and_stamps);
     VW_RUN(test_killed_mid_training);
+    VW_RUN(test_failed_fresh_start_forgets_checkpoint);
     VW_RUN(test_phone_capture);
     VW_RUN(test_no_held_out_views);
     VW_RUN(test_bad_input);

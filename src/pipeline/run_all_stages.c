@@ -1,5 +1,6 @@
 /* run_all_stages.c: the work of each stage of `veggie run` (run_all.h), its settings as stamped and
  * the outputs that show it done. */
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -130,7 +131,9 @@ static vw_status stage_process(vw__run_all *r, vw_error *err) {
 }
 
 /* From the checkpoint when the run was started with these settings (stamps/train.plan) and no
- * stage before it ran again; else afresh, the plan stamped first. */
+ * stage before it ran again; else afresh: an earlier run's checkpoint removed, then the plan
+ * stamped (in that order, so that a failure before training writes its own checkpoint cannot
+ * leave the new plan beside the old run's checkpoint, which a rerun would take up). */
 static vw_status stage_train(vw__run_all *r, vw_error *err) {
     char key[1024], plan[1024], ckpt[VW_PATH_MAX];
     vw_status s = vw__run_all_key(r, VW_STAGE_TRAIN, key, sizeof key, err);
@@ -142,6 +145,9 @@ static vw_status stage_train(vw__run_all *r, vw_error *err) {
     vw_run_train_defaults(&o);
     vw_run_config cfg = {0};
     if (resume && (s = vw_run_train_resume_options(&o, &cfg, r->res->run, err)) != VW_OK) return s;
+    if (!resume && vw_path_join(ckpt, sizeof ckpt, r->res->run, "checkpoint.bin", err) != VW_OK) return VW_ERR_ARG;
+    if (!resume && remove(ckpt) != 0 && errno != ENOENT)
+        return vw_error_set(err, VW_ERR_IO, ckpt, "cannot remove the earlier run's checkpoint: %s", strerror(errno));
     if (!resume && (s = vw__run_all_stamp_write(r, "train.plan", key, err)) != VW_OK) return s;
     if (resume)
         o.resume = r->res->run, o.run = NULL;
