@@ -436,6 +436,16 @@ static void test_phone_capture(void) {
     VW_CHECK(file_has(log, "(5 stages run, 0 done earlier; not evaluated: no held-out views)"));
     VW_CHECK(in(out, "run/report.html") && !in(out, "run/veggie_eval.json"));
     VW_CHECK(stamp_is(out, "eval", "not evaluated: no held-out views\n"));
+    /* render and export of that run without --assets take its pantry from config.json (its
+     * splat's vegetable indices point into the 27) */
+    snprintf(args, sizeof args, "export '%s/run' -o '%s/export_again'", out, out);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "vegetables: builtin:full (the run's, from config.json)"));
+    VW_CHECK(file_has(log, "of 27 vegetables"));
+    snprintf(args, sizeof args, "render '%s/run' --frames 2 --width 32 --height 32 --spp 1 -o '%s/render_again'", out,
+             out);
+    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK(file_has(log, "vegetables: builtin:full (the run's, from config.json)"));
 }
 
 int main(void) {

@@ -183,11 +183,25 @@ static vw_status find_data(vw_run_world *w, const char *input, const vw_run_worl
     return s;
 }
 
+/* The pantry of a world: --assets, else the one the run (input) was trained with (its splat's
+ * vegetable indices point into it), else the built-in one. */
+static vw_status open_catalog(vw_run_world *w, const char *input, const vw_run_world_options *o, FILE *log,
+                              vw_error *err) {
+    vw_run_config rc;
+    int is_run = !o->assets && vw_path_is_dir(input) && vw_run_config_read(&rc, input, NULL) == VW_OK;
+    const cJSON *a = is_run ? cJSON_GetObjectItemCaseSensitive(rc.options, "assets") : NULL;
+    const char *spec = cJSON_IsString(a) ? a->valuestring : o->assets;
+    vw_status s = vw_catalog_open(&w->catalog, spec, err);
+    if (s == VW_OK && spec != o->assets && log) fprintf(log, "vegetables: %s (the run's, from config.json)\n", spec);
+    if (is_run) vw_run_config_free(&rc);
+    return s;
+}
+
 /* The splat, the catalog, the dataset, the vegetables. */
 static vw_status load_inputs(vw_run_world *w, const char *input, const vw_run_world_options *o, vw_pool *pool,
                              FILE *log, vw_error *err) {
     vw_status s = read_input(w, input, err);
-    if (s == VW_OK) s = vw_catalog_open(&w->catalog, o->assets, err);
+    if (s == VW_OK) s = open_catalog(w, input, o, log, err);
     if (s == VW_OK) s = find_data(w, input, o, log, err);
     if (s == VW_OK && !w->has_scene && o->isolate && log) {
         fprintf(log, "note: --isolate without --data: no cameras, so only floaters are removed\n");
