@@ -40,13 +40,22 @@ static void test_parse(void) {
     VW_CHECK(o.weight == 0.25f);
     vw_color_name(name, &o);
     VW_CHECK_STR(name, "mix:0.25");
+    /* the ends are the modes themselves */
+    VW_REQUIRE_OK(vw_color_parse(&o, "mix:0", &err), &err);
+    VW_CHECK(o.mode == VW_COLOR_OWN && o.weight == 0);
+    vw_color_name(name, &o);
+    VW_CHECK_STR(name, "own");
+    VW_REQUIRE_OK(vw_color_parse(&o, "mix:1.0", &err), &err);
+    VW_CHECK(o.mode == VW_COLOR_TINT && o.weight == 1);
+    vw_color_name(name, &o);
+    VW_CHECK_STR(name, "tint");
     static const char *const bad[] = {"blue", "mix:", "mix:1.5", "mix:-0.1", "mix:0.5x", "mix", "Tint", ""};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++)
         VW_CHECK_FAILS(vw_color_parse(&o, bad[i], &err), &err, VW_ERR_ARG, "--color");
 }
 
 static void test_gain(void) {
-    /* gain = (1 - W) + W * lin(base) / K: mix:0 exactly 1, mix:1 exactly tint's. */
+    /* gain = lin(base)^W / K: mix:0 exactly 1, mix:1 exactly tint's. */
     const uint8_t rgb[3] = {40, 90, 230};
     float g1[3], g0[3], gh[3], t[3];
     vw_color_gain(g1, rgb, 0.5f, 1);
@@ -55,7 +64,7 @@ static void test_gain(void) {
     for (int c = 0; c < 3; c++) {
         VW_CHECK_NEAR(g1[c] * 0.5f, vw_color_srgb_to_linear(rgb[c] / 255.0f), 1e-6);
         VW_CHECK(g0[c] == 1.0f);
-        VW_CHECK_NEAR(gh[c], 0.5 * (1 + g1[c]), 1e-6);
+        VW_CHECK_NEAR(gh[c], sqrt(vw_color_srgb_to_linear(rgb[c] / 255.0f)) / 0.5, 1e-6);
         t[c] = vw_color_srgb_to_linear(rgb[c] / 255.0f);
     }
     VW_CHECK_NEAR(vw_color_luminance(t), 0.2126 * t[0] + 0.7152 * t[1] + 0.0722 * t[2], 1e-7);
@@ -169,7 +178,7 @@ static void test_blue_gaussians(void) {
     VW_CHECK(m_tint[2] > m_tint[0] + 60 && m_tint[2] > m_tint[1] + 40);
     VW_CHECK(sp_tint > 5);
     set_mode(&w, &c, "mix:0");
-    VW_REQUIRE(w.tint != NULL);
+    VW_CHECK(w.tint == NULL);
     VW_REQUIRE(render(img, cov, &w) == 0);
     VW_CHECK(memcmp(img, own, W * H * 3) == 0);
     set_mode(&w, &c, "mix:1");
@@ -235,6 +244,73 @@ static void test_pattern_kept(void) {
     VW_CHECK(hi > 1.5f * lo);
     vw_world_free(&w);
     tm_catalog_free(&c), tm_catalog_free(&orig);
+}
+
+/* The pattern and gain mix:W rewrites and sets, against m's own colours (orig) and tint's for base
+ * colour rgb: the worst amount by which the albedo pattern x gain falls outside [min, max] of the
+ * two, allowing for the pattern's byte (the exact value lies within half a step of it); *old: the
+ * same for the earlier definition ((1-W) own + W K r) ((1-W) + W lin(base) / K). */
+static double outside(double *old, const vw_mesh *now, const vw_mesh *orig, const float mean[3], float k, float k_old,
+                      const uint8_t rgb[3], float weight) {
+    float gain[3], lm = vw_color_luminance(mean);
+    vw_color_gain(gain, rgb, k, weight);
+    double worst = 0;
+    for (int i = 0; i < orig->n_vertices; i++) {
+        float l[3];
+        for (int c = 0; c < 3; c++)
+            l[c] = vw_color_srgb_to_linear(orig->colors[3 * i + c] / 255.0f);
+        float ratio = vw_color_luminance(l) / lm;
+        for (int c = 0; c < 3; c++) {
+            double b = vw_color_srgb_to_linear(rgb[c] / 255.0f), own = l[c], tint = b * ratio;
+            double lo = fmin(own, tint) * (1 - 1e-5) - 1e-7, hi = fmax(own, tint) * (1 + 1e-5) + 1e-7;
+            int q = now->colors[3 * i + c];
+            double a_lo = vw_color_srgb_to_linear(fmaxf(q - 0.5f, 0) / 255.0f) * gain[c],
+                   a_hi = vw_color_srgb_to_linear(fminf(q + 0.5f, 255) / 255.0f) * gain[c];
+            worst = fmax(worst, fmax(lo - a_hi, a_lo - hi));
+            double was = ((1 - weight) * own + weight * k_old * ratio) * ((1 - weight) + weight * b / k_old);
+            *old = fmax(*old, fmax(lo - was, was - hi));
+        }
+    }
+    return worst;
+}
+
+/* mix:W lies between own and tint channel by channel: own^(1-W) tint^W, on the sixteen built-in
+ * vegetables (full and low detail), for W 0.25 / 0.5 / 0.75 and pale, dark and saturated bases. */
+static void test_mix_between(void) {
+    vw_catalog orig, now;
+    vw_error err;
+    VW_REQUIRE_OK(vw_catalog_builtin(&orig, &err), &err);
+    static const uint8_t bases[][3] = {{255, 255, 255}, {204, 204, 204}, {40, 90, 230},
+                                       {250, 20, 10},   {10, 10, 10},    {128, 200, 60}};
+    const float weights[] = {0.25f, 0.5f, 0.75f};
+    double worst = 0, old = 0;
+    for (int wi = 0; wi < 3; wi++) {
+        VW_REQUIRE_OK(vw_catalog_builtin(&now, &err), &err);
+        for (int v = 0; v < orig.n; v++) {
+            float k, k_old = 1, mean[3];
+            vw_color_pattern(&k, &now.items[v], weights[wi]);
+            vw_color_mesh_mean_linear(mean, &orig.items[v].mesh);
+            for (int m = 0; m < 2; m++) { /* the earlier K: 1 / the largest luminance ratio */
+                const vw_mesh *o = m ? &orig.items[v].mesh_low : &orig.items[v].mesh;
+                for (int i = 0; i < o->n_vertices; i++) {
+                    float l[3];
+                    for (int c = 0; c < 3; c++)
+                        l[c] = vw_color_srgb_to_linear(o->colors[3 * i + c] / 255.0f);
+                    k_old = fminf(k_old, vw_color_luminance(mean) / vw_color_luminance(l));
+                }
+            }
+            for (size_t b = 0; b < sizeof bases / sizeof bases[0]; b++)
+                for (int m = 0; m < 2; m++)
+                    worst = fmax(worst, outside(&old, m ? &now.items[v].mesh_low : &now.items[v].mesh,
+                                                m ? &orig.items[v].mesh_low : &orig.items[v].mesh, mean, k, k_old,
+                                                bases[b], weights[wi]));
+        }
+        vw_catalog_free(&now);
+    }
+    printf("mix:W outside [own, tint]: at most %.3g (the earlier definition: %.3g)\n", worst, old);
+    VW_CHECK(worst <= 0);
+    VW_CHECK(old > 0.05); /* the check sees the overshoot the earlier definition had */
+    vw_catalog_free(&orig);
 }
 
 static uint32_t rd32(const uint8_t *p) {
@@ -324,6 +400,17 @@ static void check_three_colors(const char *glb, const vw_world *w) {
     VW_CHECK(worst < 1e-6);
 }
 
+static int same_bytes(const char *a, const char *b) {
+    char *da = NULL, *db = NULL;
+    size_t na = 0, nb = 0;
+    vw_error err;
+    int ok = vw_read_file(&da, &na, a, 0, &err) == VW_OK && vw_read_file(&db, &nb, b, 0, &err) == VW_OK;
+    int same = ok && na == nb && memcmp(da, db, na) == 0;
+    free(da);
+    free(db);
+    return same;
+}
+
 static void test_exports_carry_the_gain(void) {
     vw_catalog c;
     VW_REQUIRE(tm_catalog(&c) == 0);
@@ -341,13 +428,31 @@ static void test_exports_carry_the_gain(void) {
     VW_REQUIRE_OK(vw_read_file(&data, &size, path, 0, &err), &err);
     VW_CHECK(strstr(data, "tint_r") == NULL && strstr(data, "comment color") == NULL);
     free(data);
+    /* mix:0 is own: the same bytes in the instance PLY, the GLB and the prototypes */
+    char own_glb[512], mix_glb[512], mix_ply[512], a[1024], b[1024];
+    snprintf(own_glb, sizeof own_glb, "%s/own.glb", dir);
+    snprintf(mix_glb, sizeof mix_glb, "%s/mix0.glb", dir);
+    snprintf(mix_ply, sizeof mix_ply, "%s/mix0.ply", dir);
+    VW_REQUIRE_OK(vw_export_glb(own_glb, &w, &err), &err);
+    snprintf(a, sizeof a, "%s/own_prototypes", dir);
+    VW_REQUIRE_OK(vw_export_prototypes(a, &c, &err), &err);
+    set_mode(&w, &c, "mix:0");
+    VW_REQUIRE_OK(vw_export_glb(mix_glb, &w, &err), &err);
+    VW_REQUIRE_OK(vw_export_instance_ply(mix_ply, &w, &err), &err);
+    snprintf(b, sizeof b, "%s/mix0_prototypes", dir);
+    VW_REQUIRE_OK(vw_export_prototypes(b, &c, &err), &err);
+    VW_CHECK(same_bytes(own_glb, mix_glb));
+    VW_CHECK(same_bytes(path, mix_ply));
+    char cmd[3000];
+    snprintf(cmd, sizeof cmd, "diff -r '%s' '%s' >/dev/null", a, b);
+    VW_CHECK(system(cmd) == 0);
     set_mode(&w, &c, "tint");
     snprintf(path, sizeof path, "%s/tint.glb", dir);
     VW_REQUIRE_OK(vw_export_glb(path, &w, &err), &err);
     check_glb_colors(path, &w);
     check_three_colors(path, &w);
     const char *src = getenv("VW_SOURCE");
-    char val[1024], nm[1024], cmd[3000];
+    char val[1024], nm[1024];
     snprintf(val, sizeof val, "%s/tools/gltf-validator/validate.js", src ? src : ".");
     snprintf(nm, sizeof nm, "%s/tools/gltf-validator/node_modules/gltf-validator", src ? src : ".");
     if (src && system("node --version >/dev/null 2>&1") == 0 && vw_path_is_dir(nm)) {
@@ -419,6 +524,7 @@ int main(void) {
     VW_RUN(test_blue_gaussians);
     VW_RUN(test_white_gaussians_pale);
     VW_RUN(test_pattern_kept);
+    VW_RUN(test_mix_between);
     VW_RUN(test_exports_carry_the_gain);
     VW_RUN(test_blender_follows_tint);
     return vw_test_finish();

@@ -50,7 +50,7 @@ const vw_opt vw_run_world_opts[] = {
      "radius of the kept sphere about the subject (default: automatic)", 0, 1e9, .flags = HIDE},
     {"color", 0, VW_OPT_STRING, W(color), "MODE",
      "own (the default: each vegetable in its own colours), tint (its light and dark on its Gaussian's colour) or "
-     "mix:W (W in 0..1, the tint's share)",
+     "mix:W (W in 0..1: own^(1-W) tint^W, channel by channel)",
      0, 0, NULL, 0},
     {"threads", 0, VW_OPT_INT, W(threads), "N", "threads (0: all cores)", 0, 1024, NULL, 0},
     {"keep-hidden", 0, VW_OPT_FLAG, W(keep_hidden), NULL,

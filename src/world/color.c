@@ -19,7 +19,8 @@ vw_status vw_color_parse(vw_color_options *o, const char *text, vw_error *err) {
         return vw_error_set(err, VW_ERR_ARG, NULL,
                             "--color wants own, tint or mix:W with W between 0 and 1 (the tint's share), got \"%s\"",
                             text);
-    o->mode = VW_COLOR_MIX, o->weight = (float)w;
+    /* the ends are the modes themselves, so their files are those modes' files */
+    o->mode = w == 0 ? VW_COLOR_OWN : w == 1 ? VW_COLOR_TINT : VW_COLOR_MIX, o->weight = (float)w;
     return VW_OK;
 }
 
@@ -66,13 +67,22 @@ float vw_color_luminance(const float lin[3]) {
     return 0.2126f * lin[0] + 0.7152f * lin[1] + 0.0722f * lin[2];
 }
 
-/* The largest lum(vertex) / lum(mean) of m. */
-static float max_ratio(const vw_mesh *m, const float lin[256], float lum_mean) {
+/* Vertex channel c's pattern before K: own^(1 - W) * (lum(vertex) / lum(mean))^W, l the vertex's
+ * linear colour, ratio its luminance over the mean's. W = 1 is tint's grey ratio itself. */
+static float blend(float l, float ratio, float weight) {
+    return weight == 1 ? ratio : powf(l, 1 - weight) * powf(ratio, weight);
+}
+
+/* The largest pattern value before K over m's vertices and channels (at least 1). */
+static float max_ratio(const vw_mesh *m, const float lin[256], float lum_mean, float weight) {
     float r = 1;
     for (int i = 0; i < m->n_vertices; i++) {
         const uint8_t *c = m->colors + 3 * (size_t)i;
-        float l[3] = {lin[c[0]], lin[c[1]], lin[c[2]]}, x = vw_color_luminance(l) / lum_mean;
-        r = x > r ? x : r;
+        float l[3] = {lin[c[0]], lin[c[1]], lin[c[2]]}, ratio = vw_color_luminance(l) / lum_mean;
+        for (int a = 0; a < (weight == 1 ? 1 : 3); a++) {
+            float x = blend(l[a], ratio, weight);
+            r = x > r ? x : r;
+        }
     }
     return r;
 }
@@ -81,8 +91,10 @@ static void rewrite(vw_mesh *m, const float lin[256], float lum_mean, float k, f
     for (int i = 0; i < m->n_vertices; i++) {
         uint8_t *c = m->colors + 3 * (size_t)i;
         float l[3] = {lin[c[0]], lin[c[1]], lin[c[2]]}, grey = k * vw_color_luminance(l) / lum_mean;
-        for (int a = 0; a < 3; a++)
-            c[a] = (uint8_t)lrintf(255.0f * vw_color_linear_to_srgb((1.0f - weight) * l[a] + weight * grey));
+        for (int a = 0; a < 3; a++) {
+            float x = weight == 1 ? grey : k * blend(l[a], vw_color_luminance(l) / lum_mean, weight);
+            c[a] = (uint8_t)lrintf(255.0f * vw_color_linear_to_srgb(x));
+        }
     }
 }
 
@@ -95,7 +107,7 @@ void vw_color_pattern(float *k, vw_vegetable *v, float weight) {
     vw_color_mesh_mean_linear(mean, &v->mesh);
     float lm = vw_color_luminance(mean);
     if (!(lm > 0)) return; /* a black vegetable has no pattern to carry: it stays as it is */
-    float r = max_ratio(&v->mesh, lin, lm), r_low = max_ratio(&v->mesh_low, lin, lm);
+    float r = max_ratio(&v->mesh, lin, lm, weight), r_low = max_ratio(&v->mesh_low, lin, lm, weight);
     *k = 1.0f / (r > r_low ? r : r_low);
     rewrite(&v->mesh, lin, lm, *k, weight);
     if (v->mesh_low.colors != v->mesh.colors) rewrite(&v->mesh_low, lin, lm, *k, weight);
@@ -103,8 +115,10 @@ void vw_color_pattern(float *k, vw_vegetable *v, float weight) {
 }
 
 void vw_color_gain(float gain[3], const uint8_t rgb[3], float k, float weight) {
-    for (int c = 0; c < 3; c++)
-        gain[c] = (1.0f - weight) + weight * (vw_color_srgb_to_linear((float)rgb[c] / 255.0f) / k);
+    for (int c = 0; c < 3; c++) {
+        float b = vw_color_srgb_to_linear((float)rgb[c] / 255.0f);
+        gain[c] = weight == 1 ? b / k : weight == 0 ? 1.0f : powf(b, weight) / k;
+    }
 }
 
 vw_status vw_world_set_color(vw_world *w, vw_catalog *c, const vw_color_options *o, vw_error *err) {

@@ -3,7 +3,9 @@
  *   own    each vegetable in its own colours (the paper's; the default): no gain at all;
  *   tint   each vegetable keeps its shading pattern, its colours relative to its mean, carried
  *          onto its Gaussian's base colour (the degree-0 colour, vw_instance.rgb);
- *   mix:W  between the two, W in [0, 1] the tint's share (mix:0 is own, mix:1 is tint).
+ *   mix:W  between the two, W in (0, 1) the tint's share: own^(1-W) * tint^W channel by channel,
+ *          so each channel's albedo lies between own's and tint's (mix:0 is parsed as own, mix:1
+ *          as tint: their files are those modes' files).
  *
  * The transfer, in linear light: under tint an instance's albedo at a vertex is
  *     base * lum(vertex) / lum(mean)
@@ -15,11 +17,16 @@
  * channel (a carrot's blue), and measured worse (docs/benchmarks.md "Colour modes").
  *
  * So every client of our files can apply it as a plain product, the mode rewrites the catalog's
- * vertex colours into a grey pattern and gives each instance one linear gain per channel:
- *     vertex_c <- (1 - W) * vertex_c + W * K * lum(vertex) / lum(mean)   (K = 1 / the largest ratio,
- *                                                                     so the pattern fits in a byte)
- *     gain_c    = (1 - W) + W * lin(base_c) / K
- * (mix:0 leaves the catalog alone and has gain 1: own; mix:1 is tint exactly). three.js multiplies
+ * vertex colours into a pattern and gives each instance one linear gain per channel (linear light):
+ *     vertex_c <- K * vertex_c^(1 - W) * (lum(vertex) / lum(mean))^W   (K = 1 / the largest value
+ *                                                                      of the rest, at least 1, so
+ *                                                                      the pattern fits in a byte)
+ *     gain_c    = lin(base_c)^W / K
+ * whose product is own_c^(1 - W) * tint_c^W, own_c = vertex_c and tint_c = lin(base_c) * lum(vertex)
+ * / lum(mean): a weighted geometric mean, between the two for every vertex and channel (to the byte
+ * the pattern is stored in). A weighted arithmetic mean of own and tint is not a pattern times a
+ * gain (own's term does not depend on the instance, tint's does). W = 1 is tint's grey pattern
+ * K * lum(vertex) / lum(mean) and gain lin(base_c) / K exactly. three.js multiplies
  * vertex colours by an InstancedMesh's instanceColor (the GLB's _COLOR_0), Blender's shader by an
  * instancer attribute, our renderer by world.tint: the three agree by construction. The gain is
  * not clamped (an albedo above one is clamped at the output, as any bright light is).
