@@ -341,20 +341,22 @@ static void test_no_held_out_views(void) {
     VW_CHECK(!in(out, "run/veggie_eval.json") && in(out, "stamps/report") && in(out, "export/world.glb"));
     snprintf(p, sizeof p, "%s/run/report.html", out);
     VW_CHECK(file_has(p, "Not evaluated: training held no view out"));
-    long long t_splat = mtime_of(out, "run/splat.ply"), t_glb = mtime_of(out, "export/world.glb");
+    long long t_splat = mtime_of(out, "run/splat.ply");
     /* a rerun: nothing runs, the note again */
     VW_CHECK_INT(run(args, log), 0);
     VW_CHECK(file_has(log, "(0 stages run, 5 done earlier; not evaluated: no held-out views)"));
     VW_CHECK(file_has(log, "not evaluated: "));
-    /* a test split now: training and the world stages stay, eval and the report run */
+    /* a test split now: training and the turntable stay; the views (now of 14 views), and the
+     * stages after them, eval and the report run */
     link_scene(lone, "test");
     snprintf(p, sizeof p, "%s/transforms_test.json", g_scene);
     snprintf(q, sizeof q, "%s/transforms_test.json", lone);
     copy_file(p, q);
     VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "settings changed (was: not evaluated: no held-out views)"));
-    VW_CHECK(file_has(log, "(2 stages run, 4 done earlier)"));
-    VW_CHECK(t_splat == mtime_of(out, "run/splat.ply") && t_glb == mtime_of(out, "export/world.glb"));
+    VW_CHECK(file_has(log, "settings changed (was: spp 1 views 12 isolate)"));
+    VW_CHECK(file_has(log, "(4 stages run, 2 done earlier)"));
+    VW_CHECK(t_splat == mtime_of(out, "run/splat.ply") && in(out, "export/world.glb"));
+    VW_CHECK(in(out, "run/render/views/test_r_0.png") && in(out, "run/render/views/train_r_0.png"));
     VW_CHECK(in(out, "run/veggie_eval.json") && stamp_is(out, "eval", "spp 1 isolate\n"));
     snprintf(p, sizeof p, "%s/run/report.html", out);
     VW_CHECK(!file_has(p, "Not evaluated"));

@@ -16,6 +16,7 @@ typedef struct vw__run_all {
     int iterations, max_gaussians, frames, size, spp; /* resolved: the preset, then the options */
     int downscale;                                    /* resolved at the train stage (needs the photos) */
     int n_held_out;  /* the views training leaves out (resolved with downscale): 0, no eval stage */
+    int n_views;     /* the dataset's views (resolved with downscale): the views stage renders them all */
     int split_named; /* the data names its split (transforms_train.json ...): --holdout-every does nothing */
     double t_start;
     char color[VW_COLOR_NAME_MAX]; /* --color as its name ("own", "tint", "mix:0.5") */

@@ -1,8 +1,12 @@
 /* run_all_stages.c: the work of each stage of `veggie run` (run_all.h), its settings as stamped and
  * the outputs that show it done. */
+#include <dirent.h>
 #include <errno.h>
+#include <limits.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "data/scene_load.h"
 #include "pipeline/eval_run.h"
@@ -27,6 +31,7 @@ static vw_status choose_downscale(vw__run_all *r, vw_error *err) {
     int side = 0;
     r->n_held_out = 0;
     r->split_named = sc.has_explicit_split;
+    r->n_views = sc.n_views;
     for (int i = 0; i < sc.n_views; i++) {
         int l = sc.views[i].cam.width > sc.views[i].cam.height ? sc.views[i].cam.width : sc.views[i].cam.height;
         side = l > side ? l : side;
@@ -38,6 +43,30 @@ static vw_status choose_downscale(vw__run_all *r, vw_error *err) {
         f *= 2;
     r->downscale = r->o->downscale ? r->o->downscale : f;
     return VW_OK;
+}
+
+/* The input as the process stamp names it: its absolute path (photos, photos/ and ./photos are
+ * one input), and what is in it: a folder's file count and total size (a photo added or removed
+ * reruns the poses), a video's size and modification time. */
+static void input_signature(char *out, size_t size, const char *input) {
+    char abs[PATH_MAX];
+    if (!realpath(input, abs)) snprintf(abs, sizeof abs, "%s", input);
+    struct stat st;
+    long long files = 0, bytes = 0;
+    DIR *d = vw_path_is_dir(abs) ? opendir(abs) : NULL;
+    for (struct dirent *e; d && (e = readdir(d)) != NULL;) {
+        char p[VW_PATH_MAX];
+        if (e->d_name[0] == '.' || vw_path_join(p, sizeof p, abs, e->d_name, NULL) != VW_OK) continue;
+        if (stat(p, &st) == 0 && S_ISREG(st.st_mode)) files++, bytes += (long long)st.st_size;
+    }
+    if (d) {
+        closedir(d);
+        snprintf(out, size, "%s (%lld files, %lld bytes)", abs, files, bytes);
+    } else if (stat(abs, &st) == 0) {
+        snprintf(out, size, "%s (%lld bytes, modified %lld)", abs, (long long)st.st_size, (long long)st.st_mtime);
+    } else {
+        snprintf(out, size, "%s", abs);
+    }
 }
 
 /* The world's settings as the stamps name them: only those not the defaults (" color tint
@@ -53,10 +82,13 @@ vw_status vw__run_all_key(vw__run_all *r, int stage, char *key, size_t size, vw_
     char world[VW_PATH_MAX + 64];
     world_key(world, sizeof world, r);
     switch (stage) {
-    case VW_STAGE_PROCESS:
-        n = snprintf(key, size, "input %s matcher %s max-features %d\n", r->input,
+    case VW_STAGE_PROCESS: {
+        char input[PATH_MAX + 96];
+        input_signature(input, sizeof input, r->input);
+        n = snprintf(key, size, "input %s matcher %s max-features %d\n", input,
                      vw_capture_matcher_name[r->o->process.matcher], r->o->process.max_features);
         break;
+    }
     case VW_STAGE_TRAIN: {
         vw_status s = choose_downscale(r, err);
         if (s != VW_OK) return s;
@@ -75,7 +107,11 @@ vw_status vw__run_all_key(vw__run_all *r, int stage, char *key, size_t size, vw_
         n = snprintf(key, size, "frames %d size %d spp %d mp4 %d isolate%s\n", r->frames, r->size, r->spp, r->mp4,
                      world);
         break;
-    case VW_STAGE_VIEWS:
+    case VW_STAGE_VIEWS: /* every view of the dataset: a test split added later reruns it */
+        n = vw__run_all_no_eval(r, stage)
+                ? snprintf(key, size, "not evaluated: no held-out views\n")
+                : snprintf(key, size, "spp %d views %d isolate%s\n", r->spp, r->n_views, world);
+        break;
     case VW_STAGE_EVAL:
         if (vw__run_all_no_eval(r, stage))
             n = snprintf(key, size, "not evaluated: no held-out views\n");
