@@ -330,6 +330,7 @@ vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_wo
 }
 
 vw_status vw_run_world_subject(vw_gaussians *sub, const vw_run_world *w, vw_error *err) {
+    memset(sub, 0, sizeof *sub); /* an output: vw_gaussians_copy would take whatever it held for a block */
     vw_status s = vw_gaussians_copy(sub, &w->splat.g, err);
     return s == VW_OK ? vw_gaussians_remap(sub, w->keep, w->n_keep, err) : s;
 }
