@@ -83,7 +83,14 @@ static void test_gain(void) {
 
 /* N Gaussians of one colour (rgb in [0, 1]) on a 6 x 5 grid, all of vegetable `veggie` (-1: boxes and
  * balls alternating). */
+static int world_of(vw_world *w, const vw_catalog *c, const float rgb[3], const float right[3], int veggie);
+
 static int blue_world(vw_world *w, const vw_catalog *c, const float rgb[3], int veggie) {
+    return world_of(w, c, rgb, rgb, veggie);
+}
+
+/* N Gaussians on a 6 x 4 grid in z = 0, the left three columns rgb, the right three `right`. */
+static int world_of(vw_world *w, const vw_catalog *c, const float rgb[3], const float right[3], int veggie) {
     vw_gaussians g;
     vw_error err;
     if (vw_gaussians_init(&g, N, N, &err) != VW_OK) return -1;
@@ -94,7 +101,7 @@ static int blue_world(vw_world *w, const vw_catalog *c, const float rgb[3], int 
         mu[0] = (float)(i % 6) - 2.5f, mu[1] = (float)(i / 6) - 2.0f, mu[2] = 0;
         for (int a = 0; a < 3; a++) {
             vw_log_scales(&g)[3 * i + a] = logf(a == 2 ? 0.1f : 0.25f);
-            vw_sh_dc(&g)[3 * i + a] = (rgb[a] - 0.5f) / VW_SH_C0;
+            vw_sh_dc(&g)[3 * i + a] = ((i % 6 < 3 ? rgb : right)[a] - 0.5f) / VW_SH_C0;
         }
         veg[i] = (int16_t)(veggie >= 0 ? veggie : i % 2);
     }
@@ -190,6 +197,34 @@ static void test_blue_gaussians(void) {
     covered_stats(m_mix, &sp_mix, img, cov);
     VW_CHECK(m_mix[2] - m_mix[0] > m_own[2] - m_own[0] && m_mix[2] - m_mix[0] < m_tint[2] - m_tint[0]);
     free(own), free(img), free(tint), free(cov);
+    vw_world_free(&w);
+    tm_catalog_free(&c);
+}
+
+/* Each instance its own gain: red Gaussians on one side and blue on the other give red and blue
+ * vegetables (a renderer that took one instance's gain for all would paint them one colour). */
+static void test_two_colours(void) {
+    vw_catalog c;
+    VW_REQUIRE(tm_catalog(&c) == 0);
+    vw_world w;
+    const float red[3] = {0.85f, 0.15f, 0.15f}, blue[3] = {0.15f, 0.25f, 0.85f};
+    VW_REQUIRE(world_of(&w, &c, red, blue, 1) == 0);
+    set_mode(&w, &c, "tint");
+    uint8_t *img = malloc(W * H * 3);
+    float *cov = malloc(W * H * sizeof *cov);
+    VW_REQUIRE(img && cov);
+    VW_REQUIRE(render(img, cov, &w) == 0);
+    int n = 0, reds = 0, blues = 0;
+    for (int p = 0; p < W * H; p++)
+        if (cov[p] > 0.99f) {
+            const uint8_t *q = img + 3 * p;
+            n++;
+            reds += q[0] > q[2] + 40;
+            blues += q[2] > q[0] + 40;
+        }
+    printf("two colours: %d covered pixels, %d red, %d blue\n", n, reds, blues);
+    VW_CHECK(n > 0 && reds > n / 4 && blues > n / 4);
+    free(img), free(cov);
     vw_world_free(&w);
     tm_catalog_free(&c);
 }
@@ -522,6 +557,7 @@ int main(void) {
     VW_RUN(test_parse);
     VW_RUN(test_gain);
     VW_RUN(test_blue_gaussians);
+    VW_RUN(test_two_colours);
     VW_RUN(test_white_gaussians_pale);
     VW_RUN(test_pattern_kept);
     VW_RUN(test_mix_between);

@@ -271,10 +271,10 @@ static void test_view_follows_training(void) {
     for (int i = 0; i < 480 && !vw_path_is_file(ready); i++) /* the page is open and polling */
         usleep(500 * 1000);
     VW_CHECK(vw_path_is_file(ready));
-    snprintf(
-        cmd, sizeof cmd,
-        "'%s' train '%s/scene' -o '%s' --iterations 400 --checkpoint-every 100 --threads 1 > '%s/train.txt' 2>&1 &",
-        veggie, dir, live, dir);
+    snprintf(cmd, sizeof cmd,
+             "'%s' train '%s/scene' -o '%s' --iterations 400 --checkpoint-every 100 --threads 1 --assets builtin:full "
+             "> '%s/train.txt' 2>&1 &",
+             veggie, dir, live, dir);
     VW_CHECK_INT(sh(cmd), 0);
     int saw_checkpoint = 0, saw_final = 0, world_at_checkpoint = 0, metrics_sizes = 0;
     long last_metrics = -1;
@@ -317,7 +317,8 @@ static void test_view_follows_training(void) {
     VW_CHECK(steps >= 2);                 /* the curves' panel moved on */
     VW_CHECK_INT(errors, 0);
     cJSON_Delete(seen);
-    VW_CHECK(saw_checkpoint && world_at_checkpoint);
+    VW_CHECK(saw_checkpoint && world_at_checkpoint); /* in the run's pantry (builtin:full, from its config.json) */
+    VW_CHECK(json_int(state, "veggies") > 16);
     VW_CHECK(saw_final);
     VW_CHECK(metrics_sizes >= 2);
     VW_CHECK(json_int(state, "splat_version") >= 2);
