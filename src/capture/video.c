@@ -116,7 +116,7 @@ vw_status vw__capture_video(vw__capture *c, const char *video, vw_error *err) {
         int kept = vw_select_sharpest(keep, sharp, n_cand, group);
         if (c->o->progress)
             fprintf(c->o->progress,
-                    "video: %ld frames, every %ld-th looked at (%d), the sharpest of each %d kept: %d\n", n_frames,
+                    "video: %ld frames, one in %ld looked at (%d), the sharpest of each run of %d kept: %d\n", n_frames,
                     step, n_cand, group, kept);
         s = keep_sharpest(c, dir, keep, n_cand, step, err);
     }
