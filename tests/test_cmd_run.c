@@ -214,6 +214,20 @@ static int interrupted_steps(const char *log, long *step, long *shown) {
     return ok;
 }
 
+/* veggie run into out, SIGTERM once ckpt (its first checkpoint) is there; its wait status, or -1
+ * when it could not start or ended before a checkpoint. */
+static int run_until_checkpoint(const char *out, const char *log, const char *ckpt) {
+    pid_t pid = spawn_run(out, log);
+    if (pid <= 0) return -1;
+    double t0 = vw_time_now();
+    int st = 0, gone = 0;
+    while (!vw_path_is_file(ckpt) && vw_time_now() - t0 < 120 && !gone)
+        gone = waitpid(pid, &st, WNOHANG) == pid, nanosleep(&(struct timespec){0, 5000000}, NULL);
+    if (gone) return -1;
+    kill(pid, SIGTERM);
+    return waitpid(pid, &st, 0) == pid ? st : -1;
+}
+
 /* SIGTERM once the first checkpoint is there: exit 130 with the line to go on; run again, it
  * resumes and ends with the bytes of the uninterrupted run's splat (test_run_rerun_and_stamps'). */
 static void test_killed_mid_training(void) {
@@ -221,15 +235,8 @@ static void test_killed_mid_training(void) {
     snprintf(out, sizeof out, "%s/killed", g_dir);
     snprintf(log, sizeof log, "%s/killed.log", g_dir);
     snprintf(ckpt, sizeof ckpt, "%s/run/checkpoint.bin", out);
-    pid_t pid = spawn_run(out, log);
-    VW_REQUIRE(pid > 0);
-    double t0 = vw_time_now();
-    int st = 0, gone = 0;
-    while (!vw_path_is_file(ckpt) && vw_time_now() - t0 < 120 && !gone)
-        gone = waitpid(pid, &st, WNOHANG) == pid, nanosleep(&(struct timespec){0, 5000000}, NULL);
-    VW_REQUIRE(!gone);
-    kill(pid, SIGTERM);
-    VW_REQUIRE(waitpid(pid, &st, 0) == pid);
+    int st = run_until_checkpoint(out, log, ckpt);
+    VW_REQUIRE(st >= 0);
     VW_CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 130);
     VW_CHECK(file_has(log, "veggie run: train: interrupted at step"));
     long step = -1, shown = -2;
@@ -257,15 +264,8 @@ static void test_failed_fresh_start_forgets_checkpoint(void) {
     snprintf(out, sizeof out, "%s/replan", g_dir);
     snprintf(log, sizeof log, "%s/replan.log", g_dir);
     snprintf(ckpt, sizeof ckpt, "%s/run/checkpoint.bin", out);
-    pid_t pid = spawn_run(out, log);
-    VW_REQUIRE(pid > 0);
-    double t0 = vw_time_now();
-    int st = 0, gone = 0;
-    while (!vw_path_is_file(ckpt) && vw_time_now() - t0 < 120 && !gone)
-        gone = waitpid(pid, &st, WNOHANG) == pid, nanosleep(&(struct timespec){0, 5000000}, NULL);
-    VW_REQUIRE(!gone);
-    kill(pid, SIGTERM);
-    VW_REQUIRE(waitpid(pid, &st, 0) == pid);
+    int st = run_until_checkpoint(out, log, ckpt);
+    VW_REQUIRE(st >= 0);
     VW_REQUIRE(vw_path_is_file(ckpt));
     snprintf(photo, sizeof photo, "%s/train/r_0.png", g_scene);
     snprintf(kept, sizeof kept, "%s.kept", photo);
