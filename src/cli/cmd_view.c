@@ -21,26 +21,15 @@
 typedef struct view_world {
     vw_run_world_options wo;
     vw_pool *pool;
-    const char *run; /* the run folder viewed, else NULL */
+    const char *run; /* what is viewed: a run folder gives the world its pantry */
 } view_world;
-
-/* The pantry the run was trained with (config.json's "assets"), into spec; 0 when it names none
- * (or the run has no config.json yet: a training that has not started). */
-static int run_assets(char *spec, size_t size, const char *run) {
-    vw_run_config rc;
-    if (!run || vw_run_config_read(&rc, run, NULL) != VW_OK) return 0;
-    const cJSON *a = cJSON_GetObjectItemCaseSensitive(rc.options, "assets");
-    int found = cJSON_IsString(a) && (size_t)snprintf(spec, size, "%s", a->valuestring) < size;
-    vw_run_config_free(&rc);
-    return found;
-}
 
 static vw_status build_world(void *user, const char *splat, const char *glb, int *n_instances, int *n_veggies,
                              vw_error *err) {
     view_world *vw = user;
     vw_run_world_options wo = vw->wo;
     char spec[VW_PATH_MAX];
-    if (!wo.assets && run_assets(spec, sizeof spec, vw->run)) wo.assets = spec; /* the splat's indices are into it */
+    if (!wo.assets && vw_run_assets(spec, sizeof spec, vw->run)) wo.assets = spec; /* the splat's indices are into it */
     vw_run_world cw;
     if (vw_run_world_build(&cw, splat, &wo, vw->pool, NULL, err) != VW_OK) {
         vw_run_world_free(&cw);
@@ -122,7 +111,7 @@ int vw_cmd_view(int argc, char **argv) {
     vw_view_options o = cli.o;
     view_world vw = cli.vw;
     o.input = args.positional[0];
-    vw.run = vw_path_is_dir(o.input) ? o.input : NULL;
+    vw.run = o.input; /* a run folder gives its pantry (vw_run_assets: none for a file) */
     char lib[4200];
     snprintf(lib, sizeof lib, "%s/lib/three/build/three.module.js", o.assets);
     if (!vw_path_is_file(lib)) {

@@ -23,7 +23,7 @@ void vw_run_eval_defaults(vw_run_eval_options *o) {
 /* What the run was trained with (config.json): the dataset and how its photos were loaded. */
 typedef struct run_config {
     cJSON *root;
-    const char *data, *assets;
+    const char *data;
     vw_dataset_options ds;
 } run_config;
 
@@ -41,7 +41,6 @@ static vw_status read_config(run_config *rc, const char *run, vw_error *err) {
     const cJSON *data = cJSON_GetObjectItemCaseSensitive(rc->root, "data");
     rc->data = data->valuestring;
     const cJSON *v;
-    if (cJSON_IsString(v = option(opts, "assets"))) rc->assets = v->valuestring;
     if (cJSON_IsNumber(v = option(opts, "downscale"))) rc->ds.downscale = v->valueint;
     if (cJSON_IsNumber(v = option(opts, "holdout-every"))) rc->ds.holdout_every = v->valueint;
     if (cJSON_IsArray(v = option(opts, "background")) && cJSON_GetArraySize(v) == 3)
@@ -163,7 +162,6 @@ vw_status vw_run_eval(const char *run, const vw_run_eval_options *o, vw_error *e
     if (s == VW_OK) {
         rc.ds.progress = o->log;
         if (o->downscale > 0) rc.ds.downscale = o->downscale;
-        if (!wo.assets) wo.assets = rc.assets;
         s = vw_dataset_load(&ds, wo.data ? wo.data : rc.data, &rc.ds, pool, err);
     }
     if (s == VW_OK) s = vw_run_world_build(&cw, run, &wo, pool, o->log, err);

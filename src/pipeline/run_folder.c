@@ -129,3 +129,12 @@ void vw_run_config_free(vw_run_config *c) {
     c->options = NULL;
     c->data = NULL;
 }
+
+int vw_run_assets(char *spec, size_t size, const char *dir) {
+    vw_run_config rc;
+    if (!dir || !vw_path_is_dir(dir) || vw_run_config_read(&rc, dir, NULL) != VW_OK) return 0;
+    const cJSON *a = cJSON_GetObjectItemCaseSensitive(rc.options, "assets");
+    int found = cJSON_IsString(a) && (size_t)snprintf(spec, size, "%s", a->valuestring) < size;
+    vw_run_config_free(&rc);
+    return found;
+}

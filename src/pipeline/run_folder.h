@@ -61,4 +61,8 @@ typedef struct vw_run_config {
 vw_status vw_run_config_read(vw_run_config *c, const char *dir, vw_error *err);
 void vw_run_config_free(vw_run_config *c);
 
+/* The pantry a run was trained with (config.json's "assets") into spec: 1, or 0 when dir is no run,
+ * its config names none, or spec is too small. The splat's vegetable indices point into it. */
+int vw_run_assets(char *spec, size_t size, const char *dir);
+
 #endif

@@ -187,13 +187,10 @@ static vw_status find_data(vw_run_world *w, const char *input, const vw_run_worl
  * vegetable indices point into it), else the built-in one. */
 static vw_status open_catalog(vw_run_world *w, const char *input, const vw_run_world_options *o, FILE *log,
                               vw_error *err) {
-    vw_run_config rc;
-    int is_run = !o->assets && vw_path_is_dir(input) && vw_run_config_read(&rc, input, NULL) == VW_OK;
-    const cJSON *a = is_run ? cJSON_GetObjectItemCaseSensitive(rc.options, "assets") : NULL;
-    const char *spec = cJSON_IsString(a) ? a->valuestring : o->assets;
-    vw_status s = vw_catalog_open(&w->catalog, spec, err);
-    if (s == VW_OK && spec != o->assets && log) fprintf(log, "vegetables: %s (the run's, from config.json)\n", spec);
-    if (is_run) vw_run_config_free(&rc);
+    char spec[VW_PATH_MAX];
+    int run_s = !o->assets && vw_run_assets(spec, sizeof spec, input);
+    vw_status s = vw_catalog_open(&w->catalog, run_s ? spec : o->assets, err);
+    if (s == VW_OK && run_s && log) fprintf(log, "vegetables: %s (the run's, from config.json)\n", spec);
     return s;
 }
 
