@@ -82,24 +82,6 @@ static int write_dataset(const char *dir) {
     return 0;
 }
 
-static int run(const char *args, const char *log) {
-    const char *veggie = getenv("VW_VEGGIE");
-    char cmd[4096];
-    snprintf(cmd, sizeof cmd, "'%s' %s >'%s' 2>&1", veggie, args, log);
-    int rc = system(cmd);
-    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-static int file_has(const char *path, const char *needle) {
-    char *d;
-    size_t n;
-    vw_error err;
-    if (vw_read_file(&d, &n, path, 0, &err) != VW_OK) return 0;
-    int found = strstr(d, needle) != NULL;
-    free(d);
-    return found;
-}
-
 static int png_size(const char *path, int *w, int *h) {
     int c;
     unsigned char *p = stbi_load(path, w, h, &c, 3);
@@ -126,8 +108,8 @@ static void test_render_and_export_cli(void) {
     snprintf(out, sizeof out, "%s/orbit", dir);
     snprintf(args, sizeof args, "render '%s' -o '%s' --frames 3 --width 40 --height 30 --spp 4 --gif --threads 2", dir,
              out);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "-> 180 instances")); /* 20 of 200 below the opacity threshold */
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "-> 180 instances")); /* 20 of 200 below the opacity threshold */
     int w, h;
     snprintf(p, sizeof p, "%s/frame_0002.png", out);
     VW_CHECK(png_size(p, &w, &h) == 0 && w == 40 && h == 30);
@@ -137,36 +119,36 @@ static void test_render_and_export_cli(void) {
     snprintf(out, sizeof out, "%s/views", dir);
     snprintf(args, sizeof args, "render '%s' --views dataset --data '%s' -o '%s' --spp 2 --crop 0,-2,-1,2,2,1", splat,
              data, out);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "-> 90 instances"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "-> 90 instances"));
     snprintf(p, sizeof p, "%s/views/r_1.png", out);
     VW_CHECK(png_size(p, &w, &h) == 0 && w == 64 && h == 48);
     snprintf(p, sizeof p, "%s/compare/r_0.png", out);
     VW_CHECK(png_size(p, &w, &h) == 0 && w == 3 * 64 && h == 48);
     /* The automatic k, on the dataset's views. */
     snprintf(args, sizeof args, "export '%s' --data '%s' --auto-k -o '%s/autok'", splat, data, dir);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "automatic k: "));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "automatic k: "));
     snprintf(args, sizeof args, "export '%s' --auto-k -o '%s/autok'", splat, dir);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "--auto-k needs --data"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "--auto-k needs --data"));
     /* Isolation: with the dataset's cameras every step's count and the subject are reported;
      * without them only the floater steps run, and a note says so. */
     snprintf(args, sizeof args, "export '%s' --data '%s' --isolate -o '%s/iso'", splat, data, dir);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "isolation dropped: "));
-    VW_CHECK(file_has(log, "too few for the subject's extent")); /* 2 views of 64x48: 2 hits */
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "isolation dropped: "));
+    VW_CHECK(vw_test_file_has(log, "too few for the subject's extent")); /* 2 views of 64x48: 2 hits */
     snprintf(args, sizeof args, "export '%s' --data '%s' --isolate --isolate-radius 1.2 -o '%s/iso'", splat, data, dir);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "isolation: centre ("));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "isolation: centre ("));
     snprintf(args, sizeof args, "export '%s' --isolate -o '%s/iso2'", splat, dir);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "--isolate without --data"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "--isolate without --data"));
     /* A plain 3DGS splat gets vegetables assigned on the fly. */
     snprintf(out, sizeof out, "%s/plain_out", dir);
     snprintf(args, sizeof args, "export '%s' -o '%s'", plain, out);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "assigning vegetables"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "assigning vegetables"));
     const char *names[] = {"world.glb", "instances.ply", "build_scene.py", "prototypes/00_apple.ply"};
     for (int i = 0; i < 4; i++) {
         snprintf(p, sizeof p, "%s/%s", out, names[i]);
@@ -175,11 +157,11 @@ static void test_render_and_export_cli(void) {
     /* Bad input: a missing file, a bad crop box, a truncated PLY, dataset views without data. */
     snprintf(out, sizeof out, "%s/bad", dir);
     snprintf(args, sizeof args, "render '%s/nope.ply' -o '%s'", dir, out);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "nope.ply"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "nope.ply"));
     snprintf(args, sizeof args, "export '%s' -o '%s' --crop 1,2,3", splat, out);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "--crop"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "--crop"));
     char trunc[512];
     snprintf(trunc, sizeof trunc, "%s/trunc.ply", dir);
     {
@@ -191,11 +173,11 @@ static void test_render_and_export_cli(void) {
         free(d);
     }
     snprintf(args, sizeof args, "export '%s' -o '%s'", trunc, out);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "trunc.ply"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "trunc.ply"));
     snprintf(args, sizeof args, "render '%s' --views dataset -o '%s'", splat, out);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "--data"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "--data"));
     snprintf(p, sizeof p, "%s/world.glb", out);
     VW_CHECK(!vw_path_is_file(p));
 }
@@ -222,7 +204,7 @@ static void test_render_dataset_names(void) {
     snprintf(out, sizeof out, "%s/views", dir);
     snprintf(args, sizeof args, "render '%s' --views dataset --data '%s' -o '%s' --spp 1 --no-compare", splat, data,
              out);
-    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
     const char *names[] = {"train_r_0", "test_r_0", "r_1"}; /* r_1 is the train split's alone */
     for (int i = 0; i < 3; i++) {
         snprintf(p, sizeof p, "%s/views/%s.png", out, names[i]);
@@ -280,13 +262,13 @@ static void test_frame_range_and_assemble(void) {
     VW_REQUIRE(write_splat(splat, 1) == 0);
     const char *common = "--frames 6 --width 40 --height 30 --spp 4";
     snprintf(args, sizeof args, "render '%s' -o '%s' %s --gif --threads 2", splat, full, common);
-    VW_REQUIRE(run(args, log) == 0);
+    VW_REQUIRE(vw_test_veggie(args, log) == 0);
     snprintf(args, sizeof args, "render '%s' -o '%s' %s --gif --frame-range 0:3 --threads 1", splat, pa, common);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "3 orbit frames"));
-    VW_CHECK(file_has(log, "frames 0 to 2; once every piece is there: veggie render --assemble"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "3 orbit frames"));
+    VW_CHECK(vw_test_file_has(log, "frames 0 to 2; once every piece is there: veggie render --assemble"));
     snprintf(args, sizeof args, "render '%s' -o '%s' %s --frame-range 3: --threads 2", splat, pb, common);
-    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
     for (int f = 0; f < 6; f++) {
         snprintf(a, sizeof a, "%s/frame_%04d.png", full, f);
         snprintf(b, sizeof b, "%s/frame_%04d.png", f < 3 ? pa : pb, f);
@@ -298,8 +280,8 @@ static void test_frame_range_and_assemble(void) {
     VW_CHECK(!vw_path_is_file(b)); /* a piece writes no turntable, even with --gif */
     /* frames 0 to 2 missing: assemble names the first and writes nothing */
     snprintf(args, sizeof args, "render --assemble '%s'", pb);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "frame_0000.png: missing"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "frame_0000.png: missing"));
     snprintf(b, sizeof b, "%s/turntable.gif", pb);
     VW_CHECK(!vw_path_is_file(b));
     snprintf(b, sizeof b, "%s/turntable.mp4", pb);
@@ -307,7 +289,7 @@ static void test_frame_range_and_assemble(void) {
     /* every piece writes the same orbit.json, whatever its thread count */
     snprintf(a, sizeof a, "%s/orbit.json", full);
     snprintf(b, sizeof b, "%s/orbit.json", pa);
-    VW_CHECK(file_has(a, "\"frames\": 6, \"width\": 40, \"height\": 30"));
+    VW_CHECK(vw_test_file_has(a, "\"frames\": 6, \"width\": 40, \"height\": 30"));
     VW_CHECK(same_bytes(a, b));
     snprintf(b, sizeof b, "%s/orbit.json", pb);
     VW_CHECK(same_bytes(a, b));
@@ -315,11 +297,11 @@ static void test_frame_range_and_assemble(void) {
     for (int f = 0; f < 3; f++)
         copy_frame(pb, pa, f);
     snprintf(args, sizeof args, "render --assemble '%s' --gif", pb);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "frame_0000.png: no piece of this orbit wrote it"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "frame_0000.png: no piece of this orbit wrote it"));
     copy_file(pb, pa, "orbit_0000-0002.json");
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "6 frames of"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "6 frames of"));
     snprintf(a, sizeof a, "%s/turntable.gif", full);
     snprintf(b, sizeof b, "%s/turntable.gif", pb);
     VW_CHECK(same_bytes(a, b));
@@ -327,7 +309,7 @@ static void test_frame_range_and_assemble(void) {
     VW_CHECK(!vw_path_is_file(b)); /* --gif: only the GIF */
     if (vw_ffmpeg_available()) {
         snprintf(args, sizeof args, "render --assemble '%s' --mp4", pb);
-        VW_CHECK_INT(run(args, log), 0);
+        VW_CHECK_INT(vw_test_veggie(args, log), 0);
         VW_CHECK(vw_path_is_file(b));
     }
     /* bad ranges and uses: each one message, exit 1 */
@@ -337,15 +319,15 @@ static void test_frame_range_and_assemble(void) {
                             {"--frame-range 0:2 --views dataset", "--frame-range is for orbits"}};
     for (int i = 0; i < 4; i++) {
         snprintf(args, sizeof args, "render '%s' -o '%s/bad' %s %s", splat, dir, common, bad[i][0]);
-        VW_CHECK_INT(run(args, log), 1);
-        VW_CHECK(file_has(log, bad[i][1]));
+        VW_CHECK_INT(vw_test_veggie(args, log), 1);
+        VW_CHECK(vw_test_file_has(log, bad[i][1]));
     }
     snprintf(args, sizeof args, "render '%s' --assemble '%s'", splat, pb);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "--assemble DIR takes no INPUT"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "--assemble DIR takes no INPUT"));
     snprintf(args, sizeof args, "render --assemble '%s/nothing here'", dir);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "has no frame_NNNN.png to assemble"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "has no frame_NNNN.png to assemble"));
 }
 
 /* Incomplete and mixed frame sets: a 6-frame orbit with only its first piece rendered names the
@@ -365,39 +347,39 @@ static void test_assemble_refuses_mixed(void) {
     VW_REQUIRE(write_splat(splat, 1) == 0);
     const char *common = "--width 24 --height 16 --spp 1 --threads 2";
     snprintf(args, sizeof args, "render '%s' -o '%s' --frames 6 --frame-range 0:3 %s", splat, out, common);
-    VW_REQUIRE(run(args, log) == 0);
+    VW_REQUIRE(vw_test_veggie(args, log) == 0);
     snprintf(args, sizeof args, "render --assemble '%s' --gif", out);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "frame_0003.png: missing: orbit.json lists frames 0 to 5"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "frame_0003.png: missing: orbit.json lists frames 0 to 5"));
     snprintf(p, sizeof p, "%s/turntable.gif", out);
     VW_CHECK(!vw_path_is_file(p));
     /* the rest of the 6 frames, then a 4-frame orbit's pieces over them */
     snprintf(args, sizeof args, "render '%s' -o '%s' --frames 6 --frame-range 3: %s", splat, out, common);
-    VW_REQUIRE(run(args, log) == 0);
+    VW_REQUIRE(vw_test_veggie(args, log) == 0);
     for (int k = 0; k < 2; k++) {
         snprintf(args, sizeof args, "render '%s' -o '%s' --frames 4 --frame-range %s %s", splat, out, k ? "2:" : "0:2",
                  common);
-        VW_REQUIRE(run(args, log) == 0);
+        VW_REQUIRE(vw_test_veggie(args, log) == 0);
     }
     snprintf(p, sizeof p, "%s/orbit.json", out);
-    VW_CHECK(file_has(p, "\"frames\": 4,"));
+    VW_CHECK(vw_test_file_has(p, "\"frames\": 4,"));
     snprintf(args, sizeof args, "render --assemble '%s' --gif", out);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "rendered with other settings than orbit.json"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "rendered with other settings than orbit.json"));
     snprintf(p, sizeof p, "%s/orbit_0000-0002.json", out);
     VW_REQUIRE(remove(p) == 0);
     snprintf(p, sizeof p, "%s/orbit_0003-0005.json", out);
     VW_REQUIRE(remove(p) == 0);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "frame_0004.png: beyond the 4 frames of orbit.json"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "frame_0004.png: beyond the 4 frames of orbit.json"));
     snprintf(p, sizeof p, "%s/turntable.gif", out);
     VW_CHECK(!vw_path_is_file(p));
     for (int f = 4; f < 6; f++) {
         snprintf(p, sizeof p, "%s/frame_%04d.png", out, f);
         VW_REQUIRE(remove(p) == 0);
     }
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "4 frames of"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "4 frames of"));
     snprintf(p, sizeof p, "%s/turntable.gif", out);
     VW_CHECK(vw_path_is_file(p));
     /* an MP4 that fails after the GIF (an ffmpeg that exits 1) leaves no GIF either */
@@ -409,10 +391,10 @@ static void test_assemble_refuses_mixed(void) {
              dir, dir, dir, dir, getenv("VW_VEGGIE"), out, log);
     int rc = system(cmd);
     VW_CHECK(WIFEXITED(rc) && WEXITSTATUS(rc) == 1);
-    VW_CHECK(file_has(log, "ffmpeg failed"));
+    VW_CHECK(vw_test_file_has(log, "ffmpeg failed"));
     VW_CHECK(!vw_path_is_file(p));
     snprintf(cmd, sizeof cmd, "ls '%s' | grep -c part >'%s'", out, log);
-    VW_CHECK(system(cmd) != -1 && file_has(log, "0"));
+    VW_CHECK(system(cmd) != -1 && vw_test_file_has(log, "0"));
 }
 
 int main(void) {

@@ -30,23 +30,6 @@ static char g_dir[1024], g_scene[1100];
  * a 3-frame turntable of 48 px at 1 spp. */
 #define RUN_ARGS "--preset quick --iterations 1000 --frames 3 --size 48 --spp 1 --threads 2"
 
-static int run(const char *args, const char *log) {
-    char cmd[8192];
-    snprintf(cmd, sizeof cmd, "'%s' %s >'%s' 2>&1", getenv("VW_VEGGIE"), args, log);
-    int rc = system(cmd);
-    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-static int file_has(const char *path, const char *needle) {
-    char *d;
-    size_t n;
-    vw_error err;
-    if (vw_read_file(&d, &n, path, 0, &err) != VW_OK) return 0;
-    int found = strstr(d, needle) != NULL;
-    free(d);
-    return found;
-}
-
 static int in(const char *dir, const char *name) {
     char p[2400];
     snprintf(p, sizeof p, "%s/%s", dir, name);
@@ -109,24 +92,24 @@ static void test_run_rerun_and_stamps(void) {
     snprintf(log, sizeof log, "%s/run.log", g_dir);
     snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS, g_scene, out);
     double t0 = vw_time_now();
-    VW_REQUIRE(run(args, log) == 0);
+    VW_REQUIRE(vw_test_veggie(args, log) == 0);
     printf("  first run %.1f s\n", vw_time_now() - t0);
     check_outputs(out);
-    VW_CHECK(file_has(log, "preset quick: 1000 steps (--iterations)"));
-    VW_CHECK(file_has(log, "at most 200000 Gaussians"));
-    VW_CHECK(file_has(log, "a posed dataset: no processing"));
-    VW_CHECK(file_has(log, "[7/7] report"));
-    VW_CHECK(file_has(log, "(6 stages run, 0 done earlier)"));
-    VW_CHECK(file_has(log, "isolation dropped:"));
+    VW_CHECK(vw_test_file_has(log, "preset quick: 1000 steps (--iterations)"));
+    VW_CHECK(vw_test_file_has(log, "at most 200000 Gaussians"));
+    VW_CHECK(vw_test_file_has(log, "a posed dataset: no processing"));
+    VW_CHECK(vw_test_file_has(log, "[7/7] report"));
+    VW_CHECK(vw_test_file_has(log, "(6 stages run, 0 done earlier)"));
+    VW_CHECK(vw_test_file_has(log, "isolation dropped:"));
     long long t_splat = mtime_of(out, "run/splat.ply"), t_gif = mtime_of(out, "run/render/turntable.gif"),
               t_glb = mtime_of(out, "export/world.glb"), t_report = mtime_of(out, "run/report.html");
     /* a rerun: every stage skipped, nothing written */
     t0 = vw_time_now();
-    VW_CHECK_INT(run(args, log), 0);
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
     double rerun = vw_time_now() - t0;
     printf("  rerun %.2f s\n", rerun);
     VW_CHECK(rerun < 10); /* a scene load and stats only (measured 0.1 s) */
-    VW_CHECK(file_has(log, "(0 stages run, 6 done earlier)"));
+    VW_CHECK(vw_test_file_has(log, "(0 stages run, 6 done earlier)"));
     VW_CHECK(t_splat == mtime_of(out, "run/splat.ply") && t_gif == mtime_of(out, "run/render/turntable.gif"));
     VW_CHECK(t_glb == mtime_of(out, "export/world.glb") && t_report == mtime_of(out, "run/report.html"));
     /* the export's stamp gone (as a run killed in that stage leaves it): export and what follows
@@ -134,51 +117,52 @@ static void test_run_rerun_and_stamps(void) {
     char p[1400];
     snprintf(p, sizeof p, "%s/stamps/export", out);
     VW_REQUIRE(remove(p) == 0);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "(3 stages run, 3 done earlier)"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "(3 stages run, 3 done earlier)"));
     VW_CHECK(t_splat == mtime_of(out, "run/splat.ply") && t_gif == mtime_of(out, "run/render/turntable.gif"));
     VW_CHECK(t_glb < mtime_of(out, "export/world.glb") && t_report < mtime_of(out, "run/report.html"));
     check_outputs(out);
     /* other turntable settings: that stage and the later ones again, with the new frames only */
     snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --frames 2", g_scene, out);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "settings changed (was: frames 3 size 48"));
-    VW_CHECK(file_has(log, "(5 stages run, 1 done earlier)"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "settings changed (was: frames 3 size 48"));
+    VW_CHECK(vw_test_file_has(log, "(5 stages run, 1 done earlier)"));
     VW_CHECK(t_splat == mtime_of(out, "run/splat.ply"));
     VW_CHECK(in(out, "run/render/frame_0001.png") && !in(out, "run/render/frame_0002.png"));
     /* --assets builtin and --color own are the defaults: nothing to do */
     snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --frames 2 --assets builtin --color own", g_scene, out);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "(0 stages run, 6 done earlier)"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "(0 stages run, 6 done earlier)"));
     /* another colour mode: the world stages again, not training */
     snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --frames 2 --color tint", g_scene, out);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "vegetables builtin, colour tint (--color)"));
-    VW_CHECK(file_has(log, "settings changed (was: frames 2 size 48 spp 1 mp4"));
-    VW_CHECK(file_has(log, "(5 stages run, 1 done earlier)"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "vegetables builtin, colour tint (--color)"));
+    VW_CHECK(vw_test_file_has(log, "settings changed (was: frames 2 size 48 spp 1 mp4"));
+    VW_CHECK(vw_test_file_has(log, "(5 stages run, 1 done earlier)"));
     VW_CHECK(t_splat == mtime_of(out, "run/splat.ply"));
-    VW_CHECK(file_has(log, "colour: tint ("));
+    VW_CHECK(vw_test_file_has(log, "colour: tint ("));
     const char *world_stamps[] = {"stamps/turntable", "stamps/views", "stamps/export", "stamps/eval"};
     for (int i = 0; i < 4; i++) {
         snprintf(p, sizeof p, "%s/%s", out, world_stamps[i]);
-        VW_CHECK(file_has(p, " color tint\n"));
+        VW_CHECK(vw_test_file_has(p, " color tint\n"));
     }
     snprintf(p, sizeof p, "%s/stamps/train", out);
-    VW_CHECK(!file_has(p, "color"));
+    VW_CHECK(!vw_test_file_has(p, "color"));
     snprintf(p, sizeof p, "%s/run/veggie_eval.json", out);
-    VW_CHECK(file_has(p, "\"tint\""));
+    VW_CHECK(vw_test_file_has(p, "\"tint\""));
     /* a colour or a pantry that is none: said before any stage, nothing changed */
     long long t_stamp = mtime_of(out, "stamps/eval");
     snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --color purple", g_scene, out);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "purple") && !file_has(log, "[1/7]"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "purple") && !vw_test_file_has(log, "[1/7]"));
     snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --assets kenney:%s/no-kit", g_scene, out, g_dir);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "no-kit") && !file_has(log, "[1/7]"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "no-kit") && !vw_test_file_has(log, "[1/7]"));
     VW_CHECK(t_stamp == mtime_of(out, "stamps/eval"));
     /* the help lists the world options veggie run takes, and only those */
-    VW_CHECK_INT(run("run --help", log), 0);
-    VW_CHECK(file_has(log, "--color MODE") && file_has(log, "--assets SPEC") && !file_has(log, "--crop"));
+    VW_CHECK_INT(vw_test_veggie("run --help", log), 0);
+    VW_CHECK(vw_test_file_has(log, "--color MODE") && vw_test_file_has(log, "--assets SPEC") &&
+             !vw_test_file_has(log, "--crop"));
 }
 
 static pid_t spawn_run(const char *out, const char *log) {
@@ -238,18 +222,18 @@ static void test_killed_mid_training(void) {
     int st = run_until_checkpoint(out, log, ckpt);
     VW_REQUIRE(st >= 0);
     VW_CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 130);
-    VW_CHECK(file_has(log, "veggie run: train: interrupted at step"));
+    VW_CHECK(vw_test_file_has(log, "veggie run: train: interrupted at step"));
     long step = -1, shown = -2;
     VW_CHECK(interrupted_steps(log, &step, &shown));
     printf("  interrupted at step %ld, the bar's last line %ld/1000\n", step, shown);
     VW_CHECK(step > 0 && step < 1000 && shown == step);
-    VW_CHECK(file_has(log, "go on with: veggie run"));
+    VW_CHECK(vw_test_file_has(log, "go on with: veggie run"));
     VW_CHECK(vw_path_is_file(ckpt));
     VW_CHECK(!in(out, "run/splat.ply") && !in(out, "stamps/train"));
     snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS, g_scene, out);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "going on with"));
-    VW_CHECK(file_has(log, "resuming"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "going on with"));
+    VW_CHECK(vw_test_file_has(log, "resuming"));
     check_outputs(out);
     snprintf(a, sizeof a, "%s/out/run/splat.ply", g_dir);
     snprintf(b, sizeof b, "%s/run/splat.ply", out);
@@ -277,11 +261,11 @@ static void test_failed_fresh_start_forgets_checkpoint(void) {
     VW_CHECK_OK(vw_write_file(photo, png, n / 3, &err), &err);
     free(png);
     snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --holdout-every 3", g_scene, out);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "r_0.png"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "r_0.png"));
     VW_REQUIRE(rename(kept, photo) == 0);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(!file_has(log, "going on with") && !file_has(log, "resuming"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(!vw_test_file_has(log, "going on with") && !vw_test_file_has(log, "resuming"));
     check_outputs(out);
 }
 
@@ -332,34 +316,34 @@ static void test_no_held_out_views(void) {
              "run '%s' -o '%s' --preset quick --iterations 100 --frames 2 --size 48 --spp 1 "
              "--threads 2",
              lone, out);
-    VW_REQUIRE(run(args, log) == 0);
-    VW_CHECK(file_has(log, "no held-out views to measure it on"));
-    VW_CHECK(file_has(log, "not evaluated: ") && file_has(log, "names every view a training view"));
-    VW_CHECK(file_has(log, "give it a test split (transforms_test.json beside transforms_train.json)"));
-    VW_CHECK(file_has(log, "(5 stages run, 0 done earlier; not evaluated: no held-out views)"));
+    VW_REQUIRE(vw_test_veggie(args, log) == 0);
+    VW_CHECK(vw_test_file_has(log, "no held-out views to measure it on"));
+    VW_CHECK(vw_test_file_has(log, "not evaluated: ") && vw_test_file_has(log, "names every view a training view"));
+    VW_CHECK(vw_test_file_has(log, "give it a test split (transforms_test.json beside transforms_train.json)"));
+    VW_CHECK(vw_test_file_has(log, "(5 stages run, 0 done earlier; not evaluated: no held-out views)"));
     VW_CHECK(stamp_is(out, "eval", "not evaluated: no held-out views\n"));
     VW_CHECK(!in(out, "run/veggie_eval.json") && in(out, "stamps/report") && in(out, "export/world.glb"));
     snprintf(p, sizeof p, "%s/run/report.html", out);
-    VW_CHECK(file_has(p, "Not evaluated: training held no view out"));
+    VW_CHECK(vw_test_file_has(p, "Not evaluated: training held no view out"));
     long long t_splat = mtime_of(out, "run/splat.ply");
     /* a rerun: nothing runs, the note again */
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "(0 stages run, 5 done earlier; not evaluated: no held-out views)"));
-    VW_CHECK(file_has(log, "not evaluated: "));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "(0 stages run, 5 done earlier; not evaluated: no held-out views)"));
+    VW_CHECK(vw_test_file_has(log, "not evaluated: "));
     /* a test split now: training and the turntable stay; the views (now of 14 views), and the
      * stages after them, eval and the report run */
     link_scene(lone, "test");
     snprintf(p, sizeof p, "%s/transforms_test.json", g_scene);
     snprintf(q, sizeof q, "%s/transforms_test.json", lone);
     copy_file(p, q);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "settings changed (was: spp 1 views 12 isolate)"));
-    VW_CHECK(file_has(log, "(4 stages run, 2 done earlier)"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "settings changed (was: spp 1 views 12 isolate)"));
+    VW_CHECK(vw_test_file_has(log, "(4 stages run, 2 done earlier)"));
     VW_CHECK(t_splat == mtime_of(out, "run/splat.ply") && in(out, "export/world.glb"));
     VW_CHECK(in(out, "run/render/views/test_r_0.png") && in(out, "run/render/views/train_r_0.png"));
     VW_CHECK(in(out, "run/veggie_eval.json") && stamp_is(out, "eval", "spp 1 isolate\n"));
     snprintf(p, sizeof p, "%s/run/report.html", out);
-    VW_CHECK(!file_has(p, "Not evaluated"));
+    VW_CHECK(!vw_test_file_has(p, "Not evaluated"));
 }
 
 static void test_bad_input(void) {
@@ -367,8 +351,8 @@ static void test_bad_input(void) {
     snprintf(log, sizeof log, "%s/bad.log", g_dir);
     snprintf(out, sizeof out, "%s/bad", g_dir);
     snprintf(args, sizeof args, "run '%s/nothing' -o '%s'", g_dir, out);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "nothing: no such folder of photos, video file or dataset"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "nothing: no such folder of photos, video file or dataset"));
     VW_CHECK(!vw_path_is_dir(out));
     /* OUT holding other files is refused before anything is written there */
     vw_error err;
@@ -376,8 +360,8 @@ static void test_bad_input(void) {
     VW_REQUIRE_OK(vw_mkdir_p(out, &err), &err);
     VW_REQUIRE_OK(vw_write_file(p, "x", 1, &err), &err);
     snprintf(args, sizeof args, "run '%s' -o '%s'", g_scene, out);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "a folder of other files"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "a folder of other files"));
     VW_CHECK(!in(out, "stamps") && !in(out, "run"));
     /* a broken dataset: the train stage names the file */
     char ds[1300];
@@ -386,11 +370,11 @@ static void test_bad_input(void) {
     VW_REQUIRE_OK(vw_mkdir_p(ds, &err), &err);
     VW_REQUIRE_OK(vw_write_file(p, "{\"frames\": [", 12, &err), &err);
     snprintf(args, sizeof args, "run '%s' -o '%s/bad2' --threads 2", ds, g_dir);
-    VW_CHECK_INT(run(args, log), 1);
-    VW_CHECK(file_has(log, "veggie run: train: ") && file_has(log, "transforms.json"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 1);
+    VW_CHECK(vw_test_file_has(log, "veggie run: train: ") && vw_test_file_has(log, "transforms.json"));
     snprintf(args, sizeof args, "run '%s' -o '%s' --preset fast", g_scene, out);
-    VW_CHECK_INT(run(args, log), 2);
-    VW_CHECK(file_has(log, "--preset"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 2);
+    VW_CHECK(vw_test_file_has(log, "--preset"));
 }
 
 /* The generated phone capture (demo/capture_scene.h: the sheep on a floor under a sky, half a
@@ -410,9 +394,9 @@ static void test_phone_capture(void) {
     VW_REQUIRE_OK(s, &err);
     snprintf(args, sizeof args,
              "run '%s' -o '%s' --preset quick --iterations 30 --frames 2 --size 48 --spp 1 --threads 2", cap, out);
-    VW_REQUIRE(run(args, log) == 0);
-    VW_CHECK(file_has(log, "a posed dataset: no processing"));
-    VW_CHECK(file_has(log, "isolation dropped:"));
+    VW_REQUIRE(vw_test_veggie(args, log) == 0);
+    VW_CHECK(vw_test_file_has(log, "a posed dataset: no processing"));
+    VW_CHECK(vw_test_file_has(log, "isolation dropped:"));
     const char *outputs[] = {"run/splat.ply",        "run/render/turntable.gif", "run/render/views", "export/world.glb",
                              "run/veggie_eval.json", "run/report.html",          "stamps/report"};
     for (size_t i = 0; i < sizeof outputs / sizeof outputs[0]; i++)
@@ -424,30 +408,30 @@ static void test_phone_capture(void) {
              "run '%s' -o '%s' --preset quick --iterations 30 --frames 2 --size 48 --spp 1 --threads 2 "
              "--holdout-every -1 --assets builtin:full --color mix:0.5",
              cap, out);
-    VW_REQUIRE(run(args, log) == 0);
-    VW_CHECK(file_has(log, "vegetables builtin:full (--assets), colour mix:0.5 (--color)"));
-    VW_CHECK(file_has(log, "of 27 vegetables"));
+    VW_REQUIRE(vw_test_veggie(args, log) == 0);
+    VW_CHECK(vw_test_file_has(log, "vegetables builtin:full (--assets), colour mix:0.5 (--color)"));
+    VW_CHECK(vw_test_file_has(log, "of 27 vegetables"));
     char p[1400];
     snprintf(p, sizeof p, "%s/stamps/train", out);
-    VW_CHECK(file_has(p, " holdout-every -1 assets builtin:full\n"));
+    VW_CHECK(vw_test_file_has(p, " holdout-every -1 assets builtin:full\n"));
     snprintf(p, sizeof p, "%s/stamps/export", out);
-    VW_CHECK(file_has(p, "isolate color mix:0.5 assets builtin:full\n"));
+    VW_CHECK(vw_test_file_has(p, "isolate color mix:0.5 assets builtin:full\n"));
     snprintf(p, sizeof p, "%s/run/config.json", out);
-    VW_CHECK(file_has(p, "\"builtin:full\""));
-    VW_CHECK(file_has(log, "not evaluated: --holdout-every -1 holds no view of"));
-    VW_CHECK(file_has(log, "(5 stages run, 0 done earlier; not evaluated: no held-out views)"));
+    VW_CHECK(vw_test_file_has(p, "\"builtin:full\""));
+    VW_CHECK(vw_test_file_has(log, "not evaluated: --holdout-every -1 holds no view of"));
+    VW_CHECK(vw_test_file_has(log, "(5 stages run, 0 done earlier; not evaluated: no held-out views)"));
     VW_CHECK(in(out, "run/report.html") && !in(out, "run/veggie_eval.json"));
     VW_CHECK(stamp_is(out, "eval", "not evaluated: no held-out views\n"));
     /* render and export of that run without --assets take its pantry from config.json (its
      * splat's vegetable indices point into the 27) */
     snprintf(args, sizeof args, "export '%s/run' -o '%s/export_again'", out, out);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "vegetables: builtin:full (the run's, from config.json)"));
-    VW_CHECK(file_has(log, "of 27 vegetables"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "vegetables: builtin:full (the run's, from config.json)"));
+    VW_CHECK(vw_test_file_has(log, "of 27 vegetables"));
     snprintf(args, sizeof args, "render '%s/run' --frames 2 --width 32 --height 32 --spp 1 -o '%s/render_again'", out,
              out);
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "vegetables: builtin:full (the run's, from config.json)"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "vegetables: builtin:full (the run's, from config.json)"));
 }
 
 int main(void) {

@@ -76,16 +76,6 @@ static const char *tmpdir_copy(char *out, size_t size, const char *name) {
     return out;
 }
 
-static int file_has(const char *path, const char *needle) {
-    char *data;
-    size_t n;
-    vw_error err;
-    if (vw_read_file(&data, &n, path, 0, &err) != VW_OK) return 0;
-    int found = strstr(data, needle) != NULL;
-    free(data);
-    return found;
-}
-
 static void test_run_folder(void) {
     char run_buf[4096];
     const char *run = tmpdir_copy(run_buf, sizeof run_buf, "test_cmd_train/run");
@@ -104,17 +94,17 @@ static void test_run_folder(void) {
         if (!vw_path_is_file(path)) vw_test_fail(__FILE__, __LINE__, "missing %s", path);
     }
     vw_path_join(path, sizeof path, run, "config.json", NULL);
-    VW_CHECK(file_has(path, "\"iterations\":\t60"));
-    VW_CHECK(file_has(path, "\"densify-grad\""));
-    VW_CHECK(file_has(path, "\"veggie-dropout\":\t\"repeated\""));
+    VW_CHECK(vw_test_file_has(path, "\"iterations\":\t60"));
+    VW_CHECK(vw_test_file_has(path, "\"densify-grad\""));
+    VW_CHECK(vw_test_file_has(path, "\"veggie-dropout\":\t\"repeated\""));
     vw_path_join(path, sizeof path, run, "eval.json", NULL);
-    VW_CHECK(file_has(path, "\"mean_psnr\""));
-    VW_CHECK(file_has(path, "\"history\""));
+    VW_CHECK(vw_test_file_has(path, "\"mean_psnr\""));
+    VW_CHECK(vw_test_file_has(path, "\"history\""));
     vw_path_join(path, sizeof path, run, "metrics.csv", NULL);
-    VW_CHECK(file_has(path, "step,seconds,loss"));
-    VW_CHECK(file_has(path, "count_carrot"));
+    VW_CHECK(vw_test_file_has(path, "step,seconds,loss"));
+    VW_CHECK(vw_test_file_has(path, "count_carrot"));
     vw_path_join(path, sizeof path, run, "splat.ply", NULL);
-    VW_CHECK(file_has(path, "property short veggie") || file_has(path, "veggie"));
+    VW_CHECK(vw_test_file_has(path, "property short veggie") || vw_test_file_has(path, "veggie"));
 }
 
 static void test_stop_and_resume(void) {
@@ -131,17 +121,17 @@ static void test_stop_and_resume(void) {
     VW_CHECK(!vw_path_is_file(path)); /* not finished: no splat yet */
     snprintf(args, sizeof args, "train %s --resume %s", g_data, run);
     VW_REQUIRE(run_veggie(args, errfile) == 0);
-    VW_CHECK(file_has(errfile, "resuming"));
-    VW_CHECK(file_has(errfile, "at step 25"));
+    VW_CHECK(vw_test_file_has(errfile, "resuming"));
+    VW_CHECK(vw_test_file_has(errfile, "at step 25"));
     VW_CHECK(vw_path_is_file(path));
     vw_path_join(path, sizeof path, run, "metrics.csv", NULL);
-    VW_CHECK(file_has(path, "\n40,"));
+    VW_CHECK(vw_test_file_has(path, "\n40,"));
     /* a damaged checkpoint is refused, naming it */
     vw_path_join(path, sizeof path, run, "checkpoint.bin", NULL);
     vw_error err;
     VW_REQUIRE_OK(vw_write_file(path, "junk", 4, &err), &err);
     VW_CHECK(run_veggie(args, errfile) == 1);
-    VW_CHECK(file_has(errfile, "checkpoint.bin: not a veggie checkpoint"));
+    VW_CHECK(vw_test_file_has(errfile, "checkpoint.bin: not a veggie checkpoint"));
 }
 
 /* -o into a folder of other files is refused before anything is written; into an earlier run it
@@ -158,8 +148,8 @@ static void test_output_folder_rules(void) {
     VW_REQUIRE_OK(vw_write_file(path, "photo", 5, &err), &err);
     snprintf(args, sizeof args, "train %s -o %s -n 10 --init-random 100", g_data, dir);
     VW_CHECK(run_veggie(args, errfile) == 1);
-    VW_CHECK(file_has(errfile, "not a run"));
-    VW_CHECK(file_has(errfile, "config.json"));
+    VW_CHECK(vw_test_file_has(errfile, "not a run"));
+    VW_CHECK(vw_test_file_has(errfile, "config.json"));
     VW_CHECK(vw_path_is_file(path));
     vw_path_join(path, sizeof path, dir, "config.json", NULL);
     VW_CHECK(!vw_path_is_file(path));
@@ -202,10 +192,10 @@ static void test_help_defaults(void) {
     vw_path_join(out, sizeof out, log, "help.txt", NULL);
     snprintf(cmd, sizeof cmd, "%s train --help >%s 2>&1", getenv("VW_VEGGIE"), out);
     VW_REQUIRE(system(cmd) == 0);
-    VW_CHECK(file_has(out, "training steps [default 30000]"));
-    VW_CHECK(file_has(out, "weight of 1-SSIM in the loss [default 0.2]"));
-    VW_CHECK(file_has(out, "(repeated|single|none) [default repeated]"));
-    VW_CHECK(file_has(out, "steps between refinements [default 100]"));
+    VW_CHECK(vw_test_file_has(out, "training steps [default 30000]"));
+    VW_CHECK(vw_test_file_has(out, "weight of 1-SSIM in the loss [default 0.2]"));
+    VW_CHECK(vw_test_file_has(out, "(repeated|single|none) [default repeated]"));
+    VW_CHECK(vw_test_file_has(out, "steps between refinements [default 100]"));
 }
 
 static void test_bad_input(void) {
@@ -215,13 +205,13 @@ static void test_bad_input(void) {
     char errfile[4096];
     vw_path_join(errfile, sizeof errfile, log, "stderr.txt", NULL);
     VW_CHECK(run_veggie("train /nonexistent/scene -o /tmp/vw_never", errfile) == 1);
-    VW_CHECK(file_has(errfile, "/nonexistent/scene"));
+    VW_CHECK(vw_test_file_has(errfile, "/nonexistent/scene"));
     VW_CHECK(!vw_path_is_dir("/tmp/vw_never"));
     VW_CHECK(run_veggie("train", errfile) == 2);
     char args[8192];
     snprintf(args, sizeof args, "train %s -o %s/x --iterations -5", g_data, log);
     VW_CHECK(run_veggie(args, errfile) == 2);
-    VW_CHECK(file_has(errfile, "--iterations"));
+    VW_CHECK(vw_test_file_has(errfile, "--iterations"));
 }
 
 int main(void) {

@@ -10,16 +10,6 @@
 #include "pipeline/run_folder.h"
 #include "vw_test.h"
 
-static int file_has(const char *path, const char *needle) {
-    char *data;
-    size_t n;
-    vw_error err;
-    if (vw_read_file(&data, &n, path, 0, &err) != VW_OK) return 0;
-    int found = strstr(data, needle) != NULL;
-    free(data);
-    return found;
-}
-
 static void put(const char *dir, const char *name, const char *text) {
     char path[4096];
     vw_error err;
@@ -101,16 +91,16 @@ static void test_commands_name_a_non_run(void) {
             (int)sizeof args)
             continue;
         VW_CHECK_INT(run_veggie(args, errfile), 1);
-        if (!file_has(errfile, "not a run folder") || !file_has(errfile, "config.json and splat.ply"))
+        if (!vw_test_file_has(errfile, "not a run folder") || !vw_test_file_has(errfile, "config.json and splat.ply"))
             vw_test_fail(__FILE__, __LINE__, "veggie %s on a folder of photos: no clear message", cmds[i]);
-        VW_CHECK(!file_has(errfile, "no such file"));
-        VW_CHECK(!file_has(errfile, "cannot open"));
+        VW_CHECK(!vw_test_file_has(errfile, "no such file"));
+        VW_CHECK(!vw_test_file_has(errfile, "cannot open"));
     }
     /* a run whose training stopped: render says so */
     put(dir, "config.json", "{\"data\": \"scene\", \"options\": {}}");
     if (snprintf(args, sizeof args, "render %s", dir) >= (int)sizeof args) return;
     VW_CHECK_INT(run_veggie(args, errfile), 1);
-    VW_CHECK(file_has(errfile, "no splat.ply yet") && file_has(errfile, "--resume"));
+    VW_CHECK(vw_test_file_has(errfile, "no splat.ply yet") && vw_test_file_has(errfile, "--resume"));
 }
 
 int main(void) {

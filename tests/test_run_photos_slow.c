@@ -20,23 +20,6 @@ enum { N_VIEWS = 36, SIZE = 224 };
 
 static char g_dir[1024], g_scene[1100];
 
-static int run(const char *args, const char *log) {
-    char cmd[8192];
-    snprintf(cmd, sizeof cmd, "'%s' %s >'%s' 2>&1", getenv("VW_VEGGIE"), args, log);
-    int rc = system(cmd);
-    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-static int file_has(const char *path, const char *needle) {
-    char *d;
-    size_t n;
-    vw_error err;
-    if (vw_read_file(&d, &n, path, 0, &err) != VW_OK) return 0;
-    int found = strstr(d, needle) != NULL;
-    free(d);
-    return found;
-}
-
 static int in(const char *dir, const char *name) {
     char p[2400];
     snprintf(p, sizeof p, "%s/%s", dir, name);
@@ -68,12 +51,12 @@ static void test_photos_to_world(void) {
     snprintf(args, sizeof args,
              "run '%s' -o '%s' --preset quick --iterations 100 --frames 2 --size 48 --spp 1 --threads 2", photos, out);
     double t0 = vw_time_now();
-    int rc = run(args, log);
+    int rc = vw_test_veggie(args, log);
     printf("  veggie run on %d photos: exit %d in %.1f s\n", N_VIEWS, rc, vw_time_now() - t0);
     VW_REQUIRE(rc == 0);
-    VW_CHECK(file_has(log, "a folder of photos: poses first"));
-    VW_CHECK(file_has(log, "images registered"));
-    VW_CHECK(file_has(log, "(7 stages run, 0 done earlier)"));
+    VW_CHECK(vw_test_file_has(log, "a folder of photos: poses first"));
+    VW_CHECK(vw_test_file_has(log, "images registered"));
+    VW_CHECK(vw_test_file_has(log, "(7 stages run, 0 done earlier)"));
     const char *outputs[] = {"data/sparse/0",
                              "data/images/r_0.png",
                              "data/colmap/log.txt",
@@ -89,10 +72,11 @@ static void test_photos_to_world(void) {
         if (!in(out, outputs[i])) printf("  missing %s/%s\n", out, outputs[i]);
         VW_CHECK(in(out, outputs[i]));
     }
-    VW_CHECK(file_has(log, "/data (the run's, from config.json)")); /* the world's cameras: the processed ones */
+    VW_CHECK(
+        vw_test_file_has(log, "/data (the run's, from config.json)")); /* the world's cameras: the processed ones */
     t0 = vw_time_now();
-    VW_CHECK_INT(run(args, log), 0);
-    VW_CHECK(file_has(log, "(0 stages run, 7 done earlier)"));
+    VW_CHECK_INT(vw_test_veggie(args, log), 0);
+    VW_CHECK(vw_test_file_has(log, "(0 stages run, 7 done earlier)"));
     VW_CHECK(vw_time_now() - t0 < 10); /* no COLMAP again */
 }
 

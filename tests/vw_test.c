@@ -3,6 +3,7 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 
 #include "core/fileio.h"
 
@@ -47,4 +48,21 @@ const char *vw_test_data(const char *relative) {
     snprintf(path, sizeof path, "%s/%s", root, relative);
     struct stat st;
     return stat(path, &st) == 0 ? path : NULL;
+}
+
+int vw_test_file_has(const char *path, const char *needle) {
+    char *d;
+    size_t n;
+    vw_error err;
+    if (vw_read_file(&d, &n, path, 0, &err) != VW_OK) return 0;
+    int found = strstr(d, needle) != NULL;
+    free(d);
+    return found;
+}
+
+int vw_test_veggie(const char *args, const char *log) {
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd, "'%s' %s >'%s' 2>&1", getenv("VW_VEGGIE"), args, log);
+    int rc = system(cmd);
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }

@@ -20,6 +20,11 @@ int vw_test_finish(void);
 const char *vw_test_tmpdir(const char *name);
 /* Path to a shared dataset (VW_DATA env), or NULL when it is absent. */
 const char *vw_test_data(const char *relative);
+/* 1 when the file at path holds needle (0 too when it cannot be read). */
+int vw_test_file_has(const char *path, const char *needle);
+/* Runs `$VW_VEGGIE ARGS` (args are shell words), its stdout and stderr into log; its exit code,
+ * or -1 when it did not exit. */
+int vw_test_veggie(const char *args, const char *log);
 
 #define VW_RUN(fn)                                                                                                     \
     do {                                                                                                               \
