@@ -513,6 +513,56 @@ static void test_exports_carry_the_gain(void) {
 
 /* Blender's render of the exported script follows the mode: green Gaussians on orange balls give
  * green balls (the sky is blue, the balls' own colour orange: neither is green). */
+static int is_green(const unsigned char *q) {
+    return q[1] > q[0] + 20 && q[1] > q[2] + 20;
+}
+
+/* Blender's render of the script: the share of its pixels that are green (g well above r and b)
+ * and the mean sRGB of those inside a green region (their four neighbours green too: an edge pixel
+ * mixes in the sky); -1 when Blender failed. */
+static int blender_green(double mean[3], double *share, vw_world *w, const vw_catalog *c, const char *dir,
+                         const char *name) {
+    char path[512], cmd[2000];
+    vw_error err;
+    snprintf(path, sizeof path, "%s/instances.ply", dir);
+    if (vw_export_instance_ply(path, w, &err) != VW_OK) return -1;
+    snprintf(path, sizeof path, "%s/prototypes", dir);
+    if (vw_export_prototypes(path, c, &err) != VW_OK) return -1;
+    vw_blender_options bo = {.instances = "instances.ply", .prototypes_dir = "prototypes", .samples = 4};
+    bo.width = 128, bo.height = 96, bo.light = w->light;
+    memcpy(bo.lo, w->lo, sizeof w->lo), memcpy(bo.hi, w->hi, sizeof w->hi);
+    snprintf(path, sizeof path, "%s/build_scene.py", dir);
+    if (vw_export_blender_script(path, &bo, &err) != VW_OK) return -1;
+    snprintf(cmd, sizeof cmd, "blender -b --factory-startup --python '%s' -- --out '%s/%s.png' >'%s/blender.log' 2>&1",
+             path, dir, name, dir);
+    if (system(cmd) != 0) return -1;
+    snprintf(path, sizeof path, "%s/%s.png", dir, name);
+    int x, y, comp, n = 0;
+    unsigned char *img = stbi_load(path, &x, &y, &comp, 3);
+    if (!img) return -1;
+    mean[0] = mean[1] = mean[2] = 0;
+    int inner = 0;
+    for (int p = 0; p < x * y; p++) {
+        const unsigned char *q = img + 3 * p;
+        if (!is_green(q)) continue;
+        n++;
+        int px = p % x, py = p / x;
+        if (px == 0 || py == 0 || px == x - 1 || py == y - 1 || !is_green(q - 3) || !is_green(q + 3) ||
+            !is_green(q - 3 * x) || !is_green(q + 3 * x))
+            continue;
+        inner++;
+        for (int k = 0; k < 3; k++)
+            mean[k] += q[k];
+    }
+    for (int k = 0; k < 3; k++)
+        mean[k] = inner ? mean[k] / inner : 0;
+    *share = (double)n / (x * y);
+    stbi_image_free(img);
+    return 0;
+}
+
+/* Blender follows tint (green Gaussians on orange balls give green balls), and under light capture
+ * its emission gives our renderer's colours: the mean over the green pixels of both renders. */
 static void test_blender_follows_tint(void) {
     if (system("blender --version >/dev/null 2>&1") != 0) {
         printf("skip: blender not installed (bench/bench_blender.sh installs it)\n");
@@ -525,30 +575,24 @@ static void test_blender_follows_tint(void) {
     VW_REQUIRE(blue_world(&w, &c, green, 1) == 0);
     set_mode(&w, &c, "tint");
     const char *dir = vw_test_tmpdir("test_color/blender");
-    char path[512], cmd[2000];
-    vw_error err;
-    snprintf(path, sizeof path, "%s/instances.ply", dir);
-    VW_REQUIRE_OK(vw_export_instance_ply(path, &w, &err), &err);
-    snprintf(path, sizeof path, "%s/prototypes", dir);
-    VW_REQUIRE_OK(vw_export_prototypes(path, &c, &err), &err);
-    vw_blender_options bo = {.instances = "instances.ply", .prototypes_dir = "prototypes", .samples = 4};
-    bo.width = 64, bo.height = 48;
-    memcpy(bo.lo, w.lo, sizeof w.lo), memcpy(bo.hi, w.hi, sizeof w.hi);
-    snprintf(path, sizeof path, "%s/build_scene.py", dir);
-    VW_REQUIRE_OK(vw_export_blender_script(path, &bo, &err), &err);
-    snprintf(cmd, sizeof cmd,
-             "blender -b --factory-startup --python '%s' -- --out '%s/tint.png' >'%s/blender.log' 2>&1", path, dir,
-             dir);
-    VW_REQUIRE(system(cmd) == 0);
-    snprintf(path, sizeof path, "%s/tint.png", dir);
-    int x, y, comp, green_px = 0;
-    unsigned char *img = stbi_load(path, &x, &y, &comp, 3);
-    VW_REQUIRE(img != NULL);
-    for (int p = 0; p < x * y; p++)
-        green_px += img[3 * p + 1] > img[3 * p] + 20 && img[3 * p + 1] > img[3 * p + 2] + 20;
-    printf("Blender, green Gaussians under tint: %d of %d pixels green\n", green_px, x * y);
-    VW_CHECK(green_px > x * y / 20);
-    stbi_image_free(img);
+    double m[3], share;
+    VW_REQUIRE(blender_green(m, &share, &w, &c, dir, "tint") == 0);
+    printf("Blender, green Gaussians under tint: %.0f %% of the pixels green\n", 100 * share);
+    VW_CHECK(share > 0.05);
+    w.light = VW_LIGHT_CAPTURE;
+    VW_REQUIRE(blender_green(m, &share, &w, &c, dir, "capture") == 0);
+    uint8_t *ours = malloc(W * H * 3);
+    float *cov = malloc(W * H * sizeof *cov);
+    VW_REQUIRE(ours && cov);
+    VW_REQUIRE(render(ours, cov, &w) == 0);
+    double mo[3], spread;
+    covered_stats(mo, &spread, ours, cov);
+    printf("light capture: Blender's green pixels (%.0f %.0f %.0f) on %.0f %%, ours (%.0f %.0f %.0f)\n", m[0], m[1],
+           m[2], 100 * share, mo[0], mo[1], mo[2]);
+    VW_CHECK(share > 0.05);
+    for (int k = 0; k < 3; k++)
+        VW_CHECK_NEAR(m[k], mo[k], 12);
+    free(ours), free(cov);
     vw_world_free(&w);
     tm_catalog_free(&c);
 }

@@ -34,6 +34,7 @@ static const char script_template[] =
     "WIDTH = @WIDTH@\n"
     "HEIGHT = @HEIGHT@\n"
     "SUN_ELEVATION, SUN_AZIMUTH = 50.0, 35.0  # as `veggie render` lights it\n"
+    "LIGHT = '@LIGHT@'  # sun, or capture: the colours carry the photos' light (emission, no lights)\n"
     "FOV_DEG = 40.0\n"
     "\n"
     "PLY_TYPES = {'char': 'i1', 'uchar': 'u1', 'short': '<i2', 'ushort': '<u2', 'int': '<i4', 'uint': '<u4',\n"
@@ -175,6 +176,11 @@ static const char script_template[] =
     "        mat.node_tree.links.new(gain.outputs['Vector'], mul.inputs[1])\n"
     "        base = mul.outputs['Vector']\n"
     "    mat.node_tree.links.new(base, bsdf.inputs['Base Color'])\n"
+    "    if LIGHT == 'capture':  # the radiance is the colour: an emission of strength 1 in place of the BSDF\n"
+    "        emit = mat.node_tree.nodes.new('ShaderNodeEmission')\n"
+    "        mat.node_tree.links.new(base, emit.inputs['Color'])\n"
+    "        out = mat.node_tree.nodes['Material Output']\n"
+    "        mat.node_tree.links.new(emit.outputs['Emission'], out.inputs['Surface'])\n"
     "    coll = bpy.data.collections.new('veggie_prototypes')\n"
     "    scene.collection.children.link(coll)\n"
     "    for name in protos:\n"
@@ -254,6 +260,8 @@ static const char script_template[] =
     "    world.node_tree.nodes['Background'].inputs['Color'].default_value = (0.55, 0.7, 0.95, 1.0)\n"
     "    world.node_tree.nodes['Background'].inputs['Strength'].default_value = 0.8\n"
     "    scene.world = world\n"
+    "    if LIGHT == 'capture':  # the colours as they are, sRGB out (Blender's default, Filmic, tone-maps them)\n"
+    "        scene.view_settings.view_transform = 'Standard'\n"
     "    cam = bpy.data.objects.new('Camera', bpy.data.cameras.new('Camera'))\n"
     "    cam.data.sensor_fit = 'VERTICAL'\n"
     "    cam.data.angle = math.radians(FOV_DEG)\n"
@@ -324,8 +332,18 @@ vw_status vw_export_blender_script(const char *path, const vw_blender_options *o
     snprintf(v_s, sizeof v_s, "%d", o->samples > 0 ? o->samples : 16);
     snprintf(v_w, sizeof v_w, "%d", o->width > 0 ? o->width : 512);
     snprintf(v_h, sizeof v_h, "%d", o->height > 0 ? o->height : 512);
-    const char *keys[] = {"@INSTANCES@", "@PROTOTYPES@", "@UP@", "@LO@", "@HI@", "@SAMPLES@", "@WIDTH@", "@HEIGHT@"};
-    const char *vals[] = {o->instances, o->prototypes_dir, v_up, v_lo, v_hi, v_s, v_w, v_h};
+    const char *keys[] = {"@INSTANCES@", "@PROTOTYPES@", "@UP@",     "@LO@",   "@HI@",
+                          "@SAMPLES@",   "@WIDTH@",      "@HEIGHT@", "@LIGHT@"};
+    const char *vals[] = {o->instances,
+                          o->prototypes_dir,
+                          v_up,
+                          v_lo,
+                          v_hi,
+                          v_s,
+                          v_w,
+                          v_h,
+                          o->light == VW_LIGHT_CAPTURE ? "capture" : "sun"};
+    enum { N_KEYS = sizeof keys / sizeof keys[0] };
     char *buf = NULL;
     size_t len = 0, cap = 0;
     const char *p = script_template;
@@ -338,9 +356,9 @@ vw_status vw_export_blender_script(const char *path, const vw_blender_options *o
         }
         bad = append(&buf, &len, &cap, p, (size_t)(at - p));
         int k = 0;
-        while (k < 8 && strncmp(at, keys[k], strlen(keys[k])) != 0)
+        while (k < N_KEYS && strncmp(at, keys[k], strlen(keys[k])) != 0)
             k++;
-        if (k < 8) {
+        if (k < N_KEYS) {
             bad = bad || append(&buf, &len, &cap, vals[k], strlen(vals[k]));
             p = at + strlen(keys[k]);
         } else {

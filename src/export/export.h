@@ -45,6 +45,7 @@ typedef struct vw_blender_options {
     int samples;        /* Cycles samples; 0: 16 */
     int width, height;  /* 0: 512 */
     float lo[3], hi[3]; /* the world's bounds, to place the camera */
+    vw_light light;     /* capture: emission materials (world.h) */
 } vw_blender_options;
 
 vw_status vw_export_blender_script(const char *path, const vw_blender_options *o, vw_error *err);

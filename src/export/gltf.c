@@ -208,7 +208,7 @@ typedef struct gltf_doc {
 } gltf_doc;
 
 /* The asset (with the colour mode in its extras when not own), the one scene, the one vertex-colour
- * material and the empty arrays. */
+ * material (unlit under light capture) and the empty arrays. */
 static void doc_begin(gltf_doc *d, const vw_world *w) {
     cJSON *root = d->root = cJSON_CreateObject();
     cJSON *asset = cJSON_AddObjectToObject(root, "asset");
@@ -217,6 +217,7 @@ static void doc_begin(gltf_doc *d, const vw_world *w) {
     if (w->tint) cJSON_AddStringToObject(cJSON_AddObjectToObject(asset, "extras"), "veggie_color", w->color);
     cJSON *used = cJSON_AddArrayToObject(root, "extensionsUsed");
     cJSON_AddItemToArray(used, cJSON_CreateString("EXT_mesh_gpu_instancing"));
+    if (w->light == VW_LIGHT_CAPTURE) cJSON_AddItemToArray(used, cJSON_CreateString("KHR_materials_unlit"));
     cJSON_AddNumberToObject(root, "scene", 0);
     cJSON *scenes = cJSON_AddArrayToObject(root, "scenes");
     d->scene = cJSON_CreateObject();
@@ -229,6 +230,10 @@ static void doc_begin(gltf_doc *d, const vw_world *w) {
     cJSON *pbr = cJSON_AddObjectToObject(mat, "pbrMetallicRoughness");
     cJSON_AddNumberToObject(pbr, "metallicFactor", 0.0);
     cJSON_AddNumberToObject(pbr, "roughnessFactor", 0.8);
+    /* Light capture (world.h): the colours carry the photos' light, so a viewer must not light
+     * them again; KHR_materials_unlit says so (three.js: MeshBasicMaterial). */
+    if (w->light == VW_LIGHT_CAPTURE)
+        cJSON_AddObjectToObject(cJSON_AddObjectToObject(mat, "extensions"), "KHR_materials_unlit");
     cJSON_AddItemToArray(mats, mat);
     d->views = cJSON_AddArrayToObject(root, "bufferViews"), d->accs = cJSON_AddArrayToObject(root, "accessors");
 }

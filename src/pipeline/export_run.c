@@ -25,7 +25,8 @@ static vw_status write_files(const vw_run_world *w, const char *out, const vw_ru
                              .prototypes_dir = "prototypes",
                              .samples = o->samples,
                              .width = o->width,
-                             .height = o->height};
+                             .height = o->height,
+                             .light = w->world.light};
     int no_up = o->up[0] == 0 && o->up[1] == 0 && o->up[2] == 0;
     memcpy(bo.up, no_up ? w->up : o->up, sizeof bo.up);
     memcpy(bo.lo, w->world.lo, sizeof bo.lo);

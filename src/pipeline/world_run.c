@@ -52,6 +52,14 @@ const vw_opt vw_run_world_opts[] = {
      "own (the default: each vegetable in its own colours), tint (its light and dark on its Gaussian's colour) or "
      "mix:W (W in 0..1: own^(1-W) tint^W, channel by channel)",
      0, 0, NULL, 0},
+    {"light", 0, VW_OPT_CHOICE, W(light), "KIND",
+     "auto (capture under tint and mix, sun under own), sun (our sun and sky) or capture (none: the photos' light "
+     "is in the colours)",
+     .choices = "auto|sun|capture"},
+    {"color-from", 0, VW_OPT_CHOICE, W(color_from), "SOURCE",
+     "tint and mix: photos (fitted to the run's training photos; the Gaussians' without a dataset) or splat (the "
+     "Gaussians' colours)",
+     .choices = "photos|splat"},
     {"threads", 0, VW_OPT_INT, W(threads), "N", "threads (0: all cores)", 0, 1024, NULL, 0},
     {"keep-hidden", 0, VW_OPT_FLAG, W(keep_hidden), NULL,
      "keep the Gaussians no camera of the dataset shows (default: they are dropped)", 0, 0, NULL, 0},
@@ -147,6 +155,16 @@ static int views_among(const vw_scene *a, const vw_scene *b) {
     return 1;
 }
 
+/* The run's held-out rule and background (the defaults when the input is no run). */
+static void run_extras(vw_run_world *w, const cJSON *opts) {
+    const cJSON *h = opts ? cJSON_GetObjectItemCaseSensitive(opts, "holdout-every") : NULL;
+    const cJSON *b = opts ? cJSON_GetObjectItemCaseSensitive(opts, "background") : NULL;
+    w->run_holdout_every = cJSON_IsNumber(h) ? h->valueint : 0;
+    for (int k = 0; k < 3; k++)
+        w->run_background[k] =
+            cJSON_IsArray(b) && cJSON_GetArraySize(b) == 3 ? (float)cJSON_GetArrayItem(b, k)->valuedouble : 1.0f;
+}
+
 /* The dataset of a world: --data, else the one the run (input) was trained on. A --data given for
  * a run must hold the run's views (else it would be evaluated against other photos); when the
  * run's dataset has moved away, the given one is taken as it is. A split of the run's dataset
@@ -159,6 +177,7 @@ static vw_status find_data(vw_run_world *w, const char *input, const vw_run_worl
     const char *run_data = is_run ? rc.data : NULL;
     const cJSON *ds = is_run ? cJSON_GetObjectItemCaseSensitive(rc.options, "downscale") : NULL;
     w->run_downscale = cJSON_IsNumber(ds) && ds->valueint > 0 ? ds->valueint : is_run ? 1 : 0;
+    run_extras(w, is_run ? rc.options : NULL);
     if (o->data)
         snprintf(w->data_path, sizeof w->data_path, "%s", o->data);
     else if (run_data)
@@ -320,9 +339,16 @@ vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_wo
     if (s == VW_OK) s = load_inputs(w, input, o, pool, log, err);
     if (s == VW_OK) s = place(w, &so, o, pool, log, err);
     if (s == VW_OK) s = vw_world_set_color(&w->world, &w->catalog, &w->color, err);
-    if (s == VW_OK && log && w->color.mode != VW_COLOR_OWN)
-        fprintf(log, "  colour: %s (each vegetable's light and dark on its Gaussian's colour, %.0f %%)\n",
-                w->color_name, 100.0 * (double)w->color.weight);
+    int scene_colors = w->color.mode != VW_COLOR_OWN;
+    w->world.light = o->light == VW_RUN_LIGHT_CAPTURE || (o->light == VW_RUN_LIGHT_AUTO && scene_colors)
+                         ? VW_LIGHT_CAPTURE
+                         : VW_LIGHT_SUN;
+    if (s == VW_OK && scene_colors && o->color_from == VW_RUN_COLOR_FROM_PHOTOS && w->has_scene)
+        s = vw_run_world_fit_colors(w, pool, log, err);
+    if (s == VW_OK && log && scene_colors)
+        fprintf(log, "  colour: %s (each vegetable's light and dark on %s, %.0f %%), light: %s\n", w->color_name,
+                w->fitted ? "the colour the photos show it in" : "its Gaussian's colour",
+                100.0 * (double)w->color.weight, vw_light_name[w->world.light]);
     return s;
 }
 

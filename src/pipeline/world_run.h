@@ -37,12 +37,21 @@ typedef struct vw_run_world_options {
     int max_instances;        /* 0: no budget */
     int isolate, threads, auto_k;
     int keep_hidden; /* keep the Gaussians none of the cameras shows (splat/visibility.h) */
+    int light;       /* VW_RUN_LIGHT_*: the world's light (world.h vw_light) */
+    int color_from;  /* VW_RUN_COLOR_FROM_*: where tint and mix take each instance's colour */
 } vw_run_world_options;
+
+/* --light: auto is capture under a colour mode that takes the scene's colours (tint, mix), sun
+ * under own. */
+enum { VW_RUN_LIGHT_AUTO, VW_RUN_LIGHT_SUN, VW_RUN_LIGHT_CAPTURE };
+/* --color-from: photos fits the colours to the run's training photos (render/color_fit.h) when
+ * there is a dataset, else takes the Gaussians'; splat always takes the Gaussians'. */
+enum { VW_RUN_COLOR_FROM_PHOTOS, VW_RUN_COLOR_FROM_SPLAT };
 
 /* The defaults: opacity_min the trainer's prune threshold, everything else off or automatic. */
 void vw_run_world_defaults(vw_run_world_options *o);
 
-#define VW_RUN_WORLD_N_OPTS 16
+#define VW_RUN_WORLD_N_OPTS 18
 extern const vw_opt vw_run_world_opts[VW_RUN_WORLD_N_OPTS];
 
 typedef struct vw_run_world {
@@ -52,12 +61,15 @@ typedef struct vw_run_world {
     int has_scene;
     vw_world world;
     vw_select_stats sel;
-    int *keep, n_keep;     /* the selection: indices into splat.g */
-    float up[3];           /* vw_choose_up: the support plane's normal, else the cameras' mean up, else +z */
-    vw_up_source up_from;  /* which of those */
-    float camera_tilt_deg; /* the angle between up and the cameras' mean up (0 without cameras) */
-    const char *data;      /* the dataset used: --data, else the run's (config.json); NULL for none */
-    int run_downscale;     /* the run's --downscale (its training size); 0 when the input is no run */
+    int *keep, n_keep;       /* the selection: indices into splat.g */
+    float up[3];             /* vw_choose_up: the support plane's normal, else the cameras' mean up, else +z */
+    vw_up_source up_from;    /* which of those */
+    float camera_tilt_deg;   /* the angle between up and the cameras' mean up (0 without cameras) */
+    const char *data;        /* the dataset used: --data, else the run's (config.json); NULL for none */
+    int run_downscale;       /* the run's --downscale (its training size); 0 when the input is no run */
+    int run_holdout_every;   /* the run's --holdout-every (0: the default) */
+    float run_background[3]; /* the run's --background (white when the input is no run) */
+    int fitted;              /* 1: the colours were fitted to the photos (color_fit.h) */
     char data_path[4096];
     float k;                            /* the hull scale used */
     vw_color_options color;             /* the colour mode (world.tint holds its gains) */
@@ -70,6 +82,10 @@ typedef struct vw_run_world {
 vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_world_options *o, vw_pool *pool,
                              FILE *log, vw_error *err);
 void vw_run_world_free(vw_run_world *w);
+
+/* Refits the world's colour gains (a colour mode's: tint or mix) to the training photos of w's
+ * dataset, loaded at the run's size as training loaded them (render/color_fit.h); sets w->fitted. */
+vw_status vw_run_world_fit_colors(vw_run_world *w, vw_pool *pool, FILE *log, vw_error *err);
 
 /* sub gets the selected Gaussians of w's splat (the world's subject), in order. */
 vw_status vw_run_world_subject(vw_gaussians *sub, const vw_run_world *w, vw_error *err);

@@ -128,6 +128,7 @@ static float rng_next(rng *g) {
 
 typedef struct settings {
     int spp, first, cells_side, ao_n, shadows, transparent, shadow_budget, ao_budget;
+    int capture; /* the world's light is VW_LIGHT_CAPTURE: no sun, sky or occlusion rays */
     float ao_radius, sun_int, sky_int, lod;
     float up[3], sun[3], sun_u[3], sun_v[3], sun_cos;
     unsigned seed;
@@ -182,6 +183,7 @@ static vw_status resolve(settings *s, const vw_renderer *r, const vw_render_opti
     s->shadow_budget = o->shadow_rays < 0 ? s->spp : o->shadow_rays > 0 ? o->shadow_rays : VW_SHADOW_RAYS_DEFAULT;
     s->ao_budget = o->ao_rays < 0 ? s->spp : o->ao_rays > 0 ? o->ao_rays : VW_AO_RAYS_DEFAULT;
     s->transparent = o->transparent;
+    s->capture = r->w->light == VW_LIGHT_CAPTURE;
     s->sun_int = o->sun_intensity > 0 ? o->sun_intensity : VW_SUN_INTENSITY_DEFAULT;
     s->sky_int = o->sky_intensity > 0 ? o->sky_intensity : VW_SKY_INTENSITY_DEFAULT;
     s->lod = o->lod_pixels < 0 ? 0 : o->lod_pixels > 0 ? o->lod_pixels : VW_LOD_PIXELS_DEFAULT;
@@ -346,6 +348,11 @@ static void ao_rays(sample *sm, const vw_renderer *r, const settings *s, counts 
 
 static void finish(sample *sm, const settings *s) {
     if (sm->inst < 0) return;
+    if (s->capture) { /* the photos' light is in the albedo already (world.h, vw_light) */
+        memcpy(sm->col, sm->alb, sizeof sm->col);
+        sm->lum_open = lum(sm->alb);
+        return;
+    }
     float up_t = 0.5f + 0.5f * vw_vec3_dot(sm->n, s->up), sun_open = s->sun_int * max_f(0, sm->ndl),
           sun = sun_open * sm->vis_sun;
     float open[3];
@@ -384,6 +391,10 @@ static void light_samples(sample *sm, int from, int to, const vw_renderer *r, co
     for (int k = from; k < to; k++) {
         sample *x = &sm[k];
         if (x->inst < 0) continue;
+        if (s->capture) {
+            finish(x, s);
+            continue;
+        }
         int d;
         if (k < s->shadow_budget || (d = donor(sm, own_sun, n_sun, x)) < 0)
             sun_ray(x, r, s, c);
@@ -493,6 +504,73 @@ static void render_tile(void *ctx, int task, int thread) {
     vw_fp_mode_restore(fp);
 }
 
+/* The camera's centre and camera-to-world rotation into j. */
+static void camera_frame(job *j, const vw_camera *cam) {
+    for (int a = 0; a < 3; a++) {
+        j->eye[a] = (float)-(cam->R[a] * cam->t[0] + cam->R[3 + a] * cam->t[1] + cam->R[6 + a] * cam->t[2]);
+        for (int b = 0; b < 3; b++)
+            j->Rt[3 * a + b] = (float)cam->R[3 * b + a];
+    }
+}
+
+/* --- hits: what each sample of a pixel grid sees, for fitting colours to photos --- */
+
+typedef struct hits_job {
+    const job *j; /* the camera, eye and rotation; rgb and coverage unused */
+    int side;
+    int *inst;
+    float *rad;
+} hits_job;
+
+static void hits_row(void *ctx, int y, int thread) {
+    (void)thread;
+    hits_job *h = ctx;
+    const job *j = h->j;
+    const vw_camera *cam = j->cam;
+    vw_fp_mode fp = vw_fp_denormals_off();
+    int n = h->side * h->side;
+    counts c = {0, 0, 0, 0};
+    for (int x = 0; x < cam->width; x++) {
+        size_t base = ((size_t)y * cam->width + x) * n;
+        uint32_t pixel_key = hash32(j->s->seed ^ 0x51ed27u) ^ hash32((uint32_t)(y * cam->width + x));
+        for (int k = 0; k < n; k++) {
+            sample q;
+            q.g.s = hash32(pixel_key ^ (uint32_t)k * 0x632be5abu);
+            q.sx = ((k % h->side) + 0.5f) / h->side, q.sy = ((k / h->side) + 0.5f) / h->side;
+            float dc[3] = {(float)((x + q.sx - cam->cx) / cam->fx), (float)((y + q.sy - cam->cy) / cam->fy), 1}, d[3];
+            for (int a = 0; a < 3; a++)
+                d[a] = j->Rt[3 * a] * dc[0] + j->Rt[3 * a + 1] * dc[1] + j->Rt[3 * a + 2] * dc[2];
+            normalize3(d);
+            vw_rt_hit hit;
+            vw_rt_intersect_n(j->r->rt, &hit, 1, j->eye, (const float(*)[3])d, 0.0f, INFINITY);
+            primary(&q, j->r, j->s, j->eye, d, &hit);
+            if (q.inst >= 0 && !j->s->capture) sun_ray(&q, j->r, j->s, &c), ao_rays(&q, j->r, j->s, &c);
+            finish(&q, j->s);
+            h->inst[base + k] = q.inst;
+            memcpy(h->rad + 3 * (base + k), q.col, sizeof q.col);
+        }
+    }
+    vw_fp_mode_restore(fp);
+}
+
+vw_status vw_render_hits(int *inst, float *rad, vw_renderer *r, const vw_camera *cam, int side,
+                         const vw_render_options *o, vw_pool *pool, vw_error *err) {
+    if (cam->width <= 0 || cam->height <= 0 || !(cam->fx > 0) || !(cam->fy > 0) || side < 1 || side > 16)
+        return vw_error_set(err, VW_ERR_ARG, NULL, "camera: bad size %dx%d, focal %g %g or grid %d", cam->width,
+                            cam->height, cam->fx, cam->fy, side);
+    settings s;
+    vw_status st = resolve(&s, r, o, err);
+    if (st != VW_OK) return st;
+    job j;
+    memset(&j, 0, sizeof j);
+    j.r = r, j.s = &s, j.cam = cam;
+    camera_frame(&j, cam);
+    vw_rt_set_view(r->rt, j.eye, (float)fmax(cam->fx, cam->fy), s.lod);
+    hits_job h = {&j, side, inst, rad};
+    vw_pool_run(pool, cam->height, hits_row, &h);
+    return VW_OK;
+}
+
 vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, vw_renderer *r, const vw_camera *cam,
                          const vw_render_options *o, vw_pool *pool, vw_progress *progress, vw_error *err) {
     if (cam->width <= 0 || cam->height <= 0 || !(cam->fx > 0) || !(cam->fy > 0))
@@ -512,11 +590,7 @@ vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, 
     atomic_init(&j.done, 0);
     j.progress = progress;
     j.progress_base = progress ? progress->done : 0;
-    for (int a = 0; a < 3; a++) {
-        j.eye[a] = (float)-(cam->R[a] * cam->t[0] + cam->R[3 + a] * cam->t[1] + cam->R[6 + a] * cam->t[2]);
-        for (int b = 0; b < 3; b++)
-            j.Rt[3 * a + b] = (float)cam->R[3 * b + a];
-    }
+    camera_frame(&j, cam);
     vw_rt_set_view(r->rt, j.eye, (float)fmax(cam->fx, cam->fy), s.lod);
     vw_pool_run(pool, j.n_tiles, render_tile, &j);
     if (progress) vw_progress_update(progress, j.progress_base + j.n_tiles, NULL);

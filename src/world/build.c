@@ -10,6 +10,7 @@
 #include "world/world.h"
 
 const char *const vw_scale_mode_name[VW_SCALE_MODE_COUNT] = {"uniform", "axis"};
+const char *const vw_light_name[VW_LIGHT_COUNT] = {"sun", "capture"};
 
 void vw_instance_place(float rot[9], float scale[3], double *distortion, const float quat[4], const float sigma[3],
                        const float extents[3], int perm, float k, vw_scale_mode mode) {

@@ -40,6 +40,16 @@ extern const char *const vw_scale_mode_name[VW_SCALE_MODE_COUNT];
  * (a sphere: sqrt 2). */
 #define VW_K_DEFAULT 1.5f
 
+/* How the renderer lights the world (and the exports ask their clients to):
+ *   sun      a sun with shadows and a sky with ambient occlusion (render.h): the vegetables' own
+ *            colours, shaded as objects in daylight;
+ *   capture  no light of ours: a vegetable's radiance is its albedo. Under a colour mode that takes
+ *            the photos' colours (tint, mix) the light the photos were taken in is in those colours
+ *            already, and lighting them again darkens the sides our sun does not reach. */
+typedef enum vw_light { VW_LIGHT_SUN, VW_LIGHT_CAPTURE, VW_LIGHT_COUNT } vw_light;
+
+extern const char *const vw_light_name[VW_LIGHT_COUNT];
+
 typedef struct vw_instance {
     float pos[3];   /* world position of the vegetable's box centre (the Gaussian's mean) */
     float rot[9];   /* row-major proper rotation: column c is local axis c in the world */
@@ -60,6 +70,7 @@ typedef struct vw_world {
     float *tint;               /* [n][3] linear gain on each instance's vertex colours (color.h: the
                                   colour modes); NULL: the vegetables' own colours */
     char color[24];            /* the colour mode's name ("tint", "mix:0.5") when tint is set, else "" */
+    vw_light light;            /* VW_LIGHT_SUN unless set */
 } vw_world;
 
 typedef struct vw_build_options {

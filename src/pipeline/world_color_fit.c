@@ -1,0 +1,57 @@
+/* world_color_fit.c: the world stage's colours from the photos (world_run.h, render/color_fit.h):
+ * the run's training views loaded as training loaded them, the world traced in each, its gains
+ * refitted. */
+#include <stdlib.h>
+
+#include "pipeline/world_run.h"
+#include "render/color_fit.h"
+#include "render/render.h"
+#include "train/dataset.h"
+
+/* The training views of d: cameras and photos (pointers into d). */
+static int training_views(vw_camera *cams, vw_image *photos, const vw_dataset *d) {
+    int n = 0;
+    for (int v = 0; v < d->scene.n_views; v++)
+        if (d->split[v] == VW_SPLIT_TRAIN) cams[n] = d->cams[v], photos[n++] = d->images[v];
+    return n;
+}
+
+static vw_status fit_on(vw_run_world *w, const vw_dataset *d, vw_pool *pool, FILE *log, vw_error *err) {
+    int nv = d->scene.n_views;
+    vw_camera *cams = malloc((size_t)nv * sizeof *cams);
+    vw_image *photos = malloc((size_t)nv * sizeof *photos);
+    vw_renderer *r = NULL;
+    vw_status s = cams && photos ? vw_renderer_new(&r, &w->world, err)
+                                 : vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d views", nv);
+    int n = s == VW_OK ? training_views(cams, photos, d) : 0;
+    vw_render_options ro = {0};
+    for (int a = 0; a < 3; a++)
+        ro.up[a] = w->up[a];
+    vw_color_fit_stats st;
+    if (s == VW_OK && n > 0) s = vw_color_fit(&w->world, r, cams, photos, n, &ro, pool, log, &st, err);
+    if (s == VW_OK && n > 0) {
+        w->fitted = 1;
+        if (log)
+            fprintf(log,
+                    "  colours from %d training photos: %d of %d instances seen, rms %.4f -> %.4f (linear) in "
+                    "%.1f s\n",
+                    st.views, st.instances_seen, st.instances, st.rms_before, st.rms_after, st.seconds);
+    } else if (s == VW_OK && log)
+        fprintf(log, "  colours: the Gaussians' (the dataset has no training view)\n");
+    vw_renderer_free(r);
+    free(cams), free(photos);
+    return s;
+}
+
+vw_status vw_run_world_fit_colors(vw_run_world *w, vw_pool *pool, FILE *log, vw_error *err) {
+    vw_dataset_options dso = {.holdout_every = w->run_holdout_every,
+                              .downscale = w->run_downscale > 0 ? w->run_downscale : 1};
+    for (int k = 0; k < 3; k++)
+        dso.background[k] = w->run_background[k];
+    vw_dataset d;
+    vw_status s = vw_dataset_load(&d, w->data, &dso, pool, err);
+    if (s != VW_OK) return s;
+    s = fit_on(w, &d, pool, log, err);
+    vw_dataset_free(&d);
+    return s;
+}
