@@ -374,6 +374,7 @@ static uint64_t orbit_key(const render_job *j) {
             HASH(h, in->perm);
     }
     if (w->tint) h = fnv(h, w->tint, (size_t)w->n * 3 * sizeof *w->tint);
+    HASH(h, w->light);
     for (int v = 0; w->catalog && v < w->catalog->n; v++)
         h = mesh_key(
             mesh_key(fnv(h, w->catalog->items[v].name, strlen(w->catalog->items[v].name)), &w->catalog->items[v].mesh),
