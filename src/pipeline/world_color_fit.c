@@ -43,9 +43,23 @@ static vw_status fit_on(vw_run_world *w, const vw_dataset *d, vw_pool *pool, FIL
     return s;
 }
 
+/* The run's training size; for a splat that is no run's, photos brought to at most
+ * VW_FIT_LONG_SIDE pixels on their long side (a phone's 4000 px photos would take 250 MB each). */
+#define VW_FIT_LONG_SIDE 640
+static int fit_downscale(const vw_run_world *w) {
+    if (w->run_downscale > 0) return w->run_downscale;
+    int f = 1;
+    for (int v = 0; v < w->scene.n_views; v++) {
+        const vw_camera *c = &w->scene.views[v].cam;
+        int side = c->width > c->height ? c->width : c->height;
+        while (side > f * VW_FIT_LONG_SIDE)
+            f++;
+    }
+    return f;
+}
+
 vw_status vw_run_world_fit_colors(vw_run_world *w, vw_pool *pool, FILE *log, vw_error *err) {
-    vw_dataset_options dso = {.holdout_every = w->run_holdout_every,
-                              .downscale = w->run_downscale > 0 ? w->run_downscale : 1};
+    vw_dataset_options dso = {.holdout_every = w->run_holdout_every, .downscale = fit_downscale(w)};
     for (int k = 0; k < 3; k++)
         dso.background[k] = w->run_background[k];
     vw_dataset d;

@@ -49,16 +49,16 @@ const vw_opt vw_run_world_opts[] = {
     {"isolate-radius", 0, VW_OPT_FLOAT, W(isolate_radius), "R",
      "radius of the kept sphere about the subject (default: automatic)", 0, 1e9, .flags = HIDE},
     {"color", 0, VW_OPT_STRING, W(color), "MODE",
-     "own (the default: each vegetable in its own colours), tint (its light and dark on its Gaussian's colour) or "
-     "mix:W (W in 0..1: own^(1-W) tint^W, channel by channel)",
+     "own (the default: each vegetable in its own colours), tint (its light and dark on the colour the photos show "
+     "it in, or its Gaussian's: --color-from) or mix:W (W in 0..1: own^(1-W) tint^W, channel by channel)",
      0, 0, NULL, 0},
     {"light", 0, VW_OPT_CHOICE, W(light), "KIND",
      "auto (capture under tint and mix, sun under own), sun (our sun and sky) or capture (none: the photos' light "
      "is in the colours)",
      .choices = "auto|sun|capture"},
     {"color-from", 0, VW_OPT_CHOICE, W(color_from), "SOURCE",
-     "tint and mix: photos (fitted to the run's training photos; the Gaussians' without a dataset) or splat (the "
-     "Gaussians' colours)",
+     "tint and mix: photos (fitted to the dataset's training photos; the Gaussians' without a dataset) or splat "
+     "(the Gaussians' colours)",
      .choices = "photos|splat"},
     {"threads", 0, VW_OPT_INT, W(threads), "N", "threads (0: all cores)", 0, 1024, NULL, 0},
     {"keep-hidden", 0, VW_OPT_FLAG, W(keep_hidden), NULL,
@@ -165,6 +165,17 @@ static void run_extras(vw_run_world *w, const cJSON *opts) {
             cJSON_IsArray(b) && cJSON_GetArraySize(b) == 3 ? (float)cJSON_GetArrayItem(b, k)->valuedouble : 1.0f;
 }
 
+/* The training size, held-out rule and background of the run folder a splat file came from
+ * (veggie view's checkpoints), when dir is one. */
+static void run_of_file(vw_run_world *w, const char *dir) {
+    vw_run_config rc;
+    if (!vw_path_is_dir(dir) || vw_run_config_read(&rc, dir, NULL) != VW_OK) return;
+    const cJSON *ds = cJSON_GetObjectItemCaseSensitive(rc.options, "downscale");
+    w->run_downscale = cJSON_IsNumber(ds) && ds->valueint > 0 ? ds->valueint : 1;
+    run_extras(w, rc.options);
+    vw_run_config_free(&rc);
+}
+
 /* The dataset of a world: --data, else the one the run (input) was trained on. A --data given for
  * a run must hold the run's views (else it would be evaluated against other photos); when the
  * run's dataset has moved away, the given one is taken as it is. A split of the run's dataset
@@ -178,6 +189,7 @@ static vw_status find_data(vw_run_world *w, const char *input, const vw_run_worl
     const cJSON *ds = is_run ? cJSON_GetObjectItemCaseSensitive(rc.options, "downscale") : NULL;
     w->run_downscale = cJSON_IsNumber(ds) && ds->valueint > 0 ? ds->valueint : is_run ? 1 : 0;
     run_extras(w, is_run ? rc.options : NULL);
+    if (!is_run && o->run) run_of_file(w, o->run);
     if (o->data)
         snprintf(w->data_path, sizeof w->data_path, "%s", o->data);
     else if (run_data)

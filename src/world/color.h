@@ -29,7 +29,9 @@
  * K * lum(vertex) / lum(mean) and gain lin(base_c) / K exactly. three.js multiplies
  * vertex colours by an InstancedMesh's instanceColor (the GLB's _COLOR_0), Blender's shader by an
  * instancer attribute, our renderer by world.tint: the three agree by construction. The gain is
- * not clamped (an albedo above one is clamped at the output, as any bright light is).
+ * not clamped (an albedo above one is clamped at the output, as any bright light is). The world
+ * stage may then refit every gain to the photos (render/color_fit.h, `--color-from photos`): the
+ * pattern stays as above, the gain becomes the one that best matches what the photos show.
  */
 #ifndef VW_WORLD_COLOR_H
 #define VW_WORLD_COLOR_H
