@@ -280,12 +280,16 @@ static int write_dataset(const char *dir, const uint8_t train[3], const uint8_t 
     return 0;
 }
 
-static void build(vw_run_world *w, const char *splat, const char *data, int color_from) {
+static void build_k(vw_run_world *w, const char *splat, const char *data, int color_from, float k) {
     vw_run_world_options o;
     vw_run_world_defaults(&o);
-    o.data = data, o.color = "tint", o.color_from = color_from, o.opacity_min = 0.5f;
+    o.data = data, o.color = "tint", o.color_from = color_from, o.opacity_min = 0.5f, o.k = k;
     vw_error err;
     VW_REQUIRE_OK(vw_run_world_build(w, splat, &o, NULL, stdout, &err), &err);
+}
+
+static void build(vw_run_world *w, const char *splat, const char *data, int color_from) {
+    build_k(w, splat, data, color_from, 0);
 }
 
 static void test_world_stage_fits_training_photos_only(void) {
@@ -316,6 +320,14 @@ static void test_world_stage_fits_training_photos_only(void) {
     build(&g, splat, data, VW_RUN_COLOR_FROM_SPLAT);
     VW_CHECK(g.fitted == 0);
     VW_CHECK_NEAR(g.world.tint[0], g.world.tint[2], 1e-6);
+    /* k: automatic under tint with a dataset (1.31 for these balls, not the default 1.5), as given
+     * with --k. */
+    printf("automatic k %.3f\n", (double)a.k);
+    VW_CHECK(fabsf(a.k - VW_K_DEFAULT) > 0.05f);
+    vw_run_world h;
+    build_k(&h, splat, data, VW_RUN_COLOR_FROM_PHOTOS, 2.0f);
+    VW_CHECK(h.k == 2.0f);
+    vw_run_world_free(&h);
     vw_run_world_free(&a), vw_run_world_free(&b), vw_run_world_free(&g);
 }
 

@@ -133,15 +133,18 @@ static vw_status eval_world(const char *run, const vw_run_world *cw, const vw_da
     s = o->no_images ? VW_OK : vw_run_clear_pngs(png_dir, err);
     if (s == VW_OK) s = vw_world_eval_views(&e, &in, pool, err);
     snprintf(e.color, sizeof e.color, "%s", cw->color_name);
+    snprintf(e.light, sizeof e.light, "%s", vw_light_name[cw->world.light]);
+    e.fitted = cw->fitted, e.k = cw->k;
     if (s == VW_OK) {
         s = vw_world_eval_write_json(path, &e, ds->names, err);
         if (o->log)
             fprintf(o->log,
-                    "Veggie World (colour %s): silhouette IoU %.3f against the selected splat; on the subject PSNR "
+                    "Veggie World (colour %s, light %s, k %.2f): silhouette IoU %.3f against the selected splat; on "
+                    "the subject PSNR "
                     "%.2f dB, SSIM %.4f, colour difference %.1f (CIE76); over the frame PSNR %.2f dB, SSIM %.4f; %d "
                     "views (%.1f s)\n",
-                    e.color, e.mean_iou, e.mean_mask_psnr, e.mean_mask_ssim, e.mean_mask_delta_e, e.mean_psnr,
-                    e.mean_ssim, e.n, e.seconds);
+                    e.color, e.light, (double)e.k, e.mean_iou, e.mean_mask_psnr, e.mean_mask_ssim, e.mean_mask_delta_e,
+                    e.mean_psnr, e.mean_ssim, e.n, e.seconds);
     }
     vw_world_eval_free(&e);
     vw_renderer_free(r);

@@ -28,10 +28,13 @@ const vw_opt vw_run_world_opts[] = {
     {"assets", 0, VW_OPT_STRING, W(assets), "SPEC",
      "vegetables: builtin (the default sixteen), builtin:full (27), kenney:DIR (the food kit) or a folder of meshes", 0,
      0, NULL, 0},
-    {"k", 0, VW_OPT_FLOAT, W(k), "K", "half-extent in standard deviations (default 1.5, by area matching)", 0.01, 100,
-     .flags = HIDE},
+    {"k", 0, VW_OPT_FLOAT, W(k), "K",
+     "half-extent in standard deviations (default 1.5, by area matching; under tint and mix with a dataset, "
+     "automatic)",
+     0.01, 100, .flags = HIDE},
     {"auto-k", 0, VW_OPT_FLAG, W(auto_k), NULL,
-     "choose k so the vegetables' coverage matches the splat's alpha (needs --data)", 0, 0, NULL, 0},
+     "choose k so the vegetables' coverage matches the splat's alpha (needs --data; the default under tint and mix)", 0,
+     0, NULL, 0},
     {"scale", 0, VW_OPT_CHOICE, W(scale_mode), "MODE", "uniform (vegetable undistorted) or axis (fits the Gaussian)",
      .choices = "uniform|axis"},
     {"opacity-min", 0, VW_OPT_FLOAT, W(opacity_min), "A", "keep Gaussians with opacity >= A", 0, 1, NULL, 0},
@@ -246,7 +249,9 @@ static vw_status load_inputs(vw_run_world *w, const char *input, const vw_run_wo
 static vw_status choose_k(vw_run_world *w, const vw_world_source *src, const vw_run_world_options *o, vw_pool *pool,
                           FILE *log, vw_error *err) {
     w->k = o->k > 0 ? o->k : VW_K_DEFAULT;
-    if (!o->auto_k) return VW_OK;
+    /* tint and mix are for likeness: with cameras and no k given, k is chosen as --auto-k does */
+    int likeness = w->color.mode != VW_COLOR_OWN && o->k == 0 && w->has_scene && w->scene.n_views > 0;
+    if (!o->auto_k && !likeness) return VW_OK;
     if (!w->has_scene || w->scene.n_views == 0)
         return vw_error_set(err, VW_ERR_ARG, NULL,
                             "--auto-k needs --data DATA (it compares with the splat's alpha on the dataset's views)");
@@ -260,7 +265,8 @@ static vw_status choose_k(vw_run_world *w, const vw_world_source *src, const vw_
     s = vw_auto_k(&w->k, &mis, src, cams, w->scene.n_views, &ko, pool, err);
     free(cams);
     if (s == VW_OK && log)
-        fprintf(log, "automatic k: %.3f (mean |coverage - alpha| %.4f on the dataset's views)\n", (double)w->k, mis);
+        fprintf(log, "automatic k: %.3f (mean |coverage - alpha| %.4f on the dataset's views)%s\n", (double)w->k, mis,
+                o->auto_k ? "" : ", as under --color tint and mix with a dataset (--k K sets one)");
     return s;
 }
 

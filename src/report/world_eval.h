@@ -35,6 +35,9 @@ typedef struct vw_world_eval {
     float mean_iou, mean_ssim, mean_psnr;
     float mean_mask_psnr, mean_mask_ssim, mean_mask_delta_e; /* over the views whose mask is not empty */
     char color[24]; /* the world's colour mode (world/color.h), "own" when empty; written as "color" */
+    char light[16]; /* the world's light (world.h vw_light_name), "sun" when empty */
+    int fitted;     /* 1: its colours were fitted to the photos (render/color_fit.h) */
+    float k;        /* the hull scale it was built with (0: not recorded) */
     double seconds;
 } vw_world_eval;
 
@@ -56,9 +59,9 @@ typedef struct vw_world_eval_input {
 vw_status vw_world_eval_views(vw_world_eval *out, const vw_world_eval_input *in, vw_pool *pool, vw_error *err);
 void vw_world_eval_free(vw_world_eval *e);
 
-/* veggie_eval.json: {"color", "mean_iou", "mean_ssim", "mean_psnr", "mean_mask_psnr", "mean_mask_ssim",
- * "mean_mask_delta_e", "seconds", "views": [{"name", "iou", "ssim", "psnr", "mask_share", "mask_psnr", "mask_ssim",
- * "mask_delta_e", "coverage", "splat_alpha"}]}, atomically. */
+/* veggie_eval.json: {"color", "light", "colors_from", "k", "mean_iou", "mean_ssim", "mean_psnr", "mean_mask_psnr",
+ * "mean_mask_ssim", "mean_mask_delta_e", "seconds", "views": [{"name", "iou", "ssim", "psnr", "mask_share",
+ * "mask_psnr", "mask_ssim", "mask_delta_e", "coverage", "splat_alpha"}]}, atomically. */
 vw_status vw_world_eval_write_json(const char *path, const vw_world_eval *e, const char *const *names, vw_error *err);
 
 #endif
