@@ -354,6 +354,38 @@ static int unlit(const char *path) {
     return k;
 }
 
+/* A splat file of a run folder (veggie view's checkpoints) with o.run the folder: the world takes
+ * the run's dataset and training size from its config.json, and fits at that size. */
+static void test_splat_file_of_a_run(void) {
+    const char *dir = vw_test_tmpdir("test_color_fit/run");
+    char splat[512], data[512], run[512], text[1400];
+    snprintf(splat, sizeof splat, "%s/run/splat.ply", dir);
+    snprintf(data, sizeof data, "%s/data", dir);
+    snprintf(run, sizeof run, "%s/run", dir);
+    const uint8_t orange[3] = {230, 120, 30}, blue[3] = {20, 40, 220};
+    vw_error err;
+    VW_REQUIRE_OK(vw_mkdir_p(run, &err), &err);
+    VW_REQUIRE(write_splat(splat) == 0);
+    VW_REQUIRE(write_dataset(data, orange, blue) == 0);
+    snprintf(text, sizeof text,
+             "{\"data\": \"%s\", \"options\": {\"downscale\": 2, \"holdout-every\": 8, \"background\": [1, 1, 1]}}",
+             data);
+    VW_REQUIRE(fx_write_text(run, "config.json", text) == 0);
+    vw_run_world_options o;
+    vw_run_world_defaults(&o);
+    o.color = "tint", o.opacity_min = 0.5f, o.run = run;
+    vw_run_world w;
+    VW_REQUIRE_OK(vw_run_world_build(&w, splat, &o, NULL, NULL, &err), &err);
+    VW_CHECK(w.has_scene && w.data && strcmp(w.data, data) == 0);
+    VW_CHECK_INT(w.run_downscale, 2);
+    VW_CHECK(w.fitted == 1);
+    vw_run_world_free(&w);
+    o.run = NULL; /* the file alone: no dataset, the Gaussians' colours */
+    VW_REQUIRE_OK(vw_run_world_build(&w, splat, &o, NULL, NULL, &err), &err);
+    VW_CHECK(!w.has_scene && w.fitted == 0 && w.run_downscale == 0);
+    vw_run_world_free(&w);
+}
+
 /* Under capture the GLB's material is unlit (KHR_materials_unlit), and declares it; under sun not. */
 static void test_glb_unlit_under_capture(void) {
     vw_catalog c;
@@ -381,6 +413,7 @@ int main(void) {
     VW_RUN(test_hits_agree_with_render);
     VW_RUN(test_fit_recovers_the_photographed_gains);
     VW_RUN(test_world_stage_fits_training_photos_only);
+    VW_RUN(test_splat_file_of_a_run);
     VW_RUN(test_glb_unlit_under_capture);
     return vw_test_finish();
 }

@@ -168,17 +168,6 @@ static void run_extras(vw_run_world *w, const cJSON *opts) {
             cJSON_IsArray(b) && cJSON_GetArraySize(b) == 3 ? (float)cJSON_GetArrayItem(b, k)->valuedouble : 1.0f;
 }
 
-/* The training size, held-out rule and background of the run folder a splat file came from
- * (veggie view's checkpoints), when dir is one. */
-static void run_of_file(vw_run_world *w, const char *dir) {
-    vw_run_config rc;
-    if (!vw_path_is_dir(dir) || vw_run_config_read(&rc, dir, NULL) != VW_OK) return;
-    const cJSON *ds = cJSON_GetObjectItemCaseSensitive(rc.options, "downscale");
-    w->run_downscale = cJSON_IsNumber(ds) && ds->valueint > 0 ? ds->valueint : 1;
-    run_extras(w, rc.options);
-    vw_run_config_free(&rc);
-}
-
 /* The dataset of a world: --data, else the one the run (input) was trained on. A --data given for
  * a run must hold the run's views (else it would be evaluated against other photos); when the
  * run's dataset has moved away, the given one is taken as it is. A split of the run's dataset
@@ -186,13 +175,13 @@ static void run_of_file(vw_run_world *w, const char *dir) {
 static vw_status find_data(vw_run_world *w, const char *input, const vw_run_world_options *o, FILE *log,
                            vw_error *err) {
     vw_run_config rc;
-    int is_run = vw_path_is_dir(input) && vw_run_config_read(&rc, input, NULL) == VW_OK;
+    const char *run = vw_path_is_dir(input) ? input : o->run; /* o->run: the run a splat file is of */
+    int is_run = run && vw_path_is_dir(run) && vw_run_config_read(&rc, run, NULL) == VW_OK;
     vw_status s = VW_OK;
     const char *run_data = is_run ? rc.data : NULL;
     const cJSON *ds = is_run ? cJSON_GetObjectItemCaseSensitive(rc.options, "downscale") : NULL;
     w->run_downscale = cJSON_IsNumber(ds) && ds->valueint > 0 ? ds->valueint : is_run ? 1 : 0;
     run_extras(w, is_run ? rc.options : NULL);
-    if (!is_run && o->run) run_of_file(w, o->run);
     if (o->data)
         snprintf(w->data_path, sizeof w->data_path, "%s", o->data);
     else if (run_data)
@@ -208,7 +197,7 @@ static vw_status find_data(vw_run_world *w, const char *input, const vw_run_worl
                 s = vw_error_set(err, VW_ERR_ARG, o->data,
                                  "its views are not among the %d the run %s was trained on (%s, in its config.json): "
                                  "other photos; leave --data out to use the run's",
-                                 theirs.n_views, input, run_data);
+                                 theirs.n_views, run, run_data);
             vw_scene_free(&theirs);
         }
     }

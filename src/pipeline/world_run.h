@@ -39,8 +39,9 @@ typedef struct vw_run_world_options {
     int keep_hidden; /* keep the Gaussians none of the cameras shows (splat/visibility.h) */
     int light;       /* VW_RUN_LIGHT_*: the world's light (world.h vw_light) */
     int color_from;  /* VW_RUN_COLOR_FROM_*: where tint and mix take each instance's colour */
-    const char *run; /* the run folder a splat file (INPUT) came from, for its training size, held-out
-                        rule and background (veggie view's checkpoints); NULL: INPUT itself */
+    const char *run; /* the run folder a splat file (INPUT) came from (veggie view's checkpoints): its
+                        dataset, training size, held-out rule and background, as for the folder
+                        itself; NULL: INPUT alone */
 } vw_run_world_options;
 
 /* --light: auto is capture under a colour mode that takes the scene's colours (tint, mix), sun
