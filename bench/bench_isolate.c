@@ -205,7 +205,7 @@ int main(int argc, char **argv) {
     }
     double secs = vw_time_now() - t0;
     float focus[3] = {0};
-    vw_cameras_focus(focus, cams, sc.n_views);
+    if (vw_cameras_focus(focus, cams, sc.n_views, &err) != VW_OK) printf("no look-at point: %s\n", err.msg);
     printf("%s: %d Gaussians, %d views; cameras' least-squares look-at point (%.3f, %.3f, %.3f)\n", splat_path, s.g.n,
            sc.n_views, (double)focus[0], (double)focus[1], (double)focus[2]);
     printf("isolation in %.2f s: %d opacity < %.1f, %d seen by under half the views, %d outside the sphere, "

@@ -428,27 +428,6 @@ static void test_empty_and_stats(void) {
     vw_gaussians_free(&g);
 }
 
-/* An allocator that counts blocks and bytes, and fails from the fail_at-th call on (0: never). */
-typedef struct counting {
-    long calls, live;
-    long fail_at;
-} counting;
-
-static void *counting_alloc(void *user, size_t bytes) {
-    counting *c = user;
-    c->calls++;
-    if (c->fail_at > 0 && c->calls >= c->fail_at) return NULL;
-    void *p = malloc(bytes);
-    if (p) c->live++;
-    return p;
-}
-
-static void counting_free(void *user, void *p) {
-    counting *c = user;
-    if (p) c->live--;
-    free(p);
-}
-
 /* The context allocates when made and when grown, never in a step: assign, backward and the
  * statistics ask for nothing, at any count up to the capacity, under every dropout rule; past the
  * capacity assign refuses (VW_ERR_ARG) instead of allocating. Results equal a fresh context's. */
@@ -466,8 +445,8 @@ static void test_no_allocation_per_step(void) {
     for (int d = 0; d < VW_DROPOUT_COUNT; d++) {
         memset(grad, 0, 3 * 3 * N * sizeof *grad);
         memset(grad_ref, 0, 3 * 3 * N * sizeof *grad_ref);
-        counting cnt = {0, 0, 0};
-        vw_allocator alloc = {counting_alloc, counting_free, &cnt};
+        vw_test_counting cnt = {0, 0, 0};
+        vw_allocator alloc = vw_test_counting_allocator(&cnt);
         vw_veggie_options o;
         vw_veggie_options_default(&o);
         o.dropout = (vw_dropout)d;
@@ -516,8 +495,8 @@ static void test_no_allocation_per_step(void) {
     vw_veggie_options o;
     vw_veggie_options_default(&o);
     for (long f = 1; f <= 9; f++) {
-        counting cnt = {0, 0, f};
-        vw_allocator alloc = {counting_alloc, counting_free, &cnt};
+        vw_test_counting cnt = {0, 0, f};
+        vw_allocator alloc = vw_test_counting_allocator(&cnt);
         vw_veggie_ctx *x = NULL;
         vw_status s = vw_veggie_ctx_new(&x, &CAT, &o, N, &alloc, &err);
         VW_CHECK_INT(s, VW_ERR_NOMEM);

@@ -326,8 +326,10 @@ static void test_orbit(void) {
         VW_CHECK(-cams[f].R[5] > 0);
     }
     float up[3];
-    VW_REQUIRE(vw_cameras_up(up, cams, 8) == 0);
+    VW_REQUIRE(vw_cameras_up(up, cams, 8, NULL) == VW_OK);
     VW_CHECK_NEAR(up[2], 1.0, 1e-4);
+    VW_CHECK_FAILS(vw_cameras_up(up, cams, 0, &err), &err, VW_ERR_VALUE, "0 cameras: their up axes cancel out");
+    VW_CHECK_NEAR(up[2], 1.0, 1e-4); /* untouched */
     /* An empty world needs a centre and a radius. */
     float elo[3] = {1, 1, 1}, ehi[3] = {-1, -1, -1};
     VW_CHECK_FAILS(vw_orbit_cameras(cams, &o, elo, ehi, &err), &err, VW_ERR_VALUE, "empty");

@@ -260,13 +260,19 @@ static void test_isolation(void) {
         look_at(&cams[k], eye, target);
     }
     float focus[3];
-    VW_REQUIRE(vw_cameras_focus(focus, cams, 12) == 0);
+    VW_REQUIRE(vw_cameras_focus(focus, cams, 12, NULL) == VW_OK);
     for (int a = 0; a < 3; a++)
         VW_CHECK_NEAR(focus[a], target[a], 1e-4);
+    /* No look-at point from one camera, nor from cameras all looking one way. */
+    vw_error err;
+    VW_CHECK_FAILS(vw_cameras_focus(focus, cams, 1, &err), &err, VW_ERR_VALUE, "1 camera: a look-at point needs");
+    vw_camera parallel[2] = {cams[0], cams[0]};
+    parallel[1].t[0] += 1;
+    VW_CHECK_FAILS(vw_cameras_focus(focus, parallel, 2, &err), &err, VW_ERR_VALUE, "parallel axes");
+    VW_CHECK_NEAR(focus[0], target[0], 1e-4); /* untouched */
     int *keep = malloc(n * sizeof *keep), nk;
     vw_select_stats st;
     vw_select_options o;
-    vw_error err;
     memset(&o, 0, sizeof o);
     o.isolate = 1;
     o.keep_hidden = 1; /* the isolation steps alone: these subjects are solid balls, their insides hidden */

@@ -66,3 +66,22 @@ int vw_test_veggie(const char *args, const char *log) {
     int rc = system(cmd);
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
+
+static void *counting_alloc(void *user, size_t bytes) {
+    vw_test_counting *c = user;
+    c->calls++;
+    if (c->fail_at > 0 && c->calls >= c->fail_at) return NULL;
+    void *p = malloc(bytes);
+    if (p) c->live++;
+    return p;
+}
+
+static void counting_free(void *user, void *p) {
+    vw_test_counting *c = user;
+    if (p) c->live--;
+    free(p);
+}
+
+vw_allocator vw_test_counting_allocator(vw_test_counting *c) {
+    return (vw_allocator){counting_alloc, counting_free, c};
+}

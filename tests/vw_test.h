@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/status.h"
 
 extern int vw_test_failed_checks;
@@ -25,6 +26,16 @@ int vw_test_file_has(const char *path, const char *needle);
 /* Runs `$VW_VEGGIE ARGS` (args are shell words), its stdout and stderr into log; its exit code,
  * or -1 when it did not exit. */
 int vw_test_veggie(const char *args, const char *log);
+
+/* A counting allocator: calls and live blocks counted, and every call from the fail_at-th on
+ * fails (0: none), to show where a module allocates and that it hands everything back when one
+ * of its blocks cannot be had. */
+typedef struct vw_test_counting {
+    long calls, live;
+    long fail_at;
+} vw_test_counting;
+/* An allocator over c (which must outlive it). */
+vw_allocator vw_test_counting_allocator(vw_test_counting *c);
 
 #define VW_RUN(fn)                                                                                                     \
     do {                                                                                                               \

@@ -14,7 +14,7 @@
 
 /* The cameras' focus (their mean centre when their axes are parallel). */
 static void cameras_focus(float focus[3], const vw_camera *cams, int n) {
-    if (vw_cameras_focus(focus, cams, n) == 0 && isfinite(focus[0] + focus[1] + focus[2])) return;
+    if (vw_cameras_focus(focus, cams, n, NULL) == VW_OK && isfinite(focus[0] + focus[1] + focus[2])) return;
     memset(focus, 0, 3 * sizeof *focus);
     for (int i = 0; i < n; i++) {
         double ctr[3];

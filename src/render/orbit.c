@@ -48,16 +48,18 @@ int vw_orbit_frames(const vw_orbit_options *o) {
     return o && o->frames > 0 ? o->frames : VW_ORBIT_FRAMES_DEFAULT;
 }
 
-int vw_cameras_up(float up[3], const vw_camera *cams, int n_cams) {
+vw_status vw_cameras_up(float up[3], const vw_camera *cams, int n_cams, vw_error *err) {
     double s[3] = {0, 0, 0};
     for (int i = 0; i < n_cams; i++)
         for (int a = 0; a < 3; a++)
             s[a] -= cams[i].R[3 + a]; /* camera -y in the world */
     double n = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-    if (!(n > 1e-9)) return -1;
+    if (!(n > 1e-9))
+        return vw_error_set(err, VW_ERR_VALUE, NULL, "%d camera%s: their up axes cancel out, no common up", n_cams,
+                            n_cams == 1 ? "" : "s");
     for (int a = 0; a < 3; a++)
         up[a] = (float)(s[a] / n);
-    return 0;
+    return VW_OK;
 }
 
 vw_status vw_orbit_cameras(vw_camera *cams, const vw_orbit_options *o, const float lo[3], const float hi[3],

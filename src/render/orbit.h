@@ -40,7 +40,9 @@ void vw_orbit_fit_coverage(vw_orbit_options *o, const vw_view_coverage *c);
 void vw_camera_look_at(vw_camera *cam, const float eye[3], const float target[3], const float up[3], float fov_deg,
                        int width, int height);
 
-/* World up as the cameras see it: the mean of their "up" (-y) axes, normalised. Returns -1 for none. */
-int vw_cameras_up(float up[3], const vw_camera *cams, int n_cams);
+/* World up as the cameras see it: the mean of their "up" (-y) axes, normalised. Fails
+ * (VW_ERR_VALUE, up untouched) when there are none or they cancel out; a caller with a fallback
+ * passes err NULL. */
+vw_status vw_cameras_up(float up[3], const vw_camera *cams, int n_cams, vw_error *err);
 
 #endif

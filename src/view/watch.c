@@ -224,7 +224,7 @@ static char *cameras_json(float up_out[3], const vw_scene *scene, const char *da
         }
         for (int i = 0; i < scene->n_views; i++)
             cams[i] = scene->views[i].cam;
-        vw_cameras_up(upf, cams, scene->n_views);
+        (void)vw_cameras_up(upf, cams, scene->n_views, NULL); /* none: +z stays */
         free(cams);
         for (int i = 0; i < scene->n_views; i++)
             cJSON_AddItemToArray(views, view_json(scene, i));

@@ -409,7 +409,7 @@ static int isolate_region(int *keep, int m, vw_isolate_stats *st, const float *m
          * look-at point. */
         free(hits);
         hits = NULL;
-        if (vw_cameras_focus(st->center, cams, n_cams) != 0 || !(radius_set > 0)) {
+        if (vw_cameras_focus(st->center, cams, n_cams, NULL) != VW_OK || !(radius_set > 0)) {
             memset(st->center, 0, sizeof st->center);
             return m;
         }
@@ -466,36 +466,36 @@ static int isolate_region(int *keep, int m, vw_isolate_stats *st, const float *m
 }
 
 /* Step 6: keeps the pieces of keep [*m] holding at least VW_ISOLATE_CC_KEEP of the biggest. */
-static int drop_pieces(int *keep, int *m, vw_isolate_stats *st, const float *mu, float cell) {
+static vw_status drop_pieces(int *keep, int *m, vw_isolate_stats *st, const float *mu, float cell, vw_error *err) {
     int n = *m;
     int *lab = malloc((size_t)n * sizeof *lab), *sizes = malloc((size_t)n * sizeof *sizes), n_lab = 0;
     float *cp = malloc((size_t)n * 3 * sizeof *cp);
-    if (!lab || !sizes || !cp) {
-        free(lab), free(sizes), free(cp);
-        return -1;
-    }
-    for (int t = 0; t < n; t++)
+    vw_status s = VW_OK;
+    if (!lab || !sizes || !cp)
+        s = vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory to find the pieces of %d Gaussians", n);
+    for (int t = 0; t < n && s == VW_OK; t++)
         memcpy(cp + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
-    if (vw_components(lab, &n_lab, sizes, cp, n, cell) != 0) {
-        free(lab), free(sizes), free(cp);
-        return -1;
+    if (s == VW_OK) s = vw_components(lab, &n_lab, sizes, cp, n, cell, NULL, err);
+    if (s == VW_OK) {
+        int biggest = 0, w = 0;
+        for (int l = 0; l < n_lab; l++)
+            biggest = sizes[l] > biggest ? sizes[l] : biggest;
+        for (int t = 0; t < n; t++)
+            if (sizes[lab[t]] >= VW_ISOLATE_CC_KEEP * biggest) keep[w++] = keep[t];
+        st->n_pieces += n - w;
+        st->piece_cell = cell;
+        *m = w;
     }
-    int biggest = 0, w = 0;
-    for (int l = 0; l < n_lab; l++)
-        biggest = sizes[l] > biggest ? sizes[l] : biggest;
-    for (int t = 0; t < n; t++)
-        if (sizes[lab[t]] >= VW_ISOLATE_CC_KEEP * biggest) keep[w++] = keep[t];
-    st->n_pieces += n - w;
-    st->piece_cell = cell;
-    *m = w;
     free(lab), free(sizes), free(cp);
-    return 0;
+    return s;
 }
 
-int vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams) {
+vw_status vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams, vw_error *err) {
     /* Minimise sum_i |(I - d_i d_i^T)(x - c_i)|^2: (sum A_i) x = sum A_i c_i, A_i = I - d_i d_i^T. */
     double A[9] = {0}, b[3] = {0};
-    if (n_cams < 2) return -1;
+    if (n_cams < 2)
+        return vw_error_set(err, VW_ERR_VALUE, NULL, "%d camera%s: a look-at point needs at least 2", n_cams,
+                            n_cams == 1 ? "" : "s");
     for (int i = 0; i < n_cams; i++) {
         double c[3], d[3];
         cam_center(c, &cams[i]);
@@ -515,7 +515,9 @@ int vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams) {
     double det =
         A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
     double tr = A[0] + A[4] + A[8];
-    if (!(fabs(det) > 1e-9 * tr * tr * tr)) return -1;
+    if (!(fabs(det) > 1e-9 * tr * tr * tr))
+        return vw_error_set(err, VW_ERR_VALUE, NULL,
+                            "the %d cameras look along parallel axes: no point is nearest them all", n_cams);
     double inv[9] = {
         A[4] * A[8] - A[5] * A[7], A[2] * A[7] - A[1] * A[8], A[1] * A[5] - A[2] * A[4],
         A[5] * A[6] - A[3] * A[8], A[0] * A[8] - A[2] * A[6], A[2] * A[3] - A[0] * A[5],
@@ -523,7 +525,7 @@ int vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams) {
     };
     for (int r = 0; r < 3; r++)
         focus[r] = (float)((inv[3 * r] * b[0] + inv[3 * r + 1] * b[1] + inv[3 * r + 2] * b[2]) / det);
-    return 0;
+    return VW_OK;
 }
 
 vw_status vw_isolate(int *keep, int *n, vw_isolate_stats *st, const vw_gaussians *g, const vw_camera *cams, int n_cams,
@@ -547,9 +549,10 @@ vw_status vw_isolate(int *keep, int *n, vw_isolate_stats *st, const vw_gaussians
     }
     for (int t = 0; t < m; t++)
         memcpy(pts + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
-    if (vw_outliers(drop, &knn, pts, m, outlier_std > 0 ? outlier_std : VW_OUTLIER_STD_DEFAULT) != 0) {
+    vw_status s = vw_outliers(drop, &knn, pts, m, outlier_std > 0 ? outlier_std : VW_OUTLIER_STD_DEFAULT, NULL, err);
+    if (s != VW_OK) {
         free(pts), free(drop);
-        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the outlier filter");
+        return s;
     }
     int w = 0;
     for (int t = 0; t < m; t++)
@@ -557,8 +560,7 @@ vw_status vw_isolate(int *keep, int *n, vw_isolate_stats *st, const vw_gaussians
     st->n_outlier += m - w;
     free(pts), free(drop);
     float cell = fmaxf(VW_ISOLATE_CC_KNN * knn, st->radius / VW_ISOLATE_CC_CELLS);
-    if (w > 0 && cell > 0 && drop_pieces(keep, &w, st, mu, cell) != 0)
-        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory to find the pieces of %d Gaussians", w);
+    if (w > 0 && cell > 0 && (s = drop_pieces(keep, &w, st, mu, cell, err)) != VW_OK) return s;
     *n = w;
     return VW_OK;
 }

@@ -32,8 +32,9 @@ typedef struct vw_isolate_stats {
 vw_status vw_isolate(int *keep, int *n, vw_isolate_stats *st, const vw_gaussians *g, const vw_camera *cams, int n_cams,
                      float radius, float outlier_std, vw_error *err);
 
-/* Least-squares point nearest all the cameras' optical axes (returns -1 when they are all
- * parallel or n_cams < 2, else 0). */
-int vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams);
+/* Least-squares point nearest all the cameras' optical axes into focus. Fails (VW_ERR_VALUE,
+ * focus untouched) when n_cams < 2 or the axes are all parallel, when there is no such point; a
+ * caller with a fallback passes err NULL. */
+vw_status vw_cameras_focus(float focus[3], const vw_camera *cams, int n_cams, vw_error *err);
 
 #endif

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/alloc.h"
 #include "core/sort.h"
 #include "world/outliers.h"
 
@@ -57,18 +58,26 @@ static void cell_of(int c[3], const grid *gr, const float *p) {
         c[a] = (int)floorf((p[a] - gr->origin[a]) / gr->h);
 }
 
-static int grid_build(grid *gr, const float *pts, int m, float h) {
+static void grid_free(grid *gr, const vw_allocator *alloc) {
+    vw_dealloc(alloc, gr->order);
+    vw_dealloc(alloc, gr->slots);
+    memset(gr, 0, sizeof *gr);
+}
+
+/* Returns 0, or -1 without memory (gr then holds nothing). */
+static int grid_build(grid *gr, const float *pts, int m, float h, const vw_allocator *alloc) {
     memset(gr, 0, sizeof *gr);
     gr->h = h;
     memcpy(gr->origin, pts, 3 * sizeof(float));
-    keyed *kv = malloc((size_t)m * sizeof *kv);
+    keyed *kv = vw_alloc(alloc, (size_t)m * sizeof *kv);
     size_t cap = 16;
     while (cap < (size_t)m * 2)
         cap <<= 1;
-    gr->slots = malloc(cap * sizeof *gr->slots);
-    gr->order = malloc((size_t)m * sizeof *gr->order);
+    gr->slots = vw_alloc(alloc, cap * sizeof *gr->slots);
+    gr->order = vw_alloc(alloc, (size_t)m * sizeof *gr->order);
     if (!kv || !gr->slots || !gr->order) {
-        free(kv);
+        vw_dealloc(alloc, kv);
+        grid_free(gr, alloc);
         return -1;
     }
     gr->mask = cap - 1;
@@ -93,13 +102,8 @@ static int grid_build(grid *gr, const float *pts, int m, float h) {
     }
     for (int i = 0; i < m; i++)
         gr->order[i] = kv[i].idx;
-    free(kv);
+    vw_dealloc(alloc, kv);
     return 0;
-}
-
-static void grid_free(grid *gr) {
-    free(gr->order);
-    free(gr->slots);
 }
 
 #define SOR_MAX_RINGS 3 /* neighbours further than this many cells count as this far */
@@ -149,17 +153,9 @@ static float mean_knn(const grid *gr, const float *pts, int q) {
     return (float)(sum / K);
 }
 
-int vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float n_std) {
-    memset(out, 0, (size_t)m);
-    if (median_knn) *median_knn = 0;
-    if (m <= VW_OUTLIER_NEIGHBOURS) return 0;
-    /* Cell size from the robust (10th-90th percentile) extent, ~4 points a cell. */
-    float *tmp = malloc((size_t)m * sizeof *tmp), *mk = malloc((size_t)m * sizeof *mk);
-    if (!tmp || !mk) {
-        free(tmp);
-        free(mk);
-        return -1;
-    }
+/* The grid's cell side from the robust (10th-90th percentile) extent of pts [m][3], ~4 points a
+ * cell; tmp [m] is work. */
+static float cell_side(float *tmp, const float *pts, int m) {
     double vol = 1;
     for (int a = 0; a < 3; a++) {
         for (int i = 0; i < m; i++)
@@ -168,12 +164,20 @@ int vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float 
         float ext = tmp[(int)(0.9 * (m - 1))] - tmp[(int)(0.1 * (m - 1))];
         vol *= ext > 1e-9f ? ext / 0.8 : 1e-9;
     }
-    float h = (float)cbrt(vol * 4.0 / m);
+    return (float)cbrt(vol * 4.0 / m);
+}
+
+vw_status vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float n_std, const vw_allocator *alloc,
+                      vw_error *err) {
+    memset(out, 0, (size_t)m);
+    if (median_knn) *median_knn = 0;
+    if (m <= VW_OUTLIER_NEIGHBOURS) return VW_OK;
+    float *tmp = vw_alloc(alloc, (size_t)m * sizeof *tmp), *mk = vw_alloc(alloc, (size_t)m * sizeof *mk);
     grid gr;
-    if (grid_build(&gr, pts, m, h) != 0) {
-        free(tmp);
-        free(mk);
-        return -1;
+    if (!tmp || !mk || grid_build(&gr, pts, m, cell_side(tmp, pts, m), alloc) != 0) {
+        vw_dealloc(alloc, tmp);
+        vw_dealloc(alloc, mk);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the outlier filter over %d points", m);
     }
     double s = 0, s2 = 0;
     for (int i = 0; i < m; i++) {
@@ -188,8 +192,8 @@ int vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float 
         qsort(mk, (size_t)m, sizeof *mk, vw_cmp_float);
         *median_knn = mk[m / 2];
     }
-    grid_free(&gr);
-    free(tmp);
-    free(mk);
-    return 0;
+    grid_free(&gr, alloc);
+    vw_dealloc(alloc, tmp);
+    vw_dealloc(alloc, mk);
+    return VW_OK;
 }

@@ -7,13 +7,18 @@
 
 #include <stdint.h>
 
+#include "core/alloc.h"
+#include "core/status.h"
+
 /* 2 standard deviations is PCL's usual setting. */
 #define VW_OUTLIER_STD_DEFAULT 2.0f
 #define VW_OUTLIER_NEIGHBOURS 8
 
 /* Over pts [m][3]: out[i] = 1 marks a floater; median_knn (NULL: not wanted) gets the median over
  * the points of their mean distance to their VW_OUTLIER_NEIGHBOURS nearest (0 for m <= that).
- * Returns 0, or -1 without memory. */
-int vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float n_std);
+ * alloc: where its work buffers come from (NULL: malloc); all are handed back before it returns.
+ * Fails only without memory (VW_ERR_NOMEM; out then marks nothing). */
+vw_status vw_outliers(uint8_t *out, float *median_knn, const float *pts, int m, float n_std, const vw_allocator *alloc,
+                      vw_error *err);
 
 #endif
