@@ -8,6 +8,7 @@
 #include "core/gaussians.h"
 #include "core/pool.h"
 #include "core/progress.h"
+#include "core/units.h"
 #include "vw_test.h"
 
 static void test_error_message_names_file(void) {
@@ -273,8 +274,25 @@ static void test_progress_end_line(void) {
     fclose(f);
 }
 
+/* Sizes as people write them; what is no size is refused with why. */
+static void test_parse_size(void) {
+    double b = -1;
+    vw_error err;
+    VW_REQUIRE_OK(vw_parse_size(&b, "512M", &err), &err);
+    VW_CHECK_NEAR(b, 512.0 * 1024 * 1024, 0);
+    VW_REQUIRE_OK(vw_parse_size(&b, "1.5GiB", &err), &err);
+    VW_CHECK_NEAR(b, 1.5 * 1024 * 1024 * 1024, 0);
+    VW_REQUIRE_OK(vw_parse_size(&b, "100000000", &err), &err);
+    VW_CHECK_NEAR(b, 1e8, 0);
+    VW_CHECK_FAILS(vw_parse_size(&b, "lots", &err), &err, VW_ERR_ARG, "'lots' is not a size (e.g. 2G");
+    VW_CHECK_FAILS(vw_parse_size(&b, "-2G", &err), &err, VW_ERR_ARG, "'-2G': a size must be above 0");
+    VW_CHECK_FAILS(vw_parse_size(&b, "2X", &err), &err, VW_ERR_ARG, "'2X': 'X' is no unit (K, M, G or T");
+    VW_CHECK_NEAR(b, 1e8, 0); /* untouched by a refusal */
+}
+
 int main(void) {
     VW_RUN(test_error_message_names_file);
+    VW_RUN(test_parse_size);
     VW_RUN(test_atomic_write_and_read);
     VW_RUN(test_paths);
     VW_RUN(test_long_paths);

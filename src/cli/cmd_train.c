@@ -48,8 +48,8 @@ int vw_cmd_train(int argc, char **argv) {
     if (rc == 0 && !o.run && !o.resume) {
         fprintf(stderr, "veggie train: -o RUN is required\nusage: veggie train %s\n", spec.usage);
         rc = 2;
-    } else if (rc == 0 && o.max_memory && vw_parse_size(&bytes, o.max_memory)) {
-        fprintf(stderr, "veggie train: --max-memory %s: not a size (e.g. 2G, 512M, 100000000)\n", o.max_memory);
+    } else if (rc == 0 && o.max_memory && vw_parse_size(&bytes, o.max_memory, &err) != VW_OK) {
+        fprintf(stderr, "veggie train: --max-memory: %s\n", err.msg);
         rc = 2;
     }
     if (rc) {

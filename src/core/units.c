@@ -6,10 +6,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-int vw_parse_size(double *bytes, const char *s) {
+vw_status vw_parse_size(double *bytes, const char *s, vw_error *err) {
     char *end;
     double v = strtod(s, &end);
-    if (end == s || !isfinite(v) || v <= 0) return -1;
+    if (end == s || !isfinite(v))
+        return vw_error_set(err, VW_ERR_ARG, NULL, "'%s' is not a size (e.g. 2G, 512M, 100000000)", s);
+    if (v <= 0) return vw_error_set(err, VW_ERR_ARG, NULL, "'%s': a size must be above 0", s);
     double unit = 1;
     switch (toupper((unsigned char)*end)) {
     case 'K':
@@ -33,9 +35,11 @@ int vw_parse_size(double *bytes, const char *s) {
     }
     if (unit > 1 && (*end == 'i' || *end == 'I')) end++;
     if (unit > 1 && (*end == 'b' || *end == 'B')) end++;
-    if (*end) return -1;
+    if (*end)
+        return vw_error_set(err, VW_ERR_ARG, NULL, "'%s': '%s' is no unit (K, M, G or T, e.g. 2G, 512M, 100000000)", s,
+                            end);
     *bytes = v * unit;
-    return 0;
+    return VW_OK;
 }
 
 void vw_format_bytes(char *out, size_t size, double bytes) {

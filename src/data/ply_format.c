@@ -349,16 +349,35 @@ void vw__ply_close(vw__ply_file *f) {
     memset(f, 0, sizeof *f);
 }
 
-int vw__ply_find_element(const vw__ply_file *f, const char *name) {
-    for (int i = 0; i < f->n_elements; i++)
-        if (strcmp(f->elements[i].name, name) == 0) return i;
-    return -1;
+/* Appends ", name" (or "name" first) to list [size], leaving it cut short rather than overrun. */
+static void list_add(char *list, size_t size, const char *name) {
+    size_t len = strlen(list);
+    if (len + 1 < size) snprintf(list + len, size - len, "%s%s", len ? ", " : "", name);
 }
 
-int vw__ply_find_property(const vw__ply_element *e, const char *name) {
+vw_status vw__ply_find_element(int *index, const vw__ply_file *f, const char *name, vw_error *err) {
+    *index = -1;
+    for (int i = 0; i < f->n_elements; i++)
+        if (strcmp(f->elements[i].name, name) == 0) return *index = i, VW_OK;
+    if (!err) return VW_ERR_FORMAT;
+    char have[256] = "";
+    for (int i = 0; i < f->n_elements; i++)
+        list_add(have, sizeof have, f->elements[i].name);
+    return vw_error_set(err, VW_ERR_FORMAT, f->path, "no '%s' element (%s%s)", name,
+                        have[0] ? "it has " : "it has none", have);
+}
+
+vw_status vw__ply_find_property(int *index, const vw__ply_file *f, const vw__ply_element *e, const char *name,
+                                vw_error *err) {
+    *index = -1;
     for (int k = 0; k < e->n_props; k++)
-        if (strcmp(e->props[k].name, name) == 0) return k;
-    return -1;
+        if (strcmp(e->props[k].name, name) == 0) return *index = k, VW_OK;
+    if (!err) return VW_ERR_FORMAT;
+    char have[256] = "";
+    for (int k = 0; k < e->n_props; k++)
+        list_add(have, sizeof have, e->props[k].name);
+    return vw_error_set(err, VW_ERR_FORMAT, f->path, "no %s property '%s' (%s%s)", e->name, name,
+                        have[0] ? "it has " : "it has none", have);
 }
 
 /* ---- decoding ---- */

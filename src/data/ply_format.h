@@ -68,9 +68,12 @@ typedef struct vw__ply_file {
 vw_status vw__ply_open(vw__ply_file *f, const char *path, vw_error *err);
 void vw__ply_close(vw__ply_file *f);
 
-/* Index of the element / property of that name, or -1. */
-int vw__ply_find_element(const vw__ply_file *f, const char *name);
-int vw__ply_find_property(const vw__ply_element *e, const char *name);
+/* *index: the element of f named name; the property of f's element e named name. When there is
+ * none, *index is -1 and they fail with VW_ERR_FORMAT, err naming f's path, what is missing and
+ * what is there; a caller probing for an optional one passes err NULL. */
+vw_status vw__ply_find_element(int *index, const vw__ply_file *f, const char *name, vw_error *err);
+vw_status vw__ply_find_property(int *index, const vw__ply_file *f, const vw__ply_element *e, const char *name,
+                                vw_error *err);
 
 /* Where each property's values go. Integer sinks take only whole values in [lo, hi]. */
 typedef enum vw__ply_sink_kind {

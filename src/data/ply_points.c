@@ -15,25 +15,24 @@ void vw_points_free(vw_points *p) {
 }
 
 /* Colour property k: red / green / blue, or the diffuse_ names some tools write. Returns -1 if none. */
-static int colour_property(const vw__ply_element *e, int k) {
+static int colour_property(const vw__ply_file *f, const vw__ply_element *e, int k) {
     static const char *const names[2][3] = {{"red", "green", "blue"}, {"diffuse_red", "diffuse_green", "diffuse_blue"}};
-    for (int set = 0; set < 2; set++) {
-        int j = vw__ply_find_property(e, names[set][k]);
-        if (j >= 0) return j;
-    }
-    return -1;
+    int j = -1;
+    for (int set = 0; set < 2; set++)
+        if (vw__ply_find_property(&j, f, e, names[set][k], NULL) == VW_OK) break;
+    return j;
 }
 
 static vw_status read_points(vw_points *p, const vw__ply_file *f, vw_error *err) {
-    int v = vw__ply_find_element(f, "vertex");
-    if (v < 0) return vw_error_set(err, VW_ERR_FORMAT, f->path, "no 'vertex' element: not a point cloud");
+    int v;
+    vw_status s = vw__ply_find_element(&v, f, "vertex", err);
+    if (s != VW_OK) return s;
     const vw__ply_element *e = &f->elements[v];
     static const char *const axes[3] = {"x", "y", "z"};
     int pos[3], col[3], n_col = 0;
     for (int k = 0; k < 3; k++) {
-        pos[k] = vw__ply_find_property(e, axes[k]);
-        if (pos[k] < 0) return vw_error_set(err, VW_ERR_FORMAT, f->path, "no vertex property '%s'", axes[k]);
-        col[k] = colour_property(e, k);
+        if ((s = vw__ply_find_property(&pos[k], f, e, axes[k], err)) != VW_OK) return s;
+        col[k] = colour_property(f, e, k);
         n_col += col[k] >= 0;
     }
     if (n_col != 0 && n_col != 3)
@@ -46,7 +45,6 @@ static vw_status read_points(vw_points *p, const vw__ply_file *f, vw_error *err)
     p->xyz = malloc((n ? n : 1) * 3 * sizeof *p->xyz);
     if (n_col) p->rgb = malloc((n ? n : 1) * 3);
     vw__ply_sink *sinks = calloc((size_t)e->n_props + 1, sizeof *sinks);
-    vw_status s = VW_OK;
     if (!p->xyz || (n_col && !p->rgb) || !sinks)
         s = vw_error_set(err, VW_ERR_NOMEM, f->path, "cannot allocate %zu points", n);
     for (int k = 0; k < 3 && s == VW_OK; k++) {

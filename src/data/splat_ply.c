@@ -132,7 +132,8 @@ static vw_status plan_splat(vw_splat *s, const vw__ply_file *f, const vw__ply_el
     return VW_OK;
 }
 
-static vw_status alloc_splat(vw_splat *s, const vw__ply_element *e, const char *path, vw_error *err) {
+static vw_status alloc_splat(vw_splat *s, const vw__ply_file *f, const vw__ply_element *e, vw_error *err) {
+    const char *path = f->path;
     int n = (int)e->count;
     vw_status st = vw_gaussians_init(&s->g, n, n, err);
     if (st != VW_OK) {
@@ -141,8 +142,10 @@ static vw_status alloc_splat(vw_splat *s, const vw__ply_element *e, const char *
     }
     size_t nn = n ? (size_t)n : 1;
     vw_assignment *a = &s->assign;
-    if (vw__ply_find_property(e, "veggie") >= 0 && !(a->veggie = calloc(nn, sizeof *a->veggie))) goto nomem;
-    if (vw__ply_find_property(e, "veggie_perm") >= 0 && !(a->perm = calloc(nn, 1))) goto nomem;
+    int k;
+    if (vw__ply_find_property(&k, f, e, "veggie", NULL) == VW_OK && !(a->veggie = calloc(nn, sizeof *a->veggie)))
+        goto nomem;
+    if (vw__ply_find_property(&k, f, e, "veggie_perm", NULL) == VW_OK && !(a->perm = calloc(nn, 1))) goto nomem;
     if (a->veggie) a->n = n, a->capacity = (int)nn;
     if (s->n_extra) {
         s->extra_names = calloc((size_t)s->n_extra, sizeof *s->extra_names);
@@ -183,11 +186,12 @@ static void make_sinks(vw__ply_sink *sinks, vw_splat *s, const vw__ply_element *
 }
 
 static vw_status read_splat(vw_splat *s, const vw__ply_file *f, vw_error *err) {
-    int v = vw__ply_find_element(f, "vertex");
-    if (v < 0) return vw_error_set(err, VW_ERR_FORMAT, f->path, "no 'vertex' element: not a splat PLY");
+    int v;
+    vw_status st = vw__ply_find_element(&v, f, "vertex", err);
+    if (st != VW_OK) return st;
     const vw__ply_element *e = &f->elements[v];
-    vw_status st = plan_splat(s, f, e, err);
-    if (st == VW_OK) st = alloc_splat(s, e, f->path, err);
+    st = plan_splat(s, f, e, err);
+    if (st == VW_OK) st = alloc_splat(s, f, e, err);
     if (st != VW_OK) return st;
     vw__ply_sink *sinks = calloc((size_t)e->n_props + 1, sizeof *sinks);
     if (!sinks) return vw_error_set(err, VW_ERR_NOMEM, f->path, "out of memory");

@@ -197,9 +197,10 @@ vw_status vw_run_train(vw_run_train_result *res, const vw_run_train_options *o, 
     j.o = o;
     j.run = o->run ? o->run : o->resume;
     if (!j.run || !o->data) return vw_error_set(err, VW_ERR_ARG, NULL, "a run needs its data and its folder");
-    if (o->max_memory && vw_parse_size(&j.mem_limit, o->max_memory))
-        return vw_error_set(err, VW_ERR_ARG, NULL, "--max-memory %s: not a size (e.g. 2G, 512M, 100000000)",
-                            o->max_memory);
+    if (o->max_memory && vw_parse_size(&j.mem_limit, o->max_memory, err) != VW_OK) {
+        vw_error_prefix(err, "--max-memory");
+        return VW_ERR_ARG;
+    }
     j.pool = vw_pool_new(o->threads);
     vw_status s = j.pool ? train(&j, res, err) : vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot start the threads");
     vw_trainer_free(&j.t);
