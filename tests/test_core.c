@@ -90,6 +90,13 @@ static void test_long_paths(void) {
                    "path is 5000 bytes, more than the 4095 allowed");
     char out[VW_PATH_MAX];
     VW_CHECK_FAILS(vw_path_join(out, sizeof out, "dir", long_path + 1, &err), &err, VW_ERR_ARG, "dir: path to aaaa");
+    /* Such a path is shown by its two ends, so the message still says what is wrong. */
+    VW_CHECK_FAILS(vw_mkdir_p(long_path, &err), &err, VW_ERR_ARG, "aaa...aaa");
+    VW_CHECK(strncmp(err.msg, long_path, 240) == 0 && strncmp(err.msg + 240, "...", 3) == 0);
+    VW_CHECK_STR(err.msg + 243 + 120, ": path is 5000 bytes, more than the 4095 allowed");
+    VW_CHECK_FAILS(vw_path_join(out, sizeof out, NULL, long_path, &err), &err, VW_ERR_ARG, "aaa...aaa");
+    VW_CHECK(strncmp(err.msg, "path to /aaa", 12) == 0);
+    VW_CHECK_STR(err.msg + strlen("path to ") + 120 + 3 + 60, " is 5000 bytes, more than the 4095 allowed");
     /* A prefix that does not fit cuts the message at the buffer's end. */
     vw_error_set(&err, VW_ERR_IO, NULL, "tail");
     vw_error_prefix(&err, long_path);

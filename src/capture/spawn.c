@@ -9,6 +9,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "core/fileio.h"
+
 extern char **environ;
 
 int vw_program_find(char *out, size_t out_size, const char *name) {
@@ -30,7 +32,7 @@ int vw_program_find(char *out, size_t out_size, const char *name) {
 }
 
 vw_status vw_tools_check(const vw_tool *tools, int n, vw_error *err) {
-    char names[256] = "", packages[256] = "", path[4096];
+    char names[256] = "", packages[256] = "", path[VW_PATH_MAX];
     int missing = 0;
     for (int i = 0; i < n; i++) {
         if (vw_program_find(path, sizeof path, tools[i].program)) continue;

@@ -48,7 +48,7 @@ static const demo_plan QUICK_PLAN[DEMO_SCENE_COUNT] = {{16, 4, 96, 300, 12, 128,
                                                        {24, 0, 96, 1000, 12, 128, 4, 10000}};
 
 typedef struct demo_run {
-    char dir[4096], scene[4200], test_json[4300], run[4200];
+    char dir[VW_PATH_MAX], scene[VW_PATH_MAX], test_json[VW_PATH_MAX], run[VW_PATH_MAX];
     int n_threads, phone;
     demo_plan plan;
     double t_start;
@@ -220,12 +220,13 @@ static int plan_demo(demo_run *d, const demo_cli *c) {
     if (c->views) d->plan.n_train = c->views;
     if (c->frames) d->plan.frames = c->frames;
     d->n_threads = c->threads;
-    snprintf(d->dir, sizeof d->dir, "%s", c->out);
-    vw_path_join(d->scene, sizeof d->scene, d->dir, "scene", NULL);
-    vw_path_join(d->test_json, sizeof d->test_json, d->scene, "transforms_test.json", NULL);
-    vw_path_join(d->run, sizeof d->run, d->dir, "run", NULL);
     vw_error err;
-    if (vw_mkdir_p(d->dir, &err) != VW_OK) return vw_cli_fail("demo", err.msg);
+    /* Every path the demo writes fits, or nothing is written. */
+    if (vw_path_join(d->dir, sizeof d->dir, NULL, c->out, &err) != VW_OK ||
+        vw_path_join(d->scene, sizeof d->scene, d->dir, "scene", &err) != VW_OK ||
+        vw_path_join(d->test_json, sizeof d->test_json, d->scene, "transforms_test.json", &err) != VW_OK ||
+        vw_path_join(d->run, sizeof d->run, d->dir, "run", &err) != VW_OK || vw_mkdir_p(d->dir, &err) != VW_OK)
+        return vw_cli_fail("demo", err.msg);
     d->t_start = vw_time_now();
     return 0;
 }

@@ -117,11 +117,11 @@ static void print_points(const vw_scene *sc) {
         printf("points:      none in the dataset (training starts from random points unless given some)\n");
         /* A cloud lying beside the dataset that it does not reference (the fox's points3D.ply). */
         static const char *const beside[] = {"points3D.ply", "sparse_pc.ply"};
-        char dir[4096], p[4200];
-        if (vw_path_is_dir(sc->path))
-            snprintf(dir, sizeof dir, "%s", sc->path);
-        else
-            vw_path_dirname(dir, sizeof dir, sc->path, NULL);
+        char dir[VW_PATH_MAX], p[VW_PATH_MAX];
+        /* A path too long for a folder to be joined to has nothing beside it to find. */
+        if (vw_path_is_dir(sc->path) ? vw_path_join(dir, sizeof dir, NULL, sc->path, NULL) != VW_OK
+                                     : vw_path_dirname(dir, sizeof dir, sc->path, NULL) != VW_OK)
+            return;
         for (size_t i = 0; i < sizeof beside / sizeof beside[0]; i++)
             if (vw_path_join(p, sizeof p, dir, beside[i], NULL) == 0 && vw_path_is_file(p))
                 printf("             %s lies beside it, unreferenced: pass it to training explicitly\n", p);
@@ -336,11 +336,12 @@ static int print_config(const char *path) {
 }
 
 static int info_run(const char *dir) {
-    char cfg[4096], splat[4096];
-    vw_path_join(cfg, sizeof cfg, dir, "config.json", NULL);
-    vw_path_join(splat, sizeof splat, dir, "splat.ply", NULL);
+    char cfg[VW_PATH_MAX], splat[VW_PATH_MAX];
+    vw_error err;
+    if (vw_path_join(splat, sizeof splat, dir, "splat.ply", &err) != VW_OK) return vw_cli_fail("info", err.msg);
     printf("run:         %s\n", dir);
-    if (vw_path_is_file(cfg)) {
+    /* config.json is optional: a path too long to join names no file. */
+    if (vw_path_join(cfg, sizeof cfg, dir, "config.json", NULL) == VW_OK && vw_path_is_file(cfg)) {
         int rc = print_config(cfg);
         if (rc) return rc;
     }
@@ -348,7 +349,7 @@ static int info_run(const char *dir) {
 }
 
 static int is_run(const char *dir) {
-    char p[4096];
+    char p[VW_PATH_MAX];
     return vw_path_join(p, sizeof p, dir, "splat.ply", NULL) == 0 && vw_path_is_file(p);
 }
 

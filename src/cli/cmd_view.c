@@ -113,12 +113,14 @@ int vw_cmd_view(int argc, char **argv) {
     view_world vw = cli.vw;
     o.input = args.positional[0];
     vw.run = o.input; /* a run folder gives its pantry (vw_run_assets: none for a file) */
-    char lib[4200];
-    snprintf(lib, sizeof lib, "%s/lib/three/build/three.module.js", o.assets);
+    char lib[VW_PATH_MAX];
+    vw_error err;
+    if (vw_path_join(lib, sizeof lib, o.assets, "lib/three/build/three.module.js", &err) != VW_OK)
+        return vw_cli_fail("view", err.msg);
     if (!vw_path_is_file(lib)) {
-        snprintf(lib, sizeof lib, "%s: the viewer's JavaScript is not built (make runs npm ci in web/ and the build)",
-                 o.assets);
-        return vw_cli_fail("view", lib);
+        vw_error_set(&err, VW_ERR_IO, o.assets,
+                     "the viewer's JavaScript is not built (make runs npm ci in web/ and the build)");
+        return vw_cli_fail("view", err.msg);
     }
     o.data = vw.wo.data;
     if (strcmp(o.host, VW_VIEW_HOST_DEFAULT) != 0)
@@ -132,7 +134,6 @@ int vw_cmd_view(int argc, char **argv) {
     o.world_label = label;
     signal(SIGPIPE, SIG_IGN); /* a browser that goes away mid-response */
     vw_viewer *v;
-    vw_error err;
     if (vw_view_start(&v, &o, &err) != VW_OK) {
         vw_pool_free(vw.pool);
         return vw_cli_fail("view", err.msg);

@@ -106,8 +106,13 @@ vw_status vw_path_join(char *out, size_t out_size, const char *dir, const char *
         n = snprintf(out, out_size, "%s/%s", dir, name);
     if (n >= 0 && (size_t)n < out_size) return VW_OK;
     out[0] = 0;
-    return vw_error_set(err, VW_ERR_ARG, dir && dir[0] ? dir : name,
-                        "path to %s is %d bytes, more than the %zu allowed", name, n, out_size - 1);
+    /* A name too long to show whole (one past VW_PATH_MAX) by its ends, as vw_error_set shows where. */
+    enum { NAME_HEAD = 120, NAME_TAIL = 60 };
+    size_t len = strlen(name);
+    int cut = len > NAME_HEAD + NAME_TAIL + 3;
+    return vw_error_set(err, VW_ERR_ARG, dir && dir[0] ? dir : NULL,
+                        "path to %.*s%s%s is %d bytes, more than the %zu allowed", cut ? NAME_HEAD : (int)len, name,
+                        cut ? "..." : "", cut ? name + len - NAME_TAIL : "", n, out_size - 1);
 }
 
 vw_status vw_path_dirname(char *out, size_t out_size, const char *path, vw_error *err) {

@@ -22,8 +22,14 @@ const char *vw_status_string(vw_status s) {
 vw_status vw_error_set(vw_error *err, vw_status code, const char *where, const char *fmt, ...) {
     if (!err) return code;
     err->code = code;
+    /* A longer subject (a path past VW_PATH_MAX) is shown by its two ends, so the message fits. */
+    enum { WHERE_HEAD = 240, WHERE_TAIL = 120 };
     int n = 0;
-    if (where) n = snprintf(err->msg, sizeof err->msg, "%s: ", where);
+    size_t len = where ? strlen(where) : 0;
+    if (len > WHERE_HEAD + WHERE_TAIL + 3)
+        n = snprintf(err->msg, sizeof err->msg, "%.*s...%s: ", WHERE_HEAD, where, where + len - WHERE_TAIL);
+    else if (where)
+        n = snprintf(err->msg, sizeof err->msg, "%s: ", where);
     if (n < 0 || n >= (int)sizeof err->msg) n = 0;
     va_list ap;
     va_start(ap, fmt);

@@ -31,7 +31,8 @@ typedef struct vw_error {
 const char *vw_status_string(vw_status s);
 
 /* Sets err (which may be NULL) to "<where>: <formatted message>" and returns code.
- * where: a file path or other subject; NULL for none. */
+ * where: a file path or other subject; NULL for none. One of over 363 bytes is shown by its first
+ * 240 and last 120, joined by "...". */
 vw_status vw_error_set(vw_error *err, vw_status code, const char *where, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 

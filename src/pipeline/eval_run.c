@@ -83,11 +83,11 @@ static vw_status eval_splat(const char *run, const vw_run_world *cw, const vw_da
     if (!views) return vw_error_set(err, VW_ERR_NOMEM, run, "views");
     for (int i = 0; i < n; i++)
         views[i] = i;
-    char png_dir[4096], path[4096];
-    vw_path_join(png_dir, sizeof png_dir, run, "eval", NULL);
-    vw_path_join(path, sizeof path, run, "eval.json", NULL);
+    char png_dir[VW_PATH_MAX], path[VW_PATH_MAX];
+    vw_status s = vw_path_join(png_dir, sizeof png_dir, run, "eval", err);
+    if (s == VW_OK) s = vw_path_join(path, sizeof path, run, "eval.json", err);
     vw_eval_result r;
-    vw_status s = o->no_images ? VW_OK : vw_run_clear_pngs(png_dir, err);
+    if (s == VW_OK && !o->no_images) s = vw_run_clear_pngs(png_dir, err);
     if (s == VW_OK)
         s = vw_eval_views(&r, &cw->splat.g, &ds->data, views, n, cw->splat.sh_degree, rc->ds.background,
                           o->no_images ? NULL : png_dir, pool, NULL, err);
@@ -113,9 +113,13 @@ static vw_status eval_world(const char *run, const vw_run_world *cw, const vw_da
         vw_gaussians_free(&subject);
         return s;
     }
-    char png_dir[4096], path[4096];
-    vw_path_join(png_dir, sizeof png_dir, run, "eval_veggie", NULL);
-    vw_path_join(path, sizeof path, run, "veggie_eval.json", NULL);
+    char png_dir[VW_PATH_MAX], path[VW_PATH_MAX];
+    if ((s = vw_path_join(png_dir, sizeof png_dir, run, "eval_veggie", err)) != VW_OK ||
+        (s = vw_path_join(path, sizeof path, run, "veggie_eval.json", err)) != VW_OK) {
+        vw_renderer_free(r);
+        vw_gaussians_free(&subject);
+        return s;
+    }
     vw_world_eval_input in = {.renderer = r,
                               .splat = &cw->splat.g,
                               .subject = &subject,

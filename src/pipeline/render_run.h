@@ -8,6 +8,7 @@
 
 #include <stdio.h>
 
+#include "core/fileio.h"
 #include "core/status.h"
 #include "pipeline/options.h"
 #include "pipeline/world_run.h"
@@ -44,7 +45,7 @@ typedef struct vw_run_render_result {
     double seconds; /* tracing time */
     long long rays; /* primary, shadow and AO */
     int gif, mp4;   /* written */
-    char outdir[4096];
+    char outdir[VW_PATH_MAX];
 } vw_run_render_result;
 
 vw_status vw_run_render(vw_run_render_result *res, const char *input, const vw_run_render_options *o, vw_error *err);

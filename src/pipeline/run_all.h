@@ -33,6 +33,7 @@
 #include <stdio.h>
 
 #include "capture/capture.h"
+#include "core/fileio.h"
 #include "core/status.h"
 #include "pipeline/options.h"
 #include "pipeline/train_run.h"
@@ -92,7 +93,7 @@ typedef struct vw_run_all_result {
     int failed;                /* the stage that failed (when the call did not return VW_OK) */
     vw_run_train_result train; /* when training ran */
     int resumed;               /* training went on from its checkpoint (the log says from which step) */
-    char data[4096], run[4096], export_dir[4096];
+    char data[VW_PATH_MAX], run[VW_PATH_MAX], export_dir[VW_PATH_MAX];
 } vw_run_all_result;
 
 /* Runs (or finishes) every stage for INPUT into OUT. OUT must be absent, empty or an earlier

@@ -30,7 +30,7 @@ static int has_entries(const char *dir) {
 }
 
 vw_run_state vw_run_state_of(const char *dir) {
-    char path[4096];
+    char path[VW_PATH_MAX];
     if (!vw_path_is_dir(dir)) return access(dir, F_OK) == 0 ? VW_RUN_NOT_A_RUN : VW_RUN_ABSENT;
     if (vw_path_join(path, sizeof path, dir, "config.json", NULL) != 0 || !vw_path_is_file(path))
         return has_entries(dir) ? VW_RUN_NOT_A_RUN : VW_RUN_ABSENT;
@@ -68,7 +68,7 @@ vw_status vw_run_clear_pngs(const char *dir, vw_error *err) {
     if (!d) return VW_OK;
     struct dirent *e;
     vw_status s = VW_OK;
-    char path[4096];
+    char path[VW_PATH_MAX];
     while (s == VW_OK && (e = readdir(d)))
         if (vw_path_has_ext(e->d_name, "png") && (s = vw_path_join(path, sizeof path, dir, e->d_name, err)) == VW_OK)
             s = remove_file(path, err);
@@ -77,7 +77,7 @@ vw_status vw_run_clear_pngs(const char *dir, vw_error *err) {
 }
 
 vw_status vw_run_clear_outputs(const char *dir, vw_error *err) {
-    char path[4096];
+    char path[VW_PATH_MAX];
     vw_status s = VW_OK;
     for (size_t i = 0; s == VW_OK && i < sizeof run_files / sizeof run_files[0]; i++)
         if ((s = vw_path_join(path, sizeof path, dir, run_files[i], err)) == VW_OK) s = remove_file(path, err);
@@ -96,7 +96,7 @@ void vw_run_remove_stale_temporaries(const char *dir, FILE *log) {
         char *end;
         long pid = strtol(tmp + 5, &end, 10);
         if (*end || pid <= 0 || pid == (long)getpid() || kill((pid_t)pid, 0) == 0 || errno != ESRCH) continue;
-        char path[4096];
+        char path[VW_PATH_MAX];
         if (vw_path_join(path, sizeof path, dir, e->d_name, NULL) == 0 && unlink(path) == 0 && log)
             fprintf(log, "veggie train: removed %s, left by an interrupted write\n", path);
     }

@@ -16,6 +16,7 @@
 #include <cJSON.h>
 #include <stdio.h>
 
+#include "core/fileio.h"
 #include "core/status.h"
 
 /* What a run holds, for messages that refuse a folder. */
@@ -52,9 +53,9 @@ void vw_run_remove_stale_temporaries(const char *dir, FILE *log);
 /* A run's config.json, parsed. */
 typedef struct vw_run_config {
     cJSON *root;
-    const cJSON *options; /* {"iterations": 30000, ...} by command-line name */
-    const char *data;     /* the dataset the run was trained on */
-    char path[4096];      /* RUN/config.json */
+    const cJSON *options;   /* {"iterations": 30000, ...} by command-line name */
+    const char *data;       /* the dataset the run was trained on */
+    char path[VW_PATH_MAX]; /* RUN/config.json */
 } vw_run_config;
 
 /* Reads dir/config.json; refuses a folder that is not a run as vw_run_check does. */

@@ -68,18 +68,18 @@ static vw_status init_from_ply(vw_gaussians *g, const char *path, vw_error *err)
 
 /* DATA/points3D.ply when DATA is a folder (or DATA's folder when it is a file) that has one. */
 static int points_beside(char *path, size_t size, const char *data_path) {
-    char dir[4096];
-    if (vw_path_is_dir(data_path))
-        snprintf(dir, sizeof dir, "%s", data_path);
-    else
-        vw_path_dirname(dir, sizeof dir, data_path, NULL);
-    return vw_path_join(path, size, dir, VW_RUN_INIT_POINTS_BESIDE, NULL) == 0 && vw_path_is_file(path);
+    char dir[VW_PATH_MAX];
+    /* A path too long to take apart has nothing beside it (and must not fall back to ./). */
+    if (vw_path_is_dir(data_path) ? vw_path_join(dir, sizeof dir, NULL, data_path, NULL) != VW_OK
+                                  : vw_path_dirname(dir, sizeof dir, data_path, NULL) != VW_OK)
+        return 0;
+    return vw_path_join(path, size, dir, VW_RUN_INIT_POINTS_BESIDE, NULL) == VW_OK && vw_path_is_file(path);
 }
 
 vw_status vw_run_initial_gaussians(vw_gaussians *g, const vw_run_train_options *o, const vw_scene *scene,
                                    vw_error *err) {
     if (o->init_points) return init_from_ply(g, o->init_points, err);
-    char beside[4096];
+    char beside[VW_PATH_MAX];
     if (scene->n_points == 0 && points_beside(beside, sizeof beside, o->data)) {
         vw_note("starting from %s (the dataset names no points; --init-points overrides)", beside);
         return init_from_ply(g, beside, err);

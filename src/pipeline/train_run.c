@@ -53,7 +53,7 @@ static vw_status write_config(const train_job *j, vw_error *err) {
     cJSON_AddItemToObject(root, "resolved", r);
     char *text = cJSON_Print(root);
     cJSON_Delete(root);
-    char path[4096];
+    char path[VW_PATH_MAX];
     vw_status s = vw_path_join(path, sizeof path, j->run, "config.json", err);
     if (s == VW_OK)
         s = text ? vw_write_file(path, text, strlen(text), err) : vw_error_set(err, VW_ERR_NOMEM, path, "cannot print");
@@ -64,7 +64,7 @@ static vw_status write_config(const train_job *j, vw_error *err) {
 /* eval.json: the final evaluation, after the history training kept. */
 static vw_status write_eval(train_job *j, vw_eval_result *ev, vw_error *err) {
     vw_trainer *t = &j->t;
-    char path[4096], dir[4096];
+    char path[VW_PATH_MAX], dir[VW_PATH_MAX];
     vw_status s = vw_path_join(dir, sizeof dir, j->run, "eval", err);
     int images = !j->o->no_eval_images && t->n_eval > 0;
     if (s == VW_OK && images) s = vw_run_clear_pngs(dir, err);
@@ -94,7 +94,7 @@ static vw_status write_splat(train_job *j, vw_error *err) {
         if (s != VW_OK) return s;
         sp.assign = t->veggie;
     }
-    char path[4096];
+    char path[VW_PATH_MAX];
     vw_status s = vw_path_join(path, sizeof path, j->run, "splat.ply", err);
     return s == VW_OK ? vw_splat_write(path, &sp, err) : s;
 }
@@ -137,7 +137,7 @@ static vw_status start_trainer(train_job *j, vw_error *err) {
     if (s == VW_OK) s = vw_mkdir_p(j->run, err);
     if (s == VW_OK) s = vw_trainer_init(&j->t, &to, &j->ds.data, &j->init, j->pool, err);
     if (s != VW_OK || !o->resume) return s;
-    char path[4096];
+    char path[VW_PATH_MAX];
     if ((s = vw_path_join(path, sizeof path, o->resume, "checkpoint.bin", err)) != VW_OK) return s;
     vw_run_remove_stale_temporaries(o->resume, o->log);
     if ((s = vw_checkpoint_read(&j->t, path, err)) != VW_OK) return s;

@@ -12,6 +12,7 @@
 
 #include <stdio.h>
 
+#include "core/fileio.h"
 #include "core/pool.h"
 #include "data/scene.h"
 #include "data/scene_load.h"
@@ -73,11 +74,11 @@ typedef struct vw_run_world {
     int run_holdout_every;   /* the run's --holdout-every (0: the default) */
     float run_background[3]; /* the run's --background (white when the input is no run) */
     int fitted;              /* 1: the colours were fitted to the photos (color_fit.h) */
-    char data_path[4096];
+    char data_path[VW_PATH_MAX];
     float k;                            /* the hull scale used */
     vw_color_options color;             /* the colour mode (world.tint holds its gains) */
     char color_name[VW_COLOR_NAME_MAX]; /* "own", "tint", "mix:0.5" */
-    char input[4096];
+    char input[VW_PATH_MAX];
 } vw_run_world;
 
 /* Builds the world; the summary (counts dropped, k, isolation) goes to log (may be NULL). A world
