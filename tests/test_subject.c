@@ -115,6 +115,31 @@ static void test_wall(void) {
     check_scene(SCENE_WALL);
 }
 
+/* A plane tilted 33 degrees off the vertical is no support, though the floor scene's cameras see it
+ * as a floor (their ups within 65 degrees of its normal): their horizons say where the vertical is
+ * (a figurine's random-start splat gave such a plane, and its world leaned). One tilted 10 degrees
+ * still is. */
+static void test_tilted_plane_is_no_support(void) {
+    subject_scene s;
+    VW_REQUIRE(subject_scene_make(&s, SCENE_FLOOR) == 0);
+    float side[3], up[3], e2[3];
+    vw_up_basis(side, e2, s.up);
+    const float tilts[2] = {33, 10};
+    const vw_up_source want[2] = {VW_UP_CAMERAS, VW_UP_SUPPORT};
+    for (int t = 0; t < 2; t++) {
+        float a = tilts[t] * (float)M_PI / 180, plane[4] = {0, 0, 0, 0};
+        for (int k = 0; k < 3; k++)
+            plane[k] = cosf(a) * s.up[k] + sinf(a) * side[k];
+        float med = vw_cameras_up_angle(s.cams, s.n_cams, plane);
+        vw_up_source src = vw_choose_up(up, NULL, 1, plane, s.cams, s.n_cams);
+        printf("a plane %.0f deg off the vertical (cameras' ups %.1f deg off its normal): up from the %s\n",
+               (double)tilts[t], (double)med, vw_up_source_name[src]);
+        VW_CHECK(med <= VW_SUPPORT_MAX_ANGLE_DEG);
+        VW_CHECK_INT(src, want[t]);
+    }
+    subject_scene_free(&s);
+}
+
 /* The cameras of the floor scene cover 190 degrees: the path sweeps that arc, and every frame's
  * eye stays within the cameras' azimuths and heights; a full ring of cameras gives a full turn. */
 static void test_orbit_follows_coverage(void) {
@@ -163,6 +188,7 @@ int main(void) {
     VW_RUN(test_sheet);
     VW_RUN(test_floor);
     VW_RUN(test_wall);
+    VW_RUN(test_tilted_plane_is_no_support);
     VW_RUN(test_orbit_follows_coverage);
     return vw_test_finish();
 }

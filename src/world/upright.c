@@ -37,6 +37,58 @@ static int cameras_mean_up(float up[3], const vw_camera *cams, int n) {
     return 0;
 }
 
+/* The direction every camera's x axis (its horizon) is most nearly perpendicular to: the smallest
+ * eigenvector of sum x x^T, turned toward the cameras' mean up m (Jacobi rotations on the 3 x 3).
+ * A camera's pitch does not move its x axis, so over cameras that look from several azimuths this
+ * is the vertical even where their mean up leans; returns -1 when it is not determined (the x axes
+ * do not span a plane: cameras all facing one way, or portrait photos stored on their side). */
+static int horizon_up(float up[3], const vw_camera *cams, int n, const float m[3]) {
+    double A[3][3] = {{0}}, V[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    for (int i = 0; i < n; i++)
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++)
+                A[a][b] += cams[i].R[a] * cams[i].R[b] / n;
+    for (int it = 0; it < 32; it++) {
+        int p = 0, q = 1;
+        if (fabs(A[0][2]) > fabs(A[p][q])) p = 0, q = 2;
+        if (fabs(A[1][2]) > fabs(A[p][q])) p = 1, q = 2;
+        if (fabs(A[p][q]) < 1e-14) break;
+        double th = 0.5 * atan2(2 * A[p][q], A[q][q] - A[p][p]), c = cos(th), sn = sin(th);
+        for (int k = 0; k < 3; k++) {
+            double x = A[k][p], y = A[k][q];
+            A[k][p] = c * x - sn * y, A[k][q] = sn * x + c * y;
+        }
+        for (int k = 0; k < 3; k++) {
+            double x = A[p][k], y = A[q][k];
+            A[p][k] = c * x - sn * y, A[q][k] = sn * x + c * y;
+            x = V[k][p], y = V[k][q];
+            V[k][p] = c * x - sn * y, V[k][q] = sn * x + c * y;
+        }
+    }
+    int lo = 0, mid;
+    for (int k = 1; k < 3; k++)
+        if (A[k][k] < A[lo][lo]) lo = k;
+    mid = lo == 0 ? 1 : 0;
+    for (int k = 0; k < 3; k++)
+        if (k != lo && A[k][k] < A[mid][mid]) mid = k;
+    if (!(A[lo][lo] < VW_HORIZON_CONDITION * A[mid][mid])) return -1;
+    double d = V[0][lo] * m[0] + V[1][lo] * m[1] + V[2][lo] * m[2];
+    for (int a = 0; a < 3; a++)
+        up[a] = (float)(d < 0 ? -V[a][lo] : V[a][lo]);
+    return 0;
+}
+
+/* The support test (upright.h): the cameras see the plane as a floor, and when their horizons
+ * say where the vertical is, its normal is within VW_SUPPORT_MAX_TILT_DEG of it. */
+static int is_support(const float plane[4], const vw_camera *cams, int n) {
+    if (vw_cameras_up_angle(cams, n, plane) > VW_SUPPORT_MAX_ANGLE_DEG) return 0;
+    float m[3], h[3];
+    if (cameras_mean_up(m, cams, n) != 0 || horizon_up(h, cams, n, m) != 0) return 1;
+    double len = sqrt((double)plane[0] * plane[0] + (double)plane[1] * plane[1] + (double)plane[2] * plane[2]);
+    double c = (plane[0] * h[0] + plane[1] * h[1] + plane[2] * h[2]) / len;
+    return c >= cos(VW_SUPPORT_MAX_TILT_DEG / DEG);
+}
+
 vw_up_source vw_choose_up(float up[3], const float given[3], int has_plane, const float plane[4], const vw_camera *cams,
                           int n) {
     double g2 = given ? (double)given[0] * given[0] + (double)given[1] * given[1] + (double)given[2] * given[2] : 0;
@@ -45,7 +97,7 @@ vw_up_source vw_choose_up(float up[3], const float given[3], int has_plane, cons
             up[a] = (float)(given[a] / sqrt(g2));
         return VW_UP_GIVEN;
     }
-    if (has_plane && n > 0 && vw_cameras_up_angle(cams, n, plane) <= VW_SUPPORT_MAX_ANGLE_DEG) {
+    if (has_plane && n > 0 && is_support(plane, cams, n)) {
         double len = sqrt((double)plane[0] * plane[0] + (double)plane[1] * plane[1] + (double)plane[2] * plane[2]);
         for (int a = 0; a < 3; a++)
             up[a] = (float)(plane[a] / len);

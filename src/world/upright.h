@@ -8,7 +8,8 @@
  * up. A plane is a support when the median angle between the cameras' up axes and its normal is
  * at most VW_SUPPORT_MAX_ANGLE_DEG: a camera's up makes its own elevation angle with a floor's
  * normal (20-60 degrees in captures), and 90 degrees minus its downward pitch with a wall's
- * (level cameras in front of the fox's wall: 80-90).
+ * (level cameras in front of the fox's wall: 80-90); and when its normal is within
+ * VW_SUPPORT_MAX_TILT_DEG of the vertical the cameras' horizons give.
  *
  * Coverage: the azimuths (about up, around the subject's centre) and elevations of the cameras, so
  * that a turntable can stay on the side the cameras saw: a relief on a wall seen from the front
@@ -21,6 +22,14 @@
 #include "data/scene.h"
 
 #define VW_SUPPORT_MAX_ANGLE_DEG 65.0f
+/* A plane is no support either when its normal is more than this off the vertical the cameras'
+ * horizons give (the direction all their x axes are perpendicular to; a camera's pitch does not
+ * move its x axis): on a poorly trained random-start splat of the COLMAP figurine isolation found
+ * a plane 36 degrees off it (and 33.5 off the cameras' mean up), and the world leaned. */
+#define VW_SUPPORT_MAX_TILT_DEG 20.0f
+/* The horizons give a vertical when the smallest eigenvalue of their x axes' scatter is below this
+ * share of the next (the figurine's 23 cameras: 0.0003; the fox's 50 facing one wall: 0.07). */
+#define VW_HORIZON_CONDITION 0.25
 
 typedef enum vw_up_source {
     VW_UP_DEFAULT, /* no cameras, no plane: +z */
