@@ -6,7 +6,7 @@ VALGRIND_BUILD ?= build-valgrind
 JOBS       ?= $(shell nproc)
 WERROR     ?= $(if $(CI),ON,OFF)
 
-.PHONY: all deps web build demo test lint test-fast test-asan test-tsan test-valgrind clean format tidy
+.PHONY: all deps web validator build demo test lint test-fast test-asan test-tsan test-valgrind clean format tidy
 
 all: build
 
@@ -19,6 +19,12 @@ web: web/node_modules/.package-lock.json
 web/node_modules/.package-lock.json: web/package-lock.json web/package.json
 	cd web && npm ci --no-audit --no-fund --loglevel=error
 
+# The Khronos glTF validator, from npm with its lockfile: test_export and test_color run it on
+# our GLBs (they skip it when it is missing).
+validator: tools/gltf-validator/node_modules/.package-lock.json
+tools/gltf-validator/node_modules/.package-lock.json: tools/gltf-validator/package-lock.json tools/gltf-validator/package.json
+	cd tools/gltf-validator && npm ci --no-audit --no-fund --loglevel=error
+
 build: deps web
 	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DVW_WERROR=$(WERROR) >/dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
@@ -27,7 +33,7 @@ demo: build
 	./$(BUILD)/veggie demo -o demo-run
 
 # Release build: every test, both tiers; then the sanitizer build: every test not labelled slow.
-test: build lint
+test: build lint validator
 	@scripts/install-deps.sh test
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 	@$(MAKE) --no-print-directory test-asan

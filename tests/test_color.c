@@ -402,8 +402,9 @@ static void check_glb_colors(const char *path, const vw_world *w) {
 }
 
 /* three.js (the viewer page's GLTFLoader, tests/glb_colors.mjs) reads the GLB's _COLOR_0 as each
- * InstancedMesh's instanceColor: every instance's equals our gain (float32, printed in full). */
-static void check_three_colors(const char *glb, const vw_world *w) {
+ * InstancedMesh's instanceColor: every instance's equals our gain (float32, printed in full); and
+ * the meshes' materials are all of type `material` (MeshBasicMaterial for an unlit GLB). */
+static void check_three_colors(const char *glb, const vw_world *w, const char *material) {
     const char *src = getenv("VW_SOURCE");
     char three[1024], cmd[3000], out[1024];
     snprintf(three, sizeof three, "%s/web/node_modules/three/build/three.module.js", src ? src : ".");
@@ -433,6 +434,10 @@ static void check_three_colors(const char *glb, const vw_world *w) {
     printf("three.js: %d instances with instanceColor, largest difference from our gains %.3g\n", n, worst);
     VW_CHECK_INT(n, w->n);
     VW_CHECK(worst < 1e-6);
+    char types[1100], want[160];
+    snprintf(types, sizeof types, "%s.materials.txt", glb);
+    snprintf(want, sizeof want, "%s\n", material);
+    VW_CHECK(vw_test_file_has(types, want) && !vw_test_file_has(types, "\nMesh"));
 }
 
 static int same_bytes(const char *a, const char *b) {
@@ -485,7 +490,7 @@ static void test_exports_carry_the_gain(void) {
     snprintf(path, sizeof path, "%s/tint.glb", dir);
     VW_REQUIRE_OK(vw_export_glb(path, &w, &err), &err);
     check_glb_colors(path, &w);
-    check_three_colors(path, &w);
+    check_three_colors(path, &w, "MeshStandardMaterial");
     const char *src = getenv("VW_SOURCE");
     char val[1024], nm[1024];
     snprintf(val, sizeof val, "%s/tools/gltf-validator/validate.js", src ? src : ".");
@@ -493,6 +498,14 @@ static void test_exports_carry_the_gain(void) {
     if (src && system("node --version >/dev/null 2>&1") == 0 && vw_path_is_dir(nm)) {
         snprintf(cmd, sizeof cmd, "node '%s' '%s'", val, path);
         VW_CHECK_INT(system(cmd), 0); /* _COLOR_0 is a valid accessor (0 errors, 0 warnings) */
+        char unlit[600];              /* and under light capture, KHR_materials_unlit too */
+        snprintf(unlit, sizeof unlit, "%s/tint_unlit.glb", dir);
+        w.light = VW_LIGHT_CAPTURE;
+        VW_REQUIRE_OK(vw_export_glb(unlit, &w, &err), &err);
+        w.light = VW_LIGHT_SUN;
+        check_three_colors(unlit, &w, "MeshBasicMaterial");
+        snprintf(cmd, sizeof cmd, "node '%s' '%s'", val, unlit);
+        VW_CHECK_INT(system(cmd), 0);
     } else {
         printf("skip: glTF validator not installed (node + cd tools/gltf-validator && npm ci)\n");
     }
