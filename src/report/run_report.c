@@ -328,9 +328,13 @@ static void section_evaluation(report_ctx *c, const cJSON *config) {
                                 "against the photo; subject: the same on the subject's mask (the selected splat's "
                                 "alpha above one half), with the mean colour difference \u0394E (CIE76, Lab).");
     const cJSON *mode = cJSON_GetObjectItemCaseSensitive(veg, "color");
-    if (veg)
-        note(c, "Veggie World colours: %s (veggie eval --color own|tint|mix:W).",
-             cJSON_IsString(mode) ? mode->valuestring : "own");
+    const cJSON *light = cJSON_GetObjectItemCaseSensitive(veg, "light");
+    const cJSON *from = cJSON_GetObjectItemCaseSensitive(veg, "colors_from");
+    char what[160];
+    snprintf(what, sizeof what, "%s%s, light %s", cJSON_IsString(mode) ? mode->valuestring : "own",
+             cJSON_IsString(from) && strcmp(from->valuestring, "photos") == 0 ? " (fitted to the training photos)" : "",
+             cJSON_IsString(light) ? light->valuestring : "sun");
+    if (veg) note(c, "Veggie World colours: %s (veggie eval --color own|tint|mix:W, --light, --color-from).", what);
     images_from(c, "eval", MAX_EVAL_SHOWN, "photo | splat render | error");
     cJSON_Delete(eval);
     cJSON_Delete(veg);
