@@ -115,6 +115,36 @@ static void test_wall(void) {
     check_scene(SCENE_WALL);
 }
 
+/* One subject Gaussian grown to 0.4 of the subject's radius is dropped by isolation as too large
+ * (it would be one vegetable the size of half the subject); nearly all the rest are kept. */
+static void test_giant_dropped(void) {
+    subject_scene s;
+    VW_REQUIRE(subject_scene_make(&s, SCENE_FLOOR) == 0);
+    int n = s.g.n, nk = 0, nk2 = 0, *keep = malloc((size_t)n * sizeof *keep);
+    VW_REQUIRE(keep);
+    vw_select_options o;
+    memset(&o, 0, sizeof o);
+    o.isolate = 1;
+    vw_select_stats st;
+    vw_error err;
+    VW_REQUIRE_OK(vw_select(keep, &nk, &st, &s.g, NULL, s.cams, s.n_cams, &o, &err), &err);
+    VW_CHECK_INT(st.n_giant, 0);
+    VW_REQUIRE(nk > 10 && st.iso.radius > 0);
+    int big = keep[nk / 2];
+    for (int a = 0; a < 3; a++)
+        vw_log_scales(&s.g)[3 * big + a] = logf(0.4f * st.iso.radius);
+    VW_REQUIRE_OK(vw_select(keep, &nk2, &st, &s.g, NULL, s.cams, s.n_cams, &o, &err), &err);
+    int found = 0;
+    for (int t = 0; t < nk2; t++)
+        found |= keep[t] == big;
+    printf("a Gaussian of 0.4 the subject's radius: %d too large, kept %d of %d before\n", st.n_giant, nk2, nk);
+    VW_CHECK_INT(st.n_giant, 1);
+    VW_CHECK(!found);
+    VW_CHECK(nk2 >= 97 * nk / 100 && nk2 < nk); /* a few it hides from every camera go too */
+    free(keep);
+    subject_scene_free(&s);
+}
+
 /* A plane tilted 33 degrees off the vertical is no support, though the floor scene's cameras see it
  * as a floor (their ups within 65 degrees of its normal): their horizons say where the vertical is
  * (a figurine's random-start splat gave such a plane, and its world leaned). One tilted 10 degrees
@@ -189,6 +219,7 @@ int main(void) {
     VW_RUN(test_floor);
     VW_RUN(test_wall);
     VW_RUN(test_tilted_plane_is_no_support);
+    VW_RUN(test_giant_dropped);
     VW_RUN(test_orbit_follows_coverage);
     return vw_test_finish();
 }

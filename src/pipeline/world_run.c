@@ -263,8 +263,9 @@ static void log_isolation(FILE *log, const vw_run_world *w) {
     const vw_select_stats *t = &w->sel;
     fprintf(log,
             "  isolation dropped: %d seen by under half the views, %d outside the subject's sphere, "
-            "%d on or behind the background plane, %d in small separate pieces, %d floaters\n",
-            t->iso.n_unseen, t->iso.n_region, t->iso.n_background, t->iso.n_pieces, t->iso.n_outlier);
+            "%d on or behind the background plane, %d in small separate pieces, %d floaters, %d too large for the "
+            "subject\n",
+            t->iso.n_unseen, t->iso.n_region, t->iso.n_background, t->iso.n_pieces, t->iso.n_outlier, t->n_giant);
     if (t->iso.radius > 0)
         fprintf(log, "  isolation: centre (%.3f, %.3f, %.3f) from %d central surface hits, radius %.3f%s\n",
                 (double)t->iso.center[0], (double)t->iso.center[1], (double)t->iso.center[2], t->iso.n_hits,

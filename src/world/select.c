@@ -71,6 +71,24 @@ static vw_status find_hidden(unsigned char **hidden, const vw_gaussians *g, cons
     return s;
 }
 
+/* After isolation: a Gaussian whose largest sigma is over VW_SUBJECT_SIZE_MAX of the subject's
+ * radius would be one vegetable the size of a good part of the subject (a splat trained 600 steps
+ * on a phone video kept such a Gaussian inside the sphere, and it became a giant mango). Returns
+ * the count left in keep. */
+static int drop_giants(int *keep, int n, vw_select_stats *st, const vw_gaussians *g) {
+    if (!(st->iso.radius > 0)) return n;
+    float lim = logf(VW_SUBJECT_SIZE_MAX * st->iso.radius);
+    int m = 0;
+    for (int t = 0; t < n; t++) {
+        const float *ls = vw_log_scales(g) + 3 * (size_t)keep[t];
+        if (ls[0] > lim || ls[1] > lim || ls[2] > lim)
+            st->n_giant++;
+        else
+            keep[m++] = keep[t];
+    }
+    return m;
+}
+
 vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gaussians *g, const vw_assignment *assign,
                     const vw_camera *cams, int n_cams, const vw_select_options *o, vw_error *err) {
     const int16_t *veggie = assign ? assign->veggie : NULL;
@@ -132,6 +150,7 @@ vw_status vw_select(int *keep, int *n_keep, vw_select_stats *stats, const vw_gau
     if (o->isolate) {
         vw_status s = vw_isolate(keep, &n, &st.iso, g, cams, n_cams, o->isolate_radius, o->outlier_std, err);
         if (s != VW_OK) return s;
+        n = drop_giants(keep, n, &st, g);
     }
     if (o->max_instances > 0 && n > o->max_instances) {
         ranked *r = malloc((size_t)n * sizeof *r);

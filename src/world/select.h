@@ -29,6 +29,11 @@ typedef struct vw_select_options {
                                  the mean neighbour distance (outliers.h); 0: VW_OUTLIER_STD_DEFAULT */
 } vw_select_options;
 
+/* Isolation also drops a Gaussian whose largest sigma exceeds this share of the subject's radius:
+ * on trained splats of the demo, the fox and the figurine (from points and from random starts) the
+ * largest kept is 0.05-0.18 of it, the 99.9th percentile 0.03-0.08. */
+#define VW_SUBJECT_SIZE_MAX 0.25f
+
 typedef struct vw_select_stats {
     int n_in;
     int n_no_veggie; /* veggie < 0 */
@@ -36,6 +41,7 @@ typedef struct vw_select_stats {
     int n_opacity;   /* removed by the opacity threshold */
     int n_crop;      /* removed by a crop box */
     int n_size;      /* removed by size limits */
+    int n_giant;     /* removed by isolation as too large for the subject (VW_SUBJECT_SIZE_MAX) */
     int n_budget;    /* removed by max_instances */
     int n_kept;
     vw_isolate_stats iso; /* what isolation removed and found */
