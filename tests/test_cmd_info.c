@@ -119,6 +119,22 @@ static void test_info_splat_and_run(void) {
     CHECK_HAS(out, "iterations: 3000");
     CHECK_HAS(out, "resolved.width: 64");
     CHECK_HAS(out, "gaussians:   200");
+    CHECK_HAS(out, "(names from the run's pantry, builtin)");
+    CHECK_HAS(out, "0 apple                   60   30.0 %");
+    /* A run trained with another pantry (--assets DIR): its vegetables are named from it. */
+    char pantry[4300], cfg[8800];
+    snprintf(pantry, sizeof pantry, "%s/pantry", g_dir);
+    VW_REQUIRE_OK(vw_mkdir_p(pantry, &err), &err);
+    static const char cube[] = "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
+                               "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+    const char *names[3] = {"kiwi.obj", "lime.obj", "plum.obj"};
+    for (int k = 0; k < 3; k++)
+        fx_write_text(pantry, names[k], cube);
+    snprintf(cfg, sizeof cfg, "{\"data\": \"somewhere\", \"options\": {\"assets\": \"%s\"}}", pantry);
+    fx_write_text(run, "config.json", cfg);
+    VW_CHECK_INT(run_info(out, sizeof out, args), 0);
+    CHECK_HAS(out, "(names from the run's pantry, ");
+    CHECK_HAS(out, "0 kiwi                    60   30.0 %");
     /* A point cloud is summarised as one. */
     fx_write_text(g_dir, "pc.ply",
                   "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"

@@ -18,6 +18,7 @@
 #include "data/ply_points.h"
 #include "data/scene_load.h"
 #include "data/splat_ply.h"
+#include "pipeline/run_folder.h"
 #include "veggie/catalog.h"
 
 #include <cJSON.h>
@@ -208,7 +209,9 @@ static void print_bounds(const char *label, const float *xyz, int n) {
            (double)p1[0], (double)p1[1], (double)p1[2], (double)p99[0], (double)p99[1], (double)p99[2]);
 }
 
-static void print_veggies(const vw_splat *sp) {
+/* The vegetable counts, named from pantry (a run's --assets; NULL: a splat of no known run, named
+ * from the full built-in pantry, whose first sixteen are the default's). */
+static void print_veggies(const vw_splat *sp, const char *pantry) {
     if (!sp->assign.veggie) {
         printf("vegetables:  none assigned (no 'veggie' property)\n");
         return;
@@ -225,10 +228,16 @@ static void print_veggies(const vw_splat *sp) {
     }
     vw_catalog cat;
     vw_error err;
-    int have_names = vw_catalog_builtin_full(&cat, &err) == VW_OK;
+    int have_names = vw_catalog_open(&cat, pantry ? pantry : "builtin:full", &err) == VW_OK;
     int named = have_names && top < cat.n;
-    printf("vegetables:  %d assigned, %d none%s%s\n", sp->g.n - none - bad, none,
-           named ? " (names from the built-in catalog)" : " (indices into the catalog used)",
+    char from[VW_PATH_MAX + 64];
+    if (named)
+        snprintf(from, sizeof from, " (names from %s%s)", pantry ? "the run's pantry, " : "the built-in catalog",
+                 pantry ? pantry : "");
+    else
+        snprintf(from, sizeof from, " (indices into the catalog used%s%s)", have_names ? "" : ": ",
+                 have_names ? "" : err.msg);
+    printf("vegetables:  %d assigned, %d none%s%s\n", sp->g.n - none - bad, none, from,
            bad ? ", some out of range" : "");
     for (int v = 0; v <= top; v++)
         if (counts[v])
@@ -237,7 +246,7 @@ static void print_veggies(const vw_splat *sp) {
     if (have_names) vw_catalog_free(&cat);
 }
 
-static void print_splat(const vw_splat *sp) {
+static void print_splat(const vw_splat *sp, const char *pantry) {
     const vw_gaussians *g = &sp->g;
     printf("gaussians:   %d\n", g->n);
     printf("sh degree:   %d\n", sp->sh_degree);
@@ -273,15 +282,16 @@ static void print_splat(const vw_splat *sp) {
         }
         printf("opacity:     mean %.3f, %d (%.1f %%) at 0.1 or more\n", mean_op, opaque, 100.0 * opaque / g->n);
     }
-    print_veggies(sp);
+    print_veggies(sp, pantry);
 }
 
-static int info_ply(const char *path) {
+/* pantry: as print_veggies. */
+static int info_ply(const char *path, const char *pantry) {
     vw_splat sp;
     vw_error err, err_points;
     if (vw_splat_read(&sp, path, &err) == VW_OK) {
         printf("splat:       %s\n", path);
-        print_splat(&sp);
+        print_splat(&sp, pantry);
         vw_splat_free(&sp);
         return 0;
     }
@@ -345,7 +355,8 @@ static int info_run(const char *dir) {
         int rc = print_config(cfg);
         if (rc) return rc;
     }
-    return info_ply(splat);
+    char pantry[VW_PATH_MAX];
+    return info_ply(splat, vw_run_assets(pantry, sizeof pantry, dir) ? pantry : "builtin");
 }
 
 static int is_run(const char *dir) {
@@ -383,7 +394,7 @@ int vw_cmd_info(int argc, char **argv) {
             fprintf(stderr, "veggie info: %s: is a directory, expected a PLY file\n", path);
             return 1;
         }
-        return info_ply(path);
+        return info_ply(path, NULL);
     }
     if (vw_path_is_dir(path) && is_run(path)) return info_run(path);
     return info_dataset(path, &o);
