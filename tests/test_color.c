@@ -498,16 +498,18 @@ static void test_exports_carry_the_gain(void) {
     if (src && system("node --version >/dev/null 2>&1") == 0 && vw_path_is_dir(nm)) {
         snprintf(cmd, sizeof cmd, "node '%s' '%s'", val, path);
         VW_CHECK_INT(system(cmd), 0); /* _COLOR_0 is a valid accessor (0 errors, 0 warnings) */
-        char unlit[600];              /* and under light capture, KHR_materials_unlit too */
-        snprintf(unlit, sizeof unlit, "%s/tint_unlit.glb", dir);
-        w.light = VW_LIGHT_CAPTURE;
-        VW_REQUIRE_OK(vw_export_glb(unlit, &w, &err), &err);
-        w.light = VW_LIGHT_SUN;
-        check_three_colors(unlit, &w, "MeshBasicMaterial");
-        snprintf(cmd, sizeof cmd, "node '%s' '%s'", val, unlit);
-        VW_CHECK_INT(system(cmd), 0);
     } else {
         printf("skip: glTF validator not installed (node + cd tools/gltf-validator && npm ci)\n");
+    }
+    char unlit[600]; /* under light capture, KHR_materials_unlit: three.js draws it unlit, and it is valid */
+    snprintf(unlit, sizeof unlit, "%s/tint_unlit.glb", dir);
+    w.light = VW_LIGHT_CAPTURE;
+    VW_REQUIRE_OK(vw_export_glb(unlit, &w, &err), &err);
+    w.light = VW_LIGHT_SUN;
+    check_three_colors(unlit, &w, "MeshBasicMaterial");
+    if (src && system("node --version >/dev/null 2>&1") == 0 && vw_path_is_dir(nm)) {
+        snprintf(cmd, sizeof cmd, "node '%s' '%s'", val, unlit);
+        VW_CHECK_INT(system(cmd), 0);
     }
     snprintf(path, sizeof path, "%s/tint.ply", dir);
     VW_REQUIRE_OK(vw_export_instance_ply(path, &w, &err), &err);

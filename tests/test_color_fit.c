@@ -380,6 +380,12 @@ static void test_splat_file_of_a_run(void) {
     VW_CHECK_INT(w.run_downscale, 2);
     VW_CHECK(w.fitted == 1);
     vw_run_world_free(&w);
+    /* The run's dataset moved away: the world is built without cameras, not refused. */
+    snprintf(text, sizeof text, "{\"data\": \"%s/moved\", \"options\": {\"downscale\": 2}}", dir);
+    VW_REQUIRE(fx_write_text(run, "config.json", text) == 0);
+    VW_REQUIRE_OK(vw_run_world_build(&w, splat, &o, NULL, NULL, &err), &err);
+    VW_CHECK(!w.has_scene && w.fitted == 0);
+    vw_run_world_free(&w);
     o.run = NULL; /* the file alone: no dataset, the Gaussians' colours */
     VW_REQUIRE_OK(vw_run_world_build(&w, splat, &o, NULL, NULL, &err), &err);
     VW_CHECK(!w.has_scene && w.fitted == 0 && w.run_downscale == 0);

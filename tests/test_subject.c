@@ -115,6 +115,39 @@ static void test_wall(void) {
     check_scene(SCENE_WALL);
 }
 
+/* Cameras all on one side (a vertical sweep, pitch 0 to 80 degrees, their azimuths within 0.3 and
+ * their rolls within 3 degrees, 20 random sets): their x axes do not fix a vertical, so the floor
+ * under the subject is taken as it was before the horizons were asked (two near-zero eigenvalues
+ * gave a "vertical" far off, and the floor was refused). */
+static void test_one_way_cameras_keep_the_floor(void) {
+    enum { NC = 12, SETS = 20 };
+    vw_camera cams[NC];
+    const float target[3] = {0, 0, 0}, zup[3] = {0, 0, 1}, floor_plane[4] = {0, 0, 1, 0};
+    unsigned seed = 11;
+    int support = 0;
+    for (int set = 0; set < SETS; set++) {
+        for (int i = 0; i < NC; i++) {
+            float r[2];
+            for (int k = 0; k < 2; k++) {
+                seed = seed * 1103515245u + 12345u;
+                r[k] = (float)((seed >> 8) & 0xffff) / 65535.0f * 2 - 1;
+            }
+            float pitch = 80.0f * i / (NC - 1) * (float)M_PI / 180, az = 0.3f * r[0] * (float)M_PI / 180;
+            float eye[3] = {4 * cosf(pitch) * cosf(az), 4 * cosf(pitch) * sinf(az), 4 * sinf(pitch) + 0.01f};
+            vw_camera_look_at(&cams[i], eye, target, zup, 50, 64, 48);
+            double roll = 3.0 * r[1] * M_PI / 180, c = cos(roll), sn = sin(roll), *R = cams[i].R;
+            for (int a = 0; a < 3; a++) {
+                double x = R[a], y = R[3 + a];
+                R[a] = c * x + sn * y, R[3 + a] = -sn * x + c * y;
+            }
+        }
+        float up[3];
+        support += vw_choose_up(up, NULL, 1, floor_plane, cams, NC) == VW_UP_SUPPORT && up[2] > 0.999f;
+    }
+    printf("one-way cameras over a floor: the floor taken as the support in %d of %d camera sets\n", support, SETS);
+    VW_CHECK_INT(support, SETS);
+}
+
 /* One subject Gaussian grown to 0.4 of the subject's radius is dropped by isolation as too large
  * (it would be one vegetable the size of half the subject); nearly all the rest are kept. */
 static void test_giant_dropped(void) {
@@ -220,6 +253,7 @@ int main(void) {
     VW_RUN(test_wall);
     VW_RUN(test_tilted_plane_is_no_support);
     VW_RUN(test_giant_dropped);
+    VW_RUN(test_one_way_cameras_keep_the_floor);
     VW_RUN(test_orbit_follows_coverage);
     return vw_test_finish();
 }

@@ -30,7 +30,7 @@ vw_status vw_export_instance_ply(const char *path, const vw_world *w, vw_error *
     if (w->tint)
         fprintf(f.fp, "comment color %s: the prototype's linear vertex colours times tint_r tint_g tint_b\n", w->color);
     if (w->light == VW_LIGHT_CAPTURE)
-        fprintf(f.fp, "comment light capture: the colours carry the photos' light; draw them unlit (emission)\n");
+        fprintf(f.fp, "comment light capture: draw the colours unlit (emission), without lights of your own\n");
     fprintf(f.fp,
             "element vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
             "property float qw\nproperty float qx\nproperty float qy\nproperty float qz\n"

@@ -184,7 +184,9 @@ static vw_status find_data(vw_run_world *w, const char *input, const vw_run_worl
     run_extras(w, is_run ? rc.options : NULL);
     if (o->data)
         snprintf(w->data_path, sizeof w->data_path, "%s", o->data);
-    else if (run_data)
+    else if (run_data && !vw_path_is_dir(run_data) && !vw_path_is_file(run_data)) {
+        if (log) fprintf(log, "note: the run's dataset %s is not there (moved?): no cameras (--data DATA)\n", run_data);
+    } else if (run_data)
         snprintf(w->data_path, sizeof w->data_path, "%s", run_data);
     w->data = w->data_path[0] ? w->data_path : NULL;
     if (w->data) s = vw_scene_load(&w->scene, w->data, NULL, err);
@@ -234,6 +236,29 @@ static vw_status load_inputs(vw_run_world *w, const char *input, const vw_run_wo
     return assign_by_shape(&w->splat, &w->catalog, pool, err);
 }
 
+/* The cameras of the dataset's training views (all of them when it holds none out), for what is
+ * chosen from the views: the held-out ones are left to judge it. */
+static vw_status training_cameras(vw_camera **cams, int *n, const vw_run_world *w, vw_error *err) {
+    vw_scene sc = w->scene;
+    vw_scene_options so = {.holdout_every = w->run_holdout_every};
+    *n = 0;
+    *cams = malloc((size_t)(sc.n_views > 0 ? sc.n_views : 1) * sizeof **cams);
+    if (!*cams) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d cameras", sc.n_views);
+    vw_view *views = malloc((size_t)(sc.n_views > 0 ? sc.n_views : 1) * sizeof *views);
+    if (!views) {
+        free(*cams);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d views", sc.n_views);
+    }
+    memcpy(views, sc.views, (size_t)sc.n_views * sizeof *views);
+    sc.views = views; /* the split the run trained with, on a copy */
+    vw_scene_apply_holdout(&sc, &so);
+    for (int pass = 0; pass < 2 && *n == 0; pass++)
+        for (int i = 0; i < sc.n_views; i++)
+            if (pass == 1 || sc.views[i].split == VW_SPLIT_TRAIN) (*cams)[(*n)++] = sc.views[i].cam;
+    free(views);
+    return VW_OK;
+}
+
 /* k given, or chosen so the vegetables' coverage matches the splat's alpha on the dataset's views. */
 static vw_status choose_k(vw_run_world *w, const vw_world_source *src, const vw_run_world_options *o, vw_pool *pool,
                           FILE *log, vw_error *err) {
@@ -245,13 +270,14 @@ static vw_status choose_k(vw_run_world *w, const vw_world_source *src, const vw_
         return vw_error_set(err, VW_ERR_ARG, NULL,
                             "--auto-k needs --data DATA (it compares with the splat's alpha on the dataset's views)");
     vw_camera *cams;
-    vw_status s = scene_cameras(&cams, w, err);
+    int n_cams;
+    vw_status s = training_cameras(&cams, &n_cams, w, err);
     if (s != VW_OK) return s;
     double mis = 0;
     vw_auto_k_options ko;
     vw_auto_k_defaults(&ko);
     ko.mode = (vw_scale_mode)o->scale_mode;
-    s = vw_auto_k(&w->k, &mis, src, cams, w->scene.n_views, &ko, pool, err);
+    s = src->n_keep > 0 ? vw_auto_k(&w->k, &mis, src, cams, n_cams, &ko, pool, err) : VW_OK;
     free(cams);
     if (s == VW_OK && log)
         fprintf(log, "automatic k: %.3f (mean |coverage - alpha| %.4f on the dataset's views)%s\n", (double)w->k, mis,

@@ -241,7 +241,8 @@ vw_status vw_world_eval_write_json(const char *path, const vw_world_eval *e, con
     cJSON *root = cJSON_CreateObject(), *views = cJSON_CreateArray();
     cJSON_AddStringToObject(root, "color", e->color[0] ? e->color : "own");
     cJSON_AddStringToObject(root, "light", e->light[0] ? e->light : "sun");
-    cJSON_AddStringToObject(root, "colors_from", e->fitted ? "photos" : "splat");
+    int own = !e->color[0] || strcmp(e->color, "own") == 0;
+    cJSON_AddStringToObject(root, "colors_from", own ? "own" : e->fitted ? "photos" : "splat");
     if (e->k > 0) cJSON_AddNumberToObject(root, "k", e->k);
     cJSON_AddNumberToObject(root, "mean_iou", e->mean_iou);
     cJSON_AddNumberToObject(root, "mean_ssim", e->mean_ssim);

@@ -36,7 +36,8 @@ typedef struct vw_world_eval {
     float mean_mask_psnr, mean_mask_ssim, mean_mask_delta_e; /* over the views whose mask is not empty */
     char color[24]; /* the world's colour mode (world/color.h), "own" when empty; written as "color" */
     char light[16]; /* the world's light (world.h vw_light_name), "sun" when empty */
-    int fitted;     /* 1: its colours were fitted to the photos (render/color_fit.h) */
+    int fitted;     /* 1: its colours were fitted to the photos (render/color_fit.h); written as "colors_from":
+                       "photos", else "splat" (tint, mix) or "own" */
     float k;        /* the hull scale it was built with (0: not recorded) */
     double seconds;
 } vw_world_eval;

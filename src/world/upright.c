@@ -71,7 +71,10 @@ static int horizon_up(float up[3], const vw_camera *cams, int n, const float m[3
     mid = lo == 0 ? 1 : 0;
     for (int k = 0; k < 3; k++)
         if (k != lo && A[k][k] < A[mid][mid]) mid = k;
-    if (!(A[lo][lo] < VW_HORIZON_CONDITION * A[mid][mid])) return -1;
+    /* the x axes must span a plane (the middle eigenvalue not noise: cameras facing one way give
+     * two near zero, whose ratio says nothing) with one direction clearly off it */
+    double trace = A[0][0] + A[1][1] + A[2][2];
+    if (!(A[mid][mid] > VW_HORIZON_SPREAD * trace) || !(A[lo][lo] < VW_HORIZON_CONDITION * A[mid][mid])) return -1;
     double d = V[0][lo] * m[0] + V[1][lo] * m[1] + V[2][lo] * m[2];
     for (int a = 0; a < 3; a++)
         up[a] = (float)(d < 0 ? -V[a][lo] : V[a][lo]);

@@ -30,6 +30,9 @@
 /* The horizons give a vertical when the smallest eigenvalue of their x axes' scatter is below this
  * share of the next (the figurine's 23 cameras: 0.0003; the fox's 50 facing one wall: 0.07). */
 #define VW_HORIZON_CONDITION 0.25
+/* ... and when the next is at least this share of the whole scatter (x axes spread about 6 degrees
+ * rms or more: the fox's 0.24; cameras all facing one way have two eigenvalues near zero). */
+#define VW_HORIZON_SPREAD 0.01
 
 typedef enum vw_up_source {
     VW_UP_DEFAULT, /* no cameras, no plane: +z */
