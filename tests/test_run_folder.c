@@ -45,6 +45,32 @@ static void test_states(void) {
     VW_CHECK(vw_run_config_read(&c, dir, &err) == VW_ERR_FORMAT && strstr(err.msg, "config.json"));
 }
 
+/* A run's pantry from its config.json; a config that cannot say is refused, not taken for none. */
+static void test_run_assets(void) {
+    char dir[VW_PATH_MAX], spec[64] = "x";
+    snprintf(dir, sizeof dir, "%s", vw_test_tmpdir("test_run_folder/assets"));
+    vw_error err;
+    VW_CHECK_OK(vw_run_assets(spec, sizeof spec, dir, &err), &err); /* an empty folder: no run */
+    VW_CHECK_STR(spec, "");
+    VW_CHECK_OK(vw_run_assets(spec, sizeof spec, NULL, &err), &err);
+    put(dir, "config.json", "{\"data\": \"scene\", \"options\": {}}");
+    VW_CHECK_OK(vw_run_assets(spec, sizeof spec, dir, &err), &err); /* a run that names none */
+    VW_CHECK_STR(spec, "");
+    put(dir, "config.json", "{\"data\": \"scene\", \"options\": {\"assets\": null}}");
+    VW_CHECK_OK(vw_run_assets(spec, sizeof spec, dir, &err), &err); /* as train writes it */
+    VW_CHECK_STR(spec, "");
+    put(dir, "config.json", "{\"data\": \"scene\", \"options\": {\"assets\": \"kenney:food\"}}");
+    VW_CHECK_OK(vw_run_assets(spec, sizeof spec, dir, &err), &err);
+    VW_CHECK_STR(spec, "kenney:food");
+    VW_CHECK_FAILS(vw_run_assets(spec, 8, dir, &err), &err, VW_ERR_ARG, "\"assets\" is 11 bytes, more than the 7");
+    VW_CHECK_STR(spec, "");
+    put(dir, "config.json", "{\"data\": \"scene\", \"options\": {\"assets\": 3}}");
+    VW_CHECK_FAILS(vw_run_assets(spec, sizeof spec, dir, &err), &err, VW_ERR_FORMAT,
+                   "config.json: \"assets\" is not a");
+    put(dir, "config.json", "{\"options\": 3}");
+    VW_CHECK_FAILS(vw_run_assets(spec, sizeof spec, dir, &err), &err, VW_ERR_FORMAT, "not a run's config.json");
+}
+
 static void test_clear_outputs(void) {
     char dir[4096], sub[4096], path[4096];
     snprintf(dir, sizeof dir, "%s", vw_test_tmpdir("test_run_folder/clear"));
@@ -105,6 +131,7 @@ static void test_commands_name_a_non_run(void) {
 
 int main(void) {
     VW_RUN(test_states);
+    VW_RUN(test_run_assets);
     VW_RUN(test_clear_outputs);
     VW_RUN(test_commands_name_a_non_run);
     return vw_test_finish();

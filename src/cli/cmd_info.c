@@ -356,7 +356,10 @@ static int info_run(const char *dir) {
         if (rc) return rc;
     }
     char pantry[VW_PATH_MAX];
-    return info_ply(splat, vw_run_assets(pantry, sizeof pantry, dir) ? pantry : "builtin");
+    /* info describes what is there: a config that cannot name the pantry is said, not fatal. */
+    if (vw_run_assets(pantry, sizeof pantry, dir, &err) != VW_OK)
+        fprintf(stderr, "veggie info: warning: %s; vegetables named from the built-in pantry\n", err.msg);
+    return info_ply(splat, pantry[0] ? pantry : "builtin");
 }
 
 static int is_run(const char *dir) {

@@ -29,8 +29,9 @@ static vw_status build_world(void *user, const char *splat, const char *glb, int
     view_world *vw = user;
     vw_run_world_options wo = vw->wo;
     wo.run = vw->run; /* the checkpoint's run: its training size for the colours from the photos */
-    char spec[VW_PATH_MAX];
-    if (!wo.assets && vw_run_assets(spec, sizeof spec, vw->run)) wo.assets = spec; /* the splat's indices are into it */
+    char spec[VW_PATH_MAX] = "";
+    if (!wo.assets && vw_run_assets(spec, sizeof spec, vw->run, err) != VW_OK) return err ? err->code : VW_ERR_FORMAT;
+    if (spec[0]) wo.assets = spec; /* the splat's indices are into it */
     vw_run_world cw;
     if (vw_run_world_build(&cw, splat, &wo, vw->pool, NULL, err) != VW_OK) {
         vw_run_world_free(&cw);

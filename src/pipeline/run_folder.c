@@ -130,11 +130,20 @@ void vw_run_config_free(vw_run_config *c) {
     c->data = NULL;
 }
 
-int vw_run_assets(char *spec, size_t size, const char *dir) {
+vw_status vw_run_assets(char *spec, size_t size, const char *dir, vw_error *err) {
+    spec[0] = 0;
+    if (!dir || !vw_path_is_dir(dir) || vw_run_state_of(dir) < VW_RUN_STARTED) return VW_OK;
     vw_run_config rc;
-    if (!dir || !vw_path_is_dir(dir) || vw_run_config_read(&rc, dir, NULL) != VW_OK) return 0;
+    vw_status s = vw_run_config_read(&rc, dir, err);
+    if (s != VW_OK) return s;
     const cJSON *a = cJSON_GetObjectItemCaseSensitive(rc.options, "assets");
-    int found = cJSON_IsString(a) && (size_t)snprintf(spec, size, "%s", a->valuestring) < size;
+    if (cJSON_IsNull(a)) a = NULL; /* trained with the built-in pantry */
+    if (a && !cJSON_IsString(a))
+        s = vw_error_set(err, VW_ERR_FORMAT, rc.path, "\"assets\" is not a string");
+    else if (a && (size_t)snprintf(spec, size, "%s", a->valuestring) >= size)
+        s = vw_error_set(err, VW_ERR_ARG, rc.path, "\"assets\" is %zu bytes, more than the %zu allowed",
+                         strlen(a->valuestring), size - 1);
+    if (s != VW_OK) spec[0] = 0;
     vw_run_config_free(&rc);
-    return found;
+    return s;
 }

@@ -62,8 +62,10 @@ typedef struct vw_run_config {
 vw_status vw_run_config_read(vw_run_config *c, const char *dir, vw_error *err);
 void vw_run_config_free(vw_run_config *c);
 
-/* The pantry a run was trained with (config.json's "assets") into spec: 1, or 0 when dir is no run,
- * its config names none, or spec is too small. The splat's vegetable indices point into it. */
-int vw_run_assets(char *spec, size_t size, const char *dir);
+/* The pantry a run was trained with (config.json's "assets") into spec [size]; "" when dir is no
+ * run folder (NULL, a file, a folder without config.json) or its config names none. The splat's
+ * vegetable indices point into it, so a run's config.json that cannot be read, or an "assets" that
+ * is no string or does not fit, fails (spec then ""), rather than pass for the built-in pantry. */
+vw_status vw_run_assets(char *spec, size_t size, const char *dir, vw_error *err);
 
 #endif

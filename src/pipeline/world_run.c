@@ -212,9 +212,10 @@ static vw_status find_data(vw_run_world *w, const char *input, const vw_run_worl
  * vegetable indices point into it), else the built-in one. */
 static vw_status open_catalog(vw_run_world *w, const char *input, const vw_run_world_options *o, FILE *log,
                               vw_error *err) {
-    char spec[VW_PATH_MAX];
-    int run_s = !o->assets && vw_run_assets(spec, sizeof spec, input);
-    vw_status s = vw_catalog_open(&w->catalog, run_s ? spec : o->assets, err);
+    char spec[VW_PATH_MAX] = "";
+    vw_status s = o->assets ? VW_OK : vw_run_assets(spec, sizeof spec, input, err);
+    int run_s = spec[0] != 0;
+    if (s == VW_OK) s = vw_catalog_open(&w->catalog, run_s ? spec : o->assets, err);
     if (s == VW_OK && run_s && log) fprintf(log, "vegetables: %s (the run's, from config.json)\n", spec);
     return s;
 }
