@@ -1,11 +1,14 @@
 /* test_cli_long_paths.c: a command given a folder whose files' paths would pass VW_PATH_MAX
  * (the binary, via VW_VEGGIE) exits 1 with one message naming the path and its length, before
- * writing anything; a path far past the limit is shown by its two ends, not cut to nothing. */
+ * writing anything; a path far past the limit is shown by its two ends, not cut to nothing. train -o
+ * and run -o with a folder that leaves no room for a run's files are refused before they make it
+ * (they used to leave an empty folder behind). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "core/fileio.h"
+#include "scene_fixtures.h"
 #include "vw_test.h"
 
 static char g_log[VW_PATH_MAX];
@@ -65,11 +68,49 @@ static void test_demo_output_far_too_long(void) {
     free(text);
 }
 
+/* A two-view NeRF-synthetic dataset of 32x24 photos. */
+static void tiny_dataset(const char *dir) {
+    cJSON *root = cJSON_CreateObject(), *frames = cJSON_AddArrayToObject(root, "frames");
+    cJSON_AddNumberToObject(root, "camera_angle_x", 0.8);
+    for (int k = 0; k < 2; k++) {
+        char name[32];
+        snprintf(name, sizeof name, "./v%d", k);
+        cJSON_AddItemToArray(frames, fx_frame(name, k));
+        snprintf(name, sizeof name, "v%d.png", k);
+        VW_REQUIRE(fx_write_png(dir, name, 32, 24, 3, k) == 0);
+    }
+    VW_REQUIRE(fx_write_json(dir, "transforms.json", root) == 0);
+}
+
+/* train -o and run -o with 3900 bytes of folder: refused, naming it, and nothing made. */
+static void test_run_folder_without_room(void) {
+    const char *root = vw_test_tmpdir("test_cli_long_paths/train");
+    VW_REQUIRE(root);
+    static char data[VW_PATH_MAX], out[VW_PATH_MAX + 64], args[3 * VW_PATH_MAX];
+    snprintf(data, sizeof data, "%s/data", root);
+    vw_error err;
+    VW_REQUIRE_OK(vw_mkdir_p(data, &err), &err);
+    tiny_dataset(data);
+    long_path(out, sizeof out, root, 3900);
+    const char *cmds[2] = {"train", "run"};
+    for (int c = 0; c < 2; c++) {
+        snprintf(args, sizeof args, "%s '%s' -o '%s' -n 2", cmds[c], data, out);
+        VW_CHECK_INT(vw_test_veggie(args, g_log), 1);
+        char *text = slurp(g_log);
+        VW_REQUIRE(text);
+        printf("  %s: %.160s...\n", cmds[c], text);
+        VW_CHECK(strstr(text, "is 3900 bytes: the files under it need") != NULL);
+        free(text);
+        VW_CHECK(!vw_path_is_dir(out));
+    }
+}
+
 int main(void) {
     const char *dir = vw_test_tmpdir("test_cli_long_paths");
     if (!dir) return 1;
     snprintf(g_log, sizeof g_log, "%s/out.txt", dir);
     VW_RUN(test_demo_output_too_long);
     VW_RUN(test_demo_output_far_too_long);
+    VW_RUN(test_run_folder_without_room);
     return vw_test_finish();
 }

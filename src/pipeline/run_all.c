@@ -102,6 +102,8 @@ vw_status vw__run_all_stamp_write(const vw__run_all *r, const char *name, const 
 /* OUT: absent, empty, or an earlier veggie run's (stamps/ or run/ in it); never a folder of
  * other files. */
 static vw_status check_out(const char *out, vw_error *err) {
+    vw_status s = vw_run_check_room(out, VW_RUN_NAME_ROOM + sizeof "/run", err); /* OUT/run is a run folder */
+    if (s != VW_OK) return s;
     if (vw_path_is_file(out)) return vw_error_set(err, VW_ERR_IO, out, "is a file; veggie run -o wants a folder");
     DIR *d = opendir(out);
     if (!d) return vw_path_check_creatable(out, err);

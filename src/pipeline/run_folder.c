@@ -147,3 +147,11 @@ vw_status vw_run_assets(char *spec, size_t size, const char *dir, vw_error *err)
     vw_run_config_free(&rc);
     return s;
 }
+
+vw_status vw_run_check_room(const char *dir, size_t room, vw_error *err) {
+    size_t n = strlen(dir);
+    if (n + room < VW_PATH_MAX) return VW_OK;
+    return vw_error_set(err, VW_ERR_ARG, dir,
+                        "path is %zu bytes: the files under it need %zu more, within the %d a path may have", n, room,
+                        VW_PATH_MAX - 1);
+}

@@ -50,6 +50,15 @@ vw_status vw_run_clear_pngs(const char *dir, vw_error *err);
  * on log (may be NULL). */
 void vw_run_remove_stale_temporaries(const char *dir, FILE *log);
 
+/* Room a run folder's path must leave for the names of the files under it (eval_veggie/VIEW.png,
+ * checkpoint.bin.tmp.PID, figures/...), within VW_PATH_MAX. */
+#define VW_RUN_NAME_ROOM 256
+
+/* VW_ERR_ARG naming dir when its path leaves less than room bytes for what goes under it: a
+ * command that would make it refuses before it writes anything (a run folder at the limit was made,
+ * and its config.json then could not be written, which left an empty folder behind). */
+vw_status vw_run_check_room(const char *dir, size_t room, vw_error *err);
+
 /* A run's config.json, parsed. */
 typedef struct vw_run_config {
     cJSON *root;

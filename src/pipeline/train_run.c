@@ -119,7 +119,8 @@ static vw_status load_inputs(train_job *j, vw_error *err) {
 /* The folder: refused when it holds other files; an earlier run's outputs go unless resuming. */
 static vw_status prepare_folder(const train_job *j, vw_error *err) {
     if (j->o->resume) return vw_run_check(j->o->resume, err);
-    vw_status s = vw_run_check_new(j->run, err);
+    vw_status s = vw_run_check_room(j->run, VW_RUN_NAME_ROOM, err);
+    if (s == VW_OK) s = vw_run_check_new(j->run, err);
     if (s == VW_OK && vw_run_state_of(j->run) != VW_RUN_ABSENT) s = vw_run_clear_outputs(j->run, err);
     return s;
 }
