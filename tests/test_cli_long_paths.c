@@ -82,7 +82,7 @@ static void tiny_dataset(const char *dir) {
     VW_REQUIRE(fx_write_json(dir, "transforms.json", root) == 0);
 }
 
-/* train -o and run -o with 3900 bytes of folder: refused, naming it, and nothing made. */
+/* train -o, run -o and demo -o with 3900 bytes of folder: refused, naming it, and nothing made. */
 static void test_run_folder_without_room(void) {
     const char *root = vw_test_tmpdir("test_cli_long_paths/train");
     VW_REQUIRE(root);
@@ -92,14 +92,15 @@ static void test_run_folder_without_room(void) {
     VW_REQUIRE_OK(vw_mkdir_p(data, &err), &err);
     tiny_dataset(data);
     long_path(out, sizeof out, root, 3900);
-    const char *cmds[2] = {"train", "run"};
-    for (int c = 0; c < 2; c++) {
-        snprintf(args, sizeof args, "%s '%s' -o '%s' -n 2", cmds[c], data, out);
+    const char *cmds[3] = {"train '%s' -o '%s' -n 2", "run '%s' -o '%s' -n 2", "demo --quick%.0s -o '%s'"};
+    for (int c = 0; c < 3; c++) {
+        snprintf(args, sizeof args, cmds[c], data, out);
         VW_CHECK_INT(vw_test_veggie(args, g_log), 1);
         char *text = slurp(g_log);
         VW_REQUIRE(text);
-        printf("  %s: %.160s...\n", cmds[c], text);
-        VW_CHECK(strstr(text, "is 3900 bytes: the files under it need") != NULL);
+        printf("  %.160s...\n", text);
+        VW_CHECK(strstr(text, c < 2 ? "is 3900 bytes: the files under it need"
+                                    : "/run: path is 3904 bytes: the files") != NULL);
         free(text);
         VW_CHECK(!vw_path_is_dir(out));
     }

@@ -23,6 +23,7 @@
 #include "demo/dataset.h"
 #include "pipeline/eval_run.h"
 #include "pipeline/render_run.h"
+#include "pipeline/run_folder.h"
 #include "pipeline/train_run.h"
 #include "report/run_report.h"
 
@@ -225,7 +226,8 @@ static int plan_demo(demo_run *d, const demo_cli *c) {
     if (vw_path_join(d->dir, sizeof d->dir, NULL, c->out, &err) != VW_OK ||
         vw_path_join(d->scene, sizeof d->scene, d->dir, "scene", &err) != VW_OK ||
         vw_path_join(d->test_json, sizeof d->test_json, d->scene, "transforms_test.json", &err) != VW_OK ||
-        vw_path_join(d->run, sizeof d->run, d->dir, "run", &err) != VW_OK || vw_mkdir_p(d->dir, &err) != VW_OK)
+        vw_path_join(d->run, sizeof d->run, d->dir, "run", &err) != VW_OK ||
+        vw_run_check_room(d->run, VW_RUN_NAME_ROOM, &err) != VW_OK || vw_mkdir_p(d->dir, &err) != VW_OK)
         return vw_cli_fail("demo", err.msg);
     d->t_start = vw_time_now();
     return 0;
