@@ -95,4 +95,9 @@ static inline void vw_mat3_from_euler_deg(float R[9], const float deg[3]) {
     R[6] = -sb, R[7] = cb * sa, R[8] = cb * ca;
 }
 
+/* The eigenvalues of the symmetric 3x3 matrix c (row-major), in increasing order (ties in c's
+ * diagonal order after the rotations), and their unit eigenvectors as the columns of vecs, by
+ * cyclic Jacobi rotations (a handful of sweeps reach double precision; math3.c). */
+void vw_sym3_eigen(double vals[3], double vecs[9], const double c[9]);
+
 #endif

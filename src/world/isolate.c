@@ -251,33 +251,6 @@ static float plane_dist(const float pl[4], const float *p) {
     return pl[0] * p[0] + pl[1] * p[1] + pl[2] * p[2] + pl[3];
 }
 
-/* The unit eigenvector of the symmetric 3x3 matrix c (row-major, double) with the smallest
- * eigenvalue, by cyclic Jacobi rotations (a handful of sweeps reach double precision). */
-static void smallest_eigenvector(double v[3], double c[9]) {
-    double e[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    for (int sweep = 0; sweep < 16; sweep++)
-        for (int p = 0; p < 2; p++)
-            for (int q = p + 1; q < 3; q++) {
-                if (fabs(c[3 * p + q]) < 1e-300) continue;
-                double th = 0.5 * atan2(2 * c[3 * p + q], c[3 * q + q] - c[3 * p + p]), cs = cos(th), sn = sin(th);
-                for (int k = 0; k < 3; k++) { /* c = J^T c J, e = e J */
-                    double a = c[3 * k + p], b = c[3 * k + q];
-                    c[3 * k + p] = cs * a - sn * b, c[3 * k + q] = sn * a + cs * b;
-                }
-                for (int k = 0; k < 3; k++) {
-                    double a = c[3 * p + k], b = c[3 * q + k];
-                    c[3 * p + k] = cs * a - sn * b, c[3 * q + k] = sn * a + cs * b;
-                }
-                for (int k = 0; k < 3; k++) {
-                    double a = e[3 * k + p], b = e[3 * k + q];
-                    e[3 * k + p] = cs * a - sn * b, e[3 * k + q] = sn * a + cs * b;
-                }
-            }
-    int m = c[0] <= c[4] && c[0] <= c[8] ? 0 : c[4] <= c[8] ? 1 : 2;
-    for (int k = 0; k < 3; k++)
-        v[k] = e[3 * k + m];
-}
-
 /* Least-squares refit of the plane pl to the points of pts [n][3] within tol of it (the RANSAC
  * winner passes through three samples only), keeping its orientation. */
 static void refine_plane(float pl[4], const float *pts, int n, float tol) {
@@ -298,8 +271,10 @@ static void refine_plane(float pl[4], const float *pts, int n, float tol) {
                 for (int a = 0; a < 3; a++)
                     for (int b = 0; b < 3; b++)
                         cov[3 * a + b] += (pts[3 * k + a] - c[a]) * (pts[3 * k + b] - c[b]);
-        double nv[3];
-        smallest_eigenvector(nv, cov);
+        double vals[3], vecs[9], nv[3];
+        vw_sym3_eigen(vals, vecs, cov);
+        for (int a = 0; a < 3; a++)
+            nv[a] = vecs[3 * a]; /* the smallest eigenvalue's */
         double side = nv[0] * pl[0] + nv[1] * pl[1] + nv[2] * pl[2] < 0 ? -1 : 1;
         for (int a = 0; a < 3; a++)
             pl[a] = (float)(side * nv[a]);

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/math3.h"
 #include "core/sort.h"
 
 const char *const vw_up_source_name[VW_UP_SOURCE_COUNT] = {"default", "cameras", "support plane", "given"};
@@ -41,43 +42,22 @@ static int cameras_mean_up(float up[3], const vw_camera *cams, int n) {
  * eigenvector of sum x x^T, turned toward the cameras' mean up m (Jacobi rotations on the 3 x 3).
  * A camera's pitch does not move its x axis, so over cameras that look from several azimuths this
  * is the vertical even where their mean up leans; returns -1 when it is not determined (the x axes
- * do not span a plane: cameras all facing one way, or portrait photos stored on their side). */
+ * do not span a plane: cameras all facing one way, or portrait photos stored on their side). The
+ * eigenvalues come from vw_sym3_eigen (core/math3.h). */
 static int horizon_up(float up[3], const vw_camera *cams, int n, const float m[3]) {
-    double A[3][3] = {{0}}, V[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    double A[9] = {0}, vals[3], V[9];
     for (int i = 0; i < n; i++)
         for (int a = 0; a < 3; a++)
             for (int b = 0; b < 3; b++)
-                A[a][b] += cams[i].R[a] * cams[i].R[b] / n;
-    for (int it = 0; it < 32; it++) {
-        int p = 0, q = 1;
-        if (fabs(A[0][2]) > fabs(A[p][q])) p = 0, q = 2;
-        if (fabs(A[1][2]) > fabs(A[p][q])) p = 1, q = 2;
-        if (fabs(A[p][q]) < 1e-14) break;
-        double th = 0.5 * atan2(2 * A[p][q], A[q][q] - A[p][p]), c = cos(th), sn = sin(th);
-        for (int k = 0; k < 3; k++) {
-            double x = A[k][p], y = A[k][q];
-            A[k][p] = c * x - sn * y, A[k][q] = sn * x + c * y;
-        }
-        for (int k = 0; k < 3; k++) {
-            double x = A[p][k], y = A[q][k];
-            A[p][k] = c * x - sn * y, A[q][k] = sn * x + c * y;
-            x = V[k][p], y = V[k][q];
-            V[k][p] = c * x - sn * y, V[k][q] = sn * x + c * y;
-        }
-    }
-    int lo = 0, mid;
-    for (int k = 1; k < 3; k++)
-        if (A[k][k] < A[lo][lo]) lo = k;
-    mid = lo == 0 ? 1 : 0;
-    for (int k = 0; k < 3; k++)
-        if (k != lo && A[k][k] < A[mid][mid]) mid = k;
+                A[3 * a + b] += cams[i].R[a] * cams[i].R[b] / n;
+    vw_sym3_eigen(vals, V, A);
     /* the x axes must span a plane (the middle eigenvalue not noise: cameras facing one way give
      * two near zero, whose ratio says nothing) with one direction clearly off it */
-    double trace = A[0][0] + A[1][1] + A[2][2];
-    if (!(A[mid][mid] > VW_HORIZON_SPREAD * trace) || !(A[lo][lo] < VW_HORIZON_CONDITION * A[mid][mid])) return -1;
-    double d = V[0][lo] * m[0] + V[1][lo] * m[1] + V[2][lo] * m[2];
+    double trace = vals[0] + vals[1] + vals[2];
+    if (!(vals[1] > VW_HORIZON_SPREAD * trace) || !(vals[0] < VW_HORIZON_CONDITION * vals[1])) return -1;
+    double d = V[0] * m[0] + V[3] * m[1] + V[6] * m[2];
     for (int a = 0; a < 3; a++)
-        up[a] = (float)(d < 0 ? -V[a][lo] : V[a][lo]);
+        up[a] = (float)(d < 0 ? -V[3 * a] : V[3 * a]);
     return 0;
 }
 
