@@ -116,8 +116,8 @@ static void test_capture_ignores_our_sun(void) {
     tm_catalog_free(&c);
 }
 
-/* Hits on a 4 x 4 grid agree with the render's coverage, and under capture their radiance is the
- * render's colour. */
+/* Hits on a 4 x 4 grid agree with the render's coverage, and under capture their radiance times
+ * the instance's gain is the render's colour. */
 static void test_hits_agree_with_render(void) {
     vw_catalog c;
     VW_REQUIRE(tm_catalog(&c) == 0);
@@ -143,11 +143,12 @@ static void test_hits_agree_with_render(void) {
         int hits = 0;
         double m[3] = {0, 0, 0};
         for (int k = 0; k < 16; k++) {
-            VW_CHECK(inst[16 * p + k] >= -1 && inst[16 * p + k] < w.n);
-            if (inst[16 * p + k] < 0) continue;
+            int i = inst[16 * p + k];
+            VW_CHECK(i >= -1 && i < w.n);
+            if (i < 0) continue;
             hits++;
-            for (int a = 0; a < 3; a++)
-                m[a] += rad[3 * (16 * p + k) + a] / 16;
+            for (int a = 0; a < 3; a++) /* hits leave the gains out: times its gain, the render's colour */
+                m[a] += rad[3 * (16 * p + k) + a] * w.tint[3 * i + a] / 16;
         }
         dcov += fabs(hits / 16.0 - cov[p]);
         if (hits < 16 || cov[p] < 1) continue;

@@ -84,7 +84,7 @@ static void solve(float *tint, const sums u[2], int n, vw_color_fit_stats *st) {
     st->rms_before = sqrt(before > 0 ? before / m : 0), st->rms_after = sqrt(after > 0 ? after / m : 0);
 }
 
-/* The samples of every view, each instance shaded at gain 1 (ones in place of w->tint). */
+/* The samples of every view, each shaded at gain 1 (vw_render_hits leaves the gains out). */
 static vw_status gather(sums u[2], vw_renderer *r, const vw_camera *cams, const vw_image *photos, int n,
                         const vw_render_options *o, vw_pool *pool, FILE *log, vw_error *err) {
     float lin[256];
@@ -124,21 +124,12 @@ vw_status vw_color_fit(vw_world *w, vw_renderer *r, const vw_camera *cams, const
     st->views = n, st->instances = w->n;
     double t0 = vw_time_now();
     sums u[2] = {{0}, {0}};
-    float *ones = malloc((size_t)w->n * 3 * sizeof *ones), *prior = w->tint;
-    vw_status s = ones ? sums_alloc(&u[0], w->n, err) : vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory");
+    vw_status s = sums_alloc(&u[0], w->n, err);
     if (s == VW_OK && (s = sums_alloc(&u[1], w->n, err)) != VW_OK) sums_free(&u[0]);
-    if (s != VW_OK) {
-        free(ones);
-        return s;
-    }
-    for (size_t j = 0; j < (size_t)w->n * 3; j++)
-        ones[j] = 1;
-    w->tint = ones; /* the renderer reads w->tint at every hit: gain 1 gives each sample's shade */
+    if (s != VW_OK) return s;
     s = gather(u, r, cams, photos, n, o, pool, log, err);
-    w->tint = prior;
     if (s == VW_OK) solve(w->tint, u, w->n, st);
     sums_free(&u[0]), sums_free(&u[1]);
-    free(ones);
     st->seconds = vw_time_now() - t0;
     return s;
 }

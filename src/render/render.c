@@ -128,7 +128,8 @@ static float rng_next(rng *g) {
 
 typedef struct settings {
     int spp, first, cells_side, ao_n, shadows, transparent, shadow_budget, ao_budget;
-    int capture; /* the world's light is VW_LIGHT_CAPTURE: no sun, sky or occlusion rays */
+    int capture;   /* the world's light is VW_LIGHT_CAPTURE: no sun, sky or occlusion rays */
+    int unit_gain; /* the colour mode's gains left out (vw_render_hits: what a gain multiplies) */
     float ao_radius, sun_int, sky_int, lod;
     float up[3], sun[3], sun_u[3], sun_v[3], sun_cos;
     unsigned seed;
@@ -273,7 +274,7 @@ static void primary(sample *sm, const vw_renderer *r, const settings *s, const f
         for (int a = 0; a < 3; a++)
             nl[a] += b[k] * n[a], sm->alb[a] += b[k] * r->lin[col[a]];
     }
-    if (r->w->tint) { /* a colour mode's gain (world/color.h); own has none, so its bits stay */
+    if (r->w->tint && !s->unit_gain) { /* a colour mode's gain (world/color.h); own has none, so its bits stay */
         const float *gain = r->w->tint + 3 * (size_t)h.inst;
         for (int a = 0; a < 3; a++)
             sm->alb[a] *= gain[a];
@@ -561,6 +562,7 @@ vw_status vw_render_hits(int *inst, float *rad, vw_renderer *r, const vw_camera 
     settings s;
     vw_status st = resolve(&s, r, o, err);
     if (st != VW_OK) return st;
+    s.unit_gain = 1;
     job j;
     memset(&j, 0, sizeof j);
     j.r = r, j.s = &s, j.cam = cam;

@@ -84,7 +84,8 @@ vw_status vw_render_view(uint8_t *rgb, float *coverage, vw_render_stats *stats, 
 /* What a side x side grid of samples in every pixel of cam's view sees (the grid's cell centres;
  * fitting colours to photos, color_fit.h): inst [height][width][side*side] the instance hit (-1
  * for none) and rad [height][width][side*side][3] its radiance in linear light, shaded as
- * vw_render_view shades (a miss: the sky, or black when transparent). side 1..16. */
+ * vw_render_view shades but without the colour mode's gains (world.tint): what a gain multiplies
+ * (a miss: the sky, or black when transparent). side 1..16. */
 vw_status vw_render_hits(int *inst, float *rad, vw_renderer *r, const vw_camera *cam, int side,
                          const vw_render_options *o, vw_pool *pool, vw_error *err);
 
