@@ -24,13 +24,6 @@ static void long_path(char *out, size_t size, const char *root, size_t len) {
     }
 }
 
-static char *slurp(const char *path) {
-    char *d;
-    size_t n;
-    vw_error err;
-    return vw_read_file(&d, &n, path, 0, &err) == VW_OK ? d : NULL;
-}
-
 /* demo -o DIR with DIR/scene/transforms_test.json past the limit: refused before the folder is made
  * (it used to render the scene first and then fail with "cannot write: File name too long"). */
 static void test_demo_output_too_long(void) {
@@ -40,7 +33,7 @@ static void test_demo_output_too_long(void) {
     long_path(out, sizeof out, root, VW_PATH_MAX - 20);
     snprintf(args, sizeof args, "demo --quick -o '%s'", out);
     VW_CHECK_INT(vw_test_veggie(args, g_log), 1);
-    char *text = slurp(g_log);
+    char *text = vw_test_read(g_log);
     VW_REQUIRE(text);
     printf("  %.200s...\n", text);
     VW_CHECK(strncmp(text, "veggie demo: ", 13) == 0);
@@ -59,7 +52,7 @@ static void test_demo_output_far_too_long(void) {
     long_path(out, sizeof out, root, VW_PATH_MAX + 1000);
     snprintf(args, sizeof args, "demo --quick -o '%s'", out);
     VW_CHECK_INT(vw_test_veggie(args, g_log), 1);
-    char *text = slurp(g_log);
+    char *text = vw_test_read(g_log);
     VW_REQUIRE(text);
     char want[64];
     snprintf(want, sizeof want, "is %zu bytes, more than the 4095 allowed\n", strlen(out));
@@ -96,7 +89,7 @@ static void test_run_folder_without_room(void) {
     for (int c = 0; c < 3; c++) {
         snprintf(args, sizeof args, cmds[c], data, out);
         VW_CHECK_INT(vw_test_veggie(args, g_log), 1);
-        char *text = slurp(g_log);
+        char *text = vw_test_read(g_log);
         VW_REQUIRE(text);
         printf("  %.160s...\n", text);
         VW_CHECK(strstr(text, c < 2 ? "is 3900 bytes: the files under it need"

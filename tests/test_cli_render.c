@@ -215,17 +215,6 @@ static void test_render_dataset_names(void) {
     VW_CHECK(!vw_path_is_file(p));
 }
 
-static int same_bytes(const char *a, const char *b) {
-    char *da = NULL, *db = NULL;
-    size_t na = 0, nb = 0;
-    vw_error err;
-    int ok = vw_read_file(&da, &na, a, 0, &err) == VW_OK && vw_read_file(&db, &nb, b, 0, &err) == VW_OK;
-    int same = ok && na == nb && memcmp(da, db, na) == 0;
-    free(da);
-    free(db);
-    return same;
-}
-
 static void copy_file(const char *to, const char *from, const char *name) {
     char a[1024], b[1024], *d;
     size_t n;
@@ -272,7 +261,7 @@ static void test_frame_range_and_assemble(void) {
     for (int f = 0; f < 6; f++) {
         snprintf(a, sizeof a, "%s/frame_%04d.png", full, f);
         snprintf(b, sizeof b, "%s/frame_%04d.png", f < 3 ? pa : pb, f);
-        VW_CHECK(same_bytes(a, b));
+        VW_CHECK(vw_test_same_file(a, b));
         snprintf(b, sizeof b, "%s/frame_%04d.png", f < 3 ? pb : pa, f);
         VW_CHECK(!vw_path_is_file(b)); /* each piece only its own frames */
     }
@@ -290,9 +279,9 @@ static void test_frame_range_and_assemble(void) {
     snprintf(a, sizeof a, "%s/orbit.json", full);
     snprintf(b, sizeof b, "%s/orbit.json", pa);
     VW_CHECK(vw_test_file_has(a, "\"frames\": 6, \"width\": 40, \"height\": 30"));
-    VW_CHECK(same_bytes(a, b));
+    VW_CHECK(vw_test_same_file(a, b));
     snprintf(b, sizeof b, "%s/orbit.json", pb);
-    VW_CHECK(same_bytes(a, b));
+    VW_CHECK(vw_test_same_file(a, b));
     /* frames copied without their piece's record: no piece of this orbit wrote them */
     for (int f = 0; f < 3; f++)
         copy_frame(pb, pa, f);
@@ -304,7 +293,7 @@ static void test_frame_range_and_assemble(void) {
     VW_CHECK(vw_test_file_has(log, "6 frames of"));
     snprintf(a, sizeof a, "%s/turntable.gif", full);
     snprintf(b, sizeof b, "%s/turntable.gif", pb);
-    VW_CHECK(same_bytes(a, b));
+    VW_CHECK(vw_test_same_file(a, b));
     snprintf(b, sizeof b, "%s/turntable.mp4", pb);
     VW_CHECK(!vw_path_is_file(b)); /* --gif: only the GIF */
     if (vw_ffmpeg_available()) {

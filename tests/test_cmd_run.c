@@ -44,17 +44,6 @@ static long long mtime_of(const char *dir, const char *name) {
     return stat(p, &st) == 0 ? (long long)st.st_mtim.tv_sec * 1000000000LL + st.st_mtim.tv_nsec : 0;
 }
 
-static int same_file(const char *a, const char *b) {
-    char *da = NULL, *db = NULL;
-    size_t na = 0, nb = 0;
-    vw_error err;
-    int ok = vw_read_file(&da, &na, a, 0, &err) == VW_OK && vw_read_file(&db, &nb, b, 0, &err) == VW_OK;
-    int same = ok && na == nb && memcmp(da, db, na) == 0;
-    free(da);
-    free(db);
-    return same;
-}
-
 static const char *const OUTPUTS[] = {"run/config.json",
                                       "run/splat.ply",
                                       "run/eval.json",
@@ -241,7 +230,7 @@ static void test_killed_mid_training(void) {
     check_outputs(out);
     snprintf(a, sizeof a, "%s/out/run/splat.ply", g_dir);
     snprintf(b, sizeof b, "%s/run/splat.ply", out);
-    VW_CHECK(same_file(a, b));
+    VW_CHECK(vw_test_same_file(a, b));
 }
 
 /* A fresh start under new settings that fails before training (a photo cut short) must not leave

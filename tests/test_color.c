@@ -440,17 +440,6 @@ static void check_three_colors(const char *glb, const vw_world *w, const char *m
     VW_CHECK(vw_test_file_has(types, want) && !vw_test_file_has(types, "\nMesh"));
 }
 
-static int same_bytes(const char *a, const char *b) {
-    char *da = NULL, *db = NULL;
-    size_t na = 0, nb = 0;
-    vw_error err;
-    int ok = vw_read_file(&da, &na, a, 0, &err) == VW_OK && vw_read_file(&db, &nb, b, 0, &err) == VW_OK;
-    int same = ok && na == nb && memcmp(da, db, na) == 0;
-    free(da);
-    free(db);
-    return same;
-}
-
 static void test_exports_carry_the_gain(void) {
     vw_catalog c;
     VW_REQUIRE(tm_catalog(&c) == 0);
@@ -481,8 +470,8 @@ static void test_exports_carry_the_gain(void) {
     VW_REQUIRE_OK(vw_export_instance_ply(mix_ply, &w, &err), &err);
     snprintf(b, sizeof b, "%s/mix0_prototypes", dir);
     VW_REQUIRE_OK(vw_export_prototypes(b, &c, &err), &err);
-    VW_CHECK(same_bytes(own_glb, mix_glb));
-    VW_CHECK(same_bytes(path, mix_ply));
+    VW_CHECK(vw_test_same_file(own_glb, mix_glb));
+    VW_CHECK(vw_test_same_file(path, mix_ply));
     char cmd[3000];
     snprintf(cmd, sizeof cmd, "diff -r '%s' '%s' >/dev/null", a, b);
     VW_CHECK(system(cmd) == 0);

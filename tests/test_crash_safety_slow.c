@@ -161,15 +161,6 @@ static double eval_psnr(const char *run) {
     return v;
 }
 
-static int same_file(const char *a, const char *b) {
-    size_t na, nb;
-    char *x = slurp(a, &na), *y = slurp(b, &nb);
-    int same = x && y && na == nb && memcmp(x, y, na) == 0;
-    free(x);
-    free(y);
-    return same;
-}
-
 static int count_in(const char *path, const char *needle) {
     char *text = slurp(path, NULL);
     if (!text) return 0;
@@ -220,7 +211,7 @@ static void test_make_reference(void) {
     free(bytes);
     train_argv(argv, run, 1, NULL, NULL);
     VW_CHECK_INT(run_to_end(argv, log), 0);
-    VW_CHECK(same_file(ply, copy));
+    VW_CHECK(vw_test_same_file(ply, copy));
 }
 
 static void test_sigkill_and_resume(void) {
@@ -270,7 +261,7 @@ static void test_sigkill_and_resume(void) {
     VW_CHECK_INT(run_to_end(argv, log), 0);
     double psnr = eval_psnr(run);
     snprintf(path, sizeof path, "%s/splat.ply", run);
-    int identical = same_file(path, ref);
+    int identical = vw_test_same_file(path, ref);
     printf("  %d kills, %d resumes, %d leftover temporaries seen after kills; final PSNR %.3f dB vs %.3f "
            "(diff %.4f), splat.ply %s\n",
            killed, resumes + 1, tmp_seen, psnr, g_ref_psnr, psnr - g_ref_psnr, identical ? "bit-identical" : "DIFFERS");
@@ -302,7 +293,7 @@ static void test_sigint_saves_and_resumes(void) {
     train_argv(argv, run, 1, NULL, NULL);
     VW_CHECK_INT(run_to_end(argv, log), 0);
     snprintf(path, sizeof path, "%s/splat.ply", run);
-    int identical = same_file(path, ref);
+    int identical = vw_test_same_file(path, ref);
     double psnr = eval_psnr(run);
     printf("  SIGINT then resume: PSNR %.3f dB vs %.3f, splat.ply %s\n", psnr, g_ref_psnr,
            identical ? "bit-identical" : "DIFFERS");

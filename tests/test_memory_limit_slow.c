@@ -30,13 +30,6 @@ static int train(long kb, const char *run, const char *args, const char *log) {
     return WEXITSTATUS(st); /* sh reports a signalled child as 128 + signal */
 }
 
-static char *slurp(const char *path) {
-    char *text = NULL;
-    size_t n;
-    vw_error err;
-    return vw_read_file(&text, &n, path, 0, &err) == VW_OK ? text : NULL;
-}
-
 static int count_in(const char *text, const char *needle) {
     int n = 0;
     for (const char *p = text; p && (p = strstr(p, needle)); p++)
@@ -74,7 +67,7 @@ static void test_ulimit_too_small_fails_cleanly(void) {
     /* 400k Gaussians need ~1 GB by the estimate (the parameters and moments alone ~280 MB); the
      * program maps ~100 MB of address space before it allocates any */
     int st = train(250 * 1024, run, RANDOM_ARGS, log);
-    char *text = slurp(log);
+    char *text = vw_test_read(log);
     VW_REQUIRE(text);
     printf("  ulimit -v 250 MB: exit %d: %s", st, strstr(text, "veggie train:") ? strstr(text, "veggie train:") : text);
     VW_CHECK_INT(st, 1);
@@ -90,7 +83,7 @@ static void test_ulimit_that_fits_succeeds(void) {
     snprintf(run, sizeof run, "%s/fits", g_root);
     snprintf(log, sizeof log, "%s/fits.log", g_root);
     int st = train(3L * 1024 * 1024, run, RANDOM_ARGS, log);
-    char *text = slurp(log);
+    char *text = vw_test_read(log);
     VW_REQUIRE(text);
     const char *peak = strstr(text, "peak resident");
     printf("  ulimit -v 3 GB: exit %d; %.*s\n", st, peak ? (int)strcspn(peak, "\n") : 0, peak ? peak : "");
@@ -106,7 +99,7 @@ static void test_max_memory_refuses_images(void) {
     snprintf(run, sizeof run, "%s/refused", g_root);
     snprintf(log, sizeof log, "%s/refused.log", g_root);
     int st = train(0, run, "-n 3 --max-memory 20M", log);
-    char *text = slurp(log);
+    char *text = vw_test_read(log);
     VW_REQUIRE(text);
     printf("  --max-memory 20M: exit %d: %s", st, text);
     VW_CHECK_INT(st, 1);
@@ -128,7 +121,7 @@ static void test_max_memory_caps_gaussians(void) {
                    "-n 300 --init-random 2000 --densify-from 20 --densify-every 20 --densify-grad 0.00002 "
                    "--prune-opacity -1 --max-memory 45M",
                    log);
-    char *text = slurp(log);
+    char *text = vw_test_read(log);
     VW_REQUIRE(text);
     VW_CHECK_INT(st, 0);
     const char *cap = strstr(text, "caps the Gaussian count at ");

@@ -2,6 +2,7 @@
 
 #include <stdarg.h>
 #include <stdlib.h>
+#include <string.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 
@@ -58,6 +59,24 @@ int vw_test_file_has(const char *path, const char *needle) {
     int found = strstr(d, needle) != NULL;
     free(d);
     return found;
+}
+
+char *vw_test_read(const char *path) {
+    char *d = NULL;
+    size_t n;
+    vw_error err;
+    return vw_read_file(&d, &n, path, 0, &err) == VW_OK ? d : NULL;
+}
+
+int vw_test_same_file(const char *a, const char *b) {
+    char *da = NULL, *db = NULL;
+    size_t na = 0, nb = 0;
+    vw_error err;
+    int ok = vw_read_file(&da, &na, a, 0, &err) == VW_OK && vw_read_file(&db, &nb, b, 0, &err) == VW_OK;
+    int same = ok && na == nb && memcmp(da, db, na) == 0;
+    free(da);
+    free(db);
+    return same;
 }
 
 int vw_test_veggie(const char *args, const char *log) {

@@ -23,6 +23,10 @@ const char *vw_test_tmpdir(const char *name);
 const char *vw_test_data(const char *relative);
 /* 1 when the file at path holds needle (0 too when it cannot be read). */
 int vw_test_file_has(const char *path, const char *needle);
+/* The file's bytes with a terminating NUL (free it), or NULL when it cannot be read. */
+char *vw_test_read(const char *path);
+/* 1 when the two files can be read and hold the same bytes. */
+int vw_test_same_file(const char *a, const char *b);
 /* Runs `$VW_VEGGIE ARGS` (args are shell words), its stdout and stderr into log; its exit code,
  * or -1 when it did not exit. */
 int vw_test_veggie(const char *args, const char *log);
