@@ -12,7 +12,9 @@
 #include "data/splat_ply.h"
 #include "export/export.h"
 #include "pipeline/world_run.h"
+#include "render/auto_k.h"
 #include "render/color_fit.h"
+#include "render/composite.h"
 #include "render/orbit.h"
 #include "render/render.h"
 #include "report/frames_out.h"
@@ -225,6 +227,97 @@ static void test_fit_recovers_the_photographed_gains(void) {
     tm_catalog_free(&c);
 }
 
+/* --- the automatic k by likeness (render/auto_k.h) --- */
+
+/* 24 Gaussians of sigma 0.1 on a ring of radius 1, red and blue in turn, 0.26 apart: balls of 1.3
+ * sigma touch, and past that each covers its neighbour's edge. */
+static void ring_splat(vw_gaussians *g, int16_t *veg) {
+    vw_error err;
+    VW_REQUIRE_OK(vw_gaussians_init(g, N, N, &err), &err);
+    for (int i = 0; i < N; i++) {
+        float a = 6.2831853f * (float)i / N, rgb[3] = {0.9f, 0.1f, 0.1f};
+        if (i % 2) rgb[0] = 0.1f, rgb[1] = 0.2f, rgb[2] = 0.9f;
+        vw_means(g)[3 * i] = cosf(a), vw_means(g)[3 * i + 1] = sinf(a), vw_means(g)[3 * i + 2] = 0;
+        vw_quats(g)[4 * i] = 1;
+        for (int k = 0; k < 3; k++)
+            vw_log_scales(g)[3 * i + k] = logf(0.1f), vw_sh_dc(g)[3 * i + k] = (rgb[k] - 0.5f) / VW_SH_C0;
+        vw_opacity(g)[i] = 8;
+        veg[i] = 1; /* the ball */
+    }
+}
+
+/* Photos of the ring's world at hull scale k0, tinted, under capture, over white. */
+static void ring_photos(vw_image *photos, vw_camera *cams, int n, const vw_world_source *src, const float *pk,
+                        const vw_color_options *co, float k0) {
+    vw_world w;
+    vw_build_options bo = {k0, VW_SCALE_UNIFORM};
+    vw_error err;
+    VW_REQUIRE_OK(vw_world_build(&w, NULL, src, &bo, &err), &err);
+    VW_REQUIRE_OK(vw_world_tint(&w, pk, co, &err), &err);
+    w.light = VW_LIGHT_CAPTURE;
+    vw_renderer *r;
+    VW_REQUIRE_OK(vw_renderer_new(&r, &w, &err), &err);
+    uint8_t *rgb = malloc(W * H * 3);
+    float *cov = malloc(W * H * sizeof *cov), white[3] = {1, 1, 1};
+    VW_REQUIRE(rgb && cov);
+    vw_render_options ro = {.spp = 16, .adaptive = -1, .transparent = 1, .up = {0, 0, 1}};
+    for (int v = 0; v < n; v++) {
+        float a = 6.2831853f * (float)v / n, eye[3] = {2.0f * cosf(a), 2.0f * sinf(a), 3.5f}, target[3] = {0, 0, 0};
+        const float up[3] = {0, 0, 1};
+        vw_camera_look_at(&cams[v], eye, target, up, 50, W, H);
+        VW_REQUIRE_OK(vw_render_view(rgb, cov, NULL, r, &cams[v], &ro, NULL, NULL, &err), &err);
+        VW_REQUIRE_OK(vw_image_alloc(&photos[v], W, H, 0, &err), &err);
+        vw_render_over(photos[v].rgb, rgb, cov, W * H, white);
+    }
+    free(rgb), free(cov);
+    vw_renderer_free(r);
+    vw_world_free(&w);
+}
+
+static void test_likeness_k_recovers_the_photographed_k(void) {
+    vw_catalog c;
+    VW_REQUIRE(tm_catalog(&c) == 0);
+    vw_gaussians g;
+    int16_t veg[N];
+    ring_splat(&g, veg);
+    vw_assignment a = {g.n, g.n, veg, NULL};
+    vw_world_source src = {&g, &a, NULL, 0, &c};
+    vw_color_options co;
+    vw_error err;
+    VW_REQUIRE_OK(vw_color_parse(&co, "tint", &err), &err);
+    float pk[2];
+    vw_color_catalog(pk, &c, &co);
+    enum { NV = 6 };
+    vw_camera cams[NV];
+    vw_image photos[NV];
+    ring_photos(photos, cams, NV, &src, pk, &co, 2.2f);
+    vw_likeness_input in = {cams, photos, NV, pk, &co, VW_LIGHT_CAPTURE, {0, 0, 1}, {1, 1, 1}, 1};
+    vw_auto_k_options ko;
+    vw_auto_k_defaults(&ko);
+    for (int fit = 1; fit >= 0; fit--) {
+        in.fit = fit;
+        float k = 0;
+        double psnr = 0;
+        VW_REQUIRE_OK(vw_auto_k_likeness(&k, &psnr, &src, &in, &ko, NULL, &err), &err);
+        printf("likeness k %.3f (photographed at 2.2), subject PSNR %.2f dB, colours %s\n", (double)k, psnr,
+               fit ? "fitted" : "the Gaussians'");
+        VW_CHECK(fabsf(k - 2.2f) < 0.12f);
+        VW_CHECK(psnr > 22); /* 4 samples a pixel against the photos' 16 */
+    }
+    /* The coverage rule matches the splat's alpha instead, and lands near 1.2 on these balls. */
+    float kc = 0;
+    VW_REQUIRE_OK(vw_auto_k(&kc, NULL, &src, cams, NV, &ko, NULL, &err), &err);
+    printf("coverage k %.3f\n", (double)kc);
+    VW_CHECK(kc < 1.6f);
+    in.n = 1;
+    float k1;
+    VW_CHECK_FAILS(vw_auto_k_likeness(&k1, NULL, &src, &in, &ko, NULL, &err), &err, VW_ERR_ARG, "two training views");
+    for (int v = 0; v < NV; v++)
+        vw_image_free(&photos[v]);
+    vw_gaussians_free(&g);
+    tm_catalog_free(&c);
+}
+
 /* --- the world stage: a splat file and a dataset with a training and a test split --- */
 
 /* 40 grey Gaussians on a disc of radius 0.8 in z = 0. */
@@ -316,6 +409,7 @@ static void test_world_stage_fits_training_photos_only(void) {
     VW_REQUIRE(write_dataset(data, orange, red) == 0);
     build(&b, splat, data, VW_RUN_COLOR_FROM_PHOTOS);
     VW_REQUIRE(a.world.n == b.world.n);
+    VW_CHECK(a.k == b.k); /* the likeness k saw no held-out photo either */
     VW_CHECK(memcmp(a.world.tint, b.world.tint, 3 * sizeof(float) * a.world.n) == 0);
     /* --color-from splat: the Gaussians' grey, equal in every channel. */
     build(&g, splat, data, VW_RUN_COLOR_FROM_SPLAT);
@@ -419,6 +513,7 @@ int main(void) {
     VW_RUN(test_capture_ignores_our_sun);
     VW_RUN(test_hits_agree_with_render);
     VW_RUN(test_fit_recovers_the_photographed_gains);
+    VW_RUN(test_likeness_k_recovers_the_photographed_k);
     VW_RUN(test_world_stage_fits_training_photos_only);
     VW_RUN(test_splat_file_of_a_run);
     VW_RUN(test_glb_unlit_under_capture);

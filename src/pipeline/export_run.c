@@ -44,7 +44,7 @@ vw_status vw_run_export(vw_run_export_result *res, const char *input, const char
     vw_run_world w;
     s = vw_run_world_build(&w, input, &o->world, pool, o->log, err);
     if (s == VW_OK) s = write_files(&w, out, o, err);
-    if (s == VW_OK) res->n_instances = w.world.n, res->n_vegetables = w.catalog.n;
+    if (s == VW_OK) res->n_instances = w.world.n, res->n_vegetables = w.catalog.n, res->k = w.k;
     vw_run_world_free(&w);
     vw_pool_free(pool);
     return s;

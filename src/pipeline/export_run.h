@@ -22,6 +22,7 @@ void vw_run_export_defaults(vw_run_export_options *o);
 
 typedef struct vw_run_export_result {
     int n_instances, n_vegetables;
+    float k; /* the world's hull scale */
 } vw_run_export_result;
 
 vw_status vw_run_export(vw_run_export_result *res, const char *input, const char *out, const vw_run_export_options *o,

@@ -469,6 +469,7 @@ vw_status vw_run_render(vw_run_render_result *res, const char *input, const vw_r
     j.downscale = o->downscale > 0 ? o->downscale : j.w.run_downscale; /* the size the run trained at */
     if (s == VW_OK) s = prepare(&j, err);
     if (s == VW_OK) s = render_frames(&j, res, err);
+    res->k = j.w.k;
     snprintf(res->outdir, sizeof res->outdir, "%s", j.outdir);
     vw_error rep; /* a run folder's report shows the new renders */
     if (s == VW_OK && vw_path_is_dir(input) && vw_run_report_write(input, &rep) != VW_OK)

@@ -45,6 +45,7 @@ typedef struct vw_run_render_result {
     double seconds; /* tracing time */
     long long rays; /* primary, shadow and AO */
     int gif, mp4;   /* written */
+    float k;        /* the world's hull scale */
     char outdir[VW_PATH_MAX];
 } vw_run_render_result;
 

@@ -21,6 +21,8 @@ typedef struct vw__run_all {
     double t_start;
     char color[VW_COLOR_NAME_MAX]; /* --color as its name ("own", "tint", "mix:0.5") */
     const char *assets;            /* --assets; NULL for the default (builtin) */
+    float world_k;                 /* the hull scale the first world stage of this run took (0: none yet): the later
+                                      ones take it too, rather than choose it again */
     char stamps[VW_PATH_MAX], render[VW_PATH_MAX];
 } vw__run_all;
 

@@ -222,12 +222,14 @@ static vw_status stage_train(vw__run_all *r, vw_error *err) {
     return s;
 }
 
-/* The world of every stage after training: the subject alone, in --color, of --assets. */
+/* The world of every stage after training: the subject alone, in --color, of --assets, at the k
+ * an earlier stage of this run chose (a choice by likeness traces a dozen worlds). */
 static void world_options(vw_run_world_options *w, const vw__run_all *r) {
     w->isolate = 1;
     w->threads = r->o->threads;
     w->color = r->color;
     w->assets = r->assets;
+    w->k = r->world_k;
 }
 
 /* The turntable (views 0) or the dataset's views (1) of the subject's world. */
@@ -250,6 +252,7 @@ static vw_status stage_render(vw__run_all *r, int dataset, vw_error *err) {
     }
     vw_run_render_result rr;
     if (s == VW_OK) s = vw_run_render(&rr, r->res->run, &o, err);
+    if (s == VW_OK) r->world_k = rr.k;
     if (s == VW_OK && r->o->log)
         fprintf(r->o->log, "%d %s to %s/ in %.2f s%s%s\n", rr.n, dataset ? "dataset views" : "orbit frames", rr.outdir,
                 rr.seconds, rr.gif ? ", turntable.gif" : "", rr.mp4 ? ", turntable.mp4" : "");
@@ -263,6 +266,7 @@ static vw_status stage_export(vw__run_all *r, vw_error *err) {
     o.log = r->o->log;
     vw_run_export_result er;
     vw_status s = vw_run_export(&er, r->res->run, r->res->export_dir, &o, err);
+    if (s == VW_OK) r->world_k = er.k;
     if (s == VW_OK && r->o->log)
         fprintf(r->o->log,
                 "exported %d instances of %d vegetables to %s/: world.glb, instances.ply, prototypes/, "

@@ -3,27 +3,26 @@
  * refitted. */
 #include <stdlib.h>
 
-#include "pipeline/world_run.h"
+#include "pipeline/world_internal.h"
 #include "render/color_fit.h"
 #include "render/render.h"
 #include "train/dataset.h"
 
-/* The training views of d: cameras and photos (pointers into d). */
-static int training_views(vw_camera *cams, vw_image *photos, const vw_dataset *d) {
+int vw__run_world_training_views(vw_camera *cams, vw_image *photos, const vw_dataset *d) {
     int n = 0;
     for (int v = 0; v < d->scene.n_views; v++)
         if (d->split[v] == VW_SPLIT_TRAIN) cams[n] = d->cams[v], photos[n++] = d->images[v];
     return n;
 }
 
-static vw_status fit_on(vw_run_world *w, const vw_dataset *d, vw_pool *pool, FILE *log, vw_error *err) {
+vw_status vw__run_world_fit_colors(vw_run_world *w, const vw_dataset *d, vw_pool *pool, FILE *log, vw_error *err) {
     int nv = d->scene.n_views;
     vw_camera *cams = malloc((size_t)nv * sizeof *cams);
     vw_image *photos = malloc((size_t)nv * sizeof *photos);
     vw_renderer *r = NULL;
     vw_status s = cams && photos ? vw_renderer_new(&r, &w->world, err)
                                  : vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d views", nv);
-    int n = s == VW_OK ? training_views(cams, photos, d) : 0;
+    int n = s == VW_OK ? vw__run_world_training_views(cams, photos, d) : 0;
     vw_render_options ro = {0};
     for (int a = 0; a < 3; a++)
         ro.up[a] = w->up[a];
@@ -45,7 +44,6 @@ static vw_status fit_on(vw_run_world *w, const vw_dataset *d, vw_pool *pool, FIL
 
 /* The run's training size; for a splat that is no run's, photos brought to at most
  * VW_FIT_LONG_SIDE pixels on their long side (a phone's 4000 px photos would take 250 MB each). */
-#define VW_FIT_LONG_SIDE 640
 static int fit_downscale(const vw_run_world *w) {
     if (w->run_downscale > 0) return w->run_downscale;
     int f = 1;
@@ -58,14 +56,9 @@ static int fit_downscale(const vw_run_world *w) {
     return f;
 }
 
-vw_status vw_run_world_fit_colors(vw_run_world *w, vw_pool *pool, FILE *log, vw_error *err) {
+vw_status vw__run_world_photos(vw_dataset *d, const vw_run_world *w, vw_pool *pool, vw_error *err) {
     vw_dataset_options dso = {.holdout_every = w->run_holdout_every, .downscale = fit_downscale(w)};
     for (int k = 0; k < 3; k++)
         dso.background[k] = w->run_background[k];
-    vw_dataset d;
-    vw_status s = vw_dataset_load(&d, w->data, &dso, pool, err);
-    if (s != VW_OK) return s;
-    s = fit_on(w, &d, pool, log, err);
-    vw_dataset_free(&d);
-    return s;
+    return vw_dataset_load(d, w->data, &dso, pool, err);
 }

@@ -10,6 +10,7 @@
 #include "core/fileio.h"
 #include "core/math3.h"
 #include "pipeline/run_folder.h"
+#include "pipeline/world_internal.h"
 #include "render/auto_k.h"
 #include "render/orbit.h"
 #include "train/densify.h"
@@ -30,11 +31,12 @@ const vw_opt vw_run_world_opts[] = {
      0, NULL, 0},
     {"k", 0, VW_OPT_FLOAT, W(k), "K",
      "half-extent in standard deviations (default 1.5, by area matching; under tint and mix with a dataset, "
-     "automatic)",
+     "chosen by likeness to the training photos)",
      0.01, 100, .flags = HIDE},
     {"auto-k", 0, VW_OPT_FLAG, W(auto_k), NULL,
-     "choose k so the vegetables' coverage matches the splat's alpha (needs --data; the default under tint and mix)", 0,
-     0, NULL, 0},
+     "choose k so the vegetables' coverage matches the splat's alpha (needs --data; under tint and mix, in place of "
+     "the likeness choice)",
+     0, 0, NULL, 0},
     {"scale", 0, VW_OPT_CHOICE, W(scale_mode), "MODE", "uniform (vegetable undistorted) or axis (fits the Gaussian)",
      .choices = "uniform|axis"},
     {"opacity-min", 0, VW_OPT_FLOAT, W(opacity_min), "A", "keep Gaussians with opacity >= A", 0, 1, NULL, 0},
@@ -260,25 +262,79 @@ static vw_status training_cameras(vw_camera **cams, int *n, const vw_run_world *
     return VW_OK;
 }
 
-/* k given, or chosen so the vegetables' coverage matches the splat's alpha on the dataset's views. */
-static vw_status choose_k(vw_run_world *w, const vw_world_source *src, const vw_run_world_options *o, vw_pool *pool,
-                          FILE *log, vw_error *err) {
+/* What the colour modes read while the world is built: the catalog's K per vegetable (its
+ * colours rewritten once), the light, and the training photos when the fit or the choice of k
+ * needs them. */
+typedef struct colour_inputs {
+    float *pattern_k;
+    vw_light light;
+    vw_dataset photos;
+    int has_photos;
+} colour_inputs;
+
+/* k chosen by likeness (render/auto_k.h) on the run's training photos; *done 0 when there are
+ * fewer than two of them. */
+static vw_status likeness_k(int *done, vw_run_world *w, const vw_world_source *src, const vw_run_world_options *o,
+                            const colour_inputs *ci, vw_pool *pool, FILE *log, vw_error *err) {
+    const vw_dataset *d = &ci->photos;
+    int nv = d->scene.n_views;
+    vw_likeness_input in = {.cams = malloc((size_t)nv * sizeof *in.cams),
+                            .photos = malloc((size_t)nv * sizeof *in.photos),
+                            .pattern_k = ci->pattern_k,
+                            .color = &w->color,
+                            .light = ci->light,
+                            .fit = o->color_from == VW_RUN_COLOR_FROM_PHOTOS};
+    if (!in.cams || !in.photos) {
+        free((void *)in.cams), free((void *)in.photos);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d views", nv);
+    }
+    in.n = vw__run_world_training_views((vw_camera *)in.cams, (vw_image *)in.photos, d);
+    memcpy(in.up, w->up, sizeof in.up);
+    memcpy(in.background, w->run_background, sizeof in.background);
+    vw_auto_k_options ko;
+    vw_auto_k_defaults(&ko);
+    ko.mode = (vw_scale_mode)o->scale_mode;
+    ko.max_px = 0;
+    double psnr = 0;
+    vw_status s = VW_OK;
+    *done = in.n >= 2;
+    if (*done) s = vw_auto_k_likeness(&w->k, &psnr, src, &in, &ko, pool, err);
+    if (*done && s == VW_OK && log) {
+        int m = in.n < VW_LIKENESS_VIEWS ? in.n : VW_LIKENESS_VIEWS;
+        char from[64] = " in the Gaussians' colours";
+        if (in.fit) snprintf(from, sizeof from, ", its colours fitted on %d others", m - m / 2);
+        fprintf(log,
+                "automatic k: %.3f (subject PSNR %.2f dB on %d training views%s), as under --color tint and mix with "
+                "a dataset (--k K sets one)\n",
+                (double)w->k, psnr, m / 2, from);
+    }
+    free((void *)in.cams), free((void *)in.photos);
+    return s;
+}
+
+/* k given; or chosen by likeness under tint and mix with a dataset; or, under --auto-k (and when
+ * too few photos are there for likeness), so the vegetables' coverage matches the splat's alpha. */
+static vw_status choose_k(vw_run_world *w, const vw_world_source *src, const vw_run_world_options *o,
+                          const colour_inputs *ci, vw_pool *pool, FILE *log, vw_error *err) {
     w->k = o->k > 0 ? o->k : VW_K_DEFAULT;
-    /* tint and mix are for likeness: with cameras and no k given, k is chosen as --auto-k does */
+    /* tint and mix are for likeness: with cameras and no k given, k is chosen for it */
     int likeness = w->color.mode != VW_COLOR_OWN && o->k == 0 && w->has_scene && w->scene.n_views > 0;
     if (!o->auto_k && !likeness) return VW_OK;
     if (!w->has_scene || w->scene.n_views == 0)
         return vw_error_set(err, VW_ERR_ARG, NULL,
                             "--auto-k needs --data DATA (it compares with the splat's alpha on the dataset's views)");
+    if (src->n_keep == 0) return VW_OK;
+    int done = 0;
+    vw_status s = !o->auto_k && ci->has_photos ? likeness_k(&done, w, src, o, ci, pool, log, err) : VW_OK;
+    if (s != VW_OK || done) return s;
     vw_camera *cams;
     int n_cams;
-    vw_status s = training_cameras(&cams, &n_cams, w, err);
-    if (s != VW_OK) return s;
+    if ((s = training_cameras(&cams, &n_cams, w, err)) != VW_OK) return s;
     double mis = 0;
     vw_auto_k_options ko;
     vw_auto_k_defaults(&ko);
     ko.mode = (vw_scale_mode)o->scale_mode;
-    s = src->n_keep > 0 ? vw_auto_k(&w->k, &mis, src, cams, n_cams, &ko, pool, err) : VW_OK;
+    s = vw_auto_k(&w->k, &mis, src, cams, n_cams, &ko, pool, err);
     free(cams);
     if (s == VW_OK && log)
         fprintf(log, "automatic k: %.3f (mean |coverage - alpha| %.4f on the dataset's views)%s\n", (double)w->k, mis,
@@ -337,8 +393,8 @@ static void choose_up(vw_run_world *w, const vw_camera *cams, int n_cams) {
 }
 
 /* Selection, k and placement, once the inputs are loaded. */
-static vw_status place(vw_run_world *w, const vw_select_options *so, const vw_run_world_options *o, vw_pool *pool,
-                       FILE *log, vw_error *err) {
+static vw_status place(vw_run_world *w, const vw_select_options *so, const vw_run_world_options *o,
+                       const colour_inputs *ci, vw_pool *pool, FILE *log, vw_error *err) {
     const vw_gaussians *g = &w->splat.g;
     int *keep = malloc((size_t)(g->n > 0 ? g->n : 1) * sizeof *keep), n_keep = 0;
     vw_camera *cams = NULL;
@@ -348,7 +404,7 @@ static vw_status place(vw_run_world *w, const vw_select_options *so, const vw_ru
     if (s == VW_OK) choose_up(w, cams, n_cams);
     free(cams);
     const vw_world_source src = {g, &w->splat.assign, keep, n_keep, &w->catalog};
-    if (s == VW_OK) s = choose_k(w, &src, o, pool, log, err);
+    if (s == VW_OK) s = choose_k(w, &src, o, ci, pool, log, err);
     vw_build_options bo = {w->k, (vw_scale_mode)o->scale_mode};
     int skipped = 0;
     if (s == VW_OK) {
@@ -363,27 +419,52 @@ static vw_status place(vw_run_world *w, const vw_select_options *so, const vw_ru
     return VW_OK;
 }
 
+/* The colour inputs: K rewritten into the catalog, the light, and the training photos when the
+ * fit or a likeness k reads them. */
+static vw_status colour_prepare(colour_inputs *ci, vw_run_world *w, const vw_run_world_options *o, vw_pool *pool,
+                                vw_error *err) {
+    memset(ci, 0, sizeof *ci);
+    int scene_colors = w->color.mode != VW_COLOR_OWN;
+    ci->light = o->light == VW_RUN_LIGHT_CAPTURE || (o->light == VW_RUN_LIGHT_AUTO && scene_colors) ? VW_LIGHT_CAPTURE
+                                                                                                    : VW_LIGHT_SUN;
+    ci->pattern_k = malloc((size_t)(w->catalog.n > 0 ? w->catalog.n : 1) * sizeof *ci->pattern_k);
+    if (!ci->pattern_k) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d vegetables", w->catalog.n);
+    vw_color_catalog(ci->pattern_k, &w->catalog, &w->color);
+    int fit = o->color_from == VW_RUN_COLOR_FROM_PHOTOS, likeness_k = o->k == 0 && !o->auto_k;
+    if (!scene_colors || !w->has_scene || !(fit || likeness_k)) return VW_OK;
+    vw_status s = vw__run_world_photos(&ci->photos, w, pool, err);
+    ci->has_photos = s == VW_OK;
+    return s;
+}
+
+static void colour_free(colour_inputs *ci) {
+    free(ci->pattern_k);
+    if (ci->has_photos) vw_dataset_free(&ci->photos);
+}
+
 vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_world_options *o, vw_pool *pool,
                              FILE *log, vw_error *err) {
     memset(w, 0, sizeof *w);
     w->up[2] = 1;
     vw_select_options so;
+    colour_inputs ci;
+    memset(&ci, 0, sizeof ci);
     vw_status s = selection_options(&so, o, err);
     if (s == VW_OK) s = vw_color_parse(&w->color, o->color, err);
     vw_color_name(w->color_name, &w->color);
     if (s == VW_OK) s = load_inputs(w, input, o, pool, log, err);
-    if (s == VW_OK) s = place(w, &so, o, pool, log, err);
-    if (s == VW_OK) s = vw_world_set_color(&w->world, &w->catalog, &w->color, err);
+    if (s == VW_OK) s = colour_prepare(&ci, w, o, pool, err);
+    if (s == VW_OK) s = place(w, &so, o, &ci, pool, log, err);
+    if (s == VW_OK) s = vw_world_tint(&w->world, ci.pattern_k, &w->color, err);
     int scene_colors = w->color.mode != VW_COLOR_OWN;
-    w->world.light = o->light == VW_RUN_LIGHT_CAPTURE || (o->light == VW_RUN_LIGHT_AUTO && scene_colors)
-                         ? VW_LIGHT_CAPTURE
-                         : VW_LIGHT_SUN;
-    if (s == VW_OK && scene_colors && o->color_from == VW_RUN_COLOR_FROM_PHOTOS && w->has_scene)
-        s = vw_run_world_fit_colors(w, pool, log, err);
+    w->world.light = ci.light;
+    if (s == VW_OK && scene_colors && o->color_from == VW_RUN_COLOR_FROM_PHOTOS && ci.has_photos)
+        s = vw__run_world_fit_colors(w, &ci.photos, pool, log, err);
     if (s == VW_OK && log && scene_colors)
         fprintf(log, "  colour: %s (each vegetable's light and dark on %s, %.0f %%), light: %s\n", w->color_name,
                 w->fitted ? "the colour the photos show it in" : "its Gaussian's colour",
                 100.0 * (double)w->color.weight, vw_light_name[w->world.light]);
+    colour_free(&ci);
     return s;
 }
 

@@ -87,10 +87,6 @@ vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_wo
                              FILE *log, vw_error *err);
 void vw_run_world_free(vw_run_world *w);
 
-/* Refits the world's colour gains (a colour mode's: tint or mix) to the training photos of w's
- * dataset, loaded at the run's size as training loaded them (render/color_fit.h); sets w->fitted. */
-vw_status vw_run_world_fit_colors(vw_run_world *w, vw_pool *pool, FILE *log, vw_error *err);
-
 /* sub gets the selected Gaussians of w's splat (the world's subject), in order. */
 vw_status vw_run_world_subject(vw_gaussians *sub, const vw_run_world *w, vw_error *err);
 

@@ -15,8 +15,7 @@
 #include "core/status.h"
 #include "data/image.h"
 #include "render/render.h"
-
-#define VW_SILHOUETTE_ALPHA 0.5f /* a pixel belongs to a silhouette when its alpha is above one half */
+#include "splat/raster.h"
 
 typedef struct vw_world_eval_view {
     float iou;          /* silhouette IoU, world against the selected splat (subject) */

@@ -33,6 +33,7 @@
 #define VW_ALPHA_MIN (1.0f / 255.0f) /* 3DGS: contributions below one 8-bit level are skipped */
 #define VW_T_MIN 1e-4f               /* 3DGS: stop compositing once transmittance is this small */
 #define VW_LOWPASS_PX 0.3f           /* 3DGS: added to the 2D covariance's diagonal (pixels^2) */
+#define VW_SILHOUETTE_ALPHA 0.5f     /* a pixel is in a silhouette (a subject mask) when its alpha is above 1/2 */
 #define VW_NEAR_PLANE 0.01f          /* Gaussians closer than this (camera z) are culled */
 
 typedef struct vw_raster_settings {

@@ -121,24 +121,32 @@ void vw_color_gain(float gain[3], const uint8_t rgb[3], float k, float weight) {
     }
 }
 
-vw_status vw_world_set_color(vw_world *w, vw_catalog *c, const vw_color_options *o, vw_error *err) {
+void vw_color_catalog(float *k, vw_catalog *c, const vw_color_options *o) {
+    for (int v = 0; v < c->n; v++) {
+        k[v] = 1;
+        if (o->mode != VW_COLOR_OWN) vw_color_pattern(&k[v], &c->items[v], o->weight);
+    }
+}
+
+vw_status vw_world_tint(vw_world *w, const float *k, const vw_color_options *o, vw_error *err) {
     free(w->tint);
     w->tint = NULL;
     w->color[0] = 0;
     if (o->mode == VW_COLOR_OWN) return VW_OK;
-    float *k = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *k);
     w->tint = malloc((size_t)(w->n > 0 ? w->n : 1) * 3 * sizeof *w->tint);
-    if (!k || !w->tint) {
-        free(k), free(w->tint);
-        w->tint = NULL;
-        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d instance colours", w->n);
-    }
-    for (int v = 0; v < c->n; v++)
-        vw_color_pattern(&k[v], &c->items[v], o->weight);
+    if (!w->tint) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d instance colours", w->n);
     for (int i = 0; i < w->n; i++)
         vw_color_gain(w->tint + 3 * (size_t)i, w->inst[i].rgb, k[w->inst[i].veggie], o->weight);
-    free(k);
     _Static_assert(sizeof w->color >= VW_COLOR_NAME_MAX, "colour name");
     vw_color_name(w->color, o);
     return VW_OK;
+}
+
+vw_status vw_world_set_color(vw_world *w, vw_catalog *c, const vw_color_options *o, vw_error *err) {
+    float *k = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *k);
+    if (!k) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d vegetables' colours", c->n);
+    vw_color_catalog(k, c, o);
+    vw_status s = vw_world_tint(w, k, o, err);
+    free(k);
+    return s;
 }

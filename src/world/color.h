@@ -74,7 +74,14 @@ void vw_color_pattern(float *k, vw_vegetable *v, float weight);
 /* One instance's gain from its base colour (sRGB bytes), its vegetable's K and W. */
 void vw_color_gain(float gain[3], const uint8_t rgb[3], float k, float weight);
 
-/* Applies o's mode: rewrites c's vertex colours (c must be w's catalog, and is changed for every
+/* o's mode in two steps, for callers that build several worlds on one catalog: the catalog's
+ * vertex colours rewritten once (vw_color_pattern; own leaves them), k [c->n] each vegetable's K
+ * (1 under own); then a world's gains from its instances' base colours and those K (tint NULL
+ * under own). */
+void vw_color_catalog(float *k, vw_catalog *c, const vw_color_options *o);
+vw_status vw_world_tint(vw_world *w, const float *k, const vw_color_options *o, vw_error *err);
+
+/* Both steps at once: rewrites c's vertex colours (c must be w's catalog, and is changed for every
  * world that shares it) and sets w->tint. own leaves both alone (tint NULL). */
 vw_status vw_world_set_color(vw_world *w, vw_catalog *c, const vw_color_options *o, vw_error *err);
 

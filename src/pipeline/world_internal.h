@@ -1,0 +1,22 @@
+/* world_internal.h: what the world stage's files share (world_run.c, world_color_fit.c): the
+ * run's training photos, which both the colour fit and the likeness choice of k read. */
+#ifndef VW_PIPELINE_WORLD_INTERNAL_H
+#define VW_PIPELINE_WORLD_INTERNAL_H
+
+#include "pipeline/world_run.h"
+#include "train/dataset.h"
+
+#define VW_FIT_LONG_SIDE 640
+
+/* w's dataset loaded at the run's size, held-out rule and background, as training loaded it (for a
+ * splat that is no run's, photos at most VW_FIT_LONG_SIDE pixels on their long side). */
+vw_status vw__run_world_photos(vw_dataset *d, const vw_run_world *w, vw_pool *pool, vw_error *err);
+
+/* The training views of d: cameras and photos (pointers into d), their count. */
+int vw__run_world_training_views(vw_camera *cams, vw_image *photos, const vw_dataset *d);
+
+/* Refits the world's colour gains (a colour mode's: tint or mix) to d's training photos
+ * (render/color_fit.h); sets w->fitted. */
+vw_status vw__run_world_fit_colors(vw_run_world *w, const vw_dataset *d, vw_pool *pool, FILE *log, vw_error *err);
+
+#endif
