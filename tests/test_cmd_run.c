@@ -141,6 +141,15 @@ static void test_run_rerun_and_stamps(void) {
     VW_CHECK(vw_test_file_has(p, "\"tint\""));
     VW_CHECK(vw_test_file_has(p, "\"capture\"") && vw_test_file_has(p, "\"photos\""));
     VW_CHECK(vw_test_file_has(log, "colours from ") && vw_test_file_has(log, "automatic k: "));
+    /* the first world stage chose k, by likeness; the other three took it */
+    char *text = vw_test_read(log);
+    VW_REQUIRE(text != NULL);
+    int n_k = 0;
+    for (const char *q = text; (q = strstr(q, "automatic k: ")) != NULL; q++)
+        n_k++;
+    VW_CHECK_INT(n_k, 1);
+    VW_CHECK(strstr(text, "subject PSNR") != NULL);
+    free(text);
     snprintf(p, sizeof p, "%s/run/report.html", out);
     VW_CHECK(vw_test_file_has(p, "Veggie World colours: tint (fitted to the training photos), light capture"));
     /* a colour or a pantry that is none: said before any stage, nothing changed */
