@@ -69,11 +69,13 @@ extern const char *const vw_dropout_name[VW_DROPOUT_COUNT];
 #define VW_VEGGIE_DEFAULT_START 100         /* paper 3.1.1 */
 #define VW_VEGGIE_DEFAULT_RHO (1.0f / 6.0f) /* paper 3.1.3 */
 #define VW_VEGGIE_DEFAULT_TOLERANCE 0.1f    /* "fits": ratios within 0.1 (about 10 %) of the vegetable's */
-/* Training's colour-aware assignment weight (veggie train --veggie-color-weight): chosen by
- * measurement (docs/benchmarks.md, "End to end"): the subject 1.4-2.2 dB closer to the photos on
- * the demo, the lego and the fox, no held-out PSNR cost, the shape fit within the seed spread.
- * Post-hoc assignment (veggify, vw_veggie_options_default) stays shape only. */
-#define VW_VEGGIE_TRAIN_COLOR_WEIGHT 0.5f
+/* Training's colour-aware assignment weight (veggie train --veggie-color-weight): 0, shape only,
+ * the paper's, by measurement (docs/benchmarks.md, "End to end"). 0.5 brings a world in the
+ * vegetables' own colours 1.1-2.2 dB closer to the photos, but under --color tint, the world that
+ * looks like the scene, it is no better on the lego, the fox and the figurine (-0.2 to +0.6 dB) and
+ * 3-4 dB worse on the demo's white sheep (three seeds), whose wool overflows from garlic into cut
+ * peaches with dark stones. Post-hoc assignment (veggify) is shape only too. */
+#define VW_VEGGIE_TRAIN_COLOR_WEIGHT 0.0f
 
 typedef struct vw_veggie_options {
     float lambda;   /* loss weight */
