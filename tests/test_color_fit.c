@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "core/fileio.h"
 #include "data/splat_ply.h"
@@ -294,6 +295,7 @@ static void test_likeness_k_recovers_the_photographed_k(void) {
     vw_likeness_input in = {cams, photos, NV, pk, &co, VW_LIGHT_CAPTURE, {0, 0, 1}, {1, 1, 1}, 1};
     vw_auto_k_options ko;
     vw_auto_k_defaults(&ko);
+    ko.max_px = 0; /* the likeness rule's own size, as the world stage asks */
     for (int fit = 1; fit >= 0; fit--) {
         in.fit = fit;
         float k = 0;
@@ -309,6 +311,16 @@ static void test_likeness_k_recovers_the_photographed_k(void) {
     VW_REQUIRE_OK(vw_auto_k(&kc, NULL, &src, cams, NV, &ko, NULL, &err), &err);
     printf("coverage k %.3f\n", (double)kc);
     VW_CHECK(kc < 1.6f);
+    /* Views that do not show the subject: nothing to choose by, k 0 (the world stage then takes the
+     * coverage rule). */
+    vw_camera away[NV];
+    for (int v = 0; v < NV; v++)
+        away[v] = cams[v], away[v].t[0] += 100;
+    in.cams = away, in.fit = 1;
+    float k0 = -1;
+    VW_REQUIRE_OK(vw_auto_k_likeness(&k0, NULL, &src, &in, &ko, NULL, &err), &err);
+    VW_CHECK(k0 == 0);
+    in.cams = cams;
     in.n = 1;
     float k1;
     VW_CHECK_FAILS(vw_auto_k_likeness(&k1, NULL, &src, &in, &ko, NULL, &err), &err, VW_ERR_ARG, "two training views");
@@ -423,6 +435,26 @@ static void test_world_stage_fits_training_photos_only(void) {
     build_k(&h, splat, data, VW_RUN_COLOR_FROM_PHOTOS, 2.0f);
     VW_CHECK(h.k == 2.0f);
     vw_run_world_free(&h);
+    /* A training photo cut short (its header whole, so the views' sizes still read): the fit
+     * cannot be made (an error naming it); under --color-from splat only the choice of k wanted
+     * the photos, and the coverage rule stands in. */
+    char photo[600];
+    snprintf(photo, sizeof photo, "%s/img/v2.png", data);
+    FILE *fp = fopen(photo, "r+b");
+    VW_REQUIRE(fp != NULL);
+    VW_REQUIRE(ftruncate(fileno(fp), 60) == 0);
+    fclose(fp);
+    vw_run_world_options o;
+    vw_run_world_defaults(&o);
+    o.data = data, o.color = "tint", o.opacity_min = 0.5f;
+    vw_error err;
+    vw_run_world f;
+    VW_CHECK(vw_run_world_build(&f, splat, &o, NULL, NULL, &err) != VW_OK && strstr(err.msg, "v2") != NULL);
+    vw_run_world_free(&f);
+    o.color_from = VW_RUN_COLOR_FROM_SPLAT;
+    VW_REQUIRE_OK(vw_run_world_build(&f, splat, &o, NULL, stdout, &err), &err);
+    VW_CHECK(f.fitted == 0 && f.k > 0 && f.k != VW_K_DEFAULT);
+    vw_run_world_free(&f);
     vw_run_world_free(&a), vw_run_world_free(&b), vw_run_world_free(&g);
 }
 

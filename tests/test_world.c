@@ -313,6 +313,53 @@ static void count_kept(int *kept, const int *keep, int nk, const int *start, int
             if (keep[t] >= start[gi] && keep[t] < start[gi + 1]) kept[gi]++;
 }
 
+/* A piece inside the subject's sphere, big enough to stay as a piece (7.5 % of the subject), that
+ * no view's centre looks at (a phone capture's sky, faked by a cloud above the subject): it goes
+ * with cameras, and stays without them (no hits to weigh it by). */
+static void test_isolation_drops_unlooked_piece(void) {
+    const double target[3] = {0, 0, 0};
+    int n_sub = 2000, n_cloud = 150, n = n_sub + n_cloud;
+    vw_gaussians g;
+    VW_REQUIRE(make_gaussians(&g, n) == 0);
+    for (int i = 0; i < n; i++) {
+        float d[3];
+        ball_point(d);
+        for (int a = 0; a < 3; a++)
+            vw_means(&g)[3 * i + a] = i < n_sub ? 0.5f * d[a] : 0.05f * d[a] + (a == 2 ? 0.72f : 0.0f);
+        vw_opacity(&g)[i] = 3;
+        for (int a = 0; a < 3; a++)
+            vw_log_scales(&g)[3 * i + a] = logf(0.02f);
+    }
+    /* A ring at the subject's height, 2.5 away: the cloud, 15-17 degrees above the axis, is in
+     * every frame but outside its central half (14 degrees). */
+    vw_camera cams[12];
+    for (int k = 0; k < 12; k++) {
+        double ang = 2 * M_PI * k / 12, eye[3] = {2.5 * cos(ang), 2.5 * sin(ang), 0};
+        look_at(&cams[k], eye, target);
+    }
+    int *keep = malloc(n * sizeof *keep), nk, kept[2];
+    const int start[3] = {0, n_sub, n};
+    vw_select_stats st;
+    vw_select_options o;
+    memset(&o, 0, sizeof o);
+    o.isolate = 1;
+    o.keep_hidden = 1;
+    vw_error err;
+    VW_REQUIRE_OK(vw_select(keep, &nk, &st, &g, NULL, cams, 12, &o, &err), &err);
+    count_kept(kept, keep, nk, start, 2);
+    printf("unlooked piece: kept %d of %d subject, %d of %d cloud; radius %.2f, %d hits, %d in pieces\n", kept[0],
+           n_sub, kept[1], n_cloud, st.iso.radius, st.iso.n_hits, st.iso.n_pieces);
+    VW_CHECK(st.iso.radius > 0.78f); /* the cloud is inside the sphere: step 6 is what drops it */
+    VW_CHECK(kept[0] >= n_sub * 95 / 100);
+    VW_CHECK_INT(kept[1], 0);
+    VW_CHECK(st.iso.n_pieces >= n_cloud * 9 / 10);
+    VW_REQUIRE_OK(vw_select(keep, &nk, &st, &g, NULL, NULL, 0, &o, &err), &err);
+    count_kept(kept, keep, nk, start, 2);
+    VW_CHECK(kept[1] >= n_cloud * 9 / 10);
+    free(keep);
+    vw_gaussians_free(&g);
+}
+
 static void test_isolation_wall(void) {
     /* The fox's case, generated: a subject (a ball of radius 0.5, 1500 Gaussians) 0.05 in front of a
      * wall (the plane x = -0.55, 8 x 8, 3000 Gaussians), 40 floaters between the cameras and the
@@ -453,6 +500,7 @@ int main(void) {
     VW_RUN(test_select_filters);
     VW_RUN(test_isolation);
     VW_RUN(test_isolation_wall);
+    VW_RUN(test_isolation_drops_unlooked_piece);
     VW_RUN(test_isolation_keeps_flat_base);
     VW_RUN(test_k_area_match_sphere);
     return vw_test_finish();

@@ -75,7 +75,7 @@ static void world_key(char *out, size_t size, const vw__run_all *r) {
     int own = strcmp(r->color, "own") == 0;
     /* tint and mix: in the photos' light, colours fitted to them (an earlier tint was neither) */
     snprintf(out, size, "%s%s%s%s%s", own ? "" : " color ", own ? "" : r->color,
-             own ? "" : " light capture photos k auto", r->assets ? " assets " : "", r->assets ? r->assets : "");
+             own ? "" : " light capture photos k likeness", r->assets ? " assets " : "", r->assets ? r->assets : "");
 }
 
 vw_status vw__run_all_key(vw__run_all *r, int stage, char *key, size_t size, vw_error *err) {

@@ -297,8 +297,10 @@ static vw_status likeness_k(int *done, vw_run_world *w, const vw_world_source *s
     ko.max_px = 0;
     double psnr = 0;
     vw_status s = VW_OK;
-    *done = in.n >= 2;
-    if (*done) s = vw_auto_k_likeness(&w->k, &psnr, src, &in, &ko, pool, err);
+    float k = 0;
+    if (in.n >= 2) s = vw_auto_k_likeness(&k, &psnr, src, &in, &ko, pool, err);
+    *done = s == VW_OK && k > 0;
+    if (*done) w->k = k;
     if (*done && s == VW_OK && log) {
         int m = in.n < VW_LIKENESS_VIEWS ? in.n : VW_LIKENESS_VIEWS;
         char from[64] = " in the Gaussians' colours";
@@ -327,6 +329,13 @@ static vw_status choose_k(vw_run_world *w, const vw_world_source *src, const vw_
     int done = 0;
     vw_status s = !o->auto_k && ci->has_photos ? likeness_k(&done, w, src, o, ci, pool, log, err) : VW_OK;
     if (s != VW_OK || done) return s;
+    const char *why =
+        o->auto_k ? ""
+        : ci->has_photos
+            ? ", as under --color tint and mix with a dataset (--k K sets one): too few training views (or none "
+              "showing the subject) to choose it by likeness"
+            : ", as under --color tint and mix with a dataset (--k K sets one): no training photos to choose "
+              "it by likeness";
     vw_camera *cams;
     int n_cams;
     if ((s = training_cameras(&cams, &n_cams, w, err)) != VW_OK) return s;
@@ -338,7 +347,7 @@ static vw_status choose_k(vw_run_world *w, const vw_world_source *src, const vw_
     free(cams);
     if (s == VW_OK && log)
         fprintf(log, "automatic k: %.3f (mean |coverage - alpha| %.4f on the dataset's views)%s\n", (double)w->k, mis,
-                o->auto_k ? "" : ", as under --color tint and mix with a dataset (--k K sets one)");
+                why);
     return s;
 }
 
@@ -346,7 +355,8 @@ static void log_isolation(FILE *log, const vw_run_world *w) {
     const vw_select_stats *t = &w->sel;
     fprintf(log,
             "  isolation dropped: %d seen by under half the views, %d outside the subject's sphere, "
-            "%d on or behind the background plane, %d in small separate pieces, %d floaters, %d too large for the "
+            "%d on or behind the background plane, %d in separate pieces (small, or off the views' centres), %d "
+            "floaters, %d too large for the "
             "subject\n",
             t->iso.n_unseen, t->iso.n_region, t->iso.n_background, t->iso.n_pieces, t->iso.n_outlier, t->n_giant);
     if (t->iso.radius > 0)
@@ -422,7 +432,7 @@ static vw_status place(vw_run_world *w, const vw_select_options *so, const vw_ru
 /* The colour inputs: K rewritten into the catalog, the light, and the training photos when the
  * fit or a likeness k reads them. */
 static vw_status colour_prepare(colour_inputs *ci, vw_run_world *w, const vw_run_world_options *o, vw_pool *pool,
-                                vw_error *err) {
+                                FILE *log, vw_error *err) {
     memset(ci, 0, sizeof *ci);
     int scene_colors = w->color.mode != VW_COLOR_OWN;
     ci->light = o->light == VW_RUN_LIGHT_CAPTURE || (o->light == VW_RUN_LIGHT_AUTO && scene_colors) ? VW_LIGHT_CAPTURE
@@ -432,9 +442,16 @@ static vw_status colour_prepare(colour_inputs *ci, vw_run_world *w, const vw_run
     vw_color_catalog(ci->pattern_k, &w->catalog, &w->color);
     int fit = o->color_from == VW_RUN_COLOR_FROM_PHOTOS, likeness_k = o->k == 0 && !o->auto_k;
     if (!scene_colors || !w->has_scene || !(fit || likeness_k)) return VW_OK;
-    vw_status s = vw__run_world_photos(&ci->photos, w, pool, err);
+    vw_error e;
+    vw_status s = vw__run_world_photos(&ci->photos, w, pool, &e);
     ci->has_photos = s == VW_OK;
-    return s;
+    if (s == VW_OK || fit) {
+        if (s != VW_OK && err) *err = e;
+        return s;
+    }
+    /* only the choice of k wanted them (--color-from splat): the coverage rule stands in */
+    if (log) fprintf(log, "note: no training photos for the choice of k by likeness (%s)\n", e.msg);
+    return VW_OK;
 }
 
 static void colour_free(colour_inputs *ci) {
@@ -453,7 +470,7 @@ vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_wo
     if (s == VW_OK) s = vw_color_parse(&w->color, o->color, err);
     vw_color_name(w->color_name, &w->color);
     if (s == VW_OK) s = load_inputs(w, input, o, pool, log, err);
-    if (s == VW_OK) s = colour_prepare(&ci, w, o, pool, err);
+    if (s == VW_OK) s = colour_prepare(&ci, w, o, pool, log, err);
     if (s == VW_OK) s = place(w, &so, o, &ci, pool, log, err);
     if (s == VW_OK) s = vw_world_tint(&w->world, ci.pattern_k, &w->color, err);
     int scene_colors = w->color.mode != VW_COLOR_OWN;

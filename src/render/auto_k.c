@@ -225,19 +225,21 @@ static vw_status likeness_views(likeness_ctx *x, int max_px, vw_error *err) {
     for (int j = 0; j < m && s == VW_OK; j++) {
         int i = (int)((size_t)j * in->n / m), to = j % 2 == 0 ? fit++ : judge++;
         vw_camera c = in->cams[i];
+        c.dist.active = 0; /* the photos are the pinhole's (a dataset's cameras are undistorted) */
         int f = view_factor(&c, max_px);
         vw_camera_downscale(&c, f);
         x->cams[to] = c;
         s = vw_image_downscale(&x->photos[to], &in->photos[i], f, err);
         if (s == VW_OK && (x->photos[to].width != c.width || x->photos[to].height != c.height))
-            s = vw_error_set(err, VW_ERR_ARG, NULL, "photo %d is %dx%d, its camera %dx%d", i, in->photos[i].width,
+            s = vw_error_set(err, VW_ERR_VALUE, NULL, "photo %d is %dx%d, its camera %dx%d", i, in->photos[i].width,
                              in->photos[i].height, in->cams[i].width, in->cams[i].height);
     }
     return s;
 }
 
-/* The judge views' subject masks (the splat's alpha > VW_SILHOUETTE_ALPHA) and the render buffers. */
-static vw_status likeness_masks(likeness_ctx *x, vw_error *err) {
+/* The judge views' subject masks (the splat's alpha > VW_SILHOUETTE_ALPHA; *n_masked their pixels)
+ * and the render buffers. */
+static vw_status likeness_masks(likeness_ctx *x, long *n_masked, vw_error *err) {
     size_t total = 0, most = 0;
     for (int v = 0; v < x->n_judge; v++) {
         size_t px = (size_t)x->cams[x->n_fit + v].width * x->cams[x->n_fit + v].height;
@@ -251,8 +253,9 @@ static vw_status likeness_masks(likeness_ctx *x, vw_error *err) {
     vw_status s = alpha && x->mask && x->rgb && x->coverage && x->over
                       ? splat_alpha(alpha, x->src, x->cams + x->n_fit, x->n_judge, x->pool, err)
                       : vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for automatic k");
+    *n_masked = 0;
     for (size_t p = 0; s == VW_OK && p < total; p++)
-        x->mask[p] = alpha[p] > VW_SILHOUETTE_ALPHA;
+        *n_masked += x->mask[p] = alpha[p] > VW_SILHOUETTE_ALPHA;
     free(alpha);
     return s;
 }
@@ -271,10 +274,12 @@ vw_status vw_auto_k_likeness(float *k_best, double *psnr_best, const vw_world_so
         return vw_error_set(err, VW_ERR_ARG, NULL, "automatic k: bad range [%g, %g]", o->k_lo, o->k_hi);
     likeness_ctx x = {.src = src, .in = in, .mode = o->mode, .pool = pool};
     vw_status s = likeness_views(&x, o->max_px > 0 ? o->max_px : VW_LIKENESS_MAX_PX, err);
-    if (s == VW_OK) s = likeness_masks(&x, err);
+    long n_masked = 0;
+    if (s == VW_OK) s = likeness_masks(&x, &n_masked, err);
     double mse = 1;
-    if (s == VW_OK) s = golden(k_best, &mse, o->k_lo, o->k_hi, VW_LIKENESS_STEPS, likeness, &x, err);
-    if (s == VW_OK && psnr_best) *psnr_best = mse > 0 ? -10.0 * log10(mse) : 99.0;
+    *k_best = 0;
+    if (s == VW_OK && n_masked > 0) s = golden(k_best, &mse, o->k_lo, o->k_hi, VW_LIKENESS_STEPS, likeness, &x, err);
+    if (s == VW_OK && psnr_best) *psnr_best = n_masked == 0 ? 0 : mse > 0 ? -10.0 * log10(mse) : 99.0;
     likeness_free(&x);
     return s;
 }

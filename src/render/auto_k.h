@@ -60,7 +60,9 @@ typedef struct vw_likeness_input {
 /* The k in [o->k_lo, o->k_hi] whose world, coloured as in describes, comes closest to the judge
  * views' photos on the subject: mean squared error minimised by golden-section search
  * (VW_LIKENESS_STEPS + 2 worlds, each built, coloured and traced). *psnr_best (may be NULL) gets
- * that error as PSNR. */
+ * that error as PSNR. The views are brought to o->max_px on their long side (0:
+ * VW_LIKENESS_MAX_PX; vw_auto_k_defaults sets the coverage rule's 128). *k_best is 0 when no
+ * judged view shows the subject (nothing to choose by). */
 vw_status vw_auto_k_likeness(float *k_best, double *psnr_best, const vw_world_source *src, const vw_likeness_input *in,
                              const vw_auto_k_options *o, vw_pool *pool, vw_error *err);
 

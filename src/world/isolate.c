@@ -25,7 +25,10 @@
  *   5. floaters:   statistical outlier removal on what is left (PCL's SOR, outliers.h);
  *   6. pieces:     connected components on a grid whose cell follows the points' spacing, and
  *                  is at least 1/VW_ISOLATE_CC_CELLS of the radius (components.c); pieces under VW_ISOLATE_CC_KEEP of
- * the biggest go (floaters that hold together, which SOR keeps). Without cameras only steps 5 and 6 run. Deterministic:
+ * the biggest go (floaters that hold together, which SOR keeps), and so do pieces that hold under
+ * VW_ISOLATE_CC_HITS of the surface hits of step 2 that the most looked-at piece holds (what the
+ * views' centres do not look at is not the subject, however big: a phone capture's sky, which the
+ * splat fakes with a cloud of pale Gaussians above the subject). Without cameras only steps 5 and 6 run. Deterministic:
  * RANSAC draws from a fixed-seed generator.
  */
 #include <float.h>
@@ -94,6 +97,10 @@
 #define VW_ISOLATE_CC_KNN 2.0f
 #define VW_ISOLATE_CC_CELLS 16.0f
 #define VW_ISOLATE_CC_KEEP 0.05f
+/* Step 6's second rule: on the phone demo the cloud above the sheep (226 Gaussians, 5.1 % of the
+ * sheep's piece) holds 3 of the 4,383 hits (0.07 % of the sheep's 4,192); the pieces the fox, the
+ * figurine and the demo keep hold all but none of theirs. */
+#define VW_ISOLATE_CC_HITS 0.05f
 
 static void cam_center(double c[3], const vw_camera *cam) {
     for (int a = 0; a < 3; a++)
@@ -145,10 +152,10 @@ static void cell_insert(hit_cell *c, float z, int idx) {
     c->z[s] = z, c->idx[s] = idx;
 }
 
-/* Step 2: the surface hits of every view's central cells, appended to hits [cap][3]. Returns
- * their count, or -1 without memory. */
-static int central_hits(float **hits_out, const int *keep, int m, const float *mu, const float *op_logit,
-                        const vw_camera *cams, int n_cams) {
+/* Step 2: the surface hits of every view's central cells, appended to hits [cap][3], and counted
+ * per Gaussian in per_gaussian (may be NULL). Returns their count, or -1 without memory. */
+static int central_hits(float **hits_out, int *per_gaussian, const int *keep, int m, const float *mu,
+                        const float *op_logit, const vw_camera *cams, int n_cams) {
     int cap = 0;
     float *hits = NULL;
     int n_hits = 0;
@@ -202,7 +209,9 @@ static int central_hits(float **hits_out, const int *keep, int m, const float *m
                 }
                 hits = h;
             }
-            memcpy(hits + 3 * n_hits++, mu + 3 * cells[k].idx[VW_ISOLATE_HIT_RANK - 1], 3 * sizeof(float));
+            int g = cells[k].idx[VW_ISOLATE_HIT_RANK - 1];
+            if (per_gaussian) per_gaussian[g]++;
+            memcpy(hits + 3 * n_hits++, mu + 3 * g, 3 * sizeof(float));
         }
         free(cells);
     }
@@ -367,15 +376,16 @@ static int refit_centre(vw_isolate_stats *st, const float *hits, int n, int m) {
     return 0;
 }
 
-/* Steps 1-4 with cameras; returns the new count or -1 without memory. */
+/* Steps 1-4 with cameras, step 2's hits counted per Gaussian into hit_count (may be NULL); returns
+ * the new count or -1 without memory. */
 static int isolate_region(int *keep, int m, vw_isolate_stats *st, const float *mu, const float *op,
-                          const vw_camera *cams, int n_cams, float radius_set) {
+                          const vw_camera *cams, int n_cams, float radius_set, int *hit_count) {
     int m0 = m;
     m = filter_seen(keep, m, mu, cams, n_cams);
     st->n_unseen += m0 - m;
     if (m == 0) return 0;
     float *hits = NULL;
-    int n_hits = central_hits(&hits, keep, m, mu, op, cams, n_cams);
+    int n_hits = central_hits(&hits, hit_count, keep, m, mu, op, cams, n_cams);
     if (n_hits < 0) return -1;
     st->n_hits = n_hits;
     if (n_hits < VW_ISOLATE_MIN_HITS) {
@@ -440,28 +450,46 @@ static int isolate_region(int *keep, int m, vw_isolate_stats *st, const float *m
     return w;
 }
 
-/* Step 6: keeps the pieces of keep [*m] holding at least VW_ISOLATE_CC_KEEP of the biggest. */
-static vw_status drop_pieces(int *keep, int *m, vw_isolate_stats *st, const float *mu, float cell, vw_error *err) {
+/* Which of the pieces lab [n] (sizes [n_lab]) stay: at least VW_ISOLATE_CC_KEEP of the biggest,
+ * and, with hit counts (hit_count per Gaussian, NULL: none), at least VW_ISOLATE_CC_HITS of the
+ * most looked-at piece's hits. */
+static void pieces_kept(uint8_t *kept, const int *lab, int n, const int *sizes, int n_lab, const int *keep,
+                        const int *hit_count, int *hits) {
+    int biggest = 0, top = 0;
+    for (int l = 0; l < n_lab; l++)
+        biggest = sizes[l] > biggest ? sizes[l] : biggest, hits[l] = 0;
+    for (int t = 0; hit_count && t < n; t++)
+        hits[lab[t]] += hit_count[keep[t]];
+    for (int l = 0; l < n_lab; l++)
+        top = hits[l] > top ? hits[l] : top;
+    for (int l = 0; l < n_lab; l++)
+        kept[l] = sizes[l] >= VW_ISOLATE_CC_KEEP * biggest && (top == 0 || hits[l] >= VW_ISOLATE_CC_HITS * top);
+}
+
+/* Step 6: keeps the pieces of keep [*m] that pieces_kept keeps. */
+static vw_status drop_pieces(int *keep, int *m, vw_isolate_stats *st, const float *mu, float cell, const int *hit_count,
+                             vw_error *err) {
     int n = *m;
     int *lab = malloc((size_t)n * sizeof *lab), *sizes = malloc((size_t)n * sizeof *sizes), n_lab = 0;
+    int *hits = malloc((size_t)n * sizeof *hits);
+    uint8_t *kept = malloc((size_t)n);
     float *cp = malloc((size_t)n * 3 * sizeof *cp);
     vw_status s = VW_OK;
-    if (!lab || !sizes || !cp)
+    if (!lab || !sizes || !cp || !hits || !kept)
         s = vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory to find the pieces of %d Gaussians", n);
     for (int t = 0; t < n && s == VW_OK; t++)
         memcpy(cp + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
     if (s == VW_OK) s = vw_components(lab, &n_lab, sizes, cp, n, cell, NULL, err);
     if (s == VW_OK) {
-        int biggest = 0, w = 0;
-        for (int l = 0; l < n_lab; l++)
-            biggest = sizes[l] > biggest ? sizes[l] : biggest;
+        pieces_kept(kept, lab, n, sizes, n_lab, keep, hit_count, hits);
+        int w = 0;
         for (int t = 0; t < n; t++)
-            if (sizes[lab[t]] >= VW_ISOLATE_CC_KEEP * biggest) keep[w++] = keep[t];
+            if (kept[lab[t]]) keep[w++] = keep[t];
         st->n_pieces += n - w;
         st->piece_cell = cell;
         *m = w;
     }
-    free(lab), free(sizes), free(cp);
+    free(lab), free(sizes), free(cp), free(hits), free(kept);
     return s;
 }
 
@@ -508,25 +536,31 @@ vw_status vw_isolate(int *keep, int *n, vw_isolate_stats *st, const vw_gaussians
     const float *mu = vw_means(g), *op = vw_opacity(g);
     int m = *n;
     if (m == 0) return VW_OK;
+    int *hit_count = NULL;
     if (cams && n_cams >= 2) {
-        m = isolate_region(keep, m, st, mu, op, cams, n_cams, radius);
-        if (m < 0) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory to isolate %d Gaussians", *n);
+        hit_count = calloc((size_t)g->n, sizeof *hit_count);
+        m = hit_count ? isolate_region(keep, m, st, mu, op, cams, n_cams, radius, hit_count) : -1;
+        if (m < 0) {
+            free(hit_count);
+            return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory to isolate %d Gaussians", *n);
+        }
     }
     if (m == 0) {
+        free(hit_count);
         *n = 0;
         return VW_OK;
     }
     float *pts = malloc((size_t)m * 3 * sizeof *pts), knn = 0;
     uint8_t *drop = malloc((size_t)m);
     if (!pts || !drop) {
-        free(pts), free(drop);
+        free(pts), free(drop), free(hit_count);
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for the outlier filter");
     }
     for (int t = 0; t < m; t++)
         memcpy(pts + 3 * t, mu + 3 * keep[t], 3 * sizeof(float));
     vw_status s = vw_outliers(drop, &knn, pts, m, outlier_std > 0 ? outlier_std : VW_OUTLIER_STD_DEFAULT, NULL, err);
     if (s != VW_OK) {
-        free(pts), free(drop);
+        free(pts), free(drop), free(hit_count);
         return s;
     }
     int w = 0;
@@ -535,7 +569,10 @@ vw_status vw_isolate(int *keep, int *n, vw_isolate_stats *st, const vw_gaussians
     st->n_outlier += m - w;
     free(pts), free(drop);
     float cell = fmaxf(VW_ISOLATE_CC_KNN * knn, st->radius / VW_ISOLATE_CC_CELLS);
-    if (w > 0 && cell > 0 && (s = drop_pieces(keep, &w, st, mu, cell, err)) != VW_OK) return s;
+    if (w > 0 && cell > 0)
+        s = drop_pieces(keep, &w, st, mu, cell, st->n_hits >= VW_ISOLATE_MIN_HITS ? hit_count : NULL, err);
+    free(hit_count);
+    if (s != VW_OK) return s;
     *n = w;
     return VW_OK;
 }

@@ -13,7 +13,7 @@ typedef struct vw_isolate_stats {
     int n_unseen;     /* removed as seen by too few views */
     int n_region;     /* removed as outside the subject's sphere */
     int n_background; /* removed as on or behind the background plane */
-    int n_pieces;     /* removed as small separate pieces */
+    int n_pieces;     /* removed as separate pieces: small, or not looked at (isolate.c step 6) */
     float piece_cell; /* the grid cell the pieces were found on */
     int n_outlier;    /* removed as floaters */
     int n_hits;       /* surface hits in the views' central cells */
