@@ -3,6 +3,7 @@
  * config.json's options, --stop-after then --resume, and bad input (missing data, a broken
  * checkpoint) failing with one message and a non-zero exit. */
 #include <cJSON.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <sys/wait.h>
@@ -97,6 +98,11 @@ static void test_run_folder(void) {
     VW_CHECK(vw_test_file_has(path, "\"iterations\":\t60"));
     VW_CHECK(vw_test_file_has(path, "\"densify-grad\""));
     VW_CHECK(vw_test_file_has(path, "\"veggie-dropout\":\t\"repeated\""));
+    /* the dataset, given relative to this folder, is named absolute: the run finds it from anywhere */
+    char want[4096], text[4096 + 16];
+    VW_REQUIRE(realpath(g_data, want) != NULL);
+    snprintf(text, sizeof text, "\"data\":\t\"%s\"", want);
+    VW_CHECK(g_data[0] != '/' && want[0] == '/' && vw_test_file_has(path, text));
     vw_path_join(path, sizeof path, run, "eval.json", NULL);
     VW_CHECK(vw_test_file_has(path, "\"mean_psnr\""));
     VW_CHECK(vw_test_file_has(path, "\"history\""));

@@ -1,4 +1,5 @@
 /* train_run.c: the training stage of a run (train_run.h). */
+#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -33,7 +34,9 @@ typedef struct train_job {
 static vw_status write_config(const train_job *j, vw_error *err) {
     const vw_trainer *t = &j->t;
     cJSON *root = cJSON_CreateObject();
-    cJSON_AddStringToObject(root, "data", j->o->data);
+    /* absolute, so the run finds its dataset from any working folder (veggie run does the same) */
+    char abs[PATH_MAX];
+    cJSON_AddStringToObject(root, "data", realpath(j->o->data, abs) ? abs : j->o->data);
     cJSON_AddItemToObject(root, "options", vw_opts_to_json(vw_run_train_opts, VW_RUN_TRAIN_N_OPTS, j->o));
     cJSON *r = cJSON_CreateObject();
     cJSON_AddNumberToObject(r, "scene_extent", t->data.extent);
