@@ -113,6 +113,36 @@ static void test_run_folder(void) {
     VW_CHECK(vw_test_file_has(path, "property short veggie") || vw_test_file_has(path, "veggie"));
 }
 
+/* A pantry folder given relative is named absolute in config.json (kenney:DIR's folder too), so
+ * later commands open it from any working folder; the built-in ones stay as they are. */
+static void test_pantry_named_absolute(void) {
+    char dir_buf[4096];
+    const char *dir = tmpdir_copy(dir_buf, sizeof dir_buf, "test_cmd_train/pantry");
+    VW_REQUIRE(dir && dir[0] != '/');
+    char pantry[4200], run[4200], args[16384], errfile[4300], path[4300], want[PATH_MAX], text[PATH_MAX + 32];
+    snprintf(pantry, sizeof pantry, "%s/veg", dir);
+    vw_error err;
+    VW_REQUIRE_OK(vw_mkdir_p(pantry, &err), &err);
+    static const char cube[] = "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
+                               "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+    const char *names[2] = {"cube.obj", "box.obj"};
+    for (int k = 0; k < 2; k++) {
+        vw_path_join(path, sizeof path, pantry, names[k], NULL);
+        VW_REQUIRE_OK(vw_write_file(path, cube, sizeof cube - 1, &err), &err);
+    }
+    snprintf(run, sizeof run, "%s/run", dir);
+    snprintf(errfile, sizeof errfile, "%s/stderr.txt", dir);
+    snprintf(args, sizeof args, "train %s -o %s -n 4 --init-random 50 --assets %s", g_data, run, pantry);
+    VW_REQUIRE(run_veggie(args, errfile) == 0);
+    VW_REQUIRE(realpath(pantry, want) != NULL);
+    snprintf(text, sizeof text, "\"assets\":\t\"%s\"", want);
+    vw_path_join(path, sizeof path, run, "config.json", NULL);
+    VW_CHECK(vw_test_file_has(path, text));
+    snprintf(args, sizeof args, "train %s -o %s -n 4 --init-random 50 --assets builtin:full", g_data, run);
+    VW_REQUIRE(run_veggie(args, errfile) == 0);
+    VW_CHECK(vw_test_file_has(path, "\"assets\":\t\"builtin:full\""));
+}
+
 static void test_stop_and_resume(void) {
     char run_buf[4096];
     const char *run = tmpdir_copy(run_buf, sizeof run_buf, "test_cmd_train/resume");
@@ -231,6 +261,7 @@ int main(void) {
     fixture_free(&f);
     VW_RUN(test_run_folder);
     VW_RUN(test_stop_and_resume);
+    VW_RUN(test_pantry_named_absolute);
     VW_RUN(test_output_folder_rules);
     VW_RUN(test_help_defaults);
     VW_RUN(test_bad_input);

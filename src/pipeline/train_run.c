@@ -31,13 +31,26 @@ typedef struct train_job {
     vw_pool *pool;
 } train_job;
 
+/* A pantry spec with its folder absolute ("kenney:DIR", or DIR), as the dataset is: the run's
+ * later commands open it from wherever they run. */
+static void assets_absolute(cJSON *options, const char *spec) {
+    if (!spec || strncmp(spec, "builtin", 7) == 0) return;
+    const char *dir = strncmp(spec, "kenney:", 7) == 0 ? spec + 7 : spec;
+    char abs[PATH_MAX], text[PATH_MAX + 8];
+    if (!realpath(dir, abs)) return;
+    snprintf(text, sizeof text, "%s%s", dir == spec ? "" : "kenney:", abs);
+    cJSON_ReplaceItemInObjectCaseSensitive(options, "assets", cJSON_CreateString(text));
+}
+
 static vw_status write_config(const train_job *j, vw_error *err) {
     const vw_trainer *t = &j->t;
     cJSON *root = cJSON_CreateObject();
     /* absolute, so the run finds its dataset from any working folder (veggie run does the same) */
     char abs[PATH_MAX];
     cJSON_AddStringToObject(root, "data", realpath(j->o->data, abs) ? abs : j->o->data);
-    cJSON_AddItemToObject(root, "options", vw_opts_to_json(vw_run_train_opts, VW_RUN_TRAIN_N_OPTS, j->o));
+    cJSON *options = vw_opts_to_json(vw_run_train_opts, VW_RUN_TRAIN_N_OPTS, j->o);
+    if (options) assets_absolute(options, j->o->assets);
+    cJSON_AddItemToObject(root, "options", options);
     cJSON *r = cJSON_CreateObject();
     cJSON_AddNumberToObject(r, "scene_extent", t->data.extent);
     cJSON_AddNumberToObject(r, "views_train", t->n_train);
