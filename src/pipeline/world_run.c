@@ -273,35 +273,37 @@ typedef struct colour_inputs {
 } colour_inputs;
 
 /* k chosen by likeness (render/auto_k.h) on the run's training photos; *done 0 when there are
- * fewer than two of them. */
+ * fewer than two of them or none of the judged ones shows the subject. */
 static vw_status likeness_k(int *done, vw_run_world *w, const vw_world_source *src, const vw_run_world_options *o,
                             const colour_inputs *ci, vw_pool *pool, FILE *log, vw_error *err) {
     const vw_dataset *d = &ci->photos;
     int nv = d->scene.n_views;
-    vw_likeness_input in = {.cams = malloc((size_t)nv * sizeof *in.cams),
-                            .photos = malloc((size_t)nv * sizeof *in.photos),
+    vw_camera *cams = malloc((size_t)(nv > 0 ? nv : 1) * sizeof *cams);
+    vw_image *photos = malloc((size_t)(nv > 0 ? nv : 1) * sizeof *photos);
+    *done = 0;
+    if (!cams || !photos) {
+        free(cams), free(photos);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d views", nv);
+    }
+    vw_likeness_input in = {.cams = cams,
+                            .photos = photos,
+                            .n = vw__run_world_training_views(cams, photos, d),
                             .pattern_k = ci->pattern_k,
                             .color = &w->color,
                             .light = ci->light,
                             .fit = o->color_from == VW_RUN_COLOR_FROM_PHOTOS};
-    if (!in.cams || !in.photos) {
-        free((void *)in.cams), free((void *)in.photos);
-        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d views", nv);
-    }
-    in.n = vw__run_world_training_views((vw_camera *)in.cams, (vw_image *)in.photos, d);
     memcpy(in.up, w->up, sizeof in.up);
     memcpy(in.background, w->run_background, sizeof in.background);
     vw_auto_k_options ko;
     vw_auto_k_defaults(&ko);
     ko.mode = (vw_scale_mode)o->scale_mode;
-    ko.max_px = 0;
+    ko.max_px = 0; /* the likeness rule's own view size */
     double psnr = 0;
-    vw_status s = VW_OK;
     float k = 0;
-    if (in.n >= 2) s = vw_auto_k_likeness(&k, &psnr, src, &in, &ko, pool, err);
+    vw_status s = in.n >= 2 ? vw_auto_k_likeness(&k, &psnr, src, &in, &ko, pool, err) : VW_OK;
     *done = s == VW_OK && k > 0;
     if (*done) w->k = k;
-    if (*done && s == VW_OK && log) {
+    if (*done && log) {
         int m = in.n < VW_LIKENESS_VIEWS ? in.n : VW_LIKENESS_VIEWS;
         char from[64] = " in the Gaussians' colours";
         if (in.fit) snprintf(from, sizeof from, ", its colours fitted on %d others", m - m / 2);
@@ -310,7 +312,7 @@ static vw_status likeness_k(int *done, vw_run_world *w, const vw_world_source *s
                 "a dataset (--k K sets one)\n",
                 (double)w->k, psnr, m / 2, from);
     }
-    free((void *)in.cams), free((void *)in.photos);
+    free(cams), free(photos);
     return s;
 }
 
