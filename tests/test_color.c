@@ -281,6 +281,54 @@ static void test_pattern_kept(void) {
     tm_catalog_free(&c), tm_catalog_free(&orig);
 }
 
+/* The largest over the smallest linear luminance of m's vertex colours. */
+static double luminance_range(const vw_mesh *m) {
+    double lo = 1e9, hi = 0;
+    for (int i = 0; i < m->n_vertices; i++) {
+        float l[3];
+        for (int c = 0; c < 3; c++)
+            l[c] = vw_color_srgb_to_linear(m->colors[3 * i + c] / 255.0f);
+        double y = vw_color_luminance(l);
+        lo = fmin(lo, y), hi = fmax(hi, y);
+    }
+    return lo > 0 ? hi / lo : 1e9;
+}
+
+/* --flatten F takes the luminance ratio to the power 1 - F: tint's pattern keeps its contrast at 0,
+ * has its square root at 0.5 (in the log, half of it) and none at 1, on the sixteen built-in
+ * vegetables. */
+static void test_flatten(void) {
+    vw_catalog full, half, flat;
+    vw_error err;
+    VW_REQUIRE_OK(vw_catalog_builtin(&full, &err), &err);
+    VW_REQUIRE_OK(vw_catalog_builtin(&half, &err), &err);
+    VW_REQUIRE_OK(vw_catalog_builtin(&flat, &err), &err);
+    double worst_half = 0;
+    int flat_ok = 1, checked = 0;
+    for (int v = 0; v < full.n; v++) {
+        float k0, k1, k2;
+        vw_color_pattern(&k0, &full.items[v], 1, 0);
+        vw_color_pattern(&k1, &half.items[v], 1, 0.5f);
+        vw_color_pattern(&k2, &flat.items[v], 1, 1);
+        const vw_mesh *f = &flat.items[v].mesh;
+        for (int i = 0; i < f->n_vertices; i++)
+            flat_ok &= memcmp(f->colors + 3 * i, f->colors, 3) == 0;
+        double r_full = luminance_range(&full.items[v].mesh), r_half = luminance_range(&half.items[v].mesh);
+        if (r_full < 1.5 || r_full > 50) continue; /* a nearly flat one, or one a byte cannot resolve */
+        worst_half = fmax(worst_half, fabs(log(r_half) / log(r_full) - 0.5));
+        checked++;
+    }
+    printf("flatten: 1 leaves every vegetable one colour (%s); 0.5 halves the log contrast to within %.3f (%d "
+           "vegetables)\n",
+           flat_ok ? "yes" : "no", worst_half, checked);
+    VW_CHECK(flat_ok);
+    VW_CHECK(checked >= 8 && worst_half < 0.08);
+    vw_color_options o;
+    VW_REQUIRE_OK(vw_color_parse(&o, "tint", &err), &err);
+    VW_CHECK(o.flatten == 0); /* parsing sets it: --flatten is an option of its own */
+    vw_catalog_free(&full), vw_catalog_free(&half), vw_catalog_free(&flat);
+}
+
 /* The pattern and gain mix:W rewrites and sets, against m's own colours (orig) and tint's for base
  * colour rgb: the worst amount by which the albedo pattern x gain falls outside [min, max] of the
  * two, allowing for the pattern's byte (the exact value lies within half a step of it); *old: the
@@ -323,7 +371,7 @@ static void test_mix_between(void) {
         VW_REQUIRE_OK(vw_catalog_builtin(&now, &err), &err);
         for (int v = 0; v < orig.n; v++) {
             float k, k_old = 1, mean[3];
-            vw_color_pattern(&k, &now.items[v], weights[wi]);
+            vw_color_pattern(&k, &now.items[v], weights[wi], 0);
             vw_color_mesh_mean_linear(mean, &orig.items[v].mesh);
             for (int m = 0; m < 2; m++) { /* the earlier K: 1 / the largest luminance ratio */
                 const vw_mesh *o = m ? &orig.items[v].mesh_low : &orig.items[v].mesh;
@@ -609,6 +657,7 @@ int main(void) {
     VW_RUN(test_white_gaussians_pale);
     VW_RUN(test_pattern_kept);
     VW_RUN(test_mix_between);
+    VW_RUN(test_flatten);
     VW_RUN(test_exports_carry_the_gain);
     VW_RUN(test_blender_follows_tint);
     return vw_test_finish();

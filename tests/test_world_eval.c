@@ -102,6 +102,10 @@ static void test_world_matches_its_own_photo(void) {
     char json[4200];
     snprintf(json, sizeof json, "%s/veggie_eval.json", dir);
     VW_CHECK_OK(vw_world_eval_write_json(json, &e, in.names, &err), &err);
+    VW_CHECK(!vw_test_file_has(json, "\"flatten\"")); /* written only when the contrast was cut */
+    e.flatten = 0.5f;
+    VW_CHECK_OK(vw_world_eval_write_json(json, &e, in.names, &err), &err);
+    VW_CHECK(vw_test_file_has(json, "\"flatten\":\t0.5"));
     vw_world_eval_free(&e);
     fixture_free(&f);
 }

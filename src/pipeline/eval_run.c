@@ -138,7 +138,7 @@ static vw_status eval_world(const char *run, const vw_run_world *cw, const vw_da
     if (s == VW_OK) s = vw_world_eval_views(&e, &in, pool, err);
     snprintf(e.color, sizeof e.color, "%s", cw->color_name);
     snprintf(e.light, sizeof e.light, "%s", vw_light_name[cw->world.light]);
-    e.fitted = cw->fitted, e.k = cw->k;
+    e.fitted = cw->fitted, e.k = cw->k, e.flatten = cw->color.flatten;
     if (s == VW_OK) {
         s = vw_world_eval_write_json(path, &e, ds->names, err);
         if (o->log)

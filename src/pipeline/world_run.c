@@ -65,6 +65,10 @@ const vw_opt vw_run_world_opts[] = {
      "tint and mix: photos (fitted to the dataset's training photos; the Gaussians' without a dataset) or splat "
      "(the Gaussians' colours)",
      .choices = "photos|splat"},
+    {"flatten", 0, VW_OPT_FLOAT, W(flatten), "F",
+     "tint and mix: take this share of the contrast out of the vegetables' light and dark (0: all of it kept, 1: "
+     "each vegetable flat in its colour)",
+     0, 1, NULL, 0},
     {"threads", 0, VW_OPT_INT, W(threads), "N", "threads (0: all cores)", 0, 1024, NULL, 0},
     {"keep-hidden", 0, VW_OPT_FLAG, W(keep_hidden), NULL,
      "keep the Gaussians no camera of the dataset shows (default: they are dropped)", 0, 0, NULL, 0},
@@ -470,6 +474,7 @@ vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_wo
     memset(&ci, 0, sizeof ci);
     vw_status s = selection_options(&so, o, err);
     if (s == VW_OK) s = vw_color_parse(&w->color, o->color, err);
+    w->color.flatten = w->color.mode == VW_COLOR_OWN ? 0 : o->flatten;
     vw_color_name(w->color_name, &w->color);
     if (s == VW_OK) s = load_inputs(w, input, o, pool, log, err);
     if (s == VW_OK) s = colour_prepare(&ci, w, o, pool, log, err);
@@ -480,9 +485,13 @@ vw_status vw_run_world_build(vw_run_world *w, const char *input, const vw_run_wo
     if (s == VW_OK && scene_colors && o->color_from == VW_RUN_COLOR_FROM_PHOTOS && ci.has_photos)
         s = vw__run_world_fit_colors(w, &ci.photos, pool, log, err);
     if (s == VW_OK && log && scene_colors)
-        fprintf(log, "  colour: %s (each vegetable's light and dark on %s, %.0f %%), light: %s\n", w->color_name,
+        fprintf(log, "  colour: %s (each vegetable's light and dark%s on %s, %.0f %%), light: %s\n", w->color_name,
+                w->color.flatten > 0 ? ", its contrast cut" : "",
                 w->fitted ? "the colour the photos show it in" : "its Gaussian's colour",
                 100.0 * (double)w->color.weight, vw_light_name[w->world.light]);
+    if (s == VW_OK && log && w->color.flatten > 0)
+        fprintf(log, "  flatten %g: the luminance ratio to the power %g\n", (double)w->color.flatten,
+                1.0 - (double)w->color.flatten);
     colour_free(&ci);
     return s;
 }

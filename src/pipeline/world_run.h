@@ -40,6 +40,7 @@ typedef struct vw_run_world_options {
     int keep_hidden; /* keep the Gaussians none of the cameras shows (splat/visibility.h) */
     int light;       /* VW_RUN_LIGHT_*: the world's light (world.h vw_light) */
     int color_from;  /* VW_RUN_COLOR_FROM_*: where tint and mix take each instance's colour */
+    float flatten;   /* tint and mix: the share of the vegetables' contrast taken out (world/color.h) */
     const char *run; /* the run folder a splat file (INPUT) came from (veggie view's checkpoints): its
                         dataset, training size, held-out rule and background, as for the folder
                         itself; NULL: INPUT alone */
@@ -55,7 +56,7 @@ enum { VW_RUN_COLOR_FROM_PHOTOS, VW_RUN_COLOR_FROM_SPLAT };
 /* The defaults: opacity_min the trainer's prune threshold, everything else off or automatic. */
 void vw_run_world_defaults(vw_run_world_options *o);
 
-#define VW_RUN_WORLD_N_OPTS 18
+#define VW_RUN_WORLD_N_OPTS 19
 extern const vw_opt vw_run_world_opts[VW_RUN_WORLD_N_OPTS];
 
 typedef struct vw_run_world {

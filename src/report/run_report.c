@@ -330,11 +330,15 @@ static void section_evaluation(report_ctx *c, const cJSON *config) {
     const cJSON *mode = cJSON_GetObjectItemCaseSensitive(veg, "color");
     const cJSON *light = cJSON_GetObjectItemCaseSensitive(veg, "light");
     const cJSON *from = cJSON_GetObjectItemCaseSensitive(veg, "colors_from");
-    char what[160];
-    snprintf(what, sizeof what, "%s%s, light %s", cJSON_IsString(mode) ? mode->valuestring : "own",
+    const cJSON *flat = cJSON_GetObjectItemCaseSensitive(veg, "flatten");
+    char what[200], cut[48] = "";
+    if (cJSON_IsNumber(flat) && flat->valuedouble > 0) snprintf(cut, sizeof cut, ", flatten %g", flat->valuedouble);
+    snprintf(what, sizeof what, "%s%s%s, light %s", cJSON_IsString(mode) ? mode->valuestring : "own",
              cJSON_IsString(from) && strcmp(from->valuestring, "photos") == 0 ? " (fitted to the training photos)" : "",
-             cJSON_IsString(light) ? light->valuestring : "sun");
-    if (veg) note(c, "Veggie World colours: %s (veggie eval --color own|tint|mix:W, --light, --color-from).", what);
+             cut, cJSON_IsString(light) ? light->valuestring : "sun");
+    if (veg)
+        note(c, "Veggie World colours: %s (veggie eval --color own|tint|mix:W, --light, --color-from, --flatten).",
+             what);
     images_from(c, "eval", MAX_EVAL_SHOWN, "photo | splat render | error");
     cJSON_Delete(eval);
     cJSON_Delete(veg);

@@ -244,6 +244,7 @@ vw_status vw_world_eval_write_json(const char *path, const vw_world_eval *e, con
     int own = !e->color[0] || strcmp(e->color, "own") == 0;
     cJSON_AddStringToObject(root, "colors_from", own ? "own" : e->fitted ? "photos" : "splat");
     if (e->k > 0) cJSON_AddNumberToObject(root, "k", e->k);
+    if (e->flatten > 0) cJSON_AddNumberToObject(root, "flatten", e->flatten);
     cJSON_AddNumberToObject(root, "mean_iou", e->mean_iou);
     cJSON_AddNumberToObject(root, "mean_ssim", e->mean_ssim);
     cJSON_AddNumberToObject(root, "mean_psnr", e->mean_psnr);

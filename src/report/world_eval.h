@@ -38,6 +38,7 @@ typedef struct vw_world_eval {
     int fitted;     /* 1: its colours were fitted to the photos (render/color_fit.h); written as "colors_from":
                        "photos", else "splat" (tint, mix) or "own" */
     float k;        /* the hull scale it was built with (0: not recorded) */
+    float flatten;  /* the share of the vegetables' contrast taken out (world/color.h); written when > 0 */
     double seconds;
 } vw_world_eval;
 
@@ -59,9 +60,9 @@ typedef struct vw_world_eval_input {
 vw_status vw_world_eval_views(vw_world_eval *out, const vw_world_eval_input *in, vw_pool *pool, vw_error *err);
 void vw_world_eval_free(vw_world_eval *e);
 
-/* veggie_eval.json: {"color", "light", "colors_from", "k", "mean_iou", "mean_ssim", "mean_psnr", "mean_mask_psnr",
- * "mean_mask_ssim", "mean_mask_delta_e", "seconds", "views": [{"name", "iou", "ssim", "psnr", "mask_share",
- * "mask_psnr", "mask_ssim", "mask_delta_e", "coverage", "splat_alpha"}]}, atomically. */
+/* veggie_eval.json: {"color", "light", "colors_from", "k", ("flatten",) "mean_iou", "mean_ssim", "mean_psnr",
+ * "mean_mask_psnr", "mean_mask_ssim", "mean_mask_delta_e", "seconds", "views": [{"name", "iou", "ssim", "psnr",
+ * "mask_share", "mask_psnr", "mask_ssim", "mask_delta_e", "coverage", "splat_alpha"}]}, atomically. */
 vw_status vw_world_eval_write_json(const char *path, const vw_world_eval *e, const char *const *names, vw_error *err);
 
 #endif

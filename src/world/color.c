@@ -7,7 +7,7 @@
 #include <string.h>
 
 vw_status vw_color_parse(vw_color_options *o, const char *text, vw_error *err) {
-    o->mode = VW_COLOR_OWN, o->weight = 0;
+    o->mode = VW_COLOR_OWN, o->weight = 0, o->flatten = 0;
     if (!text || strcmp(text, "own") == 0) return VW_OK;
     if (strcmp(text, "tint") == 0) {
         o->mode = VW_COLOR_TINT, o->weight = 1;
@@ -69,16 +69,21 @@ float vw_color_luminance(const float lin[3]) {
 
 /* Vertex channel c's pattern before K: own^(1 - W) * (lum(vertex) / lum(mean))^W, l the vertex's
  * linear colour, ratio its luminance over the mean's. W = 1 is tint's grey ratio itself. */
+/* The luminance ratio with its contrast cut by flatten (0: as it is, 1: flat). */
+static float contrast(float ratio, float flatten) {
+    return flatten == 0 ? ratio : powf(ratio, 1 - flatten);
+}
+
 static float blend(float l, float ratio, float weight) {
     return weight == 1 ? ratio : powf(l, 1 - weight) * powf(ratio, weight);
 }
 
 /* The largest pattern value before K over m's vertices and channels (at least 1). */
-static float max_ratio(const vw_mesh *m, const float lin[256], float lum_mean, float weight) {
+static float max_ratio(const vw_mesh *m, const float lin[256], float lum_mean, float weight, float flatten) {
     float r = 1;
     for (int i = 0; i < m->n_vertices; i++) {
         const uint8_t *c = m->colors + 3 * (size_t)i;
-        float l[3] = {lin[c[0]], lin[c[1]], lin[c[2]]}, ratio = vw_color_luminance(l) / lum_mean;
+        float l[3] = {lin[c[0]], lin[c[1]], lin[c[2]]}, ratio = contrast(vw_color_luminance(l) / lum_mean, flatten);
         for (int a = 0; a < (weight == 1 ? 1 : 3); a++) {
             float x = blend(l[a], ratio, weight);
             r = x > r ? x : r;
@@ -87,18 +92,20 @@ static float max_ratio(const vw_mesh *m, const float lin[256], float lum_mean, f
     return r;
 }
 
-static void rewrite(vw_mesh *m, const float lin[256], float lum_mean, float k, float weight) {
+static void rewrite(vw_mesh *m, const float lin[256], float lum_mean, float k, float weight, float flatten) {
     for (int i = 0; i < m->n_vertices; i++) {
         uint8_t *c = m->colors + 3 * (size_t)i;
-        float l[3] = {lin[c[0]], lin[c[1]], lin[c[2]]}, grey = k * vw_color_luminance(l) / lum_mean;
+        float l[3] = {lin[c[0]], lin[c[1]], lin[c[2]]}, lum = vw_color_luminance(l);
+        float ratio = contrast(lum / lum_mean, flatten);
+        float grey = flatten == 0 ? k * lum / lum_mean : k * ratio; /* the first: tint's bits as ever */
         for (int a = 0; a < 3; a++) {
-            float x = weight == 1 ? grey : k * blend(l[a], vw_color_luminance(l) / lum_mean, weight);
+            float x = weight == 1 ? grey : k * blend(l[a], ratio, weight);
             c[a] = (uint8_t)lrintf(255.0f * vw_color_linear_to_srgb(x));
         }
     }
 }
 
-void vw_color_pattern(float *k, vw_vegetable *v, float weight) {
+void vw_color_pattern(float *k, vw_vegetable *v, float weight, float flatten) {
     *k = 1;
     if (weight == 0) return;
     float lin[256], mean[3];
@@ -107,10 +114,10 @@ void vw_color_pattern(float *k, vw_vegetable *v, float weight) {
     vw_color_mesh_mean_linear(mean, &v->mesh);
     float lm = vw_color_luminance(mean);
     if (!(lm > 0)) return; /* a black vegetable has no pattern to carry: it stays as it is */
-    float r = max_ratio(&v->mesh, lin, lm, weight), r_low = max_ratio(&v->mesh_low, lin, lm, weight);
+    float r = max_ratio(&v->mesh, lin, lm, weight, flatten), r_low = max_ratio(&v->mesh_low, lin, lm, weight, flatten);
     *k = 1.0f / (r > r_low ? r : r_low);
-    rewrite(&v->mesh, lin, lm, *k, weight);
-    if (v->mesh_low.colors != v->mesh.colors) rewrite(&v->mesh_low, lin, lm, *k, weight);
+    rewrite(&v->mesh, lin, lm, *k, weight, flatten);
+    if (v->mesh_low.colors != v->mesh.colors) rewrite(&v->mesh_low, lin, lm, *k, weight, flatten);
     vw_mesh_mean_color(v->mean_color, &v->mesh);
 }
 
@@ -124,7 +131,7 @@ void vw_color_gain(float gain[3], const uint8_t rgb[3], float k, float weight) {
 void vw_color_catalog(float *k, vw_catalog *c, const vw_color_options *o) {
     for (int v = 0; v < c->n; v++) {
         k[v] = 1;
-        if (o->mode != VW_COLOR_OWN) vw_color_pattern(&k[v], &c->items[v], o->weight);
+        if (o->mode != VW_COLOR_OWN) vw_color_pattern(&k[v], &c->items[v], o->weight, o->flatten);
     }
 }
 

@@ -48,7 +48,10 @@ typedef enum vw_color_mode { VW_COLOR_OWN, VW_COLOR_TINT, VW_COLOR_MIX } vw_colo
 
 typedef struct vw_color_options {
     vw_color_mode mode;
-    float weight; /* the tint's share: 0 for own, 1 for tint, W for mix:W */
+    float weight;  /* the tint's share: 0 for own, 1 for tint, W for mix:W */
+    float flatten; /* tint and mix (--flatten F): the luminance ratio taken to the power 1 - F, so
+                      the vegetables' light and dark lose that share of their contrast (in log
+                      terms); 0 keeps them whole, 1 leaves each vegetable flat in its colour */
 } vw_color_options;
 
 /* The longest name vw_color_name writes ("mix:0.123456" and the terminator). */
@@ -68,9 +71,9 @@ float vw_color_luminance(const float lin[3]);
 float vw_color_srgb_to_linear(float c);
 float vw_color_linear_to_srgb(float c);
 
-/* Rewrites the vegetable's vertex colours (full and low detail) for tint share `weight` as above;
- * *k gets its K. weight 0 leaves them alone (K 1). */
-void vw_color_pattern(float *k, vw_vegetable *v, float weight);
+/* Rewrites the vegetable's vertex colours (full and low detail) for tint share `weight` as above,
+ * the luminance ratio's contrast cut by flatten; *k gets its K. weight 0 leaves them alone (K 1). */
+void vw_color_pattern(float *k, vw_vegetable *v, float weight, float flatten);
 /* One instance's gain from its base colour (sRGB bytes), its vegetable's K and W. */
 void vw_color_gain(float gain[3], const uint8_t rgb[3], float k, float weight);
 
