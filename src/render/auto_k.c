@@ -9,6 +9,7 @@
 #include "render/composite.h"
 #include "render/render.h"
 #include "splat/raster.h"
+#include "train/loss.h"
 
 #define AUTO_K_VIEWS 4  /* views compared, spread over the dataset */
 #define AUTO_K_STEPS 10 /* golden-section steps: the bracket shrinks to 0.618^10 = 0.8% */
@@ -279,7 +280,7 @@ vw_status vw_auto_k_likeness(float *k_best, double *psnr_best, const vw_world_so
     double mse = 1;
     *k_best = 0;
     if (s == VW_OK && n_masked > 0) s = golden(k_best, &mse, o->k_lo, o->k_hi, VW_LIKENESS_STEPS, likeness, &x, err);
-    if (s == VW_OK && psnr_best) *psnr_best = n_masked == 0 ? 0 : mse > 0 ? -10.0 * log10(mse) : 99.0;
+    if (s == VW_OK && psnr_best) *psnr_best = n_masked == 0 ? 0 : vw_psnr((float)mse);
     likeness_free(&x);
     return s;
 }
