@@ -52,7 +52,10 @@ static int grid_world(vw_world *w, const vw_catalog *c, const float rgb[3], int 
     return s == VW_OK ? 0 : -1;
 }
 
-static void set_tint(vw_world *w, vw_catalog *c) {
+/* The test catalog and grid_world's grid on it, under tint (the light left to the caller). */
+static void tinted_grid(vw_world *w, vw_catalog *c, const float rgb[3], int far) {
+    VW_REQUIRE(tm_catalog(c) == 0);
+    VW_REQUIRE(grid_world(w, c, rgb, far) == 0);
     vw_color_options o;
     vw_error err;
     VW_REQUIRE_OK(vw_color_parse(&o, "tint", &err), &err);
@@ -80,11 +83,9 @@ static int render(uint8_t *rgb, float *cov, vw_render_stats *st, const vw_world 
 
 static void test_capture_ignores_our_sun(void) {
     vw_catalog c;
-    VW_REQUIRE(tm_catalog(&c) == 0);
     vw_world w;
     const float blue[3] = {0.2f, 0.3f, 0.8f};
-    VW_REQUIRE(grid_world(&w, &c, blue, 0) == 0);
-    set_tint(&w, &c);
+    tinted_grid(&w, &c, blue, 0);
     uint8_t *a = malloc(W * H * 3), *b = malloc(W * H * 3);
     float *cov = malloc(W * H * sizeof *cov);
     VW_REQUIRE(a && b && cov);
@@ -123,11 +124,9 @@ static void test_capture_ignores_our_sun(void) {
  * the instance's gain is the render's colour. */
 static void test_hits_agree_with_render(void) {
     vw_catalog c;
-    VW_REQUIRE(tm_catalog(&c) == 0);
     vw_world w;
     const float green[3] = {0.3f, 0.7f, 0.2f};
-    VW_REQUIRE(grid_world(&w, &c, green, 0) == 0);
-    set_tint(&w, &c);
+    tinted_grid(&w, &c, green, 0);
     w.light = VW_LIGHT_CAPTURE;
     vw_camera cam;
     camera(&cam, 1);
@@ -175,11 +174,9 @@ static void test_hits_agree_with_render(void) {
  * from the Gaussians' gains comes back to them; the far instance no camera sees keeps its gain. */
 static void test_fit_recovers_the_photographed_gains(void) {
     vw_catalog c;
-    VW_REQUIRE(tm_catalog(&c) == 0);
     vw_world w;
     const float grey[3] = {0.5f, 0.5f, 0.5f};
-    VW_REQUIRE(grid_world(&w, &c, grey, 1) == 0);
-    set_tint(&w, &c);
+    tinted_grid(&w, &c, grey, 1);
     w.light = VW_LIGHT_CAPTURE;
     float *prior = malloc(w.n * 3 * sizeof *prior), *truth = malloc(w.n * 3 * sizeof *truth);
     VW_REQUIRE(prior && truth);
@@ -532,11 +529,9 @@ static void test_splat_file_of_a_run(void) {
 /* Under capture the GLB's material is unlit (KHR_materials_unlit), and declares it; under sun not. */
 static void test_glb_unlit_under_capture(void) {
     vw_catalog c;
-    VW_REQUIRE(tm_catalog(&c) == 0);
     vw_world w;
     const float grey[3] = {0.5f, 0.5f, 0.5f};
-    VW_REQUIRE(grid_world(&w, &c, grey, 0) == 0);
-    set_tint(&w, &c);
+    tinted_grid(&w, &c, grey, 0);
     const char *dir = vw_test_tmpdir("test_color_fit/glb");
     char sun[512], cap[512];
     snprintf(sun, sizeof sun, "%s/sun.glb", dir);
