@@ -151,7 +151,8 @@ static void test_run_rerun_and_stamps(void) {
     VW_CHECK(strstr(text, "subject PSNR") != NULL);
     free(text);
     snprintf(p, sizeof p, "%s/run/report.html", out);
-    VW_CHECK(vw_test_file_has(p, "Veggie World colours: tint (fitted to the training photos), light capture"));
+    VW_CHECK(
+        vw_test_file_has(p, "Veggie World colours: tint (fitted to the training photos), flatten 0.6, light capture"));
     /* a colour or a pantry that is none: said before any stage, nothing changed */
     long long t_stamp = mtime_of(out, "stamps/eval");
     snprintf(args, sizeof args, "run '%s' -o '%s' " RUN_ARGS " --color purple", g_scene, out);

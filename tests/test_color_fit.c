@@ -451,7 +451,7 @@ static void test_world_stage_fits_training_photos_only(void) {
     o.color_from = VW_RUN_COLOR_FROM_SPLAT;
     VW_REQUIRE_OK(vw_run_world_build(&f, splat, &o, NULL, stdout, &err), &err);
     VW_CHECK(f.fitted == 0 && f.k > 0 && f.k != VW_K_DEFAULT);
-    VW_CHECK(f.color.flatten == 0);
+    VW_CHECK(f.color.flatten == VW_COLOR_FLATTEN_DEFAULT); /* tint's default cut */
     vw_run_world_free(&f);
     /* --flatten reaches the colour mode, and own has none */
     o.flatten = 1, o.k = 1.5f;

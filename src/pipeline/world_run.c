@@ -19,6 +19,7 @@
 void vw_run_world_defaults(vw_run_world_options *o) {
     memset(o, 0, sizeof *o);
     o->opacity_min = VW_DENSIFY_PRUNE_OPACITY; /* what training keeps */
+    o->flatten = VW_COLOR_FLATTEN_DEFAULT;     /* tint and mix only: own keeps its colours whole */
 }
 
 #define W(field) offsetof(vw_run_world_options, field)

@@ -54,6 +54,13 @@ typedef struct vw_color_options {
                       terms); 0 keeps them whole, 1 leaves each vegetable flat in its colour */
 } vw_color_options;
 
+/* The commands' --flatten under tint and mix. The vegetables' light and dark at full contrast is
+ * structure the subject does not have: on the demo's held-out views at tint's k, masked SSIM goes
+ * 0.791 (F 0), 0.847 (0.5), 0.859 (0.6), 0.904 (1, flat). At 0.6 a ratio of 0.25 (a stone, a
+ * shadowed fold) still shows as 0.57 and a highlight of 1.5 as 1.18: each piece still reads as its
+ * vegetable, while the subject's colour leads. vw_color_parse itself sets 0 (the pattern whole). */
+#define VW_COLOR_FLATTEN_DEFAULT 0.6f
+
 /* The longest name vw_color_name writes ("mix:0.123456" and the terminator). */
 #define VW_COLOR_NAME_MAX 24
 
