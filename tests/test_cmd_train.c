@@ -141,6 +141,20 @@ static void test_pantry_named_absolute(void) {
     snprintf(args, sizeof args, "train %s -o %s -n 4 --init-random 50 --assets builtin:full", g_data, run);
     VW_REQUIRE(run_veggie(args, errfile) == 0);
     VW_CHECK(vw_test_file_has(path, "\"assets\":\t\"builtin:full\""));
+    /* Another pantry than the run's: the vegetables are chosen again by shape from it (the run's
+     * indices, up to 26, are outside the two cubes: every Gaussian kept, the old reading failed on
+     * "vegetable 8 outside the catalog"); the run's own pantry keeps them. */
+    char out[4300], log[4300], cmd[32768];
+    snprintf(out, sizeof out, "%s/export", dir);
+    snprintf(log, sizeof log, "%s/export.txt", dir);
+    snprintf(cmd, sizeof cmd, "%s export %s -o %s --assets %s --opacity-min 0 >%s 2>&1", getenv("VW_VEGGIE"), run, out,
+             pantry, log);
+    VW_CHECK_INT(system(cmd), 0);
+    VW_CHECK(vw_test_file_has(log, "choosing its vegetables again by shape from"));
+    snprintf(args, sizeof args, "%s export %s -o %s --assets builtin:full >%s 2>&1", getenv("VW_VEGGIE"), run, out,
+             log);
+    VW_CHECK_INT(system(args), 0);
+    VW_CHECK(!vw_test_file_has(log, "again by shape"));
 }
 
 static void test_stop_and_resume(void) {

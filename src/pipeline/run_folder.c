@@ -3,6 +3,7 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <limits.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -146,6 +147,23 @@ vw_status vw_run_assets(char *spec, size_t size, const char *dir, vw_error *err)
     if (s != VW_OK) spec[0] = 0;
     vw_run_config_free(&rc);
     return s;
+}
+
+void vw_assets_canonical(char *out, size_t size, const char *spec) {
+    if (!spec || !spec[0]) spec = "builtin";
+    const char *dir = strncmp(spec, "kenney:", 7) == 0 ? spec + 7 : spec;
+    char abs[PATH_MAX];
+    if (strncmp(spec, "builtin", 7) == 0 || !realpath(dir, abs))
+        snprintf(out, size, "%s", spec);
+    else
+        snprintf(out, size, "%s%s", dir == spec ? "" : "kenney:", abs);
+}
+
+int vw_assets_same(const char *a, const char *b) {
+    char ca[PATH_MAX + 8], cb[PATH_MAX + 8];
+    vw_assets_canonical(ca, sizeof ca, a);
+    vw_assets_canonical(cb, sizeof cb, b);
+    return strcmp(ca, cb) == 0;
 }
 
 vw_status vw_run_check_room(const char *dir, size_t room, vw_error *err) {

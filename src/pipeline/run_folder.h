@@ -77,4 +77,12 @@ void vw_run_config_free(vw_run_config *c);
  * is no string or does not fit, fails (spec then ""), rather than pass for the built-in pantry. */
 vw_status vw_run_assets(char *spec, size_t size, const char *dir, vw_error *err);
 
+/* A pantry spec with its folder absolute ("kenney:DIR", or DIR) into out [size], as a run's
+ * config.json keeps it; NULL and "" become "builtin", builtin specs stay as they are, and a folder
+ * that does not resolve is kept as written. */
+void vw_assets_canonical(char *out, size_t size, const char *spec);
+
+/* 1 when the two specs name the same pantry (after vw_assets_canonical), else 0. */
+int vw_assets_same(const char *a, const char *b);
+
 #endif

@@ -31,14 +31,12 @@ typedef struct train_job {
     vw_pool *pool;
 } train_job;
 
-/* A pantry spec with its folder absolute ("kenney:DIR", or DIR), as the dataset is: the run's
- * later commands open it from wherever they run. */
+/* The pantry spec with its folder absolute, as the dataset is: the run's later commands open it
+ * from wherever they run. NULL (the built-in sixteen) stays null. */
 static void assets_absolute(cJSON *options, const char *spec) {
-    if (!spec || strncmp(spec, "builtin", 7) == 0) return;
-    const char *dir = strncmp(spec, "kenney:", 7) == 0 ? spec + 7 : spec;
-    char abs[PATH_MAX], text[PATH_MAX + 8];
-    if (!realpath(dir, abs)) return;
-    snprintf(text, sizeof text, "%s%s", dir == spec ? "" : "kenney:", abs);
+    if (!spec) return;
+    char text[PATH_MAX + 8];
+    vw_assets_canonical(text, sizeof text, spec);
     cJSON_ReplaceItemInObjectCaseSensitive(options, "assets", cJSON_CreateString(text));
 }
 

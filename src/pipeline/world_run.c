@@ -216,27 +216,37 @@ static vw_status find_data(vw_run_world *w, const char *input, const vw_run_worl
 }
 
 /* The pantry of a world: --assets, else the one the run (input) was trained with (its splat's
- * vegetable indices point into it), else the built-in one. */
-static vw_status open_catalog(vw_run_world *w, const char *input, const vw_run_world_options *o, FILE *log,
-                              vw_error *err) {
+ * vegetable indices point into it), else the built-in one. *reassign: --assets names another
+ * pantry than the run's, so the indices mean nothing in it. */
+static vw_status open_catalog(vw_run_world *w, int *reassign, const char *input, const vw_run_world_options *o,
+                              FILE *log, vw_error *err) {
     char spec[VW_PATH_MAX] = "";
-    vw_status s = o->assets ? VW_OK : vw_run_assets(spec, sizeof spec, input, err);
-    int run_s = spec[0] != 0;
-    if (s == VW_OK) s = vw_catalog_open(&w->catalog, run_s ? spec : o->assets, err);
-    if (s == VW_OK && run_s && log) fprintf(log, "vegetables: %s (the run's, from config.json)\n", spec);
+    vw_status s = vw_run_assets(spec, sizeof spec, input, err);
+    int is_run = input && vw_path_is_dir(input) && vw_run_state_of(input) >= VW_RUN_STARTED;
+    *reassign = s == VW_OK && o->assets && is_run && !vw_assets_same(spec, o->assets);
+    if (s == VW_OK) s = vw_catalog_open(&w->catalog, o->assets ? o->assets : spec[0] ? spec : NULL, err);
+    if (s == VW_OK && !o->assets && spec[0] && log)
+        fprintf(log, "vegetables: %s (the run's, from config.json)\n", spec);
+    if (s == VW_OK && *reassign && log)
+        fprintf(log,
+                "note: %s was trained with the pantry %s: choosing its vegetables again by shape from %s (as "
+                "veggie veggify does)\n",
+                input, spec[0] ? spec : "builtin", o->assets);
     return s;
 }
 
 /* The splat, the catalog, the dataset, the vegetables. */
 static vw_status load_inputs(vw_run_world *w, const char *input, const vw_run_world_options *o, vw_pool *pool,
                              FILE *log, vw_error *err) {
+    int reassign = 0;
     vw_status s = read_input(w, input, err);
-    if (s == VW_OK) s = open_catalog(w, input, o, log, err);
+    if (s == VW_OK) s = open_catalog(w, &reassign, input, o, log, err);
     if (s == VW_OK) s = find_data(w, input, o, log, err);
     if (s == VW_OK && !w->has_scene && o->isolate && log) {
         fprintf(log, "note: --isolate without --data: no cameras, so only floaters are removed\n");
     }
-    if (s != VW_OK || w->splat.assign.veggie) return s;
+    if (s != VW_OK || reassign) return s == VW_OK ? assign_by_shape(&w->splat, &w->catalog, pool, err) : s;
+    if (w->splat.assign.veggie) return VW_OK;
     /* A plain 3DGS splat: assign vegetables by shape now, as `veggie veggify` would. */
     if (log)
         fprintf(log, "note: %s has no veggie field: assigning vegetables by shape (veggie veggify does the same)\n",
