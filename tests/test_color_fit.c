@@ -490,21 +490,26 @@ static int unlit(const char *path) {
 
 /* A splat file of a run folder (veggie view's checkpoints) with o.run the folder: the world takes
  * the run's dataset and training size from its config.json, and fits at that size. */
+/* dir/run (its splat.ply, its config.json naming dir/data and holding options, a JSON object's
+ * members) and dir/data (write_dataset: orange training photos, a blue test photo). */
+static int write_run(char run[512], char data[512], const char *dir, const char *options) {
+    const uint8_t orange[3] = {230, 120, 30}, blue[3] = {20, 40, 220};
+    char text[1400];
+    vw_error err;
+    snprintf(run, 512, "%s/run", dir);
+    snprintf(data, 512, "%s/data", dir);
+    snprintf(text, sizeof text, "%s/splat.ply", run);
+    if (vw_mkdir_p(run, &err) != VW_OK || write_splat(text) != 0 || write_dataset(data, orange, blue) != 0) return -1;
+    snprintf(text, sizeof text, "{\"data\": \"%s\", \"options\": {%s}}", data, options);
+    return fx_write_text(run, "config.json", text);
+}
+
 static void test_splat_file_of_a_run(void) {
     const char *dir = vw_test_tmpdir("test_color_fit/run");
-    char splat[512], data[512], run[512], text[1400];
-    snprintf(splat, sizeof splat, "%s/run/splat.ply", dir);
-    snprintf(data, sizeof data, "%s/data", dir);
-    snprintf(run, sizeof run, "%s/run", dir);
-    const uint8_t orange[3] = {230, 120, 30}, blue[3] = {20, 40, 220};
+    char splat[600], data[512], run[512], text[1400];
+    VW_REQUIRE(write_run(run, data, dir, "\"downscale\": 2, \"holdout-every\": 8, \"background\": [1, 1, 1]") == 0);
+    snprintf(splat, sizeof splat, "%s/splat.ply", run);
     vw_error err;
-    VW_REQUIRE_OK(vw_mkdir_p(run, &err), &err);
-    VW_REQUIRE(write_splat(splat) == 0);
-    VW_REQUIRE(write_dataset(data, orange, blue) == 0);
-    snprintf(text, sizeof text,
-             "{\"data\": \"%s\", \"options\": {\"downscale\": 2, \"holdout-every\": 8, \"background\": [1, 1, 1]}}",
-             data);
-    VW_REQUIRE(fx_write_text(run, "config.json", text) == 0);
     vw_run_world_options o;
     vw_run_world_defaults(&o);
     o.color = "tint", o.opacity_min = 0.5f, o.run = run;
@@ -524,6 +529,32 @@ static void test_splat_file_of_a_run(void) {
     VW_REQUIRE_OK(vw_run_world_build(&w, splat, &o, NULL, NULL, &err), &err);
     VW_CHECK(!w.has_scene && w.fitted == 0 && w.run_downscale == 0);
     vw_run_world_free(&w);
+}
+
+/* --data a split of the run's dataset (its transforms_test.json, as veggie demo's views stage
+ * gives): only the views shown change; the world is made from the run's whole dataset, so its
+ * colours come from the training photos (orange), not from the one test view (blue), and it is
+ * the world of --data left out, bit for bit. */
+static void test_split_data_keeps_the_runs_world(void) {
+    const char *dir = vw_test_tmpdir("test_color_fit/split");
+    char data[512], run[512], split[600];
+    VW_REQUIRE(write_run(run, data, dir, "\"holdout-every\": 8") == 0);
+    snprintf(split, sizeof split, "%s/transforms_test.json", data);
+    vw_error err;
+    vw_run_world_options o;
+    vw_run_world_defaults(&o);
+    o.color = "tint", o.opacity_min = 0.5f;
+    vw_run_world whole, part;
+    VW_REQUIRE_OK(vw_run_world_build(&whole, run, &o, NULL, NULL, &err), &err);
+    o.data = split;
+    VW_REQUIRE_OK(vw_run_world_build(&part, run, &o, NULL, stdout, &err), &err);
+    VW_CHECK_INT(part.scene.n_views, 1); /* the views shown: the split's one */
+    VW_CHECK(part.has_run_scene && part.run_scene.n_views == 5);
+    VW_REQUIRE(whole.fitted && part.fitted && whole.world.n == part.world.n && whole.world.n > 0);
+    VW_CHECK(whole.k == part.k);
+    VW_CHECK(memcmp(whole.world.tint, part.world.tint, 3 * sizeof(float) * whole.world.n) == 0);
+    VW_CHECK(part.world.tint[0] > 3 * part.world.tint[2]); /* orange, from the training photos */
+    vw_run_world_free(&whole), vw_run_world_free(&part);
 }
 
 /* Under capture the GLB's material is unlit (KHR_materials_unlit), and declares it; under sun not. */
@@ -553,6 +584,7 @@ int main(void) {
     VW_RUN(test_likeness_k_recovers_the_photographed_k);
     VW_RUN(test_world_stage_fits_training_photos_only);
     VW_RUN(test_splat_file_of_a_run);
+    VW_RUN(test_split_data_keeps_the_runs_world);
     VW_RUN(test_glb_unlit_under_capture);
     return vw_test_finish();
 }

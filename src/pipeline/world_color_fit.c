@@ -47,8 +47,9 @@ vw_status vw__run_world_fit_colors(vw_run_world *w, const vw_dataset *d, vw_pool
 static int fit_downscale(const vw_run_world *w) {
     if (w->run_downscale > 0) return w->run_downscale;
     int f = 1;
-    for (int v = 0; v < w->scene.n_views; v++) {
-        const vw_camera *c = &w->scene.views[v].cam;
+    const vw_scene *sc = vw__run_world_scene(w);
+    for (int v = 0; v < sc->n_views; v++) {
+        const vw_camera *c = &sc->views[v].cam;
         int side = c->width > c->height ? c->width : c->height;
         while (side > f * VW_FIT_LONG_SIDE)
             f++;
@@ -60,5 +61,5 @@ vw_status vw__run_world_photos(vw_dataset *d, const vw_run_world *w, vw_pool *po
     vw_dataset_options dso = {.holdout_every = w->run_holdout_every, .downscale = fit_downscale(w)};
     for (int k = 0; k < 3; k++)
         dso.background[k] = w->run_background[k];
-    return vw_dataset_load(d, w->data, &dso, pool, err);
+    return vw_dataset_load(d, vw__run_world_data(w), &dso, pool, err);
 }

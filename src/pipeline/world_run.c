@@ -141,12 +141,13 @@ static vw_status assign_by_shape(vw_splat *sp, const vw_catalog *c, vw_pool *poo
 
 /* The dataset's cameras (NULL and 0 without one). */
 static vw_status scene_cameras(vw_camera **cams, const vw_run_world *w, vw_error *err) {
+    const vw_scene *sc = vw__run_world_scene(w);
     *cams = NULL;
-    if (!w->has_scene || w->scene.n_views == 0) return VW_OK;
-    *cams = malloc((size_t)w->scene.n_views * sizeof **cams);
-    if (!*cams) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d cameras", w->scene.n_views);
-    for (int i = 0; i < w->scene.n_views; i++)
-        (*cams)[i] = w->scene.views[i].cam;
+    if (!w->has_scene || sc->n_views == 0) return VW_OK;
+    *cams = malloc((size_t)sc->n_views * sizeof **cams);
+    if (!*cams) return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d cameras", sc->n_views);
+    for (int i = 0; i < sc->n_views; i++)
+        (*cams)[i] = sc->views[i].cam;
     return VW_OK;
 }
 
@@ -207,7 +208,11 @@ static vw_status find_data(vw_run_world *w, const char *input, const vw_run_worl
                                  "its views are not among the %d the run %s was trained on (%s, in its config.json): "
                                  "other photos; leave --data out to use the run's",
                                  theirs.n_views, run, run_data);
-            vw_scene_free(&theirs);
+            if (s == VW_OK) { /* a split of the run's: the world is still made from all of it */
+                w->run_scene = theirs, w->has_run_scene = 1;
+                snprintf(w->run_data_path, sizeof w->run_data_path, "%s", run_data);
+            } else
+                vw_scene_free(&theirs);
         }
     }
     if (s == VW_OK && !o->data && w->data && log) fprintf(log, "dataset: %s (the run's, from config.json)\n", w->data);
@@ -215,14 +220,15 @@ static vw_status find_data(vw_run_world *w, const char *input, const vw_run_worl
     return s;
 }
 
-/* The pantry of a world: --assets, else the one the run (input) was trained with (its splat's
- * vegetable indices point into it), else the built-in one. *reassign: --assets names another
- * pantry than the run's, so the indices mean nothing in it. */
+/* The pantry of a world: --assets, else the one the run (input, or the run a splat file is of) was trained with (its
+ * splat's vegetable indices point into it), else the built-in one. *reassign: --assets names another pantry than the
+ * run's, so the indices mean nothing in it. */
 static vw_status open_catalog(vw_run_world *w, int *reassign, const char *input, const vw_run_world_options *o,
                               FILE *log, vw_error *err) {
+    const char *run = vw_path_is_dir(input) ? input : o->run; /* o->run: the run a splat file is of */
     char spec[VW_PATH_MAX] = "";
-    vw_status s = vw_run_assets(spec, sizeof spec, input, err);
-    int is_run = input && vw_path_is_dir(input) && vw_run_state_of(input) >= VW_RUN_STARTED;
+    vw_status s = vw_run_assets(spec, sizeof spec, run, err);
+    int is_run = run && vw_path_is_dir(run) && vw_run_state_of(run) >= VW_RUN_STARTED;
     *reassign = s == VW_OK && o->assets && is_run && !vw_assets_same(spec, o->assets);
     if (s == VW_OK) s = vw_catalog_open(&w->catalog, o->assets ? o->assets : spec[0] ? spec : NULL, err);
     if (s == VW_OK && !o->assets && spec[0] && log)
@@ -257,7 +263,7 @@ static vw_status load_inputs(vw_run_world *w, const char *input, const vw_run_wo
 /* The cameras of the dataset's training views (all of them when it holds none out), for what is
  * chosen from the views: the held-out ones are left to judge it. */
 static vw_status training_cameras(vw_camera **cams, int *n, const vw_run_world *w, vw_error *err) {
-    vw_scene sc = w->scene;
+    vw_scene sc = *vw__run_world_scene(w);
     vw_scene_options so = {.holdout_every = w->run_holdout_every};
     *n = 0;
     *cams = malloc((size_t)(sc.n_views > 0 ? sc.n_views : 1) * sizeof **cams);
@@ -337,7 +343,7 @@ static vw_status choose_k(vw_run_world *w, const vw_world_source *src, const vw_
                           const colour_inputs *ci, vw_pool *pool, FILE *log, vw_error *err) {
     w->k = o->k > 0 ? o->k : VW_K_DEFAULT;
     /* tint and mix are for likeness: with cameras and no k given, k is chosen for it */
-    int likeness = w->color.mode != VW_COLOR_OWN && o->k == 0 && w->has_scene && w->scene.n_views > 0;
+    int likeness = w->color.mode != VW_COLOR_OWN && o->k == 0 && w->has_scene && vw__run_world_scene(w)->n_views > 0;
     if (!o->auto_k && !likeness) return VW_OK;
     if (!w->has_scene || w->scene.n_views == 0)
         return vw_error_set(err, VW_ERR_ARG, NULL,
@@ -426,7 +432,7 @@ static vw_status place(vw_run_world *w, const vw_select_options *so, const vw_ru
     int *keep = malloc((size_t)(g->n > 0 ? g->n : 1) * sizeof *keep), n_keep = 0;
     vw_camera *cams = NULL;
     vw_status s = keep ? scene_cameras(&cams, w, err) : vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory");
-    int n_cams = cams ? w->scene.n_views : 0;
+    int n_cams = cams ? vw__run_world_scene(w)->n_views : 0;
     if (s == VW_OK) s = vw_select(keep, &n_keep, &w->sel, g, &w->splat.assign, cams, n_cams, so, err);
     if (s == VW_OK) choose_up(w, cams, n_cams);
     free(cams);
@@ -519,5 +525,6 @@ void vw_run_world_free(vw_run_world *w) {
     vw_splat_free(&w->splat);
     vw_catalog_free(&w->catalog);
     if (w->has_scene) vw_scene_free(&w->scene);
+    if (w->has_run_scene) vw_scene_free(&w->run_scene);
     memset(w, 0, sizeof *w);
 }

@@ -76,6 +76,12 @@ typedef struct vw_run_world {
     float run_background[3]; /* the run's --background (white when the input is no run) */
     int fitted;              /* 1: the colours were fitted to the photos (color_fit.h) */
     char data_path[VW_PATH_MAX];
+    /* When --data is a split of the run's dataset (its transforms_test.json, say): the run's whole
+     * dataset, from which the world is still made (selection, up, k, colours), so that it is the
+     * same world whichever of its views are shown; scene and data stay the views to show. */
+    vw_scene run_scene;
+    int has_run_scene;
+    char run_data_path[VW_PATH_MAX];
     float k;                            /* the hull scale used */
     vw_color_options color;             /* the colour mode (world.tint holds its gains) */
     char color_name[VW_COLOR_NAME_MAX]; /* "own", "tint", "mix:0.5" */
