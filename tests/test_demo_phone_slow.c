@@ -77,8 +77,8 @@ static void test_phone_world_is_the_subject(void) {
     double share = w.world.n ? (double)inside / w.world.n : 0;
     printf("  %d instances: %.1f %% in the sheep's box, %d under the floor\n", w.world.n, 100 * share, below);
     VW_CHECK(w.world.n > 300);
-    VW_CHECK(share > 0.85); /* 0.91 measured (the default demo's 2000 steps: 0.955): the rest are floaters in
-                               the sky above the sheep */
+    VW_CHECK(share > 0.95); /* 1.00 measured with the random starts on the views' rays; 0.91 from the cube
+                               alone, the rest floaters in the sky above the sheep */
     VW_CHECK(below <= w.world.n / 100);
     vw_run_world_free(&w);
 }

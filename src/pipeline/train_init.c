@@ -76,9 +76,34 @@ static int points_beside(char *path, size_t size, const char *data_path) {
     return vw_path_join(path, size, dir, VW_RUN_INIT_POINTS_BESIDE, NULL) == VW_OK && vw_path_is_file(path);
 }
 
-vw_status vw_run_initial_gaussians(vw_gaussians *g, const vw_run_train_options *o, const vw_scene *scene,
-                                   vw_error *err) {
+/* The training views' cameras and photos of d, pointers into it; their count. */
+static int training_views(vw_camera *cams, vw_image *photos, const vw_dataset *d) {
+    int n = 0;
+    for (int i = 0; i < d->scene.n_views; i++)
+        if (d->split[i] == VW_SPLIT_TRAIN) cams[n] = d->cams[i], photos[n++] = d->images[i];
+    return n;
+}
+
+/* Random starts: on the training views' rays (vw_init_rays); uniform in the cube without any. */
+static vw_status random_starts(vw_gaussians *g, const vw_run_train_options *o, const vw_dataset *d, vw_error *err) {
+    float lo[3], hi[3];
+    random_box(lo, hi, &d->scene);
+    vw_rng rng;
+    vw_rng_seed(&rng, o->train.seed, 0x696e6974ULL /* "init" */);
+    int nv = d->scene.n_views;
+    vw_camera *cams = malloc((size_t)(nv > 0 ? nv : 1) * sizeof *cams);
+    vw_image *photos = malloc((size_t)(nv > 0 ? nv : 1) * sizeof *photos);
+    int n = cams && photos && d->images && d->split ? training_views(cams, photos, d) : 0;
+    vw_status s = n > 0 ? vw_init_rays(g, o->init_random, cams, photos, n, lo, hi, VW_RUN_INIT_RAY_DEPTH,
+                                       VW_RUN_INIT_RAY_SHARE, o->init_random, &rng, err)
+                        : vw_init_random(g, o->init_random, lo, hi, o->init_random, &rng, err);
+    free(cams), free(photos);
+    return s;
+}
+
+vw_status vw_run_initial_gaussians(vw_gaussians *g, const vw_run_train_options *o, const vw_dataset *d, vw_error *err) {
     if (o->init_points) return init_from_ply(g, o->init_points, err);
+    const vw_scene *scene = &d->scene;
     char beside[VW_PATH_MAX];
     if (scene->n_points == 0 && points_beside(beside, sizeof beside, o->data)) {
         vw_note("starting from %s (the dataset names no points; --init-points overrides)", beside);
@@ -86,9 +111,5 @@ vw_status vw_run_initial_gaussians(vw_gaussians *g, const vw_run_train_options *
     }
     if (scene->n_points > 0)
         return vw_init_from_points(g, scene->points, scene->point_rgb, scene->n_points, scene->n_points, err);
-    float lo[3], hi[3];
-    random_box(lo, hi, scene);
-    vw_rng rng;
-    vw_rng_seed(&rng, o->train.seed, 0x696e6974ULL /* "init" */);
-    return vw_init_random(g, o->init_random, lo, hi, o->init_random, &rng, err);
+    return random_starts(g, o, d, err);
 }

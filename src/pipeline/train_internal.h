@@ -6,9 +6,10 @@
 #include "train/dataset.h"
 
 /* Initial Gaussians (train_init.c): --init-points, else the dataset's points, else a points3D.ply
- * beside the dataset, else random in a cube around the cameras' focus. */
-vw_status vw_run_initial_gaussians(vw_gaussians *g, const vw_run_train_options *o, const vw_scene *scene,
-                                   vw_error *err);
+ * beside the dataset, else random on the training views' pixel rays (train/init.h vw_init_rays,
+ * from a cube around the cameras' focus out to VW_RUN_INIT_RAY_DEPTH of its chord), coloured by
+ * the training photos; d is loaded (its held-out photos are never read). */
+vw_status vw_run_initial_gaussians(vw_gaussians *g, const vw_run_train_options *o, const vw_dataset *d, vw_error *err);
 
 /* The memory limit (train_memory.c): the check before any photo is loaded (a
  * vw_dataset_options.before_images; user: a vw_run_memory_check), the Gaussian cap once they are,

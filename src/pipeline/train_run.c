@@ -127,7 +127,7 @@ static vw_status load_inputs(train_job *j, vw_error *err) {
     if (s == VW_OK && o->train.use_veggie) s = vw_catalog_open(&j->catalog, o->assets, err);
     if (s != VW_OK) return s;
     if (o->resume) return vw_gaussians_init(&j->init, 0, 1, err);
-    return vw_run_initial_gaussians(&j->init, o, &j->ds.scene, err);
+    return vw_run_initial_gaussians(&j->init, o, &j->ds, err);
 }
 
 /* The folder: refused when it holds other files; an earlier run's outputs go unless resuming. */

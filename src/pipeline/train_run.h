@@ -24,6 +24,18 @@
 
 #define VW_RUN_INIT_BOX_FRACTION 0.32            /* the random cube's half-side over the cameras' median distance */
 #define VW_RUN_INIT_POINTS_BESIDE "points3D.ply" /* a point cloud the dataset ships beside it */
+/* Random starts: VW_RUN_INIT_RAY_SHARE of them on the training views' pixel rays, from the cube
+ * out to VW_RUN_INIT_RAY_DEPTH times its chord, coloured by the pixel; the rest uniform in the
+ * cube. 2000 steps from 100k random starts, held-out PSNR, all in the cube -> all on the rays to
+ * 1, 4, 8, 16 chords: the fox (1/8, no points3D.ply) 23.77 -> 14.95, 21.01, 28.12, 30.48 dB (31.46
+ * from its points); the phone demo scene (30k starts) 19.39 -> 14.76, 26.04, 26.67; the COLMAP
+ * figurine (1/4, no points) 12.51 -> 12.39, 13.97, 15.49, 16.37 (17.46 from its points). At 16
+ * chords, a share of 1, 0.75, 0.5 on the rays: the figurine 16.13, 14.02, 13.03; the lego (1/2,
+ * black around it; 24.06 in the cube alone) 22.34 (1 at 8 chords), 24.22, 24.49; the fox 29.72,
+ * 29.47, 29.69; the phone scene 27.23, 26.93, 26.89. 0.75: every scene above the
+ * cube alone. */
+#define VW_RUN_INIT_RAY_DEPTH 16.0f
+#define VW_RUN_INIT_RAY_SHARE 0.75f
 
 typedef struct vw_run_train_options {
     const char *run;         /* RUN: the folder written (-o) */

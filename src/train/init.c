@@ -220,3 +220,79 @@ vw_status vw_init_random(vw_gaussians *g, int n, const float lo[3], const float 
     free(rgb);
     return s;
 }
+
+/* The ray of pixel (u, v) of c: origin o, direction d (world, not normalised). */
+static void pixel_ray(double o[3], double d[3], const vw_camera *c, double u, double v) {
+    const double dc[3] = {(u - c->cx) / c->fx, (v - c->cy) / c->fy, 1}; /* OpenCV axes: +z ahead */
+    for (int a = 0; a < 3; a++)
+        d[a] = c->R[a] * dc[0] + c->R[3 + a] * dc[1] + c->R[6 + a] * dc[2]; /* R^T dc */
+    vw_camera_center(o, c);
+}
+
+/* Slab test: the ray's entry and exit of [lo, hi] (t >= 0); 0 when it misses. */
+static int ray_box(double *t0, double *t1, const double o[3], const double d[3], const float lo[3], const float hi[3]) {
+    double a0 = 0, a1 = DBL_MAX;
+    for (int a = 0; a < 3; a++) {
+        if (d[a] == 0) {
+            if (o[a] < lo[a] || o[a] > hi[a]) return 0;
+            continue;
+        }
+        double p = (lo[a] - o[a]) / d[a], q = (hi[a] - o[a]) / d[a];
+        if (p > q) {
+            double x = p;
+            p = q, q = x;
+        }
+        a0 = p > a0 ? p : a0, a1 = q < a1 ? q : a1;
+    }
+    *t0 = a0, *t1 = a1;
+    return a1 > a0;
+}
+
+/* One point on a random pixel's ray and its colour; 0 when VW_INIT_RAY_TRIES rays missed. */
+static int ray_point(float xyz[3], uint8_t rgb[3], const vw_camera *cams, const vw_image *photos, int n_views,
+                     const float lo[3], const float hi[3], float depth_scale, vw_rng *rng) {
+    for (int k = 0; k < VW_INIT_RAY_TRIES; k++) {
+        int i = (int)vw_rng_below(rng, (uint32_t)n_views);
+        const vw_camera *c = &cams[i];
+        int px = (int)vw_rng_below(rng, (uint32_t)c->width), py = (int)vw_rng_below(rng, (uint32_t)c->height);
+        double o[3], d[3], t0, t1;
+        pixel_ray(o, d, c, px + 0.5, py + 0.5);
+        if (!ray_box(&t0, &t1, o, d, lo, hi)) continue;
+        double t = t0 + (t1 - t0) * depth_scale * vw_rng_uniform(rng);
+        const float *p = photos[i].rgb + 3 * ((size_t)py * photos[i].width + px);
+        for (int a = 0; a < 3; a++) {
+            xyz[a] = (float)(o[a] + t * d[a]);
+            rgb[a] = (uint8_t)lrintf(255.0f * (p[a] < 0 ? 0 : p[a] > 1 ? 1 : p[a]));
+        }
+        return 1;
+    }
+    return 0;
+}
+
+vw_status vw_init_rays(vw_gaussians *g, int n, const vw_camera *cams, const vw_image *photos, int n_views,
+                       const float lo[3], const float hi[3], float depth_scale, float ray_share, int capacity,
+                       vw_rng *rng, vw_error *err) {
+    if (n <= 0) return vw_error_set(err, VW_ERR_VALUE, NULL, "no points to start from");
+    if (n_views <= 0) return vw_error_set(err, VW_ERR_VALUE, NULL, "no views to cast the starting rays from");
+    for (int i = 0; i < n_views; i++)
+        if (photos[i].width != cams[i].width || photos[i].height != cams[i].height || cams[i].width < 1 ||
+            cams[i].height < 1)
+            return vw_error_set(err, VW_ERR_VALUE, NULL, "view %d: photo %dx%d, camera %dx%d", i, photos[i].width,
+                                photos[i].height, cams[i].width, cams[i].height);
+    float *xyz = malloc((size_t)n * 3 * sizeof *xyz);
+    uint8_t *rgb = malloc((size_t)n * 3);
+    if (!xyz || !rgb) {
+        free(xyz), free(rgb);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "cannot allocate %d starting points", n);
+    }
+    for (int i = 0; i < n; i++)
+        if (!(vw_rng_uniform(rng) < ray_share) ||
+            !ray_point(xyz + 3 * i, rgb + 3 * i, cams, photos, n_views, lo, hi, depth_scale, rng))
+            for (int a = 0; a < 3; a++) {
+                xyz[3 * i + a] = lo[a] + (hi[a] - lo[a]) * vw_rng_uniform(rng);
+                rgb[3 * i + a] = (uint8_t)vw_rng_below(rng, 256);
+            }
+    vw_status s = vw_init_from_points(g, xyz, rgb, n, capacity, err);
+    free(xyz), free(rgb);
+    return s;
+}

@@ -12,6 +12,8 @@
 
 #include "core/gaussians.h"
 #include "core/status.h"
+#include "data/image.h"
+#include "data/scene.h"
 #include "train/rng.h"
 
 #define VW_INIT_KNN 3           /* splatfacto: mean distance to 3 nearest neighbours */
@@ -29,5 +31,18 @@ vw_status vw_init_from_points(vw_gaussians *g, const float *xyz, const uint8_t *
 /* n points uniform in [lo, hi]. */
 vw_status vw_init_random(vw_gaussians *g, int n, const float lo[3], const float hi[3], int capacity, vw_rng *rng,
                          vw_error *err);
+
+/* A ray that misses the cube is drawn again this many times before its point falls back to the
+ * cube, uniform, with a random colour. */
+#define VW_INIT_RAY_TRIES 16
+
+/* n points on the rays of the views' pixels, view and pixel uniform at random, each coloured by
+ * its pixel of the photo (photos [i] at cams [i]'s size): along the ray, uniform in distance from
+ * where it enters the cube [lo, hi] to depth_scale times the cube's chord past that, so the floor,
+ * the table and the walls around the subject get points too. Each point is such a ray's with
+ * probability ray_share, else uniform in the cube with a random colour (the subject's own start). */
+vw_status vw_init_rays(vw_gaussians *g, int n, const vw_camera *cams, const vw_image *photos, int n_views,
+                       const float lo[3], const float hi[3], float depth_scale, float ray_share, int capacity,
+                       vw_rng *rng, vw_error *err);
 
 #endif
