@@ -133,7 +133,7 @@ static void test_run_rerun_and_stamps(void) {
     const char *world_stamps[] = {"stamps/turntable", "stamps/views", "stamps/export", "stamps/eval"};
     for (int i = 0; i < 4; i++) {
         snprintf(p, sizeof p, "%s/%s", out, world_stamps[i]);
-        VW_CHECK(vw_test_file_has(p, " color tint light capture photos k likeness\n"));
+        VW_CHECK(vw_test_file_has(p, " color tint light capture photos k likeness flatten 0.6\n"));
     }
     snprintf(p, sizeof p, "%s/stamps/train", out);
     VW_CHECK(!vw_test_file_has(p, "color"));
@@ -418,7 +418,8 @@ static void test_phone_capture(void) {
     snprintf(p, sizeof p, "%s/stamps/train", out);
     VW_CHECK(vw_test_file_has(p, " holdout-every -1 assets builtin:full\n"));
     snprintf(p, sizeof p, "%s/stamps/export", out);
-    VW_CHECK(vw_test_file_has(p, "isolate color mix:0.5 light capture photos k likeness assets builtin:full\n"));
+    VW_CHECK(
+        vw_test_file_has(p, "isolate color mix:0.5 light capture photos k likeness flatten 0.6 assets builtin:full\n"));
     snprintf(p, sizeof p, "%s/run/config.json", out);
     VW_CHECK(vw_test_file_has(p, "\"builtin:full\""));
     VW_CHECK(vw_test_file_has(log, "not evaluated: --holdout-every -1 holds no view of"));

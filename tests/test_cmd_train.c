@@ -155,6 +155,12 @@ static void test_pantry_named_absolute(void) {
              log);
     VW_CHECK_INT(system(args), 0);
     VW_CHECK(!vw_test_file_has(log, "again by shape"));
+    /* a config.json whose pantry is no string: with --assets given, the indices are not trusted */
+    snprintf(cmd, sizeof cmd, "sed -i 's/\"assets\":\\t\"builtin:full\"/\"assets\":\\t5/' %s", path);
+    VW_REQUIRE(system(cmd) == 0 && vw_test_file_has(path, "\"assets\":\t5"));
+    snprintf(cmd, sizeof cmd, "%s export %s -o %s --assets builtin:full >%s 2>&1", getenv("VW_VEGGIE"), run, out, log);
+    VW_CHECK_INT(system(cmd), 0);
+    VW_CHECK(vw_test_file_has(log, "(unreadable in its config.json): choosing its vegetables again"));
 }
 
 static void test_stop_and_resume(void) {

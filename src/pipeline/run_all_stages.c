@@ -73,9 +73,13 @@ static void input_signature(char *out, size_t size, const char *input) {
  * assets builtin:full"), so that a folder an earlier veggie run finished stays finished. */
 static void world_key(char *out, size_t size, const vw__run_all *r) {
     int own = strcmp(r->color, "own") == 0;
-    /* tint and mix: in the photos' light, colours fitted to them (an earlier tint was neither) */
-    snprintf(out, size, "%s%s%s%s%s", own ? "" : " color ", own ? "" : r->color,
-             own ? "" : " light capture photos k likeness", r->assets ? " assets " : "", r->assets ? r->assets : "");
+    /* tint and mix: in the photos' light, colours fitted to them, their contrast cut (an earlier
+     * tint was none of these) */
+    char flat[32];
+    snprintf(flat, sizeof flat, " flatten %g", (double)VW_COLOR_FLATTEN_DEFAULT);
+    snprintf(out, size, "%s%s%s%s%s%s", own ? "" : " color ", own ? "" : r->color,
+             own ? "" : " light capture photos k likeness", own ? "" : flat, r->assets ? " assets " : "",
+             r->assets ? r->assets : "");
 }
 
 vw_status vw__run_all_key(vw__run_all *r, int stage, char *key, size_t size, vw_error *err) {

@@ -93,7 +93,11 @@ static vw_status random_starts(vw_gaussians *g, const vw_run_train_options *o, c
     int nv = d->scene.n_views;
     vw_camera *cams = malloc((size_t)(nv > 0 ? nv : 1) * sizeof *cams);
     vw_image *photos = malloc((size_t)(nv > 0 ? nv : 1) * sizeof *photos);
-    int n = cams && photos && d->images && d->split ? training_views(cams, photos, d) : 0;
+    if (!cams || !photos) {
+        free(cams), free(photos);
+        return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d views' starting rays", nv);
+    }
+    int n = d->images && d->split ? training_views(cams, photos, d) : 0;
     vw_status s = n > 0 ? vw_init_rays(g, o->init_random, cams, photos, n, lo, hi, VW_RUN_INIT_RAY_DEPTH,
                                        VW_RUN_INIT_RAY_SHARE, o->init_random, &rng, err)
                         : vw_init_random(g, o->init_random, lo, hi, o->init_random, &rng, err);

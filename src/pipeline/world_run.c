@@ -227,9 +227,14 @@ static vw_status open_catalog(vw_run_world *w, int *reassign, const char *input,
                               FILE *log, vw_error *err) {
     const char *run = vw_path_is_dir(input) ? input : o->run; /* o->run: the run a splat file is of */
     char spec[VW_PATH_MAX] = "";
-    vw_status s = vw_run_assets(spec, sizeof spec, run, err);
+    /* with --assets given, a config.json whose pantry cannot be read only means its indices
+     * cannot be trusted: the vegetables are chosen again */
+    vw_status s = vw_run_assets(spec, sizeof spec, run, o->assets ? NULL : err);
+    int unknown = s != VW_OK;
+    if (unknown) s = o->assets ? VW_OK : s, spec[0] = 0;
     int is_run = run && vw_path_is_dir(run) && vw_run_state_of(run) >= VW_RUN_STARTED;
-    *reassign = s == VW_OK && o->assets && is_run && !vw_assets_same(spec, o->assets);
+    *reassign =
+        s == VW_OK && o->assets && is_run && w->splat.assign.veggie && (unknown || !vw_assets_same(spec, o->assets));
     if (s == VW_OK) s = vw_catalog_open(&w->catalog, o->assets ? o->assets : spec[0] ? spec : NULL, err);
     if (s == VW_OK && !o->assets && spec[0] && log)
         fprintf(log, "vegetables: %s (the run's, from config.json)\n", spec);
@@ -237,7 +242,11 @@ static vw_status open_catalog(vw_run_world *w, int *reassign, const char *input,
         fprintf(log,
                 "note: %s was trained with the pantry %s: choosing its vegetables again by shape from %s (as "
                 "veggie veggify does)\n",
-                input, spec[0] ? spec : "builtin", o->assets);
+                run,
+                unknown   ? "(unreadable in its config.json)"
+                : spec[0] ? spec
+                          : "builtin",
+                o->assets);
     return s;
 }
 
