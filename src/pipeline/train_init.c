@@ -76,14 +76,6 @@ static int points_beside(char *path, size_t size, const char *data_path) {
     return vw_path_join(path, size, dir, VW_RUN_INIT_POINTS_BESIDE, NULL) == VW_OK && vw_path_is_file(path);
 }
 
-/* The training views' cameras and photos of d, pointers into it; their count. */
-static int training_views(vw_camera *cams, vw_image *photos, const vw_dataset *d) {
-    int n = 0;
-    for (int i = 0; i < d->scene.n_views; i++)
-        if (d->split[i] == VW_SPLIT_TRAIN) cams[n] = d->cams[i], photos[n++] = d->images[i];
-    return n;
-}
-
 /* Random starts: on the training views' rays (vw_init_rays); uniform in the cube without any. */
 static vw_status random_starts(vw_gaussians *g, const vw_run_train_options *o, const vw_dataset *d, vw_error *err) {
     float lo[3], hi[3];
@@ -97,7 +89,7 @@ static vw_status random_starts(vw_gaussians *g, const vw_run_train_options *o, c
         free(cams), free(photos);
         return vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d views' starting rays", nv);
     }
-    int n = d->images && d->split ? training_views(cams, photos, d) : 0;
+    int n = d->images && d->split ? vw_dataset_training_views(cams, photos, d) : 0;
     vw_status s = n > 0 ? vw_init_rays(g, o->init_random, cams, photos, n, lo, hi, VW_RUN_INIT_RAY_DEPTH,
                                        VW_RUN_INIT_RAY_SHARE, o->init_random, &rng, err)
                         : vw_init_random(g, o->init_random, lo, hi, o->init_random, &rng, err);

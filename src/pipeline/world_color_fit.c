@@ -8,13 +8,6 @@
 #include "render/render.h"
 #include "train/dataset.h"
 
-int vw__run_world_training_views(vw_camera *cams, vw_image *photos, const vw_dataset *d) {
-    int n = 0;
-    for (int v = 0; v < d->scene.n_views; v++)
-        if (d->split[v] == VW_SPLIT_TRAIN) cams[n] = d->cams[v], photos[n++] = d->images[v];
-    return n;
-}
-
 vw_status vw__run_world_fit_colors(vw_run_world *w, const vw_dataset *d, vw_pool *pool, FILE *log, vw_error *err) {
     int nv = d->scene.n_views;
     vw_camera *cams = malloc((size_t)nv * sizeof *cams);
@@ -22,7 +15,7 @@ vw_status vw__run_world_fit_colors(vw_run_world *w, const vw_dataset *d, vw_pool
     vw_renderer *r = NULL;
     vw_status s = cams && photos ? vw_renderer_new(&r, &w->world, err)
                                  : vw_error_set(err, VW_ERR_NOMEM, NULL, "no memory for %d views", nv);
-    int n = s == VW_OK ? vw__run_world_training_views(cams, photos, d) : 0;
+    int n = s == VW_OK ? vw_dataset_training_views(cams, photos, d) : 0;
     vw_render_options ro = {0};
     for (int a = 0; a < 3; a++)
         ro.up[a] = w->up[a];

@@ -21,9 +21,6 @@ static inline const char *vw__run_world_data(const vw_run_world *w) {
  * splat that is no run's, photos at most VW_FIT_LONG_SIDE pixels on their long side). */
 vw_status vw__run_world_photos(vw_dataset *d, const vw_run_world *w, vw_pool *pool, vw_error *err);
 
-/* The training views of d: cameras and photos (pointers into d), their count. */
-int vw__run_world_training_views(vw_camera *cams, vw_image *photos, const vw_dataset *d);
-
 /* Refits the world's colour gains (a colour mode's: tint or mix) to d's training photos
  * (render/color_fit.h); sets w->fitted. */
 vw_status vw__run_world_fit_colors(vw_run_world *w, const vw_dataset *d, vw_pool *pool, FILE *log, vw_error *err);

@@ -317,7 +317,7 @@ static vw_status likeness_k(int *done, vw_run_world *w, const vw_world_source *s
     }
     vw_likeness_input in = {.cams = cams,
                             .photos = photos,
-                            .n = vw__run_world_training_views(cams, photos, d),
+                            .n = vw_dataset_training_views(cams, photos, d),
                             .pattern_k = ci->pattern_k,
                             .color = &w->color,
                             .light = ci->light,
@@ -354,7 +354,7 @@ static vw_status choose_k(vw_run_world *w, const vw_world_source *src, const vw_
     /* tint and mix are for likeness: with cameras and no k given, k is chosen for it */
     int likeness = w->color.mode != VW_COLOR_OWN && o->k == 0 && w->has_scene && vw__run_world_scene(w)->n_views > 0;
     if (!o->auto_k && !likeness) return VW_OK;
-    if (!w->has_scene || w->scene.n_views == 0)
+    if (!w->has_scene || vw__run_world_scene(w)->n_views == 0)
         return vw_error_set(err, VW_ERR_ARG, NULL,
                             "--auto-k needs --data DATA (it compares with the splat's alpha on the dataset's views)");
     if (src->n_keep == 0) return VW_OK;

@@ -76,3 +76,10 @@ void vw_dataset_free(vw_dataset *d) {
     vw_scene_free(&d->scene);
     memset(d, 0, sizeof *d);
 }
+
+int vw_dataset_training_views(vw_camera *cams, vw_image *photos, const vw_dataset *d) {
+    int n = 0;
+    for (int v = 0; v < d->scene.n_views; v++)
+        if (d->split[v] == VW_SPLIT_TRAIN) cams[n] = d->cams[v], photos[n++] = d->images[v];
+    return n;
+}

@@ -37,4 +37,8 @@ typedef struct vw_dataset {
 vw_status vw_dataset_load(vw_dataset *d, const char *path, const vw_dataset_options *o, vw_pool *pool, vw_error *err);
 void vw_dataset_free(vw_dataset *d);
 
+/* The training views of d into cams and photos [scene.n_views] (copies of its structs, the
+ * photos' pixels shared); returns their count. */
+int vw_dataset_training_views(vw_camera *cams, vw_image *photos, const vw_dataset *d);
+
 #endif
